@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.25)
+project(locus VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+add_compile_options(-Wall -Wextra)
+
+option(LOCUS_BUILD_TESTS "Build the test suite and benchmarks" ON)
+# LOCUS_CORE_ONLY=ON builds core/, the simulator and their tests without gRPC,
+# protobuf or RocksDB: the build itself proves the core never sees the transport.
+option(LOCUS_CORE_ONLY "Build only core/, the simulator and their tests" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(absl REQUIRED)
+find_package(Threads REQUIRED)
+if(NOT LOCUS_CORE_ONLY)
+  find_package(Protobuf REQUIRED)
+  find_package(gRPC CONFIG REQUIRED)
+  find_package(RocksDB CONFIG REQUIRED)
+endif()
+
+add_subdirectory(core)
+# sensor_bridge/ holds the simulator (core only) as well as the bridge program.
+add_subdirectory(sensor_bridge)
+if(NOT LOCUS_CORE_ONLY)
+  add_subdirectory(proto)
+  add_subdirectory(storage)
+  add_subdirectory(client)
+  add_subdirectory(server)
+endif()
+
+if(LOCUS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

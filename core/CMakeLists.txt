@@ -1,0 +1,15 @@
+# The science: geometry, the scanner model, frames, preprocessing, the Locus
+# method. Eigen, OpenCV (core, imgproc) and Abseil only.
+add_library(locus_core STATIC
+  elevation_map.cc
+  grid_geometry.cc
+  locus_solver.cc
+  polygon.cc
+  pose.cc
+  preprocessed_frame.cc
+  range_frame.cc
+  scanner_model.cc)
+target_include_directories(locus_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(locus_core PUBLIC
+  Eigen3::Eigen opencv_core opencv_imgproc
+  absl::status absl::statusor absl::strings absl::span)

@@ -1,0 +1,69 @@
+#ifndef LOCUS_CORE_LOCUS_SOLVER_H_
+#define LOCUS_CORE_LOCUS_SOLVER_H_
+
+#include <cstdint>
+#include <optional>
+
+#include "absl/status/statusor.h"
+#include "absl/types/span.h"
+#include "core/elevation_map.h"
+#include "core/polygon.h"
+#include "core/pose.h"
+#include "core/preprocessed_frame.h"
+
+namespace locus::core {
+
+// Heights (metres, along the map frame's z) between which the surface is
+// searched.
+struct ElevationBand {
+  double min_m = 0.0;
+  double max_m = 0.0;
+};
+
+// What a map request asks for, already resolved to a pose in the world.
+struct MapSpec {
+  Polygon2 polygon;        // vertices in the map frame's x-y plane, metres
+  double resolution_m = 0.0;
+  Pose3 map_in_world = Pose3::Identity();
+  // When absent, the band spans the frames' valid points (in the map frame)
+  // widened by LocusSolverOptions::band_margin_m.
+  std::optional<ElevationBand> band;
+  int max_images = 0;  // 0: every frame given
+};
+
+struct LocusSolverOptions {
+  int64_t max_cells = 16'000'000;  // 4000 x 4000
+  double band_margin_m = 0.5;
+  // Samples along a cell's vertical line move at most this many pixels apart.
+  double step_pixels = 1.0;
+};
+
+// OK for a valid polygon, a finite resolution in [1 mm, 100 m], a finite,
+// rigid pose, an ordered band and max_images >= 0; INVALID_ARGUMENT naming
+// the field otherwise.
+absl::Status ValidateMapSpec(const MapSpec& spec);
+
+// The Locus method (Kweon & Kanade 1992) over preprocessed frames.
+class LocusSolver {
+ public:
+  explicit LocusSolver(LocusSolverOptions options = {}) : options_(options) {}
+
+  // Builds the map for `spec` from `frames_newest_first`. Each cell takes
+  // its vertical line, searches it from the top of the band downwards in
+  // each image, newest first, for the first change of
+  //   measured range - range of the point on the line
+  // from positive to negative, inside quads of valid pixels, and refines it
+  // by bisection. The newest image with such a crossing decides (KNOWN). A
+  // crossing that straddles a discontinuity or invalid pixels makes the
+  // cell OCCLUDED with the lowest free-space height as its upper bound; the
+  // tightest bound over the images is kept. Otherwise UNKNOWN.
+  absl::StatusOr<ElevationMap> Solve(
+      const MapSpec& spec, absl::Span<const PreprocessedFrame* const> frames_newest_first) const;
+
+ private:
+  LocusSolverOptions options_;
+};
+
+}  // namespace locus::core
+
+#endif  // LOCUS_CORE_LOCUS_SOLVER_H_

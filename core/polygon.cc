@@ -1,0 +1,78 @@
+#include "core/polygon.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
+namespace locus::core {
+namespace {
+
+double SignedArea(const Polygon2& polygon) {
+  const auto& v = polygon.vertices_m;
+  double twice_area = 0.0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const Eigen::Vector2d& a = v[i];
+    const Eigen::Vector2d& b = v[(i + 1) % v.size()];
+    twice_area += a.x() * b.y() - b.x() * a.y();
+  }
+  return 0.5 * twice_area;
+}
+
+}  // namespace
+
+absl::Status ValidatePolygon(const Polygon2& polygon, std::string_view field) {
+  if (polygon.vertices_m.size() < 3) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": a polygon needs at least 3 vertices, got ",
+                                                   polygon.vertices_m.size()));
+  }
+  for (std::size_t i = 0; i < polygon.vertices_m.size(); ++i) {
+    if (!polygon.vertices_m[i].allFinite()) {
+      return absl::InvalidArgumentError(absl::StrCat(field, "[", i, "]: vertex is not finite"));
+    }
+  }
+  if (std::abs(SignedArea(polygon)) < 1e-12) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": polygon encloses no area"));
+  }
+  return absl::OkStatus();
+}
+
+std::pair<Eigen::Vector2d, Eigen::Vector2d> PolygonBounds(const Polygon2& polygon) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  for (const Eigen::Vector2d& v : polygon.vertices_m) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  return {lo, hi};
+}
+
+std::vector<uint8_t> RasterizePolygon(const Polygon2& polygon, const GridGeometry& grid) {
+  std::vector<uint8_t> inside(grid.size(), 0);
+  const auto& v = polygon.vertices_m;
+  std::vector<double> crossings;
+  for (int row = 0; row < grid.rows; ++row) {
+    const double y = grid.origin_m.y() + (row + 0.5) * grid.resolution_m;
+    crossings.clear();
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const Eigen::Vector2d& a = v[i];
+      const Eigen::Vector2d& b = v[(i + 1) % v.size()];
+      // Half-open in y so a vertex on the scan line is counted once.
+      if ((a.y() <= y) != (b.y() <= y)) {
+        crossings.push_back(a.x() + (y - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
+      }
+    }
+    std::sort(crossings.begin(), crossings.end());
+    for (std::size_t k = 0; k + 1 < crossings.size(); k += 2) {
+      // Cells whose centre x lies in [x0, x1).
+      const double c0 = std::ceil((crossings[k] - grid.origin_m.x()) / grid.resolution_m - 0.5);
+      const double c1 = std::ceil((crossings[k + 1] - grid.origin_m.x()) / grid.resolution_m - 0.5);
+      const int first = static_cast<int>(std::clamp(c0, 0.0, static_cast<double>(grid.cols)));
+      const int last = static_cast<int>(std::clamp(c1, 0.0, static_cast<double>(grid.cols)));
+      std::fill(inside.begin() + grid.Index(row, first), inside.begin() + grid.Index(row, first) + (last - first), 1);
+    }
+  }
+  return inside;
+}
+
+}  // namespace locus::core

@@ -1,0 +1,34 @@
+#ifndef LOCUS_CORE_POLYGON_H_
+#define LOCUS_CORE_POLYGON_H_
+
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "Eigen/Core"
+#include "absl/status/status.h"
+#include "core/grid_geometry.h"
+
+namespace locus::core {
+
+// A simple polygon in the x-y plane of some frame, vertices in metres, in
+// order (either winding). Convex and concave polygons are both allowed.
+struct Polygon2 {
+  std::vector<Eigen::Vector2d> vertices_m;
+};
+
+// OK for at least 3 finite vertices enclosing a non-zero area;
+// INVALID_ARGUMENT naming `field` otherwise.
+absl::Status ValidatePolygon(const Polygon2& polygon, std::string_view field);
+
+// Axis-aligned bounds of the vertices: (min, max).
+std::pair<Eigen::Vector2d, Eigen::Vector2d> PolygonBounds(const Polygon2& polygon);
+
+// Scan-line rasterisation: returns grid.size() bytes, 1 where the cell
+// centre lies inside the polygon (even-odd rule), 0 elsewhere. Costs
+// O(rows * vertices + cells), never a point-in-polygon test per cell.
+std::vector<uint8_t> RasterizePolygon(const Polygon2& polygon, const GridGeometry& grid);
+
+}  // namespace locus::core
+
+#endif  // LOCUS_CORE_POLYGON_H_

@@ -1,0 +1,35 @@
+#ifndef LOCUS_CORE_POSE_H_
+#define LOCUS_CORE_POSE_H_
+
+#include <string_view>
+
+#include "Eigen/Geometry"
+#include "absl/status/status.h"
+
+namespace locus::core {
+
+// A rigid transform `a_in_b` takes points from frame a to frame b:
+// p_b = a_in_b * p_a. Metres and radians; frames are right-handed.
+using Pose3 = Eigen::Isometry3d;
+
+// Builds a pose from a translation (metres) and roll/pitch/yaw (radians),
+// applied as R = Rz(yaw) * Ry(pitch) * Rx(roll).
+Pose3 PoseFromTranslationRpy(const Eigen::Vector3d& translation_m, double roll_rad,
+                             double pitch_rad, double yaw_rad);
+
+// Builds a pose from a translation and a unit quaternion (w, x, y, z).
+Pose3 PoseFromTranslationQuaternion(const Eigen::Vector3d& translation_m,
+                                    const Eigen::Quaterniond& rotation);
+
+// OK when every element is finite and the rotation is orthonormal with
+// determinant +1 (within 1e-6). INVALID_ARGUMENT naming `field` otherwise.
+absl::Status ValidatePose(const Pose3& pose, std::string_view field);
+
+// True when the two poses differ by at most `translation_tol_m` in position
+// and `rotation_tol_rad` in orientation.
+bool PosesAgree(const Pose3& a, const Pose3& b, double translation_tol_m,
+                double rotation_tol_rad);
+
+}  // namespace locus::core
+
+#endif  // LOCUS_CORE_POSE_H_

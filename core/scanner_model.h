@@ -1,0 +1,85 @@
+#ifndef LOCUS_CORE_SCANNER_MODEL_H_
+#define LOCUS_CORE_SCANNER_MODEL_H_
+
+#include <cstdint>
+#include <optional>
+
+#include "Eigen/Core"
+#include "absl/status/status.h"
+
+namespace locus::core {
+
+// Largest value of a 12-bit range or reflectance sample.
+inline constexpr uint16_t kMaxCounts12Bit = 4095;
+
+// Where a sensor-frame point lands in the image. `row` and `col` are
+// continuous image coordinates in which the centre of pixel (r, c) is at
+// (r, c) exactly; `range_m` is the Euclidean distance from the sensor origin.
+struct PixelProjection {
+  double row = 0.0;
+  double col = 0.0;
+  double range_m = 0.0;
+};
+
+// Geometry of the scanning rangefinder (the paper's Perceptron scanner).
+//
+// Sensor frame: x along the boresight, y left, z up. Pixel (row 0, col 0) is
+// top-left. Azimuth decreases to the right and elevation downwards, evenly
+// spaced over the fields of view, pixel centres at half-pixel offsets:
+//   azimuth(c)   =  azimuth_fov/2   - (c + 0.5) * azimuth_fov / cols
+//   elevation(r) =  elevation_fov/2 - (r + 0.5) * elevation_fov / rows
+// and the ray is (cos e cos a, cos e sin a, sin e).
+struct ScannerModel {
+  int rows = 256;
+  int cols = 256;
+  double azimuth_fov_rad = 1.0471975511965976;    // 60 degrees
+  double elevation_fov_rad = 1.0471975511965976;  // 60 degrees
+
+  // Unit ray through continuous image coordinates (row, col).
+  Eigen::Vector3d RayThrough(double row, double col) const;
+
+  // Unit ray through the centre of pixel (row, col).
+  Eigen::Vector3d RayForPixel(int row, int col) const { return RayThrough(row, col); }
+
+  // Projects a sensor-frame point. Returns nullopt for the origin or a point
+  // behind the sensor (x <= 0). The result may lie outside the image: check
+  // with Contains().
+  std::optional<PixelProjection> Project(const Eigen::Vector3d& p_sensor) const;
+
+  // True when continuous coordinates lie within the image, pixel centres
+  // spanning [0, rows-1] x [0, cols-1].
+  bool Contains(double row, double col) const {
+    return row >= 0.0 && col >= 0.0 && row <= rows - 1 && col <= cols - 1;
+  }
+
+  // Angular size of one pixel (radians), the larger of the two axes.
+  double PixelAngleRad() const;
+
+  // OK when the dimensions are in [2, 4096] and the fields of view in (0, pi).
+  absl::Status Validate() const;
+};
+
+// Conversion between 12-bit range counts and metres:
+//   metres = offset_m + scale_m_per_count * counts.
+// A phase-measuring scanner folds ranges modulo `ambiguity_interval_m`
+// (about 40 m for the paper's sensor), so counts cover one interval.
+struct RangeConversion {
+  double offset_m = 0.0;
+  double scale_m_per_count = 40.0 / 4096.0;
+  double ambiguity_interval_m = 40.0;
+  // One-sigma range precision of the sensor (metres): the paper's 10-15 cm.
+  double range_stddev_m = 0.10;
+
+  double MetresFromCounts(uint16_t counts) const { return offset_m + scale_m_per_count * counts; }
+
+  // Nearest count, clamped to [0, 4095].
+  uint16_t CountsFromMetres(double range_m) const;
+
+  // OK when every parameter is finite, the scale > 0, the interval > 0 and
+  // the stddev >= 0; INVALID_ARGUMENT naming the field otherwise.
+  absl::Status Validate() const;
+};
+
+}  // namespace locus::core
+
+#endif  // LOCUS_CORE_SCANNER_MODEL_H_

@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+add_library(locus_test_support INTERFACE)
+target_include_directories(locus_test_support INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(locus_test_support INTERFACE GTest::gmock GTest::gtest_main)
+
+# locus_add_test(NAME SOURCES... LIBS ...): one gtest binary registered with CTest.
+function(locus_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE locus_test_support ${ARG_LIBS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+include(GoogleTest)
+add_subdirectory(core)
+add_subdirectory(sensor_bridge)
+if(NOT LOCUS_CORE_ONLY)
+  add_subdirectory(proto)
+  add_subdirectory(storage)
+  add_subdirectory(server)
+  add_subdirectory(integration)
+  add_subdirectory(bench)
+endif()
