@@ -1,0 +1,6 @@
+# The Perception Imaging Manager: the simulator (core only, linked by tests
+# too) and the bridge program that streams frames to the server.
+add_subdirectory(sim)
+if(NOT LOCUS_CORE_ONLY)
+  add_subdirectory(bridge)
+endif()
