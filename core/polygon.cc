@@ -21,7 +21,7 @@ double SignedArea(const Polygon2& polygon) {
 
 }  // namespace
 
-absl::Status ValidatePolygon(const Polygon2& polygon, std::string_view field) {
+absl::Status ValidatePolygon(const Polygon2& polygon, absl::string_view field) {
   if (polygon.vertices_m.size() < 3) {
     return absl::InvalidArgumentError(absl::StrCat(field, ": a polygon needs at least 3 vertices, got ",
                                                    polygon.vertices_m.size()));

@@ -2,7 +2,7 @@
 #define LOCUS_CORE_POLYGON_H_
 
 #include <cstdint>
-#include <string_view>
+#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "Eigen/Core"
@@ -19,7 +19,7 @@ struct Polygon2 {
 
 // OK for at least 3 finite vertices enclosing a non-zero area;
 // INVALID_ARGUMENT naming `field` otherwise.
-absl::Status ValidatePolygon(const Polygon2& polygon, std::string_view field);
+absl::Status ValidatePolygon(const Polygon2& polygon, absl::string_view field);
 
 // Axis-aligned bounds of the vertices: (min, max).
 std::pair<Eigen::Vector2d, Eigen::Vector2d> PolygonBounds(const Polygon2& polygon);

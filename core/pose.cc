@@ -25,7 +25,7 @@ Pose3 PoseFromTranslationQuaternion(const Eigen::Vector3d& translation_m,
   return pose;
 }
 
-absl::Status ValidatePose(const Pose3& pose, std::string_view field) {
+absl::Status ValidatePose(const Pose3& pose, absl::string_view field) {
   if (!pose.matrix().allFinite()) {
     return absl::InvalidArgumentError(absl::StrCat(field, ": pose has a non-finite element"));
   }

@@ -1,7 +1,7 @@
 #ifndef LOCUS_CORE_POSE_H_
 #define LOCUS_CORE_POSE_H_
 
-#include <string_view>
+#include "absl/strings/string_view.h"
 
 #include "Eigen/Geometry"
 #include "absl/status/status.h"
@@ -23,7 +23,7 @@ Pose3 PoseFromTranslationQuaternion(const Eigen::Vector3d& translation_m,
 
 // OK when every element is finite and the rotation is orthonormal with
 // determinant +1 (within 1e-6). INVALID_ARGUMENT naming `field` otherwise.
-absl::Status ValidatePose(const Pose3& pose, std::string_view field);
+absl::Status ValidatePose(const Pose3& pose, absl::string_view field);
 
 // True when the two poses differ by at most `translation_tol_m` in position
 // and `rotation_tol_rad` in orientation.

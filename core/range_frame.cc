@@ -9,7 +9,7 @@ namespace locus::core {
 namespace {
 
 absl::Status ValidateSamples(const std::vector<uint16_t>& samples, std::size_t expected,
-                             std::string_view field) {
+                             absl::string_view field) {
   if (samples.size() != expected) {
     return absl::InvalidArgumentError(absl::StrCat(field, ": expected ", expected,
                                                    " samples (rows x cols), got ", samples.size()));

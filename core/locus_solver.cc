@@ -1,0 +1,250 @@
+#include "core/locus_solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
+
+namespace locus::core {
+namespace {
+
+constexpr double kMinResolutionM = 1e-3;
+constexpr double kMaxResolutionM = 100.0;
+constexpr int kMaxRefineIterations = 40;
+constexpr double kRefineToleranceM = 1e-5;
+constexpr double kMinRangeSlope = 1e-3;  // guards the stddev at grazing incidence
+
+// One sample of f(z) = measured range - range of the point on the line.
+struct LineSample {
+  enum class Kind { kOutside, kInvalid, kValid } kind = Kind::kOutside;
+  double f_m = 0.0;
+};
+
+// What one image says about one cell.
+struct CellEvidence {
+  CellLabel label = CellLabel::kUnknown;
+  double elevation_m = 0.0;    // KNOWN
+  double stddev_m = 0.0;       // KNOWN
+  double upper_bound_m = 0.0;  // OCCLUDED
+};
+
+// One frame seen from the map frame: the map-to-sensor transform and the
+// frame's interpolable ranges.
+class FrameView {
+ public:
+  FrameView(const PreprocessedFrame& frame, const Pose3& map_in_world)
+      : frame_(frame), map_in_sensor_(frame.world_in_sensor * map_in_world) {}
+
+  // Samples f at height z on the vertical line through (x, y) of the map.
+  LineSample Sample(const Eigen::Vector3d& base_sensor, double z_m) const {
+    const Eigen::Vector3d p = base_sensor + z_m * map_in_sensor_.linear().col(2);
+    const std::optional<PixelProjection> pixel = frame_.frame.scanner.Project(p);
+    if (!pixel || !frame_.frame.scanner.Contains(pixel->row, pixel->col)) return {};
+    const int r = std::min(static_cast<int>(pixel->row), frame_.quad_ok.rows - 1);
+    const int c = std::min(static_cast<int>(pixel->col), frame_.quad_ok.cols - 1);
+    if (!frame_.quad_ok(r, c)) return {LineSample::Kind::kInvalid, 0.0};
+    const double u = pixel->col - c, v = pixel->row - r;
+    const cv::Mat1f& range = frame_.range_m;
+    const double measured = (1 - v) * ((1 - u) * range(r, c) + u * range(r, c + 1)) +
+                            v * ((1 - u) * range(r + 1, c) + u * range(r + 1, c + 1));
+    return {LineSample::Kind::kValid, measured - pixel->range_m};
+  }
+
+  // The cell's vertical line, from band top to bottom, newest-first logic
+  // of the Locus method for one image.
+  CellEvidence SearchLine(const Eigen::Vector2d& xy, const ElevationBand& band,
+                          double step_pixels) const;
+
+  const PreprocessedFrame& frame() const { return frame_; }
+  const Pose3& map_in_sensor() const { return map_in_sensor_; }
+
+ private:
+  CellEvidence Refine(const Eigen::Vector3d& base, double z_below, double f_below, double z_above,
+                      double f_above) const;
+
+  const PreprocessedFrame& frame_;
+  Pose3 map_in_sensor_;
+};
+
+CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBand& band,
+                                   double step_pixels) const {
+  const Eigen::Vector3d base = map_in_sensor_ * Eigen::Vector3d(xy.x(), xy.y(), 0.0);
+  const Eigen::Vector3d up = map_in_sensor_.linear().col(2);
+  // Distance from the sensor to the line bounds how fast its image moves.
+  const double line_distance_m = (base - base.dot(up) * up).norm();
+  if (line_distance_m < 1e-3) return {};
+  const double step_m = step_pixels * frame_.frame.scanner.PixelAngleRad() * line_distance_m;
+  const int steps = std::max(1, static_cast<int>(std::ceil((band.max_m - band.min_m) / step_m)));
+  const double dz = (band.max_m - band.min_m) / steps;
+
+  bool have_free_space = false;  // a valid sample above the surface
+  bool gap_since_free = false;   // invalid pixels since that sample
+  double z_free = 0.0, f_free = 0.0;
+  for (int i = 0; i <= steps; ++i) {
+    const double z = band.max_m - i * dz;
+    const LineSample s = Sample(base, z);
+    if (s.kind == LineSample::Kind::kOutside) {
+      have_free_space = false;
+      continue;
+    }
+    if (s.kind == LineSample::Kind::kInvalid) {
+      gap_since_free = have_free_space;
+      continue;
+    }
+    if (s.f_m > 0.0) {
+      have_free_space = true;
+      gap_since_free = false;
+      z_free = z;
+      f_free = s.f_m;
+      continue;
+    }
+    if (!have_free_space) return {};  // the band's top is already hidden
+    if (gap_since_free) return {CellLabel::kOccluded, 0.0, 0.0, z_free};
+    return Refine(base, z, s.f_m, z_free, f_free);
+  }
+  return {};
+}
+
+// Illinois regula falsi on the bracket [z_below, z_above] where f changes
+// sign; a sample off the valid quads means the bracket straddles an edge.
+CellEvidence FrameView::Refine(const Eigen::Vector3d& base, double z_below, double f_below,
+                               double z_above, double f_above) const {
+  const double slope = (f_above - f_below) / (z_above - z_below);
+  double lo = z_below, f_lo = f_below, hi = z_above, f_hi = f_above;
+  int retained_side = 0;
+  for (int i = 0; i < kMaxRefineIterations && hi - lo > kRefineToleranceM; ++i) {
+    const double z = lo + (hi - lo) * f_lo / (f_lo - f_hi);
+    const LineSample s = Sample(base, z);
+    if (s.kind != LineSample::Kind::kValid) return {CellLabel::kOccluded, 0.0, 0.0, z_above};
+    if (s.f_m > 0.0) {
+      hi = z;
+      f_hi = s.f_m;
+      if (retained_side == -1) f_lo *= 0.5;
+      retained_side = -1;
+    } else {
+      lo = z;
+      f_lo = s.f_m;
+      if (retained_side == 1) f_hi *= 0.5;
+      retained_side = 1;
+    }
+    if (f_lo == 0.0) break;
+  }
+  const double z = f_lo == 0.0 ? lo : lo + (hi - lo) * f_lo / (f_lo - f_hi);
+  const double stddev =
+      frame_.frame.conversion.range_stddev_m / std::max(std::abs(slope), kMinRangeSlope);
+  return {CellLabel::kKnown, z, stddev, 0.0};
+}
+
+// The band spanned by the frames' valid points, in the map frame.
+std::optional<ElevationBand> BandFromFrames(absl::Span<const PreprocessedFrame* const> frames,
+                                            const Pose3& map_in_world, double margin_m) {
+  const Pose3 world_in_map = map_in_world.inverse();
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const PreprocessedFrame* frame : frames) {
+    if (frame->valid_pixels == 0) continue;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d p((corner & 1) ? frame->points_max_world_m.x() : frame->points_min_world_m.x(),
+                              (corner & 2) ? frame->points_max_world_m.y() : frame->points_min_world_m.y(),
+                              (corner & 4) ? frame->points_max_world_m.z() : frame->points_min_world_m.z());
+      const double z = (world_in_map * p).z();
+      lo = std::min(lo, z);
+      hi = std::max(hi, z);
+    }
+  }
+  if (!(lo <= hi)) return std::nullopt;
+  return ElevationBand{lo - margin_m, hi + margin_m};
+}
+
+// Whether the world-frame footprint of a vertical line can meet a frame's
+// valid points at all (cheap rejection before sampling).
+bool LineMayMeetFrame(const PreprocessedFrame& frame, const Pose3& map_in_world,
+                      const Eigen::Vector2d& xy, const ElevationBand& band, double slack_m) {
+  const Eigen::Vector3d top = map_in_world * Eigen::Vector3d(xy.x(), xy.y(), band.max_m);
+  const Eigen::Vector3d bottom = map_in_world * Eigen::Vector3d(xy.x(), xy.y(), band.min_m);
+  const Eigen::Vector2d lo = top.head<2>().cwiseMin(bottom.head<2>()).array() - slack_m;
+  const Eigen::Vector2d hi = top.head<2>().cwiseMax(bottom.head<2>()).array() + slack_m;
+  return frame.valid_pixels > 0 && (lo.array() <= frame.points_max_world_m.head<2>().array()).all() &&
+         (hi.array() >= frame.points_min_world_m.head<2>().array()).all();
+}
+
+}  // namespace
+
+absl::Status ValidateMapSpec(const MapSpec& spec) {
+  LOCUS_RETURN_IF_ERROR(ValidatePolygon(spec.polygon, "polygon"));
+  if (!std::isfinite(spec.resolution_m) || spec.resolution_m < kMinResolutionM ||
+      spec.resolution_m > kMaxResolutionM) {
+    return absl::InvalidArgumentError(absl::StrCat("resolution_m: must be in [", kMinResolutionM,
+                                                   ", ", kMaxResolutionM, "] m, got ",
+                                                   spec.resolution_m));
+  }
+  LOCUS_RETURN_IF_ERROR(ValidatePose(spec.map_in_world, "pose_in_world"));
+  if (spec.band && !(std::isfinite(spec.band->min_m) && std::isfinite(spec.band->max_m) &&
+                     spec.band->min_m < spec.band->max_m)) {
+    return absl::InvalidArgumentError("band: min_m and max_m must be finite with min_m < max_m");
+  }
+  if (spec.max_images < 0) {
+    return absl::InvalidArgumentError("max_images: must be >= 0");
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<ElevationMap> LocusSolver::Solve(
+    const MapSpec& spec, absl::Span<const PreprocessedFrame* const> frames_newest_first) const {
+  const auto start = std::chrono::steady_clock::now();
+  LOCUS_RETURN_IF_ERROR(ValidateMapSpec(spec));
+  LOCUS_ASSIGN_OR_RETURN(const GridGeometry grid,
+                         GridCoveringPolygon(spec.polygon, spec.resolution_m, options_.max_cells));
+  ElevationMap map = ElevationMap::AllUnknown(grid, spec.map_in_world);
+  absl::Span<const PreprocessedFrame* const> frames = frames_newest_first;
+  if (spec.max_images > 0 && frames.size() > static_cast<std::size_t>(spec.max_images)) {
+    frames = frames.subspan(0, spec.max_images);
+  }
+  map.stats.images_examined = static_cast<int>(frames.size());
+  const std::optional<ElevationBand> band =
+      spec.band ? spec.band : BandFromFrames(frames, spec.map_in_world, options_.band_margin_m);
+  if (band) {
+    std::vector<FrameView> views;
+    views.reserve(frames.size());
+    for (const PreprocessedFrame* frame : frames) views.emplace_back(*frame, spec.map_in_world);
+    std::vector<uint8_t> frame_used(views.size(), 0);
+    const std::vector<uint8_t> inside = RasterizePolygon(spec.polygon, grid);
+    for (int row = 0; row < grid.rows; ++row) {
+      for (int col = 0; col < grid.cols; ++col) {
+        const std::size_t index = grid.Index(row, col);
+        if (!inside[index]) continue;
+        const Eigen::Vector2d xy = grid.CellCenter(row, col);
+        double upper_bound = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < views.size(); ++k) {
+          if (!LineMayMeetFrame(views[k].frame(), spec.map_in_world, xy, *band, grid.resolution_m)) {
+            continue;
+          }
+          const CellEvidence evidence = views[k].SearchLine(xy, *band, options_.step_pixels);
+          if (evidence.label == CellLabel::kUnknown) continue;
+          frame_used[k] = 1;
+          if (evidence.label == CellLabel::kOccluded) {
+            upper_bound = std::min(upper_bound, evidence.upper_bound_m);
+            continue;
+          }
+          map.label[index] = static_cast<uint8_t>(CellLabel::kKnown);
+          map.elevation_m[index] = static_cast<float>(evidence.elevation_m);
+          map.stddev_m[index] = static_cast<float>(evidence.stddev_m);
+          break;
+        }
+        if (map.LabelAt(index) != CellLabel::kKnown && std::isfinite(upper_bound)) {
+          map.label[index] = static_cast<uint8_t>(CellLabel::kOccluded);
+          map.upper_bound_m[index] = static_cast<float>(upper_bound);
+        }
+      }
+    }
+    map.stats.subimages_used = static_cast<int>(std::count(frame_used.begin(), frame_used.end(), 1));
+  }
+  map.CountLabels();
+  map.stats.compute_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return map;
+}
+
+}  // namespace locus::core
