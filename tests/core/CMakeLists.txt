@@ -1,1 +1,3 @@
-# Filled in by the engineer who owns this folder.
+locus_add_test(core_scanner_model_test SOURCES scanner_model_round_trip_test.cc LIBS locus_core)
+locus_add_test(core_polygon_test SOURCES polygon_rasterizer_test.cc LIBS locus_core)
+locus_add_test(core_locus_solver_plane_test SOURCES locus_solver_plane_accuracy_test.cc LIBS locus_core)

@@ -1,0 +1,97 @@
+// Pixel -> ray -> point -> pixel is the identity, and counts <-> metres is
+// exact to the quantisation step.
+
+#include <cmath>
+
+#include "core/scanner_model.h"
+#include "gtest/gtest.h"
+
+namespace locus::core {
+namespace {
+
+TEST(ScannerModelRoundTrip, EveryPixelCentreProjectsBackWithin1e6Pixel) {
+  const ScannerModel scanner;
+  double worst = 0.0;
+  for (int r = 0; r < scanner.rows; ++r) {
+    for (int c = 0; c < scanner.cols; ++c) {
+      for (double range_m : {0.5, 4.0, 39.0}) {
+        const Eigen::Vector3d ray = scanner.RayForPixel(r, c);
+        ASSERT_NEAR(ray.norm(), 1.0, 1e-12);
+        const auto pixel = scanner.Project(ray * range_m);
+        ASSERT_TRUE(pixel.has_value());
+        worst = std::max({worst, std::abs(pixel->row - r), std::abs(pixel->col - c)});
+        ASSERT_NEAR(pixel->range_m, range_m, 1e-9);
+      }
+    }
+  }
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST(ScannerModelRoundTrip, SubpixelCoordinatesRoundTrip) {
+  const ScannerModel scanner{.rows = 200, .cols = 300, .azimuth_fov_rad = 0.9, .elevation_fov_rad = 0.7};
+  for (double row = -0.4; row < scanner.rows; row += 7.3) {
+    for (double col = -0.4; col < scanner.cols; col += 11.1) {
+      const auto pixel = scanner.Project(scanner.RayThrough(row, col) * 3.0);
+      ASSERT_TRUE(pixel.has_value());
+      EXPECT_NEAR(pixel->row, row, 1e-6);
+      EXPECT_NEAR(pixel->col, col, 1e-6);
+    }
+  }
+}
+
+TEST(ScannerModelConventions, BoresightAzimuthAndElevationSigns) {
+  const ScannerModel scanner;
+  // The image centre looks along +x.
+  const Eigen::Vector3d centre = scanner.RayThrough(127.5, 127.5);
+  EXPECT_NEAR(centre.x(), 1.0, 1e-12);
+  // Column 0 looks left (+y), row 0 looks up (+z).
+  EXPECT_GT(scanner.RayForPixel(128, 0).y(), 0.0);
+  EXPECT_GT(scanner.RayForPixel(0, 128).z(), 0.0);
+  // Corner rays sit half a pixel inside the 60 degree field of view.
+  const double half_fov = 0.5 * scanner.azimuth_fov_rad;
+  const double half_pixel = 0.5 * scanner.azimuth_fov_rad / scanner.cols;
+  const Eigen::Vector3d left = scanner.RayForPixel(128, 0);
+  EXPECT_NEAR(std::atan2(left.y(), left.x()), half_fov - half_pixel, 1e-12);
+}
+
+TEST(ScannerModelProjection, PointsBehindTheSensorDoNotProject) {
+  const ScannerModel scanner;
+  EXPECT_FALSE(scanner.Project(Eigen::Vector3d(-1.0, 0.0, 0.0)).has_value());
+  EXPECT_FALSE(scanner.Project(Eigen::Vector3d::Zero()).has_value());
+  const auto outside = scanner.Project(Eigen::Vector3d(1.0, 5.0, 0.0));
+  ASSERT_TRUE(outside.has_value());
+  EXPECT_FALSE(scanner.Contains(outside->row, outside->col));
+}
+
+TEST(RangeConversion, CountsToMetresIsExactAndMetresToCountsWithinHalfAStep) {
+  const RangeConversion conversion{.offset_m = 0.25, .scale_m_per_count = 40.0 / 4096.0};
+  for (int counts = 0; counts <= kMaxCounts12Bit; ++counts) {
+    const double metres = conversion.MetresFromCounts(static_cast<uint16_t>(counts));
+    ASSERT_DOUBLE_EQ(metres, 0.25 + counts * 40.0 / 4096.0);
+    ASSERT_EQ(conversion.CountsFromMetres(metres), counts);
+  }
+  for (double range_m = 0.25; range_m < 40.2; range_m += 0.0037) {
+    const uint16_t counts = conversion.CountsFromMetres(range_m);
+    ASSERT_LE(std::abs(conversion.MetresFromCounts(counts) - range_m),
+              0.5 * conversion.scale_m_per_count + 1e-12);
+  }
+}
+
+TEST(RangeConversion, OutOfRangeMetresClampTo12Bits) {
+  const RangeConversion conversion;
+  EXPECT_EQ(conversion.CountsFromMetres(-3.0), 0);
+  EXPECT_EQ(conversion.CountsFromMetres(1000.0), kMaxCounts12Bit);
+}
+
+TEST(RangeConversion, ValidationNamesTheField) {
+  RangeConversion conversion;
+  conversion.scale_m_per_count = 0.0;
+  EXPECT_NE(conversion.Validate().message().find("scale_m_per_count"), std::string::npos);
+  conversion = RangeConversion{};
+  conversion.ambiguity_interval_m = std::nan("");
+  EXPECT_NE(conversion.Validate().message().find("ambiguity_interval_m"), std::string::npos);
+  EXPECT_TRUE(RangeConversion{}.Validate().ok());
+}
+
+}  // namespace
+}  // namespace locus::core
