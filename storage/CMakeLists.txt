@@ -1,1 +1,10 @@
-# Filled in by the engineer who owns this folder.
+# FrameStore back ends: in-memory (tests) and embedded RocksDB (the default).
+add_library(locus_storage STATIC
+  frame_store.cc
+  memory_frame_store.cc
+  rocksdb_frame_store.cc
+  internal/record_format.cc)
+target_include_directories(locus_storage PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(locus_storage
+  PUBLIC locus_core locus_proto absl::status absl::statusor
+  PRIVATE RocksDB::rocksdb absl::strings Threads::Threads)

@@ -1,1 +1,10 @@
-# Filled in by the engineer who owns this folder.
+# Wire <-> core conversions.
+locus_add_test(proto_frame_conversion_test
+  SOURCES frame_conversion_test.cc
+  LIBS locus_proto)
+locus_add_test(proto_map_request_conversion_test
+  SOURCES map_request_conversion_test.cc
+  LIBS locus_proto)
+locus_add_test(proto_elevation_map_conversion_test
+  SOURCES elevation_map_conversion_test.cc
+  LIBS locus_proto)
