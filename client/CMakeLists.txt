@@ -1,1 +1,18 @@
-# Filled in by the engineer who owns this folder.
+# The C++ client library and the programs its users run.
+add_library(locus_client STATIC
+  command_line.cc
+  frame_uploader.cc
+  map_rendering.cc
+  map_request_builder.cc
+  status_conversion.cc
+  terrain_map_client.cc)
+target_link_libraries(locus_client
+  PUBLIC locus_proto locus_core gRPC::grpc++ opencv_core opencv_imgproc
+         absl::status absl::statusor absl::strings absl::str_format absl::time
+         absl::flags absl::flags_reflection Threads::Threads
+  PRIVATE opencv_imgcodecs)
+
+add_executable(locus-console main_console.cc)
+target_link_libraries(locus-console PRIVATE locus_client absl::flags absl::flags_parse
+                                            absl::flags_usage)
+install(TARGETS locus-console RUNTIME DESTINATION bin)

@@ -1,1 +1,14 @@
-# Filled in by the engineer who owns this folder.
+# The Perception Imaging Manager program: frames from a source, streamed to
+# the server with acks and retries.
+add_library(locus_bridge_lib STATIC
+  frame_delivery.cc
+  sim_frame_source.cc)
+target_include_directories(locus_bridge_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(locus_bridge_lib PUBLIC
+  locus_client locus_sim locus_proto locus_core gRPC::grpc++
+  absl::status absl::statusor absl::strings absl::time)
+
+add_executable(locus-bridge main.cc)
+target_link_libraries(locus-bridge PRIVATE locus_bridge_lib absl::flags absl::flags_parse
+                                           absl::flags_usage)
+install(TARGETS locus-bridge RUNTIME DESTINATION bin)

@@ -1,0 +1,98 @@
+#include "client/map_request_builder.h"
+
+#include <cmath>
+#include <utility>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/string_view.h"
+
+namespace locus::client {
+namespace {
+
+// Debian's Abseil keeps its own string_view.
+absl::string_view Sv(std::string_view s) { return absl::string_view(s.data(), s.size()); }
+
+constexpr char kPolygonSyntax[] = "expected \"x1,y1;x2,y2;...\" in metres";
+
+absl::Status PolygonError(std::string_view what) {
+  return absl::InvalidArgumentError(absl::StrCat("--polygon: ", Sv(what), "; ", kPolygonSyntax));
+}
+
+// Strict: the whole (trimmed) text must be a finite number.
+bool ParseCoordinate(absl::string_view text, double* value) {
+  text = absl::StripAsciiWhitespace(text);
+  if (text.empty()) return false;
+  return absl::SimpleAtod(text, value) && std::isfinite(*value);
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<v1::Point2>> ParsePolygonFlag(std::string_view text) {
+  absl::string_view rest = absl::StripAsciiWhitespace(Sv(text));
+  if (rest.empty()) return PolygonError("empty");
+  if (absl::EndsWith(rest, ";")) rest.remove_suffix(1);
+  std::vector<v1::Point2> vertices;
+  int index = 0;
+  for (absl::string_view vertex : absl::StrSplit(rest, ';')) {
+    ++index;
+    const std::vector<absl::string_view> xy = absl::StrSplit(vertex, ',');
+    if (xy.size() != 2) {
+      return PolygonError(absl::StrCat("vertex ", index, " \"", vertex, "\" is not \"x,y\""));
+    }
+    double x = 0.0;
+    double y = 0.0;
+    if (!ParseCoordinate(xy[0], &x)) {
+      return PolygonError(
+          absl::StrCat("vertex ", index, " \"", vertex, "\": x is not a finite number"));
+    }
+    if (!ParseCoordinate(xy[1], &y)) {
+      return PolygonError(
+          absl::StrCat("vertex ", index, " \"", vertex, "\": y is not a finite number"));
+    }
+    v1::Point2& point = vertices.emplace_back();
+    point.set_x_m(x);
+    point.set_y_m(y);
+  }
+  return vertices;
+}
+
+absl::StatusOr<v1::ReferenceFrame> ParseFrameFlag(std::string_view text) {
+  const std::string lower =
+      absl::AsciiStrToLower(absl::StripAsciiWhitespace(Sv(text)));
+  if (lower == "world") return v1::REFERENCE_FRAME_WORLD;
+  if (lower == "body") return v1::REFERENCE_FRAME_BODY_CURRENT;
+  return absl::InvalidArgumentError(
+      absl::StrCat("--frame: \"", Sv(text), "\" is not one of world, body"));
+}
+
+absl::StatusOr<v1::MapRequest> BuildMapRequest(const MapRequestFlags& flags) {
+  v1::MapRequest request;
+  absl::StatusOr<std::vector<v1::Point2>> polygon = ParsePolygonFlag(flags.polygon);
+  if (!polygon.ok()) return polygon.status();
+  for (v1::Point2& vertex : *polygon) *request.add_polygon() = std::move(vertex);
+
+  absl::StatusOr<v1::ReferenceFrame> frame = ParseFrameFlag(flags.frame);
+  if (!frame.ok()) return frame.status();
+  request.set_reference_frame(*frame);
+
+  if (!std::isfinite(flags.resolution_m) || flags.resolution_m <= 0.0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--resolution: must be a finite number of metres > 0, got ", flags.resolution_m));
+  }
+  request.set_resolution_m(flags.resolution_m);
+
+  if (flags.max_images < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--max-images: must be >= 0 (0: no cap), got ", flags.max_images));
+  }
+  request.set_max_images(static_cast<uint32_t>(flags.max_images));
+  request.set_policy(v1::MAP_POLICY_NEWEST);
+  request.set_source_id(flags.source_id);
+  return request;
+}
+
+}  // namespace locus::client

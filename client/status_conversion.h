@@ -1,0 +1,26 @@
+#ifndef LOCUS_CLIENT_STATUS_CONVERSION_H_
+#define LOCUS_CLIENT_STATUS_CONVERSION_H_
+
+// The one client-side place that converts grpc::Status to absl::Status.
+// gRPC's and Abseil's canonical codes have the same numeric values, so the
+// conversion keeps the code and the message; gRPC's error details (a
+// serialised google.rpc.Status, unused by Locus) are dropped.
+
+#include <string_view>
+
+#include "absl/status/status.h"
+#include "grpcpp/support/status.h"
+
+namespace locus::client {
+
+// Same code, same message. An out-of-range code becomes UNKNOWN with the
+// original code named in the message.
+absl::Status FromGrpcStatus(const grpc::Status& status);
+
+// Like FromGrpcStatus, with `context` (e.g. "GetElevationMap") prefixed to a
+// non-OK message: "GetElevationMap: <message>". The code is unchanged.
+absl::Status FromGrpcStatus(const grpc::Status& status, std::string_view context);
+
+}  // namespace locus::client
+
+#endif  // LOCUS_CLIENT_STATUS_CONVERSION_H_

@@ -1,0 +1,92 @@
+#include "client/terrain_map_client.h"
+
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "client/status_conversion.h"
+#include "grpc/grpc.h"
+#include "grpcpp/client_context.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
+#include "grpcpp/support/channel_arguments.h"
+#include "proto/conversions.h"
+
+namespace locus::client {
+namespace {
+
+void SetDeadline(grpc::ClientContext& context, absl::Duration deadline) {
+  context.set_deadline(absl::ToChronoTime(absl::Now() + deadline));
+}
+
+}  // namespace
+
+TerrainMapClient::TerrainMapClient(std::shared_ptr<grpc::Channel> channel, ClientOptions options)
+    : channel_(std::move(channel)),
+      stub_(v1::TerrainMapService::NewStub(channel_)),
+      options_(options) {}
+
+absl::StatusOr<std::unique_ptr<TerrainMapClient>> TerrainMapClient::Connect(
+    std::string address, ClientOptions options) {
+  if (address.empty()) return absl::InvalidArgumentError("address: empty");
+  if (options.max_receive_message_bytes <= 0 || options.max_send_message_bytes <= 0) {
+    return absl::InvalidArgumentError("max_receive/send_message_bytes: must be > 0");
+  }
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(options.max_receive_message_bytes);
+  args.SetMaxSendMessageSize(options.max_send_message_bytes);
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS,
+              static_cast<int>(absl::ToInt64Milliseconds(options.initial_reconnect_backoff)));
+  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS,
+              static_cast<int>(absl::ToInt64Milliseconds(options.initial_reconnect_backoff)));
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS,
+              static_cast<int>(absl::ToInt64Milliseconds(options.max_reconnect_backoff)));
+  std::shared_ptr<grpc::Channel> channel =
+      grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  if (channel == nullptr) {
+    return absl::InvalidArgumentError(absl::StrCat("address: cannot create a channel to ", address));
+  }
+  auto client = std::make_unique<TerrainMapClient>(std::move(channel), options);
+  client->target_ = std::move(address);
+  return client;
+}
+
+absl::Status TerrainMapClient::WaitForReady(absl::Duration timeout) {
+  if (channel_->WaitForConnected(absl::ToChronoTime(absl::Now() + timeout))) {
+    return absl::OkStatus();
+  }
+  return absl::DeadlineExceededError(absl::StrCat("server at ", target_, " not ready within ",
+                                                  absl::FormatDuration(timeout)));
+}
+
+absl::StatusOr<ElevationMapReply> TerrainMapClient::GetElevationMap(const v1::MapRequest& request,
+                                                                    absl::Duration deadline) {
+  grpc::ClientContext context;
+  SetDeadline(context, deadline);
+  v1::ElevationMap reply;
+  const grpc::Status status = stub_->GetElevationMap(&context, request, &reply);
+  if (!status.ok()) return FromGrpcStatus(status, "GetElevationMap");
+  absl::StatusOr<core::ElevationMap> map = proto::ElevationMapFromProto(reply);
+  if (!map.ok()) {
+    return absl::InternalError(
+        absl::StrCat("GetElevationMap: the server's reply does not decode: ", map.status().message()));
+  }
+  ElevationMapReply out;
+  out.map = *std::move(map);
+  out.reference_frame = reply.reference_frame();
+  return out;
+}
+
+absl::StatusOr<v1::Stats> TerrainMapClient::GetStats() {
+  return GetStats(options_.default_deadline);
+}
+
+absl::StatusOr<v1::Stats> TerrainMapClient::GetStats(absl::Duration deadline) {
+  grpc::ClientContext context;
+  SetDeadline(context, deadline);
+  v1::Stats reply;
+  const grpc::Status status = stub_->GetStats(&context, v1::StatsRequest(), &reply);
+  if (!status.ok()) return FromGrpcStatus(status, "GetStats");
+  return reply;
+}
+
+}  // namespace locus::client

@@ -1,0 +1,96 @@
+#ifndef LOCUS_CLIENT_TERRAIN_MAP_CLIENT_H_
+#define LOCUS_CLIENT_TERRAIN_MAP_CLIENT_H_
+
+// A blocking C++ client of locus.v1.TerrainMapService that speaks core
+// types. Thread-safe: one client (and its channel) can serve many threads.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "core/elevation_map.h"
+#include "grpcpp/channel.h"
+#include "locus/v1/elevation_map.pb.h"
+#include "locus/v1/terrain_map_service.grpc.pb.h"
+#include "locus/v1/terrain_map_service.pb.h"
+
+namespace locus::client {
+
+// gRPC's default receive limit is 4 MiB, far below a large map or frame.
+// Receive: the solver's cap of 16 M cells at 13 bytes per cell is 208 MB.
+inline constexpr int kDefaultMaxReceiveMessageBytes = 256 * 1024 * 1024;
+// Send: the largest frame (4096 x 4096 pixels, two uint16 layers) is 64 MiB
+// plus its tags.
+inline constexpr int kDefaultMaxSendMessageBytes = 128 * 1024 * 1024;
+
+struct ClientOptions {
+  int max_receive_message_bytes = kDefaultMaxReceiveMessageBytes;
+  int max_send_message_bytes = kDefaultMaxSendMessageBytes;
+  // Deadline of the unary calls that take none as an argument (GetStats).
+  absl::Duration default_deadline = absl::Seconds(10);
+  // Reconnection backoff of a Connect()ed channel: a robot's server that
+  // restarts is found again within about max_reconnect_backoff.
+  absl::Duration initial_reconnect_backoff = absl::Milliseconds(200);
+  absl::Duration max_reconnect_backoff = absl::Seconds(2);
+};
+
+// A decoded elevation map with the frame it is expressed in.
+// map.stats carries the server's MapStatistics.
+struct ElevationMapReply {
+  core::ElevationMap map;
+  v1::ReferenceFrame reference_frame = v1::REFERENCE_FRAME_UNSPECIFIED;
+};
+
+class TerrainMapClient {
+ public:
+  // Uses `channel` as given (e.g. grpc::Server::InProcessChannel in tests);
+  // message size limits are the channel's. `channel` must not be null.
+  explicit TerrainMapClient(std::shared_ptr<grpc::Channel> channel, ClientOptions options = {});
+
+  // Creates an insecure channel to `address` ("host:port", "unix:/path")
+  // with the options' message size limits. Does not wait for the server:
+  // call WaitForReady. INVALID_ARGUMENT naming `address` when it is empty
+  // or the limits are not positive.
+  static absl::StatusOr<std::unique_ptr<TerrainMapClient>> Connect(std::string address,
+                                                                   ClientOptions options = {});
+
+  TerrainMapClient(const TerrainMapClient&) = delete;
+  TerrainMapClient& operator=(const TerrainMapClient&) = delete;
+
+  // Waits up to `timeout` for the channel to connect. OK when it is READY,
+  // DEADLINE_EXCEEDED (naming the target) when it is not.
+  absl::Status WaitForReady(absl::Duration timeout);
+
+  // Builds an elevation map. `deadline` bounds the whole call (solver time
+  // and transfer). Returns the server's status on failure (INVALID_ARGUMENT
+  // naming the request field, FAILED_PRECONDITION, RESOURCE_EXHAUSTED,
+  // DEADLINE_EXCEEDED, UNAVAILABLE, ...), with "GetElevationMap: "
+  // prefixed to the message; INTERNAL when the reply does not decode.
+  absl::StatusOr<ElevationMapReply> GetElevationMap(const v1::MapRequest& request,
+                                                    absl::Duration deadline);
+
+  // The server's counters (the paper's Table 1).
+  absl::StatusOr<v1::Stats> GetStats();
+  absl::StatusOr<v1::Stats> GetStats(absl::Duration deadline);
+
+  // The channel and stub, for calls this class does not wrap (e.g.
+  // StreamFrames, see FrameUploader).
+  const std::shared_ptr<grpc::Channel>& channel() const { return channel_; }
+  v1::TerrainMapService::Stub& stub() { return *stub_; }
+  const ClientOptions& options() const { return options_; }
+  // The address given to Connect, or "(channel)" for an injected channel.
+  const std::string& target() const { return target_; }
+
+ private:
+  std::shared_ptr<grpc::Channel> channel_;
+  std::string target_ = "(channel)";
+  std::unique_ptr<v1::TerrainMapService::Stub> stub_;
+  ClientOptions options_;
+};
+
+}  // namespace locus::client
+
+#endif  // LOCUS_CLIENT_TERRAIN_MAP_CLIENT_H_

@@ -1,0 +1,113 @@
+#ifndef LOCUS_SENSOR_BRIDGE_BRIDGE_FRAME_DELIVERY_H_
+#define LOCUS_SENSOR_BRIDGE_BRIDGE_FRAME_DELIVERY_H_
+
+// Delivery of frames to the server with retries: one frame in flight over
+// a FrameUploader; when the stream fails, a new one is opened after a
+// backoff and the unacked frame is sent again (the server is idempotent: a
+// frame that was stored before the failure is acked duplicate = true). A
+// frame counts as delivered only when it is acked OK.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "client/frame_uploader.h"
+#include "core/range_frame.h"
+#include "grpcpp/channel.h"
+#include "locus/v1/frame.pb.h"
+#include "sensor_bridge/bridge/frame_source.h"
+
+namespace locus::bridge {
+
+struct DeliveryOptions {
+  // Tries per frame, the first included, for stream failures and transient
+  // refusals. >= 1.
+  int max_attempts = 5;
+  // Wait before the n-th retry: initial_backoff * 2^(n-1), at most max_backoff.
+  absl::Duration initial_backoff = absl::Milliseconds(250);
+  absl::Duration max_backoff = absl::Seconds(4);
+  client::UploaderOptions uploader;
+};
+
+// Codes worth another try. A stream that ended with one of these is
+// reopened: UNAVAILABLE, DEADLINE_EXCEEDED, ABORTED, CANCELLED,
+// RESOURCE_EXHAUSTED, INTERNAL, UNKNOWN.
+bool IsRetryableStreamError(const absl::Status& status);
+// An ack refusing a frame with one of these is retried on the same stream
+// (the server pushes back or its store is briefly unavailable):
+// UNAVAILABLE, RESOURCE_EXHAUSTED, ABORTED, DEADLINE_EXCEEDED. Any other
+// refusal (INVALID_ARGUMENT naming the field, ...) is final.
+bool IsRetryableRefusal(const absl::Status& status);
+
+// Not thread-safe.
+class FrameDeliverer {
+ public:
+  // INVALID_ARGUMENT for a null channel or bad options.
+  static absl::StatusOr<std::unique_ptr<FrameDeliverer>> Create(
+      std::shared_ptr<grpc::Channel> channel, DeliveryOptions options = {});
+
+  // OK: the frame's OK ack (duplicate tells whether it was stored before).
+  // Otherwise the final refusal (the ack's status) or the last stream
+  // error once max_attempts are spent or the error is not retryable.
+  absl::StatusOr<v1::FrameAck> Deliver(const core::RangeFrame& frame);
+  absl::StatusOr<v1::FrameAck> Deliver(const v1::Frame& frame);
+
+  // Closes the current stream, if any, and returns its final status.
+  absl::Status Close();
+
+  int64_t retries() const { return retries_; }          // every extra try
+  int64_t streams_opened() const { return streams_opened_; }
+  // Tries spent on the last Deliver (1 when it went through at once).
+  int last_attempts() const { return last_attempts_; }
+  // The last Deliver failed because the server refused the frame (its ack
+  // said so); the stream is still usable. False after a stream failure.
+  bool last_refused() const { return last_refused_; }
+
+ private:
+  FrameDeliverer(std::shared_ptr<grpc::Channel> channel, DeliveryOptions options);
+  absl::Duration Backoff(int retry) const;
+
+  std::shared_ptr<grpc::Channel> channel_;
+  DeliveryOptions options_;
+  std::unique_ptr<client::FrameUploader> uploader_;
+  int64_t retries_ = 0;
+  int64_t streams_opened_ = 0;
+  int last_attempts_ = 0;
+  bool last_refused_ = false;
+};
+
+// What happened to one frame.
+struct FrameOutcome {
+  std::string source_id;
+  uint64_t frame_id = 0;
+  absl::StatusOr<v1::FrameAck> result;
+  int attempts = 0;
+};
+
+struct DeliverySummary {
+  int64_t frames = 0;      // taken from the source
+  int64_t acked = 0;       // acked OK, duplicates included
+  int64_t duplicates = 0;  // acked OK with duplicate = true
+  int64_t refused = 0;     // refused for good by the server
+  int64_t retries = 0;
+  // Why delivery stopped early: the source failed, or a frame could not be
+  // delivered after its retries. OK when every frame was tried.
+  absl::Status stopped;
+
+  // Every frame taken from the source was acked OK.
+  bool all_delivered() const { return stopped.ok() && acked == frames; }
+};
+
+// Takes every frame of `source` and delivers it, calling `on_frame` (may be
+// empty) after each one. A refused frame is counted and the next follows;
+// a stream that cannot be restored, or a source error, stops the run.
+DeliverySummary DeliverAll(FrameSource& source, FrameDeliverer& deliverer,
+                           const std::function<void(const FrameOutcome&)>& on_frame);
+
+}  // namespace locus::bridge
+
+#endif  // LOCUS_SENSOR_BRIDGE_BRIDGE_FRAME_DELIVERY_H_

@@ -1,0 +1,179 @@
+// locus-bridge: the Perception Imaging Manager. Takes tagged frames from a
+// source and streams them to the server, waiting for each frame's ack.
+//
+//   locus-bridge --server ADDR --source sim --scenario obstacle-course|field
+//       --steps N [--noise-m S] [--seed K] [--source-id ID]
+//
+// Exit codes: 0 every frame acked OK, 1 a frame was not (refused, or the
+// server unreachable), 2 bad usage.
+
+#include <cmath>
+#include <cstdint>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/flags/usage_config.h"
+#include "absl/status/status.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/time/time.h"
+#include "client/command_line.h"
+#include "client/terrain_map_client.h"
+#include "sensor_bridge/bridge/frame_delivery.h"
+#include "sensor_bridge/bridge/frame_source.h"
+#include "sensor_bridge/bridge/sim_frame_source.h"
+#include "sensor_bridge/sim/terrains.h"
+
+ABSL_FLAG(std::string, server, "", "Server address, host:port (required)");
+ABSL_FLAG(std::string, source, "sim", "Frame source: sim (log: not yet supported)");
+ABSL_FLAG(std::string, scenario, "", "Simulated terrain: obstacle-course | field (required for sim)");
+ABSL_FLAG(int32_t, steps, 0, "Frames to send, one per body move, >= 1 (required for sim)");
+ABSL_FLAG(double, noise_m, 0.0, "Simulated range noise, one sigma, metres, >= 0");
+ABSL_FLAG(uint64_t, seed, 1, "Seed of the simulated terrain and noise");
+ABSL_FLAG(std::string, source_id, "", "Tag frames with this source id; empty: the source's own");
+ABSL_FLAG(double, connect_timeout_s, 10.0, "Wait at most this long for the server, seconds");
+ABSL_FLAG(double, ack_timeout_s, 30.0, "Wait at most this long for one frame's ack, seconds");
+ABSL_FLAG(int32_t, max_attempts, 5, "Tries per frame when the stream fails, >= 1");
+
+namespace locus::bridge {
+namespace {
+
+constexpr char kUsage[] =
+    "locus-bridge --server ADDR --source sim --scenario obstacle-course|field --steps N "
+    "[--noise-m S] [--seed K] [--source-id ID]";
+
+int UsageError(const std::string& message) {
+  std::cerr << "locus-bridge: " << message << "\nusage: " << kUsage << "\n";
+  return client::kExitUsage;
+}
+
+int Failure(const std::string& message) {
+  std::cerr << "locus-bridge: " << message << "\n";
+  return client::kExitFailure;
+}
+
+std::string StatusText(const absl::Status& status) {
+  return absl::StrCat(absl::StatusCodeToString(status.code()), ": ", status.message());
+}
+
+absl::StatusOr<absl::Duration> Seconds(double seconds, const char* flag) {
+  if (!std::isfinite(seconds) || seconds <= 0.0) {
+    return absl::InvalidArgumentError(absl::StrCat("--", flag, ": must be > 0, got ", seconds));
+  }
+  return absl::Seconds(seconds);
+}
+
+// The source the flags name; INVALID_ARGUMENT naming the flag otherwise.
+absl::StatusOr<std::unique_ptr<FrameSource>> MakeSource() {
+  const std::string source = absl::GetFlag(FLAGS_source);
+  if (source == "log") {
+    return absl::UnimplementedError("--source log: not yet supported (use --source sim)");
+  }
+  if (source != "sim") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--source: \"", source, "\" is not one of sim, log"));
+  }
+  const std::string scenario_name = absl::GetFlag(FLAGS_scenario);
+  if (scenario_name.empty()) {
+    return absl::InvalidArgumentError("--scenario: required (obstacle-course or field)");
+  }
+  absl::StatusOr<sim::Scenario> scenario = sim::ParseScenario(scenario_name);
+  if (!scenario.ok()) return scenario.status();
+  SimSourceOptions options;
+  options.scenario = *scenario;
+  options.steps = absl::GetFlag(FLAGS_steps);
+  if (options.steps < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--steps: required, >= 1, got ", options.steps));
+  }
+  options.noise_sigma_m = absl::GetFlag(FLAGS_noise_m);
+  options.seed = absl::GetFlag(FLAGS_seed);
+  options.source_id = absl::GetFlag(FLAGS_source_id);
+  absl::StatusOr<std::unique_ptr<SimFrameSource>> sim_source = SimFrameSource::Create(options);
+  if (!sim_source.ok()) return sim_source.status();
+  return std::unique_ptr<FrameSource>(*std::move(sim_source));
+}
+
+int Run() {
+  const std::string server = absl::GetFlag(FLAGS_server);
+  if (server.empty()) return UsageError("--server: required");
+  absl::StatusOr<absl::Duration> connect_timeout =
+      Seconds(absl::GetFlag(FLAGS_connect_timeout_s), "connect-timeout-s");
+  if (!connect_timeout.ok()) return UsageError(std::string(connect_timeout.status().message()));
+  absl::StatusOr<absl::Duration> ack_timeout =
+      Seconds(absl::GetFlag(FLAGS_ack_timeout_s), "ack-timeout-s");
+  if (!ack_timeout.ok()) return UsageError(std::string(ack_timeout.status().message()));
+  DeliveryOptions delivery;
+  delivery.max_attempts = absl::GetFlag(FLAGS_max_attempts);
+  delivery.uploader.ack_timeout = *ack_timeout;
+  if (delivery.max_attempts < 1) {
+    return UsageError(absl::StrCat("--max-attempts: must be >= 1, got ", delivery.max_attempts));
+  }
+
+  absl::StatusOr<std::unique_ptr<FrameSource>> source = MakeSource();
+  if (!source.ok()) return UsageError(std::string(source.status().message()));
+
+  absl::StatusOr<std::unique_ptr<client::TerrainMapClient>> client =
+      client::TerrainMapClient::Connect(server);
+  if (!client.ok()) return UsageError(absl::StrCat("--server: ", client.status().message()));
+  if (absl::Status ready = (*client)->WaitForReady(*connect_timeout); !ready.ok()) {
+    return Failure(StatusText(ready));
+  }
+  absl::StatusOr<std::unique_ptr<FrameDeliverer>> deliverer =
+      FrameDeliverer::Create((*client)->channel(), delivery);
+  if (!deliverer.ok()) return Failure(StatusText(deliverer.status()));
+
+  const DeliverySummary summary =
+      DeliverAll(**source, **deliverer, [](const FrameOutcome& outcome) {
+        if (outcome.result.ok()) {
+          std::cout << absl::StrFormat("frame %s/%d acked duplicate=%s attempts=%d\n",
+                                       outcome.source_id, outcome.frame_id,
+                                       outcome.result->duplicate() ? "true" : "false",
+                                       outcome.attempts);
+        } else {
+          std::cout << absl::StrFormat("frame %s/%d NOT acked: %s\n", outcome.source_id,
+                                       outcome.frame_id, StatusText(outcome.result.status()));
+        }
+        std::cout.flush();
+      });
+  const absl::Status closed = (*deliverer)->Close();
+  std::cout << absl::StrFormat(
+      "summary: %d frames, %d acked (%d duplicates), %d refused, %d retries, %d streams\n",
+      summary.frames, summary.acked, summary.duplicates, summary.refused, summary.retries,
+      (*deliverer)->streams_opened());
+  if (!summary.stopped.ok()) return Failure(absl::StrCat("stopped: ", StatusText(summary.stopped)));
+  if (!summary.all_delivered()) {
+    return Failure(absl::StrCat(summary.frames - summary.acked, " frame(s) not acked OK"));
+  }
+  if (!closed.ok()) return Failure(absl::StrCat("closing the stream: ", StatusText(closed)));
+  return client::kExitOk;
+}
+
+int Main(int argc, char** argv) {
+  absl::SetProgramUsageMessage(kUsage);
+  absl::FlagsUsageConfig usage_config;
+  usage_config.contains_help_flags = [](absl::string_view path) {
+    return absl::EndsWith(path, "sensor_bridge/bridge/main.cc");
+  };
+  usage_config.contains_helpshort_flags = usage_config.contains_help_flags;
+  absl::SetFlagsUsageConfig(usage_config);
+  absl::StatusOr<client::CommandLine> command_line = client::CommandLine::Prepare(argc, argv);
+  if (!command_line.ok()) return UsageError(std::string(command_line.status().message()));
+  const std::vector<char*> positional =
+      absl::ParseCommandLine(command_line->argc(), command_line->argv());
+  if (positional.size() > 1) {
+    return UsageError(absl::StrCat("unexpected argument \"", positional[1], "\""));
+  }
+  return Run();
+}
+
+}  // namespace
+}  // namespace locus::bridge
+
+int main(int argc, char** argv) { return locus::bridge::Main(argc, argv); }

@@ -1,0 +1,41 @@
+#include "sensor_bridge/bridge/sim_frame_source.h"
+
+#include <cmath>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+
+namespace locus::bridge {
+
+absl::StatusOr<std::unique_ptr<SimFrameSource>> SimFrameSource::Create(
+    const SimSourceOptions& options) {
+  if (options.steps < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("--steps: must be >= 0, got ", options.steps));
+  }
+  if (!std::isfinite(options.noise_sigma_m) || options.noise_sigma_m < 0.0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--noise-m: must be finite and >= 0, got ", options.noise_sigma_m));
+  }
+  return std::unique_ptr<SimFrameSource>(new SimFrameSource(options));
+}
+
+std::string DefaultSimSourceId(sim::Scenario scenario, uint64_t seed) {
+  const std::string_view name = sim::ScenarioName(scenario);
+  return absl::StrCat("sim-", absl::string_view(name.data(), name.size()), "-s", seed);
+}
+
+SimFrameSource::SimFrameSource(const SimSourceOptions& options)
+    : options_(options),
+      walk_(sim::MakeScenarioWalk(
+          options.scenario, options.noise_sigma_m, options.seed,
+          options.source_id.empty() ? DefaultSimSourceId(options.scenario, options.seed)
+                                    : options.source_id)) {}
+
+absl::StatusOr<std::optional<core::RangeFrame>> SimFrameSource::Next() {
+  if (produced_ >= options_.steps) return std::nullopt;
+  core::RangeFrame frame = walk_.NextFrame();
+  ++produced_;
+  return std::optional<core::RangeFrame>(std::move(frame));
+}
+
+}  // namespace locus::bridge

@@ -1,0 +1,51 @@
+#ifndef LOCUS_SENSOR_BRIDGE_BRIDGE_SIM_FRAME_SOURCE_H_
+#define LOCUS_SENSOR_BRIDGE_BRIDGE_SIM_FRAME_SOURCE_H_
+
+// Synthetic images: the simulator's walk over a terrain with known truth.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "core/range_frame.h"
+#include "sensor_bridge/bridge/frame_source.h"
+#include "sensor_bridge/sim/terrains.h"
+#include "sensor_bridge/sim/walk.h"
+
+namespace locus::bridge {
+
+struct SimSourceOptions {
+  sim::Scenario scenario = sim::Scenario::kObstacleCourse;
+  int steps = 10;              // frames to produce, one per body move
+  double noise_sigma_m = 0.0;  // range noise, one sigma, metres
+  uint64_t seed = 1;           // terrain and noise; the run is a function of it
+  // Empty: DefaultSimSourceId(scenario, seed), so that runs over different
+  // terrains never share (source_id, frame_id) keys.
+  std::string source_id;
+};
+
+// "sim-<scenario>-s<seed>", e.g. "sim-obstacle-course-s1".
+std::string DefaultSimSourceId(sim::Scenario scenario, uint64_t seed);
+
+class SimFrameSource : public FrameSource {
+ public:
+  // INVALID_ARGUMENT naming --steps / --noise-m for steps < 0 or a noise
+  // that is not finite and >= 0.
+  static absl::StatusOr<std::unique_ptr<SimFrameSource>> Create(const SimSourceOptions& options);
+
+  // One frame per step (frame_id 1, 2, ...), then nullopt.
+  absl::StatusOr<std::optional<core::RangeFrame>> Next() override;
+
+ private:
+  explicit SimFrameSource(const SimSourceOptions& options);
+
+  SimSourceOptions options_;
+  sim::SimulatedWalk walk_;
+  int produced_ = 0;
+};
+
+}  // namespace locus::bridge
+
+#endif  // LOCUS_SENSOR_BRIDGE_BRIDGE_SIM_FRAME_SOURCE_H_
