@@ -33,7 +33,7 @@ TEST_P(LocusSolverPlaneAccuracy, EveryKnownCellWithin1cmOfTruth) {
   // A 3 m x 3 m patch 2-5 m ahead of the body, at 2.5 cm.
   MapSpec spec;
   const Eigen::Rotation2Dd yaw(param.body_yaw_rad);
-  for (const Eigen::Vector2d corner : {Eigen::Vector2d(2, -1.5), Eigen::Vector2d(5, -1.5),
+  for (const Eigen::Vector2d& corner : {Eigen::Vector2d(2, -1.5), Eigen::Vector2d(5, -1.5),
                                        Eigen::Vector2d(5, 1.5), Eigen::Vector2d(2, 1.5)}) {
     spec.polygon.vertices_m.push_back(yaw * corner);
   }
@@ -99,9 +99,13 @@ TEST(LocusSolverLabels, CellsOutsideThePolygonOrTheFieldOfViewAreUnknown) {
       const Eigen::Vector2d xy = map->grid.CellCenter(r, c);
       const auto label = map->LabelAt(map->grid.Index(r, c));
       // Behind the body (x < 0) is outside the field of view.
-      if (xy.x() < 0.0) EXPECT_EQ(label, CellLabel::kUnknown) << xy.transpose();
+      if (xy.x() < 0.0) {
+        EXPECT_EQ(label, CellLabel::kUnknown) << xy.transpose();
+      }
       // Above the triangle's hypotenuse is outside the polygon.
-      if (xy.y() > -1.0 + (xy.x() + 4.0) / 4.0 + 0.1) EXPECT_EQ(label, CellLabel::kUnknown);
+      if (xy.y() > -1.0 + (xy.x() + 4.0) / 4.0 + 0.1) {
+        EXPECT_EQ(label, CellLabel::kUnknown);
+      }
     }
   }
   EXPECT_GT(map->stats.cells_known, 0);
@@ -124,7 +128,9 @@ TEST(LocusSolverFrames, NewestFrameDecidesAndMaxImagesCapsTheSearch) {
   ASSERT_THAT(map, IsOk());
   ASSERT_GT(map->stats.cells_known, 0);
   for (std::size_t i = 0; i < map->grid.size(); ++i) {
-    if (map->LabelAt(i) == CellLabel::kKnown) ASSERT_NEAR(map->elevation_m[i], 0.2, 0.01);
+    if (map->LabelAt(i) == CellLabel::kKnown) {
+      ASSERT_NEAR(map->elevation_m[i], 0.2, 0.01);
+    }
   }
   EXPECT_EQ(map->stats.images_examined, 2);
   EXPECT_EQ(map->stats.subimages_used, 1);
@@ -135,7 +141,9 @@ TEST(LocusSolverFrames, NewestFrameDecidesAndMaxImagesCapsTheSearch) {
   ASSERT_THAT(capped, IsOk());
   EXPECT_EQ(capped->stats.images_examined, 1);
   for (std::size_t i = 0; i < capped->grid.size(); ++i) {
-    if (capped->LabelAt(i) == CellLabel::kKnown) ASSERT_NEAR(capped->elevation_m[i], 0.0, 0.01);
+    if (capped->LabelAt(i) == CellLabel::kKnown) {
+      ASSERT_NEAR(capped->elevation_m[i], 0.0, 0.01);
+    }
   }
 }
 
