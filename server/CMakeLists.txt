@@ -1,1 +1,19 @@
-# Filled in by the engineer who owns this folder.
+# locus-server: the gRPC layer around the core (Image Queue Manager, Local
+# Terrain Mapper), the frame store, health and reflection.
+add_library(locus_server_lib STATIC
+  image_queue.cc
+  internal/frame_stream_reactor.cc
+  locus_server.cc
+  status_conversion.cc
+  terrain_map_service.cc
+  worker_pool.cc)
+target_include_directories(locus_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(locus_server_lib PUBLIC
+  locus_proto locus_storage locus_core
+  gRPC::grpc++ gRPC::grpc++_reflection
+  absl::status absl::statusor absl::strings absl::synchronization absl::time
+  Threads::Threads)
+
+add_executable(locus-server main.cc)
+target_link_libraries(locus-server PRIVATE
+  locus_server_lib absl::flags absl::flags_reflection absl::strings)

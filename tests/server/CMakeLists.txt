@@ -1,1 +1,39 @@
-# Filled in by the engineer who owns this folder.
+# Tests of locus-server: units (pool, image queue, status conversion), the
+# real server in-process through the generated stub, and the program itself.
+
+# Client-side copies of the health and reflection messages (test packages:
+# see the .proto files).
+add_library(locus_server_test_protos STATIC
+  locus_test/health.proto
+  locus_test/reflection.proto)
+target_link_libraries(locus_server_test_protos PUBLIC protobuf::libprotobuf)
+target_include_directories(locus_server_test_protos PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+protobuf_generate(TARGET locus_server_test_protos LANGUAGE cpp
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+target_compile_options(locus_server_test_protos PRIVATE -w)
+
+add_library(locus_server_test_util STATIC server_test_util.cc test_frames.cc)
+target_include_directories(locus_server_test_util PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(locus_server_test_util PUBLIC
+  locus_server_test_protos locus_proto locus_core gRPC::grpc++
+  absl::status absl::statusor absl::synchronization Threads::Threads)
+
+locus_add_test(server_worker_pool_test
+  SOURCES worker_pool_test.cc
+  LIBS locus_server_lib)
+locus_add_test(server_status_conversion_test
+  SOURCES status_conversion_test.cc
+  LIBS locus_server_lib)
+locus_add_test(server_image_queue_test
+  SOURCES image_queue_test.cc
+  LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_terrain_map_service_test
+  SOURCES terrain_map_service_test.cc
+  LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_main_test
+  SOURCES locus_server_main_test.cc
+  LIBS locus_server_test_util)
+target_compile_definitions(server_main_test PRIVATE
+  LOCUS_SERVER_BINARY="$<TARGET_FILE:locus-server>")
+add_dependencies(server_main_test locus-server)

@@ -1,0 +1,173 @@
+#include "server/internal/frame_stream_reactor.h"
+
+#include <utility>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "proto/conversions.h"
+
+namespace locus::server::internal {
+
+FrameStreamReactor::FrameStreamReactor(ImageQueue* image_queue, WorkerPool* ingest_pool,
+                                       int max_in_flight)
+    : image_queue_(image_queue),
+      ingest_pool_(ingest_pool),
+      max_in_flight_(max_in_flight > 0 ? max_in_flight : 1) {
+  {
+    absl::MutexLock lock(&mutex_);
+    read_in_flight_ = true;
+  }
+  StartRead(&incoming_);
+}
+
+void FrameStreamReactor::OnReadDone(bool ok) {
+  if (!ok) {
+    // Half-close by the client, or the call broke.
+    Actions actions;
+    {
+      absl::MutexLock lock(&mutex_);
+      read_in_flight_ = false;
+      reads_done_ = true;
+      actions = NextActionsLocked();
+    }
+    Perform(std::move(actions));
+    return;
+  }
+
+  image_queue_->CountAcquired();
+  v1::FrameAck ack;
+  ack.set_source_id(incoming_.source_id());
+  ack.set_frame_id(incoming_.frame_id());
+  // Decoding copies the samples out of `incoming_`, which the next read reuses.
+  absl::StatusOr<core::RangeFrame> frame = proto::FrameFromProto(incoming_);
+
+  uint64_t sequence = 0;
+  {
+    absl::MutexLock lock(&mutex_);
+    read_in_flight_ = false;
+    sequence = next_sequence_++;
+    ++in_flight_;
+    if (frame.ok()) ++ingesting_;
+  }
+
+  bool completed = true;  // the ack is known now, without an ingest task
+  if (!frame.ok()) {
+    image_queue_->CountRefused();
+    proto::StatusToProto(frame.status(), ack.mutable_status());
+  } else if (ingest_pool_->TrySubmit([this, sequence, ack, decoded = *std::move(frame)]() mutable {
+               Ingest(sequence, std::move(ack), std::move(decoded));
+             })) {
+    completed = false;  // the worker completes it
+  } else {
+    image_queue_->CountRefused();
+    proto::StatusToProto(
+        absl::ResourceExhaustedError(absl::StrCat(
+            "frame: the server's ingest queue is full (", ingest_pool_->queue_capacity(),
+            " frames); the frame was not stored, resend it later")),
+        ack.mutable_status());
+  }
+
+  Actions actions;
+  {
+    absl::MutexLock lock(&mutex_);
+    if (completed) {
+      if (frame.ok()) --ingesting_;
+      CompleteLocked(sequence, std::move(ack));
+    }
+    // Reads the next frame at once while fewer than max_in_flight_ are
+    // unacknowledged, so storage of this one overlaps the next transfer.
+    actions = NextActionsLocked();
+  }
+  Perform(std::move(actions));
+}
+
+void FrameStreamReactor::Ingest(uint64_t sequence, v1::FrameAck ack, core::RangeFrame frame) {
+  absl::StatusOr<bool> newly_stored = image_queue_->Ingest(std::move(frame));
+  if (newly_stored.ok()) {
+    proto::StatusToProto(absl::OkStatus(), ack.mutable_status());
+    ack.set_duplicate(!*newly_stored);
+  } else {
+    proto::StatusToProto(newly_stored.status(), ack.mutable_status());
+  }
+  Actions actions;
+  {
+    absl::MutexLock lock(&mutex_);
+    --ingesting_;
+    CompleteLocked(sequence, std::move(ack));
+    actions = NextActionsLocked();
+  }
+  Perform(std::move(actions));
+}
+
+void FrameStreamReactor::OnWriteDone(bool ok) {
+  Actions actions;
+  {
+    absl::MutexLock lock(&mutex_);
+    write_in_flight_ = false;
+    if (ok) {
+      --in_flight_;
+    } else {
+      broken_ = true;  // the client is gone; the remaining acks have nowhere to go
+    }
+    actions = NextActionsLocked();
+  }
+  Perform(std::move(actions));
+}
+
+void FrameStreamReactor::OnCancel() {
+  Actions actions;
+  {
+    absl::MutexLock lock(&mutex_);
+    broken_ = true;
+    actions = NextActionsLocked();
+  }
+  Perform(std::move(actions));
+}
+
+void FrameStreamReactor::OnDone() { delete this; }
+
+void FrameStreamReactor::CompleteLocked(uint64_t sequence, v1::FrameAck ack) {
+  completed_.emplace(sequence, std::move(ack));
+  for (auto it = completed_.begin(); it != completed_.end() && it->first == next_to_release_;
+       it = completed_.erase(it)) {
+    to_write_.push_back(std::move(it->second));
+    ++next_to_release_;
+  }
+}
+
+FrameStreamReactor::Actions FrameStreamReactor::NextActionsLocked() {
+  Actions actions;
+  if (finished_) return actions;
+  if (!broken_ && !write_in_flight_ && !to_write_.empty()) {
+    writing_ = std::move(to_write_.front());
+    to_write_.pop_front();
+    write_in_flight_ = true;
+    actions.start_write = true;
+  }
+  if (!broken_ && !reads_done_ && !read_in_flight_ && in_flight_ < max_in_flight_) {
+    read_in_flight_ = true;
+    actions.start_read = true;
+  }
+  const bool idle = !read_in_flight_ && !write_in_flight_ && ingesting_ == 0;
+  if (idle && broken_) {
+    finished_ = true;
+    actions.finish = true;
+    actions.finish_status = grpc::Status(grpc::StatusCode::CANCELLED, "StreamFrames cancelled");
+  } else if (idle && reads_done_ && in_flight_ == 0) {
+    finished_ = true;
+    actions.finish = true;
+    actions.finish_status = grpc::Status::OK;
+  }
+  return actions;
+}
+
+void FrameStreamReactor::Perform(Actions actions) {
+  // No other thread can finish the call while this one holds a decided read
+  // or write (the flags were set under the lock), so `this` stays valid
+  // until the last call below.
+  if (actions.start_read) StartRead(&incoming_);
+  if (actions.start_write) StartWrite(&writing_);
+  if (actions.finish) Finish(std::move(actions.finish_status));
+}
+
+}  // namespace locus::server::internal

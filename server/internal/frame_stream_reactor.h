@@ -1,0 +1,81 @@
+#ifndef LOCUS_SERVER_INTERNAL_FRAME_STREAM_REACTOR_H_
+#define LOCUS_SERVER_INTERNAL_FRAME_STREAM_REACTOR_H_
+
+#include <cstdint>
+#include <deque>
+#include <map>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
+#include "core/range_frame.h"
+#include "grpcpp/grpcpp.h"
+#include "locus/v1/frame.pb.h"
+#include "server/image_queue.h"
+#include "server/worker_pool.h"
+
+namespace locus::server::internal {
+
+// One StreamFrames call. Frames are decoded on the gRPC thread; good ones
+// are stored by an ingest worker; acks are written one at a time in the
+// order the frames arrived. At most `max_in_flight` frames are read but not
+// yet acknowledged, so a fast sender is paced by the store instead of
+// filling memory.
+//
+// Lifetime: gRPC owns the reactor from StreamFrames until OnDone, which
+// deletes it. Finish is called only once no read, write or ingest task is
+// outstanding, so no worker touches the reactor after it is gone. No gRPC
+// operation is started while `mutex_` is held.
+class FrameStreamReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::FrameAck> {
+ public:
+  FrameStreamReactor(ImageQueue* image_queue, WorkerPool* ingest_pool, int max_in_flight);
+
+  void OnReadDone(bool ok) override;
+  void OnWriteDone(bool ok) override;
+  void OnCancel() override;
+  void OnDone() override;
+
+ private:
+  // gRPC operations decided under the lock and started after releasing it.
+  struct Actions {
+    bool start_read = false;
+    bool start_write = false;
+    bool finish = false;
+    grpc::Status finish_status;
+  };
+
+  ~FrameStreamReactor() override = default;
+
+  // Runs on an ingest worker.
+  void Ingest(uint64_t sequence, v1::FrameAck ack, core::RangeFrame frame);
+  // Records the ack of frame `sequence`, releasing acks in arrival order.
+  void CompleteLocked(uint64_t sequence, v1::FrameAck ack) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
+  Actions NextActionsLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
+  // Starts the decided operations; `this` may be deleted once it returns.
+  void Perform(Actions actions);
+
+  ImageQueue* const image_queue_;
+  WorkerPool* const ingest_pool_;
+  const int max_in_flight_;
+
+  // Written by gRPC during a read; touched only between reads.
+  v1::Frame incoming_;
+
+  absl::Mutex mutex_;
+  // The ack being written; changed only when no write is in flight.
+  v1::FrameAck writing_ ABSL_GUARDED_BY(mutex_);
+  uint64_t next_sequence_ ABSL_GUARDED_BY(mutex_) = 0;    // of the next frame read
+  uint64_t next_to_release_ ABSL_GUARDED_BY(mutex_) = 0;  // next ack to queue for writing
+  std::map<uint64_t, v1::FrameAck> completed_ ABSL_GUARDED_BY(mutex_);  // out of order
+  std::deque<v1::FrameAck> to_write_ ABSL_GUARDED_BY(mutex_);
+  int in_flight_ ABSL_GUARDED_BY(mutex_) = 0;  // frames read whose ack is not yet written
+  int ingesting_ ABSL_GUARDED_BY(mutex_) = 0;  // ingest tasks submitted, not yet completed
+  bool read_in_flight_ ABSL_GUARDED_BY(mutex_) = false;
+  bool write_in_flight_ ABSL_GUARDED_BY(mutex_) = false;
+  bool reads_done_ ABSL_GUARDED_BY(mutex_) = false;  // client half-closed (or the call broke)
+  bool broken_ ABSL_GUARDED_BY(mutex_) = false;      // cancelled, or a write failed
+  bool finished_ ABSL_GUARDED_BY(mutex_) = false;
+};
+
+}  // namespace locus::server::internal
+
+#endif  // LOCUS_SERVER_INTERNAL_FRAME_STREAM_REACTOR_H_

@@ -1,0 +1,148 @@
+#include "server/locus_server.h"
+
+#include <utility>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
+#include "grpcpp/ext/proto_server_reflection_plugin.h"
+#include "grpcpp/health_check_service_interface.h"
+
+namespace locus::server {
+namespace {
+
+absl::Status ValidateOptions(const ServerOptions& options) {
+  if (options.map_workers < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--map_workers: must be >= 0 (0 = one per core), got ", options.map_workers));
+  }
+  if (options.map_queue_capacity < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--map_queue: must be >= 1, got ", options.map_queue_capacity));
+  }
+  if (options.ingest_workers < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--ingest_workers: must be >= 1, got ", options.ingest_workers));
+  }
+  if (options.ingest_queue_capacity < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--ingest_queue: must be >= 1, got ", options.ingest_queue_capacity));
+  }
+  if (options.max_frames_in_flight_per_stream < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_frames_in_flight_per_stream: must be >= 1, got ",
+                     options.max_frames_in_flight_per_stream));
+  }
+  if (options.max_message_bytes < 4 * 1024 * 1024) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "max_message_bytes: must be >= 4 MiB, got ", options.max_message_bytes));
+  }
+  if (!options.listen_address.empty() &&
+      options.listen_address.find(':') == std::string::npos) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--listen: expected HOST:PORT (e.g. 127.0.0.1:50051), got '", options.listen_address,
+        "'"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+std::string AddressWithPort(const std::string& listen_address, int port) {
+  const std::size_t colon = listen_address.rfind(':');
+  const std::string host =
+      colon == std::string::npos ? listen_address : listen_address.substr(0, colon);
+  return absl::StrCat(host, ":", port);
+}
+
+absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(const ServerOptions& options) {
+  LOCUS_RETURN_IF_ERROR(ValidateOptions(options));
+  LOCUS_ASSIGN_OR_RETURN(std::unique_ptr<storage::FrameStore> store,
+                         storage::OpenFrameStore(options.store_spec));
+  return Start(options, std::move(store));
+}
+
+absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
+    const ServerOptions& options, std::unique_ptr<storage::FrameStore> store) {
+  LOCUS_RETURN_IF_ERROR(ValidateOptions(options));
+  std::unique_ptr<LocusServer> server(new LocusServer(options));
+  LOCUS_ASSIGN_OR_RETURN(server->image_queue_,
+                         ImageQueue::Create(std::move(store), options.preprocess));
+  server->ingest_pool_ = std::make_unique<WorkerPool>("ingest", options.ingest_workers,
+                                                      options.ingest_queue_capacity);
+  server->map_pool_ = std::make_unique<WorkerPool>(
+      "map", ResolveWorkerThreads(options.map_workers), options.map_queue_capacity);
+  server->service_ = std::make_unique<TerrainMapService>(
+      server->image_queue_.get(), server->ingest_pool_.get(), server->map_pool_.get(),
+      TerrainMapServiceOptions{
+          .max_frames_in_flight_per_stream = options.max_frames_in_flight_per_stream,
+          .solver = options.solver,
+      });
+
+  // Both are process-wide switches read when a builder is created.
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+
+  grpc::ServerBuilder builder;
+  builder.SetMaxReceiveMessageSize(options.max_message_bytes);
+  builder.SetMaxSendMessageSize(options.max_message_bytes);
+  builder.RegisterService(server->service_.get());
+  int selected_port = 0;
+  if (!options.listen_address.empty()) {
+    builder.AddListeningPort(options.listen_address, grpc::InsecureServerCredentials(),
+                             &selected_port);
+  }
+  server->grpc_server_ = builder.BuildAndStart();
+  if (server->grpc_server_ == nullptr ||
+      (!options.listen_address.empty() && selected_port == 0)) {
+    return absl::UnavailableError(absl::StrCat("--listen: cannot listen on '",
+                                               options.listen_address,
+                                               "' (address in use or not local?)"));
+  }
+  server->port_ = selected_port;
+  if (!options.listen_address.empty()) {
+    server->address_ = AddressWithPort(options.listen_address, selected_port);
+  }
+  grpc::HealthCheckServiceInterface* health = server->grpc_server_->GetHealthCheckService();
+  if (health != nullptr) {
+    health->SetServingStatus(v1::TerrainMapService::service_full_name(), true);
+  }
+  return server;
+}
+
+LocusServer::~LocusServer() { Shutdown(absl::ZeroDuration()); }
+
+std::shared_ptr<grpc::Channel> LocusServer::InProcessChannel() const {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(options_.max_message_bytes);
+  args.SetMaxSendMessageSize(options_.max_message_bytes);
+  return grpc_server_->InProcessChannel(args);
+}
+
+void LocusServer::Shutdown(absl::Duration grace) {
+  {
+    absl::MutexLock lock(&shutdown_mutex_);
+    if (shutdown_started_) {
+      shutdown_mutex_.Await(absl::Condition(&shut_down_));
+      return;
+    }
+    shutdown_started_ = true;
+  }
+  if (grpc_server_ != nullptr) {
+    // Waits for every call to finish; calls still running at the deadline
+    // are cancelled. The pools keep running meanwhile: queued work is what
+    // finishes those calls.
+    grpc_server_->Shutdown(absl::ToChronoTime(absl::Now() + grace));
+  }
+  if (map_pool_ != nullptr) map_pool_->Shutdown();
+  if (ingest_pool_ != nullptr) ingest_pool_->Shutdown();
+  absl::MutexLock lock(&shutdown_mutex_);
+  shut_down_ = true;
+}
+
+void LocusServer::Wait() {
+  absl::MutexLock lock(&shutdown_mutex_);
+  shutdown_mutex_.Await(absl::Condition(&shut_down_));
+}
+
+}  // namespace locus::server

@@ -1,0 +1,94 @@
+#ifndef LOCUS_SERVER_LOCUS_SERVER_H_
+#define LOCUS_SERVER_LOCUS_SERVER_H_
+
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
+#include "grpcpp/grpcpp.h"
+#include "server/image_queue.h"
+#include "server/server_options.h"
+#include "server/terrain_map_service.h"
+#include "server/worker_pool.h"
+#include "storage/frame_store.h"
+
+namespace locus::server {
+
+// A running locus-server: the frame store, the Image Queue Manager, the
+// worker pools, the TerrainMapService, the health service (SERVING) and
+// server reflection, in one grpc::Server. Use it in-process from tests and
+// benchmarks:
+//
+//   ServerOptions options;
+//   options.listen_address = "127.0.0.1:0";  // or "" for in-process only
+//   options.store_spec = "memory";
+//   auto server = LocusServer::Start(options).value();
+//   auto stub = locus::v1::TerrainMapService::NewStub(server->InProcessChannel());
+//   // or grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials())
+//
+// Destroying it shuts it down.
+class LocusServer {
+ public:
+  // Opens options.store_spec, loads and preprocesses the stored frames, and
+  // starts serving. INVALID_ARGUMENT naming the option (`--store`,
+  // `--listen`, ...) for a bad option; UNAVAILABLE when the address cannot
+  // be bound; the store's status when it cannot be opened or listed.
+  static absl::StatusOr<std::unique_ptr<LocusServer>> Start(const ServerOptions& options);
+  // As above with a store the caller opened (options.store_spec is unused).
+  static absl::StatusOr<std::unique_ptr<LocusServer>> Start(
+      const ServerOptions& options, std::unique_ptr<storage::FrameStore> store);
+
+  ~LocusServer();
+  LocusServer(const LocusServer&) = delete;
+  LocusServer& operator=(const LocusServer&) = delete;
+
+  // The port selected when listening (the real one when asked for port 0);
+  // 0 when not listening.
+  int port() const { return port_; }
+  // host:port actually listened on ("127.0.0.1:41234"); empty when not
+  // listening.
+  const std::string& address() const { return address_; }
+
+  // A channel to this server without a network, with the server's maximum
+  // message size on the client side too.
+  std::shared_ptr<grpc::Channel> InProcessChannel() const;
+
+  // Stops accepting calls, lets calls in progress finish for up to `grace`
+  // and cancels the rest, then drains and stops the worker pools.
+  // Idempotent and thread-safe.
+  void Shutdown(absl::Duration grace = absl::Seconds(5));
+
+  // Blocks until Shutdown() has completed (from another thread).
+  void Wait();
+
+  const ServerOptions& options() const { return options_; }
+  ImageQueue& image_queue() { return *image_queue_; }
+  WorkerPool& map_pool() { return *map_pool_; }
+  WorkerPool& ingest_pool() { return *ingest_pool_; }
+  grpc::Server& grpc_server() { return *grpc_server_; }
+
+ private:
+  explicit LocusServer(const ServerOptions& options) : options_(options) {}
+
+  const ServerOptions options_;
+  std::unique_ptr<ImageQueue> image_queue_;
+  std::unique_ptr<WorkerPool> ingest_pool_;
+  std::unique_ptr<WorkerPool> map_pool_;
+  std::unique_ptr<TerrainMapService> service_;
+  std::unique_ptr<grpc::Server> grpc_server_;
+  int port_ = 0;
+  std::string address_;
+
+  absl::Mutex shutdown_mutex_;
+  bool shutdown_started_ ABSL_GUARDED_BY(shutdown_mutex_) = false;
+  bool shut_down_ ABSL_GUARDED_BY(shutdown_mutex_) = false;
+};
+
+// The host part of "host:port" or "[v6]:port" with `port` put in its place.
+std::string AddressWithPort(const std::string& listen_address, int port);
+
+}  // namespace locus::server
+
+#endif  // LOCUS_SERVER_LOCUS_SERVER_H_

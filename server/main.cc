@@ -1,0 +1,184 @@
+// locus-server: the Locus terrain map server (locus.v1.TerrainMapService).
+//
+//   locus-server --listen 127.0.0.1:50051 --store rocksdb:./locus-store
+//
+// Prints "locus-server listening on HOST:PORT" once serving; --port_file
+// receives the selected port (useful with --listen HOST:0). SIGINT or
+// SIGTERM shut it down cleanly. Exit codes: 0 after a clean shutdown, 2 for
+// bad flags, 1 when the server cannot start.
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include "absl/strings/string_view.h"
+#include <vector>
+
+#include "absl/flags/commandlineflag.h"
+#include "absl/flags/flag.h"
+#include "absl/flags/reflection.h"
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/time/time.h"
+#include "server/locus_server.h"
+#include "server/server_options.h"
+
+ABSL_FLAG(std::string, listen, "127.0.0.1:50051",
+          "HOST:PORT to listen on (insecure); port 0 picks a free port");
+ABSL_FLAG(std::string, store, "rocksdb:./locus-store",
+          "frame store: rocksdb:DIR (created when absent) or memory");
+ABSL_FLAG(int32_t, map_workers, 0, "map computation threads; 0 = one per core (at least 2)");
+ABSL_FLAG(int32_t, map_queue, 16,
+          "map requests that may wait for a thread; beyond this RESOURCE_EXHAUSTED");
+ABSL_FLAG(int32_t, ingest_workers, 1, "threads that preprocess and store incoming frames");
+ABSL_FLAG(int32_t, ingest_queue, 64,
+          "frames that may wait for an ingest thread; beyond this a frame is refused");
+ABSL_FLAG(std::string, port_file, "",
+          "when set, the selected port is written here (atomically) once listening");
+ABSL_FLAG(double, shutdown_grace_s, 5.0,
+          "seconds calls in progress may take to finish on shutdown before they are cancelled");
+
+namespace {
+
+constexpr int kExitBadFlags = 2;
+constexpr int kExitCannotStart = 1;
+
+const std::vector<absl::string_view>& FlagNames() {
+  static const std::vector<absl::string_view> names = {
+      "listen", "store", "map_workers", "map_queue", "ingest_workers",
+      "ingest_queue", "port_file", "shutdown_grace_s"};
+  return names;
+}
+
+void PrintUsage(std::ostream& out) {
+  out << "Usage: locus-server [--flag=value | --flag value]...\n"
+         "Serves locus.v1.TerrainMapService (plus grpc.health.v1 and reflection).\n\n";
+  for (absl::string_view name : FlagNames()) {
+    const absl::CommandLineFlag* flag = absl::FindCommandLineFlag(name);
+    out << "  --" << name << "  " << flag->Help() << " (default: " << flag->DefaultValue()
+        << ")\n";
+  }
+}
+
+[[noreturn]] void DieBadFlags(absl::string_view message) {
+  std::cerr << "locus-server: " << message << "\n"
+            << "Run 'locus-server --help' for the flags.\n";
+  std::exit(kExitBadFlags);
+}
+
+// Parses --name=value and --name value for the flags above. Anything else
+// (unknown flags, positional arguments, bad values) exits with code 2.
+void ParseFlags(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    absl::string_view arg = argv[i];
+    if (arg == "--help" || arg == "-help" || arg == "-h" || arg == "--helpfull") {
+      PrintUsage(std::cout);
+      std::exit(0);
+    }
+    if (arg.size() < 2 || arg[0] != '-') {
+      DieBadFlags(absl::StrCat("unexpected argument '", arg, "' (flags only)"));
+    }
+    arg.remove_prefix(arg[1] == '-' ? 2 : 1);
+    absl::string_view name = arg;
+    std::string value;
+    bool has_value = false;
+    if (const std::size_t eq = arg.find('='); eq != absl::string_view::npos) {
+      name = arg.substr(0, eq);
+      value = std::string(arg.substr(eq + 1));
+      has_value = true;
+    }
+    bool known = false;
+    for (absl::string_view known_name : FlagNames()) known = known || known_name == name;
+    absl::CommandLineFlag* flag = known ? absl::FindCommandLineFlag(name) : nullptr;
+    if (flag == nullptr) {
+      DieBadFlags(absl::StrCat("unknown flag --", name, "; known flags: --",
+                               absl::StrJoin(FlagNames(), ", --")));
+    }
+    if (!has_value) {
+      if (i + 1 >= argc) DieBadFlags(absl::StrCat("--", name, ": missing value"));
+      value = argv[++i];
+    }
+    std::string error;
+    if (!flag->ParseFrom(value, &error)) {
+      DieBadFlags(absl::StrCat("--", name, ": bad value '", value, "': ", error));
+    }
+  }
+}
+
+// Writes "PORT\n" to a temporary file beside `path`, then renames it over
+// `path`, so a reader never sees a partial file.
+absl::Status WritePortFile(const std::string& path, int port) {
+  const std::string tmp = absl::StrCat(path, ".tmp.", getpid());
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << port << "\n";
+    out.flush();
+    if (!out) return absl::UnavailableError(absl::StrCat("--port_file: cannot write '", tmp, "'"));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    return absl::UnavailableError(absl::StrCat("--port_file: cannot rename '", tmp, "' to '",
+                                               path, "'"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ParseFlags(argc, argv);
+
+  locus::server::ServerOptions options;
+  options.listen_address = absl::GetFlag(FLAGS_listen);
+  options.store_spec = absl::GetFlag(FLAGS_store);
+  options.map_workers = absl::GetFlag(FLAGS_map_workers);
+  options.map_queue_capacity = absl::GetFlag(FLAGS_map_queue);
+  options.ingest_workers = absl::GetFlag(FLAGS_ingest_workers);
+  options.ingest_queue_capacity = absl::GetFlag(FLAGS_ingest_queue);
+  const double grace_s = absl::GetFlag(FLAGS_shutdown_grace_s);
+  const std::string port_file = absl::GetFlag(FLAGS_port_file);
+  if (options.listen_address.empty()) DieBadFlags("--listen: must not be empty");
+  if (!(grace_s >= 0.0 && grace_s <= 3600.0)) {
+    DieBadFlags("--shutdown_grace_s: must be in [0, 3600]");
+  }
+
+  // Every thread started from here on inherits the blocked signals; this
+  // thread takes them with sigwait, outside any signal handler.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  absl::StatusOr<std::unique_ptr<locus::server::LocusServer>> server =
+      locus::server::LocusServer::Start(options);
+  if (!server.ok()) {
+    std::cerr << "locus-server: " << server.status().message() << "\n";
+    return server.status().code() == absl::StatusCode::kInvalidArgument ? kExitBadFlags
+                                                                        : kExitCannotStart;
+  }
+  std::cerr << "locus-server: " << (*server)->image_queue().size()
+            << " stored frames loaded from " << options.store_spec << "\n";
+  if (!port_file.empty()) {
+    if (absl::Status written = WritePortFile(port_file, (*server)->port()); !written.ok()) {
+      std::cerr << "locus-server: " << written.message() << "\n";
+      (*server)->Shutdown(absl::ZeroDuration());
+      return kExitCannotStart;
+    }
+  }
+  std::cout << "locus-server listening on " << (*server)->address() << std::endl;
+
+  int signal_number = 0;
+  while (sigwait(&stop_signals, &signal_number) != 0) {
+  }
+  std::cerr << "locus-server: signal " << signal_number << ", shutting down\n";
+  (*server)->Shutdown(absl::Seconds(grace_s));
+  server->reset();
+  std::cerr << "locus-server: stopped\n";
+  return 0;
+}

@@ -1,0 +1,37 @@
+#ifndef LOCUS_SERVER_SERVER_OPTIONS_H_
+#define LOCUS_SERVER_SERVER_OPTIONS_H_
+
+#include <string>
+
+#include "core/locus_solver.h"
+#include "core/preprocessed_frame.h"
+
+namespace locus::server {
+
+// How a locus-server is put together. The defaults are the program's.
+struct ServerOptions {
+  // host:port to listen on, insecure; port 0 picks a free port (see
+  // LocusServer::port()). Empty: no network port, only InProcessChannel().
+  std::string listen_address = "127.0.0.1:50051";
+  // Frame store: "memory" or "rocksdb:DIR" (storage::OpenFrameStore).
+  std::string store_spec = "rocksdb:./locus-store";
+  // Map computation threads; 0: the machine's hardware threads, at least 2.
+  int map_workers = 0;
+  // Map requests waiting for a thread; beyond this RESOURCE_EXHAUSTED.
+  int map_queue_capacity = 16;
+  // Threads that preprocess and store incoming frames, and the frames that
+  // may wait for them; beyond this a frame is acked RESOURCE_EXHAUSTED.
+  int ingest_workers = 1;
+  int ingest_queue_capacity = 64;
+  // A StreamFrames call reads on only while fewer of its frames are unacked.
+  int max_frames_in_flight_per_stream = 4;
+  // Largest gRPC message either way (a 256 x 256 frame is ~256 KiB, a
+  // 1000 x 1000 map ~13 MiB).
+  int max_message_bytes = 64 * 1024 * 1024;
+  core::PreprocessOptions preprocess;
+  core::LocusSolverOptions solver;
+};
+
+}  // namespace locus::server
+
+#endif  // LOCUS_SERVER_SERVER_OPTIONS_H_

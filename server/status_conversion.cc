@@ -1,0 +1,21 @@
+#include "server/status_conversion.h"
+
+#include <string>
+
+namespace locus::server {
+
+// The codes are numerically equal; keep the compiler honest about it.
+static_assert(static_cast<int>(absl::StatusCode::kInvalidArgument) ==
+              static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT));
+static_assert(static_cast<int>(absl::StatusCode::kResourceExhausted) ==
+              static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED));
+static_assert(static_cast<int>(absl::StatusCode::kUnauthenticated) ==
+              static_cast<int>(grpc::StatusCode::UNAUTHENTICATED));
+
+grpc::Status ToGrpcStatus(const absl::Status& status) {
+  if (status.ok()) return grpc::Status::OK;
+  return grpc::Status(static_cast<grpc::StatusCode>(status.code()),
+                      std::string(status.message()));
+}
+
+}  // namespace locus::server

@@ -1,0 +1,18 @@
+#ifndef LOCUS_SERVER_STATUS_CONVERSION_H_
+#define LOCUS_SERVER_STATUS_CONVERSION_H_
+
+// The one place in the server that turns an absl::Status into a
+// grpc::Status. Abseil's canonical codes equal gRPC's, so the code is kept
+// and the message (which names the offending field) passes through.
+
+#include "absl/status/status.h"
+#include "grpcpp/support/status.h"
+
+namespace locus::server {
+
+// OK maps to grpc::Status::OK; any other code keeps its value and message.
+grpc::Status ToGrpcStatus(const absl::Status& status);
+
+}  // namespace locus::server
+
+#endif  // LOCUS_SERVER_STATUS_CONVERSION_H_

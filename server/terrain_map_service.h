@@ -1,0 +1,85 @@
+#ifndef LOCUS_SERVER_TERRAIN_MAP_SERVICE_H_
+#define LOCUS_SERVER_TERRAIN_MAP_SERVICE_H_
+
+#include "core/locus_solver.h"
+#include "grpcpp/grpcpp.h"
+#include "locus/v1/terrain_map_service.grpc.pb.h"
+#include "server/image_queue.h"
+#include "server/worker_pool.h"
+
+namespace locus::server {
+
+struct TerrainMapServiceOptions {
+  // A StreamFrames call reads its next frame only while fewer than this many
+  // of its frames are unacknowledged (received, but the ack not yet written).
+  int max_frames_in_flight_per_stream = 4;
+  core::LocusSolverOptions solver;
+};
+
+// locus.v1.TerrainMapService over the callback API (gRFC L67). Handlers are
+// thin: they decode and validate on the gRPC thread, hand the work (frame
+// storage, map computation) to worker pools, and answer from the worker.
+// A full pool answers RESOURCE_EXHAUSTED rather than queueing without bound.
+//
+// The pointed-to queue and pools must outlive the grpc::Server that runs
+// this service, and the pools must keep running until Server::Shutdown has
+// returned (queued work finishes the calls it belongs to).
+class TerrainMapService final : public v1::TerrainMapService::CallbackService {
+ public:
+  TerrainMapService(ImageQueue* image_queue, WorkerPool* ingest_pool, WorkerPool* map_pool,
+                    TerrainMapServiceOptions options = {});
+
+  // Each frame gets one FrameAck, in the order the frames were sent: status
+  // OK (duplicate = true when its key was already stored) once durably
+  // stored; INVALID_ARGUMENT naming the field for a frame that does not
+  // decode or validate; RESOURCE_EXHAUSTED when the ingest queue is full
+  // (resend later); the store's status when it fails. A refused frame is
+  // not stored and the stream goes on. The call finishes OK once the client
+  // has half-closed and every ack is written.
+  grpc::ServerBidiReactor<v1::Frame, v1::FrameAck>* StreamFrames(
+      grpc::CallbackServerContext* context) override;
+
+  // INVALID_ARGUMENT naming the field for a bad request; UNIMPLEMENTED for
+  // MAP_POLICY_FUSED; FAILED_PRECONDITION for BODY_CURRENT with no stored
+  // frame of the source; RESOURCE_EXHAUSTED when the map queue is full.
+  grpc::ServerUnaryReactor* GetElevationMap(grpc::CallbackServerContext* context,
+                                            const v1::MapRequest* request,
+                                            v1::ElevationMap* response) override;
+
+  // Counters since start-up; subimages_transferred and
+  // bytes_saved_by_subimaging are 0 until subimaging exists.
+  grpc::ServerUnaryReactor* GetStats(grpc::CallbackServerContext* context,
+                                     const v1::StatsRequest* request,
+                                     v1::Stats* response) override;
+
+  // Not yet implemented: UNIMPLEMENTED naming the issue that brings each.
+  grpc::ServerWriteReactor<v1::Subimage>* GetSubimages(grpc::CallbackServerContext* context,
+                                                       const v1::SubimageRequest* request) override;
+  grpc::ServerWriteReactor<v1::ElevationMap>* WatchElevationMap(
+      grpc::CallbackServerContext* context, const v1::MapRequest* request) override;
+  grpc::ServerUnaryReactor* ReportFootContacts(grpc::CallbackServerContext* context,
+                                               const v1::ReportFootContactsRequest* request,
+                                               v1::ReportFootContactsResponse* response) override;
+  grpc::ServerUnaryReactor* GetCompensation(grpc::CallbackServerContext* context,
+                                            const v1::CompensationRequest* request,
+                                            v1::Compensation* response) override;
+  grpc::ServerUnaryReactor* ConfigureCompensation(grpc::CallbackServerContext* context,
+                                                  const v1::ConfigureCompensationRequest* request,
+                                                  v1::Compensation* response) override;
+  grpc::ServerUnaryReactor* GetCalibration(grpc::CallbackServerContext* context,
+                                           const v1::CalibrationRequest* request,
+                                           v1::Calibration* response) override;
+  grpc::ServerUnaryReactor* SetCalibration(grpc::CallbackServerContext* context,
+                                           const v1::SetCalibrationRequest* request,
+                                           v1::Calibration* response) override;
+
+ private:
+  ImageQueue* const image_queue_;
+  WorkerPool* const ingest_pool_;
+  WorkerPool* const map_pool_;
+  const TerrainMapServiceOptions options_;
+};
+
+}  // namespace locus::server
+
+#endif  // LOCUS_SERVER_TERRAIN_MAP_SERVICE_H_

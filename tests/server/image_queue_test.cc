@@ -1,0 +1,164 @@
+#include "server/image_queue.h"
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "storage/frame_store.h"
+#include "tests/server/test_frames.h"
+#include "tests/support/status_matchers.h"
+
+namespace locus::server {
+namespace {
+
+using ::locus::testing::IsOk;
+using ::locus::testing::StatusIs;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+using testing::MakePlaneFrame;
+using testing::PlaneFrameOptions;
+
+MATCHER_P(HoldsValue, expected, "is OK and holds " + ::testing::PrintToString(expected)) {
+  if (!arg.ok()) {
+    *result_listener << "status is " << arg.status();
+    return false;
+  }
+  return *arg == expected;
+}
+
+// Lets a test keep using a store an ImageQueue owns.
+class SharedStore final : public storage::FrameStore {
+ public:
+  explicit SharedStore(std::shared_ptr<storage::FrameStore> inner) : inner_(std::move(inner)) {}
+  absl::StatusOr<bool> Put(const core::RangeFrame& frame) override { return inner_->Put(frame); }
+  absl::StatusOr<core::RangeFrame> Get(const storage::FrameKey& key) const override {
+    return inner_->Get(key);
+  }
+  absl::StatusOr<std::vector<storage::FrameSummary>> List() const override {
+    return inner_->List();
+  }
+
+ private:
+  std::shared_ptr<storage::FrameStore> inner_;
+};
+
+core::RangeFrame Frame(const std::string& source_id, uint64_t frame_id, int64_t acquired_ns) {
+  return MakePlaneFrame(PlaneFrameOptions{.source_id = source_id,
+                                          .frame_id = frame_id,
+                                          .acquired_ns = acquired_ns,
+                                          .rows = 16,
+                                          .cols = 16});
+}
+
+std::vector<uint64_t> FrameIds(
+    const std::vector<std::shared_ptr<const core::PreprocessedFrame>>& frames) {
+  std::vector<uint64_t> ids;
+  for (const auto& frame : frames) ids.push_back(frame->frame.frame_id);
+  return ids;
+}
+
+std::unique_ptr<ImageQueue> MemoryQueue() {
+  absl::StatusOr<std::unique_ptr<ImageQueue>> queue =
+      ImageQueue::Create(storage::OpenFrameStore("memory").value());
+  EXPECT_THAT(queue, IsOk());
+  return *std::move(queue);
+}
+
+TEST(ImageQueueTest, SnapshotIsNewestAcquisitionFirstWhateverTheArrivalOrder) {
+  std::unique_ptr<ImageQueue> queue = MemoryQueue();
+  ASSERT_THAT(queue->Ingest(Frame("a", 2, 200)), IsOk());
+  ASSERT_THAT(queue->Ingest(Frame("a", 1, 100)), IsOk());
+  ASSERT_THAT(queue->Ingest(Frame("a", 4, 400)), IsOk());
+  ASSERT_THAT(queue->Ingest(Frame("a", 3, 400)), IsOk());  // tie: larger frame_id first
+  EXPECT_THAT(FrameIds(queue->Snapshot("", 0)), ElementsAre(4, 3, 2, 1));
+  EXPECT_EQ(queue->size(), 4u);
+}
+
+TEST(ImageQueueTest, SnapshotFiltersBySourceAndCapsTheCount) {
+  std::unique_ptr<ImageQueue> queue = MemoryQueue();
+  ASSERT_THAT(queue->Ingest(Frame("a", 1, 100)), IsOk());
+  ASSERT_THAT(queue->Ingest(Frame("b", 2, 200)), IsOk());
+  ASSERT_THAT(queue->Ingest(Frame("a", 3, 300)), IsOk());
+  ASSERT_THAT(queue->Ingest(Frame("b", 4, 400)), IsOk());
+  EXPECT_THAT(FrameIds(queue->Snapshot("a", 0)), ElementsAre(3, 1));
+  EXPECT_THAT(FrameIds(queue->Snapshot("b", 1)), ElementsAre(4));
+  EXPECT_THAT(FrameIds(queue->Snapshot("", 3)), ElementsAre(4, 3, 2));
+  EXPECT_THAT(FrameIds(queue->Snapshot("c", 0)), ElementsAre());
+}
+
+TEST(ImageQueueTest, ASnapshotIsUnchangedByLaterFrames) {
+  std::unique_ptr<ImageQueue> queue = MemoryQueue();
+  ASSERT_THAT(queue->Ingest(Frame("a", 1, 100)), IsOk());
+  auto snapshot = queue->Snapshot("", 0);
+  ASSERT_THAT(queue->Ingest(Frame("a", 2, 200)), IsOk());
+  EXPECT_THAT(FrameIds(snapshot), ElementsAre(1));
+  EXPECT_THAT(FrameIds(queue->Snapshot("", 0)), ElementsAre(2, 1));
+}
+
+TEST(ImageQueueTest, IngestPreprocessesTheFrame) {
+  std::unique_ptr<ImageQueue> queue = MemoryQueue();
+  ASSERT_THAT(queue->Ingest(Frame("a", 1, 100)), IsOk());
+  const auto snapshot = queue->Snapshot("", 0);
+  ASSERT_EQ(snapshot.size(), 1u);
+  EXPECT_EQ(snapshot[0]->range_m.rows, 16);
+  EXPECT_EQ(snapshot[0]->range_m.cols, 16);
+  EXPECT_GT(snapshot[0]->valid_pixels, 0);
+}
+
+TEST(ImageQueueTest, DuplicateIsNotStoredTwice) {
+  std::unique_ptr<ImageQueue> queue = MemoryQueue();
+  EXPECT_THAT(queue->Ingest(Frame("a", 1, 100)), HoldsValue(true));
+  EXPECT_THAT(queue->Ingest(Frame("a", 1, 100)), HoldsValue(false));
+  EXPECT_EQ(queue->size(), 1u);
+  EXPECT_EQ(queue->counters().frames_stored, 1u);
+  EXPECT_EQ(queue->counters().frames_refused, 0u);
+}
+
+TEST(ImageQueueTest, InconsistentFrameIsRefusedNamingTheField) {
+  std::unique_ptr<ImageQueue> queue = MemoryQueue();
+  core::RangeFrame frame = Frame("a", 1, 100);
+  frame.reflectance.pop_back();
+  EXPECT_THAT(queue->Ingest(frame),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("reflectance")));
+  EXPECT_EQ(queue->size(), 0u);
+  EXPECT_EQ(queue->counters().frames_refused, 1u);
+}
+
+TEST(ImageQueueTest, CreateLoadsEveryStoredFrame) {
+  auto store = std::shared_ptr<storage::FrameStore>(storage::OpenFrameStore("memory").value());
+  {
+    auto queue = ImageQueue::Create(std::make_unique<SharedStore>(store));
+    ASSERT_THAT(queue, IsOk());
+    ASSERT_THAT((*queue)->Ingest(Frame("a", 1, 100)), IsOk());
+    ASSERT_THAT((*queue)->Ingest(Frame("b", 2, 300)), IsOk());
+    ASSERT_THAT((*queue)->Ingest(Frame("a", 3, 200)), IsOk());
+  }
+  auto reopened = ImageQueue::Create(std::make_unique<SharedStore>(store));
+  ASSERT_THAT(reopened, IsOk());
+  EXPECT_THAT(FrameIds((*reopened)->Snapshot("", 0)), ElementsAre(2, 3, 1));
+  EXPECT_EQ((*reopened)->skipped_at_startup(), 0);
+  EXPECT_EQ((*reopened)->counters().frames_stored, 0u);
+  // A frame loaded at start-up is a duplicate when re-sent.
+  EXPECT_THAT((*reopened)->Ingest(Frame("a", 1, 100)), HoldsValue(false));
+  EXPECT_EQ((*reopened)->size(), 3u);
+}
+
+TEST(ImageQueueTest, CountsMapsAndTheirKnownAndOccludedCells) {
+  std::unique_ptr<ImageQueue> queue = MemoryQueue();
+  core::ElevationMap map;
+  map.stats.cells_known = 10;
+  map.stats.cells_occluded = 3;
+  map.stats.cells_unknown = 100;
+  queue->CountMapServed(map);
+  queue->CountMapServed(map);
+  queue->CountAcquired();
+  EXPECT_EQ(queue->counters().maps_built, 2u);
+  EXPECT_EQ(queue->counters().points_computed, 26u);
+  EXPECT_EQ(queue->counters().images_acquired, 1u);
+}
+
+}  // namespace
+}  // namespace locus::server

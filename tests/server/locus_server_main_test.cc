@@ -1,0 +1,162 @@
+// locus-server as a process: flags, the port file, the banner, health over
+// TCP, and a clean exit on SIGTERM.
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "gmock/gmock.h"
+#include "grpcpp/grpcpp.h"
+#include "gtest/gtest.h"
+#include "tests/server/server_test_util.h"
+
+#ifndef LOCUS_SERVER_BINARY
+#error "LOCUS_SERVER_BINARY must name the locus-server executable"
+#endif
+
+namespace locus::server {
+namespace {
+
+using ::testing::HasSubstr;
+
+namespace fs = std::filesystem;
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream contents;
+  contents << in.rdbuf();
+  return contents.str();
+}
+
+class ServerProcess {
+ public:
+  explicit ServerProcess(std::vector<std::string> args) {
+    dir_ = fs::path(::testing::TempDir()) /
+           ("locus_server_main_" + std::to_string(getpid()) + "_" + std::to_string(counter_++));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::vector<char*> argv;
+    args.insert(args.begin(), LOCUS_SERVER_BINARY);
+    for (std::string& arg : args) argv.push_back(arg.data());
+    argv.push_back(nullptr);
+    pid_ = fork();
+    if (pid_ == 0) {
+      std::freopen((dir_ / "stdout").c_str(), "w", stdout);
+      std::freopen((dir_ / "stderr").c_str(), "w", stderr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+  }
+
+  ~ServerProcess() {
+    if (pid_ > 0 && !exited_) {
+      kill(pid_, SIGKILL);
+      Wait();
+    }
+    fs::remove_all(dir_);
+  }
+
+  const fs::path& dir() const { return dir_; }
+
+  // The exit code, or 128 + signal.
+  int Wait() {
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    exited_ = true;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+
+  void Signal(int signal_number) { kill(pid_, signal_number); }
+
+  std::string Stdout() const { return ReadFile(dir_ / "stdout"); }
+  std::string Stderr() const { return ReadFile(dir_ / "stderr"); }
+
+ private:
+  static inline int counter_ = 0;
+  fs::path dir_;
+  pid_t pid_ = -1;
+  bool exited_ = false;
+};
+
+TEST(LocusServerMainTest, ListensOnAPickedPortAnswersHealthAndStopsOnSigterm) {
+  const fs::path tmp = fs::path(::testing::TempDir()) / ("port_" + std::to_string(getpid()));
+  const fs::path port_file = tmp / "port";
+  fs::create_directories(tmp);
+  fs::remove(port_file);
+  ServerProcess server({"--listen=127.0.0.1:0", "--store", "rocksdb:" + (tmp / "store").string(),
+                        "--port_file=" + port_file.string(), "--map_workers=2"});
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!fs::exists(port_file) && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(fs::exists(port_file)) << server.Stderr();
+  const int port = std::stoi(ReadFile(port_file));
+  ASSERT_GT(port, 0);
+
+  const std::string address = "127.0.0.1:" + std::to_string(port);
+  auto channel = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
+  EXPECT_EQ(testing::HealthCheck(channel), "SERVING");
+  EXPECT_THAT(server.Stdout(), HasSubstr("locus-server listening on " + address + "\n"));
+
+  server.Signal(SIGTERM);
+  EXPECT_EQ(server.Wait(), 0) << server.Stderr();
+  fs::remove_all(tmp);
+}
+
+TEST(LocusServerMainTest, StopsCleanlyOnSigint) {
+  const fs::path port_file =
+      fs::path(::testing::TempDir()) / ("port_int_" + std::to_string(getpid()));
+  fs::remove(port_file);
+  ServerProcess server(
+      {"--listen=127.0.0.1:0", "--store=memory", "--port_file=" + port_file.string()});
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!fs::exists(port_file) && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(fs::exists(port_file)) << server.Stderr();
+  server.Signal(SIGINT);
+  EXPECT_EQ(server.Wait(), 0) << server.Stderr();
+  fs::remove(port_file);
+}
+
+TEST(LocusServerMainTest, UnknownFlagExitsWithCode2AndSaysWhy) {
+  ServerProcess server({"--no_such_flag=1", "--store=memory"});
+  EXPECT_EQ(server.Wait(), 2);
+  EXPECT_THAT(server.Stderr(), HasSubstr("no_such_flag"));
+}
+
+TEST(LocusServerMainTest, BadFlagValuesExitWithCode2AndNameTheFlag) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--map_workers=many", "--store=memory"}, "--map_workers"},
+      {{"--map_workers=-1", "--store=memory"}, "--map_workers"},
+      {{"--map_queue=0", "--store=memory"}, "--map_queue"},
+      {{"--store=floppy:/dev/fd0"}, "--store"},
+      {{"--listen=nonsense", "--store=memory"}, "--listen"},
+      {{"--store"}, "--store"},
+      {{"positional", "--store=memory"}, "positional"},
+  };
+  for (const auto& [args, expected] : cases) {
+    ServerProcess server(args);
+    EXPECT_EQ(server.Wait(), 2) << args[0] << "\n" << server.Stderr();
+    EXPECT_THAT(server.Stderr(), HasSubstr(expected)) << args[0];
+  }
+}
+
+TEST(LocusServerMainTest, HelpListsTheFlags) {
+  ServerProcess server({"--help"});
+  EXPECT_EQ(server.Wait(), 0);
+  EXPECT_THAT(server.Stdout(), HasSubstr("--listen"));
+  EXPECT_THAT(server.Stdout(), HasSubstr("--port_file"));
+}
+
+}  // namespace
+}  // namespace locus::server
