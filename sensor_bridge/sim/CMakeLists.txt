@@ -1,1 +1,14 @@
-# Filled in by the engineer who owns this folder.
+# locus_sim: synthetic terrain, a ray-casting model of the range scanner and a
+# simulated walk (the paper's "synthetic images"). Core only: no gRPC, no
+# protobuf, so LOCUS_CORE_ONLY builds and tests it.
+add_library(locus_sim STATIC
+  height_field.cc
+  internal/random.cc
+  obstacle_course.cc
+  plane_waves.cc
+  scanner_simulator.cc
+  terrains.cc
+  walk.cc)
+target_include_directories(locus_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(locus_sim PUBLIC
+  locus_core Eigen3::Eigen absl::status absl::statusor absl::strings)

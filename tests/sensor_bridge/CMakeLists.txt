@@ -1,1 +1,19 @@
-# Filled in by the engineer who owns this folder.
+# Tests of the simulator (locus_sim): one binary per behaviour pinned.
+set(LOCUS_SIM_TESTS
+  default_mount_footprint_test
+  frame_determinism_test
+  frame_validity_test
+  height_field_interpolation_test
+  no_return_pixels_test
+  obstacle_course_features_test
+  obstacle_course_visibility_test
+  range_noise_statistics_test
+  ray_intersection_test
+  raycast_analytic_range_test
+  raycast_timing_test
+  rolling_field_test
+  scenario_parsing_test
+  walk_steps_test)
+foreach(test_name IN LISTS LOCUS_SIM_TESTS)
+  locus_add_test(sim_${test_name} SOURCES ${test_name}.cc LIBS locus_sim)
+endforeach()
