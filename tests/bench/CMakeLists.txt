@@ -1,1 +1,5 @@
-# Filled in by the engineer who owns this folder.
+# Benchmarks: built with the suite, run by hand (see the top README), not by CTest.
+add_executable(locus_foothold_bench foothold_bench.cc)
+target_link_libraries(locus_foothold_bench PRIVATE
+  locus_server_lib locus_client locus_sim locus_core benchmark::benchmark)
+target_include_directories(locus_foothold_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,183 @@
+// The whole system as a user runs it: the real locus-server process on a
+// loopback port with a RocksDB store in a temp dir, the real locus-bridge on
+// the simulator, the real client library and locus-console.
+
+#include <signal.h>
+
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "client/terrain_map_client.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "opencv2/imgcodecs.hpp"
+#include "sensor_bridge/sim/terrains.h"
+#include "tests/integration/child_process.h"
+#include "tests/support/status_matchers.h"
+#include "tests/support/terrain_truth.h"
+
+namespace locus {
+namespace {
+
+using ::locus::testing::ChildProcess;
+using ::locus::testing::IsOk;
+using ::locus::testing::RunProgram;
+using ::testing::HasSubstr;
+
+constexpr uint64_t kSeed = 11;
+constexpr int kSteps = 8;
+
+class EndToEnd : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir();
+    log_ = dir_ + "/programs.log";
+  }
+  void TearDown() override {
+    if (HasFailure()) std::printf("program output:\n%s\n", testing::ReadFile(log_).c_str());
+  }
+
+  // Starts locus-server on 127.0.0.1:0 over the store in dir_; its address.
+  std::string StartServer() {
+    const std::string port_file = absl::StrCat(dir_, "/port", ++server_starts_);
+    auto server = ChildProcess::Start(
+        LOCUS_SERVER_PATH,
+        {"--listen", "127.0.0.1:0", "--store", "rocksdb:" + dir_ + "/store", "--port_file", port_file},
+        log_);
+    EXPECT_THAT(server, IsOk());
+    if (!server.ok()) return "";
+    server_.emplace(std::move(*server));
+    auto port = testing::WaitForPortFile(port_file, absl::Seconds(30));
+    EXPECT_THAT(port, IsOk());
+    return port.ok() ? absl::StrCat("127.0.0.1:", *port) : "";
+  }
+
+  void StopServer() {
+    server_->Signal(SIGTERM);
+    auto code = server_->Wait(absl::Seconds(20));
+    EXPECT_THAT(code, IsOk());
+    if (code.ok()) {
+      EXPECT_EQ(*code, 0);
+    }
+    server_.reset();
+  }
+
+  int RunBridge(const std::string& address) {
+    auto code = RunProgram(LOCUS_BRIDGE_PATH,
+                           {"--server", address, "--source", "sim", "--scenario", "obstacle-course",
+                            "--steps", std::to_string(kSteps), "--noise-m", "0", "--seed",
+                            std::to_string(kSeed)},
+                           log_, absl::Seconds(120));
+    EXPECT_THAT(code, IsOk());
+    return code.ok() ? *code : -1;
+  }
+
+  static v1::MapRequest GroundAheadRequest() {
+    v1::MapRequest request;
+    for (auto [x, y] : {std::pair{1.5, -2.0}, {10.0, -2.0}, {10.0, 2.0}, {1.5, 2.0}}) {
+      v1::Point2* p = request.add_polygon();
+      p->set_x_m(x);
+      p->set_y_m(y);
+    }
+    request.set_resolution_m(0.05);
+    request.set_reference_frame(v1::REFERENCE_FRAME_WORLD);
+    return request;
+  }
+
+  std::string dir_;
+  std::string log_;
+  int server_starts_ = 0;
+  std::optional<ChildProcess> server_;
+};
+
+TEST_F(EndToEnd, SimulatedWalkThroughBridgeAndServerGivesAccurateMapThatSurvivesRestart) {
+  const std::string address = StartServer();
+  ASSERT_FALSE(address.empty());
+  ASSERT_EQ(RunBridge(address), 0);
+
+  auto client = client::TerrainMapClient::Connect(address);
+  ASSERT_THAT(client, IsOk());
+  ASSERT_THAT((*client)->WaitForReady(absl::Seconds(10)), IsOk());
+  auto stats = (*client)->GetStats();
+  ASSERT_THAT(stats, IsOk());
+  EXPECT_EQ(stats->frames_stored(), kSteps);
+
+  auto reply = (*client)->GetElevationMap(GroundAheadRequest(), absl::Seconds(60));
+  ASSERT_THAT(reply, IsOk());
+  const core::ElevationMap& map = reply->map;
+  EXPECT_EQ(reply->reference_frame, v1::REFERENCE_FRAME_WORLD);
+  EXPECT_EQ(map.grid.cols, 170);
+  EXPECT_EQ(map.grid.rows, 80);
+  EXPECT_EQ(map.stats.images_examined, kSteps);
+  const sim::HeightField terrain = sim::MakeScenarioTerrain(sim::Scenario::kObstacleCourse, kSeed);
+  const testing::KnownCellScore score = testing::ScoreKnownCells(
+      map, [&terrain](double x, double y) { return terrain.HeightAt(x, y); }, 0.10);
+  std::printf("end to end: %ld KNOWN cells scored, RMS %.4f m (%ld near discontinuities excluded)\n",
+              static_cast<long>(score.scored), score.rms_m, static_cast<long>(score.excluded));
+  EXPECT_GT(score.scored, 0.6 * map.grid.size());
+  EXPECT_LE(score.rms_m, 0.03);
+
+  // Re-sending the whole walk is harmless: nothing new is stored.
+  ASSERT_EQ(RunBridge(address), 0);
+  stats = (*client)->GetStats();
+  ASSERT_THAT(stats, IsOk());
+  EXPECT_EQ(stats->frames_stored(), kSteps);
+
+  // The console writes a PNG a user can open and the map's JSON.
+  const std::string png = dir_ + "/map.png", json = dir_ + "/map.json";
+  auto console = RunProgram(LOCUS_CONSOLE_PATH,
+                            {"map", "--server", address, "--frame", "world", "--polygon",
+                             "1.5,-2;10,-2;10,2;1.5,2", "--resolution", "0.05", "--png", png,
+                             "--json", json},
+                            log_, absl::Seconds(60));
+  ASSERT_THAT(console, IsOk());
+  EXPECT_EQ(*console, 0);
+  const cv::Mat image = cv::imread(png, cv::IMREAD_COLOR);
+  EXPECT_FALSE(image.empty());
+  EXPECT_THAT(testing::ReadFile(json), HasSubstr(absl::StrCat(map.stats.cells_known)));
+
+  // After a restart on the same store, the same request gives the same map.
+  client->reset();
+  StopServer();
+  const std::string restarted = StartServer();
+  ASSERT_FALSE(restarted.empty());
+  auto again_client = client::TerrainMapClient::Connect(restarted);
+  ASSERT_THAT(again_client, IsOk());
+  ASSERT_THAT((*again_client)->WaitForReady(absl::Seconds(10)), IsOk());
+  auto again = (*again_client)->GetElevationMap(GroundAheadRequest(), absl::Seconds(60));
+  ASSERT_THAT(again, IsOk());
+  EXPECT_EQ(again->map.label, map.label);
+  ASSERT_EQ(again->map.elevation_m.size(), map.elevation_m.size());
+  for (std::size_t i = 0; i < map.elevation_m.size(); ++i) {
+    if (map.LabelAt(i) == core::CellLabel::kKnown) {
+      ASSERT_EQ(again->map.elevation_m[i], map.elevation_m[i]);
+    }
+  }
+  StopServer();
+}
+
+TEST_F(EndToEnd, BadRequestsGetInvalidArgumentNamingTheFieldAndServerKeepsServing) {
+  const std::string address = StartServer();
+  ASSERT_FALSE(address.empty());
+  auto client = client::TerrainMapClient::Connect(address);
+  ASSERT_THAT(client, IsOk());
+  ASSERT_THAT((*client)->WaitForReady(absl::Seconds(10)), IsOk());
+
+  v1::MapRequest two_vertices = GroundAheadRequest();
+  two_vertices.mutable_polygon()->DeleteSubrange(2, 2);
+  EXPECT_THAT((*client)->GetElevationMap(two_vertices, absl::Seconds(10)),
+              testing::StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("polygon")));
+  v1::MapRequest zero_resolution = GroundAheadRequest();
+  zero_resolution.set_resolution_m(0.0);
+  EXPECT_THAT((*client)->GetElevationMap(zero_resolution, absl::Seconds(10)),
+              testing::StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("resolution_m")));
+  // Still serving: a valid request on the empty store is answered.
+  auto empty = (*client)->GetElevationMap(GroundAheadRequest(), absl::Seconds(10));
+  ASSERT_THAT(empty, IsOk());
+  EXPECT_EQ(empty->map.stats.cells_known, 0);
+  StopServer();
+}
+
+}  // namespace
+}  // namespace locus
