@@ -89,9 +89,15 @@ absl::Status WriteBytes(const std::string& path, const char* data, std::size_t s
   return absl::OkStatus();
 }
 
+// Doubles (geometry) with 12 significant digits; float layer values with 7,
+// their own precision, so 0.9f prints as 0.9.
 std::string JsonNumber(double value) {
   if (!std::isfinite(value)) return "null";
-  return absl::StrFormat("%.10g", value);
+  return absl::StrFormat("%.12g", value);
+}
+std::string JsonFloat(double value) {
+  if (!std::isfinite(value)) return "null";
+  return absl::StrFormat("%.7g", value);
 }
 
 // min / max / mean of the values of cells with `label`; nulls when none.
@@ -109,9 +115,9 @@ std::string JsonSummary(const core::ElevationMap& map, const std::vector<float>&
     ++count;
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  return absl::StrCat("{\"min\": ", JsonNumber(count > 0 ? min : nan),
-                      ", \"max\": ", JsonNumber(count > 0 ? max : nan),
-                      ", \"mean\": ", JsonNumber(count > 0 ? sum / count : nan),
+  return absl::StrCat("{\"min\": ", JsonFloat(count > 0 ? min : nan),
+                      ", \"max\": ", JsonFloat(count > 0 ? max : nan),
+                      ", \"mean\": ", JsonFloat(count > 0 ? sum / count : nan),
                       ", \"cells\": ", count, "}");
 }
 
@@ -214,18 +220,20 @@ absl::StatusOr<RenderedMap> RenderElevationMap(const core::ElevationMap& map,
     y += kTitleHeightPx;
   }
   const int bar_w = std::min(content_w, 400);
-  const cv::Rect bar(x0, y, bar_w, kBarHeightPx);
+  const cv::Rect bar(x0 + 1, y, bar_w - 2, kBarHeightPx);
   if (out.has_known) {
-    for (int x = 0; x < bar_w; ++x) {
-      const int index = bar_w > 1 ? (x * 255 + (bar_w - 1) / 2) / (bar_w - 1) : 128;
-      cv::line(out.image, cv::Point(x0 + x, y), cv::Point(x0 + x, y + kBarHeightPx - 1),
-               ToScalar(lut[index]), 1);
+    for (int x = 0; x < bar.width; ++x) {
+      const int index = (x * 255 + (bar.width - 1) / 2) / (bar.width - 1);
+      cv::line(out.image, cv::Point(bar.x + x, bar.y),
+               cv::Point(bar.x + x, bar.y + bar.height - 1), ToScalar(lut[index]), 1);
     }
   } else {
     out.image(bar).setTo(cv::Scalar(224, 224, 224));
     PutText(out.image, "no KNOWN cells", cv::Point(x0 + 6, y + 13));
   }
-  cv::rectangle(out.image, bar, kFrameColor, 1);
+  // The frame goes around the bar, not over its end colours.
+  cv::rectangle(out.image, cv::Rect(bar.x - 1, bar.y - 1, bar.width + 2, bar.height + 2),
+                kFrameColor, 1);
   y += kBarHeightPx;
   const std::string min_text =
       out.has_known ? absl::StrFormat("%.3f m", out.min_elevation_m) : std::string("-");

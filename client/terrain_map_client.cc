@@ -51,11 +51,23 @@ absl::StatusOr<std::unique_ptr<TerrainMapClient>> TerrainMapClient::Connect(
 }
 
 absl::Status TerrainMapClient::WaitForReady(absl::Duration timeout) {
-  if (channel_->WaitForConnected(absl::ToChronoTime(absl::Now() + timeout))) {
-    return absl::OkStatus();
+  // A cheap call that waits for the channel, rather than the channel's
+  // connectivity state: in-process channels have none, and an answer proves
+  // the service itself is up.
+  grpc::ClientContext context;
+  SetDeadline(context, timeout);
+  context.set_wait_for_ready(true);
+  v1::Stats reply;
+  const grpc::Status status = stub_->GetStats(&context, v1::StatsRequest(), &reply);
+  switch (status.error_code()) {
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+    case grpc::StatusCode::UNAVAILABLE:
+      return absl::DeadlineExceededError(absl::StrCat("server at ", target_, " not ready within ",
+                                                      absl::FormatDuration(timeout), ": ",
+                                                      status.error_message()));
+    default:
+      return absl::OkStatus();  // it answered, even if not OK
   }
-  return absl::DeadlineExceededError(absl::StrCat("server at ", target_, " not ready within ",
-                                                  absl::FormatDuration(timeout)));
 }
 
 absl::StatusOr<ElevationMapReply> TerrainMapClient::GetElevationMap(const v1::MapRequest& request,

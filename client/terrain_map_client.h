@@ -60,8 +60,9 @@ class TerrainMapClient {
   TerrainMapClient(const TerrainMapClient&) = delete;
   TerrainMapClient& operator=(const TerrainMapClient&) = delete;
 
-  // Waits up to `timeout` for the channel to connect. OK when it is READY,
-  // DEADLINE_EXCEEDED (naming the target) when it is not.
+  // Waits up to `timeout` for the server to answer (a GetStats call with
+  // wait_for_ready, so it works on in-process channels too). OK once it
+  // answers, DEADLINE_EXCEEDED naming the target when it does not.
   absl::Status WaitForReady(absl::Duration timeout);
 
   // Builds an elevation map. `deadline` bounds the whole call (solver time

@@ -1,1 +1,18 @@
-# Filled in by the engineer who owns this folder.
+# Tests of the client library (locus_client) and the bridge's library
+# (locus_bridge_lib). Client/server end-to-end tests live in
+# tests/integration.
+locus_add_test(client_status_conversion_test SOURCES status_conversion_test.cc
+  LIBS locus_client)
+locus_add_test(client_map_request_builder_test SOURCES map_request_builder_test.cc
+  LIBS locus_client)
+locus_add_test(client_map_rendering_test SOURCES map_rendering_test.cc
+  LIBS locus_client opencv_imgcodecs)
+locus_add_test(client_command_line_test SOURCES command_line_test.cc
+  LIBS locus_client absl::flags)
+# Against a scripted in-process service (fake_terrain_map_service.h).
+locus_add_test(client_terrain_map_client_test SOURCES terrain_map_client_test.cc
+  LIBS locus_client)
+locus_add_test(client_bridge_delivery_test SOURCES bridge_delivery_test.cc
+  LIBS locus_bridge_lib)
+locus_add_test(client_sim_frame_source_test SOURCES sim_frame_source_test.cc
+  LIBS locus_bridge_lib)

@@ -1,0 +1,211 @@
+// The bridge's delivery loop (locus_bridge_lib) against a scripted
+// in-process service: retries without losing frames.
+
+#include "sensor_bridge/bridge/frame_delivery.h"
+
+#include <deque>
+#include <optional>
+#include <vector>
+
+#include "absl/time/time.h"
+#include "core/range_frame.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "sensor_bridge/bridge/frame_source.h"
+#include "tests/client/fake_terrain_map_service.h"
+#include "tests/support/status_matchers.h"
+
+namespace locus::bridge {
+namespace {
+
+using ::locus::testing::FakeServer;
+using ::locus::testing::FakeTerrainMapService;
+using ::locus::testing::IsOk;
+using ::locus::testing::StatusIs;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+core::RangeFrame SmallFrame(uint64_t frame_id) {
+  core::RangeFrame frame;
+  frame.source_id = "bridge-test";
+  frame.frame_id = frame_id;
+  frame.scanner.rows = 2;
+  frame.scanner.cols = 2;
+  frame.range_counts = {1, 2, 3, 4};
+  frame.reflectance = {9, 9, 9, 9};
+  return frame;
+}
+
+// Frames 1..n, then optionally an error.
+class VectorSource : public FrameSource {
+ public:
+  explicit VectorSource(int n, absl::Status error_at_end = absl::OkStatus())
+      : error_(error_at_end) {
+    for (int i = 1; i <= n; ++i) frames_.push_back(SmallFrame(i));
+  }
+  absl::StatusOr<std::optional<core::RangeFrame>> Next() override {
+    if (frames_.empty()) {
+      if (!error_.ok()) return error_;
+      return std::nullopt;
+    }
+    core::RangeFrame frame = std::move(frames_.front());
+    frames_.pop_front();
+    return std::optional<core::RangeFrame>(std::move(frame));
+  }
+
+ private:
+  std::deque<core::RangeFrame> frames_;
+  absl::Status error_;
+};
+
+DeliveryOptions FastOptions() {
+  DeliveryOptions options;
+  options.max_attempts = 4;
+  options.initial_backoff = absl::Milliseconds(5);
+  options.max_backoff = absl::Milliseconds(20);
+  options.uploader.ack_timeout = absl::Seconds(5);
+  return options;
+}
+
+class DeliveryTest : public ::testing::Test {
+ protected:
+  std::unique_ptr<FrameDeliverer> Deliverer(DeliveryOptions options = FastOptions()) {
+    auto deliverer = FrameDeliverer::Create(server_.channel(), options);
+    EXPECT_THAT(deliverer, IsOk());
+    return deliverer.ok() ? *std::move(deliverer) : nullptr;
+  }
+  FakeServer server_;
+  FakeTerrainMapService& service() { return server_.service(); }
+};
+
+TEST_F(DeliveryTest, DeliversEveryFrameOnOneStream) {
+  VectorSource source(5);
+  auto deliverer = Deliverer();
+  std::vector<uint64_t> acked;
+  const DeliverySummary summary = DeliverAll(source, *deliverer, [&](const FrameOutcome& o) {
+    EXPECT_THAT(o.result, IsOk());
+    EXPECT_EQ(o.attempts, 1);
+    acked.push_back(o.frame_id);
+  });
+  EXPECT_THAT(deliverer->Close(), IsOk());
+  EXPECT_TRUE(summary.all_delivered());
+  EXPECT_EQ(summary.frames, 5);
+  EXPECT_EQ(summary.acked, 5);
+  EXPECT_EQ(summary.duplicates, 0);
+  EXPECT_EQ(summary.retries, 0);
+  EXPECT_THAT(acked, ElementsAre(1, 2, 3, 4, 5));
+  EXPECT_EQ(service().streams(), 1);
+}
+
+TEST_F(DeliveryTest, BrokenStreamIsReopenedAndTheUnackedFrameResent) {
+  // Frame 3 is stored, then the stream drops before its ack.
+  service().SetScript(3, FakeTerrainMapService::Script::kDropStreamOnce);
+  VectorSource source(5);
+  auto deliverer = Deliverer();
+  std::vector<bool> duplicate(6, false);
+  const DeliverySummary summary = DeliverAll(source, *deliverer, [&](const FrameOutcome& o) {
+    ASSERT_THAT(o.result, IsOk());
+    duplicate[o.frame_id] = o.result->duplicate();
+    EXPECT_EQ(o.attempts, o.frame_id == 3 ? 2 : 1);
+  });
+  EXPECT_TRUE(summary.all_delivered()) << summary.stopped;
+  EXPECT_EQ(summary.acked, 5);
+  EXPECT_EQ(summary.duplicates, 1);
+  EXPECT_TRUE(duplicate[3]);  // stored before the drop: the re-send changed nothing
+  EXPECT_EQ(summary.retries, 1);
+  EXPECT_EQ(deliverer->streams_opened(), 2);
+  EXPECT_EQ(service().stored().size(), 5u);
+  EXPECT_THAT(service().received(), ElementsAre(1, 2, 3, 3, 4, 5));
+}
+
+TEST_F(DeliveryTest, MissingAckIsRetriedOnANewStream) {
+  service().SetScript(2, FakeTerrainMapService::Script::kStallOnce);
+  DeliveryOptions options = FastOptions();
+  options.uploader.ack_timeout = absl::Milliseconds(200);
+  VectorSource source(3);
+  auto deliverer = Deliverer(options);
+  const DeliverySummary summary = DeliverAll(source, *deliverer, nullptr);
+  EXPECT_TRUE(summary.all_delivered()) << summary.stopped;
+  EXPECT_EQ(summary.retries, 1);
+  EXPECT_EQ(service().stored().size(), 3u);
+}
+
+TEST_F(DeliveryTest, PushBackIsRetriedOnTheSameStream) {
+  service().SetScript(2, FakeTerrainMapService::Script::kPushBackOnce);
+  VectorSource source(3);
+  auto deliverer = Deliverer();
+  const DeliverySummary summary = DeliverAll(source, *deliverer, nullptr);
+  EXPECT_TRUE(summary.all_delivered()) << summary.stopped;
+  EXPECT_EQ(summary.retries, 1);
+  EXPECT_EQ(deliverer->streams_opened(), 1);
+  EXPECT_THAT(service().received(), ElementsAre(1, 2, 2, 3));
+}
+
+TEST_F(DeliveryTest, RefusedFrameIsCountedNotRetriedAndTheRunGoesOn) {
+  service().SetScript(2, FakeTerrainMapService::Script::kRefuse);
+  VectorSource source(4);
+  auto deliverer = Deliverer();
+  std::vector<absl::StatusCode> codes;
+  const DeliverySummary summary = DeliverAll(
+      source, *deliverer, [&](const FrameOutcome& o) { codes.push_back(o.result.status().code()); });
+  EXPECT_FALSE(summary.all_delivered());
+  EXPECT_THAT(summary.stopped, IsOk());
+  EXPECT_EQ(summary.frames, 4);
+  EXPECT_EQ(summary.acked, 3);
+  EXPECT_EQ(summary.refused, 1);
+  EXPECT_EQ(summary.retries, 0);
+  EXPECT_THAT(codes, ElementsAre(absl::StatusCode::kOk, absl::StatusCode::kInvalidArgument,
+                                 absl::StatusCode::kOk, absl::StatusCode::kOk));
+  EXPECT_THAT(service().received(), ElementsAre(1, 2, 3, 4));
+}
+
+TEST_F(DeliveryTest, UnreachableServerStopsAfterMaxAttempts) {
+  auto channel = grpc::CreateChannel("127.0.0.1:1", grpc::InsecureChannelCredentials());
+  DeliveryOptions options = FastOptions();
+  options.max_attempts = 3;
+  options.uploader.ack_timeout = absl::Milliseconds(300);
+  options.uploader.wait_for_ready = false;
+  auto deliverer = FrameDeliverer::Create(channel, options);
+  ASSERT_THAT(deliverer, IsOk());
+  VectorSource source(3);
+  const DeliverySummary summary = DeliverAll(source, **deliverer, nullptr);
+  EXPECT_FALSE(summary.all_delivered());
+  EXPECT_THAT(summary.stopped, StatusIs(absl::StatusCode::kUnavailable,
+                                        HasSubstr("after 3 attempts")));
+  EXPECT_EQ(summary.frames, 1);  // the run stops at the first undeliverable frame
+  EXPECT_EQ(summary.acked, 0);
+  EXPECT_EQ(summary.retries, 2);
+}
+
+TEST_F(DeliveryTest, SourceErrorStopsTheRunAfterTheFramesBeforeIt) {
+  VectorSource source(2, absl::DataLossError("log truncated"));
+  auto deliverer = Deliverer();
+  const DeliverySummary summary = DeliverAll(source, *deliverer, nullptr);
+  EXPECT_EQ(summary.acked, 2);
+  EXPECT_FALSE(summary.all_delivered());
+  EXPECT_THAT(summary.stopped,
+              StatusIs(absl::StatusCode::kDataLoss, HasSubstr("frame source: log truncated")));
+}
+
+TEST(FrameDelivererCreate, RefusesBadOptions) {
+  auto channel = grpc::CreateChannel("127.0.0.1:1", grpc::InsecureChannelCredentials());
+  DeliveryOptions options;
+  options.max_attempts = 0;
+  EXPECT_THAT(FrameDeliverer::Create(channel, options),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("max_attempts")));
+  EXPECT_THAT(FrameDeliverer::Create(nullptr, DeliveryOptions()),
+              StatusIs(absl::StatusCode::kInvalidArgument));
+}
+
+TEST(RetryPolicy, TransientCodesOnly) {
+  EXPECT_TRUE(IsRetryableStreamError(absl::UnavailableError("")));
+  EXPECT_TRUE(IsRetryableStreamError(absl::DeadlineExceededError("")));
+  EXPECT_FALSE(IsRetryableStreamError(absl::UnimplementedError("")));
+  EXPECT_FALSE(IsRetryableStreamError(absl::InvalidArgumentError("")));
+  EXPECT_TRUE(IsRetryableRefusal(absl::ResourceExhaustedError("")));
+  EXPECT_FALSE(IsRetryableRefusal(absl::InvalidArgumentError("")));
+  EXPECT_FALSE(IsRetryableRefusal(absl::FailedPreconditionError("")));
+}
+
+}  // namespace
+}  // namespace locus::bridge
