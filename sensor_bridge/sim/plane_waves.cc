@@ -18,7 +18,7 @@ Eigen::Vector2d WaveVector(const PlaneWave& wave) {
 
 // Adds one wave to the grid: sin(kx x + (ky y + phase)) expanded so that the
 // trigonometry runs once per row and once per column.
-void AddWave(const PlaneWave& wave, Eigen::Vector2d origin_m, double resolution_m, int rows,
+void AddWave(const PlaneWave& wave, const Eigen::Vector2d& origin_m, double resolution_m, int rows,
              int cols, std::vector<float>& heights) {
   const Eigen::Vector2d k = WaveVector(wave);
   std::vector<double> sin_x(cols), cos_x(cols);
@@ -66,7 +66,7 @@ double MaxWaveSlope(const std::vector<PlaneWave>& waves) {
   return slope;
 }
 
-std::vector<float> SampleWaves(const std::vector<PlaneWave>& waves, Eigen::Vector2d origin_m,
+std::vector<float> SampleWaves(const std::vector<PlaneWave>& waves, const Eigen::Vector2d& origin_m,
                                double resolution_m, int rows, int cols) {
   std::vector<float> heights(static_cast<std::size_t>(rows) * cols, 0.0f);
   for (const PlaneWave& wave : waves) {

@@ -28,7 +28,7 @@ double MaxWaveSlope(const std::vector<PlaneWave>& waves);
 
 // The sum sampled on a grid laid out as HeightField's (sample (r, c) at
 // origin + (c res, r res), row-major), computed separably.
-std::vector<float> SampleWaves(const std::vector<PlaneWave>& waves, Eigen::Vector2d origin_m,
+std::vector<float> SampleWaves(const std::vector<PlaneWave>& waves, const Eigen::Vector2d& origin_m,
                                double resolution_m, int rows, int cols);
 
 // `count` waves with wavelengths uniform in [min, max] metres, uniform

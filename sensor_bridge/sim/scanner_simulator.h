@@ -52,6 +52,8 @@ class ScannerSimulator {
   // otherwise: check ScannerSimOptions::Validate first). The noise of a frame
   // is a function of (seed, frame_id) alone, so a frame can be reproduced.
   ScannerSimulator(const HeightField& terrain, ScannerSimOptions options, uint64_t seed);
+  // A temporary terrain would dangle.
+  ScannerSimulator(HeightField&& terrain, ScannerSimOptions options, uint64_t seed) = delete;
 
   // Acquires one frame with the sensor at body_in_world * sensor_in_body:
   //  * range_counts = CountsFromMetres(true range + bias + N(0, sigma^2));

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
-#include <string>
 #include <vector>
 
 #include "absl/strings/str_cat.h"

@@ -52,14 +52,14 @@ SimulatedWalk::SimulatedWalk(const HeightField& terrain, WalkOptions walk,
                              ScannerSimOptions scanner, uint64_t seed, std::string source_id)
     // Aliasing constructor with no owner: a non-owning pointer.
     : SimulatedWalk(
-          std::shared_ptr<const HeightField>(std::shared_ptr<const HeightField>(), &terrain),
-          std::move(walk), std::move(scanner), seed, std::move(source_id)) {}
+          std::shared_ptr<const HeightField>(std::shared_ptr<const HeightField>(), &terrain), walk,
+          scanner, seed, std::move(source_id)) {}
 
 SimulatedWalk::SimulatedWalk(std::shared_ptr<const HeightField> terrain, WalkOptions walk,
                              ScannerSimOptions scanner, uint64_t seed, std::string source_id)
     : terrain_(std::move(terrain)),
-      options_(std::move(walk)),
-      scanner_(CheckedTerrain(terrain_), std::move(scanner), seed),
+      options_(walk),
+      scanner_(CheckedTerrain(terrain_), scanner, seed),
       source_id_(std::move(source_id)),
       sensor_in_body_(DefaultSensorInBody()),
       xy_m_(options_.start_xy_m),
@@ -106,7 +106,7 @@ SimulatedWalk MakeScenarioWalk(Scenario scenario, double noise_sigma_m, uint64_t
   auto terrain = std::make_shared<const HeightField>(MakeScenarioTerrain(scenario, seed));
   ScannerSimOptions scanner;
   scanner.range_noise_sigma_m = noise_sigma_m;
-  return SimulatedWalk(std::move(terrain), WalkOptions{}, std::move(scanner),
+  return SimulatedWalk(std::move(terrain), WalkOptions{}, scanner,
                        internal::DeriveSeed(seed, kScenarioNoiseStream), std::move(source_id));
 }
 

@@ -60,6 +60,9 @@ class SimulatedWalk {
   // be valid (aborts otherwise; see their Validate()).
   SimulatedWalk(const HeightField& terrain, WalkOptions walk, ScannerSimOptions scanner,
                 uint64_t seed, std::string source_id = "sim");
+  // A temporary terrain would dangle: pass a shared_ptr instead.
+  SimulatedWalk(HeightField&& terrain, WalkOptions walk, ScannerSimOptions scanner, uint64_t seed,
+                std::string source_id = "sim") = delete;
   // Shares ownership of the terrain.
   SimulatedWalk(std::shared_ptr<const HeightField> terrain, WalkOptions walk,
                 ScannerSimOptions scanner, uint64_t seed, std::string source_id = "sim");
