@@ -15,8 +15,7 @@ namespace {
 // Abseil's usage flags, which absl::ParseCommandLine handles itself.
 bool IsUsageFlag(absl::string_view name) {
   return name == "help" || name == "helpfull" || name == "helpshort" || name == "helppackage" ||
-         name == "helpon" || name == "helpmatch" || name == "version" ||
-         name == "only_check_args";
+         name == "helpon" || name == "helpmatch" || name == "version" || name == "only_check_args";
 }
 
 }  // namespace
@@ -33,7 +32,8 @@ absl::StatusOr<CommandLine> CommandLine::Prepare(int argc, char** argv) {
       continue;
     }
     // A flag starts with '-' or "--" and then a letter; "-1,2" is a value.
-    const std::size_t dashes = absl::StartsWith(arg, "--") ? 2 : (absl::StartsWith(arg, "-") ? 1 : 0);
+    const std::size_t dashes =
+        absl::StartsWith(arg, "--") ? 2 : (absl::StartsWith(arg, "-") ? 1 : 0);
     if (dashes == 0 || arg.size() <= dashes ||
         !absl::ascii_isalpha(static_cast<unsigned char>(arg[dashes]))) {
       continue;  // positional

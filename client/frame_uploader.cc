@@ -56,11 +56,11 @@ absl::StatusOr<v1::FrameAck> FrameUploader::SendAndWait(const core::RangeFrame& 
 
 absl::StatusOr<v1::FrameAck> FrameUploader::SendAndWait(const v1::Frame& frame) {
   if (!open_) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "StreamFrames: the uploader is closed",
-        final_status_.has_value() && !final_status_->ok()
-            ? absl::StrCat(" (", final_status_->ToString(), ")")
-            : ""));
+    return absl::FailedPreconditionError(
+        absl::StrCat("StreamFrames: the uploader is closed",
+                     final_status_.has_value() && !final_status_->ok()
+                         ? absl::StrCat(" (", final_status_->ToString(), ")")
+                         : ""));
   }
   Arm();
   v1::FrameAck ack;
@@ -81,9 +81,9 @@ absl::StatusOr<v1::FrameAck> FrameUploader::SendAndWait(const v1::Frame& frame) 
   if (ack.source_id() != frame.source_id() || ack.frame_id() != frame.frame_id()) {
     context_.TryCancel();
     FinishCall().IgnoreError();
-    final_status_ = absl::InternalError(
-        absl::StrCat("StreamFrames: sent frame ", frame.source_id(), "/", frame.frame_id(),
-                     ", got an ack for ", ack.source_id(), "/", ack.frame_id()));
+    final_status_ = absl::InternalError(absl::StrCat("StreamFrames: sent frame ", frame.source_id(),
+                                                     "/", frame.frame_id(), ", got an ack for ",
+                                                     ack.source_id(), "/", ack.frame_id()));
     return *final_status_;
   }
   absl::Status refused = proto::StatusFromProto(ack.status());

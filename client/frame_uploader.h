@@ -42,8 +42,8 @@ class FrameUploader {
   // frame. INVALID_ARGUMENT for a null channel or a non-positive timeout.
   static absl::StatusOr<std::unique_ptr<FrameUploader>> Open(TerrainMapClient& client,
                                                              UploaderOptions options = {});
-  static absl::StatusOr<std::unique_ptr<FrameUploader>> Open(
-      std::shared_ptr<grpc::Channel> channel, UploaderOptions options = {});
+  static absl::StatusOr<std::unique_ptr<FrameUploader>> Open(std::shared_ptr<grpc::Channel> channel,
+                                                             UploaderOptions options = {});
 
   FrameUploader(const FrameUploader&) = delete;
   FrameUploader& operator=(const FrameUploader&) = delete;

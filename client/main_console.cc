@@ -34,8 +34,9 @@ ABSL_FLAG(std::string, polygon, "",
           "vertices (required)");
 ABSL_FLAG(double, resolution, 0.0, "Cell edge in metres, > 0 (required)");
 ABSL_FLAG(std::string, png, "", "Write the rendered map to this PNG file (required)");
-ABSL_FLAG(std::string, json, "", "Also write the map's geometry, label counts and statistics "
-                                 "to this JSON file");
+ABSL_FLAG(std::string, json, "",
+          "Also write the map's geometry, label counts and statistics "
+          "to this JSON file");
 ABSL_FLAG(int32_t, max_images, 0, "Examine at most this many frames, newest first; 0: all");
 ABSL_FLAG(double, deadline_s, 30.0, "Deadline of the map request, seconds");
 ABSL_FLAG(std::string, source_id, "", "Use only frames of this source; empty: every source");
@@ -49,7 +50,8 @@ constexpr char kUsage[] =
     "[--source-id ID]";
 
 int UsageError(const std::string& message) {
-  std::cerr << "locus-console: " << message << "\nusage: " << kUsage << "\n";
+  std::cerr << "locus-console: " << message << "\nusage: " << kUsage
+            << "\n(flag names take '-' or '_'; --help lists them)\n";
   return kExitUsage;
 }
 
@@ -92,9 +94,9 @@ int RunMap() {
   const core::ElevationMap& map = reply->map;
   const std::string frame_name = v1::ReferenceFrame_Name(reply->reference_frame);
   RenderOptions render;
-  render.title = absl::StrFormat("%s: %d x %d cells of %.3g m, %d images examined",
-                                 frame_name, map.grid.rows, map.grid.cols, map.grid.resolution_m,
-                                 map.stats.images_examined);
+  render.title =
+      absl::StrFormat("%s: %d x %d cells of %.3g m, %d images examined", frame_name, map.grid.rows,
+                      map.grid.cols, map.grid.resolution_m, map.stats.images_examined);
   if (absl::Status status = WriteElevationMapPng(map, png, render); !status.ok()) {
     return Failure(absl::StrCat("writing --png ", png), status);
   }

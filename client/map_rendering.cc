@@ -74,8 +74,8 @@ absl::Status CheckLayers(const core::ElevationMap& map) {
   const std::size_t cells = map.grid.size();
   if (map.label.size() != cells || map.elevation_m.size() != cells ||
       map.upper_bound_m.size() != cells || map.stddev_m.size() != cells) {
-    return absl::InvalidArgumentError(absl::StrCat("map: layer sizes differ from rows * cols = ",
-                                                   cells));
+    return absl::InvalidArgumentError(
+        absl::StrCat("map: layer sizes differ from rows * cols = ", cells));
   }
   return absl::OkStatus();
 }
@@ -208,8 +208,7 @@ absl::StatusOr<RenderedMap> RenderElevationMap(const core::ElevationMap& map,
       }
     }
   }
-  cv::rectangle(out.image,
-                cv::Rect(out.map_area.x - 1, out.map_area.y - 1, map_w + 2, map_h + 2),
+  cv::rectangle(out.image, cv::Rect(out.map_area.x - 1, out.map_area.y - 1, map_w + 2, map_h + 2),
                 kFrameColor, 1);
 
   // Legend.
@@ -224,8 +223,8 @@ absl::StatusOr<RenderedMap> RenderElevationMap(const core::ElevationMap& map,
   if (out.has_known) {
     for (int x = 0; x < bar.width; ++x) {
       const int index = (x * 255 + (bar.width - 1) / 2) / (bar.width - 1);
-      cv::line(out.image, cv::Point(bar.x + x, bar.y),
-               cv::Point(bar.x + x, bar.y + bar.height - 1), ToScalar(lut[index]), 1);
+      cv::line(out.image, cv::Point(bar.x + x, bar.y), cv::Point(bar.x + x, bar.y + bar.height - 1),
+               ToScalar(lut[index]), 1);
     }
   } else {
     out.image(bar).setTo(cv::Scalar(224, 224, 224));
@@ -278,13 +277,27 @@ std::string JsonString(std::string_view text) {
   for (const char ch : text) {
     const unsigned char u = static_cast<unsigned char>(ch);
     switch (ch) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\b':
+        out += "\\b";
+        break;
+      case '\f':
+        out += "\\f";
+        break;
       default:
         if (u < 0x20) {
           out += absl::StrFormat("\\u%04x", u);
@@ -304,9 +317,15 @@ std::string ElevationMapToJson(const core::ElevationMap& map, v1::ReferenceFrame
   int64_t known = 0;
   for (uint8_t l : map.label) {
     switch (static_cast<core::CellLabel>(l)) {
-      case core::CellLabel::kUnknown: ++unknown; break;
-      case core::CellLabel::kOccluded: ++occluded; break;
-      case core::CellLabel::kKnown: ++known; break;
+      case core::CellLabel::kUnknown:
+        ++unknown;
+        break;
+      case core::CellLabel::kOccluded:
+        ++occluded;
+        break;
+      case core::CellLabel::kKnown:
+        ++known;
+        break;
     }
   }
   const Eigen::Vector3d t = map.map_in_world.translation();
@@ -324,8 +343,9 @@ std::string ElevationMapToJson(const core::ElevationMap& map, v1::ReferenceFrame
                   ", \"min_y\": ", JsonNumber(g.origin_m.y()),
                   ", \"max_x\": ", JsonNumber(g.origin_m.x() + g.cols * g.resolution_m),
                   ", \"max_y\": ", JsonNumber(g.origin_m.y() + g.rows * g.resolution_m), "},\n");
-  absl::StrAppend(&json, "  \"layout\": ", JsonString("row-major; row r along +y, col c along +x; "
-                                                      "cell (0,0) at minimum x and y"),
+  absl::StrAppend(&json, "  \"layout\": ",
+                  JsonString("row-major; row r along +y, col c along +x; "
+                             "cell (0,0) at minimum x and y"),
                   ",\n");
   absl::StrAppend(&json, "  \"reference_frame\": ", JsonString(frame_name), ",\n");
   absl::StrAppend(&json, "  \"map_in_world\": {\"translation_m\": {\"x\": ", JsonNumber(t.x()),
@@ -340,10 +360,11 @@ std::string ElevationMapToJson(const core::ElevationMap& map, v1::ReferenceFrame
                   ", \"cells_occluded\": ", map.stats.cells_occluded,
                   ", \"cells_known\": ", map.stats.cells_known,
                   ", \"compute_ms\": ", JsonNumber(map.stats.compute_ms), "},\n");
-  absl::StrAppend(&json, "  \"elevation_m\": ",
-                  JsonSummary(map, map.elevation_m, core::CellLabel::kKnown), ",\n");
-  absl::StrAppend(&json, "  \"stddev_m\": ",
-                  JsonSummary(map, map.stddev_m, core::CellLabel::kKnown), ",\n");
+  absl::StrAppend(&json,
+                  "  \"elevation_m\": ", JsonSummary(map, map.elevation_m, core::CellLabel::kKnown),
+                  ",\n");
+  absl::StrAppend(
+      &json, "  \"stddev_m\": ", JsonSummary(map, map.stddev_m, core::CellLabel::kKnown), ",\n");
   absl::StrAppend(&json, "  \"upper_bound_m\": ",
                   JsonSummary(map, map.upper_bound_m, core::CellLabel::kOccluded), "\n");
   json += "}\n";

@@ -18,10 +18,10 @@ namespace locus::client {
 
 // Flat colours (BGR) of the cells that have no elevation. Neither appears
 // in the elevation colour maps (TURBO, VIRIDIS).
-inline const cv::Vec3b kUnknownBgr(0, 0, 0);             // black
-inline const cv::Vec3b kOccludedBgr(128, 128, 128);      // grey ...
-inline const cv::Vec3b kOccludedHatchBgr(255, 0, 255);   // ... hatched in magenta
-inline const cv::Vec3b kBackgroundBgr(255, 255, 255);    // around the map and legend
+inline const cv::Vec3b kUnknownBgr(0, 0, 0);            // black
+inline const cv::Vec3b kOccludedBgr(128, 128, 128);     // grey ...
+inline const cv::Vec3b kOccludedHatchBgr(255, 0, 255);  // ... hatched in magenta
+inline const cv::Vec3b kBackgroundBgr(255, 255, 255);   // around the map and legend
 
 struct RenderOptions {
   // Each cell is drawn as a square of cell_px pixels: at least
@@ -39,8 +39,8 @@ struct RenderedMap {
   cv::Mat image;  // CV_8UC3, BGR
   int cell_px = 0;
   int map_rows = 0;
-  cv::Rect map_area;     // the cells; +x right, +y up (map row 0 at the bottom)
-  cv::Rect legend_area;  // the colour bar, its labels and the label swatches
+  cv::Rect map_area;             // the cells; +x right, +y up (map row 0 at the bottom)
+  cv::Rect legend_area;          // the colour bar, its labels and the label swatches
   float min_elevation_m = 0.0f;  // the colour bar's range: KNOWN cells' extremes
   float max_elevation_m = 0.0f;
   bool has_known = false;

@@ -61,8 +61,7 @@ absl::StatusOr<std::vector<v1::Point2>> ParsePolygonFlag(std::string_view text) 
 }
 
 absl::StatusOr<v1::ReferenceFrame> ParseFrameFlag(std::string_view text) {
-  const std::string lower =
-      absl::AsciiStrToLower(absl::StripAsciiWhitespace(Sv(text)));
+  const std::string lower = absl::AsciiStrToLower(absl::StripAsciiWhitespace(Sv(text)));
   if (lower == "world") return v1::REFERENCE_FRAME_WORLD;
   if (lower == "body") return v1::REFERENCE_FRAME_BODY_CURRENT;
   return absl::InvalidArgumentError(

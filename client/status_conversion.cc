@@ -24,7 +24,9 @@ absl::Status FromGrpcStatus(const grpc::Status& status) {
 absl::Status FromGrpcStatus(const grpc::Status& status, std::string_view context) {
   absl::Status converted = FromGrpcStatus(status);
   if (converted.ok() || context.empty()) return converted;
-  return absl::Status(converted.code(), absl::StrCat(absl::string_view(context.data(), context.size()), ": ", converted.message()));
+  return absl::Status(
+      converted.code(),
+      absl::StrCat(absl::string_view(context.data(), context.size()), ": ", converted.message()));
 }
 
 }  // namespace locus::client

@@ -25,8 +25,8 @@ TerrainMapClient::TerrainMapClient(std::shared_ptr<grpc::Channel> channel, Clien
       stub_(v1::TerrainMapService::NewStub(channel_)),
       options_(options) {}
 
-absl::StatusOr<std::unique_ptr<TerrainMapClient>> TerrainMapClient::Connect(
-    std::string address, ClientOptions options) {
+absl::StatusOr<std::unique_ptr<TerrainMapClient>> TerrainMapClient::Connect(std::string address,
+                                                                            ClientOptions options) {
   if (address.empty()) return absl::InvalidArgumentError("address: empty");
   if (options.max_receive_message_bytes <= 0 || options.max_send_message_bytes <= 0) {
     return absl::InvalidArgumentError("max_receive/send_message_bytes: must be > 0");
@@ -43,7 +43,8 @@ absl::StatusOr<std::unique_ptr<TerrainMapClient>> TerrainMapClient::Connect(
   std::shared_ptr<grpc::Channel> channel =
       grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
   if (channel == nullptr) {
-    return absl::InvalidArgumentError(absl::StrCat("address: cannot create a channel to ", address));
+    return absl::InvalidArgumentError(
+        absl::StrCat("address: cannot create a channel to ", address));
   }
   auto client = std::make_unique<TerrainMapClient>(std::move(channel), options);
   client->target_ = std::move(address);
@@ -79,8 +80,8 @@ absl::StatusOr<ElevationMapReply> TerrainMapClient::GetElevationMap(const v1::Ma
   if (!status.ok()) return FromGrpcStatus(status, "GetElevationMap");
   absl::StatusOr<core::ElevationMap> map = proto::ElevationMapFromProto(reply);
   if (!map.ok()) {
-    return absl::InternalError(
-        absl::StrCat("GetElevationMap: the server's reply does not decode: ", map.status().message()));
+    return absl::InternalError(absl::StrCat("GetElevationMap: the server's reply does not decode: ",
+                                            map.status().message()));
   }
   ElevationMapReply out;
   out.map = *std::move(map);

@@ -59,7 +59,7 @@ class FrameDeliverer {
   // Closes the current stream, if any, and returns its final status.
   absl::Status Close();
 
-  int64_t retries() const { return retries_; }          // every extra try
+  int64_t retries() const { return retries_; }  // every extra try
   int64_t streams_opened() const { return streams_opened_; }
   // Tries spent on the last Deliver (1 when it went through at once).
   int last_attempts() const { return last_attempts_; }

@@ -32,7 +32,8 @@
 
 ABSL_FLAG(std::string, server, "", "Server address, host:port (required)");
 ABSL_FLAG(std::string, source, "sim", "Frame source: sim (log: not yet supported)");
-ABSL_FLAG(std::string, scenario, "", "Simulated terrain: obstacle-course | field (required for sim)");
+ABSL_FLAG(std::string, scenario, "",
+          "Simulated terrain: obstacle-course | field (required for sim)");
 ABSL_FLAG(int32_t, steps, 0, "Frames to send, one per body move, >= 1 (required for sim)");
 ABSL_FLAG(double, noise_m, 0.0, "Simulated range noise, one sigma, metres, >= 0");
 ABSL_FLAG(uint64_t, seed, 1, "Seed of the simulated terrain and noise");
@@ -49,7 +50,8 @@ constexpr char kUsage[] =
     "[--noise-m S] [--seed K] [--source-id ID]";
 
 int UsageError(const std::string& message) {
-  std::cerr << "locus-bridge: " << message << "\nusage: " << kUsage << "\n";
+  std::cerr << "locus-bridge: " << message << "\nusage: " << kUsage
+            << "\n(flag names take '-' or '_'; --help lists them)\n";
   return client::kExitUsage;
 }
 
@@ -89,8 +91,7 @@ absl::StatusOr<std::unique_ptr<FrameSource>> MakeSource() {
   options.scenario = *scenario;
   options.steps = absl::GetFlag(FLAGS_steps);
   if (options.steps < 1) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--steps: required, >= 1, got ", options.steps));
+    return absl::InvalidArgumentError(absl::StrCat("--steps: required, >= 1, got ", options.steps));
   }
   options.noise_sigma_m = absl::GetFlag(FLAGS_noise_m);
   options.seed = absl::GetFlag(FLAGS_seed);
@@ -132,10 +133,9 @@ int Run() {
   const DeliverySummary summary =
       DeliverAll(**source, **deliverer, [](const FrameOutcome& outcome) {
         if (outcome.result.ok()) {
-          std::cout << absl::StrFormat("frame %s/%d acked duplicate=%s attempts=%d\n",
-                                       outcome.source_id, outcome.frame_id,
-                                       outcome.result->duplicate() ? "true" : "false",
-                                       outcome.attempts);
+          std::cout << absl::StrFormat(
+              "frame %s/%d acked duplicate=%s attempts=%d\n", outcome.source_id, outcome.frame_id,
+              outcome.result->duplicate() ? "true" : "false", outcome.attempts);
         } else {
           std::cout << absl::StrFormat("frame %s/%d NOT acked: %s\n", outcome.source_id,
                                        outcome.frame_id, StatusText(outcome.result.status()));

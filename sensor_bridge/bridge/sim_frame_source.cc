@@ -26,10 +26,10 @@ std::string DefaultSimSourceId(sim::Scenario scenario, uint64_t seed) {
 
 SimFrameSource::SimFrameSource(const SimSourceOptions& options)
     : options_(options),
-      walk_(sim::MakeScenarioWalk(
-          options.scenario, options.noise_sigma_m, options.seed,
-          options.source_id.empty() ? DefaultSimSourceId(options.scenario, options.seed)
-                                    : options.source_id)) {}
+      walk_(sim::MakeScenarioWalk(options.scenario, options.noise_sigma_m, options.seed,
+                                  options.source_id.empty()
+                                      ? DefaultSimSourceId(options.scenario, options.seed)
+                                      : options.source_id)) {}
 
 absl::StatusOr<std::optional<core::RangeFrame>> SimFrameSource::Next() {
   if (produced_ >= options_.steps) return std::nullopt;

@@ -1,8 +1,6 @@
 // The bridge's delivery loop (locus_bridge_lib) against a scripted
 // in-process service: retries without losing frames.
 
-#include "sensor_bridge/bridge/frame_delivery.h"
-
 #include <deque>
 #include <optional>
 #include <vector>
@@ -11,6 +9,7 @@
 #include "core/range_frame.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "sensor_bridge/bridge/frame_delivery.h"
 #include "sensor_bridge/bridge/frame_source.h"
 #include "tests/client/fake_terrain_map_service.h"
 #include "tests/support/status_matchers.h"
@@ -146,8 +145,9 @@ TEST_F(DeliveryTest, RefusedFrameIsCountedNotRetriedAndTheRunGoesOn) {
   VectorSource source(4);
   auto deliverer = Deliverer();
   std::vector<absl::StatusCode> codes;
-  const DeliverySummary summary = DeliverAll(
-      source, *deliverer, [&](const FrameOutcome& o) { codes.push_back(o.result.status().code()); });
+  const DeliverySummary summary = DeliverAll(source, *deliverer, [&](const FrameOutcome& o) {
+    codes.push_back(o.result.status().code());
+  });
   EXPECT_FALSE(summary.all_delivered());
   EXPECT_THAT(summary.stopped, IsOk());
   EXPECT_EQ(summary.frames, 4);
@@ -170,8 +170,8 @@ TEST_F(DeliveryTest, UnreachableServerStopsAfterMaxAttempts) {
   VectorSource source(3);
   const DeliverySummary summary = DeliverAll(source, **deliverer, nullptr);
   EXPECT_FALSE(summary.all_delivered());
-  EXPECT_THAT(summary.stopped, StatusIs(absl::StatusCode::kUnavailable,
-                                        HasSubstr("after 3 attempts")));
+  EXPECT_THAT(summary.stopped,
+              StatusIs(absl::StatusCode::kUnavailable, HasSubstr("after 3 attempts")));
   EXPECT_EQ(summary.frames, 1);  // the run stops at the first undeliverable frame
   EXPECT_EQ(summary.acked, 0);
   EXPECT_EQ(summary.retries, 2);

@@ -23,7 +23,8 @@ using ::testing::HasSubstr;
 absl::StatusOr<std::vector<std::string>> Prepared(std::vector<std::string> args) {
   std::vector<char*> argv;
   for (std::string& arg : args) argv.push_back(arg.data());
-  absl::StatusOr<CommandLine> line = CommandLine::Prepare(static_cast<int>(argv.size()), argv.data());
+  absl::StatusOr<CommandLine> line =
+      CommandLine::Prepare(static_cast<int>(argv.size()), argv.data());
   if (!line.ok()) return line.status();
   std::vector<std::string> out;
   char** prepared = line->argv();
@@ -40,8 +41,9 @@ TEST(CommandLine, HyphensInFlagNamesBecomeUnderscores) {
 }
 
 TEST(CommandLine, UnknownFlagIsNamedAsTyped) {
-  EXPECT_THAT(Prepared({"prog", "--max-imagez=3"}),
-              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--max-imagez: unknown flag")));
+  EXPECT_THAT(
+      Prepared({"prog", "--max-imagez=3"}),
+      StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--max-imagez: unknown flag")));
 }
 
 TEST(CommandLine, BadValueIsNamed) {

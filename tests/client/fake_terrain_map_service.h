@@ -120,8 +120,7 @@ class FakeTerrainMapService final : public v1::TerrainMapService::Service {
     return grpc::Status::OK;
   }
 
-  grpc::Status GetStats(grpc::ServerContext*, const v1::StatsRequest*,
-                        v1::Stats* reply) override {
+  grpc::Status GetStats(grpc::ServerContext*, const v1::StatsRequest*, v1::Stats* reply) override {
     std::lock_guard<std::mutex> lock(mutex_);
     reply->set_frames_stored(stored_.size());
     reply->set_images_acquired(received_.size());

@@ -114,8 +114,8 @@ TEST(MapRendering, CellsHaveTheirLabelsColours) {
     EXPECT_TRUE(IsOccludedColour(At(image, rendered->CellCenterPixel(r, c)))) << r << "," << c;
     const cv::Point centre = rendered->CellCenterPixel(r, c);
     const int half = rendered->cell_px / 2;
-    cv::Mat cell = image(cv::Rect(centre.x - half, centre.y - half, rendered->cell_px,
-                                  rendered->cell_px));
+    cv::Mat cell =
+        image(cv::Rect(centre.x - half, centre.y - half, rendered->cell_px, rendered->cell_px));
     int grey = 0, magenta = 0;
     for (int y = 0; y < cell.rows; ++y) {
       for (int x = 0; x < cell.cols; ++x) {
@@ -141,8 +141,7 @@ TEST(MapRendering, PlusYIsUpAndSmallMapsAreUpscaled) {
   const cv::Point bottom_left(rendered->map_area.x + 1,
                               rendered->map_area.y + rendered->map_area.height - 2);
   EXPECT_EQ(At(rendered->image, bottom_left), Turbo(0));
-  const cv::Point bottom_right(rendered->map_area.x + rendered->map_area.width - 2,
-                               bottom_left.y);
+  const cv::Point bottom_right(rendered->map_area.x + rendered->map_area.width - 2, bottom_left.y);
   EXPECT_EQ(At(rendered->image, bottom_right), Turbo(255));
   EXPECT_GT(rendered->CellCenterPixel(0, 0).y, rendered->CellCenterPixel(kRows - 1, 0).y);
   EXPECT_LT(rendered->CellCenterPixel(0, 0).x, rendered->CellCenterPixel(0, 1).x);
@@ -172,7 +171,7 @@ TEST(MapRendering, LegendHasTheColourBarTheSwatchesAndText) {
       highest = highest || p == turbo_highest;
     }
   }
-  EXPECT_TRUE(lowest);   // the colour bar spans the whole colour map
+  EXPECT_TRUE(lowest);  // the colour bar spans the whole colour map
   EXPECT_TRUE(highest);
   EXPECT_GT(colours.size(), 200u);
   EXPECT_GE(black, 10 * 10);  // the UNKNOWN swatch (and text)
@@ -256,7 +255,8 @@ TEST(MapJson, HoldsGeometryLabelCountsAndStatistics) {
   // 8 + 24 - 2 KNOWN, 8 + 1 OCCLUDED, 8 + 1 UNKNOWN.
   ASSERT_EQ(map.stats.cells_known, 30);
   const std::string json = ElevationMapToJson(map, v1::REFERENCE_FRAME_WORLD);
-  EXPECT_THAT(json, HasSubstr("\"label_counts\": {\"unknown\": 9, \"occluded\": 9, \"known\": 30}"));
+  EXPECT_THAT(json,
+              HasSubstr("\"label_counts\": {\"unknown\": 9, \"occluded\": 9, \"known\": 30}"));
   EXPECT_THAT(json, HasSubstr("\"rows\": 6"));
   EXPECT_THAT(json, HasSubstr("\"cols\": 8"));
   EXPECT_THAT(json, HasSubstr("\"resolution_m\": 0.1"));
@@ -277,8 +277,9 @@ TEST(MapJson, EmptySummariesAreNull) {
   grid.resolution_m = 0.5;
   grid.rows = 2;
   grid.cols = 2;
-  const std::string json = ElevationMapToJson(
-      core::ElevationMap::AllUnknown(grid, core::Pose3::Identity()), v1::REFERENCE_FRAME_BODY_CURRENT);
+  const std::string json =
+      ElevationMapToJson(core::ElevationMap::AllUnknown(grid, core::Pose3::Identity()),
+                         v1::REFERENCE_FRAME_BODY_CURRENT);
   EXPECT_THAT(json, HasSubstr("\"elevation_m\": {\"min\": null, \"max\": null, \"mean\": null, "
                               "\"cells\": 0}"));
   EXPECT_THAT(json, HasSubstr("\"REFERENCE_FRAME_BODY_CURRENT\""));

@@ -43,10 +43,9 @@ TEST(PolygonFlag, TooFewVerticesStillParseTheServerChecksTheCount) {
 }
 
 TEST(PolygonFlag, MalformedTextIsRefusedNamingTheFlag) {
-  for (const std::string text :
-       {"", "   ", "0,0;1,x;1,1", "0,0;1;1,1", "0,0;1,1,1;2,2", "0,0;;1,1", "a,b;c,d;e,f",
-        "0,0;1,nan;1,1", "0,0;inf,1;1,1", "0,0;1,1e999;2,2", "0,0;1,1 2;3,3", "0,0;,1;1,1",
-        "0.0.1,0;1,1;2,2"}) {
+  for (const std::string text : {"", "   ", "0,0;1,x;1,1", "0,0;1;1,1", "0,0;1,1,1;2,2", "0,0;;1,1",
+                                 "a,b;c,d;e,f", "0,0;1,nan;1,1", "0,0;inf,1;1,1", "0,0;1,1e999;2,2",
+                                 "0,0;1,1 2;3,3", "0,0;,1;1,1", "0.0.1,0;1,1;2,2"}) {
     EXPECT_THAT(ParsePolygonFlag(text),
                 StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--polygon")))
         << "text: \"" << text << "\"";

@@ -41,8 +41,8 @@ TEST(StatusConversion, ContextPrefixesTheMessageAndKeepsTheCode) {
 
 TEST(StatusConversion, NonCanonicalCodeBecomesUnknownNamingIt) {
   EXPECT_THAT(FromGrpcStatus(grpc::Status(static_cast<grpc::StatusCode>(42), "odd")),
-              StatusIs(absl::StatusCode::kUnknown, ::testing::AllOf(::testing::HasSubstr("42"),
-                                                                     ::testing::HasSubstr("odd"))));
+              StatusIs(absl::StatusCode::kUnknown,
+                       ::testing::AllOf(::testing::HasSubstr("42"), ::testing::HasSubstr("odd"))));
 }
 
 }  // namespace
