@@ -20,8 +20,7 @@ bool NewerThan(const core::PreprocessedFrame& a, const core::PreprocessedFrame& 
 
 }  // namespace
 
-ImageQueue::ImageQueue(std::unique_ptr<storage::FrameStore> store,
-                       core::PreprocessOptions options)
+ImageQueue::ImageQueue(std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options)
     : store_(std::move(store)), options_(options) {}
 
 absl::StatusOr<std::unique_ptr<ImageQueue>> ImageQueue::Create(
@@ -37,12 +36,11 @@ absl::StatusOr<std::unique_ptr<ImageQueue>> ImageQueue::Create(
         frame.ok() ? core::PreprocessFrame(*std::move(frame), options) : frame.status();
     if (!preprocessed.ok()) {
       ++queue->skipped_at_startup_;
-      std::cerr << "locus-server: warning: skipping stored frame (" << summary.key.source_id
-                << ", " << summary.key.frame_id << "): " << preprocessed.status() << "\n";
+      std::cerr << "locus-server: warning: skipping stored frame (" << summary.key.source_id << ", "
+                << summary.key.frame_id << "): " << preprocessed.status() << "\n";
       continue;
     }
-    queue->InsertLocked(
-        std::make_shared<const core::PreprocessedFrame>(*std::move(preprocessed)));
+    queue->InsertLocked(std::make_shared<const core::PreprocessedFrame>(*std::move(preprocessed)));
   }
   return queue;
 }

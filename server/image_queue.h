@@ -57,8 +57,8 @@ class ImageQueue {
   // first (ties: larger frame_id first), at most `max_images` of them (0: no
   // cap). The frames are immutable and shared; the snapshot stays valid
   // whatever arrives afterwards.
-  std::vector<std::shared_ptr<const core::PreprocessedFrame>> Snapshot(
-      std::string_view source_id, int max_images) const;
+  std::vector<std::shared_ptr<const core::PreprocessedFrame>> Snapshot(std::string_view source_id,
+                                                                       int max_images) const;
 
   // Counter updates for what the service sees outside Ingest.
   void CountAcquired();

@@ -34,14 +34,12 @@ absl::Status ValidateOptions(const ServerOptions& options) {
                      options.max_frames_in_flight_per_stream));
   }
   if (options.max_message_bytes < 4 * 1024 * 1024) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "max_message_bytes: must be >= 4 MiB, got ", options.max_message_bytes));
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_message_bytes: must be >= 4 MiB, got ", options.max_message_bytes));
   }
-  if (!options.listen_address.empty() &&
-      options.listen_address.find(':') == std::string::npos) {
+  if (!options.listen_address.empty() && options.listen_address.find(':') == std::string::npos) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "--listen: expected HOST:PORT (e.g. 127.0.0.1:50051), got '", options.listen_address,
-        "'"));
+        "--listen: expected HOST:PORT (e.g. 127.0.0.1:50051), got '", options.listen_address, "'"));
   }
   return absl::OkStatus();
 }
@@ -68,10 +66,10 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
   std::unique_ptr<LocusServer> server(new LocusServer(options));
   LOCUS_ASSIGN_OR_RETURN(server->image_queue_,
                          ImageQueue::Create(std::move(store), options.preprocess));
-  server->ingest_pool_ = std::make_unique<WorkerPool>("ingest", options.ingest_workers,
-                                                      options.ingest_queue_capacity);
-  server->map_pool_ = std::make_unique<WorkerPool>(
-      "map", ResolveWorkerThreads(options.map_workers), options.map_queue_capacity);
+  server->ingest_pool_ =
+      std::make_unique<WorkerPool>("ingest", options.ingest_workers, options.ingest_queue_capacity);
+  server->map_pool_ = std::make_unique<WorkerPool>("map", ResolveWorkerThreads(options.map_workers),
+                                                   options.map_queue_capacity);
   server->service_ = std::make_unique<TerrainMapService>(
       server->image_queue_.get(), server->ingest_pool_.get(), server->map_pool_.get(),
       TerrainMapServiceOptions{
@@ -93,8 +91,7 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
                              &selected_port);
   }
   server->grpc_server_ = builder.BuildAndStart();
-  if (server->grpc_server_ == nullptr ||
-      (!options.listen_address.empty() && selected_port == 0)) {
+  if (server->grpc_server_ == nullptr || (!options.listen_address.empty() && selected_port == 0)) {
     return absl::UnavailableError(absl::StrCat("--listen: cannot listen on '",
                                                options.listen_address,
                                                "' (address in use or not local?)"));

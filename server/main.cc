@@ -15,7 +15,6 @@
 #include <fstream>
 #include <iostream>
 #include <string>
-#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "absl/flags/commandlineflag.h"
@@ -24,6 +23,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 #include "server/locus_server.h"
 #include "server/server_options.h"
@@ -50,8 +50,8 @@ constexpr int kExitCannotStart = 1;
 
 const std::vector<absl::string_view>& FlagNames() {
   static const std::vector<absl::string_view> names = {
-      "listen", "store", "map_workers", "map_queue", "ingest_workers",
-      "ingest_queue", "port_file", "shutdown_grace_s"};
+      "listen",         "store",        "map_workers", "map_queue",
+      "ingest_workers", "ingest_queue", "port_file",   "shutdown_grace_s"};
   return names;
 }
 
@@ -60,8 +60,7 @@ void PrintUsage(std::ostream& out) {
          "Serves locus.v1.TerrainMapService (plus grpc.health.v1 and reflection).\n\n";
   for (absl::string_view name : FlagNames()) {
     const absl::CommandLineFlag* flag = absl::FindCommandLineFlag(name);
-    out << "  --" << name << "  " << flag->Help() << " (default: " << flag->DefaultValue()
-        << ")\n";
+    out << "  --" << name << "  " << flag->Help() << " (default: " << flag->DefaultValue() << ")\n";
   }
 }
 
@@ -122,8 +121,8 @@ absl::Status WritePortFile(const std::string& path, int port) {
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());
-    return absl::UnavailableError(absl::StrCat("--port_file: cannot rename '", tmp, "' to '",
-                                               path, "'"));
+    return absl::UnavailableError(
+        absl::StrCat("--port_file: cannot rename '", tmp, "' to '", path, "'"));
   }
   return absl::OkStatus();
 }
@@ -162,8 +161,8 @@ int main(int argc, char** argv) {
     return server.status().code() == absl::StatusCode::kInvalidArgument ? kExitBadFlags
                                                                         : kExitCannotStart;
   }
-  std::cerr << "locus-server: " << (*server)->image_queue().size()
-            << " stored frames loaded from " << options.store_spec << "\n";
+  std::cerr << "locus-server: " << (*server)->image_queue().size() << " stored frames loaded from "
+            << options.store_spec << "\n";
   if (!port_file.empty()) {
     if (absl::Status written = WritePortFile(port_file, (*server)->port()); !written.ok()) {
       std::cerr << "locus-server: " << written.message() << "\n";

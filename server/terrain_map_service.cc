@@ -42,8 +42,7 @@ struct MapJob {
   std::vector<std::shared_ptr<const core::PreprocessedFrame>> frames_newest_first;
 };
 
-absl::StatusOr<MapJob> PrepareMapJob(const v1::MapRequest& request,
-                                     const ImageQueue& image_queue) {
+absl::StatusOr<MapJob> PrepareMapJob(const v1::MapRequest& request, const ImageQueue& image_queue) {
   LOCUS_ASSIGN_OR_RETURN(proto::ParsedMapRequest parsed, proto::MapRequestFromProto(request));
   switch (parsed.policy) {
     case v1::MAP_POLICY_UNSPECIFIED:
@@ -79,9 +78,8 @@ absl::StatusOr<MapJob> PrepareMapJob(const v1::MapRequest& request,
     case v1::REFERENCE_FRAME_CUSTOM:
       break;  // the parsed spec carries pose_in_world
     default:
-      return absl::InvalidArgumentError(
-          absl::StrCat("reference_frame: unsupported value ",
-                       static_cast<int>(parsed.reference_frame)));
+      return absl::InvalidArgumentError(absl::StrCat("reference_frame: unsupported value ",
+                                                     static_cast<int>(parsed.reference_frame)));
   }
   return job;
 }
@@ -108,8 +106,8 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
   if (!job.ok()) return FinishUnary(context, job.status());
 
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  const bool submitted = map_pool_->TrySubmit(
-      [this, context, reactor, response, job = *std::move(job)]() {
+  const bool submitted =
+      map_pool_->TrySubmit([this, context, reactor, response, job = *std::move(job)]() {
         if (context->IsCancelled()) {
           reactor->Finish(grpc::Status(grpc::StatusCode::CANCELLED,
                                        "GetElevationMap cancelled before it started"));

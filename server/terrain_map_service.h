@@ -49,8 +49,7 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   // Counters since start-up; subimages_transferred and
   // bytes_saved_by_subimaging are 0 until subimaging exists.
   grpc::ServerUnaryReactor* GetStats(grpc::CallbackServerContext* context,
-                                     const v1::StatsRequest* request,
-                                     v1::Stats* response) override;
+                                     const v1::StatsRequest* request, v1::Stats* response) override;
 
   // Not yet implemented: UNIMPLEMENTED naming the issue that brings each.
   grpc::ServerWriteReactor<v1::Subimage>* GetSubimages(grpc::CallbackServerContext* context,

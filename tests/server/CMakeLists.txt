@@ -37,3 +37,7 @@ locus_add_test(server_main_test
 target_compile_definitions(server_main_test PRIVATE
   LOCUS_SERVER_BINARY="$<TARGET_FILE:locus-server>")
 add_dependencies(server_main_test locus-server)
+
+locus_add_test(server_simulated_walk_test
+  SOURCES simulated_walk_test.cc
+  LIBS locus_server_lib locus_server_test_util locus_sim)

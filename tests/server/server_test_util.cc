@@ -26,17 +26,17 @@ absl::Status FromGrpc(const grpc::Status& status) {
 }
 
 // One reflection request, then half-close; collects the responses.
-class ReflectionCall final : public grpc::ClientBidiReactor<ServerReflectionRequest,
-                                                            ServerReflectionResponse> {
+class ReflectionCall final
+    : public grpc::ClientBidiReactor<ServerReflectionRequest, ServerReflectionResponse> {
  public:
-  ReflectionCall(grpc::TemplatedGenericStub<ServerReflectionRequest, ServerReflectionResponse>&
-                     stub,
-                 ServerReflectionRequest request)
+  ReflectionCall(
+      grpc::TemplatedGenericStub<ServerReflectionRequest, ServerReflectionResponse>& stub,
+      ServerReflectionRequest request)
       : request_(std::move(request)) {
     context_.set_deadline(Deadline());
-    stub.PrepareBidiStreamingCall(
-        &context_, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
-        grpc::StubOptions(), this);
+    stub.PrepareBidiStreamingCall(&context_,
+                                  "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+                                  grpc::StubOptions(), this);
     StartWrite(&request_);
     StartRead(&response_);
     StartCall();
@@ -92,8 +92,7 @@ StreamResult StreamAll(v1::TerrainMapService::Stub& stub, const std::vector<v1::
   return result;
 }
 
-std::string HealthCheck(const std::shared_ptr<grpc::Channel>& channel,
-                        const std::string& service) {
+std::string HealthCheck(const std::shared_ptr<grpc::Channel>& channel, const std::string& service) {
   grpc::TemplatedGenericStub<locus_test::health::HealthCheckRequest,
                              locus_test::health::HealthCheckResponse>
       stub(channel);
@@ -104,8 +103,8 @@ std::string HealthCheck(const std::shared_ptr<grpc::Channel>& channel,
   context.set_deadline(Deadline());
   absl::Notification done;
   grpc::Status status;
-  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
-                 &response, [&](grpc::Status s) {
+  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,
+                 [&](grpc::Status s) {
                    status = std::move(s);
                    done.Notify();
                  });

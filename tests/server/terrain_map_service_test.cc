@@ -35,9 +35,9 @@ using ::testing::AllOf;
 using ::testing::AnyOf;
 using ::testing::Contains;
 using ::testing::HasSubstr;
-using ::testing::SizeIs;
 using testing::MakePlaneFrameProto;
 using testing::PlaneFrameOptions;
+using ::testing::SizeIs;
 
 template <typename T>
 T ParseText(const std::string& text) {
@@ -370,6 +370,9 @@ TEST_F(TerrainMapServiceTest, HealthAnswersWhileEveryMapThreadIsBusy) {
   for (int i = 0; i < 2; ++i) {
     ASSERT_TRUE(server_->map_pool().TrySubmit([&] { release.WaitForNotification(); }));
   }
+  while (server_->map_pool().running() < 2) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   // Map requests queue behind the busy threads...
   std::vector<std::thread> clients;
   std::vector<grpc::Status> statuses(3);
@@ -635,9 +638,8 @@ TEST_F(TerrainMapServiceTest, ConcurrentStreamsAndMapRequestsAllSucceed) {
 }
 
 TEST_F(TerrainMapServiceTest, RestartedServerWithRocksDbServesTheSameMap) {
-  const std::filesystem::path dir =
-      std::filesystem::path(::testing::TempDir()) /
-      ("locus_server_restart_" + std::to_string(::getpid()));
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) /
+                                    ("locus_server_restart_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   ServerOptions options = TestOptions();
   options.store_spec = "rocksdb:" + dir.string();
