@@ -8,6 +8,7 @@ add_library(locus_core STATIC
   pose.cc
   preprocessed_frame.cc
   range_frame.cc
+  range_pyramid.cc
   scanner_model.cc)
 target_include_directories(locus_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_core PUBLIC

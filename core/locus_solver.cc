@@ -16,6 +16,11 @@ constexpr double kMaxResolutionM = 100.0;
 constexpr int kMaxRefineIterations = 40;
 constexpr double kRefineToleranceM = 1e-5;
 constexpr double kMinRangeSlope = 1e-3;  // guards the stddev at grazing incidence
+// Samples per stretch of line that may be skipped at once (outside the image
+// or provably free space): the stretch doubles after each skip and falls
+// back to the minimum when it must be sampled.
+constexpr int kMinSkipSamples = 8;
+constexpr int kMaxSkipSamples = 128;
 
 // One sample of f(z) = measured range - range of the point on the line.
 struct LineSample {
@@ -58,6 +63,12 @@ class FrameView {
   CellEvidence SearchLine(const Eigen::Vector2d& xy, const ElevationBand& band,
                           double step_pixels) const;
 
+  // What can be said of the whole stretch of line between two samples
+  // without sampling it.
+  enum class Stretch { kMustSample, kOutside, kFreeSpace };
+  Stretch ClassifyStretch(const Eigen::Vector3d& base_sensor, double z_top_m,
+                          double z_bottom_m) const;
+
   const PreprocessedFrame& frame() const { return frame_; }
   const Pose3& map_in_sensor() const { return map_in_sensor_; }
 
@@ -68,6 +79,36 @@ class FrameView {
   const PreprocessedFrame& frame_;
   Pose3 map_in_sensor_;
 };
+
+FrameView::Stretch FrameView::ClassifyStretch(const Eigen::Vector3d& base_sensor, double z_top_m,
+                                              double z_bottom_m) const {
+  const Eigen::Vector3d up = map_in_sensor_.linear().col(2);
+  const ScannerModel& scanner = frame_.frame.scanner;
+  const std::optional<PixelProjection> top = scanner.Project(base_sensor + z_top_m * up);
+  const std::optional<PixelProjection> bottom = scanner.Project(base_sensor + z_bottom_m * up);
+  if (!top || !bottom) return Stretch::kMustSample;
+  // Azimuth is monotonic along a line and elevation has at most one
+  // maximum, so both ends left or right of the image, or both above it,
+  // put the whole stretch outside.
+  const double last_col = scanner.cols - 1;
+  if ((top->col < 0 && bottom->col < 0) || (top->col > last_col && bottom->col > last_col) ||
+      (top->row < 0 && bottom->row < 0)) {
+    return Stretch::kOutside;
+  }
+  if (!scanner.Contains(top->row, top->col) || !scanner.Contains(bottom->row, bottom->col)) {
+    return Stretch::kMustSample;
+  }
+  // The range of a point on a line segment peaks at an end; if it stays
+  // below every interpolable range the stretch images, f > 0 throughout.
+  const int row0 = static_cast<int>(std::min(top->row, bottom->row)) - 1;
+  const int row1 = static_cast<int>(std::max(top->row, bottom->row)) + 1;
+  const int col0 = static_cast<int>(std::min(top->col, bottom->col)) - 1;
+  const int col1 = static_cast<int>(std::max(top->col, bottom->col)) + 1;
+  const double farthest = std::max(top->range_m, bottom->range_m);
+  return farthest < frame_.range_pyramid.MinInterpolableRange(row0, col0, row1, col1)
+             ? Stretch::kFreeSpace
+             : Stretch::kMustSample;
+}
 
 CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBand& band,
                                    double step_pixels) const {
@@ -83,8 +124,28 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
   bool have_free_space = false;  // a valid sample above the surface
   bool gap_since_free = false;   // invalid pixels since that sample
   double z_free = 0.0, f_free = 0.0;
-  for (int i = 0; i <= steps; ++i) {
+  int skip = kMinSkipSamples;
+  int sample_until = -1;  // samples up to here are taken one by one
+  for (int i = 0; i <= steps;) {
+    while (i > sample_until && i + skip <= steps) {
+      const Stretch stretch = ClassifyStretch(base, band.max_m - i * dz, band.max_m - (i + skip) * dz);
+      if (stretch == Stretch::kMustSample) {
+        if (skip == kMinSkipSamples) {
+          sample_until = i + kMinSkipSamples;
+          break;
+        }
+        skip /= 2;
+        continue;
+      }
+      // A free stretch ends on a valid sample above the surface, which the
+      // loop then takes as usual.
+      if (stretch == Stretch::kOutside) have_free_space = false;
+      i += skip;
+      skip = std::min(2 * skip, kMaxSkipSamples);
+    }
+    if (i > steps) break;
     const double z = band.max_m - i * dz;
+    ++i;
     const LineSample s = Sample(base, z);
     if (s.kind == LineSample::Kind::kOutside) {
       have_free_space = false;

@@ -82,6 +82,7 @@ absl::StatusOr<PreprocessedFrame> PreprocessFrame(RangeFrame frame,
   out.world_in_sensor = frame.sensor_in_world.inverse();
   out.frame = std::move(frame);
   MarkQuads(out.frame, options, &out);
+  out.range_pyramid = RangePyramid(out.range_m, out.quad_ok);
   BoundValidPoints(&out);
   return out;
 }

@@ -7,6 +7,7 @@
 #include "absl/status/statusor.h"
 #include "core/pose.h"
 #include "core/range_frame.h"
+#include "core/range_pyramid.h"
 #include "opencv2/core.hpp"
 
 namespace locus::core {
@@ -38,6 +39,8 @@ struct PreprocessedFrame {
   cv::Mat1b quad_ok;
   // rows x cols: 255 where a pixel touches a range discontinuity.
   cv::Mat1b edges;
+  // Block minima of the interpolable ranges, for skipping free space.
+  RangePyramid range_pyramid;
   int valid_pixels = 0;
   // World-frame bounding box of the valid pixels' points (metres); empty
   // (min > max) when no pixel is valid.

@@ -17,13 +17,15 @@ Eigen::Vector3d ScannerModel::RayThrough(double row, double col) const {
 
 std::optional<PixelProjection> ScannerModel::Project(const Eigen::Vector3d& p_sensor) const {
   if (!(p_sensor.x() > 0.0)) return std::nullopt;
-  const double horizontal = std::hypot(p_sensor.x(), p_sensor.y());
+  // sqrt, not hypot: no overflow is possible at terrain scales, and this is
+  // the solver's innermost call.
+  const double horizontal = std::sqrt(p_sensor.x() * p_sensor.x() + p_sensor.y() * p_sensor.y());
   const double azimuth = std::atan2(p_sensor.y(), p_sensor.x());
   const double elevation = std::atan2(p_sensor.z(), horizontal);
   PixelProjection out;
   out.col = (0.5 * azimuth_fov_rad - azimuth) * cols / azimuth_fov_rad - 0.5;
   out.row = (0.5 * elevation_fov_rad - elevation) * rows / elevation_fov_rad - 0.5;
-  out.range_m = std::hypot(horizontal, p_sensor.z());
+  out.range_m = p_sensor.norm();
   return out;
 }
 

@@ -1,0 +1,58 @@
+#include "core/range_pyramid.h"
+
+#include <algorithm>
+#include <bit>
+#include <limits>
+
+namespace locus::core {
+namespace {
+
+constexpr float kNotInterpolable = -std::numeric_limits<float>::infinity();
+
+}  // namespace
+
+RangePyramid::RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok) {
+  cv::Mat1f base(quad_ok.rows, quad_ok.cols);
+  for (int r = 0; r < quad_ok.rows; ++r) {
+    for (int c = 0; c < quad_ok.cols; ++c) {
+      base(r, c) = quad_ok(r, c) ? std::min({range_m(r, c), range_m(r, c + 1), range_m(r + 1, c),
+                                             range_m(r + 1, c + 1)})
+                                 : kNotInterpolable;
+    }
+  }
+  levels_.push_back(base);
+  while (levels_.back().rows > 1 || levels_.back().cols > 1) {
+    const cv::Mat1f& fine = levels_.back();
+    cv::Mat1f coarse((fine.rows + 1) / 2, (fine.cols + 1) / 2);
+    for (int r = 0; r < coarse.rows; ++r) {
+      for (int c = 0; c < coarse.cols; ++c) {
+        float m = std::numeric_limits<float>::infinity();
+        for (int rr = 2 * r; rr < std::min(2 * r + 2, fine.rows); ++rr) {
+          for (int cc = 2 * c; cc < std::min(2 * c + 2, fine.cols); ++cc) m = std::min(m, fine(rr, cc));
+        }
+        coarse(r, c) = m;
+      }
+    }
+    levels_.push_back(coarse);
+  }
+}
+
+float RangePyramid::MinInterpolableRange(int row0, int col0, int row1, int col1) const {
+  if (levels_.empty()) return kNotInterpolable;
+  const cv::Mat1f& base = levels_.front();
+  row0 = std::clamp(row0, 0, base.rows - 1);
+  row1 = std::clamp(row1, 0, base.rows - 1);
+  col0 = std::clamp(col0, 0, base.cols - 1);
+  col1 = std::clamp(col1, 0, base.cols - 1);
+  const unsigned extent = static_cast<unsigned>(std::max(row1 - row0, col1 - col0) + 1);
+  // Blocks at least as large as the extent: the region touches at most 2 x 2.
+  const int level = std::min<int>(std::bit_width(extent - 1), static_cast<int>(levels_.size()) - 1);
+  const cv::Mat1f& blocks = levels_[level];
+  float m = std::numeric_limits<float>::infinity();
+  for (int r = row0 >> level; r <= (row1 >> level); ++r) {
+    for (int c = col0 >> level; c <= (col1 >> level); ++c) m = std::min(m, blocks(r, c));
+  }
+  return m;
+}
+
+}  // namespace locus::core

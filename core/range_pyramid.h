@@ -1,0 +1,34 @@
+#ifndef LOCUS_CORE_RANGE_PYRAMID_H_
+#define LOCUS_CORE_RANGE_PYRAMID_H_
+
+#include <vector>
+
+#include "opencv2/core.hpp"
+
+namespace locus::core {
+
+// Block minima of the interpolable ranges of an image, over power-of-two
+// blocks of quads, so the Locus search can prove a whole stretch of a cell's
+// line to be free space with a few look-ups instead of one sample a pixel.
+class RangePyramid {
+ public:
+  RangePyramid() = default;
+  // `range_m`: rows x cols metres; `quad_ok`: (rows-1) x (cols-1), 1 where the
+  // quad (r, c)..(r+1, c+1) may be interpolated.
+  RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok);
+
+  // The smallest range any bilinear sample inside quads [row0, row1] x
+  // [col0, col1] (inclusive, clamped to the image) can take; -infinity when
+  // one of those quads may not be interpolated. Conservative: may look at a
+  // slightly larger region.
+  float MinInterpolableRange(int row0, int col0, int row1, int col1) const;
+
+ private:
+  // levels_[k](r, c): minimum over quads [r * 2^k, (r+1) * 2^k) x [...];
+  // -infinity when any is not interpolable.
+  std::vector<cv::Mat1f> levels_;
+};
+
+}  // namespace locus::core
+
+#endif  // LOCUS_CORE_RANGE_PYRAMID_H_
