@@ -20,6 +20,12 @@ struct ElevationBand {
   double max_m = 0.0;
 };
 
+// How images that see the same cell are combined.
+enum class MapPolicy {
+  kNewest,  // the newest image that sees the cell decides (the paper)
+  kFused,   // inverse-variance fusion of every image that sees it, outliers gated
+};
+
 // What a map request asks for, already resolved to a pose in the world.
 struct MapSpec {
   Polygon2 polygon;        // vertices in the map frame's x-y plane, metres
@@ -29,6 +35,7 @@ struct MapSpec {
   // widened by LocusSolverOptions::band_margin_m.
   std::optional<ElevationBand> band;
   int max_images = 0;  // 0: every frame given
+  MapPolicy policy = MapPolicy::kNewest;
 };
 
 struct LocusSolverOptions {
