@@ -14,3 +14,6 @@ target_include_directories(locus_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_core PUBLIC
   Eigen3::Eigen opencv_core opencv_imgproc
   absl::status absl::statusor absl::strings absl::span)
+
+# The baseline the Locus method is measured against (core/baseline/).
+add_subdirectory(baseline)

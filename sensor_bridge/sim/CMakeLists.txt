@@ -12,3 +12,13 @@ add_library(locus_sim STATIC
 target_include_directories(locus_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_sim PUBLIC
   locus_core Eigen3::Eigen absl::status absl::statusor absl::strings)
+
+# Ground-truth visibility (which cells a frame truly sees): part of locus_sim.
+target_sources(locus_sim PRIVATE visibility.cc)
+
+# Real elevation models as terrain: a separate library so locus_sim stays on
+# OpenCV core + imgproc; this one adds imgcodecs to read GeoTIFFs.
+add_library(locus_sim_dem STATIC dem_terrain.cc)
+target_include_directories(locus_sim_dem PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(locus_sim_dem PUBLIC
+  locus_sim opencv_core opencv_imgcodecs absl::status absl::statusor absl::strings)
