@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
@@ -40,8 +41,12 @@ struct CellEvidence {
 // frame's interpolable ranges.
 class FrameView {
  public:
-  FrameView(const PreprocessedFrame& frame, const Pose3& map_in_world)
-      : frame_(frame), map_in_sensor_(frame.world_in_sensor * map_in_world) {}
+  FrameView(const PreprocessedFrame& frame, const Pose3& map_in_world,
+            const LocusSolverOptions& options)
+      : frame_(frame),
+        map_in_sensor_(frame.world_in_sensor * map_in_world),
+        noise_fit_min_stddev_m_(options.noise_fit_min_stddev_m),
+        noise_fit_half_window_(options.noise_fit_half_window) {}
 
   // Samples f at height z on the vertical line through (x, y) of the map.
   LineSample Sample(const Eigen::Vector3d& base_sensor, double z_m) const {
@@ -73,11 +78,15 @@ class FrameView {
   const Pose3& map_in_sensor() const { return map_in_sensor_; }
 
  private:
+  CellEvidence FitCrossing(const Eigen::Vector3d& base, double z_below, double dz,
+                           int half_window) const;
   CellEvidence Refine(const Eigen::Vector3d& base, double z_below, double f_below, double z_above,
                       double f_above) const;
 
   const PreprocessedFrame& frame_;
   Pose3 map_in_sensor_;
+  double noise_fit_min_stddev_m_;
+  int noise_fit_half_window_;
 };
 
 FrameView::Stretch FrameView::ClassifyStretch(const Eigen::Vector3d& base_sensor, double z_top_m,
@@ -164,9 +173,56 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
     }
     if (!have_free_space) return {};  // the band's top is already hidden
     if (gap_since_free) return {CellLabel::kOccluded, 0.0, 0.0, z_free};
+    if (frame_.frame.conversion.range_stddev_m >= noise_fit_min_stddev_m_) {
+      const CellEvidence fitted = FitCrossing(base, z, dz, noise_fit_half_window_);
+      if (fitted.label == CellLabel::kKnown) return fitted;
+    }
     return Refine(base, z, s.f_m, z_free, f_free);
   }
   return {};
+}
+
+// With noisy ranges the first sign change comes early (a negative noise
+// sample ends the search), so the surface is where a line fitted to f over
+// the valid samples around the crossing meets zero.
+CellEvidence FrameView::FitCrossing(const Eigen::Vector3d& base, double z_below, double dz,
+                                    int half_window) const {
+  double n = 0.0, sum_t = 0.0, sum_f = 0.0, sum_tt = 0.0, sum_tf = 0.0;
+  const auto take = [&](int j) {
+    const LineSample s = Sample(base, z_below + j * dz);
+    if (s.kind != LineSample::Kind::kValid) return false;
+    n += 1.0;
+    sum_t += j;
+    sum_f += s.f_m;
+    sum_tt += static_cast<double>(j) * j;
+    sum_tf += j * s.f_m;
+    return true;
+  };
+  int lowest = 0, highest = 0;
+  while (lowest > -half_window && take(lowest)) --lowest;
+  while (highest < half_window && take(highest + 1)) ++highest;
+  ++lowest;
+  const double s_tt = sum_tt - sum_t * sum_t / n;
+  if (n < 4.0 || s_tt <= 0.0) return {};
+  const double slope_per_step = (sum_tf - sum_t * sum_f / n) / s_tt;
+  if (!(slope_per_step > 0.0)) return {};
+  const double mean_t = sum_t / n;
+  const double zero_t = mean_t - (sum_f / n) / slope_per_step;
+  if (zero_t < -half_window || zero_t > half_window) return {};
+  // Neighbouring samples share pixels through the interpolation: the
+  // independent measurements are the pixels the window's image spans.
+  const Eigen::Vector3d up = map_in_sensor_.linear().col(2);
+  const auto top = frame_.frame.scanner.Project(base + (z_below + highest * dz) * up);
+  const auto bottom = frame_.frame.scanner.Project(base + (z_below + lowest * dz) * up);
+  const double pixels_spanned =
+      (top && bottom) ? std::hypot(top->row - bottom->row, top->col - bottom->col) : 1.0;
+  const double independent = std::clamp(pixels_spanned, 1.0, n);
+  const double slope = slope_per_step / dz;
+  const double sigma_r = frame_.frame.conversion.range_stddev_m;
+  const double variance =
+      sigma_r * sigma_r / (slope * slope) *
+      (1.0 / independent + (n / independent) * (zero_t - mean_t) * (zero_t - mean_t) / s_tt);
+  return {CellLabel::kKnown, z_below + zero_t * dz, std::sqrt(variance), 0.0};
 }
 
 // Illinois regula falsi on the bracket [z_below, z_above] where f changes
@@ -231,6 +287,81 @@ bool LineMayMeetFrame(const PreprocessedFrame& frame, const Pose3& map_in_world,
          (hi.array() >= frame.points_min_world_m.head<2>().array()).all();
 }
 
+// Combines what the images say about one cell, newest first. KNOWN beats
+// OCCLUDED; OCCLUDED keeps the tightest bound.
+class CellFusion {
+ public:
+  explicit CellFusion(MapPolicy policy) : policy_(policy) {}
+
+  // False once the answer cannot change (the newest policy has a KNOWN).
+  bool WantsMore() const { return policy_ == MapPolicy::kFused || weight_ == 0.0; }
+
+  void Add(const CellEvidence& evidence) {
+    if (evidence.label == CellLabel::kOccluded) {
+      upper_bound_m_ = std::min(upper_bound_m_, evidence.upper_bound_m);
+      return;
+    }
+    const double variance = evidence.stddev_m * evidence.stddev_m;
+    if (weight_ > 0.0) {
+      // The newer estimate wins a conflict: an older image that disagrees
+      // saw a scene that has changed (a moved leg, a shifted rock).
+      const double gate = kFusionGateSigmas * std::sqrt(variance + 1.0 / weight_);
+      if (std::abs(evidence.elevation_m - weighted_sum_m_ / weight_) > gate) return;
+    }
+    weight_ += 1.0 / variance;
+    weighted_sum_m_ += evidence.elevation_m / variance;
+  }
+
+  void WriteTo(std::size_t index, ElevationMap* map) const {
+    if (weight_ > 0.0) {
+      map->label[index] = static_cast<uint8_t>(CellLabel::kKnown);
+      map->elevation_m[index] = static_cast<float>(weighted_sum_m_ / weight_);
+      map->stddev_m[index] = static_cast<float>(1.0 / std::sqrt(weight_));
+    } else if (std::isfinite(upper_bound_m_)) {
+      map->label[index] = static_cast<uint8_t>(CellLabel::kOccluded);
+      map->upper_bound_m[index] = static_cast<float>(upper_bound_m_);
+    }
+  }
+
+ private:
+  static constexpr double kFusionGateSigmas = 3.0;
+  MapPolicy policy_;
+  double weight_ = 0.0;          // sum of inverse variances
+  double weighted_sum_m_ = 0.0;  // sum of elevation / variance
+  double upper_bound_m_ = std::numeric_limits<double>::infinity();
+};
+
+// Labels one cell from every view, newest first.
+struct CellSolver {
+  const MapSpec& spec;
+  const ElevationBand& band;
+  const std::vector<FrameView>& views;
+  const LocusSolverOptions& options;
+
+  void Solve(const Eigen::Vector2d& xy, std::size_t index, ElevationMap* map,
+             std::vector<uint8_t>* frame_used) const {
+    CellFusion fusion(spec.policy);
+    for (std::size_t k = 0; k < views.size() && fusion.WantsMore(); ++k) {
+      if (!LineMayMeetFrame(views[k].frame(), spec.map_in_world, xy, band, map->grid.resolution_m)) {
+        continue;
+      }
+      const CellEvidence evidence = views[k].SearchLine(xy, band, options.step_pixels);
+      if (evidence.label == CellLabel::kUnknown) continue;
+      (*frame_used)[k] = 1;
+      fusion.Add(evidence);
+    }
+    fusion.WriteTo(index, map);
+  }
+};
+
+// Worker threads for a map: spawning costs more than small maps take.
+int ThreadsFor(int requested, std::size_t cells) {
+  constexpr std::size_t kCellsPerThread = 20'000;
+  const int available = requested > 0 ? requested
+                                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return static_cast<int>(std::clamp<std::size_t>(cells / kCellsPerThread, 1, available));
+}
+
 }  // namespace
 
 absl::Status ValidateMapSpec(const MapSpec& spec) {
@@ -269,38 +400,27 @@ absl::StatusOr<ElevationMap> LocusSolver::Solve(
   if (band) {
     std::vector<FrameView> views;
     views.reserve(frames.size());
-    for (const PreprocessedFrame* frame : frames) views.emplace_back(*frame, spec.map_in_world);
-    std::vector<uint8_t> frame_used(views.size(), 0);
+    for (const PreprocessedFrame* frame : frames) views.emplace_back(*frame, spec.map_in_world, options_);
     const std::vector<uint8_t> inside = RasterizePolygon(spec.polygon, grid);
-    for (int row = 0; row < grid.rows; ++row) {
-      for (int col = 0; col < grid.cols; ++col) {
-        const std::size_t index = grid.Index(row, col);
-        if (!inside[index]) continue;
-        const Eigen::Vector2d xy = grid.CellCenter(row, col);
-        double upper_bound = std::numeric_limits<double>::infinity();
-        for (std::size_t k = 0; k < views.size(); ++k) {
-          if (!LineMayMeetFrame(views[k].frame(), spec.map_in_world, xy, *band, grid.resolution_m)) {
-            continue;
-          }
-          const CellEvidence evidence = views[k].SearchLine(xy, *band, options_.step_pixels);
-          if (evidence.label == CellLabel::kUnknown) continue;
-          frame_used[k] = 1;
-          if (evidence.label == CellLabel::kOccluded) {
-            upper_bound = std::min(upper_bound, evidence.upper_bound_m);
-            continue;
-          }
-          map.label[index] = static_cast<uint8_t>(CellLabel::kKnown);
-          map.elevation_m[index] = static_cast<float>(evidence.elevation_m);
-          map.stddev_m[index] = static_cast<float>(evidence.stddev_m);
-          break;
-        }
-        if (map.LabelAt(index) != CellLabel::kKnown && std::isfinite(upper_bound)) {
-          map.label[index] = static_cast<uint8_t>(CellLabel::kOccluded);
-          map.upper_bound_m[index] = static_cast<float>(upper_bound);
+    const CellSolver cell_solver{spec, *band, views, options_};
+    const int threads = ThreadsFor(options_.threads, grid.size());
+    std::vector<std::vector<uint8_t>> frame_used(threads, std::vector<uint8_t>(views.size(), 0));
+    const auto solve_rows = [&](int worker) {
+      for (int row = worker; row < grid.rows; row += threads) {
+        for (int col = 0; col < grid.cols; ++col) {
+          const std::size_t index = grid.Index(row, col);
+          if (inside[index]) cell_solver.Solve(grid.CellCenter(row, col), index, &map, &frame_used[worker]);
         }
       }
+    };
+    std::vector<std::thread> workers;
+    for (int worker = 1; worker < threads; ++worker) workers.emplace_back(solve_rows, worker);
+    solve_rows(0);
+    for (std::thread& worker : workers) worker.join();
+    for (std::size_t k = 0; k < views.size(); ++k) {
+      map.stats.subimages_used += std::any_of(frame_used.begin(), frame_used.end(),
+                                              [k](const std::vector<uint8_t>& used) { return used[k] != 0; });
     }
-    map.stats.subimages_used = static_cast<int>(std::count(frame_used.begin(), frame_used.end(), 1));
   }
   map.CountLabels();
   map.stats.compute_ms =

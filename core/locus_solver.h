@@ -43,6 +43,14 @@ struct LocusSolverOptions {
   double band_margin_m = 0.5;
   // Samples along a cell's vertical line move at most this many pixels apart.
   double step_pixels = 1.0;
+  // Frames whose range_stddev_m reaches this locate the surface by a line
+  // fitted to f over noise_fit_half_window samples either side of the first
+  // sign change, rather than by refining that one bracket.
+  double noise_fit_min_stddev_m = 0.02;
+  int noise_fit_half_window = 8;
+  // Threads for one map; 0: the machine's hardware threads. Small maps use
+  // one whatever this says.
+  int threads = 0;
 };
 
 // OK for a valid polygon, a finite resolution in [1 mm, 100 m], a finite,
@@ -60,10 +68,13 @@ class LocusSolver {
   // each image, newest first, for the first change of
   //   measured range - range of the point on the line
   // from positive to negative, inside quads of valid pixels, and refines it
-  // by bisection. The newest image with such a crossing decides (KNOWN). A
-  // crossing that straddles a discontinuity or invalid pixels makes the
-  // cell OCCLUDED with the lowest free-space height as its upper bound; the
-  // tightest bound over the images is kept. Otherwise UNKNOWN.
+  // by regula falsi. Under MapPolicy::kNewest the newest image with such a
+  // crossing decides (KNOWN); under kFused every image's estimate is
+  // combined by inverse variance, an older one that disagrees with the
+  // newer by more than 3 sigma being dropped. A crossing that straddles a
+  // discontinuity or invalid pixels makes the cell OCCLUDED with the lowest
+  // free-space height as its upper bound; the tightest bound over the
+  // images is kept, and any KNOWN estimate overrides it. Otherwise UNKNOWN.
   absl::StatusOr<ElevationMap> Solve(
       const MapSpec& spec, absl::Span<const PreprocessedFrame* const> frames_newest_first) const;
 
