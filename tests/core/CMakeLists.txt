@@ -3,3 +3,5 @@ locus_add_test(core_polygon_test SOURCES polygon_rasterizer_test.cc LIBS locus_c
 locus_add_test(core_locus_solver_plane_test SOURCES locus_solver_plane_accuracy_test.cc LIBS locus_core)
 locus_add_test(core_locus_solver_obstacle_course_test
   SOURCES locus_solver_obstacle_course_test.cc LIBS locus_core locus_sim)
+locus_add_test(core_locus_solver_fusion_test
+  SOURCES locus_solver_fusion_test.cc LIBS locus_core locus_sim)
