@@ -1,0 +1,146 @@
+// locus_ltm_eval: measures the Local Terrain Mapper against the simulator's
+// ground truth (issue 4) and prints the table with PASS/FAIL per target.
+//
+//   locus_ltm_eval [--frames=N] [--seed=S] [--data_dir=DIR] [--scenarios=a,b]
+//                  [--strict]
+//
+// Scenarios: obstacle-course, field, dem-hinwil (only when
+// DIR/dem/swiss_hinwil_2m.tif exists; DIR defaults to ../shared/data). Noise
+// 0 and 0.10 m; methods locus-newest, locus-fused and the Kalman baseline.
+// Exits 0 whatever the figures (a measuring tool) unless --strict, when a
+// failed target exits 1. Usage errors exit 2.
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_split.h"
+#include "tests/eval/ltm_evaluation.h"
+
+namespace {
+
+bool ParseFlag(const std::string& arg, const std::string& name, std::string& value) {
+  const std::string prefix = "--" + name + "=";
+  if (arg.rfind(prefix, 0) != 0) return false;
+  value = arg.substr(prefix.size());
+  return true;
+}
+
+int Usage(const char* message) {
+  std::fprintf(stderr,
+               "locus_ltm_eval: %s\nusage: locus_ltm_eval [--frames=N] [--seed=S] "
+               "[--data_dir=DIR] [--scenarios=obstacle-course,field,dem-hinwil] [--strict]\n",
+               message);
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using locus::eval::EvalOptions;
+  using locus::eval::EvalRow;
+  using locus::eval::EvalScenario;
+  EvalOptions options;
+  std::string data_dir = "../shared/data";
+  std::vector<std::string> wanted = {"obstacle-course", "field", "dem-hinwil"};
+  bool strict = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    std::string value;
+    if (arg == "--strict") {
+      strict = true;
+    } else if (ParseFlag(arg, "frames", value)) {
+      if (!absl::SimpleAtoi(value, &options.frames) || options.frames < options.first_request) {
+        return Usage("--frames: want an integer >= 5");
+      }
+    } else if (ParseFlag(arg, "seed", value)) {
+      if (!absl::SimpleAtoi(value, &options.seed)) return Usage("--seed: want an integer");
+    } else if (ParseFlag(arg, "data_dir", value)) {
+      data_dir = value;
+    } else if (ParseFlag(arg, "scenarios", value)) {
+      wanted = absl::StrSplit(value, ',', absl::SkipEmpty());
+    } else {
+      return Usage(("unknown argument " + arg).c_str());
+    }
+  }
+  const auto wants = [&wanted](const std::string& name) {
+    for (const std::string& w : wanted) {
+      if (w == name) return true;
+    }
+    return false;
+  };
+
+  std::vector<EvalScenario> scenarios;
+  if (wants("obstacle-course")) scenarios.push_back(locus::eval::ObstacleCourseScenario(options.seed));
+  if (wants("field")) scenarios.push_back(locus::eval::RollingFieldScenario(options.seed));
+  if (wants("dem-hinwil")) {
+    const std::string path = data_dir + "/dem/swiss_hinwil_2m.tif";
+    if (std::filesystem::exists(path)) {
+      absl::StatusOr<EvalScenario> dem = locus::eval::HinwilDemScenario(path);
+      if (!dem.ok()) {
+        std::fprintf(stderr, "locus_ltm_eval: %s\n", dem.status().ToString().c_str());
+        return 1;
+      }
+      scenarios.push_back(*std::move(dem));
+    } else {
+      std::printf("(no %s: the real-DEM scenario is skipped)\n", path.c_str());
+    }
+  }
+
+  std::printf("Walk: %d frames, 0.5 m steps heading +x from the origin, seed %lu; map rounds "
+              "after frame %d and every %d frames, all frames so far, newest first, WORLD frame:\n"
+              "  region %.0f m x %.0f m at %.0f cm from %.1f m ahead; footholds 1 m x 1 m at 2.5 cm;"
+              "\n  agreement on the last %d rounds: %.0f m square at 10 cm (WORLD) vs 2 cm (WORLD) "
+              "and vs 10 cm BODY_AT (future pose, yaw 90 deg).\n",
+              options.frames, static_cast<unsigned long>(options.seed), options.first_request,
+              options.request_every, options.region_length_m, options.region_width_m,
+              100 * options.region_resolution_m, options.region_ahead_m, options.agreement_rounds,
+              options.agreement_side_m);
+  std::vector<EvalRow> rows;
+  for (const EvalScenario& scenario : scenarios) {
+    std::printf("scenario %s: %s\n", scenario.name.c_str(), scenario.description.c_str());
+    for (const double noise : {0.0, 0.10}) {
+      EvalOptions run = options;
+      run.noise_sigma_m = noise;
+      const auto start = std::chrono::steady_clock::now();
+      absl::StatusOr<std::vector<EvalRow>> result = locus::eval::RunEvaluation(scenario, run);
+      if (!result.ok()) {
+        std::fprintf(stderr, "locus_ltm_eval: %s: %s\n", scenario.name.c_str(),
+                     result.status().ToString().c_str());
+        return 1;
+      }
+      std::printf("  noise %.2f m: %.1f s\n", noise,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      std::fflush(stdout);
+      rows.insert(rows.end(), result->begin(), result->end());
+    }
+  }
+  std::printf(
+      "\nRMS over KNOWN cells not within one cell of a >10 cm jump (excl: those left out); "
+      "cover%%: KNOWN share of cells some examined frame truly sees (seen); falseK%%: share of "
+      "truly occluded cells (in view, seen by none: occl) KNOWN with |error| > 3 stddev "
+      "(occl_K: KNOWN at all); bounds%%: OCCLUDED cells (OCCL) whose truth <= bound + 3 sigma_r "
+      "|ray_z| (noise 0: + 1 cm); agree%%: coincident points KNOWN in both maps within "
+      "sqrt(s1^2+s2^2); ms: solver compute time per map.\n\n");
+  const std::string table = locus::eval::FormatTable(rows);
+  std::fputs(table.c_str(), stdout);
+  bool all_pass = true;
+  for (const EvalRow& row : rows) {
+    const EvalRow* newest = nullptr;
+    for (const EvalRow& other : rows) {
+      if (other.scenario == row.scenario && other.noise_sigma_m == row.noise_sigma_m &&
+          other.method == locus::eval::Method::kLocusNewest) {
+        newest = &other;
+      }
+    }
+    for (const auto& check : locus::eval::CheckTargets(row, newest)) {
+      if (check.applicable && !check.pass) all_pass = false;
+    }
+  }
+  std::printf("\n%s\n", all_pass ? "all targets PASS" : "some targets FAIL");
+  return strict && !all_pass ? 1 : 0;
+}

@@ -1,0 +1,141 @@
+#ifndef LOCUS_TESTS_EVAL_LTM_EVALUATION_H_
+#define LOCUS_TESTS_EVAL_LTM_EVALUATION_H_
+
+// Measuring the Local Terrain Mapper against the simulator's ground truth
+// (issue 4, "Accuracy"): a simulated walk, map requests along it, and per
+// map the RMS error of KNOWN cells, coverage of truly seen cells, false
+// KNOWN in truly occluded cells, validity of the OCCLUDED upper bounds and
+// the agreement of one terrain requested in two frames and at two
+// resolutions. The same requests also run the elevation_mapping baseline.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/locus_solver.h"
+#include "sensor_bridge/sim/height_field.h"
+
+namespace locus::eval {
+
+// A terrain with known truth to walk over.
+struct EvalScenario {
+  std::string name;         // e.g. "obstacle-course"
+  std::string description;  // declared rescale etc., printed with the figures
+  std::shared_ptr<const sim::HeightField> terrain;
+};
+
+EvalScenario ObstacleCourseScenario(uint64_t seed);
+EvalScenario RollingFieldScenario(uint64_t seed);
+// swiss_hinwil_2m.tif (2 m pixels) read as 0.2 m pixels, heights x 0.1,
+// the walk starting 20 m west of the raster centre. NOT_FOUND /
+// INVALID_ARGUMENT naming the file when it cannot be read.
+absl::StatusOr<EvalScenario> HinwilDemScenario(const std::string& path);
+
+enum class Method { kLocusNewest, kLocusFused, kBaseline };
+const char* MethodName(Method method);
+
+struct EvalOptions {
+  int frames = 30;         // frames of the walk
+  int request_every = 5;   // a round of requests after every this many frames
+  int first_request = 5;   // ... starting after this frame
+  double noise_sigma_m = 0.0;
+  uint64_t seed = 7;
+  // Cells within one cell of a jump above this (metres, between
+  // neighbouring cell centres) are left out of the RMS, and counted.
+  double discontinuity_jump_m = 0.10;
+  // The region request: `region_length_m` long from `region_ahead_m` ahead
+  // of the body, `region_width_m` wide, at `region_resolution_m`.
+  double region_ahead_m = 1.5;
+  double region_length_m = 6.0;
+  double region_width_m = 6.0;
+  double region_resolution_m = 0.05;
+  // Foothold requests: 1 m x 1 m at 2.5 cm, centred at these body-frame
+  // (x, y) positions (metres).
+  std::vector<Eigen::Vector2d> footholds_body_m = {{2.5, 1.0}, {4.0, -1.0}};
+  // Agreement: at the last `agreement_rounds` rounds, a square of this side
+  // in the region is requested in WORLD at 10 cm and at 2 cm and in BODY_AT
+  // a future body pose (yawed 90 degrees, on the 10 cm lattice) at 10 cm.
+  int agreement_rounds = 2;
+  double agreement_side_m = 4.0;
+  std::vector<Method> methods = {Method::kLocusNewest, Method::kLocusFused, Method::kBaseline};
+  int threads = 2;  // for the ground truth (visibility ray casts)
+};
+
+// Counts behind each figure, summed over the maps of a run.
+struct Metrics {
+  int maps = 0;
+  double compute_ms_foothold = 0.0;  // summed over foothold maps
+  int foothold_maps = 0;
+  double compute_ms_region = 0.0;  // summed over region maps
+  int region_maps = 0;
+  // RMS over KNOWN cells away from discontinuities.
+  int64_t known_scored = 0;
+  int64_t known_excluded = 0;  // KNOWN cells within one cell of a discontinuity
+  double sum_sq_error_m2 = 0.0;
+  // Coverage: cells some examined frame truly sees, and those KNOWN.
+  int64_t truly_seen = 0;
+  int64_t truly_seen_known = 0;
+  // False KNOWN: cells in some examined frame's view but seen by none, and
+  // those KNOWN with |error| > 3 stddev.
+  int64_t truly_occluded = 0;
+  int64_t truly_occluded_known = 0;
+  int64_t false_known = 0;
+  // Upper bounds: OCCLUDED cells, and those whose true height is at most
+  // upper bound + 3 sigma_r |ray_z| (noise 0: + 1 cm).
+  int64_t occluded = 0;
+  int64_t bounds_valid = 0;
+  // Agreement: coincident points KNOWN in both maps of a pair, and those
+  // within sqrt(s1^2 + s2^2); points KNOWN in exactly one of the pair.
+  int64_t agreement_points = 0;
+  int64_t agreeing = 0;
+  int64_t agreement_label_mismatch = 0;
+
+  void Add(const Metrics& other);
+  double RmsM() const;
+  double Coverage() const;
+  double FalseKnownShare() const;
+  double BoundValidShare() const;
+  double AgreementShare() const;
+  double MsPerFoothold() const;
+  double MsPerRegion() const;
+};
+
+struct EvalRow {
+  std::string scenario;
+  double noise_sigma_m = 0.0;
+  Method method = Method::kLocusNewest;
+  Metrics metrics;
+};
+
+// Walks `scenario` (default walk from the origin heading +x, seeded),
+// preprocesses every frame and, after each round's frame, requests the
+// region and footholds (WORLD frame) from all frames so far, newest first,
+// with every method; scores them against the truth. One row per method.
+// Errors from preprocessing or solving are returned.
+absl::StatusOr<std::vector<EvalRow>> RunEvaluation(const EvalScenario& scenario,
+                                                   const EvalOptions& options);
+
+// The issue's targets as judged for one row (a figure with no cells to
+// judge it on fails). `newest` is the row of kLocusNewest on the same
+// requests, for the fused target.
+struct TargetCheck {
+  std::string name;
+  std::string measured;
+  bool applicable = true;
+  bool pass = false;
+};
+std::vector<TargetCheck> CheckTargets(const EvalRow& row, const EvalRow* newest);
+
+// The table: one line per row, measured figures and PASS/FAIL per target.
+std::string FormatTable(const std::vector<EvalRow>& rows);
+
+// Agreement at or above this share of coincident points counts as agreeing
+// (the issue gives no share; every point should agree).
+inline constexpr double kAgreementTarget = 0.99;
+
+}  // namespace locus::eval
+
+#endif  // LOCUS_TESTS_EVAL_LTM_EVALUATION_H_
