@@ -313,9 +313,11 @@ absl::StatusOr<ParsedMapRequest> MapRequestFromProto(const v1::MapRequest& reque
     case v1::MAP_POLICY_UNSPECIFIED:
     case v1::MAP_POLICY_NEWEST:
       out.policy = v1::MAP_POLICY_NEWEST;
+      spec.policy = core::MapPolicy::kNewest;
       break;
     case v1::MAP_POLICY_FUSED:
       out.policy = v1::MAP_POLICY_FUSED;
+      spec.policy = core::MapPolicy::kFused;
       break;
     default:
       return absl::InvalidArgumentError(absl::StrCat("policy: unknown value ", request.policy()));

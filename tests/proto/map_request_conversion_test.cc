@@ -47,6 +47,7 @@ TEST(MapRequestConversionTest, ValidWorldRequestIsParsed) {
   EXPECT_EQ(parsed->spec.max_images, 3);
   EXPECT_EQ(parsed->reference_frame, v1::REFERENCE_FRAME_WORLD);
   EXPECT_EQ(parsed->policy, v1::MAP_POLICY_NEWEST);  // unspecified -> NEWEST
+  EXPECT_EQ(parsed->spec.policy, core::MapPolicy::kNewest);
   EXPECT_EQ(parsed->source_id, "scanner-a");
 }
 
@@ -58,6 +59,7 @@ TEST(MapRequestConversionTest, UnsetBandIsAbsent) {
   ASSERT_THAT(parsed, IsOk());
   EXPECT_FALSE(parsed->spec.band.has_value());
   EXPECT_EQ(parsed->policy, v1::MAP_POLICY_FUSED);
+  EXPECT_EQ(parsed->spec.policy, core::MapPolicy::kFused);
   EXPECT_EQ(parsed->reference_frame, v1::REFERENCE_FRAME_BODY_CURRENT);
 }
 
