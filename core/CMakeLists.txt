@@ -7,6 +7,12 @@ add_library(locus_core STATIC
   polygon.cc
   pose.cc
   preprocessed_frame.cc
+  preprocessing/ambiguity_interval.cc
+  preprocessing/known_region_defects.cc
+  preprocessing/leg_mask.cc
+  preprocessing/low_reflectance.cc
+  preprocessing/mixed_pixels.cc
+  preprocessing/range_edges.cc
   range_frame.cc
   range_pyramid.cc
   scanner_model.cc)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "core/status_macros.h"
 
@@ -11,55 +12,96 @@ namespace {
 
 constexpr float kInvalid = std::numeric_limits<float>::quiet_NaN();
 
-cv::Mat1f RangesInMetres(const RangeFrame& frame, const PreprocessOptions& options) {
+cv::Mat1f RangesInMetres(const RangeFrame& frame, const PreprocessOptions& options,
+                         cv::Mat1b* invalid_reason, int* no_return) {
   cv::Mat1f range_m(frame.scanner.rows, frame.scanner.cols);
+  const uint16_t min_reflectance = std::max<uint16_t>(options.min_reflectance, 1);
+  int missing = 0;
   for (int r = 0; r < range_m.rows; ++r) {
     float* out = range_m[r];
+    uint8_t* reason = (*invalid_reason)[r];
     for (int c = 0; c < range_m.cols; ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * range_m.cols + c;
-      const bool returned = frame.reflectance[i] >= std::max<uint16_t>(options.min_reflectance, 1);
-      out[c] = returned ? static_cast<float>(frame.conversion.MetresFromCounts(frame.range_counts[i]))
-                        : kInvalid;
+      if (frame.reflectance[i] >= min_reflectance) {
+        out[c] = static_cast<float>(frame.conversion.MetresFromCounts(frame.range_counts[i]));
+      } else {
+        out[c] = kInvalid;
+        reason[c] = static_cast<uint8_t>(PixelRejection::kNoReturn);
+        ++missing;
+      }
     }
   }
+  *no_return = missing;
   return range_m;
 }
 
-// A quad is usable when its four pixels are valid and their spread stays
-// below what one surface can produce between neighbouring pixels.
+// A quad is usable when its four pixels are valid, none lies on a Canny
+// edge, and their spread stays below what one surface can produce between
+// neighbouring pixels (the safety net: a step that Canny's non-maximum
+// suppression placed a pixel away, or a smooth but steep ramp).
 void MarkQuads(const RangeFrame& frame, const PreprocessOptions& options, PreprocessedFrame* out) {
   const cv::Mat1f& range = out->range_m;
+  const cv::Mat1b canny = out->edges.clone();
   out->quad_ok = cv::Mat1b::zeros(range.rows - 1, range.cols - 1);
-  out->edges = cv::Mat1b::zeros(range.rows, range.cols);
   const double noise_jump = options.discontinuity_noise_sigmas * frame.conversion.range_stddev_m;
+  int spread_only = 0;
   for (int r = 0; r + 1 < range.rows; ++r) {
+    const float* top = range[r];
+    const float* bottom = range[r + 1];
+    const uint8_t* edge_top = canny[r];
+    const uint8_t* edge_bottom = canny[r + 1];
+    uint8_t* ok = out->quad_ok[r];
     for (int c = 0; c + 1 < range.cols; ++c) {
-      const float a = range(r, c), b = range(r, c + 1), d = range(r + 1, c), e = range(r + 1, c + 1);
+      const float a = top[c], b = top[c + 1], d = bottom[c], e = bottom[c + 1];
       if (std::isnan(a) || std::isnan(b) || std::isnan(d) || std::isnan(e)) continue;
+      const bool on_edge = edge_top[c] | edge_top[c + 1] | edge_bottom[c] | edge_bottom[c + 1];
       const float lo = std::min({a, b, d, e});
       const float hi = std::max({a, b, d, e});
       const double allowed = std::max({options.discontinuity_min_jump_m,
                                        options.discontinuity_relative_jump * lo, noise_jump});
-      if (hi - lo <= allowed) {
-        out->quad_ok(r, c) = 1;
-      } else {
-        out->edges(r, c) = out->edges(r, c + 1) = out->edges(r + 1, c) = out->edges(r + 1, c + 1) = 255;
+      if (hi - lo > allowed) {
+        out->edges(r, c) = out->edges(r, c + 1) = out->edges(r + 1, c) =
+            out->edges(r + 1, c + 1) = 255;
+        spread_only += !on_edge;
+      } else if (!on_edge) {
+        ok[c] = 1;
       }
     }
   }
+  out->stats.quads_rejected_by_spread = spread_only;
 }
 
 void BoundValidPoints(PreprocessedFrame* out) {
   const ScannerModel& scanner = out->frame.scanner;
   const Pose3& sensor_in_world = out->frame.sensor_in_world;
+  // The ray (cos e cos a, cos e sin a, sin e) separates into per-column and
+  // per-row factors.
+  std::vector<double> cos_a(scanner.cols), sin_a(scanner.cols), cos_e(scanner.rows),
+      sin_e(scanner.rows);
+  for (int c = 0; c < scanner.cols; ++c) {
+    const double a = 0.5 * scanner.azimuth_fov_rad - (c + 0.5) * scanner.azimuth_fov_rad / scanner.cols;
+    cos_a[c] = std::cos(a);
+    sin_a[c] = std::sin(a);
+  }
+  for (int r = 0; r < scanner.rows; ++r) {
+    const double e =
+        0.5 * scanner.elevation_fov_rad - (r + 0.5) * scanner.elevation_fov_rad / scanner.rows;
+    cos_e[r] = std::cos(e);
+    sin_e[r] = std::sin(e);
+  }
+  const Eigen::Matrix3d rotation = sensor_in_world.linear();
+  const Eigen::Vector3d origin = sensor_in_world.translation();
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d hi = -lo;
   int valid = 0;
   for (int r = 0; r < out->range_m.rows; ++r) {
+    const float* row = out->range_m[r];
     for (int c = 0; c < out->range_m.cols; ++c) {
-      const float range = out->range_m(r, c);
+      const float range = row[c];
       if (std::isnan(range)) continue;
-      const Eigen::Vector3d p_world = sensor_in_world * (scanner.RayForPixel(r, c) * range);
+      const Eigen::Vector3d p_sensor(range * cos_e[r] * cos_a[c], range * cos_e[r] * sin_a[c],
+                                     range * sin_e[r]);
+      const Eigen::Vector3d p_world = rotation * p_sensor + origin;
       lo = lo.cwiseMin(p_world);
       hi = hi.cwiseMax(p_world);
       ++valid;
@@ -78,7 +120,21 @@ absl::StatusOr<PreprocessedFrame> PreprocessFrame(RangeFrame frame,
                                                   const PreprocessOptions& options) {
   LOCUS_RETURN_IF_ERROR(ValidateRangeFrame(frame));
   PreprocessedFrame out;
-  out.range_m = RangesInMetres(frame, options);
+  out.invalid_reason = cv::Mat1b::zeros(frame.scanner.rows, frame.scanner.cols);
+  PreprocessStats& stats = out.stats;
+  out.range_m = RangesInMetres(frame, options, &out.invalid_reason, &stats.no_return);
+  LOCUS_ASSIGN_OR_RETURN(stats.known_region_defects,
+                         CorrectKnownRegionDefects(options.known_region_defects, &out.range_m,
+                                                   &out.invalid_reason));
+  stats.low_reflectance = RejectLowReflectance(options.low_reflectance, frame.reflectance,
+                                               &out.range_m, &out.invalid_reason);
+  stats.beyond_ambiguity =
+      RejectBeyondAmbiguity(options.ambiguity_interval, frame, &out.range_m, &out.invalid_reason);
+  stats.robot_legs = RejectLegs(options.legs, frame, &out.range_m, &out.invalid_reason);
+  stats.mixed_pixels = RejectMixedPixels(options.mixed_pixels, frame.conversion.range_stddev_m,
+                                         &out.range_m, &out.invalid_reason);
+  out.edges = DetectRangeEdges(options.range_edges, out.range_m, frame.conversion.range_stddev_m);
+  stats.edge_pixels = cv::countNonZero(out.edges);
   out.world_in_sensor = frame.sensor_in_world.inverse();
   out.frame = std::move(frame);
   MarkQuads(out.frame, options, &out);

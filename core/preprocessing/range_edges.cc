@@ -1,0 +1,96 @@
+#include "core/preprocessing/range_edges.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "opencv2/imgproc.hpp"
+
+namespace locus::core {
+namespace {
+
+// Metres per pixel of gradient per 16-bit count handed to cv::Canny.
+constexpr double kCountsPerMetrePerPixel = 1000.0;
+
+}  // namespace
+
+cv::Mat1b DetectRangeEdges(const RangeEdgeOptions& options, const cv::Mat1f& range_m,
+                           double range_stddev_m) {
+  const int rows = range_m.rows, cols = range_m.cols;
+  cv::Mat1f weight(rows, cols), filled(rows, cols);
+  for (int r = 0; r < rows; ++r) {
+    const float* in = range_m[r];
+    float* w = weight[r];
+    float* f = filled[r];
+    for (int c = 0; c < cols; ++c) {
+      const bool valid = !std::isnan(in[c]);
+      w[c] = valid ? 1.0f : 0.0f;
+      f[c] = valid ? in[c] : 0.0f;
+    }
+  }
+  const double sigma = options.smoothing_sigma_px;
+  const int ksize = 2 * static_cast<int>(std::ceil(3.0 * sigma)) + 1;
+  cv::Mat1f smooth, smooth_weight;
+  cv::GaussianBlur(filled, smooth, cv::Size(ksize, ksize), sigma, sigma, cv::BORDER_REPLICATE);
+  cv::GaussianBlur(weight, smooth_weight, cv::Size(ksize, ksize), sigma, sigma,
+                   cv::BORDER_REPLICATE);
+  for (int r = 0; r < rows; ++r) {
+    float* s = smooth[r];
+    const float* w = smooth_weight[r];
+    for (int c = 0; c < cols; ++c) {
+      // Invalid pixels take the local mean of their valid neighbours (or 0).
+      s[c] = w[c] > 1e-3f ? s[c] / w[c] : 0.0f;
+    }
+  }
+  cv::Mat1f gx, gy;
+  cv::Sobel(smooth, gx, CV_32F, 1, 0, 3, 1.0 / 8.0, 0.0, cv::BORDER_REPLICATE);
+  cv::Sobel(smooth, gy, CV_32F, 0, 1, 3, 1.0 / 8.0, 0.0, cv::BORDER_REPLICATE);
+  cv::Mat1f magnitude;
+  cv::magnitude(gx, gy, magnitude);
+  cv::Mat1f trend;
+  const int window = std::max(3, options.trend_window_px | 1);
+  cv::morphologyEx(magnitude, trend, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_RECT, cv::Size(window, window)),
+                   cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+
+  cv::Mat dx(rows, cols, CV_16SC1), dy(rows, cols, CV_16SC1);
+  for (int r = 0; r < rows; ++r) {
+    const float* m = magnitude[r];
+    const float* t = trend[r];
+    const float* x = gx[r];
+    const float* y = gy[r];
+    const float* w = weight[r];
+    int16_t* ox = dx.ptr<int16_t>(r);
+    int16_t* oy = dy.ptr<int16_t>(r);
+    for (int c = 0; c < cols; ++c) {
+      const float residual = m[c] - t[c];
+      if (!(residual > 0.0f) || w[c] == 0.0f) {
+        ox[c] = oy[c] = 0;
+        continue;
+      }
+      const double scale = kCountsPerMetrePerPixel * residual / m[c];
+      ox[c] = static_cast<int16_t>(std::clamp(x[c] * scale, -32767.0, 32767.0));
+      oy[c] = static_cast<int16_t>(std::clamp(y[c] * scale, -32767.0, 32767.0));
+    }
+  }
+  // Gradient noise (per component) of white range noise after the Gaussian
+  // and the Sobel: sigma_n / (sqrt(8 pi) sigma^2) for a continuous Gaussian
+  // derivative; the Sobel's own smoothing makes it a bit smaller.
+  const double noise = range_stddev_m / (std::sqrt(8.0 * M_PI) * sigma * sigma);
+  // The peak gradient of a smoothed step of height h is h / (sqrt(2 pi) sigma).
+  const double step = options.min_jump_m / (std::sqrt(2.0 * M_PI) * sigma);
+  const double low = std::max(options.low_threshold_sigmas * noise, 0.5 * step);
+  const double high = std::max(options.high_threshold_sigmas * noise, step);
+  cv::Mat edges;
+  cv::Canny(dx, dy, edges, low * kCountsPerMetrePerPixel, high * kCountsPerMetrePerPixel, true);
+  cv::Mat1b out = edges;
+  for (int r = 0; r < rows; ++r) {
+    const float* w = weight[r];
+    uint8_t* e = out[r];
+    for (int c = 0; c < cols; ++c) {
+      if (w[c] == 0.0f) e[c] = 0;
+    }
+  }
+  return out;
+}
+
+}  // namespace locus::core
