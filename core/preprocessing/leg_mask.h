@@ -31,8 +31,8 @@ struct LegMaskOptions {
   LegGeometry geometry = HexapodLegGeometry();
   // Rays passing within radius_m + margin_m + margin_px pixel footprints
   // (at the leg's distance) of a leg's axis are masked.
-  double margin_m = 0.03;
-  double margin_px = 1.5;
+  double margin_m = 0.015;
+  double margin_px = 1.0;
 };
 
 // rows x cols: 255 where a pixel's ray passes within the margin of a leg in

@@ -7,11 +7,81 @@
 
 #include "absl/status/status.h"
 #include "core/pose.h"
+#include "core/preprocessing/leg_mask.h"
 #include "core/range_frame.h"
 #include "core/scanner_model.h"
+#include "opencv2/core.hpp"
 #include "sensor_bridge/sim/height_field.h"
 
 namespace locus::sim {
+
+// The defects and disqualifying effects of the paper's section 4.2, each
+// switchable (all off by default: the ideal scanner). Each corrupts pixels
+// that AcquireWithTruth reports in its ArtefactMasks.
+struct ArtefactOptions {
+  // Exit-window coating: a fixed, smooth per-pixel range offset of at most
+  // amplitude_m (CoatingOffsets()); WriteCoatingCalibration writes it in the
+  // core calibration format so preprocessing can undo it.
+  struct Coating {
+    bool enabled = false;
+    double amplitude_m = 0.10;
+  } coating;
+  // Exit aperture: pixels within radius_px of a bottom corner (as
+  // core::InBottomCorner) read factor * true range, factor uniform in
+  // [min_factor, max_factor] per pixel.
+  struct BottomCorners {
+    bool enabled = false;
+    double radius_px = 20.0;
+    double min_factor = 0.3;
+    double max_factor = 0.8;
+  } bottom_corners;
+  // Dark material: discs on the ground (world x-y), at most one per square
+  // cell of cell_m, present with `probability`, radius uniform in
+  // [min_radius_m, max_radius_m]; their reflectance is scaled by albedo and
+  // their range reads shortening_m short.
+  struct DarkPatches {
+    bool enabled = false;
+    double cell_m = 2.0;
+    double probability = 0.3;
+    double min_radius_m = 0.3;
+    double max_radius_m = 0.9;
+    double albedo = 0.02;
+    double shortening_m = 0.4;
+    uint64_t seed = 1;
+  } dark_patches;
+  // Mixed pixels: a pixel whose left neighbour (the object's right-hand
+  // side, from the sensor) is nearer by more than min_jump_m reads the blend
+  // w * near + (1 - w) * far, w uniform in [min_weight, max_weight].
+  struct MixedPixels {
+    bool enabled = false;
+    double min_jump_m = 0.8;
+    double min_weight = 0.2;
+    double max_weight = 0.8;
+  } mixed_pixels;
+  // Folding: surfaces are seen up to max_range_m even beyond the ambiguity
+  // interval A (up to just under 2 A), and a range R >= A reads R - A.
+  struct Wrap {
+    bool enabled = false;
+  } wrap;
+  // The robot's legs: capsules of the geometry's radius from each hip to
+  // its foot (the frame's robot state), ray-cast in front of the terrain.
+  struct Legs {
+    bool enabled = false;
+    core::LegGeometry geometry = core::HexapodLegGeometry();
+  } legs;
+};
+
+// rows x cols each: 255 where the artefact corrupted a pixel with a return.
+struct ArtefactMasks {
+  cv::Mat1b coating;
+  cv::Mat1b bottom_corners;
+  cv::Mat1b dark_patches;
+  cv::Mat1b mixed_pixels;
+  cv::Mat1b beyond_ambiguity;
+  cv::Mat1b legs;
+  // 255 where any artefact corrupted the pixel.
+  cv::Mat1b Any() const;
+};
 
 // The simulated scanner (DESIGN.md sensor model, the paper's Perceptron).
 struct ScannerSimOptions {
@@ -29,6 +99,7 @@ struct ScannerSimOptions {
   // ambiguity interval or its largest count.
   double max_range_m = 40.0;
   double sensor_temperature_c = 20.0;
+  ArtefactOptions artefacts;
 
   // OK when the scanner and conversion are valid, the sigma is finite and
   // >= 0, the bias finite, max_range_m finite and > 0 and the temperature
@@ -42,6 +113,15 @@ struct ScannerSimOptions {
 // the image covers the ground from about 0.6-0.8 m to 8-9.5 m ahead of the
 // body origin.
 core::Pose3 DefaultSensorInBody();
+
+// A frame with the truth behind it.
+struct FrameWithTruth {
+  core::RangeFrame frame;
+  ArtefactMasks masks;
+  // rows x cols: the noiseless, unfolded range (metres) of the scene the
+  // scanner saw (terrain, and the legs when they are on); NaN for no return.
+  cv::Mat1f true_range_m;
+};
 
 // Ray-casts range frames against a height field. Pixel (r, c) is sample
 // r * cols + c; its ray is ScannerModel::RayForPixel(r, c) in the sensor
@@ -65,6 +145,19 @@ class ScannerSimulator {
   core::RangeFrame Acquire(const core::RobotState& robot, const core::Pose3& sensor_in_body,
                            std::string source_id, uint64_t frame_id, int64_t acquired_ns) const;
 
+  // As Acquire, with the artefacts of options().artefacts applied and the
+  // masks of the pixels they corrupted. Acquire(...) equals its frame.
+  FrameWithTruth AcquireWithTruth(const core::RobotState& robot, const core::Pose3& sensor_in_body,
+                                  std::string source_id, uint64_t frame_id,
+                                  int64_t acquired_ns) const;
+
+  // rows x cols: the coating's range offset (metres) of each pixel (zero
+  // when the coating artefact is off).
+  cv::Mat1f CoatingOffsets() const;
+  // Writes CoatingOffsets() as a core range correction file
+  // (core/preprocessing/known_region_defects.h).
+  absl::Status WriteCoatingCalibration(const std::string& path) const;
+
   // The noiseless, unquantised range (metres) of every pixel, row-major, NaN
   // where Acquire reports no return.
   std::vector<float> TrueRangeImage(const core::Pose3& sensor_in_world) const;
@@ -79,8 +172,14 @@ class ScannerSimulator {
   struct PixelHit {
     float range_m;
     float cos_incidence;
+    bool on_leg = false;
+    bool dark = false;
   };
-  std::vector<PixelHit> CastFrame(const core::Pose3& sensor_in_world) const;
+  // `robot` non-null: the legs are cast too (when that artefact is on).
+  std::vector<PixelHit> CastFrame(const core::Pose3& sensor_in_world,
+                                  const core::RobotState* robot = nullptr,
+                                  const core::Pose3* sensor_in_body = nullptr) const;
+  bool InDarkPatch(double x_m, double y_m) const;
   uint16_t ReflectanceCounts(const PixelHit& hit) const;
 
   const HeightField* terrain_;

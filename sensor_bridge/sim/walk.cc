@@ -90,7 +90,9 @@ void SimulatedWalk::UpdateRobotState() {
   }
 }
 
-core::RangeFrame SimulatedWalk::NextFrame() {
+core::RangeFrame SimulatedWalk::NextFrame() { return NextFrameWithTruth().frame; }
+
+FrameWithTruth SimulatedWalk::NextFrameWithTruth() {
   if (frames_acquired_ > 0) {
     Step();
     UpdateRobotState();
@@ -98,7 +100,8 @@ core::RangeFrame SimulatedWalk::NextFrame() {
   ++frames_acquired_;
   const int64_t acquired_ns =
       options_.start_time_ns + static_cast<int64_t>(frames_acquired_ - 1) * options_.step_period_ns;
-  return scanner_.Acquire(robot_, sensor_in_body_, source_id_, frames_acquired_, acquired_ns);
+  return scanner_.AcquireWithTruth(robot_, sensor_in_body_, source_id_, frames_acquired_,
+                                   acquired_ns);
 }
 
 SimulatedWalk MakeScenarioWalk(Scenario scenario, double noise_sigma_m, uint64_t seed,

@@ -71,6 +71,9 @@ class SimulatedWalk {
   // frame_id counts from 1; acquired_ns = start_time_ns + (frame_id - 1) *
   // step_period_ns; sensor_in_body = DefaultSensorInBody().
   core::RangeFrame NextFrame();
+  // As NextFrame, with the artefact masks and true ranges
+  // (ScannerSimulator::AcquireWithTruth).
+  FrameWithTruth NextFrameWithTruth();
 
   // The robot state of the latest frame (the start state before the first).
   const core::RobotState& robot() const { return robot_; }

@@ -17,3 +17,5 @@ set(LOCUS_SIM_TESTS
 foreach(test_name IN LISTS LOCUS_SIM_TESTS)
   locus_add_test(sim_${test_name} SOURCES ${test_name}.cc LIBS locus_sim)
 endforeach()
+# The preprocessing stages against the simulator's artefacts (locus_sim + core).
+locus_add_test(sim_artefact_detection_test SOURCES artefact_detection_test.cc LIBS locus_sim locus_core)
