@@ -10,3 +10,21 @@ target_link_libraries(locus_ltm_evaluation PUBLIC
 
 add_executable(locus_ltm_eval ltm_eval_main.cc)
 target_link_libraries(locus_ltm_eval PRIVATE locus_ltm_evaluation absl::strings)
+
+# Real DEMs are read from ../shared/data (never copied into the repository);
+# the tests that need them exist only when that folder does.
+set(LOCUS_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
+cmake_path(NORMAL_PATH LOCUS_SHARED_DATA_DIR)
+
+locus_add_test(eval_visibility_test SOURCES visibility_test.cc LIBS locus_sim)
+locus_add_test(eval_dem_terrain_test SOURCES dem_terrain_test.cc LIBS locus_sim_dem)
+locus_add_test(eval_height_map_fusion_test SOURCES height_map_fusion_test.cc
+  LIBS locus_baseline locus_sim)
+locus_add_test(eval_ltm_targets_test SOURCES ltm_accuracy_targets_test.cc LIBS locus_ltm_evaluation)
+if(EXISTS "${LOCUS_SHARED_DATA_DIR}/dem/swiss_hinwil_2m.tif")
+  locus_add_test(eval_dem_terrain_hinwil_test SOURCES dem_terrain_hinwil_test.cc LIBS locus_sim_dem)
+  target_compile_definitions(eval_dem_terrain_hinwil_test PRIVATE
+    LOCUS_SHARED_DATA_DIR="${LOCUS_SHARED_DATA_DIR}")
+  target_compile_definitions(eval_ltm_targets_test PRIVATE
+    LOCUS_SHARED_DATA_DIR="${LOCUS_SHARED_DATA_DIR}")
+endif()

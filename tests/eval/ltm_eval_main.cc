@@ -4,8 +4,10 @@
 //   locus_ltm_eval [--frames=N] [--seed=S] [--data_dir=DIR] [--scenarios=a,b]
 //                  [--strict]
 //
-// Scenarios: obstacle-course, field, dem-hinwil (only when
-// DIR/dem/swiss_hinwil_2m.tif exists; DIR defaults to ../shared/data). Noise
+// Scenarios: obstacle-course, field, and the real DEMs dem-hinwil and
+// dem-leonhard (only when DIR/dem/swiss_hinwil_2m.tif, resp.
+// swiss_leonhardstrasse_2m_dsm.tif exist; DIR defaults to ../shared/data,
+// the rescale is printed). Noise
 // 0 and 0.10 m; methods locus-newest, locus-fused and the Kalman baseline.
 // Exits 0 whatever the figures (a measuring tool) unless --strict, when a
 // failed target exits 1. Usage errors exit 2.
@@ -15,6 +17,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "absl/strings/numbers.h"
@@ -33,7 +36,7 @@ bool ParseFlag(const std::string& arg, const std::string& name, std::string& val
 int Usage(const char* message) {
   std::fprintf(stderr,
                "locus_ltm_eval: %s\nusage: locus_ltm_eval [--frames=N] [--seed=S] "
-               "[--data_dir=DIR] [--scenarios=obstacle-course,field,dem-hinwil] [--strict]\n",
+               "[--data_dir=DIR] [--scenarios=obstacle-course,field,dem-hinwil,dem-leonhard] [--strict]\n",
                message);
   return 2;
 }
@@ -46,7 +49,7 @@ int main(int argc, char** argv) {
   using locus::eval::EvalScenario;
   EvalOptions options;
   std::string data_dir = "../shared/data";
-  std::vector<std::string> wanted = {"obstacle-course", "field", "dem-hinwil"};
+  std::vector<std::string> wanted = {"obstacle-course", "field", "dem-hinwil", "dem-leonhard"};
   bool strict = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -77,10 +80,14 @@ int main(int argc, char** argv) {
   std::vector<EvalScenario> scenarios;
   if (wants("obstacle-course")) scenarios.push_back(locus::eval::ObstacleCourseScenario(options.seed));
   if (wants("field")) scenarios.push_back(locus::eval::RollingFieldScenario(options.seed));
-  if (wants("dem-hinwil")) {
-    const std::string path = data_dir + "/dem/swiss_hinwil_2m.tif";
+  for (const auto& [name, file, make] :
+       {std::tuple{"dem-hinwil", "swiss_hinwil_2m.tif", &locus::eval::HinwilDemScenario},
+        std::tuple{"dem-leonhard", "swiss_leonhardstrasse_2m_dsm.tif",
+                   &locus::eval::LeonhardstrasseDemScenario}}) {
+    if (!wants(name)) continue;
+    const std::string path = data_dir + "/dem/" + file;
     if (std::filesystem::exists(path)) {
-      absl::StatusOr<EvalScenario> dem = locus::eval::HinwilDemScenario(path);
+      absl::StatusOr<EvalScenario> dem = make(path);
       if (!dem.ok()) {
         std::fprintf(stderr, "locus_ltm_eval: %s\n", dem.status().ToString().c_str());
         return 1;

@@ -220,16 +220,28 @@ EvalScenario RollingFieldScenario(uint64_t seed) {
           std::make_shared<const sim::HeightField>(sim::MakeRollingField(seed))};
 }
 
-absl::StatusOr<EvalScenario> HinwilDemScenario(const std::string& path) {
+absl::StatusOr<EvalScenario> DemScenario(const std::string& path, std::string name,
+                                          std::string description) {
   sim::DemTerrainOptions options;
   options.pixel_size_m = 0.2;
   options.vertical_scale = 0.1;
   options.centre_offset_m = Eigen::Vector2d(20.0, 0.0);
   LOCUS_ASSIGN_OR_RETURN(sim::HeightField terrain, sim::LoadDemTerrain(path, options));
-  return EvalScenario{"dem-hinwil",
-                      "swiss_hinwil_2m.tif: 2 m pixels read as 0.2 m, heights x 0.1 (1:10), "
-                      "bilinear truth",
+  return EvalScenario{std::move(name), std::move(description),
                       std::make_shared<const sim::HeightField>(std::move(terrain))};
+}
+
+absl::StatusOr<EvalScenario> HinwilDemScenario(const std::string& path) {
+  return DemScenario(path, "dem-hinwil",
+                     "swiss_hinwil_2m.tif: 2 m pixels read as 0.2 m, heights x 0.1 (1:10), "
+                     "bilinear truth, start 20 m west of the centre");
+}
+
+absl::StatusOr<EvalScenario> LeonhardstrasseDemScenario(const std::string& path) {
+  return DemScenario(path, "dem-leonhard",
+                     "swiss_leonhardstrasse_2m_dsm.tif: 2 m pixels read as 0.2 m, heights x 0.1 "
+                     "(1:10, buildings become blocks), bilinear truth, start 20 m west of the "
+                     "centre");
 }
 
 const char* MethodName(Method method) {
@@ -403,8 +415,13 @@ std::vector<TargetCheck> CheckTargets(const EvalRow& row, const EvalRow* newest)
   const Metrics& m = row.metrics;
   const bool locus = row.method != Method::kBaseline;
   std::vector<TargetCheck> checks;
+  // A share over no cells (no occlusion on gentle terrain) is not judged.
   const auto add = [&checks, locus](std::string name, std::string measured, bool pass,
                                     bool applicable = true) {
+    if (measured.find("nan") != std::string::npos) {
+      measured = "n/a (no cells)";
+      applicable = false;
+    }
     checks.push_back({std::move(name), std::move(measured), applicable && locus, pass});
   };
   const double rms = m.RmsM();
@@ -455,10 +472,11 @@ std::string FormatTable(const std::vector<EvalRow>& rows) {
       }
     }
     for (const TargetCheck& check : CheckTargets(row, newest)) {
-      if (!check.applicable) continue;
+      const bool no_cells = check.measured.rfind("n/a", 0) == 0;
+      if (!check.applicable && !no_cells) continue;
       out += absl::StrFormat("  %-16s noise %.2f %-13s %-32s %-36s %s\n", row.scenario,
                              row.noise_sigma_m, MethodName(row.method), check.name, check.measured,
-                             check.pass ? "PASS" : "FAIL");
+                             no_cells ? "-" : check.pass ? "PASS" : "FAIL");
     }
   }
   return out;

@@ -33,6 +33,10 @@ EvalScenario RollingFieldScenario(uint64_t seed);
 // the walk starting 20 m west of the raster centre. NOT_FOUND /
 // INVALID_ARGUMENT naming the file when it cannot be read.
 absl::StatusOr<EvalScenario> HinwilDemScenario(const std::string& path);
+// swiss_leonhardstrasse_2m_dsm.tif (a street block whose buildings are
+// vertical steps) at the same rescale: 2 m pixels as 0.2 m, heights x 0.1,
+// so buildings become 1-3 m blocks; the start 20 m west of the centre.
+absl::StatusOr<EvalScenario> LeonhardstrasseDemScenario(const std::string& path);
 
 enum class Method { kLocusNewest, kLocusFused, kBaseline };
 const char* MethodName(Method method);
@@ -118,9 +122,11 @@ struct EvalRow {
 absl::StatusOr<std::vector<EvalRow>> RunEvaluation(const EvalScenario& scenario,
                                                    const EvalOptions& options);
 
-// The targets as judged for one row (a figure with no cells to
-// judge it on fails). `newest` is the row of kLocusNewest on the same
-// requests, for the fused target.
+// The targets as judged for one row (Locus rows only: the
+// baseline's checks are not applicable). A share over no cells (e.g. no
+// occlusion on gentle terrain) reads "n/a (no cells)" and is not applicable.
+// `newest` is the row of kLocusNewest on the same requests, for the fused
+// target.
 struct TargetCheck {
   std::string name;
   std::string measured;
