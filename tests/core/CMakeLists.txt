@@ -5,3 +5,4 @@ locus_add_test(core_locus_solver_obstacle_course_test
   SOURCES locus_solver_obstacle_course_test.cc LIBS locus_core locus_sim)
 locus_add_test(core_locus_solver_fusion_test
   SOURCES locus_solver_fusion_test.cc LIBS locus_core locus_sim)
+add_subdirectory(preprocessing)
