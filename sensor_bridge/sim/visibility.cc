@@ -32,7 +32,8 @@ PointVisibility VisibilityOracle::Classify(const core::Pose3& sensor_in_world,
   const double distance_m = to_target.norm();
   const double clear_to_m = distance_m - options_.tolerance_m;
   if (clear_to_m <= 0.0) return PointVisibility::kVisible;
-  const std::optional<double> hit = terrain_->IntersectRay(origin, to_target / distance_m, clear_to_m);
+  const std::optional<double> hit =
+      terrain_->IntersectRay(origin, to_target / distance_m, clear_to_m);
   return hit.has_value() ? PointVisibility::kOccluded : PointVisibility::kVisible;
 }
 

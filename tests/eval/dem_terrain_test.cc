@@ -3,6 +3,8 @@
 // file. (The swiss_hinwil test lives in dem_terrain_hinwil_test.cc, built
 // only when ../shared/data exists.)
 
+#include "sensor_bridge/sim/dem_terrain.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -11,7 +13,6 @@
 #include "gtest/gtest.h"
 #include "opencv2/core.hpp"
 #include "opencv2/imgcodecs.hpp"
-#include "sensor_bridge/sim/dem_terrain.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus::sim {
@@ -22,8 +23,7 @@ using ::locus::testing::StatusIs;
 using ::testing::HasSubstr;
 
 std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() /
-          (std::to_string(::getpid()) + "_" + name))
+  return (std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + name))
       .string();
 }
 
@@ -77,8 +77,7 @@ TEST(DemTerrain, MissingFileIsNotFoundNamingTheFile) {
 TEST(DemTerrain, NonFloatRasterIsRefusedNamingTheFile) {
   const std::string path = TempPath("gray.png");
   ASSERT_TRUE(cv::imwrite(path, cv::Mat1b(4, 4, uint8_t{7})));
-  EXPECT_THAT(LoadDemTerrain(path),
-              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr(path)));
+  EXPECT_THAT(LoadDemTerrain(path), StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr(path)));
   std::filesystem::remove(path);
 }
 

@@ -3,10 +3,11 @@
 // resets it, one far below is ignored; cells no pixel reached are UNKNOWN
 // and nothing is OCCLUDED.
 
+#include "core/baseline/height_map_fusion.h"
+
 #include <cmath>
 #include <vector>
 
-#include "core/baseline/height_map_fusion.h"
 #include "core/preprocessed_frame.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"

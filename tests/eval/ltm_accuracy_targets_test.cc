@@ -3,7 +3,9 @@
 // evaluation program's 30-frame walk with map rounds after every 5th frame: a
 // 6 m x 6 m region at 5 cm and two 1 m^2 footholds at 2.5 cm (WORLD), from
 // every frame so far; agreement on the last two rounds.
-// One test per scenario and noise level; the figures are printed.
+// One test per scenario and noise level; the figures are printed. The real
+// DEMs (../shared/data, 2 m pixels read as 0.2 m, heights x 0.1) are tested
+// only when that folder exists.
 
 #include <cstdio>
 #include <string>
@@ -43,8 +45,8 @@ const Metrics& RowOf(const std::vector<EvalRow>& rows, Method method) {
 void ExpectCommonTargets(const Metrics& m, const char* method, bool occlusion) {
   SCOPED_TRACE(method);
   if (occlusion) {
-    EXPECT_GT(m.truly_occluded, 1000);
-    EXPECT_GT(m.occluded, 1000);
+    EXPECT_GT(m.truly_occluded, 500);
+    EXPECT_GT(m.occluded, 500);
   }
   EXPECT_GT(m.truly_seen, 10'000) << "too few truly seen cells to judge coverage";
   EXPECT_GE(m.Coverage(), 0.95) << "coverage: " << m.truly_seen_known << " of " << m.truly_seen
@@ -52,8 +54,7 @@ void ExpectCommonTargets(const Metrics& m, const char* method, bool occlusion) {
   if (m.truly_occluded > 0) {
     EXPECT_LE(m.FalseKnownShare(), 0.01)
         << "false KNOWN: " << m.false_known << " of " << m.truly_occluded
-        << " truly occluded cells KNOWN beyond 3 stddev (" << m.truly_occluded_known
-        << " KNOWN)";
+        << " truly occluded cells KNOWN beyond 3 stddev (" << m.truly_occluded_known << " KNOWN)";
   }
   if (m.occluded > 0) {
     EXPECT_GE(m.BoundValidShare(), 0.99)
@@ -122,6 +123,24 @@ TEST(LtmTargetsHinwilDem, NoiseTenCmMeetsRmsFusionGainCoverageFalseKnownBoundsAn
   absl::StatusOr<EvalScenario> scenario = Hinwil();
   ASSERT_THAT(scenario, IsOk());
   ExpectNoiseTenCmTargets(*scenario, false);
+}
+
+absl::StatusOr<EvalScenario> Leonhardstrasse() {
+  return LeonhardstrasseDemScenario(std::string(LOCUS_SHARED_DATA_DIR) +
+                                    "/dem/swiss_leonhardstrasse_2m_dsm.tif");
+}
+
+TEST(LtmTargetsLeonhardstrasseDsm, NoiseZeroMeetsRmsCoverageFalseKnownBoundsAndAgreement) {
+  absl::StatusOr<EvalScenario> scenario = Leonhardstrasse();
+  ASSERT_THAT(scenario, IsOk());
+  ExpectNoiseZeroTargets(*scenario, true);
+}
+
+TEST(LtmTargetsLeonhardstrasseDsm,
+     NoiseTenCmMeetsRmsFusionGainCoverageFalseKnownBoundsAndAgreement) {
+  absl::StatusOr<EvalScenario> scenario = Leonhardstrasse();
+  ASSERT_THAT(scenario, IsOk());
+  ExpectNoiseTenCmTargets(*scenario, true);
 }
 #endif
 

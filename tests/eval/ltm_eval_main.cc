@@ -34,10 +34,11 @@ bool ParseFlag(const std::string& arg, const std::string& name, std::string& val
 }
 
 int Usage(const char* message) {
-  std::fprintf(stderr,
-               "locus_ltm_eval: %s\nusage: locus_ltm_eval [--frames=N] [--seed=S] "
-               "[--data_dir=DIR] [--scenarios=obstacle-course,field,dem-hinwil,dem-leonhard] [--strict]\n",
-               message);
+  std::fprintf(
+      stderr,
+      "locus_ltm_eval: %s\nusage: locus_ltm_eval [--frames=N] [--seed=S] "
+      "[--data_dir=DIR] [--scenarios=obstacle-course,field,dem-hinwil,dem-leonhard] [--strict]\n",
+      message);
   return 2;
 }
 
@@ -78,7 +79,8 @@ int main(int argc, char** argv) {
   };
 
   std::vector<EvalScenario> scenarios;
-  if (wants("obstacle-course")) scenarios.push_back(locus::eval::ObstacleCourseScenario(options.seed));
+  if (wants("obstacle-course"))
+    scenarios.push_back(locus::eval::ObstacleCourseScenario(options.seed));
   if (wants("field")) scenarios.push_back(locus::eval::RollingFieldScenario(options.seed));
   for (const auto& [name, file, make] :
        {std::tuple{"dem-hinwil", "swiss_hinwil_2m.tif", &locus::eval::HinwilDemScenario},
@@ -98,15 +100,16 @@ int main(int argc, char** argv) {
     }
   }
 
-  std::printf("Walk: %d frames, 0.5 m steps heading +x from the origin, seed %lu; map rounds "
-              "after frame %d and every %d frames, all frames so far, newest first, WORLD frame:\n"
-              "  region %.0f m x %.0f m at %.0f cm from %.1f m ahead; footholds 1 m x 1 m at 2.5 cm;"
-              "\n  agreement on the last %d rounds: %.0f m square at 10 cm (WORLD) vs 2 cm (WORLD) "
-              "and vs 10 cm BODY_AT (future pose, yaw 90 deg).\n",
-              options.frames, static_cast<unsigned long>(options.seed), options.first_request,
-              options.request_every, options.region_length_m, options.region_width_m,
-              100 * options.region_resolution_m, options.region_ahead_m, options.agreement_rounds,
-              options.agreement_side_m);
+  std::printf(
+      "Walk: %d frames, 0.5 m steps heading +x from the origin, seed %lu; map rounds "
+      "after frame %d and every %d frames, all frames so far, newest first, WORLD frame:\n"
+      "  region %.0f m x %.0f m at %.0f cm from %.1f m ahead; footholds 1 m x 1 m at 2.5 cm;"
+      "\n  agreement on the last %d rounds: %.0f m square at 10 cm (WORLD) vs 2 cm (WORLD) "
+      "and vs 10 cm BODY_AT (future pose, yaw 90 deg).\n",
+      options.frames, static_cast<unsigned long>(options.seed), options.first_request,
+      options.request_every, options.region_length_m, options.region_width_m,
+      100 * options.region_resolution_m, options.region_ahead_m, options.agreement_rounds,
+      options.agreement_side_m);
   std::vector<EvalRow> rows;
   for (const EvalScenario& scenario : scenarios) {
     std::printf("scenario %s: %s\n", scenario.name.c_str(), scenario.description.c_str());

@@ -83,9 +83,8 @@ RequestTruth ComputeTruth(const core::GridGeometry& grid, const core::Polygon2& 
           const Eigen::Vector3d ray = target - frame.sensor_in_world.translation();
           truth.max_abs_ray_z[i] =
               std::max(truth.max_abs_ray_z[i], static_cast<float>(std::abs(ray.z()) / ray.norm()));
-          if (!truth.seen[i] &&
-              oracle.Classify(frame.sensor_in_world, frame.world_in_sensor, xy.x(), xy.y()) ==
-                  sim::PointVisibility::kVisible) {
+          if (!truth.seen[i] && oracle.Classify(frame.sensor_in_world, frame.world_in_sensor,
+                                                xy.x(), xy.y()) == sim::PointVisibility::kVisible) {
             truth.seen[i] = 1;
           }
         }
@@ -105,8 +104,8 @@ void ScoreMap(const core::ElevationMap& map, const RequestTruth& truth, double n
   for (std::size_t i = 0; i < truth.grid.size(); ++i) {
     if (!truth.inside[i]) continue;
     const core::CellLabel label = map.LabelAt(i);
-    const double error = label == core::CellLabel::kKnown ? map.elevation_m[i] - truth.height_m[i]
-                                                          : 0.0;
+    const double error =
+        label == core::CellLabel::kKnown ? map.elevation_m[i] - truth.height_m[i] : 0.0;
     if (label == core::CellLabel::kKnown) {
       if (truth.near_discontinuity[i]) {
         ++metrics.known_excluded;
@@ -165,9 +164,9 @@ void ScoreAgreement(const core::ElevationMap& reference, const core::ElevationMa
   const core::GridGeometry& g = reference.grid;
   for (int r = 0; r < g.rows; ++r) {
     for (int c = 0; c < g.cols; ++c) {
-      const Eigen::Vector3d p = reference.map_in_world * Eigen::Vector3d(
-                                                             g.CellCenter(r, c).x(),
-                                                             g.CellCenter(r, c).y(), 0.0);
+      const Eigen::Vector3d p =
+          reference.map_in_world *
+          Eigen::Vector3d(g.CellCenter(r, c).x(), g.CellCenter(r, c).y(), 0.0);
       const CellValue a = ValueAt(reference, p.x(), p.y());
       const CellValue b = ValueAt(other, p.x(), p.y());
       if (!b.coincident) continue;
@@ -221,7 +220,7 @@ EvalScenario RollingFieldScenario(uint64_t seed) {
 }
 
 absl::StatusOr<EvalScenario> DemScenario(const std::string& path, std::string name,
-                                          std::string description) {
+                                         std::string description) {
   sim::DemTerrainOptions options;
   options.pixel_size_m = 0.2;
   options.vertical_scale = 0.1;
@@ -344,10 +343,9 @@ absl::StatusOr<std::vector<EvalRow>> RunEvaluation(const EvalScenario& scenario,
       LOCUS_ASSIGN_OR_RETURN(
           const core::GridGeometry grid,
           core::GridCoveringPolygon(request.spec.polygon, request.spec.resolution_m, 16'000'000));
-      const RequestTruth truth =
-          ComputeTruth(grid, request.spec.polygon, oracle, truth_newest_first,
-                       walk.scanner().effective_max_range_m(), options.discontinuity_jump_m,
-                       options.threads);
+      const RequestTruth truth = ComputeTruth(
+          grid, request.spec.polygon, oracle, truth_newest_first,
+          walk.scanner().effective_max_range_m(), options.discontinuity_jump_m, options.threads);
       for (std::size_t m = 0; m < options.methods.size(); ++m) {
         LOCUS_ASSIGN_OR_RETURN(const core::ElevationMap map,
                                BuildMap(options.methods[m], request.spec, newest_first));
@@ -364,9 +362,9 @@ absl::StatusOr<std::vector<EvalRow>> RunEvaluation(const EvalScenario& scenario,
     }
 
     // Agreement: the last rounds only (the 2 cm maps are the costly ones).
-    const int last_round_frame =
-        options.first_request +
-        (options.frames - options.first_request) / options.request_every * options.request_every;
+    const int last_round_frame = options.first_request + (options.frames - options.first_request) /
+                                                             options.request_every *
+                                                             options.request_every;
     if (k <= last_round_frame - options.agreement_rounds * options.request_every) continue;
     const Eigen::Vector3d centre =
         body * Eigen::Vector3d(options.region_ahead_m + 0.5 * options.region_length_m, 0.0, 0.0);
@@ -429,8 +427,9 @@ std::vector<TargetCheck> CheckTargets(const EvalRow& row, const EvalRow* newest)
     add("RMS <= 2 cm (noise 0)", absl::StrFormat("%.4f m", rms), rms <= 0.02);
   } else if (row.method == Method::kLocusFused && newest != nullptr) {
     const double newest_rms = newest->metrics.RmsM();
-    add("fused RMS <= 0.7 x newest", absl::StrFormat("%.4f m vs %.4f m (%.0f%% lower)", rms,
-                                                     newest_rms, 100.0 * (1.0 - rms / newest_rms)),
+    add("fused RMS <= 0.7 x newest",
+        absl::StrFormat("%.4f m vs %.4f m (%.0f%% lower)", rms, newest_rms,
+                        100.0 * (1.0 - rms / newest_rms)),
         rms <= 0.7 * newest_rms);
   } else {
     add("RMS <= 10 cm (noise 10 cm)", absl::StrFormat("%.4f m", rms), rms <= 0.10,
@@ -476,7 +475,9 @@ std::string FormatTable(const std::vector<EvalRow>& rows) {
       if (!check.applicable && !no_cells) continue;
       out += absl::StrFormat("  %-16s noise %.2f %-13s %-32s %-36s %s\n", row.scenario,
                              row.noise_sigma_m, MethodName(row.method), check.name, check.measured,
-                             no_cells ? "-" : check.pass ? "PASS" : "FAIL");
+                             no_cells     ? "-"
+                             : check.pass ? "PASS"
+                                          : "FAIL");
     }
   }
   return out;

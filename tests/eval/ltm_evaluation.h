@@ -42,9 +42,9 @@ enum class Method { kLocusNewest, kLocusFused, kBaseline };
 const char* MethodName(Method method);
 
 struct EvalOptions {
-  int frames = 30;         // frames of the walk
-  int request_every = 5;   // a round of requests after every this many frames
-  int first_request = 5;   // ... starting after this frame
+  int frames = 30;        // frames of the walk
+  int request_every = 5;  // a round of requests after every this many frames
+  int first_request = 5;  // ... starting after this frame
   double noise_sigma_m = 0.0;
   uint64_t seed = 7;
   // Cells within one cell of a jump above this (metres, between

@@ -3,6 +3,8 @@
 // image or out of range are out of view; and every surface point the
 // simulated scanner hits is classified visible.
 
+#include "sensor_bridge/sim/visibility.h"
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -11,7 +13,6 @@
 #include "gtest/gtest.h"
 #include "sensor_bridge/sim/height_field.h"
 #include "sensor_bridge/sim/scanner_simulator.h"
-#include "sensor_bridge/sim/visibility.h"
 
 namespace locus::sim {
 namespace {
@@ -19,11 +20,9 @@ namespace {
 // z = 0 over x in [-5, 15], y in [-5, 5], with a 0.5 m box boulder at
 // x in [3.0, 3.4], |y| <= 0.5.
 HeightField BoulderOnPlane() {
-  return HeightField::FromFunction(Eigen::Vector2d(-5.0, -5.0), 0.02, 501, 1001,
-                                   [](double x, double y) {
-                                     return (x >= 3.0 && x <= 3.4 && std::abs(y) <= 0.5) ? 0.5
-                                                                                          : 0.0;
-                                   });
+  return HeightField::FromFunction(
+      Eigen::Vector2d(-5.0, -5.0), 0.02, 501, 1001,
+      [](double x, double y) { return (x >= 3.0 && x <= 3.4 && std::abs(y) <= 0.5) ? 0.5 : 0.0; });
 }
 
 // The default mount on a level body 2 m above the plane at the origin: the
@@ -102,7 +101,8 @@ TEST_F(BoulderVisibility, EveryPointTheScannerHitsIsVisible) {
     }
   }
   ASSERT_GT(hits, 5000);
-  EXPECT_GE(visible, 0.999 * hits) << visible << " of " << hits << " hit points visible; not:" << examples;
+  EXPECT_GE(visible, 0.999 * hits)
+      << visible << " of " << hits << " hit points visible; not:" << examples;
 }
 
 }  // namespace
