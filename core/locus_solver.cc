@@ -174,8 +174,10 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
     if (!have_free_space) return {};  // the band's top is already hidden
     if (gap_since_free) return {CellLabel::kOccluded, 0.0, 0.0, z_free};
     if (frame_.frame.conversion.range_stddev_m >= noise_fit_min_stddev_m_) {
-      const CellEvidence fitted = FitCrossing(base, z, dz, noise_fit_half_window_);
-      if (fitted.label == CellLabel::kKnown) return fitted;
+      // A noisy crossing no line fits is no surface (most often a jump the
+      // edge detector missed), and its free-space sample is too noisy to
+      // bound one: this image says nothing of the cell.
+      return FitCrossing(base, z, dz, noise_fit_half_window_);
     }
     return Refine(base, z, s.f_m, z_free, f_free);
   }
@@ -187,7 +189,7 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
 // the valid samples around the crossing meets zero.
 CellEvidence FrameView::FitCrossing(const Eigen::Vector3d& base, double z_below, double dz,
                                     int half_window) const {
-  double n = 0.0, sum_t = 0.0, sum_f = 0.0, sum_tt = 0.0, sum_tf = 0.0;
+  double n = 0.0, sum_t = 0.0, sum_f = 0.0, sum_tt = 0.0, sum_tf = 0.0, sum_ff = 0.0;
   const auto take = [&](int j) {
     const LineSample s = Sample(base, z_below + j * dz);
     if (s.kind != LineSample::Kind::kValid) return false;
@@ -196,6 +198,7 @@ CellEvidence FrameView::FitCrossing(const Eigen::Vector3d& base, double z_below,
     sum_f += s.f_m;
     sum_tt += static_cast<double>(j) * j;
     sum_tf += j * s.f_m;
+    sum_ff += s.f_m * s.f_m;
     return true;
   };
   int lowest = 0, highest = 0;
@@ -218,7 +221,11 @@ CellEvidence FrameView::FitCrossing(const Eigen::Vector3d& base, double z_below,
       (top && bottom) ? std::hypot(top->row - bottom->row, top->col - bottom->col) : 1.0;
   const double independent = std::clamp(pixels_spanned, 1.0, n);
   const double slope = slope_per_step / dz;
-  const double sigma_r = frame_.frame.conversion.range_stddev_m;
+  // Residuals well above the sensor's noise mean the window straddles more
+  // than one surface (an edge the preprocessing missed): say so in sigma.
+  const double residual_ss = std::max(0.0, sum_ff - sum_f * sum_f / n - slope_per_step * slope_per_step * s_tt);
+  const double residual_sigma = n > 2.0 ? std::sqrt(residual_ss / (n - 2.0)) : 0.0;
+  const double sigma_r = std::max(frame_.frame.conversion.range_stddev_m, residual_sigma);
   const double variance =
       sigma_r * sigma_r / (slope * slope) *
       (1.0 / independent + (n / independent) * (zero_t - mean_t) * (zero_t - mean_t) / s_tt);
