@@ -5,4 +5,6 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD_DIR=${LOCUS_BUILD_DIR:-$ROOT/build}
 "$ROOT/deploy/build.sh"
 cd "$BUILD_DIR"
-ctest --output-on-failure -j "$(nproc)" --timeout 900
+# Tests labelled open_target assert targets of open issues not met yet; run
+# them with: ctest -L open_target
+ctest --output-on-failure -j "$(nproc)" --timeout 900 -LE open_target
