@@ -3,6 +3,7 @@
 add_library(locus_server_lib STATIC
   image_queue.cc
   internal/frame_stream_reactor.cc
+  internal/work_tracker.cc
   locus_server.cc
   status_conversion.cc
   terrain_map_service.cc

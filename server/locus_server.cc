@@ -1,5 +1,6 @@
 #include "server/locus_server.h"
 
+#include <chrono>
 #include <utility>
 
 #include "absl/status/status.h"
@@ -126,10 +127,18 @@ void LocusServer::Shutdown(absl::Duration grace) {
     shutdown_started_ = true;
   }
   if (grpc_server_ != nullptr) {
-    // Waits for every call to finish; calls still running at the deadline
-    // are cancelled. The pools keep running meanwhile: queued work is what
-    // finishes those calls.
-    grpc_server_->Shutdown(absl::ToChronoTime(absl::Now() + grace));
+    grpc::HealthCheckServiceInterface* health = grpc_server_->GetHealthCheckService();
+    if (health != nullptr) health->SetServingStatus(false);
+    // Let accepted work finish (maps answered, frames stored and acked) for
+    // up to `grace`, refusing new work meanwhile...
+    service_->StartDraining();
+    service_->AwaitIdle(grace);
+    // ...then stop at once: what is left is idle (a stream waiting for
+    // frames, an open connection), or over its grace. gRPC would otherwise
+    // wait out the deadline for every connected client to go away. Shutdown
+    // still waits for calls whose work is running (a map being computed)
+    // to finish; the pools keep running until then.
+    grpc_server_->Shutdown(std::chrono::system_clock::now());
   }
   if (map_pool_ != nullptr) map_pool_->Shutdown();
   if (ingest_pool_ != nullptr) ingest_pool_->Shutdown();

@@ -55,9 +55,11 @@ class LocusServer {
   // message size on the client side too.
   std::shared_ptr<grpc::Channel> InProcessChannel() const;
 
-  // Stops accepting calls, lets calls in progress finish for up to `grace`
-  // and cancels the rest, then drains and stops the worker pools.
-  // Idempotent and thread-safe.
+  // Health turns NOT_SERVING and new map requests and frames are refused
+  // (UNAVAILABLE) while the work already accepted finishes, for up to
+  // `grace`; then every remaining call is cancelled (idle streams and
+  // connections do not hold shutdown up), and the worker pools drain and
+  // stop. Idempotent and thread-safe.
   void Shutdown(absl::Duration grace = absl::Seconds(5));
 
   // Blocks until Shutdown() has completed (from another thread).
@@ -67,6 +69,7 @@ class LocusServer {
   ImageQueue& image_queue() { return *image_queue_; }
   WorkerPool& map_pool() { return *map_pool_; }
   WorkerPool& ingest_pool() { return *ingest_pool_; }
+  TerrainMapService& service() { return *service_; }
   grpc::Server& grpc_server() { return *grpc_server_; }
 
  private:

@@ -31,6 +31,20 @@ grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* context,
   return reactor;
 }
 
+// A GetElevationMap call: holds one unit of the service's work from
+// acceptance until gRPC is done with the call.
+class MapReactor final : public grpc::ServerUnaryReactor {
+ public:
+  explicit MapReactor(internal::WorkTracker* work) : work_(work) {}
+  void OnDone() override {
+    work_->End();
+    delete this;
+  }
+
+ private:
+  internal::WorkTracker* const work_;
+};
+
 absl::Status NotYet(absl::string_view method, absl::string_view issue) {
   return absl::UnimplementedError(absl::StrCat(method, " arrives with the ", issue, " issue"));
 }
@@ -95,7 +109,7 @@ TerrainMapService::TerrainMapService(ImageQueue* image_queue, WorkerPool* ingest
 
 grpc::ServerBidiReactor<v1::Frame, v1::FrameAck>* TerrainMapService::StreamFrames(
     grpc::CallbackServerContext* /*context*/) {
-  return new internal::FrameStreamReactor(image_queue_, ingest_pool_,
+  return new internal::FrameStreamReactor(image_queue_, ingest_pool_, &work_,
                                           options_.max_frames_in_flight_per_stream);
 }
 
@@ -104,8 +118,13 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
                                                              v1::ElevationMap* response) {
   absl::StatusOr<MapJob> job = PrepareMapJob(*request, *image_queue_);
   if (!job.ok()) return FinishUnary(context, job.status());
+  if (!work_.TryBegin()) {
+    return FinishUnary(context, absl::UnavailableError(
+                                    "GetElevationMap: locus-server is shutting down; retry when "
+                                    "it is back"));
+  }
 
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  auto* reactor = new MapReactor(&work_);
   const bool submitted =
       map_pool_->TrySubmit([this, context, reactor, response, job = *std::move(job)]() {
         if (context->IsCancelled()) {
@@ -133,6 +152,10 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
   }
   return reactor;
 }
+
+void TerrainMapService::StartDraining() { work_.StartDraining(); }
+
+bool TerrainMapService::AwaitIdle(absl::Duration timeout) { return work_.AwaitIdle(timeout); }
 
 grpc::ServerUnaryReactor* TerrainMapService::GetStats(grpc::CallbackServerContext* context,
                                                       const v1::StatsRequest* /*request*/,

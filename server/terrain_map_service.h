@@ -4,7 +4,9 @@
 #include "core/locus_solver.h"
 #include "grpcpp/grpcpp.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
+#include "absl/time/time.h"
 #include "server/image_queue.h"
+#include "server/internal/work_tracker.h"
 #include "server/worker_pool.h"
 
 namespace locus::server {
@@ -29,11 +31,21 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   TerrainMapService(ImageQueue* image_queue, WorkerPool* ingest_pool, WorkerPool* map_pool,
                     TerrainMapServiceOptions options = {});
 
+  // Shutdown, step 1: from now on new map requests and new frames are
+  // refused with UNAVAILABLE; work already accepted goes on.
+  void StartDraining();
+  // Shutdown, step 2: blocks until every accepted map request is answered
+  // and every accepted frame acknowledged, or `timeout` passes; true when
+  // idle. Streams left open are then merely idle.
+  bool AwaitIdle(absl::Duration timeout);
+  bool draining() const { return work_.draining(); }
+
   // Each frame gets one FrameAck, in the order the frames were sent: status
   // OK (duplicate = true when its key was already stored) once durably
   // stored; INVALID_ARGUMENT naming the field for a frame that does not
   // decode or validate; RESOURCE_EXHAUSTED when the ingest queue is full
-  // (resend later); the store's status when it fails. A refused frame is
+  // (resend later); UNAVAILABLE while shutting down; the store's status when
+  // it fails. A refused frame is
   // not stored and the stream goes on. The call finishes OK once the client
   // has half-closed and every ack is written.
   grpc::ServerBidiReactor<v1::Frame, v1::FrameAck>* StreamFrames(
@@ -41,7 +53,8 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
 
   // INVALID_ARGUMENT naming the field for a bad request; UNIMPLEMENTED for
   // MAP_POLICY_FUSED; FAILED_PRECONDITION for BODY_CURRENT with no stored
-  // frame of the source; RESOURCE_EXHAUSTED when the map queue is full.
+  // frame of the source; RESOURCE_EXHAUSTED when the map queue is full;
+  // UNAVAILABLE while shutting down.
   grpc::ServerUnaryReactor* GetElevationMap(grpc::CallbackServerContext* context,
                                             const v1::MapRequest* request,
                                             v1::ElevationMap* response) override;
@@ -77,6 +90,7 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   WorkerPool* const ingest_pool_;
   WorkerPool* const map_pool_;
   const TerrainMapServiceOptions options_;
+  internal::WorkTracker work_;
 };
 
 }  // namespace locus::server

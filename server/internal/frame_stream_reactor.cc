@@ -9,9 +9,10 @@
 namespace locus::server::internal {
 
 FrameStreamReactor::FrameStreamReactor(ImageQueue* image_queue, WorkerPool* ingest_pool,
-                                       int max_in_flight)
+                                       WorkTracker* work, int max_in_flight)
     : image_queue_(image_queue),
       ingest_pool_(ingest_pool),
+      work_(work),
       max_in_flight_(max_in_flight > 0 ? max_in_flight : 1) {
   {
     absl::MutexLock lock(&mutex_);
@@ -42,38 +43,46 @@ void FrameStreamReactor::OnReadDone(bool ok) {
   absl::StatusOr<core::RangeFrame> frame = proto::FrameFromProto(incoming_);
 
   uint64_t sequence = 0;
+  bool accepted = false;  // to be stored: valid, and the server is not draining
   {
     absl::MutexLock lock(&mutex_);
     read_in_flight_ = false;
     sequence = next_sequence_++;
     ++in_flight_;
-    if (frame.ok()) ++ingesting_;
+    if (!holding_work_) holding_work_ = work_->TryBegin();
+    accepted = frame.ok() && holding_work_ && !work_->draining();
+    if (accepted) ++ingesting_;
   }
 
-  bool completed = true;  // the ack is known now, without an ingest task
   if (!frame.ok()) {
     image_queue_->CountRefused();
     proto::StatusToProto(frame.status(), ack.mutable_status());
+  } else if (!accepted) {
+    image_queue_->CountRefused();
+    proto::StatusToProto(absl::UnavailableError("frame: locus-server is shutting down; the frame "
+                                                "was not stored, resend it when it is back"),
+                         ack.mutable_status());
   } else if (ingest_pool_->TrySubmit([this, sequence, ack, decoded = *std::move(frame)]() mutable {
                Ingest(sequence, std::move(ack), std::move(decoded));
              })) {
-    completed = false;  // the worker completes it
+    // The worker completes it.
   } else {
+    accepted = false;
     image_queue_->CountRefused();
     proto::StatusToProto(
         absl::ResourceExhaustedError(absl::StrCat(
             "frame: the server's ingest queue is full (", ingest_pool_->queue_capacity(),
             " frames); the frame was not stored, resend it later")),
         ack.mutable_status());
+    absl::MutexLock lock(&mutex_);
+    --ingesting_;
   }
 
   Actions actions;
   {
     absl::MutexLock lock(&mutex_);
-    if (completed) {
-      if (frame.ok()) --ingesting_;
-      CompleteLocked(sequence, std::move(ack));
-    }
+    // Without an ingest task the ack is known now; with one, the task adds it.
+    if (!accepted) CompleteLocked(sequence, std::move(ack));
     // Reads the next frame at once while fewer than max_in_flight_ are
     // unacknowledged, so storage of this one overlaps the next transfer.
     actions = NextActionsLocked();
@@ -124,7 +133,15 @@ void FrameStreamReactor::OnCancel() {
   Perform(std::move(actions));
 }
 
-void FrameStreamReactor::OnDone() { delete this; }
+void FrameStreamReactor::OnDone() {
+  bool holding = false;
+  {
+    absl::MutexLock lock(&mutex_);
+    holding = holding_work_;
+  }
+  if (holding) work_->End();
+  delete this;
+}
 
 void FrameStreamReactor::CompleteLocked(uint64_t sequence, v1::FrameAck ack) {
   completed_.emplace(sequence, std::move(ack));
@@ -158,13 +175,20 @@ FrameStreamReactor::Actions FrameStreamReactor::NextActionsLocked() {
     actions.finish = true;
     actions.finish_status = grpc::Status::OK;
   }
+  // Every frame delivered and the stream merely open: nothing to wait for at
+  // shutdown. (A finishing call keeps its unit until OnDone.)
+  if (!actions.finish && holding_work_ && in_flight_ == 0 && ingesting_ == 0) {
+    holding_work_ = false;
+    actions.end_work = work_;
+  }
   return actions;
 }
 
 void FrameStreamReactor::Perform(Actions actions) {
   // No other thread can finish the call while this one holds a decided read
   // or write (the flags were set under the lock), so `this` stays valid
-  // until the last call below.
+  // until the last call below. end_work is a copy: it needs no `this`.
+  if (actions.end_work != nullptr) actions.end_work->End();
   if (actions.start_read) StartRead(&incoming_);
   if (actions.start_write) StartWrite(&writing_);
   if (actions.finish) Finish(std::move(actions.finish_status));

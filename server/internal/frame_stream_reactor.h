@@ -11,6 +11,7 @@
 #include "grpcpp/grpcpp.h"
 #include "locus/v1/frame.pb.h"
 #include "server/image_queue.h"
+#include "server/internal/work_tracker.h"
 #include "server/worker_pool.h"
 
 namespace locus::server::internal {
@@ -21,13 +22,17 @@ namespace locus::server::internal {
 // yet acknowledged, so a fast sender is paced by the store instead of
 // filling memory.
 //
+// While it has frames in flight the call holds one unit of `work` (see
+// WorkTracker); once draining, new frames are refused with UNAVAILABLE.
+//
 // Lifetime: gRPC owns the reactor from StreamFrames until OnDone, which
 // deletes it. Finish is called only once no read, write or ingest task is
 // outstanding, so no worker touches the reactor after it is gone. No gRPC
 // operation is started while `mutex_` is held.
 class FrameStreamReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::FrameAck> {
  public:
-  FrameStreamReactor(ImageQueue* image_queue, WorkerPool* ingest_pool, int max_in_flight);
+  FrameStreamReactor(ImageQueue* image_queue, WorkerPool* ingest_pool, WorkTracker* work,
+                     int max_in_flight);
 
   void OnReadDone(bool ok) override;
   void OnWriteDone(bool ok) override;
@@ -41,6 +46,8 @@ class FrameStreamReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::F
     bool start_write = false;
     bool finish = false;
     grpc::Status finish_status;
+    // Ends the call's unit of work; a copy, as `this` may be gone by then.
+    WorkTracker* end_work = nullptr;
   };
 
   ~FrameStreamReactor() override = default;
@@ -55,6 +62,7 @@ class FrameStreamReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::F
 
   ImageQueue* const image_queue_;
   WorkerPool* const ingest_pool_;
+  WorkTracker* const work_;
   const int max_in_flight_;
 
   // Written by gRPC during a read; touched only between reads.
@@ -74,6 +82,7 @@ class FrameStreamReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::F
   bool reads_done_ ABSL_GUARDED_BY(mutex_) = false;  // client half-closed (or the call broke)
   bool broken_ ABSL_GUARDED_BY(mutex_) = false;      // cancelled, or a write failed
   bool finished_ ABSL_GUARDED_BY(mutex_) = false;
+  bool holding_work_ ABSL_GUARDED_BY(mutex_) = false;  // a unit of work_ is counted
 };
 
 }  // namespace locus::server::internal

@@ -22,6 +22,9 @@ target_link_libraries(locus_server_test_util PUBLIC
 locus_add_test(server_worker_pool_test
   SOURCES worker_pool_test.cc
   LIBS locus_server_lib)
+locus_add_test(server_work_tracker_test
+  SOURCES work_tracker_test.cc
+  LIBS locus_server_lib)
 locus_add_test(server_status_conversion_test
   SOURCES status_conversion_test.cc
   LIBS locus_server_lib)

@@ -46,11 +46,8 @@ class SharedStore final : public storage::FrameStore {
 };
 
 core::RangeFrame Frame(const std::string& source_id, uint64_t frame_id, int64_t acquired_ns) {
-  return MakePlaneFrame(PlaneFrameOptions{.source_id = source_id,
-                                          .frame_id = frame_id,
-                                          .acquired_ns = acquired_ns,
-                                          .rows = 16,
-                                          .cols = 16});
+  return MakePlaneFrame(
+      PlaneFrameOptions{.source_id = source_id, .frame_id = frame_id, .acquired_ns = acquired_ns});
 }
 
 std::vector<uint64_t> FrameIds(
@@ -103,9 +100,14 @@ TEST(ImageQueueTest, IngestPreprocessesTheFrame) {
   ASSERT_THAT(queue->Ingest(Frame("a", 1, 100)), IsOk());
   const auto snapshot = queue->Snapshot("", 0);
   ASSERT_EQ(snapshot.size(), 1u);
-  EXPECT_EQ(snapshot[0]->range_m.rows, 16);
-  EXPECT_EQ(snapshot[0]->range_m.cols, 16);
-  EXPECT_GT(snapshot[0]->valid_pixels, 0);
+  EXPECT_EQ(snapshot[0]->range_m.rows, 64);
+  EXPECT_EQ(snapshot[0]->range_m.cols, 64);
+  const core::PreprocessStats& stats = snapshot[0]->stats;
+  EXPECT_GT(snapshot[0]->valid_pixels, 0)
+      << "rejected: no_return " << stats.no_return << ", known_region_defects "
+      << stats.known_region_defects << ", low_reflectance " << stats.low_reflectance
+      << ", beyond_ambiguity " << stats.beyond_ambiguity << ", robot_legs " << stats.robot_legs
+      << ", mixed_pixels " << stats.mixed_pixels;
 }
 
 TEST(ImageQueueTest, DuplicateIsNotStoredTwice) {

@@ -17,6 +17,7 @@
 #include "gmock/gmock.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
+#include "locus/v1/terrain_map_service.grpc.pb.h"
 #include "tests/server/server_test_util.h"
 
 #ifndef LOCUS_SERVER_BINARY
@@ -125,6 +126,48 @@ TEST(LocusServerMainTest, StopsCleanlyOnSigint) {
   ASSERT_TRUE(fs::exists(port_file)) << server.Stderr();
   server.Signal(SIGINT);
   EXPECT_EQ(server.Wait(), 0) << server.Stderr();
+  fs::remove(port_file);
+}
+
+TEST(LocusServerMainTest, StopsPromptlyWhileAnIdleClientStaysConnected) {
+  const fs::path port_file =
+      fs::path(::testing::TempDir()) / ("port_idle_" + std::to_string(getpid()));
+  fs::remove(port_file);
+  ServerProcess server({"--listen=127.0.0.1:0", "--store=memory",
+                        "--port_file=" + port_file.string(), "--shutdown_grace_s=20"});
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!fs::exists(port_file) && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(fs::exists(port_file)) << server.Stderr();
+  auto channel = grpc::CreateChannel("127.0.0.1:" + std::to_string(std::stoi(ReadFile(port_file))),
+                                     grpc::InsecureChannelCredentials());
+  EXPECT_EQ(testing::HealthCheck(channel), "SERVING");
+  auto stub = v1::TerrainMapService::NewStub(channel);
+  // The last call is synchronous, so no client thread polls the connection
+  // afterwards: gRPC's own Shutdown would wait out the whole grace for it.
+  for (double resolution_m : {0.0, 0.1}) {
+    grpc::ClientContext context;
+    v1::MapRequest request;
+    for (auto [x, y] : {std::pair{2.0, -0.5}, {3.0, -0.5}, {3.0, 0.5}, {2.0, 0.5}}) {
+      v1::Point2* vertex = request.add_polygon();
+      vertex->set_x_m(x);
+      vertex->set_y_m(y);
+    }
+    request.set_resolution_m(resolution_m);
+    request.set_reference_frame(v1::REFERENCE_FRAME_WORLD);
+    v1::ElevationMap map;
+    EXPECT_EQ(stub->GetElevationMap(&context, request, &map).ok(), resolution_m > 0);
+  }
+  {
+    grpc::ClientContext context;
+    v1::Stats stats;
+    EXPECT_TRUE(stub->GetStats(&context, v1::StatsRequest(), &stats).ok());
+  }
+  const auto signalled = std::chrono::steady_clock::now();
+  server.Signal(SIGTERM);
+  EXPECT_EQ(server.Wait(), 0) << server.Stderr();
+  EXPECT_LT(std::chrono::steady_clock::now() - signalled, std::chrono::seconds(3));
   fs::remove(port_file);
 }
 

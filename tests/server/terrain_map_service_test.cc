@@ -603,6 +603,64 @@ TEST_F(TerrainMapServiceTest, ClientCancellingAStreamLeavesTheServerServing) {
   (*server)->Shutdown();
 }
 
+TEST_F(TerrainMapServiceTest, ShutdownFinishesAcceptedWorkRefusesNewWorkThenStops) {
+  ServerOptions options = TestOptions();
+  options.map_workers = 1;
+  StartServer(options);
+  // A stream that has delivered one frame and stays open.
+  grpc::ClientContext stream_context;
+  auto stream = stub_->StreamFrames(&stream_context);
+  v1::FrameAck ack;
+  ASSERT_TRUE(stream->Write(MakePlaneFrameProto(PlaneFrameOptions{.frame_id = 1})));
+  ASSERT_TRUE(stream->Read(&ack));
+  EXPECT_EQ(ack.status().code(), 0);
+  // A map request accepted and waiting behind a busy map thread.
+  absl::Notification started;
+  absl::Notification release;
+  ASSERT_TRUE(server_->map_pool().TrySubmit([&] {
+    started.Notify();
+    release.WaitForNotification();
+  }));
+  started.WaitForNotification();
+  grpc::Status accepted_status;
+  std::thread accepted([&] {
+    v1::ElevationMap map;
+    accepted_status = GetMap(ParseText<v1::MapRequest>(kWorldMapRequest), &map);
+  });
+  while (server_->map_pool().queued() < 1) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+
+  std::thread stopper([&] { server_->Shutdown(absl::Seconds(60)); });
+  while (!server_->service().draining()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  // Draining: health says NOT_SERVING, new work is refused.
+  EXPECT_EQ(testing::HealthCheck(channel_), "NOT_SERVING");
+  v1::ElevationMap map;
+  grpc::Status refused = GetMap(ParseText<v1::MapRequest>(kWorldMapRequest), &map);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_THAT(refused.error_message(), HasSubstr("shutting down"));
+  ASSERT_TRUE(stream->Write(MakePlaneFrameProto(PlaneFrameOptions{.frame_id = 2})));
+  ASSERT_TRUE(stream->Read(&ack));
+  EXPECT_EQ(ack.frame_id(), 2u);
+  EXPECT_EQ(ack.status().code(), grpc::StatusCode::UNAVAILABLE);
+
+  // The accepted request is answered; then the server stops without waiting
+  // for the open stream or the grace period.
+  const absl::Time released = absl::Now();
+  release.Notify();
+  accepted.join();
+  EXPECT_TRUE(accepted_status.ok()) << accepted_status.error_message();
+  stopper.join();
+  EXPECT_LT(absl::Now() - released, absl::Seconds(10));
+  EXPECT_FALSE(stream->Read(&ack));
+  // The client sees the open stream end as the server going away.
+  EXPECT_THAT(stream->Finish().error_code(),
+              AnyOf(grpc::StatusCode::UNAVAILABLE, grpc::StatusCode::CANCELLED));
+  EXPECT_EQ(server_->image_queue().size(), 1u);
+}
+
 TEST_F(TerrainMapServiceTest, ConcurrentStreamsAndMapRequestsAllSucceed) {
   StreamPlaneFrames(1);
   const v1::MapRequest request = ParseText<v1::MapRequest>(kWorldMapRequest);
