@@ -58,16 +58,6 @@ struct MapJob {
 
 absl::StatusOr<MapJob> PrepareMapJob(const v1::MapRequest& request, const ImageQueue& image_queue) {
   LOCUS_ASSIGN_OR_RETURN(proto::ParsedMapRequest parsed, proto::MapRequestFromProto(request));
-  switch (parsed.policy) {
-    case v1::MAP_POLICY_UNSPECIFIED:
-    case v1::MAP_POLICY_NEWEST:
-      break;
-    case v1::MAP_POLICY_FUSED:
-      return absl::UnimplementedError("policy: FUSED arrives with the Local Terrain Mapper issue");
-    default:
-      return absl::InvalidArgumentError(
-          absl::StrCat("policy: unknown value ", static_cast<int>(parsed.policy)));
-  }
   MapJob job;
   job.reference_frame = parsed.reference_frame;
   job.spec = std::move(parsed.spec);

@@ -303,13 +303,27 @@ TEST_F(TerrainMapServiceTest, UnimplementedMethodsNameTheIssueThatBringsThem) {
   }
 }
 
-TEST_F(TerrainMapServiceTest, FusedPolicyIsUnimplemented) {
+TEST_F(TerrainMapServiceTest, FusedPolicyServesAMapAtLeastAsSureAsTheNewest) {
+  StreamPlaneFrames(3);
   v1::MapRequest request = ParseText<v1::MapRequest>(kWorldMapRequest);
+  v1::ElevationMap newest_map, fused_map;
+  ASSERT_TRUE(GetMap(request, &newest_map).ok());
   request.set_policy(v1::MAP_POLICY_FUSED);
-  v1::ElevationMap map;
-  grpc::Status status = GetMap(request, &map);
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED);
-  EXPECT_THAT(status.error_message(), HasSubstr("FUSED"));
+  grpc::Status status = GetMap(request, &fused_map);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(fused_map.rows(), newest_map.rows());
+  EXPECT_EQ(fused_map.cols(), newest_map.cols());
+  absl::StatusOr<core::ElevationMap> newest = proto::ElevationMapFromProto(newest_map);
+  absl::StatusOr<core::ElevationMap> fused = proto::ElevationMapFromProto(fused_map);
+  ASSERT_THAT(newest, IsOk());
+  ASSERT_THAT(fused, IsOk());
+  EXPECT_EQ(fused->stats.cells_known, newest->stats.cells_known);
+  ASSERT_GT(fused->stats.cells_known, 0);
+  for (std::size_t i = 0; i < fused->grid.size(); ++i) {
+    if (fused->LabelAt(i) != core::CellLabel::kKnown) continue;
+    EXPECT_NEAR(fused->elevation_m[i], 0.0, 0.05) << "cell " << i;
+    EXPECT_LE(fused->stddev_m[i], newest->stddev_m[i] * (1.0f + 1e-6f)) << "cell " << i;
+  }
 }
 
 TEST_F(TerrainMapServiceTest, BodyCurrentWithAnEmptyStoreIsFailedPrecondition) {
