@@ -11,6 +11,7 @@
 #include "gtest/gtest.h"
 #include "sensor_bridge/sim/walk.h"
 #include "tests/core/analytic_plane_frames.h"
+#include "tests/support/preprocessed_walk.h"
 #include "tests/support/status_matchers.h"
 #include "tests/support/terrain_truth.h"
 
@@ -69,16 +70,12 @@ TEST(LocusSolverFusion, NewerImageWinsWhenTheSceneChanged) {
 
 TEST(LocusSolverFusion, AtTenCentimetreNoiseFusedRmsIsAtLeast30PercentBelowNewest) {
   sim::SimulatedWalk walk = sim::MakeScenarioWalk(sim::Scenario::kObstacleCourse, 0.10, 11);
-  std::vector<std::unique_ptr<PreprocessedFrame>> frames;
-  for (int i = 0; i < 10; ++i) {
-    auto frame = PreprocessFrame(walk.NextFrame());
-    ASSERT_THAT(frame, IsOk());
-    frames.push_back(std::make_unique<PreprocessedFrame>(*std::move(frame)));
-  }
-  std::vector<const PreprocessedFrame*> newest_first;
-  for (auto it = frames.rbegin(); it != frames.rend(); ++it) newest_first.push_back(it->get());
+  auto walk_frames = ::locus::testing::AcquireAndPreprocess(walk, 10);
+  ASSERT_THAT(walk_frames, IsOk());
+  const auto& newest_first = walk_frames->newest_first;
+
   MapSpec spec;
-  spec.polygon.vertices_m = {{1.5, -3.0}, {12.0, -3.0}, {12.0, 3.0}, {1.5, 3.0}};
+  spec.polygon = ::locus::testing::GroundSeenByTenStepWalk();
   spec.resolution_m = 0.05;
   const auto truth = [&walk](double x, double y) { return walk.terrain().HeightAt(x, y); };
   spec.policy = MapPolicy::kNewest;
