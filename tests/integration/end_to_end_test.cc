@@ -63,6 +63,14 @@ class EndToEnd : public ::testing::Test {
     server_.reset();
   }
 
+  // kill -9: no shutdown, no flush; only what the store made durable
+  // survives.
+  void KillServer() {
+    server_->Signal(SIGKILL);
+    EXPECT_THAT(server_->Wait(absl::Seconds(20)), IsOk());
+    server_.reset();
+  }
+
   int RunBridge(const std::string& address) {
     auto code = RunProgram(LOCUS_BRIDGE_PATH,
                            {"--server", address, "--source", "sim", "--scenario", "obstacle-course",
@@ -91,7 +99,7 @@ class EndToEnd : public ::testing::Test {
   std::optional<ChildProcess> server_;
 };
 
-TEST_F(EndToEnd, SimulatedWalkThroughBridgeAndServerGivesAccurateMapThatSurvivesRestart) {
+TEST_F(EndToEnd, SimulatedWalkThroughBridgeAndServerGivesAccurateMapThatSurvivesKillNine) {
   const std::string address = StartServer();
   ASSERT_FALSE(address.empty());
   ASSERT_EQ(RunBridge(address), 0);
@@ -137,9 +145,10 @@ TEST_F(EndToEnd, SimulatedWalkThroughBridgeAndServerGivesAccurateMapThatSurvives
   EXPECT_FALSE(image.empty());
   EXPECT_THAT(testing::ReadFile(json), HasSubstr(absl::StrCat(map.stats.cells_known)));
 
-  // After a restart on the same store, the same request gives the same map.
+  // After kill -9 and a restart on the same store, every acked frame is
+  // there and the same request gives the same map.
   client->reset();
-  StopServer();
+  KillServer();
   const std::string restarted = StartServer();
   ASSERT_FALSE(restarted.empty());
   auto again_client = client::TerrainMapClient::Connect(restarted);
@@ -147,6 +156,7 @@ TEST_F(EndToEnd, SimulatedWalkThroughBridgeAndServerGivesAccurateMapThatSurvives
   ASSERT_THAT((*again_client)->WaitForReady(absl::Seconds(10)), IsOk());
   auto again = (*again_client)->GetElevationMap(GroundAheadRequest(), absl::Seconds(60));
   ASSERT_THAT(again, IsOk());
+  EXPECT_EQ(again->map.stats.images_examined, kSteps);
   EXPECT_EQ(again->map.label, map.label);
   ASSERT_EQ(again->map.elevation_m.size(), map.elevation_m.size());
   for (std::size_t i = 0; i < map.elevation_m.size(); ++i) {
