@@ -4,6 +4,8 @@
 
 #include <signal.h>
 
+#include <filesystem>
+
 #include <string>
 #include <vector>
 
@@ -35,7 +37,13 @@ class EndToEnd : public ::testing::Test {
     log_ = dir_ + "/programs.log";
   }
   void TearDown() override {
-    if (HasFailure()) std::printf("program output:\n%s\n", testing::ReadFile(log_).c_str());
+    server_.reset();
+    // A failed run keeps its store and logs for a look.
+    if (HasFailure()) {
+      std::printf("program output (kept in %s):\n%s\n", dir_.c_str(), testing::ReadFile(log_).c_str());
+    } else {
+      std::filesystem::remove_all(dir_);
+    }
   }
 
   // Starts locus-server on 127.0.0.1:0 over the store in dir_; its address.
