@@ -9,6 +9,10 @@
 
 namespace locus::core {
 
+// atan2(y, x) for x > 0, within 1e-10 rad of std::atan2 and several times
+// faster: the projection's innermost call.
+double AtanOfRatio(double y, double x);
+
 // Largest value of a 12-bit range or reflectance sample.
 inline constexpr uint16_t kMaxCounts12Bit = 4095;
 

@@ -54,6 +54,20 @@ TEST(ScannerModelConventions, BoresightAzimuthAndElevationSigns) {
   EXPECT_NEAR(std::atan2(left.y(), left.x()), half_fov - half_pixel, 1e-12);
 }
 
+TEST(AtanOfRatio, MatchesStdAtan2Within1e10RadForPositiveX) {
+  double worst = 0.0;
+  for (double angle = -1.5707; angle <= 1.5707; angle += 1.3e-4) {
+    for (double r : {1e-3, 1.0, 37.0}) {
+      const double x = r * std::cos(angle), y = r * std::sin(angle);
+      worst = std::max(worst, std::abs(AtanOfRatio(y, x) - std::atan2(y, x)));
+    }
+  }
+  EXPECT_LT(worst, 1e-10);
+  EXPECT_EQ(AtanOfRatio(0.0, 2.0), 0.0);
+  EXPECT_NEAR(AtanOfRatio(1e6, 1e-6), std::atan2(1e6, 1e-6), 1e-15);
+  EXPECT_NEAR(AtanOfRatio(-3.0, 1.0), std::atan2(-3.0, 1.0), 1e-12);
+}
+
 TEST(ScannerModelProjection, PointsBehindTheSensorDoNotProject) {
   const ScannerModel scanner;
   EXPECT_FALSE(scanner.Project(Eigen::Vector3d(-1.0, 0.0, 0.0)).has_value());
