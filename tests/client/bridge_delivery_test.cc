@@ -20,20 +20,10 @@ namespace {
 using ::locus::testing::FakeServer;
 using ::locus::testing::FakeTerrainMapService;
 using ::locus::testing::IsOk;
+using ::locus::testing::SmallFrame;
 using ::locus::testing::StatusIs;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
-
-core::RangeFrame SmallFrame(uint64_t frame_id) {
-  core::RangeFrame frame;
-  frame.source_id = "bridge-test";
-  frame.frame_id = frame_id;
-  frame.scanner.rows = 2;
-  frame.scanner.cols = 2;
-  frame.range_counts = {1, 2, 3, 4};
-  frame.reflectance = {9, 9, 9, 9};
-  return frame;
-}
 
 // Frames 1..n, then optionally an error.
 class VectorSource : public FrameSource {

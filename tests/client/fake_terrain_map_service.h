@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/range_frame.h"
 #include "grpcpp/grpcpp.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
 
@@ -158,6 +159,20 @@ class FakeServer {
   FakeTerrainMapService service_;
   std::unique_ptr<grpc::Server> server_;
 };
+
+// A 2 x 2 frame that passes validation, for upload tests where the
+// pixels do not matter: source "test", acquired at frame_id seconds.
+inline core::RangeFrame SmallFrame(uint64_t frame_id) {
+  core::RangeFrame frame;
+  frame.source_id = "test";
+  frame.frame_id = frame_id;
+  frame.acquired_ns = 1'000'000'000 * static_cast<int64_t>(frame_id);
+  frame.scanner.rows = 2;
+  frame.scanner.cols = 2;
+  frame.range_counts = {100, 200, 300, 400};
+  frame.reflectance = {1000, 1000, 1000, 0};
+  return frame;
+}
 
 }  // namespace locus::testing
 

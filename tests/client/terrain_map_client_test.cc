@@ -21,21 +21,10 @@ namespace {
 using ::locus::testing::FakeServer;
 using ::locus::testing::FakeTerrainMapService;
 using ::locus::testing::IsOk;
+using ::locus::testing::SmallFrame;
 using ::locus::testing::StatusIs;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
-
-core::RangeFrame SmallFrame(uint64_t frame_id) {
-  core::RangeFrame frame;
-  frame.source_id = "test";
-  frame.frame_id = frame_id;
-  frame.acquired_ns = 1'000'000'000 * static_cast<int64_t>(frame_id);
-  frame.scanner.rows = 2;
-  frame.scanner.cols = 2;
-  frame.range_counts = {100, 200, 300, 400};
-  frame.reflectance = {1000, 1000, 1000, 0};
-  return frame;
-}
 
 core::ElevationMap SmallMap() {
   core::GridGeometry grid;
