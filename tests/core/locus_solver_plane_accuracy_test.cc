@@ -172,6 +172,33 @@ TEST(LocusSolverFrames, TiltedMapFrameGivesElevationAlongItsOwnZ) {
   }
 }
 
+TEST(LocusSolverResolutions, OneCentimetreToOneMetreCellsAllMeetTheTruth) {
+  const AnalyticPlane plane{0.1, 10.0 * M_PI / 180.0, 0.4};
+  auto frame = PreprocessFrame(RenderPlaneFrame(plane, {0.0, 0.0}, 0.0, 1));
+  ASSERT_THAT(frame, IsOk());
+  const PreprocessedFrame* frames[] = {&*frame};
+  for (double resolution_m : {0.01, 0.05, 0.25, 1.0}) {
+    MapSpec spec;
+    spec.polygon.vertices_m = {{1.5, -2.0}, {6.5, -2.0}, {6.5, 2.0}, {1.5, 2.0}};
+    spec.resolution_m = resolution_m;
+    auto map = LocusSolver().Solve(spec, frames);
+    ASSERT_THAT(map, IsOk());
+    EXPECT_NEAR(map->grid.resolution_m, resolution_m, 1e-12);
+    int64_t known = 0;
+    for (int r = 0; r < map->grid.rows; ++r) {
+      for (int c = 0; c < map->grid.cols; ++c) {
+        const std::size_t i = map->grid.Index(r, c);
+        if (map->LabelAt(i) != CellLabel::kKnown) continue;
+        const Eigen::Vector2d xy = map->grid.CellCenter(r, c);
+        ASSERT_NEAR(map->elevation_m[i], plane.HeightAt(xy.x(), xy.y()), 0.01) << resolution_m;
+        ++known;
+      }
+    }
+    // Most of the 5 m x 4 m patch is in view at every resolution.
+    EXPECT_GT(known, 0.5 * map->grid.size()) << resolution_m;
+  }
+}
+
 TEST(ValidateMapSpec, NamesTheOffendingField) {
   MapSpec spec;
   spec.polygon.vertices_m = {{0, 0}, {1, 0}};
