@@ -380,9 +380,11 @@ TEST_F(TerrainMapServiceTest, HealthAnswersWhileEveryMapThreadIsBusy) {
   options.map_workers = 2;
   options.map_queue_capacity = 4;
   StartServer(options);
-  absl::Notification release;
+  // Shared with the tasks: a woken worker may still be inside
+  // WaitForNotification when this test body ends.
+  const auto release = std::make_shared<absl::Notification>();
   for (int i = 0; i < 2; ++i) {
-    ASSERT_TRUE(server_->map_pool().TrySubmit([&] { release.WaitForNotification(); }));
+    ASSERT_TRUE(server_->map_pool().TrySubmit([release] { release->WaitForNotification(); }));
   }
   while (server_->map_pool().running() < 2) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -401,7 +403,7 @@ TEST_F(TerrainMapServiceTest, HealthAnswersWhileEveryMapThreadIsBusy) {
     EXPECT_EQ(testing::HealthCheck(channel_), "SERVING");
     EXPECT_EQ(GetStats().maps_built(), 0u);
   }
-  release.Notify();
+  release->Notify();
   for (std::thread& client : clients) client.join();
   for (const grpc::Status& status : statuses) EXPECT_TRUE(status.ok()) << status.error_message();
 }
