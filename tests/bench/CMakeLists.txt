@@ -7,3 +7,8 @@ target_include_directories(locus_foothold_bench PRIVATE ${PROJECT_SOURCE_DIR})
 add_executable(locus_preprocess_bench preprocess_bench.cc)
 target_link_libraries(locus_preprocess_bench PRIVATE locus_sim locus_core benchmark::benchmark)
 target_include_directories(locus_preprocess_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+# The simulator's ray-casting cost per frame (core + sim only).
+add_executable(locus_sim_frame_bench sim_frame_bench.cc)
+target_link_libraries(locus_sim_frame_bench PRIVATE locus_sim benchmark::benchmark)
+target_include_directories(locus_sim_frame_bench PRIVATE ${PROJECT_SOURCE_DIR})

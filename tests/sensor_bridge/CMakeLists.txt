@@ -10,7 +10,6 @@ set(LOCUS_SIM_TESTS
   range_noise_statistics_test
   ray_intersection_test
   raycast_analytic_range_test
-  raycast_timing_test
   rolling_field_test
   scenario_parsing_test
   walk_steps_test)
