@@ -75,7 +75,6 @@ class FrameView {
                           double z_bottom_m) const;
 
   const PreprocessedFrame& frame() const { return frame_; }
-  const Pose3& map_in_sensor() const { return map_in_sensor_; }
 
  private:
   CellEvidence FitCrossing(const Eigen::Vector3d& base, double z_below, double dz,
