@@ -4,6 +4,7 @@
 #include <iostream>
 #include <utility>
 
+#include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
 
 namespace locus::server {
@@ -88,6 +89,30 @@ std::vector<std::shared_ptr<const core::PreprocessedFrame>> ImageQueue::Snapshot
     snapshot.push_back(frame);
   }
   return snapshot;
+}
+
+std::vector<FrameInfo> ImageQueue::Infos(std::string_view source_id, int max_frames) const {
+  std::vector<FrameInfo> infos;
+  absl::MutexLock lock(&mutex_);
+  const std::size_t cap = max_frames > 0 ? static_cast<std::size_t>(max_frames) : frames_.size();
+  for (const auto& frame : frames_) {
+    if (infos.size() >= cap) break;
+    if (!source_id.empty() && frame->frame.source_id != source_id) continue;
+    infos.push_back(storage::InfoOf(*frame));
+  }
+  return infos;
+}
+
+absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> ImageQueue::Load(
+    const storage::FrameKey& key) const {
+  absl::MutexLock lock(&mutex_);
+  for (const auto& frame : frames_) {
+    if (frame->frame.source_id == key.source_id && frame->frame.frame_id == key.frame_id) {
+      return frame;
+    }
+  }
+  return absl::NotFoundError(
+      absl::StrCat("frame ", key.source_id, "/", key.frame_id, " is not stored"));
 }
 
 void ImageQueue::CountAcquired() {

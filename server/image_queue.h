@@ -13,9 +13,14 @@
 #include "core/elevation_map.h"
 #include "core/preprocessed_frame.h"
 #include "core/range_frame.h"
+#include "storage/frame_info.h"
 #include "storage/frame_store.h"
 
 namespace locus::server {
+
+// A stored frame's metadata, pixels aside (key, acquisition time, poses,
+// scanner, world bounding box): see storage/frame_info.h.
+using FrameInfo = storage::FrameInfo;
 
 // Counters behind GetStats (the paper's Table 1). Monotonic since start-up.
 struct ImageQueueCounters {
@@ -59,6 +64,17 @@ class ImageQueue {
   // whatever arrives afterwards.
   std::vector<std::shared_ptr<const core::PreprocessedFrame>> Snapshot(std::string_view source_id,
                                                                        int max_images) const;
+
+  // The metadata of the stored frames of `source_id` (every source when
+  // empty), newest acquisition first (ties: larger frame_id first), at most
+  // `max_frames` (0: no cap). Cheap: no pixels are read.
+  std::vector<FrameInfo> Infos(std::string_view source_id = {}, int max_frames = 0) const;
+
+  // The preprocessed frame stored under `key`, shared and immutable (it stays
+  // valid however long the caller holds it). NOT_FOUND when it is not stored
+  // (never was, or was reclaimed); the store's status when it cannot be read.
+  absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> Load(
+      const storage::FrameKey& key) const;
 
   // Counter updates for what the service sees outside Ingest.
   void CountAcquired();

@@ -1,5 +1,6 @@
 # FrameStore back ends: in-memory (tests) and embedded RocksDB (the default).
 add_library(locus_storage STATIC
+  frame_info.cc
   frame_store.cc
   memory_frame_store.cc
   rocksdb_frame_store.cc

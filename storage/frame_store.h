@@ -9,14 +9,9 @@
 
 #include "absl/status/statusor.h"
 #include "core/range_frame.h"
+#include "storage/frame_info.h"
 
 namespace locus::storage {
-
-struct FrameKey {
-  std::string source_id;
-  uint64_t frame_id = 0;
-  friend bool operator==(const FrameKey&, const FrameKey&) = default;
-};
 
 struct FrameSummary {
   FrameKey key;

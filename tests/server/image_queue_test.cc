@@ -148,6 +148,42 @@ TEST(ImageQueueTest, CreateLoadsEveryStoredFrame) {
   EXPECT_EQ((*reopened)->size(), 3u);
 }
 
+TEST(ImageQueueTest, InfosAreNewestFirstWithTheFramesPosesAndBoundingBox) {
+  std::unique_ptr<ImageQueue> queue = MemoryQueue();
+  ASSERT_THAT(queue->Ingest(Frame("a", 1, 100)), IsOk());
+  ASSERT_THAT(queue->Ingest(Frame("b", 2, 300)), IsOk());
+  ASSERT_THAT(queue->Ingest(Frame("a", 3, 200)), IsOk());
+  const std::vector<FrameInfo> infos = queue->Infos();
+  ASSERT_EQ(infos.size(), 3u);
+  EXPECT_EQ(infos[0].key, (storage::FrameKey{"b", 2}));
+  EXPECT_EQ(infos[1].key, (storage::FrameKey{"a", 3}));
+  EXPECT_EQ(infos[2].key, (storage::FrameKey{"a", 1}));
+  EXPECT_EQ(infos[0].acquired_ns, 300);
+  const core::RangeFrame expected = Frame("b", 2, 300);
+  EXPECT_TRUE(infos[0].sensor_in_world.isApprox(expected.sensor_in_world, 1e-12));
+  EXPECT_EQ(infos[0].scanner.rows, 64);
+  // The plane is at z = 0: the valid points' box straddles it.
+  EXPECT_GT(infos[0].valid_pixels, 0);
+  EXPECT_NEAR(infos[0].points_min_world_m.z(), 0.0, 0.5);
+  EXPECT_NEAR(infos[0].points_max_world_m.z(), 0.0, 0.5);
+  EXPECT_LT(infos[0].points_min_world_m.x(), infos[0].points_max_world_m.x());
+
+  ASSERT_EQ(queue->Infos("a").size(), 2u);
+  EXPECT_EQ(queue->Infos("a", 1).front().key.frame_id, 3u);
+  EXPECT_TRUE(queue->Infos("c").empty());
+}
+
+TEST(ImageQueueTest, LoadReturnsTheStoredFrameOrNotFound) {
+  std::unique_ptr<ImageQueue> queue = MemoryQueue();
+  ASSERT_THAT(queue->Ingest(Frame("a", 1, 100)), IsOk());
+  const absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> frame =
+      queue->Load({"a", 1});
+  ASSERT_THAT(frame, IsOk());
+  EXPECT_EQ((*frame)->frame.frame_id, 1u);
+  EXPECT_EQ((*frame)->range_m.rows, 64);
+  EXPECT_THAT(queue->Load({"a", 2}), StatusIs(absl::StatusCode::kNotFound, HasSubstr("a/2")));
+}
+
 TEST(ImageQueueTest, CountsMapsAndTheirKnownAndOccludedCells) {
   std::unique_ptr<ImageQueue> queue = MemoryQueue();
   core::ElevationMap map;
