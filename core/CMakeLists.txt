@@ -3,6 +3,7 @@
 add_library(locus_core STATIC
   elevation_map.cc
   grid_geometry.cc
+  ground_footprint.cc
   locus_solver.cc
   polygon.cc
   pose.cc
@@ -15,7 +16,8 @@ add_library(locus_core STATIC
   preprocessing/range_edges.cc
   range_frame.cc
   range_pyramid.cc
-  scanner_model.cc)
+  scanner_model.cc
+  subimage.cc)
 target_include_directories(locus_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_core PUBLIC
   Eigen3::Eigen opencv_core opencv_imgproc

@@ -19,7 +19,51 @@ double SignedArea(const Polygon2& polygon) {
   return 0.5 * twice_area;
 }
 
+double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+// p, collinear with ab, lies within its bounding box.
+bool WithinSegmentBox(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
+  return std::min(a.x(), b.x()) <= p.x() && p.x() <= std::max(a.x(), b.x()) &&
+         std::min(a.y(), b.y()) <= p.y() && p.y() <= std::max(a.y(), b.y());
+}
+
 }  // namespace
+
+bool SegmentsMeet(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                  const Eigen::Vector2d& d) {
+  const double d1 = Cross(c, d, a), d2 = Cross(c, d, b), d3 = Cross(a, b, c), d4 = Cross(a, b, d);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) {
+    return true;
+  }
+  return (d1 == 0 && WithinSegmentBox(c, d, a)) || (d2 == 0 && WithinSegmentBox(c, d, b)) ||
+         (d3 == 0 && WithinSegmentBox(a, b, c)) || (d4 == 0 && WithinSegmentBox(a, b, d));
+}
+
+bool PolygonContainsPoint(const Polygon2& polygon, const Eigen::Vector2d& point) {
+  bool inside = false;
+  const auto& v = polygon.vertices_m;
+  if (v.empty()) return false;
+  for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++) {
+    if ((v[i].y() > point.y()) != (v[j].y() > point.y()) &&
+        point.x() < (v[j].x() - v[i].x()) * (point.y() - v[i].y()) / (v[j].y() - v[i].y()) +
+                        v[i].x()) {
+      inside = !inside;
+    }
+  }
+  return inside;
+}
+
+bool SegmentMeetsPolygon(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                         const Polygon2& polygon) {
+  if (PolygonContainsPoint(polygon, a)) return true;
+  const auto& v = polygon.vertices_m;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (SegmentsMeet(a, b, v[i], v[(i + 1) % v.size()])) return true;
+  }
+  return false;
+}
 
 absl::Status ValidatePolygon(const Polygon2& polygon, absl::string_view field) {
   if (polygon.vertices_m.size() < 3) {

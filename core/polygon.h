@@ -24,6 +24,19 @@ absl::Status ValidatePolygon(const Polygon2& polygon, absl::string_view field);
 // Axis-aligned bounds of the vertices: (min, max).
 std::pair<Eigen::Vector2d, Eigen::Vector2d> PolygonBounds(const Polygon2& polygon);
 
+// Even-odd rule: true when `point` lies inside `polygon` (a point on an
+// edge may go either way).
+bool PolygonContainsPoint(const Polygon2& polygon, const Eigen::Vector2d& point);
+
+// True when the closed segment from `a` to `b` and the polygon (its
+// inside or its boundary) share a point.
+bool SegmentMeetsPolygon(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                         const Polygon2& polygon);
+
+// True when the closed segments ab and cd share a point.
+bool SegmentsMeet(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                  const Eigen::Vector2d& d);
+
 // Scan-line rasterisation: returns grid.size() bytes, 1 where the cell
 // centre lies inside the polygon (even-odd rule), 0 elsewhere. Costs
 // O(rows * vertices + cells), never a point-in-polygon test per cell.
