@@ -1,8 +1,10 @@
 # locus-server: the gRPC layer around the core (Image Queue Manager, Local
 # Terrain Mapper), the frame store, health and reflection.
 add_library(locus_server_lib STATIC
+  frame_listeners.cc
   image_queue.cc
   internal/frame_stream_reactor.cc
+  internal/map_job.cc
   internal/work_tracker.cc
   locus_server.cc
   status_conversion.cc

@@ -62,9 +62,13 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
   // earlier): the stored frame is left as it was.
   if (!*newly_stored) return false;
   auto shared = std::make_shared<const core::PreprocessedFrame>(*std::move(preprocessed));
-  absl::MutexLock lock(&mutex_);
-  InsertLocked(std::move(shared));
-  ++counters_.frames_stored;
+  {
+    absl::MutexLock lock(&mutex_);
+    InsertLocked(shared);
+    ++counters_.frames_stored;
+  }
+  // Outside the lock: a listener may take a Snapshot.
+  frame_listeners_.Notify(*shared);
   return true;
 }
 

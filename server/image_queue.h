@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
@@ -13,6 +14,7 @@
 #include "core/elevation_map.h"
 #include "core/preprocessed_frame.h"
 #include "core/range_frame.h"
+#include "server/frame_listeners.h"
 #include "storage/frame_info.h"
 #include "storage/frame_store.h"
 
@@ -76,6 +78,13 @@ class ImageQueue {
   absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> Load(
       const storage::FrameKey& key) const;
 
+  // Registers `listener`, called after each newly stored frame is visible
+  // to Snapshot (see FrameListenerRegistry for the thread and the rules).
+  // Unregistered when the handle is destroyed; the queue must outlive it.
+  FrameListenerRegistry::Handle AddFrameListener(FrameListenerRegistry::Listener listener) {
+    return frame_listeners_.Add(std::move(listener));
+  }
+
   // Counter updates for what the service sees outside Ingest.
   void CountAcquired();
   void CountRefused();
@@ -95,6 +104,7 @@ class ImageQueue {
   const std::unique_ptr<storage::FrameStore> store_;
   const core::PreprocessOptions options_;
   int skipped_at_startup_ = 0;
+  FrameListenerRegistry frame_listeners_;
 
   mutable absl::Mutex mutex_;
   // Newest acquisition first; ties: larger frame_id first.

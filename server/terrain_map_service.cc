@@ -11,6 +11,7 @@
 #include "core/status_macros.h"
 #include "proto/conversions.h"
 #include "server/internal/frame_stream_reactor.h"
+#include "server/internal/map_job.h"
 #include "server/status_conversion.h"
 
 namespace locus::server {
@@ -49,45 +50,6 @@ absl::Status NotYet(absl::string_view method, absl::string_view issue) {
   return absl::UnimplementedError(absl::StrCat(method, " arrives with the ", issue, " issue"));
 }
 
-// Everything a map computation needs, resolved on the gRPC thread.
-struct MapJob {
-  core::MapSpec spec;
-  v1::ReferenceFrame reference_frame = v1::REFERENCE_FRAME_UNSPECIFIED;
-  std::vector<std::shared_ptr<const core::PreprocessedFrame>> frames_newest_first;
-};
-
-absl::StatusOr<MapJob> PrepareMapJob(const v1::MapRequest& request, const ImageQueue& image_queue) {
-  LOCUS_ASSIGN_OR_RETURN(proto::ParsedMapRequest parsed, proto::MapRequestFromProto(request));
-  MapJob job;
-  job.reference_frame = parsed.reference_frame;
-  job.spec = std::move(parsed.spec);
-  // The snapshot fixes the frames this map sees: frames arriving later
-  // neither delay it nor change it.
-  job.frames_newest_first = image_queue.Snapshot(parsed.source_id, job.spec.max_images);
-  switch (parsed.reference_frame) {
-    case v1::REFERENCE_FRAME_WORLD:
-      job.spec.map_in_world = core::Pose3::Identity();
-      break;
-    case v1::REFERENCE_FRAME_BODY_CURRENT:
-      if (job.frames_newest_first.empty()) {
-        return absl::FailedPreconditionError(absl::StrCat(
-            "reference_frame: BODY_CURRENT needs a stored frame",
-            parsed.source_id.empty() ? std::string()
-                                     : absl::StrCat(" of source_id '", parsed.source_id, "'"),
-            ", and there is none"));
-      }
-      job.spec.map_in_world = job.frames_newest_first.front()->frame.robot.body_in_world;
-      break;
-    case v1::REFERENCE_FRAME_BODY_AT:
-    case v1::REFERENCE_FRAME_CUSTOM:
-      break;  // the parsed spec carries pose_in_world
-    default:
-      return absl::InvalidArgumentError(absl::StrCat("reference_frame: unsupported value ",
-                                                     static_cast<int>(parsed.reference_frame)));
-  }
-  return job;
-}
-
 }  // namespace
 
 TerrainMapService::TerrainMapService(ImageQueue* image_queue, WorkerPool* ingest_pool,
@@ -106,7 +68,9 @@ grpc::ServerBidiReactor<v1::Frame, v1::FrameAck>* TerrainMapService::StreamFrame
 grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServerContext* context,
                                                              const v1::MapRequest* request,
                                                              v1::ElevationMap* response) {
-  absl::StatusOr<MapJob> job = PrepareMapJob(*request, *image_queue_);
+  absl::StatusOr<proto::ParsedMapRequest> parsed = proto::MapRequestFromProto(*request);
+  if (!parsed.ok()) return FinishUnary(context, parsed.status());
+  absl::StatusOr<internal::MapJob> job = internal::PrepareMapJob(*parsed, *image_queue_);
   if (!job.ok()) return FinishUnary(context, job.status());
   if (!work_.TryBegin()) {
     return FinishUnary(context, absl::UnavailableError(
@@ -122,11 +86,7 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
                                        "GetElevationMap cancelled before it started"));
           return;
         }
-        std::vector<const core::PreprocessedFrame*> frames;
-        frames.reserve(job.frames_newest_first.size());
-        for (const auto& frame : job.frames_newest_first) frames.push_back(frame.get());
-        const core::LocusSolver solver(options_.solver);
-        absl::StatusOr<core::ElevationMap> map = solver.Solve(job.spec, frames);
+        absl::StatusOr<core::ElevationMap> map = internal::SolveMapJob(job, options_.solver);
         if (!map.ok()) {
           reactor->Finish(ToGrpcStatus(map.status()));
           return;

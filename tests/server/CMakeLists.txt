@@ -31,6 +31,9 @@ locus_add_test(server_status_conversion_test
 locus_add_test(server_image_queue_test
   SOURCES image_queue_test.cc
   LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_frame_listeners_test
+  SOURCES frame_listeners_test.cc
+  LIBS locus_server_lib locus_server_test_util)
 locus_add_test(server_terrain_map_service_test
   SOURCES terrain_map_service_test.cc
   LIBS locus_server_lib locus_server_test_util)
