@@ -5,6 +5,11 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD_DIR=${LOCUS_BUILD_DIR:-$ROOT/build}
 "$ROOT/deploy/build.sh"
 cd "$BUILD_DIR"
+# Every test's scratch files go to one directory removed afterwards
+# (gtest's TempDir() and mkdtemp honour TMPDIR), so runs leave nothing in /tmp.
+TEST_SCRATCH=$(mktemp -d "${TMPDIR:-/tmp}/locus-tests-XXXXXX")
+trap 'rm -rf "$TEST_SCRATCH"' EXIT
+export TMPDIR="$TEST_SCRATCH"
 # Tests labelled open_target assert targets of open issues not met yet; run
 # them with: ctest -L open_target
 ctest --output-on-failure -j "$(nproc)" --timeout 900 -LE open_target
