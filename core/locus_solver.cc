@@ -1,6 +1,7 @@
 #include "core/locus_solver.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -22,6 +23,12 @@ constexpr double kMinRangeSlope = 1e-3;  // guards the stddev at grazing inciden
 // back to the minimum when it must be sampled.
 constexpr int kMinSkipSamples = 8;
 constexpr int kMaxSkipSamples = 128;
+// A bilinear sample's point lies within far less than this of the hull of
+// its four pixels' points (metres).
+constexpr double kAboveValidPointsMarginM = 0.01;
+// Samples of a line kept for the noise fit, which reuses those above the
+// crossing (a power of two, above noise_fit_half_window's default).
+constexpr int kRecentSamples = 16;
 
 // One sample of f(z) = measured range - range of the point on the line.
 struct LineSample {
@@ -37,6 +44,21 @@ struct CellEvidence {
   double upper_bound_m = 0.0;  // OCCLUDED
 };
 
+// Map-frame height of the highest corner of a frame's world bounding box of
+// valid points; -infinity for a frame without one.
+double TopOfValidPoints(const PreprocessedFrame& frame, const Pose3& map_in_world) {
+  if (frame.valid_pixels == 0) return -std::numeric_limits<double>::infinity();
+  const Pose3 world_in_map = map_in_world.inverse();
+  double top = -std::numeric_limits<double>::infinity();
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d p((corner & 1) ? frame.points_max_world_m.x() : frame.points_min_world_m.x(),
+                            (corner & 2) ? frame.points_max_world_m.y() : frame.points_min_world_m.y(),
+                            (corner & 4) ? frame.points_max_world_m.z() : frame.points_min_world_m.z());
+    top = std::max(top, (world_in_map * p).z());
+  }
+  return top;
+}
+
 // One frame seen from the map frame: the map-to-sensor transform and the
 // frame's interpolable ranges.
 class FrameView {
@@ -46,20 +68,44 @@ class FrameView {
       : frame_(frame),
         map_in_sensor_(frame.world_in_sensor * map_in_world),
         noise_fit_min_stddev_m_(options.noise_fit_min_stddev_m),
-        noise_fit_half_window_(options.noise_fit_half_window) {}
+        noise_fit_half_window_(options.noise_fit_half_window) {
+    // Above the frame's highest valid point, with the sensor above it too,
+    // no sample can lie behind the measured surface (f <= 0).
+    const double sensor_z_m = map_in_sensor_.inverse().translation().z();
+    const double top_m = TopOfValidPoints(frame, map_in_world) + kAboveValidPointsMarginM;
+    if (sensor_z_m > top_m) free_above_m_ = top_m;
+    const ScannerModel& scanner = frame.frame.scanner;
+    cols_per_rad_ = scanner.cols / scanner.azimuth_fov_rad;
+    rows_per_rad_ = scanner.rows / scanner.elevation_fov_rad;
+    col_at_zero_azimuth_ = 0.5 * scanner.cols - 0.5;
+    row_at_zero_elevation_ = 0.5 * scanner.rows - 0.5;
+  }
+
+  // ScannerModel::Project with the image scales worked out once per frame
+  // (the solver's innermost call).
+  std::optional<PixelProjection> Project(const Eigen::Vector3d& p) const {
+    if (!(p.x() > 0.0)) return std::nullopt;
+    const double horizontal_sq = p.x() * p.x() + p.y() * p.y();
+    PixelProjection out;
+    out.col = col_at_zero_azimuth_ - AtanOfRatio(p.y(), p.x()) * cols_per_rad_;
+    out.row = row_at_zero_elevation_ - AtanOfRatio(p.z(), std::sqrt(horizontal_sq)) * rows_per_rad_;
+    out.range_m = std::sqrt(horizontal_sq + p.z() * p.z());
+    return out;
+  }
 
   // Samples f at height z on the vertical line through (x, y) of the map.
   LineSample Sample(const Eigen::Vector3d& base_sensor, double z_m) const {
     const Eigen::Vector3d p = base_sensor + z_m * map_in_sensor_.linear().col(2);
-    const std::optional<PixelProjection> pixel = frame_.frame.scanner.Project(p);
+    const std::optional<PixelProjection> pixel = Project(p);
     if (!pixel || !frame_.frame.scanner.Contains(pixel->row, pixel->col)) return {};
     const int r = std::min(static_cast<int>(pixel->row), frame_.quad_ok.rows - 1);
     const int c = std::min(static_cast<int>(pixel->col), frame_.quad_ok.cols - 1);
     if (!frame_.quad_ok(r, c)) return {LineSample::Kind::kInvalid, 0.0};
     const double u = pixel->col - c, v = pixel->row - r;
-    const cv::Mat1f& range = frame_.range_m;
-    const double measured = (1 - v) * ((1 - u) * range(r, c) + u * range(r, c + 1)) +
-                            v * ((1 - u) * range(r + 1, c) + u * range(r + 1, c + 1));
+    const float* upper = frame_.range_m[r] + c;
+    const float* lower = frame_.range_m[r + 1] + c;
+    const double measured = (1 - v) * ((1 - u) * upper[0] + u * upper[1]) +
+                            v * ((1 - u) * lower[0] + u * lower[1]);
     return {LineSample::Kind::kValid, measured - pixel->range_m};
   }
 
@@ -71,14 +117,22 @@ class FrameView {
   // What can be said of the whole stretch of line between two samples
   // without sampling it.
   enum class Stretch { kMustSample, kOutside, kFreeSpace };
-  Stretch ClassifyStretch(const Eigen::Vector3d& base_sensor, double z_top_m,
-                          double z_bottom_m) const;
+  Stretch ClassifyStretch(const std::optional<PixelProjection>& top,
+                          const std::optional<PixelProjection>& bottom) const;
 
   const PreprocessedFrame& frame() const { return frame_; }
 
+  // False when no point of the convex hull of `corners_map` (map frame)
+  // can land inside the image: all of them lie behind the sensor, or
+  // beyond one side of the field of view (each of those regions is
+  // convex, so holding the corners it holds the hull).
+  bool MaySeeHull(absl::Span<const Eigen::Vector3d> corners_map) const;
+
  private:
-  CellEvidence FitCrossing(const Eigen::Vector3d& base, double z_below, double dz,
-                           int half_window) const;
+  // `sample_at(i)`: the sample at z = z_top_m - i * dz_m of the line.
+  template <typename SampleAt>
+  CellEvidence FitCrossing(const Eigen::Vector3d& base, double z_top_m, double dz_m, int crossing,
+                           int half_window, SampleAt&& sample_at) const;
   CellEvidence Refine(const Eigen::Vector3d& base, double z_below, double f_below, double z_above,
                       double f_above) const;
 
@@ -86,14 +140,15 @@ class FrameView {
   Pose3 map_in_sensor_;
   double noise_fit_min_stddev_m_;
   int noise_fit_half_window_;
+  // Map-frame height above which every valid sample has f > 0.
+  double free_above_m_ = std::numeric_limits<double>::infinity();
+  double cols_per_rad_ = 0.0, rows_per_rad_ = 0.0;
+  double col_at_zero_azimuth_ = 0.0, row_at_zero_elevation_ = 0.0;
 };
 
-FrameView::Stretch FrameView::ClassifyStretch(const Eigen::Vector3d& base_sensor, double z_top_m,
-                                              double z_bottom_m) const {
-  const Eigen::Vector3d up = map_in_sensor_.linear().col(2);
+FrameView::Stretch FrameView::ClassifyStretch(const std::optional<PixelProjection>& top,
+                                              const std::optional<PixelProjection>& bottom) const {
   const ScannerModel& scanner = frame_.frame.scanner;
-  const std::optional<PixelProjection> top = scanner.Project(base_sensor + z_top_m * up);
-  const std::optional<PixelProjection> bottom = scanner.Project(base_sensor + z_bottom_m * up);
   if (!top || !bottom) return Stretch::kMustSample;
   // Azimuth is monotonic along a line and elevation has at most one
   // maximum, so both ends left or right of the image, or both above it,
@@ -108,14 +163,36 @@ FrameView::Stretch FrameView::ClassifyStretch(const Eigen::Vector3d& base_sensor
   }
   // The range of a point on a line segment peaks at an end; if it stays
   // below every interpolable range the stretch images, f > 0 throughout.
+  // Samples interpolate in the quads whose top-left corners lie between the
+  // ends' (column monotonic; one row up for the elevation's maximum).
   const int row0 = static_cast<int>(std::min(top->row, bottom->row)) - 1;
-  const int row1 = static_cast<int>(std::max(top->row, bottom->row)) + 1;
-  const int col0 = static_cast<int>(std::min(top->col, bottom->col)) - 1;
-  const int col1 = static_cast<int>(std::max(top->col, bottom->col)) + 1;
+  const int row1 = static_cast<int>(std::max(top->row, bottom->row));
+  const int col0 = static_cast<int>(std::min(top->col, bottom->col));
+  const int col1 = static_cast<int>(std::max(top->col, bottom->col));
   const double farthest = std::max(top->range_m, bottom->range_m);
   return farthest < frame_.range_pyramid.MinInterpolableRange(row0, col0, row1, col1)
              ? Stretch::kFreeSpace
              : Stretch::kMustSample;
+}
+
+bool FrameView::MaySeeHull(absl::Span<const Eigen::Vector3d> corners_map) const {
+  const ScannerModel& scanner = frame_.frame.scanner;
+  // The outermost pixel centres' angles, a tenth of a pixel further out.
+  const double half_azimuth_rad = 0.5 * scanner.azimuth_fov_rad * (1.0 - 0.8 / scanner.cols);
+  const double half_elevation_rad = 0.5 * scanner.elevation_fov_rad * (1.0 - 0.8 / scanner.rows);
+  const double cos_a = std::cos(half_azimuth_rad), sin_a = std::sin(half_azimuth_rad);
+  const double tan_e = std::tan(half_elevation_rad);
+  bool all_behind = true, all_left = true, all_right = true, all_above = true, all_below = true;
+  for (const Eigen::Vector3d& corner : corners_map) {
+    const Eigen::Vector3d p = map_in_sensor_ * corner;
+    const double horizontal = std::sqrt(p.x() * p.x() + p.y() * p.y());
+    all_behind = all_behind && p.x() <= 0.0;
+    all_left = all_left && p.y() * cos_a - p.x() * sin_a > 0.0;
+    all_right = all_right && p.y() * cos_a + p.x() * sin_a < 0.0;
+    all_above = all_above && p.z() > tan_e * horizontal;
+    all_below = all_below && p.z() < -tan_e * horizontal;
+  }
+  return !(all_behind || all_left || all_right || all_above || all_below);
 }
 
 CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBand& band,
@@ -134,9 +211,40 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
   double z_free = 0.0, f_free = 0.0;
   int skip = kMinSkipSamples;
   int sample_until = -1;  // samples up to here are taken one by one
-  for (int i = 0; i <= steps;) {
+  const auto project = [&](int i) { return Project(base + (band.max_m - i * dz) * up); };
+  // The latest samples, by index, for the noise fit.
+  std::array<LineSample, kRecentSamples> recent;
+  std::array<int, kRecentSamples> recent_index;
+  recent_index.fill(std::numeric_limits<int>::min());
+  const auto sample_at = [&](int i) {
+    LineSample& slot = recent[i & (kRecentSamples - 1)];
+    int& slot_index = recent_index[i & (kRecentSamples - 1)];
+    if (slot_index != i) {
+      slot = Sample(base, band.max_m - i * dz);
+      slot_index = i;
+    }
+    return slot;
+  };
+  // Start below the band's top where the frame has nothing above: the
+  // search state after a valid sample above the surface, or one outside
+  // the image, does not depend on the samples before it.
+  int i = 0;
+  if (free_above_m_ < band.max_m) {
+    const int first = std::min(steps, static_cast<int>((band.max_m - free_above_m_) / dz));
+    if (sample_at(first).kind != LineSample::Kind::kInvalid) i = first;
+  }
+  // The top of the next stretch is the bottom of the last one proved, or
+  // the top of the one that failed: project it once.
+  int top_index = -1;
+  std::optional<PixelProjection> top;
+  while (i <= steps) {
     while (i > sample_until && i + skip <= steps) {
-      const Stretch stretch = ClassifyStretch(base, band.max_m - i * dz, band.max_m - (i + skip) * dz);
+      if (top_index != i) {
+        top = project(i);
+        top_index = i;
+      }
+      const std::optional<PixelProjection> bottom = project(i + skip);
+      const Stretch stretch = ClassifyStretch(top, bottom);
       if (stretch == Stretch::kMustSample) {
         if (skip == kMinSkipSamples) {
           sample_until = i + kMinSkipSamples;
@@ -149,12 +257,14 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       // loop then takes as usual.
       if (stretch == Stretch::kOutside) have_free_space = false;
       i += skip;
+      top = bottom;
+      top_index = i;
       skip = std::min(2 * skip, kMaxSkipSamples);
     }
     if (i > steps) break;
     const double z = band.max_m - i * dz;
+    const LineSample s = sample_at(i);
     ++i;
-    const LineSample s = Sample(base, z);
     if (s.kind == LineSample::Kind::kOutside) {
       have_free_space = false;
       continue;
@@ -176,7 +286,7 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       // A noisy crossing no line fits is no surface (most often a jump the
       // edge detector missed), and its free-space sample is too noisy to
       // bound one: this image says nothing of the cell.
-      return FitCrossing(base, z, dz, noise_fit_half_window_);
+      return FitCrossing(base, band.max_m, dz, i - 1, noise_fit_half_window_, sample_at);
     }
     return Refine(base, z, s.f_m, z_free, f_free);
   }
@@ -186,11 +296,14 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
 // With noisy ranges the first sign change comes early (a negative noise
 // sample ends the search), so the surface is where a line fitted to f over
 // the valid samples around the crossing meets zero.
-CellEvidence FrameView::FitCrossing(const Eigen::Vector3d& base, double z_below, double dz,
-                                    int half_window) const {
+template <typename SampleAt>
+CellEvidence FrameView::FitCrossing(const Eigen::Vector3d& base, double z_top_m, double dz,
+                                    int crossing, int half_window, SampleAt&& sample_at) const {
+  const double z_below = z_top_m - crossing * dz;
   double n = 0.0, sum_t = 0.0, sum_f = 0.0, sum_tt = 0.0, sum_tf = 0.0, sum_ff = 0.0;
+  // j counts samples upwards from the crossing.
   const auto take = [&](int j) {
-    const LineSample s = Sample(base, z_below + j * dz);
+    const LineSample s = sample_at(crossing - j);
     if (s.kind != LineSample::Kind::kValid) return false;
     n += 1.0;
     sum_t += j;
@@ -214,10 +327,12 @@ CellEvidence FrameView::FitCrossing(const Eigen::Vector3d& base, double z_below,
   // Neighbouring samples share pixels through the interpolation: the
   // independent measurements are the pixels the window's image spans.
   const Eigen::Vector3d up = map_in_sensor_.linear().col(2);
-  const auto top = frame_.frame.scanner.Project(base + (z_below + highest * dz) * up);
-  const auto bottom = frame_.frame.scanner.Project(base + (z_below + lowest * dz) * up);
+  const auto top = Project(base + (z_below + highest * dz) * up);
+  const auto bottom = Project(base + (z_below + lowest * dz) * up);
   const double pixels_spanned =
-      (top && bottom) ? std::hypot(top->row - bottom->row, top->col - bottom->col) : 1.0;
+      (top && bottom) ? std::sqrt((top->row - bottom->row) * (top->row - bottom->row) +
+                                  (top->col - bottom->col) * (top->col - bottom->col))
+                      : 1.0;
   const double independent = std::clamp(pixels_spanned, 1.0, n);
   const double slope = slope_per_step / dz;
   // Residuals well above the sensor's noise mean the window straddles more
@@ -293,6 +408,64 @@ bool LineMayMeetFrame(const PreprocessedFrame& frame, const Pose3& map_in_world,
          (hi.array() >= frame.points_min_world_m.head<2>().array()).all();
 }
 
+// The frames that may say something of some cell of a tile of the grid
+// (kTileCells x kTileCells cells), newest first, so that on a large map
+// each cell tries only the few frames that can see it. A frame is left out
+// of a tile when the tile's column of space over the band is outside its
+// field of view, or its world footprint misses the frame's valid points
+// (LineMayMeetFrame for every cell at once).
+class TileCandidates {
+ public:
+  static constexpr int kTileCells = 16;
+
+  TileCandidates(const GridGeometry& grid, const ElevationBand& band, const Pose3& map_in_world,
+                 const std::vector<FrameView>& views)
+      : tile_cols_((grid.cols + kTileCells - 1) / kTileCells) {
+    const int tile_rows = (grid.rows + kTileCells - 1) / kTileCells;
+    tiles_.resize(static_cast<std::size_t>(tile_rows) * tile_cols_);
+    const double slack_m = grid.resolution_m;
+    for (int tr = 0; tr < tile_rows; ++tr) {
+      for (int tc = 0; tc < tile_cols_; ++tc) {
+        // Cell centres of the tile span [lo, hi] (x, y) in the map frame.
+        const Eigen::Vector2d lo = grid.CellCenter(tr * kTileCells, tc * kTileCells);
+        const Eigen::Vector2d hi = grid.CellCenter(std::min(grid.rows, (tr + 1) * kTileCells) - 1,
+                                                   std::min(grid.cols, (tc + 1) * kTileCells) - 1);
+        std::array<Eigen::Vector3d, 8> corners;
+        Eigen::Vector2d world_lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+        Eigen::Vector2d world_hi = -world_lo;
+        for (int k = 0; k < 8; ++k) {
+          corners[k] = Eigen::Vector3d((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(),
+                                       (k & 4) ? band.max_m : band.min_m);
+          const Eigen::Vector2d world = (map_in_world * corners[k]).head<2>();
+          world_lo = world_lo.cwiseMin(world);
+          world_hi = world_hi.cwiseMax(world);
+        }
+        world_lo.array() -= slack_m;
+        world_hi.array() += slack_m;
+        std::vector<int>& candidates = tiles_[static_cast<std::size_t>(tr) * tile_cols_ + tc];
+        for (std::size_t k = 0; k < views.size(); ++k) {
+          const PreprocessedFrame& frame = views[k].frame();
+          if (frame.valid_pixels == 0 ||
+              (world_lo.array() > frame.points_max_world_m.head<2>().array()).any() ||
+              (world_hi.array() < frame.points_min_world_m.head<2>().array()).any() ||
+              !views[k].MaySeeHull(corners)) {
+            continue;
+          }
+          candidates.push_back(static_cast<int>(k));
+        }
+      }
+    }
+  }
+
+  const std::vector<int>& ForCell(int row, int col) const {
+    return tiles_[static_cast<std::size_t>(row / kTileCells) * tile_cols_ + col / kTileCells];
+  }
+
+ private:
+  int tile_cols_;
+  std::vector<std::vector<int>> tiles_;
+};
+
 // Combines what the images say about one cell, newest first. KNOWN beats
 // OCCLUDED; OCCLUDED keeps the tightest bound.
 class CellFusion {
@@ -344,10 +517,11 @@ struct CellSolver {
   const std::vector<FrameView>& views;
   const LocusSolverOptions& options;
 
-  void Solve(const Eigen::Vector2d& xy, std::size_t index, ElevationMap* map,
-             std::vector<uint8_t>* frame_used) const {
+  void Solve(const Eigen::Vector2d& xy, absl::Span<const int> candidates, std::size_t index,
+             ElevationMap* map, std::vector<uint8_t>* frame_used) const {
     CellFusion fusion(spec.policy);
-    for (std::size_t k = 0; k < views.size() && fusion.WantsMore(); ++k) {
+    for (std::size_t n = 0; n < candidates.size() && fusion.WantsMore(); ++n) {
+      const int k = candidates[n];
       if (!LineMayMeetFrame(views[k].frame(), spec.map_in_world, xy, band, map->grid.resolution_m)) {
         continue;
       }
@@ -409,13 +583,17 @@ absl::StatusOr<ElevationMap> LocusSolver::Solve(
     for (const PreprocessedFrame* frame : frames) views.emplace_back(*frame, spec.map_in_world, options_);
     const std::vector<uint8_t> inside = RasterizePolygon(spec.polygon, grid);
     const CellSolver cell_solver{spec, *band, views, options_};
+    const TileCandidates candidates(grid, *band, spec.map_in_world, views);
     const int threads = ThreadsFor(options_.threads, grid.size());
     std::vector<std::vector<uint8_t>> frame_used(threads, std::vector<uint8_t>(views.size(), 0));
     const auto solve_rows = [&](int worker) {
       for (int row = worker; row < grid.rows; row += threads) {
         for (int col = 0; col < grid.cols; ++col) {
           const std::size_t index = grid.Index(row, col);
-          if (inside[index]) cell_solver.Solve(grid.CellCenter(row, col), index, &map, &frame_used[worker]);
+          if (inside[index]) {
+            cell_solver.Solve(grid.CellCenter(row, col), candidates.ForCell(row, col), index, &map,
+                              &frame_used[worker]);
+          }
         }
       }
     };

@@ -45,12 +45,17 @@ float RangePyramid::MinInterpolableRange(int row0, int col0, int row1, int col1)
   col0 = std::clamp(col0, 0, base.cols - 1);
   col1 = std::clamp(col1, 0, base.cols - 1);
   const unsigned extent = static_cast<unsigned>(std::max(row1 - row0, col1 - col0) + 1);
-  // Blocks at least as large as the extent: the region touches at most 2 x 2.
-  const int level = std::min<int>(std::bit_width(extent - 1), static_cast<int>(levels_.size()) - 1);
+  // Blocks of at least a quarter of the extent: at most 5 x 5 of them cover
+  // the region, which they overshoot by less than a quarter of it (larger
+  // blocks overshoot by up to the extent, and a stretch of line just above
+  // the surface then meets the nearer ground below it).
+  const int level = std::clamp<int>(std::bit_width(extent - 1) - 2, 0,
+                                    static_cast<int>(levels_.size()) - 1);
   const cv::Mat1f& blocks = levels_[level];
   float m = std::numeric_limits<float>::infinity();
   for (int r = row0 >> level; r <= (row1 >> level); ++r) {
-    for (int c = col0 >> level; c <= (col1 >> level); ++c) m = std::min(m, blocks(r, c));
+    const float* block_row = blocks[r];
+    for (int c = col0 >> level; c <= (col1 >> level); ++c) m = std::min(m, block_row[c]);
   }
   return m;
 }

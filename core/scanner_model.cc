@@ -6,41 +6,6 @@
 #include "absl/strings/str_cat.h"
 
 namespace locus::core {
-namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kTanPiOver12 = 0.26794919243112270;  // 2 - sqrt(3)
-constexpr double kInvSqrt3 = 0.57735026918962576;
-
-// atan(u) for |u| <= tan(pi/12) by its series to u^15: the error is below
-// u^17/17 < 2e-11 rad, a millionth of a pixel of the paper's scanner.
-double AtanSmall(double u) {
-  const double u2 = u * u;
-  return u * (1.0 + u2 * (-1.0 / 3 + u2 * (1.0 / 5 + u2 * (-1.0 / 7 + u2 * (1.0 / 9 +
-         u2 * (-1.0 / 11 + u2 * (1.0 / 13 + u2 * (-1.0 / 15))))))));
-}
-
-}  // namespace
-
-// atan2 for x > 0, several times cheaper than libm's (it is the solver's
-// innermost call) and within 1e-10 rad of it.
-double AtanOfRatio(double y, double x) {
-  double a = std::abs(y) / x;
-  double offset = 0.0;
-  bool complement = false;
-  if (a > 1.0) {
-    a = 1.0 / a;
-    complement = true;
-  }
-  if (a > kTanPiOver12) {
-    a = (a - kInvSqrt3) / (1.0 + a * kInvSqrt3);
-    offset = kPi / 6;
-  }
-  double angle = offset + AtanSmall(a);
-  if (complement) angle = kPi / 2 - angle;
-  return std::copysign(angle, y);
-}
-
 Eigen::Vector3d ScannerModel::RayThrough(double row, double col) const {
   const double azimuth = 0.5 * azimuth_fov_rad - (col + 0.5) * azimuth_fov_rad / cols;
   const double elevation = 0.5 * elevation_fov_rad - (row + 0.5) * elevation_fov_rad / rows;

@@ -1,6 +1,7 @@
 #ifndef LOCUS_CORE_SCANNER_MODEL_H_
 #define LOCUS_CORE_SCANNER_MODEL_H_
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 
@@ -9,9 +10,42 @@
 
 namespace locus::core {
 
+namespace scanner_model_internal {
+
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kTanPiOver12 = 0.26794919243112270;  // 2 - sqrt(3)
+inline constexpr double kInvSqrt3 = 0.57735026918962576;
+
+// atan(u) for |u| <= tan(pi/12) by its series to u^15: the error is below
+// u^17/17 < 2e-11 rad, a millionth of a pixel of the paper's scanner.
+inline double AtanSmall(double u) {
+  const double u2 = u * u;
+  return u * (1.0 + u2 * (-1.0 / 3 + u2 * (1.0 / 5 + u2 * (-1.0 / 7 + u2 * (1.0 / 9 +
+         u2 * (-1.0 / 11 + u2 * (1.0 / 13 + u2 * (-1.0 / 15))))))));
+}
+
+}  // namespace scanner_model_internal
+
 // atan2(y, x) for x > 0, within 1e-10 rad of std::atan2 and several times
-// faster: the projection's innermost call.
-double AtanOfRatio(double y, double x);
+// faster: the projection's innermost call (inline, so the solver's loops
+// keep it in registers).
+inline double AtanOfRatio(double y, double x) {
+  using namespace scanner_model_internal;
+  double a = std::abs(y) / x;
+  double offset = 0.0;
+  bool complement = false;
+  if (a > 1.0) {
+    a = 1.0 / a;
+    complement = true;
+  }
+  if (a > kTanPiOver12) {
+    a = (a - kInvSqrt3) / (1.0 + a * kInvSqrt3);
+    offset = kPi / 6;
+  }
+  double angle = offset + AtanSmall(a);
+  if (complement) angle = kPi / 2 - angle;
+  return std::copysign(angle, y);
+}
 
 // Largest value of a 12-bit range or reflectance sample.
 inline constexpr uint16_t kMaxCounts12Bit = 4095;

@@ -1,6 +1,7 @@
-// A foothold request — 1 m^2 at 2.5 cm (1,600 cells) — from the newest of
-// 10 simulated obstacle-course frames: the solver in-process, and
-// GetElevationMap over a loopback TCP channel to a real server.
+// A foothold request — 1 m^2 at 2.5 cm (1,600 cells) — over the 25 frames of
+// a simulated obstacle-course walk toward it (issue 4: up to 25 candidate
+// subimages): the solver in-process, and GetElevationMap over a loopback TCP
+// channel to a real server.
 
 #include <memory>
 #include <vector>
@@ -16,7 +17,7 @@
 namespace locus {
 namespace {
 
-constexpr int kFrames = 10;
+constexpr int kFrames = 25;
 
 const std::vector<core::RangeFrame>& WalkFrames() {
   static const std::vector<core::RangeFrame> frames = [] {
