@@ -1,12 +1,14 @@
 # locus-server: the gRPC layer around the core (Image Queue Manager, Local
 # Terrain Mapper), the frame store, health and reflection.
 add_library(locus_server_lib STATIC
+  frame_cache.cc
   frame_listeners.cc
   image_queue.cc
   internal/frame_stream_reactor.cc
   internal/map_job.cc
   internal/work_tracker.cc
   locus_server.cc
+  preprocess_config.cc
   status_conversion.cc
   terrain_map_service.cc
   worker_pool.cc)

@@ -12,37 +12,33 @@ namespace {
 
 // Newest acquisition first; ties: larger frame_id first (FrameStore::List's
 // order).
-bool NewerThan(const core::PreprocessedFrame& a, const core::PreprocessedFrame& b) {
-  if (a.frame.acquired_ns != b.frame.acquired_ns) {
-    return a.frame.acquired_ns > b.frame.acquired_ns;
-  }
-  return a.frame.frame_id > b.frame.frame_id;
+bool NewerThan(const FrameInfo& a, const FrameInfo& b) {
+  if (a.acquired_ns != b.acquired_ns) return a.acquired_ns > b.acquired_ns;
+  if (a.key.frame_id != b.key.frame_id) return a.key.frame_id > b.key.frame_id;
+  return a.key.source_id < b.key.source_id;
+}
+
+absl::Status NotStored(const storage::FrameKey& key) {
+  return absl::NotFoundError(
+      absl::StrCat("frame ", key.source_id, "/", key.frame_id, " is not stored"));
 }
 
 }  // namespace
 
-ImageQueue::ImageQueue(std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options)
-    : store_(std::move(store)), options_(options) {}
+ImageQueue::ImageQueue(std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options,
+                       std::size_t cache_bytes)
+    : store_(std::move(store)), options_(std::move(options)), cache_(cache_bytes) {}
 
 absl::StatusOr<std::unique_ptr<ImageQueue>> ImageQueue::Create(
-    std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options) {
+    std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options,
+    std::size_t cache_bytes) {
   if (store == nullptr) return absl::InvalidArgumentError("store: null FrameStore");
-  std::unique_ptr<ImageQueue> queue(new ImageQueue(std::move(store), options));
-  LOCUS_ASSIGN_OR_RETURN(std::vector<storage::FrameSummary> summaries, queue->store_->List());
+  std::unique_ptr<ImageQueue> queue(new ImageQueue(std::move(store), std::move(options), cache_bytes));
+  LOCUS_ASSIGN_OR_RETURN(std::vector<FrameInfo> infos, queue->store_->List());
   absl::MutexLock lock(&queue->mutex_);
-  queue->frames_.reserve(summaries.size());
-  for (const storage::FrameSummary& summary : summaries) {
-    absl::StatusOr<core::RangeFrame> frame = queue->store_->Get(summary.key);
-    absl::StatusOr<core::PreprocessedFrame> preprocessed =
-        frame.ok() ? core::PreprocessFrame(*std::move(frame), options) : frame.status();
-    if (!preprocessed.ok()) {
-      ++queue->skipped_at_startup_;
-      std::cerr << "locus-server: warning: skipping stored frame (" << summary.key.source_id << ", "
-                << summary.key.frame_id << "): " << preprocessed.status() << "\n";
-      continue;
-    }
-    queue->InsertLocked(std::make_shared<const core::PreprocessedFrame>(*std::move(preprocessed)));
-  }
+  for (const FrameInfo& info : infos) queue->stored_.insert({info.key.source_id, info.key.frame_id});
+  // List is newest first already.
+  queue->infos_ = std::move(infos);
   return queue;
 }
 
@@ -53,18 +49,23 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
     CountRefused();
     return preprocessed.status();
   }
-  absl::StatusOr<bool> newly_stored = store_->Put(preprocessed->frame);
-  if (!newly_stored.ok()) {
+  absl::StatusOr<storage::PutResult> put = store_->Put(*preprocessed);
+  if (!put.ok()) {
     CountRefused();
-    return newly_stored.status();
+    return put.status();
   }
   // A duplicate is already in the list (loaded at start-up or stored
   // earlier): the stored frame is left as it was.
-  if (!*newly_stored) return false;
+  if (!put->newly_stored) return false;
   auto shared = std::make_shared<const core::PreprocessedFrame>(*std::move(preprocessed));
   {
     absl::MutexLock lock(&mutex_);
-    InsertLocked(shared);
+    FrameInfo info = storage::InfoOf(*shared);
+    info.stored_bytes = put->record_bytes;
+    InsertLocked(std::move(info));
+    // The newest frames are the likeliest to be mapped next.
+    cache_.Insert({shared->frame.source_id, shared->frame.frame_id}, shared);
+    DropLocked(put->evicted);
     ++counters_.frames_stored;
   }
   // Outside the lock: a listener may take a Snapshot.
@@ -72,25 +73,37 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
   return true;
 }
 
-void ImageQueue::InsertLocked(std::shared_ptr<const core::PreprocessedFrame> frame) {
+void ImageQueue::InsertLocked(FrameInfo info) {
+  stored_.insert({info.key.source_id, info.key.frame_id});
   // Frames usually arrive newest first, so the position is near the front.
-  auto position = std::upper_bound(
-      frames_.begin(), frames_.end(), frame,
-      [](const std::shared_ptr<const core::PreprocessedFrame>& a,
-         const std::shared_ptr<const core::PreprocessedFrame>& b) { return NewerThan(*a, *b); });
-  frames_.insert(position, std::move(frame));
+  auto position = std::upper_bound(infos_.begin(), infos_.end(), info, NewerThan);
+  infos_.insert(position, std::move(info));
+}
+
+void ImageQueue::DropLocked(const std::vector<storage::FrameKey>& keys) {
+  if (keys.empty()) return;
+  std::set<Id> dropped;
+  for (const storage::FrameKey& key : keys) {
+    dropped.insert({key.source_id, key.frame_id});
+    stored_.erase({key.source_id, key.frame_id});
+    cache_.Erase(key);
+  }
+  std::erase_if(infos_, [&](const FrameInfo& info) {
+    return dropped.contains({info.key.source_id, info.key.frame_id});
+  });
 }
 
 std::vector<std::shared_ptr<const core::PreprocessedFrame>> ImageQueue::Snapshot(
     std::string_view source_id, int max_images) const {
   std::vector<std::shared_ptr<const core::PreprocessedFrame>> snapshot;
-  absl::MutexLock lock(&mutex_);
-  const std::size_t cap = max_images > 0 ? static_cast<std::size_t>(max_images) : frames_.size();
-  snapshot.reserve(std::min(cap, frames_.size()));
-  for (const auto& frame : frames_) {
-    if (snapshot.size() >= cap) break;
-    if (!source_id.empty() && frame->frame.source_id != source_id) continue;
-    snapshot.push_back(frame);
+  for (const FrameInfo& info : Infos(source_id, max_images)) {
+    absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> frame = Load(info.key);
+    if (frame.ok()) {
+      snapshot.push_back(*std::move(frame));
+    } else if (!absl::IsNotFound(frame.status())) {  // NOT_FOUND: reclaimed meanwhile
+      std::cerr << "locus-server: warning: leaving frame " << info.key.source_id << "/"
+                << info.key.frame_id << " out of a map: " << frame.status() << "\n";
+    }
   }
   return snapshot;
 }
@@ -98,25 +111,31 @@ std::vector<std::shared_ptr<const core::PreprocessedFrame>> ImageQueue::Snapshot
 std::vector<FrameInfo> ImageQueue::Infos(std::string_view source_id, int max_frames) const {
   std::vector<FrameInfo> infos;
   absl::MutexLock lock(&mutex_);
-  const std::size_t cap = max_frames > 0 ? static_cast<std::size_t>(max_frames) : frames_.size();
-  for (const auto& frame : frames_) {
+  const std::size_t cap = max_frames > 0 ? static_cast<std::size_t>(max_frames) : infos_.size();
+  for (const FrameInfo& info : infos_) {
     if (infos.size() >= cap) break;
-    if (!source_id.empty() && frame->frame.source_id != source_id) continue;
-    infos.push_back(storage::InfoOf(*frame));
+    if (!source_id.empty() && info.key.source_id != source_id) continue;
+    infos.push_back(info);
   }
   return infos;
 }
 
 absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> ImageQueue::Load(
     const storage::FrameKey& key) const {
-  absl::MutexLock lock(&mutex_);
-  for (const auto& frame : frames_) {
-    if (frame->frame.source_id == key.source_id && frame->frame.frame_id == key.frame_id) {
-      return frame;
-    }
+  {
+    absl::MutexLock lock(&mutex_);
+    if (!stored_.contains({key.source_id, key.frame_id})) return NotStored(key);
+    if (auto cached = cache_.Find(key)) return cached;
   }
-  return absl::NotFoundError(
-      absl::StrCat("frame ", key.source_id, "/", key.frame_id, " is not stored"));
+  // Read outside the lock: ingest and other lookups go on meanwhile.
+  absl::StatusOr<core::PreprocessedFrame> frame = store_->Get(key);
+  if (!frame.ok()) return frame.status();
+  auto shared = std::make_shared<const core::PreprocessedFrame>(*std::move(frame));
+  absl::MutexLock lock(&mutex_);
+  // Reclaimed while being read: the caller may still use it, but it is not
+  // cached.
+  if (stored_.contains({key.source_id, key.frame_id})) cache_.Insert(key, shared);
+  return shared;
 }
 
 void ImageQueue::CountAcquired() {
@@ -143,7 +162,12 @@ ImageQueueCounters ImageQueue::counters() const {
 
 std::size_t ImageQueue::size() const {
   absl::MutexLock lock(&mutex_);
-  return frames_.size();
+  return infos_.size();
+}
+
+FrameCacheUsage ImageQueue::cache_usage() const {
+  absl::MutexLock lock(&mutex_);
+  return {cache_.size(), cache_.bytes(), cache_.budget_bytes()};
 }
 
 }  // namespace locus::server

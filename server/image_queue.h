@@ -4,6 +4,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <set>
+#include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -14,6 +16,7 @@
 #include "core/elevation_map.h"
 #include "core/preprocessed_frame.h"
 #include "core/range_frame.h"
+#include "server/frame_cache.h"
 #include "server/frame_listeners.h"
 #include "storage/frame_info.h"
 #include "storage/frame_store.h"
@@ -33,37 +36,52 @@ struct ImageQueueCounters {
   uint64_t points_computed = 0;  // KNOWN + OCCLUDED cells over every map served
 };
 
-// The Image Queue Manager, foundation version: preprocesses frames, stores
-// them durably in a FrameStore, and keeps every stored frame preprocessed in
-// memory, newest acquisition first, for the Local Terrain Mapper.
+// What the decoded-frame cache holds.
+struct FrameCacheUsage {
+  std::size_t frames = 0;
+  std::size_t bytes = 0;
+  std::size_t budget_bytes = 0;
+};
+
+// The Image Queue Manager: preprocesses frames, stores them durably in a
+// FrameStore (preprocessed, so a restart does not redo it), keeps every
+// stored frame's metadata (FrameInfo) in memory, newest acquisition first,
+// and the decoded pixels of the most recently used frames in a cache within
+// a RAM budget; a frame not cached is read back from the store. Frames the
+// store's retention policy reclaims are dropped from both.
 //
-// Thread-safe. Preprocessing and storage run on the caller's thread (a
-// worker, never a gRPC callback thread); the lock is held only to insert a
-// frame or copy the list, so a map request's Snapshot never waits for a
+// Thread-safe. Preprocessing, storage and store reads run on the caller's
+// thread (a worker, never a gRPC callback thread); the lock is held only to
+// update or copy the lists, so a map request's Snapshot never waits for a
 // frame being preprocessed or stored.
 class ImageQueue {
  public:
-  // Takes the store and loads and preprocesses every frame in it, so a
-  // restarted server serves the maps it served before. Fails with the
-  // store's status when it cannot be listed; a record that cannot be read
-  // or preprocessed is skipped with a warning on stderr (skipped_at_startup()).
+  static constexpr std::size_t kDefaultCacheBytes = std::size_t{256} << 20;
+
+  // Takes the store and lists its frames' metadata (no pixels are read, no
+  // frame is preprocessed again), so a restarted server serves the maps it
+  // served before. Fails with the store's status when it cannot be listed.
+  // `cache_bytes`: the RAM budget for decoded frames (0: none cached).
   static absl::StatusOr<std::unique_ptr<ImageQueue>> Create(
-      std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options = {});
+      std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options = {},
+      std::size_t cache_bytes = kDefaultCacheBytes);
 
   ImageQueue(const ImageQueue&) = delete;
   ImageQueue& operator=(const ImageQueue&) = delete;
 
   // Preprocesses `frame` (INVALID_ARGUMENT naming the field when it is
   // inconsistent), stores it durably (the store's status on failure) and
-  // makes it visible to Snapshot. Returns true when newly stored, false when
-  // its (source_id, frame_id) was already stored (nothing changes). Counts
-  // the frame as stored or refused.
+  // makes it visible to Snapshot; drops the frames the store reclaimed to
+  // make room. Returns true when newly stored, false when its (source_id,
+  // frame_id) was already stored (nothing changes). Counts the frame as
+  // stored or refused.
   absl::StatusOr<bool> Ingest(core::RangeFrame frame);
 
   // Frames of `source_id` (every source when empty), newest acquisition
   // first (ties: larger frame_id first), at most `max_images` of them (0: no
-  // cap). The frames are immutable and shared; the snapshot stays valid
-  // whatever arrives afterwards.
+  // cap), from the cache or read from the store. The frames are immutable
+  // and shared; the snapshot stays valid whatever arrives or is reclaimed
+  // afterwards. A frame that cannot be read is left out (warning on stderr).
   std::vector<std::shared_ptr<const core::PreprocessedFrame>> Snapshot(std::string_view source_id,
                                                                        int max_images) const;
 
@@ -91,24 +109,29 @@ class ImageQueue {
   void CountMapServed(const core::ElevationMap& map);
 
   ImageQueueCounters counters() const;
-  // Frames held (stored and preprocessed).
+  // Frames stored (their metadata held; pixels cached or on disk).
   std::size_t size() const;
-  int skipped_at_startup() const { return skipped_at_startup_; }
+  FrameCacheUsage cache_usage() const;
 
  private:
-  ImageQueue(std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options);
+  using Id = std::pair<std::string, uint64_t>;
 
-  void InsertLocked(std::shared_ptr<const core::PreprocessedFrame> frame)
-      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
+  ImageQueue(std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options,
+             std::size_t cache_bytes);
+
+  void InsertLocked(FrameInfo info) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
+  void DropLocked(const std::vector<storage::FrameKey>& keys) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
 
   const std::unique_ptr<storage::FrameStore> store_;
   const core::PreprocessOptions options_;
-  int skipped_at_startup_ = 0;
   FrameListenerRegistry frame_listeners_;
 
   mutable absl::Mutex mutex_;
-  // Newest acquisition first; ties: larger frame_id first.
-  std::vector<std::shared_ptr<const core::PreprocessedFrame>> frames_ ABSL_GUARDED_BY(mutex_);
+  // Every stored frame, newest acquisition first; ties: larger frame_id first.
+  std::vector<FrameInfo> infos_ ABSL_GUARDED_BY(mutex_);
+  std::set<Id> stored_ ABSL_GUARDED_BY(mutex_);
+  // Load() fills it on a miss, hence mutable.
+  mutable FrameCache cache_ ABSL_GUARDED_BY(mutex_);
   ImageQueueCounters counters_ ABSL_GUARDED_BY(mutex_);
 };
 

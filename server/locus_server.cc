@@ -57,7 +57,7 @@ std::string AddressWithPort(const std::string& listen_address, int port) {
 absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(const ServerOptions& options) {
   LOCUS_RETURN_IF_ERROR(ValidateOptions(options));
   LOCUS_ASSIGN_OR_RETURN(std::unique_ptr<storage::FrameStore> store,
-                         storage::OpenFrameStore(options.store_spec));
+                         storage::OpenFrameStore(options.store_spec, {options.retention}));
   return Start(options, std::move(store));
 }
 
@@ -66,7 +66,8 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
   LOCUS_RETURN_IF_ERROR(ValidateOptions(options));
   std::unique_ptr<LocusServer> server(new LocusServer(options));
   LOCUS_ASSIGN_OR_RETURN(server->image_queue_,
-                         ImageQueue::Create(std::move(store), options.preprocess));
+                         ImageQueue::Create(std::move(store), options.preprocess,
+                                            options.cache_bytes));
   server->ingest_pool_ =
       std::make_unique<WorkerPool>("ingest", options.ingest_workers, options.ingest_queue_capacity);
   server->map_pool_ = std::make_unique<WorkerPool>("map", ResolveWorkerThreads(options.map_workers),

@@ -10,6 +10,8 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -26,6 +28,7 @@
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 #include "server/locus_server.h"
+#include "server/preprocess_config.h"
 #include "server/server_options.h"
 
 ABSL_FLAG(std::string, listen, "127.0.0.1:50051",
@@ -38,6 +41,21 @@ ABSL_FLAG(int32_t, map_queue, 16,
 ABSL_FLAG(int32_t, ingest_workers, 1, "threads that preprocess and store incoming frames");
 ABSL_FLAG(int32_t, ingest_queue, 64,
           "frames that may wait for an ingest thread; beyond this a frame is refused");
+ABSL_FLAG(int64_t, cache_mb, 256,
+          "RAM budget (MiB) for decoded frames, least recently used evicted first; the metadata "
+          "of every stored frame is kept besides; 0 = no cache");
+ABSL_FLAG(int64_t, retain_mb, 0,
+          "disk budget (MiB of frame records); beyond it the oldest frames are reclaimed; "
+          "0 = unlimited");
+ABSL_FLAG(int64_t, retain_frames, 0,
+          "frames kept; beyond it the oldest are reclaimed; 0 = unlimited");
+ABSL_FLAG(double, retain_hours, 0.0,
+          "frames acquired more than this many hours before the newest one are reclaimed; "
+          "0 = unlimited");
+ABSL_FLAG(std::string, range_correction_file, "",
+          "exit-window coating table (LOCUS-RANGE-CORRECTION 1 format); empty = no correction");
+ABSL_FLAG(std::string, leg_geometry, "",
+          "leg geometry file (LOCUS-LEG-GEOMETRY 1, see server/README.md); enables leg masking");
 ABSL_FLAG(std::string, port_file, "",
           "when set, the selected port is written here (atomically) once listening");
 ABSL_FLAG(double, shutdown_grace_s, 5.0,
@@ -50,8 +68,10 @@ constexpr int kExitCannotStart = 1;
 
 const std::vector<absl::string_view>& FlagNames() {
   static const std::vector<absl::string_view> names = {
-      "listen",         "store",        "map_workers", "map_queue",
-      "ingest_workers", "ingest_queue", "port_file",   "shutdown_grace_s"};
+      "listen",        "store",         "map_workers",  "map_queue",
+      "ingest_workers", "ingest_queue", "cache_mb",     "retain_mb",
+      "retain_frames", "retain_hours",  "range_correction_file", "leg_geometry",
+      "port_file",     "shutdown_grace_s"};
   return names;
 }
 
@@ -109,6 +129,29 @@ void ParseFlags(int argc, char** argv) {
   }
 }
 
+// The cache and retention flags, checked: a negative or absurd value exits 2
+// naming the flag.
+void SetStorageFlags(locus::server::ServerOptions* options) {
+  constexpr int64_t kMaxMb = int64_t{1} << 30;  // 1 PiB
+  const auto mebibytes = [&](const char* name, int64_t value) -> uint64_t {
+    if (value < 0 || value > kMaxMb) {
+      DieBadFlags(absl::StrCat("--", name, ": must be in [0, ", kMaxMb, "] MiB, got ", value));
+    }
+    return static_cast<uint64_t>(value) << 20;
+  };
+  options->cache_bytes = mebibytes("cache_mb", absl::GetFlag(FLAGS_cache_mb));
+  options->retention.max_bytes = mebibytes("retain_mb", absl::GetFlag(FLAGS_retain_mb));
+  const int64_t frames = absl::GetFlag(FLAGS_retain_frames);
+  if (frames < 0) DieBadFlags(absl::StrCat("--retain_frames: must be >= 0, got ", frames));
+  options->retention.max_frames = static_cast<uint64_t>(frames);
+  const double hours = absl::GetFlag(FLAGS_retain_hours);
+  // Up to about 100 years, so the nanoseconds fit in an int64.
+  if (!(hours >= 0.0 && hours <= 876000.0)) {
+    DieBadFlags(absl::StrCat("--retain_hours: must be in [0, 876000], got ", hours));
+  }
+  options->retention.max_age_ns = static_cast<int64_t>(std::llround(hours * 3600e9));
+}
+
 // Writes "PORT\n" to a temporary file beside `path`, then renames it over
 // `path`, so a reader never sees a partial file.
 absl::Status WritePortFile(const std::string& path, int port) {
@@ -145,6 +188,13 @@ int main(int argc, char** argv) {
   if (!(grace_s >= 0.0 && grace_s <= 3600.0)) {
     DieBadFlags("--shutdown_grace_s: must be in [0, 3600]");
   }
+  SetStorageFlags(&options);
+  if (absl::Status applied = locus::server::ApplyPreprocessConfigFiles(
+          absl::GetFlag(FLAGS_range_correction_file), absl::GetFlag(FLAGS_leg_geometry),
+          &options.preprocess);
+      !applied.ok()) {
+    DieBadFlags(applied.message());
+  }
 
   // Every thread started from here on inherits the blocked signals; this
   // thread takes them with sigwait, outside any signal handler.
@@ -161,8 +211,8 @@ int main(int argc, char** argv) {
     return server.status().code() == absl::StatusCode::kInvalidArgument ? kExitBadFlags
                                                                         : kExitCannotStart;
   }
-  std::cerr << "locus-server: " << (*server)->image_queue().size() << " stored frames loaded from "
-            << options.store_spec << "\n";
+  std::cerr << "locus-server: " << (*server)->image_queue().size() << " stored frames listed from "
+            << options.store_spec << " (cache " << (options.cache_bytes >> 20) << " MiB)\n";
   if (!port_file.empty()) {
     if (absl::Status written = WritePortFile(port_file, (*server)->port()); !written.ok()) {
       std::cerr << "locus-server: " << written.message() << "\n";

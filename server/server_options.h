@@ -1,10 +1,12 @@
 #ifndef LOCUS_SERVER_SERVER_OPTIONS_H_
 #define LOCUS_SERVER_SERVER_OPTIONS_H_
 
+#include <cstddef>
 #include <string>
 
 #include "core/locus_solver.h"
 #include "core/preprocessed_frame.h"
+#include "storage/retention_policy.h"
 
 namespace locus::server {
 
@@ -15,6 +17,12 @@ struct ServerOptions {
   std::string listen_address = "127.0.0.1:50051";
   // Frame store: "memory" or "rocksdb:DIR" (storage::OpenFrameStore).
   std::string store_spec = "rocksdb:./locus-store";
+  // What the store keeps (--retain_mb, --retain_frames, --retain_hours);
+  // unlimited by default.
+  storage::RetentionPolicy retention;
+  // RAM budget for decoded frames (--cache_mb); the metadata of every
+  // stored frame is kept besides.
+  std::size_t cache_bytes = std::size_t{256} << 20;
   // Map computation threads; 0: the machine's hardware threads, at least 2.
   int map_workers = 0;
   // Map requests waiting for a thread; beyond this RESOURCE_EXHAUSTED.

@@ -3,6 +3,7 @@ add_library(locus_storage STATIC
   frame_info.cc
   frame_store.cc
   memory_frame_store.cc
+  retention_policy.cc
   rocksdb_frame_store.cc
   internal/record_format.cc)
 target_include_directories(locus_storage PUBLIC ${PROJECT_SOURCE_DIR})

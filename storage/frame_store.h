@@ -8,38 +8,63 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "core/range_frame.h"
+#include "core/preprocessed_frame.h"
 #include "storage/frame_info.h"
+#include "storage/retention_policy.h"
 
 namespace locus::storage {
 
-struct FrameSummary {
-  FrameKey key;
-  int64_t acquired_ns = 0;
+// What a Put did.
+struct PutResult {
+  // True when newly stored, false when its key was already there (the
+  // stored frame is left as it was: re-sending is harmless).
+  bool newly_stored = false;
+  // Bytes of the stored record (when newly stored).
+  uint64_t record_bytes = 0;
+  // Frames the retention policy reclaimed to make room (oldest first); they
+  // are gone from the store: the caller drops what it keeps of them.
+  std::vector<FrameKey> evicted;
 };
 
-// Where the Image Queue Manager keeps frames. Implementations are
-// thread-safe.
+// What a store holds now.
+struct StoreUsage {
+  uint64_t frames = 0;
+  // Record bytes of the stored frames (what retention budgets count).
+  uint64_t record_bytes = 0;
+};
+
+// Where the Image Queue Manager keeps preprocessed frames. Implementations
+// are thread-safe.
 class FrameStore {
  public:
   virtual ~FrameStore() = default;
 
-  // Stores a frame durably before returning (the server acks only after
-  // this). Returns true when newly stored, false when its key was already
-  // there (the stored frame is left as it was: re-sending is harmless).
-  virtual absl::StatusOr<bool> Put(const core::RangeFrame& frame) = 0;
+  // Stores a preprocessed frame (as PreprocessFrame made it) durably before
+  // returning (the server acks only after this), then reclaims the oldest
+  // frames beyond the retention policy. INVALID_ARGUMENT for an inconsistent
+  // frame.
+  virtual absl::StatusOr<PutResult> Put(const core::PreprocessedFrame& frame) = 0;
 
-  // NOT_FOUND when the key is not stored; DATA_LOSS for a corrupt record.
-  virtual absl::StatusOr<core::RangeFrame> Get(const FrameKey& key) const = 0;
+  // NOT_FOUND when the key is not stored (never was, or was reclaimed);
+  // DATA_LOSS for a corrupt record.
+  virtual absl::StatusOr<core::PreprocessedFrame> Get(const FrameKey& key) const = 0;
 
-  // Every stored frame, newest acquisition first (ties: larger frame_id
-  // first).
-  virtual absl::StatusOr<std::vector<FrameSummary>> List() const = 0;
+  // The metadata of every stored frame (no pixels read), newest acquisition
+  // first (ties: larger frame_id first), stored_bytes set.
+  virtual absl::StatusOr<std::vector<FrameInfo>> List() const = 0;
+
+  virtual StoreUsage Usage() const = 0;
+};
+
+// How OpenFrameStore sets a store up.
+struct FrameStoreOptions {
+  RetentionPolicy retention;
 };
 
 // Opens a store from a flag value: "memory", or "rocksdb:DIR" (created when
 // absent). INVALID_ARGUMENT naming `--store` for anything else.
-absl::StatusOr<std::unique_ptr<FrameStore>> OpenFrameStore(std::string_view spec);
+absl::StatusOr<std::unique_ptr<FrameStore>> OpenFrameStore(std::string_view spec,
+                                                           const FrameStoreOptions& options = {});
 
 }  // namespace locus::storage
 

@@ -1,5 +1,6 @@
 #include "storage/memory_frame_store.h"
 
+#include <algorithm>
 #include <map>
 #include <mutex>
 #include <string>
@@ -13,40 +14,91 @@
 namespace locus::storage {
 namespace {
 
+using internal::KeyForMessage;
+
 class MemoryFrameStore final : public FrameStore {
  public:
-  absl::StatusOr<bool> Put(const core::RangeFrame& frame) override {
-    LOCUS_RETURN_IF_ERROR(core::ValidateRangeFrame(frame));
+  explicit MemoryFrameStore(const RetentionPolicy& retention) : retention_(retention) {}
+
+  absl::StatusOr<PutResult> Put(const core::PreprocessedFrame& frame) override {
+    LOCUS_RETURN_IF_ERROR(internal::ValidateForStorage(frame));
+    // Records, as on disk: every Get decodes and checks one.
+    std::string record = internal::EncodeFrameRecord(frame);
+    FrameInfo info = InfoOf(frame);
+    info.stored_bytes = record.size();
     std::lock_guard<std::mutex> lock(mu_);
-    const FrameSummary summary{{frame.source_id, frame.frame_id}, frame.acquired_ns};
-    if (!index_.Insert(summary)) return false;
-    frames_.emplace(std::make_pair(frame.source_id, frame.frame_id), frame);
-    return true;
+    PutResult result;
+    result.newly_stored = index_.Insert({info.key, info.acquired_ns, info.stored_bytes});
+    if (!result.newly_stored) return result;
+    result.record_bytes = info.stored_bytes;
+    auto id = Id(info.key);
+    frames_.emplace(std::move(id), Entry{std::move(record), std::move(info)});
+    EvictLocked(&result.evicted);
+    return result;
   }
 
-  absl::StatusOr<core::RangeFrame> Get(const FrameKey& key) const override {
-    std::lock_guard<std::mutex> lock(mu_);
-    const auto it = frames_.find(std::make_pair(key.source_id, key.frame_id));
-    if (it == frames_.end()) {
-      return absl::NotFoundError(
-          absl::StrCat("frame ", internal::KeyForMessage(key), " is not stored"));
+  absl::StatusOr<core::PreprocessedFrame> Get(const FrameKey& key) const override {
+    std::string record;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      const auto it = frames_.find(Id(key));
+      if (it == frames_.end()) {
+        return absl::NotFoundError(absl::StrCat("frame ", KeyForMessage(key), " is not stored"));
+      }
+      record = it->second.record;
     }
-    return it->second;
+    return internal::DecodeFrameRecord(record, key);
   }
 
-  absl::StatusOr<std::vector<FrameSummary>> List() const override {
+  absl::StatusOr<std::vector<FrameInfo>> List() const override {
     std::lock_guard<std::mutex> lock(mu_);
-    return index_.NewestFirst();
+    std::vector<FrameInfo> infos;
+    infos.reserve(frames_.size());
+    for (const internal::IndexedFrame& frame : index_.NewestFirst()) {
+      infos.push_back(frames_.at(Id(frame.key)).info);
+    }
+    return infos;
+  }
+
+  StoreUsage Usage() const override {
+    std::lock_guard<std::mutex> lock(mu_);
+    return {index_.size(), index_.record_bytes()};
   }
 
  private:
+  struct Entry {
+    std::string record;
+    FrameInfo info;
+  };
+  static std::pair<std::string, uint64_t> Id(const FrameKey& key) {
+    return {key.source_id, key.frame_id};
+  }
+
+  // Reclaims the oldest frames, one by one, while they lie outside retention.
+  void EvictLocked(std::vector<FrameKey>* evicted) {
+    while (index_.size() > 1) {
+      const internal::IndexedFrame oldest = *index_.Oldest();
+      if (!OutsideRetention(retention_, index_.size() - 1,
+                            index_.record_bytes() - oldest.record_bytes, oldest.acquired_ns,
+                            *index_.NewestAcquiredNs())) {
+        return;
+      }
+      index_.Erase(oldest.key);
+      frames_.erase(Id(oldest.key));
+      evicted->push_back(oldest.key);
+    }
+  }
+
+  const RetentionPolicy retention_;
   mutable std::mutex mu_;
   internal::FrameIndex index_;
-  std::map<std::pair<std::string, uint64_t>, core::RangeFrame> frames_;
+  std::map<std::pair<std::string, uint64_t>, Entry> frames_;
 };
 
 }  // namespace
 
-std::unique_ptr<FrameStore> NewMemoryFrameStore() { return std::make_unique<MemoryFrameStore>(); }
+std::unique_ptr<FrameStore> NewMemoryFrameStore(const RetentionPolicy& retention) {
+  return std::make_unique<MemoryFrameStore>(retention);
+}
 
 }  // namespace locus::storage

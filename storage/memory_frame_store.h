@@ -4,12 +4,14 @@
 #include <memory>
 
 #include "storage/frame_store.h"
+#include "storage/retention_policy.h"
 
 namespace locus::storage {
 
-// A thread-safe FrameStore that keeps frames in memory (tests, demos). "Durable"
-// means for the life of the object.
-std::unique_ptr<FrameStore> NewMemoryFrameStore();
+// A thread-safe FrameStore that keeps encoded records in memory (tests,
+// demos); "durable" means for the life of the object. It reclaims frame by
+// frame, oldest first, once they are outside `retention`.
+std::unique_ptr<FrameStore> NewMemoryFrameStore(const RetentionPolicy& retention = {});
 
 }  // namespace locus::storage
 

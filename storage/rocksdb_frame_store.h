@@ -6,16 +6,22 @@
 
 #include "absl/status/statusor.h"
 #include "storage/frame_store.h"
+#include "storage/retention_policy.h"
 
 namespace locus::storage {
 
 // Opens (creating it and its parents when absent) the embedded RocksDB
-// store in directory `dir`, and loads its index of frames. Puts are synced
-// to disk before they return. One process at a time: UNAVAILABLE when the
-// directory is locked by another open store, DATA_LOSS when the database or
-// its index is corrupt, UNAVAILABLE/INTERNAL for other I/O failures; each
-// message names the directory.
-absl::StatusOr<std::unique_ptr<FrameStore>> OpenRocksDbFrameStore(const std::string& dir);
+// store in directory `dir`, loads its index of frames, and reclaims what lies
+// outside `retention`. Puts are synced to disk before they return. Frames
+// live in time buckets (one column family each, by acquisition time), so
+// reclaiming drops whole buckets and frees their files at once (see
+// storage/README.md). One process at a time: UNAVAILABLE when the directory
+// is locked by another open store, DATA_LOSS when the database or its index
+// is corrupt, FAILED_PRECONDITION for a store of another format,
+// UNAVAILABLE/INTERNAL for other I/O failures; each message names the
+// directory.
+absl::StatusOr<std::unique_ptr<FrameStore>> OpenRocksDbFrameStore(
+    const std::string& dir, const RetentionPolicy& retention = {});
 
 }  // namespace locus::storage
 

@@ -3,50 +3,107 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "storage/frame_store.h"
+#include "storage/frame_info.h"
 
 namespace locus::storage::internal {
 
+// What the index keeps of a stored frame.
+struct IndexedFrame {
+  FrameKey key;
+  int64_t acquired_ns = 0;
+  uint64_t record_bytes = 0;
+};
+
 // The in-memory index of stored frames, ordered newest acquisition first
-// (ties: larger frame_id first, then source_id ascending). Not thread-safe:
-// its owner locks.
+// (ties: larger frame_id first, then source_id ascending), with their totals.
+// Not thread-safe: its owner locks.
 class FrameIndex {
  public:
-  bool Contains(const FrameKey& key) const {
-    return by_key_.contains(std::make_pair(key.source_id, key.frame_id));
+  bool Contains(const FrameKey& key) const { return by_key_.contains(Id(key)); }
+
+  // The frame stored under `key`, if any.
+  std::optional<IndexedFrame> Find(const FrameKey& key) const {
+    const auto it = by_key_.find(Id(key));
+    if (it == by_key_.end()) return std::nullopt;
+    return IndexedFrame{key, it->second.first, it->second.second};
   }
 
   // Adds a frame; false (and no change) when its key is already there.
-  bool Insert(const FrameSummary& summary) {
-    const auto [it, inserted] = by_key_.emplace(
-        std::make_pair(summary.key.source_id, summary.key.frame_id), summary.acquired_ns);
-    if (inserted) by_time_.insert(summary);
+  bool Insert(const IndexedFrame& frame) {
+    const auto [it, inserted] =
+        by_key_.emplace(Id(frame.key), std::make_pair(frame.acquired_ns, frame.record_bytes));
+    if (inserted) {
+      by_time_.insert(frame);
+      record_bytes_ += frame.record_bytes;
+    }
     return inserted;
   }
 
-  std::vector<FrameSummary> NewestFirst() const {
-    return std::vector<FrameSummary>(by_time_.begin(), by_time_.end());
+  void Erase(const FrameKey& key) {
+    const auto it = by_key_.find(Id(key));
+    if (it == by_key_.end()) return;
+    by_time_.erase(IndexedFrame{key, it->second.first, it->second.second});
+    record_bytes_ -= it->second.second;
+    by_key_.erase(it);
+  }
+
+  // Oldest first, ending at (excluding) the first frame acquired at or
+  // after `end_ns`.
+  std::vector<FrameKey> OldestBefore(int64_t end_ns) const {
+    std::vector<FrameKey> keys;
+    for (auto it = by_time_.rbegin(); it != by_time_.rend() && it->acquired_ns < end_ns; ++it) {
+      keys.push_back(it->key);
+    }
+    return keys;
+  }
+
+  std::optional<IndexedFrame> Oldest() const {
+    if (by_time_.empty()) return std::nullopt;
+    return *by_time_.rbegin();
+  }
+  std::optional<int64_t> NewestAcquiredNs() const {
+    if (by_time_.empty()) return std::nullopt;
+    return by_time_.begin()->acquired_ns;
+  }
+
+  std::vector<IndexedFrame> NewestFirst() const {
+    return std::vector<IndexedFrame>(by_time_.begin(), by_time_.end());
   }
 
   std::size_t size() const { return by_key_.size(); }
+  uint64_t record_bytes() const { return record_bytes_; }
 
  private:
   struct NewestFirstOrder {
-    bool operator()(const FrameSummary& a, const FrameSummary& b) const {
+    bool operator()(const IndexedFrame& a, const IndexedFrame& b) const {
       if (a.acquired_ns != b.acquired_ns) return a.acquired_ns > b.acquired_ns;
       if (a.key.frame_id != b.key.frame_id) return a.key.frame_id > b.key.frame_id;
       return a.key.source_id < b.key.source_id;
     }
   };
+  static std::pair<std::string, uint64_t> Id(const FrameKey& key) {
+    return {key.source_id, key.frame_id};
+  }
 
-  std::map<std::pair<std::string, uint64_t>, int64_t> by_key_;
-  std::set<FrameSummary, NewestFirstOrder> by_time_;
+  // key -> (acquired_ns, record_bytes)
+  std::map<std::pair<std::string, uint64_t>, std::pair<int64_t, uint64_t>> by_key_;
+  std::set<IndexedFrame, NewestFirstOrder> by_time_;
+  uint64_t record_bytes_ = 0;
 };
+
+// Newest acquisition first, ties by larger frame_id then source_id
+// ascending (FrameStore::List's order).
+inline bool NewerThan(const FrameInfo& a, const FrameInfo& b) {
+  if (a.acquired_ns != b.acquired_ns) return a.acquired_ns > b.acquired_ns;
+  if (a.key.frame_id != b.key.frame_id) return a.key.frame_id > b.key.frame_id;
+  return a.key.source_id < b.key.source_id;
+}
 
 }  // namespace locus::storage::internal
 

@@ -1,14 +1,19 @@
 #include "storage/internal/record_format.h"
 
 #include <array>
+#include <bit>
+#include <cmath>
 #include <cstring>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "locus/v1/frame.pb.h"
-#include "proto/conversions.h"
+#include "core/range_pyramid.h"
 
 namespace locus::storage::internal {
 namespace {
+
+// Arrays are copied as they lie in memory: the layout is little-endian.
+static_assert(std::endian::native == std::endian::little, "the record format is little-endian");
 
 constexpr std::array<uint32_t, 256> MakeCrc32cTable() {
   std::array<uint32_t, 256> table{};
@@ -21,21 +26,126 @@ constexpr std::array<uint32_t, 256> MakeCrc32cTable() {
 }
 constexpr std::array<uint32_t, 256> kCrc32cTable = MakeCrc32cTable();
 
-void AppendU32Le(uint32_t value, std::string* out) {
-  for (int i = 0; i < 4; ++i) out->push_back(static_cast<char>((value >> (8 * i)) & 0xFF));
-}
-
-void AppendU64Le(uint64_t value, std::string* out) {
-  for (int i = 0; i < 8; ++i) out->push_back(static_cast<char>((value >> (8 * i)) & 0xFF));
-}
-
-uint64_t ReadLe(std::string_view bytes, std::size_t offset, int width) {
-  uint64_t value = 0;
-  for (int i = width - 1; i >= 0; --i) {
-    value = (value << 8) | static_cast<uint8_t>(bytes[offset + i]);
+uint32_t Crc32cTable(uint32_t crc, const char* data, std::size_t size) {
+  for (std::size_t i = 0; i < size; ++i) {
+    crc = kCrc32cTable[(crc ^ static_cast<uint8_t>(data[i])) & 0xFF] ^ (crc >> 8);
   }
-  return value;
+  return crc;
 }
+
+#if defined(__x86_64__)
+// A record is ~600 KB: the CPU's crc32 instruction checks it in tens of
+// microseconds where the table takes over a millisecond.
+__attribute__((target("sse4.2"))) uint32_t Crc32cSse42(uint32_t crc, const char* data,
+                                                      std::size_t size) {
+  uint64_t crc64 = crc;
+  for (; size >= 8; size -= 8, data += 8) {
+    uint64_t word;
+    std::memcpy(&word, data, 8);
+    crc64 = __builtin_ia32_crc32di(crc64, word);
+  }
+  uint32_t crc32 = static_cast<uint32_t>(crc64);
+  for (; size > 0; --size, ++data) crc32 = __builtin_ia32_crc32qi(crc32, static_cast<uint8_t>(*data));
+  return crc32;
+}
+#endif
+
+// Appends fixed-width little-endian fields.
+class Writer {
+ public:
+  explicit Writer(std::string* out) : out_(out) {}
+  template <typename T>
+  void Put(T value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out_->append(reinterpret_cast<const char*>(&value), sizeof(T));
+  }
+  void PutBytes(const void* data, std::size_t size) {
+    out_->append(static_cast<const char*>(data), size);
+  }
+  void PutString(const std::string& s) {
+    Put<uint32_t>(static_cast<uint32_t>(s.size()));
+    out_->append(s);
+  }
+  void PutPose(const core::Pose3& pose) {
+    // The rotation (row-major) and the translation: the last row is 0 0 0 1.
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) Put<double>(pose.matrix()(r, c));
+    }
+  }
+  void PutVector(const Eigen::Vector3d& v) {
+    for (int i = 0; i < 3; ++i) Put<double>(v[i]);
+  }
+  // Nonzero elements as set bits, LSB first.
+  void PutBits(const uint8_t* values, std::size_t count) {
+    for (std::size_t i = 0; i < count; i += 8) {
+      uint8_t byte = 0;
+      for (std::size_t b = 0; b < 8 && i + b < count; ++b) byte |= (values[i + b] != 0) << b;
+      Put<uint8_t>(byte);
+    }
+  }
+
+ private:
+  std::string* out_;
+};
+
+// Reads what Writer wrote; once a read runs past the end, every later read
+// fails too and ok() is false.
+class Reader {
+ public:
+  explicit Reader(std::string_view bytes) : bytes_(bytes) {}
+  bool ok() const { return ok_; }
+  std::size_t remaining() const { return bytes_.size() - offset_; }
+
+  template <typename T>
+  T Get() {
+    T value{};
+    GetBytes(&value, sizeof(T));
+    return value;
+  }
+  void GetBytes(void* out, std::size_t size) {
+    if (!ok_ || remaining() < size) {
+      ok_ = false;
+      return;
+    }
+    std::memcpy(out, bytes_.data() + offset_, size);
+    offset_ += size;
+  }
+  std::string GetString() {
+    const uint32_t size = Get<uint32_t>();
+    if (!ok_ || remaining() < size) {
+      ok_ = false;
+      return {};
+    }
+    std::string s(bytes_.substr(offset_, size));
+    offset_ += size;
+    return s;
+  }
+  core::Pose3 GetPose() {
+    core::Pose3 pose = core::Pose3::Identity();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) pose.matrix()(r, c) = Get<double>();
+    }
+    return pose;
+  }
+  Eigen::Vector3d GetVector() {
+    Eigen::Vector3d v;
+    for (int i = 0; i < 3; ++i) v[i] = Get<double>();
+    return v;
+  }
+  void GetBits(uint8_t set_value, uint8_t* values, std::size_t count) {
+    for (std::size_t i = 0; i < count; i += 8) {
+      const uint8_t byte = Get<uint8_t>();
+      for (std::size_t b = 0; b < 8 && i + b < count; ++b) {
+        values[i + b] = (byte >> b) & 1 ? set_value : 0;
+      }
+    }
+  }
+
+ private:
+  std::string_view bytes_;
+  std::size_t offset_ = 0;
+  bool ok_ = true;
+};
 
 std::string MakeKey(char tag, const FrameKey& key) {
   std::string out;
@@ -47,14 +157,55 @@ std::string MakeKey(char tag, const FrameKey& key) {
   return out;
 }
 
+void PutStats(const core::PreprocessStats& stats, Writer* w) {
+  for (int value : {stats.no_return, stats.known_region_defects, stats.low_reflectance,
+                    stats.beyond_ambiguity, stats.robot_legs, stats.mixed_pixels,
+                    stats.edge_pixels, stats.quads_rejected_by_spread}) {
+    w->Put<int32_t>(value);
+  }
+}
+
+core::PreprocessStats GetStats(Reader* r) {
+  core::PreprocessStats stats;
+  for (int* value : {&stats.no_return, &stats.known_region_defects, &stats.low_reflectance,
+                     &stats.beyond_ambiguity, &stats.robot_legs, &stats.mixed_pixels,
+                     &stats.edge_pixels, &stats.quads_rejected_by_spread}) {
+    *value = r->Get<int32_t>();
+  }
+  return stats;
+}
+
+// The tags of a RangeFrame rebuilt from its info (pixels left empty).
+core::RangeFrame TagsOf(const FrameInfo& info) {
+  core::RangeFrame frame;
+  frame.source_id = info.key.source_id;
+  frame.frame_id = info.key.frame_id;
+  frame.acquired_ns = info.acquired_ns;
+  frame.scanner = info.scanner;
+  frame.conversion = info.conversion;
+  frame.robot = info.robot;
+  frame.sensor_in_body = info.sensor_in_body;
+  frame.sensor_in_world = info.sensor_in_world;
+  frame.sensor_temperature_c = info.sensor_temperature_c;
+  return frame;
+}
+
+uint64_t ReadLe(std::string_view bytes, std::size_t offset, int width) {
+  uint64_t value = 0;
+  for (int i = width - 1; i >= 0; --i) {
+    value = (value << 8) | static_cast<uint8_t>(bytes[offset + i]);
+  }
+  return value;
+}
+
 }  // namespace
 
 uint32_t Crc32c(std::string_view data) {
-  uint32_t crc = 0xFFFFFFFFu;
-  for (const char c : data) {
-    crc = kCrc32cTable[(crc ^ static_cast<uint8_t>(c)) & 0xFF] ^ (crc >> 8);
-  }
-  return crc ^ 0xFFFFFFFFu;
+#if defined(__x86_64__)
+  static const bool has_sse42 = __builtin_cpu_supports("sse4.2");
+  if (has_sse42) return Crc32cSse42(0xFFFFFFFFu, data.data(), data.size()) ^ 0xFFFFFFFFu;
+#endif
+  return Crc32cTable(0xFFFFFFFFu, data.data(), data.size()) ^ 0xFFFFFFFFu;
 }
 
 std::string RecordKey(const FrameKey& key) { return MakeKey(kRecordTag, key); }
@@ -73,22 +224,122 @@ absl::StatusOr<FrameKey> ParseKey(std::string_view key, char tag) {
   return out;
 }
 
-std::string EncodeFrameRecord(const core::RangeFrame& frame) {
-  v1::Frame wire;
-  proto::FrameToProto(frame, &wire);
-  std::string payload;
-  wire.SerializeToString(&payload);
+std::string EncodeFrameInfo(const FrameInfo& info) {
+  std::string out;
+  Writer w(&out);
+  w.PutString(info.key.source_id);
+  w.Put<uint64_t>(info.key.frame_id);
+  w.Put<int64_t>(info.acquired_ns);
+  w.Put<int32_t>(info.scanner.rows);
+  w.Put<int32_t>(info.scanner.cols);
+  w.Put<double>(info.scanner.azimuth_fov_rad);
+  w.Put<double>(info.scanner.elevation_fov_rad);
+  w.Put<double>(info.conversion.offset_m);
+  w.Put<double>(info.conversion.scale_m_per_count);
+  w.Put<double>(info.conversion.ambiguity_interval_m);
+  w.Put<double>(info.conversion.range_stddev_m);
+  w.PutPose(info.robot.body_in_world);
+  for (const core::LegState& leg : info.robot.legs) {
+    w.PutVector(leg.foot_in_body_m);
+    w.Put<uint8_t>(leg.in_contact ? 1 : 0);
+  }
+  w.PutPose(info.sensor_in_body);
+  w.PutPose(info.sensor_in_world);
+  w.PutPose(info.world_in_sensor);
+  w.Put<double>(info.sensor_temperature_c);
+  w.Put<int32_t>(info.valid_pixels);
+  w.PutVector(info.points_min_world_m);
+  w.PutVector(info.points_max_world_m);
+  PutStats(info.stats, &w);
+  return out;
+}
+
+absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes) {
+  Reader r(bytes);
+  FrameInfo info;
+  info.key.source_id = r.GetString();
+  info.key.frame_id = r.Get<uint64_t>();
+  info.acquired_ns = r.Get<int64_t>();
+  info.scanner.rows = r.Get<int32_t>();
+  info.scanner.cols = r.Get<int32_t>();
+  info.scanner.azimuth_fov_rad = r.Get<double>();
+  info.scanner.elevation_fov_rad = r.Get<double>();
+  info.conversion.offset_m = r.Get<double>();
+  info.conversion.scale_m_per_count = r.Get<double>();
+  info.conversion.ambiguity_interval_m = r.Get<double>();
+  info.conversion.range_stddev_m = r.Get<double>();
+  info.robot.body_in_world = r.GetPose();
+  for (core::LegState& leg : info.robot.legs) {
+    leg.foot_in_body_m = r.GetVector();
+    leg.in_contact = r.Get<uint8_t>() != 0;
+  }
+  info.sensor_in_body = r.GetPose();
+  info.sensor_in_world = r.GetPose();
+  info.world_in_sensor = r.GetPose();
+  info.sensor_temperature_c = r.Get<double>();
+  info.valid_pixels = r.Get<int32_t>();
+  info.points_min_world_m = r.GetVector();
+  info.points_max_world_m = r.GetVector();
+  info.stats = GetStats(&r);
+  if (!r.ok() || r.remaining() != 0) {
+    return absl::DataLossError(absl::StrCat("frame info of ", bytes.size(), " bytes is malformed"));
+  }
+  return info;
+}
+
+absl::Status ValidateForStorage(const core::PreprocessedFrame& frame) {
+  if (absl::Status valid = core::ValidateRangeFrame(frame.frame); !valid.ok()) return valid;
+  const int rows = frame.frame.scanner.rows;
+  const int cols = frame.frame.scanner.cols;
+  const auto check = [](const cv::Mat& image, int want_rows, int want_cols, const char* name) {
+    if (image.rows == want_rows && image.cols == want_cols) return absl::OkStatus();
+    return absl::InvalidArgumentError(absl::StrCat(name, ": ", image.rows, " x ", image.cols,
+                                                   ", expected ", want_rows, " x ", want_cols));
+  };
+  for (absl::Status status : {check(frame.range_m, rows, cols, "range_m"),
+                              check(frame.invalid_reason, rows, cols, "invalid_reason"),
+                              check(frame.edges, rows, cols, "edges"),
+                              check(frame.quad_ok, rows - 1, cols - 1, "quad_ok")}) {
+    if (!status.ok()) return status;
+  }
+  return absl::OkStatus();
+}
+
+std::string EncodeFrameRecord(const core::PreprocessedFrame& frame) {
+  const core::RangeFrame& tags = frame.frame;
+  const std::size_t rows = static_cast<std::size_t>(tags.scanner.rows);
+  const std::size_t cols = static_cast<std::size_t>(tags.scanner.cols);
+  const std::size_t pixels = rows * cols;
+  const std::size_t quads = (rows - 1) * (cols - 1);
+  const std::string info = EncodeFrameInfo(InfoOf(frame));
+
   std::string record;
-  record.reserve(kRecordHeaderBytes + payload.size());
-  AppendU32Le(kRecordMagic, &record);
-  AppendU32Le(kRecordFormatVersion, &record);
-  AppendU32Le(Crc32c(payload), &record);
-  record.append(payload);
+  record.reserve(kRecordHeaderBytes + 4 + info.size() + pixels * 9 + pixels / 8 + quads / 8 + 2);
+  record.resize(kRecordHeaderBytes);
+  Writer w(&record);
+  w.Put<uint32_t>(static_cast<uint32_t>(info.size()));
+  w.PutBytes(info.data(), info.size());
+  w.PutBytes(tags.range_counts.data(), pixels * sizeof(uint16_t));
+  w.PutBytes(tags.reflectance.data(), pixels * sizeof(uint16_t));
+  // Mats of PreprocessFrame are continuous; a row at a time keeps any Mat right.
+  for (std::size_t r = 0; r < rows; ++r) w.PutBytes(frame.range_m[r], cols * sizeof(float));
+  for (std::size_t r = 0; r < rows; ++r) w.PutBytes(frame.invalid_reason[r], cols);
+  const cv::Mat1b edges = frame.edges.isContinuous() ? frame.edges : frame.edges.clone();
+  w.PutBits(edges.ptr<uint8_t>(), pixels);
+  const cv::Mat1b quad_ok = frame.quad_ok.isContinuous() ? frame.quad_ok : frame.quad_ok.clone();
+  w.PutBits(quad_ok.ptr<uint8_t>(), quads);
+
+  const uint32_t crc = Crc32c(std::string_view(record).substr(kRecordHeaderBytes));
+  for (int i = 0; i < 4; ++i) {
+    record[i] = static_cast<char>((kRecordMagic >> (8 * i)) & 0xFF);
+    record[4 + i] = static_cast<char>((kRecordFormatVersion >> (8 * i)) & 0xFF);
+    record[8 + i] = static_cast<char>((crc >> (8 * i)) & 0xFF);
+  }
   return record;
 }
 
-absl::StatusOr<core::RangeFrame> DecodeFrameRecord(std::string_view bytes,
-                                                   const FrameKey& expected) {
+absl::StatusOr<core::PreprocessedFrame> DecodeFrameRecord(std::string_view bytes,
+                                                          const FrameKey& expected) {
   const std::string where = absl::StrCat("record ", KeyForMessage(expected));
   if (bytes.size() < kRecordHeaderBytes) {
     return absl::DataLossError(
@@ -107,40 +358,83 @@ absl::StatusOr<core::RangeFrame> DecodeFrameRecord(std::string_view bytes,
   if (Crc32c(payload) != crc) {
     return absl::DataLossError(absl::StrCat(where, ": checksum mismatch"));
   }
-  v1::Frame wire;
-  if (!wire.ParseFromArray(payload.data(), static_cast<int>(payload.size()))) {
-    return absl::DataLossError(absl::StrCat(where, ": payload is not a locus.v1.Frame"));
+  Reader r(payload);
+  const uint32_t info_bytes = r.Get<uint32_t>();
+  if (!r.ok() || r.remaining() < info_bytes) {
+    return absl::DataLossError(absl::StrCat(where, ": truncated frame info"));
   }
-  absl::StatusOr<core::RangeFrame> frame = proto::FrameFromProto(wire);
-  if (!frame.ok()) {
-    return absl::DataLossError(
-        absl::StrCat(where, ": stored frame is invalid: ", frame.status().message()));
+  absl::StatusOr<FrameInfo> info = DecodeFrameInfo(payload.substr(4, info_bytes));
+  if (!info.ok()) return absl::DataLossError(absl::StrCat(where, ": ", info.status().message()));
+  if (info->key != expected) {
+    return absl::DataLossError(absl::StrCat(where, ": holds frame ", KeyForMessage(info->key)));
   }
-  if (frame->source_id != expected.source_id || frame->frame_id != expected.frame_id) {
-    return absl::DataLossError(
-        absl::StrCat(where, ": holds frame ", KeyForMessage({frame->source_id, frame->frame_id})));
+  Reader pixels_reader(payload.substr(4 + info_bytes));
+
+  core::PreprocessedFrame frame;
+  frame.frame = TagsOf(*info);
+  core::RangeFrame& tags = frame.frame;
+  if (absl::Status valid = tags.scanner.Validate(); !valid.ok()) {
+    return absl::DataLossError(absl::StrCat(where, ": stored scanner is invalid: ", valid.message()));
   }
+  const int rows = tags.scanner.rows;
+  const int cols = tags.scanner.cols;
+  const std::size_t pixels = static_cast<std::size_t>(rows) * cols;
+  const std::size_t quads = static_cast<std::size_t>(rows - 1) * (cols - 1);
+  tags.range_counts.resize(pixels);
+  tags.reflectance.resize(pixels);
+  pixels_reader.GetBytes(tags.range_counts.data(), pixels * sizeof(uint16_t));
+  pixels_reader.GetBytes(tags.reflectance.data(), pixels * sizeof(uint16_t));
+  frame.range_m.create(rows, cols);
+  pixels_reader.GetBytes(frame.range_m.ptr<float>(), pixels * sizeof(float));
+  frame.invalid_reason.create(rows, cols);
+  pixels_reader.GetBytes(frame.invalid_reason.ptr<uint8_t>(), pixels);
+  frame.edges.create(rows, cols);
+  pixels_reader.GetBits(255, frame.edges.ptr<uint8_t>(), pixels);
+  frame.quad_ok.create(rows - 1, cols - 1);
+  pixels_reader.GetBits(1, frame.quad_ok.ptr<uint8_t>(), quads);
+  if (!pixels_reader.ok() || pixels_reader.remaining() != 0) {
+    return absl::DataLossError(absl::StrCat(where, ": pixel data of the wrong size for ", rows,
+                                            " x ", cols));
+  }
+  if (absl::Status valid = core::ValidateRangeFrame(tags); !valid.ok()) {
+    return absl::DataLossError(absl::StrCat(where, ": stored frame is invalid: ", valid.message()));
+  }
+  frame.world_in_sensor = info->world_in_sensor;
+  frame.valid_pixels = info->valid_pixels;
+  frame.points_min_world_m = info->points_min_world_m;
+  frame.points_max_world_m = info->points_max_world_m;
+  frame.stats = info->stats;
+  frame.range_pyramid = core::RangePyramid(frame.range_m, frame.quad_ok);
   return frame;
 }
 
-std::string EncodeIndexValue(int64_t acquired_ns) {
-  std::string out;
-  out.reserve(kIndexValueBytes);
-  AppendU32Le(kIndexFormatVersion, &out);
-  AppendU64Le(static_cast<uint64_t>(acquired_ns), &out);
+std::string EncodeIndexValue(const FrameInfo& info, uint64_t record_bytes) {
+  std::string out(8, '\0');
+  Writer w(&out);
+  w.Put<uint64_t>(record_bytes);
+  const std::string encoded = EncodeFrameInfo(info);
+  w.PutBytes(encoded.data(), encoded.size());
+  const uint32_t crc = Crc32c(std::string_view(out).substr(8));
+  std::memcpy(out.data(), &kIndexFormatVersion, 4);
+  std::memcpy(out.data() + 4, &crc, 4);
   return out;
 }
 
-absl::StatusOr<int64_t> DecodeIndexValue(std::string_view bytes) {
-  if (bytes.size() != kIndexValueBytes) {
-    return absl::DataLossError(
-        absl::StrCat("index entry of ", bytes.size(), " bytes, expected ", kIndexValueBytes));
+absl::StatusOr<FrameInfo> DecodeIndexValue(std::string_view bytes) {
+  if (bytes.size() < 16) {
+    return absl::DataLossError(absl::StrCat("index entry of ", bytes.size(), " bytes is too short"));
   }
   const uint32_t version = static_cast<uint32_t>(ReadLe(bytes, 0, 4));
   if (version != kIndexFormatVersion) {
     return absl::DataLossError(absl::StrCat("index entry of unknown version ", version));
   }
-  return static_cast<int64_t>(ReadLe(bytes, 4, 8));
+  if (Crc32c(bytes.substr(8)) != static_cast<uint32_t>(ReadLe(bytes, 4, 4))) {
+    return absl::DataLossError("index entry checksum mismatch");
+  }
+  absl::StatusOr<FrameInfo> info = DecodeFrameInfo(bytes.substr(16));
+  if (!info.ok()) return info.status();
+  info->stored_bytes = ReadLe(bytes, 8, 8);
+  return info;
 }
 
 std::string KeyForMessage(const FrameKey& key) {

@@ -1,42 +1,48 @@
 #ifndef LOCUS_STORAGE_INTERNAL_RECORD_FORMAT_H_
 #define LOCUS_STORAGE_INTERNAL_RECORD_FORMAT_H_
 
-// The on-disk layout of the RocksDB frame store (see storage/README.md).
+// The on-disk layout of a stored preprocessed frame (see storage/README.md).
 //
-// Keys (one RocksDB key space, two tags):
+// Keys (each bucket column family of the RocksDB store holds both kinds):
 //   record: 'r' source_id '\0' frame_id (8 bytes, big-endian)
 //   index:  'i' source_id '\0' frame_id (8 bytes, big-endian)
 // Big-endian frame ids make one source's keys sort by frame id. The key is
 // parsed from its end (the last 9 bytes), so source_id may hold any byte.
 //
 // Record value: a 12-byte header, then the payload.
-//   [magic "LCF1" u32][format version u32][crc32c of payload u32]  (little-endian)
-//   payload: a serialized locus.v1.Frame
-// Index value: [format version u32][acquired_ns i64] (little-endian), so that
-// opening the store loads the index without reading any frame.
+//   [magic "LCF1" u32][format version u32][crc32c of payload u32]
+//   payload: [info bytes u32][info][pixels]
+//   info:    the FrameInfo fields (EncodeFrameInfo), pixels aside
+//   pixels:  range_counts u16[n], reflectance u16[n], range_m f32[n],
+//            invalid_reason u8[n], edges bit[n], quad_ok bit[(rows-1)(cols-1)]
+//            (n = rows * cols, row-major; bits packed LSB first, padded)
+// Index value: [format version u32][crc32c of the rest u32]
+//              [record bytes u64][info], so that opening the store loads every
+//              frame's metadata without reading any pixel.
+// Every integer and float is little-endian.
 
 #include <cstdint>
 #include <string>
 #include <string_view>
 
 #include "absl/status/statusor.h"
-#include "core/range_frame.h"
-#include "storage/frame_store.h"
+#include "core/preprocessed_frame.h"
+#include "storage/frame_info.h"
 
 namespace locus::storage::internal {
 
 // "LCF1" read as a little-endian u32.
 inline constexpr uint32_t kRecordMagic = 0x3146434C;
-inline constexpr uint32_t kRecordFormatVersion = 1;
+// 1: a serialized locus.v1.Frame (raw counts); 2: the preprocessed frame.
+inline constexpr uint32_t kRecordFormatVersion = 2;
 inline constexpr std::size_t kRecordHeaderBytes = 12;
-inline constexpr uint32_t kIndexFormatVersion = 1;
-inline constexpr std::size_t kIndexValueBytes = 12;
+inline constexpr uint32_t kIndexFormatVersion = 2;
 
 inline constexpr char kRecordTag = 'r';
 inline constexpr char kIndexTag = 'i';
 
 // CRC-32C (Castagnoli), as in iSCSI and RocksDB; crc32c("123456789") is
-// 0xE3069283.
+// 0xE3069283. Uses the SSE4.2 instruction when the CPU has it.
 uint32_t Crc32c(std::string_view data);
 
 std::string RecordKey(const FrameKey& key);
@@ -45,17 +51,30 @@ std::string IndexKey(const FrameKey& key);
 // the bytes are not such a key.
 absl::StatusOr<FrameKey> ParseKey(std::string_view key, char tag);
 
-// Serializes a frame (header + locus.v1.Frame).
-std::string EncodeFrameRecord(const core::RangeFrame& frame);
-// Decodes a record stored under `expected`. DATA_LOSS (naming the key) for a
-// short record, a wrong magic, an unknown version, a checksum mismatch, an
-// unparsable or invalid payload, or a payload whose key differs.
-absl::StatusOr<core::RangeFrame> DecodeFrameRecord(std::string_view bytes,
-                                                   const FrameKey& expected);
+// OK when `frame` can be stored: its tags pass core::ValidateRangeFrame
+// (INVALID_ARGUMENT naming the field) and its images have the scanner's size
+// (INVALID_ARGUMENT naming the image).
+absl::Status ValidateForStorage(const core::PreprocessedFrame& frame);
 
-std::string EncodeIndexValue(int64_t acquired_ns);
-// DATA_LOSS for a value of the wrong size or version.
-absl::StatusOr<int64_t> DecodeIndexValue(std::string_view bytes);
+// Serializes a preprocessed frame (header + payload). The frame must be
+// consistent (as PreprocessFrame makes it): mats of the image's size.
+std::string EncodeFrameRecord(const core::PreprocessedFrame& frame);
+// Decodes a record stored under `expected`, rebuilding the range pyramid.
+// DATA_LOSS (naming the key) for a short record, a wrong magic, an unknown
+// version, a checksum mismatch, a malformed or invalid payload, or a payload
+// whose key differs.
+absl::StatusOr<core::PreprocessedFrame> DecodeFrameRecord(std::string_view bytes,
+                                                          const FrameKey& expected);
+
+// The index entry of a frame whose record is `record_bytes` long.
+std::string EncodeIndexValue(const FrameInfo& info, uint64_t record_bytes);
+// The info of an index entry, stored_bytes set. DATA_LOSS for a value of the
+// wrong size, version or checksum.
+absl::StatusOr<FrameInfo> DecodeIndexValue(std::string_view bytes);
+
+// The metadata part of a record (and of an index entry).
+std::string EncodeFrameInfo(const FrameInfo& info);
+absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes);
 
 // "source_id/frame_id", for messages.
 std::string KeyForMessage(const FrameKey& key);

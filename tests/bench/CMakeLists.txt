@@ -12,3 +12,12 @@ target_include_directories(locus_preprocess_bench PRIVATE ${PROJECT_SOURCE_DIR})
 add_executable(locus_sim_frame_bench sim_frame_bench.cc)
 target_link_libraries(locus_sim_frame_bench PRIVATE locus_sim benchmark::benchmark)
 target_include_directories(locus_sim_frame_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+# Ingest through gRPC into a locus-server child process with a RocksDB store:
+# server RSS as frames accumulate (32 MB cache), and frames/s with synced writes.
+add_executable(locus_ingest_bench ingest_bench.cc ${PROJECT_SOURCE_DIR}/tests/integration/child_process.cc)
+target_link_libraries(locus_ingest_bench PRIVATE
+  locus_client locus_sim locus_core absl::time absl::strings)
+target_include_directories(locus_ingest_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(locus_ingest_bench PRIVATE LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
+add_dependencies(locus_ingest_bench locus-server)

@@ -34,6 +34,12 @@ locus_add_test(server_image_queue_test
 locus_add_test(server_frame_listeners_test
   SOURCES frame_listeners_test.cc
   LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_frame_cache_test
+  SOURCES frame_cache_test.cc
+  LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_preprocess_config_test
+  SOURCES preprocess_config_test.cc
+  LIBS locus_server_lib)
 locus_add_test(server_terrain_map_service_test
   SOURCES terrain_map_service_test.cc
   LIBS locus_server_lib locus_server_test_util)

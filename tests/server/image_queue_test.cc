@@ -1,5 +1,6 @@
 #include "server/image_queue.h"
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <utility>
@@ -33,13 +34,17 @@ MATCHER_P(HoldsValue, expected, "is OK and holds " + ::testing::PrintToString(ex
 class SharedStore final : public storage::FrameStore {
  public:
   explicit SharedStore(std::shared_ptr<storage::FrameStore> inner) : inner_(std::move(inner)) {}
-  absl::StatusOr<bool> Put(const core::RangeFrame& frame) override { return inner_->Put(frame); }
-  absl::StatusOr<core::RangeFrame> Get(const storage::FrameKey& key) const override {
+  absl::StatusOr<storage::PutResult> Put(const core::PreprocessedFrame& frame) override {
+    return inner_->Put(frame);
+  }
+  absl::StatusOr<core::PreprocessedFrame> Get(const storage::FrameKey& key) const override {
+    ++gets;
     return inner_->Get(key);
   }
-  absl::StatusOr<std::vector<storage::FrameSummary>> List() const override {
-    return inner_->List();
-  }
+  absl::StatusOr<std::vector<storage::FrameInfo>> List() const override { return inner_->List(); }
+  storage::StoreUsage Usage() const override { return inner_->Usage(); }
+
+  mutable std::atomic<int> gets{0};
 
  private:
   std::shared_ptr<storage::FrameStore> inner_;
@@ -138,10 +143,17 @@ TEST(ImageQueueTest, CreateLoadsEveryStoredFrame) {
     ASSERT_THAT((*queue)->Ingest(Frame("b", 2, 300)), IsOk());
     ASSERT_THAT((*queue)->Ingest(Frame("a", 3, 200)), IsOk());
   }
-  auto reopened = ImageQueue::Create(std::make_unique<SharedStore>(store));
+  auto reopened_store_owned = std::make_unique<SharedStore>(store);
+  SharedStore* reopened_store = reopened_store_owned.get();
+  auto reopened = ImageQueue::Create(std::move(reopened_store_owned));
   ASSERT_THAT(reopened, IsOk());
+  // Nothing was read back (no re-preprocessing): only metadata was listed.
+  EXPECT_EQ(reopened_store->gets, 0);
+  EXPECT_EQ((*reopened)->Infos().size(), 3u);
   EXPECT_THAT(FrameIds((*reopened)->Snapshot("", 0)), ElementsAre(2, 3, 1));
-  EXPECT_EQ((*reopened)->skipped_at_startup(), 0);
+  EXPECT_EQ(reopened_store->gets, 3);  // read on first use...
+  EXPECT_THAT(FrameIds((*reopened)->Snapshot("", 0)), ElementsAre(2, 3, 1));
+  EXPECT_EQ(reopened_store->gets, 3);  // ...then cached
   EXPECT_EQ((*reopened)->counters().frames_stored, 0u);
   // A frame loaded at start-up is a duplicate when re-sent.
   EXPECT_THAT((*reopened)->Ingest(Frame("a", 1, 100)), HoldsValue(false));
@@ -182,6 +194,68 @@ TEST(ImageQueueTest, LoadReturnsTheStoredFrameOrNotFound) {
   EXPECT_EQ((*frame)->frame.frame_id, 1u);
   EXPECT_EQ((*frame)->range_m.rows, 64);
   EXPECT_THAT(queue->Load({"a", 2}), StatusIs(absl::StatusCode::kNotFound, HasSubstr("a/2")));
+}
+
+TEST(ImageQueueTest, CacheStaysWithinItsBudgetAndMissesReadTheStore) {
+  const std::size_t frame_bytes =
+      DecodedFrameBytes(core::PreprocessFrame(Frame("a", 1, 100)).value());
+  auto store = std::make_unique<SharedStore>(
+      std::shared_ptr<storage::FrameStore>(storage::OpenFrameStore("memory").value()));
+  SharedStore* counting = store.get();
+  auto queue = ImageQueue::Create(std::move(store), {}, 2 * frame_bytes + frame_bytes / 2);
+  ASSERT_THAT(queue, IsOk());
+  for (uint64_t id = 1; id <= 5; ++id) {
+    ASSERT_THAT((*queue)->Ingest(Frame("a", id, static_cast<int64_t>(id) * 100)), IsOk());
+    EXPECT_LE((*queue)->cache_usage().bytes, (*queue)->cache_usage().budget_bytes);
+  }
+  EXPECT_EQ((*queue)->cache_usage().frames, 2u);  // the two newest
+  EXPECT_EQ(counting->gets, 0);
+  EXPECT_THAT((*queue)->Load({"a", 5}), IsOk());
+  EXPECT_EQ(counting->gets, 0);
+  // A miss reads the store; the frame is then cached, the least recently
+  // used evicted.
+  const auto oldest = (*queue)->Load({"a", 1});
+  ASSERT_THAT(oldest, IsOk());
+  EXPECT_EQ((*oldest)->frame.frame_id, 1u);
+  EXPECT_EQ(counting->gets, 1);
+  EXPECT_THAT((*queue)->Load({"a", 1}), IsOk());
+  EXPECT_EQ(counting->gets, 1);
+  EXPECT_THAT((*queue)->Load({"a", 4}), IsOk());  // evicted by frame 1
+  EXPECT_EQ(counting->gets, 2);
+  EXPECT_EQ((*queue)->cache_usage().frames, 2u);
+  // Every frame is still served.
+  EXPECT_THAT(FrameIds((*queue)->Snapshot("", 0)), ElementsAre(5, 4, 3, 2, 1));
+  EXPECT_LE((*queue)->cache_usage().bytes, (*queue)->cache_usage().budget_bytes);
+}
+
+TEST(ImageQueueTest, FramesInUseOutliveTheirEvictionFromTheCache) {
+  auto queue = ImageQueue::Create(storage::OpenFrameStore("memory").value(), {}, /*cache_bytes=*/0);
+  ASSERT_THAT(queue, IsOk());
+  ASSERT_THAT((*queue)->Ingest(Frame("a", 1, 100)), IsOk());
+  EXPECT_EQ((*queue)->cache_usage().frames, 0u);
+  const auto snapshot = (*queue)->Snapshot("", 0);
+  ASSERT_EQ(snapshot.size(), 1u);
+  for (uint64_t id = 2; id <= 4; ++id) {
+    ASSERT_THAT((*queue)->Ingest(Frame("a", id, static_cast<int64_t>(id) * 100)), IsOk());
+  }
+  EXPECT_EQ(snapshot[0]->frame.frame_id, 1u);
+  EXPECT_EQ(snapshot[0]->range_m.rows, 64);
+  EXPECT_GT(snapshot[0]->valid_pixels, 0);
+}
+
+TEST(ImageQueueTest, FramesTheStoreReclaimsAreDropped) {
+  auto queue = ImageQueue::Create(
+      storage::OpenFrameStore("memory", {storage::RetentionPolicy{.max_frames = 3}}).value());
+  ASSERT_THAT(queue, IsOk());
+  for (uint64_t id = 1; id <= 6; ++id) {
+    ASSERT_THAT((*queue)->Ingest(Frame("a", id, static_cast<int64_t>(id) * 100)), IsOk());
+  }
+  EXPECT_EQ((*queue)->size(), 3u);
+  EXPECT_THAT(FrameIds((*queue)->Snapshot("", 0)), ElementsAre(6, 5, 4));
+  EXPECT_EQ((*queue)->Infos().back().key.frame_id, 4u);
+  EXPECT_THAT((*queue)->Load({"a", 3}), StatusIs(absl::StatusCode::kNotFound));
+  EXPECT_LE((*queue)->cache_usage().frames, 3u);
+  EXPECT_EQ((*queue)->counters().frames_stored, 6u);
 }
 
 TEST(ImageQueueTest, CountsMapsAndTheirKnownAndOccludedCells) {

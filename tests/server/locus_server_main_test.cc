@@ -186,6 +186,14 @@ TEST(LocusServerMainTest, BadFlagValuesExitWithCode2AndNameTheFlag) {
       {{"--listen=nonsense", "--store=memory"}, "--listen"},
       {{"--store"}, "--store"},
       {{"positional", "--store=memory"}, "positional"},
+      {{"--cache_mb=-1", "--store=memory"}, "--cache_mb"},
+      {{"--cache_mb=lots", "--store=memory"}, "--cache_mb"},
+      {{"--retain_mb=-5", "--store=memory"}, "--retain_mb"},
+      {{"--retain_frames=-3", "--store=memory"}, "--retain_frames"},
+      {{"--retain_hours=-1", "--store=memory"}, "--retain_hours"},
+      {{"--retain_hours=nan", "--store=memory"}, "--retain_hours"},
+      {{"--range_correction_file=/no/such/table", "--store=memory"}, "--range_correction_file"},
+      {{"--leg_geometry=/no/such/legs", "--store=memory"}, "--leg_geometry"},
   };
   for (const auto& [args, expected] : cases) {
     ServerProcess server(args);
@@ -194,11 +202,59 @@ TEST(LocusServerMainTest, BadFlagValuesExitWithCode2AndNameTheFlag) {
   }
 }
 
+TEST(LocusServerMainTest, MalformedConfigFilesExitWithCode2NamingFlagFileAndLine) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("config_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const fs::path legs = dir / "legs.txt";
+  std::ofstream(legs) << "LOCUS-LEG-GEOMETRY 1\nradius_m 0.08\nhip 9 0 0 0\n";
+  const fs::path table = dir / "coating.bin";
+  std::ofstream(table) << "LOCUS-RANGE-CORRECTION 1\nrows 2 cols 2\nshort";
+  {
+    ServerProcess server({"--store=memory", "--leg_geometry=" + legs.string()});
+    EXPECT_EQ(server.Wait(), 2);
+    EXPECT_THAT(server.Stderr(), HasSubstr("--leg_geometry: " + legs.string() + ":3: hip"));
+  }
+  {
+    ServerProcess server({"--store=memory", "--range_correction_file=" + table.string()});
+    EXPECT_EQ(server.Wait(), 2);
+    EXPECT_THAT(server.Stderr(), HasSubstr("--range_correction_file"));
+    EXPECT_THAT(server.Stderr(), HasSubstr(table.string()));
+  }
+  fs::remove_all(dir);
+}
+
+TEST(LocusServerMainTest, StorageAndPreprocessingFlagsAreAccepted) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("flags_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const fs::path legs = dir / "legs.txt";
+  std::ofstream(legs) << "# the test hexapod\nLOCUS-LEG-GEOMETRY 1\nradius_m 0.08\n"
+                         "hip 0 1 0.5 0\nhip 1 1 -0.5 0\nhip 2 0 0.5 0\nhip 3 0 -0.5 0\n"
+                         "hip 4 -1 0.5 0\nhip 5 -1 -0.5 0\n";
+  const fs::path port_file = dir / "port";
+  ServerProcess server({"--listen=127.0.0.1:0", "--store=rocksdb:" + (dir / "store").string(),
+                        "--port_file=" + port_file.string(), "--cache_mb=32", "--retain_mb=100",
+                        "--retain_frames=1000", "--retain_hours=1.5",
+                        "--leg_geometry=" + legs.string()});
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!fs::exists(port_file) && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(fs::exists(port_file)) << server.Stderr();
+  EXPECT_THAT(server.Stderr(), HasSubstr("cache 32 MiB"));
+  server.Signal(SIGTERM);
+  EXPECT_EQ(server.Wait(), 0) << server.Stderr();
+  fs::remove_all(dir);
+}
+
 TEST(LocusServerMainTest, HelpListsTheFlags) {
   ServerProcess server({"--help"});
   EXPECT_EQ(server.Wait(), 0);
   EXPECT_THAT(server.Stdout(), HasSubstr("--listen"));
   EXPECT_THAT(server.Stdout(), HasSubstr("--port_file"));
+  for (const char* flag : {"--cache_mb", "--retain_mb", "--retain_frames", "--retain_hours",
+                           "--range_correction_file", "--leg_geometry"}) {
+    EXPECT_THAT(server.Stdout(), HasSubstr(flag));
+  }
 }
 
 }  // namespace

@@ -511,15 +511,16 @@ TEST_F(TerrainMapServiceTest, BodyCurrentMapIsInTheNewestFramesBodyPose) {
 TEST_F(TerrainMapServiceTest, StoreFailureIsAckedWithItsStatusAndNothingIsStored) {
   class FailingStore final : public storage::FrameStore {
    public:
-    absl::StatusOr<bool> Put(const core::RangeFrame&) override {
+    absl::StatusOr<storage::PutResult> Put(const core::PreprocessedFrame&) override {
       return absl::UnavailableError("disk: on fire");
     }
-    absl::StatusOr<core::RangeFrame> Get(const storage::FrameKey&) const override {
+    absl::StatusOr<core::PreprocessedFrame> Get(const storage::FrameKey&) const override {
       return absl::NotFoundError("frame");
     }
-    absl::StatusOr<std::vector<storage::FrameSummary>> List() const override {
-      return std::vector<storage::FrameSummary>{};
+    absl::StatusOr<std::vector<storage::FrameInfo>> List() const override {
+      return std::vector<storage::FrameInfo>{};
     }
+    storage::StoreUsage Usage() const override { return {}; }
   };
   absl::StatusOr<std::unique_ptr<LocusServer>> server =
       LocusServer::Start(TestOptions(), std::make_unique<FailingStore>());
@@ -537,16 +538,17 @@ class GatedStore final : public storage::FrameStore {
  public:
   explicit GatedStore(absl::Notification* release)
       : release_(release), inner_(storage::OpenFrameStore("memory").value()) {}
-  absl::StatusOr<bool> Put(const core::RangeFrame& frame) override {
+  absl::StatusOr<storage::PutResult> Put(const core::PreprocessedFrame& frame) override {
     release_->WaitForNotification();
     return inner_->Put(frame);
   }
-  absl::StatusOr<core::RangeFrame> Get(const storage::FrameKey& key) const override {
+  absl::StatusOr<core::PreprocessedFrame> Get(const storage::FrameKey& key) const override {
     return inner_->Get(key);
   }
-  absl::StatusOr<std::vector<storage::FrameSummary>> List() const override {
+  absl::StatusOr<std::vector<storage::FrameInfo>> List() const override {
     return inner_->List();
   }
+  storage::StoreUsage Usage() const override { return inner_->Usage(); }
 
  private:
   absl::Notification* release_;

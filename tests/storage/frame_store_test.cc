@@ -9,14 +9,16 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/proto/test_frames.h"
+#include "tests/storage/stored_frames.h"
 #include "tests/storage/temp_dir.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus::storage {
 namespace {
 
+using ::locus::testing::ExpectSameFrame;
 using ::locus::testing::IsOk;
-using ::locus::testing::MakeTestFrame;
+using ::locus::testing::MakeStoredFrame;
 using ::locus::testing::StatusIs;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
@@ -26,32 +28,18 @@ MATCHER_P3(SummaryIs, source_id, frame_id, acquired_ns, "") {
          arg.acquired_ns == acquired_ns;
 }
 
-void ExpectSameFrame(const core::RangeFrame& a, const core::RangeFrame& b) {
-  EXPECT_EQ(a.source_id, b.source_id);
-  EXPECT_EQ(a.frame_id, b.frame_id);
-  EXPECT_EQ(a.acquired_ns, b.acquired_ns);
-  EXPECT_EQ(a.scanner.rows, b.scanner.rows);
-  EXPECT_EQ(a.scanner.cols, b.scanner.cols);
-  EXPECT_EQ(a.scanner.azimuth_fov_rad, b.scanner.azimuth_fov_rad);
-  EXPECT_EQ(a.conversion.scale_m_per_count, b.conversion.scale_m_per_count);
-  EXPECT_EQ(a.range_counts, b.range_counts);
-  EXPECT_EQ(a.reflectance, b.reflectance);
-  EXPECT_TRUE(a.sensor_in_world.matrix().isApprox(b.sensor_in_world.matrix(), 1e-12));
-  EXPECT_TRUE(a.sensor_in_body.matrix().isApprox(b.sensor_in_body.matrix(), 1e-12));
-  EXPECT_TRUE(a.robot.body_in_world.matrix().isApprox(b.robot.body_in_world.matrix(), 1e-12));
-  for (int leg = 0; leg < core::kLegCount; ++leg) {
-    EXPECT_EQ(a.robot.legs[leg].foot_in_body_m, b.robot.legs[leg].foot_in_body_m);
-    EXPECT_EQ(a.robot.legs[leg].in_contact, b.robot.legs[leg].in_contact);
-  }
-  EXPECT_EQ(a.sensor_temperature_c, b.sensor_temperature_c);
-}
-
 // Each back end, opened through the --store flag syntax.
 class FrameStoreTest : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
     spec_ = GetParam() == "memory" ? "memory" : "rocksdb:" + dir_.path() + "/db";
-    absl::StatusOr<std::unique_ptr<FrameStore>> store = OpenFrameStore(spec_);
+    Reopen({});
+  }
+
+  // A fresh store (rocksdb: the same directory) with a retention policy.
+  void Reopen(const RetentionPolicy& retention) {
+    store_.reset();
+    absl::StatusOr<std::unique_ptr<FrameStore>> store = OpenFrameStore(spec_, {retention});
     ASSERT_THAT(store, IsOk());
     store_ = *std::move(store);
   }
@@ -62,52 +50,58 @@ class FrameStoreTest : public ::testing::TestWithParam<std::string> {
 };
 
 TEST_P(FrameStoreTest, PutThenGetReturnsTheFrame) {
-  const core::RangeFrame frame = MakeTestFrame("scanner-a", 7, 1000);
+  const core::PreprocessedFrame frame = MakeStoredFrame("scanner-a", 7, 1000);
   ASSERT_THAT(store_->Put(frame), IsOk());
-  const absl::StatusOr<core::RangeFrame> got = store_->Get({"scanner-a", 7});
+  const absl::StatusOr<core::PreprocessedFrame> got = store_->Get({"scanner-a", 7});
   ASSERT_THAT(got, IsOk());
   ExpectSameFrame(*got, frame);
 }
 
 TEST_P(FrameStoreTest, PutOfANewKeyReturnsTrue) {
-  EXPECT_EQ(store_->Put(MakeTestFrame("scanner-a", 1, 10)).value_or(false), true);
+  const absl::StatusOr<PutResult> put = store_->Put(MakeStoredFrame("scanner-a", 1, 10));
+  ASSERT_THAT(put, IsOk());
+  EXPECT_TRUE(put->newly_stored);
+  EXPECT_TRUE(put->evicted.empty());
 }
 
 TEST_P(FrameStoreTest, DuplicatePutIsHarmlessAndReturnsFalse) {
-  const core::RangeFrame first = MakeTestFrame("scanner-a", 7, 1000, 24, 40, /*seed=*/1);
-  ASSERT_EQ(store_->Put(first).value_or(false), true);
+  const core::PreprocessedFrame first = MakeStoredFrame("scanner-a", 7, 1000, 24, 40, /*seed=*/1);
+  ASSERT_TRUE(store_->Put(first).value().newly_stored);
   // Same key, different content: refused as a duplicate, the stored frame stays.
-  const core::RangeFrame second = MakeTestFrame("scanner-a", 7, 2000, 24, 40, /*seed=*/2);
-  const absl::StatusOr<bool> again = store_->Put(second);
+  const core::PreprocessedFrame second = MakeStoredFrame("scanner-a", 7, 2000, 24, 40, /*seed=*/2);
+  const absl::StatusOr<PutResult> again = store_->Put(second);
   ASSERT_THAT(again, IsOk());
-  EXPECT_FALSE(*again);
-  const absl::StatusOr<core::RangeFrame> got = store_->Get({"scanner-a", 7});
+  EXPECT_FALSE(again->newly_stored);
+  const absl::StatusOr<core::PreprocessedFrame> got = store_->Get({"scanner-a", 7});
   ASSERT_THAT(got, IsOk());
   ExpectSameFrame(*got, first);
   EXPECT_THAT(store_->List().value(), ElementsAre(SummaryIs("scanner-a", 7u, 1000)));
 }
 
 TEST_P(FrameStoreTest, GetOfAnUnknownKeyIsNotFound) {
-  ASSERT_THAT(store_->Put(MakeTestFrame("scanner-a", 7, 1000)), IsOk());
+  ASSERT_THAT(store_->Put(MakeStoredFrame("scanner-a", 7, 1000)), IsOk());
   EXPECT_THAT(store_->Get({"scanner-a", 8}), StatusIs(absl::StatusCode::kNotFound));
   EXPECT_THAT(store_->Get({"scanner-b", 7}), StatusIs(absl::StatusCode::kNotFound));
 }
 
 TEST_P(FrameStoreTest, InvalidFrameIsRefusedAndNotStored) {
-  core::RangeFrame frame = MakeTestFrame("scanner-a", 7, 1000);
-  frame.range_counts.pop_back();
+  core::PreprocessedFrame frame = MakeStoredFrame("scanner-a", 7, 1000);
+  frame.frame.range_counts.pop_back();
   EXPECT_THAT(store_->Put(frame),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("range_counts")));
+  frame = MakeStoredFrame("scanner-a", 7, 1000);
+  frame.quad_ok = cv::Mat1b::zeros(3, 3);
+  EXPECT_THAT(store_->Put(frame), StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("quad_ok")));
   EXPECT_THAT(store_->Get({"scanner-a", 7}), StatusIs(absl::StatusCode::kNotFound));
   EXPECT_TRUE(store_->List().value().empty());
 }
 
 TEST_P(FrameStoreTest, ListIsNewestFirstWithTiesByLargerFrameId) {
-  ASSERT_THAT(store_->Put(MakeTestFrame("a", 1, 300)), IsOk());
-  ASSERT_THAT(store_->Put(MakeTestFrame("a", 2, 100)), IsOk());
-  ASSERT_THAT(store_->Put(MakeTestFrame("b", 5, 200)), IsOk());
-  ASSERT_THAT(store_->Put(MakeTestFrame("b", 9, 200)), IsOk());
-  ASSERT_THAT(store_->Put(MakeTestFrame("a", 3, -50)), IsOk());
+  ASSERT_THAT(store_->Put(MakeStoredFrame("a", 1, 300)), IsOk());
+  ASSERT_THAT(store_->Put(MakeStoredFrame("a", 2, 100)), IsOk());
+  ASSERT_THAT(store_->Put(MakeStoredFrame("b", 5, 200)), IsOk());
+  ASSERT_THAT(store_->Put(MakeStoredFrame("b", 9, 200)), IsOk());
+  ASSERT_THAT(store_->Put(MakeStoredFrame("a", 3, -50)), IsOk());
   EXPECT_THAT(store_->List().value(),
               ElementsAre(SummaryIs("a", 1u, 300), SummaryIs("b", 9u, 200), SummaryIs("b", 5u, 200),
                           SummaryIs("a", 2u, 100), SummaryIs("a", 3u, -50)));
@@ -118,14 +112,15 @@ TEST_P(FrameStoreTest, FrameIdsAndSourcesDoNotCollide) {
   const std::vector<std::pair<std::string, uint64_t>> keys = {
       {"a", 1}, {"ab", 1}, {"a", 256}, {"a", ~uint64_t{0}}, {"b", 0}};
   for (std::size_t i = 0; i < keys.size(); ++i) {
-    ASSERT_THAT(store_->Put(MakeTestFrame(keys[i].first, keys[i].second, static_cast<int64_t>(i), 4,
+    ASSERT_THAT(store_->Put(MakeStoredFrame(keys[i].first, keys[i].second, static_cast<int64_t>(i), 4,
                                           4, /*seed=*/i)),
                 IsOk());
   }
   for (std::size_t i = 0; i < keys.size(); ++i) {
-    const absl::StatusOr<core::RangeFrame> got = store_->Get({keys[i].first, keys[i].second});
+    const absl::StatusOr<core::PreprocessedFrame> got =
+        store_->Get({keys[i].first, keys[i].second});
     ASSERT_THAT(got, IsOk());
-    ExpectSameFrame(*got, MakeTestFrame(keys[i].first, keys[i].second, static_cast<int64_t>(i), 4,
+    ExpectSameFrame(*got, MakeStoredFrame(keys[i].first, keys[i].second, static_cast<int64_t>(i), 4,
                                         4, /*seed=*/i));
   }
   EXPECT_EQ(store_->List().value().size(), keys.size());
@@ -143,11 +138,11 @@ TEST_P(FrameStoreTest, ConcurrentPutsFromSeveralThreadsAllLand) {
         // Every thread also re-sends its neighbour's frames: duplicates race.
         for (const int owner : {t, (t + 1) % kThreads}) {
           const uint64_t id = static_cast<uint64_t>(owner * kFramesPerThread + i);
-          const absl::StatusOr<bool> put = store_->Put(MakeTestFrame(
+          const absl::StatusOr<PutResult> put = store_->Put(MakeStoredFrame(
               "s", id, static_cast<int64_t>(id) * 10, 8, 8, static_cast<uint32_t>(id)));
           if (!put.ok()) {
             ++failures[t];
-          } else if (*put) {
+          } else if (put->newly_stored) {
             ++newly_stored[t];
           }
         }
@@ -162,18 +157,123 @@ TEST_P(FrameStoreTest, ConcurrentPutsFromSeveralThreadsAllLand) {
     total_new += newly_stored[t];
   }
   EXPECT_EQ(total_new, kThreads * kFramesPerThread);  // each key stored exactly once
-  const std::vector<FrameSummary> list = store_->List().value();
+  const std::vector<FrameInfo> list = store_->List().value();
   ASSERT_EQ(list.size(), static_cast<std::size_t>(kThreads * kFramesPerThread));
   EXPECT_TRUE(std::is_sorted(list.begin(), list.end(), [](const auto& a, const auto& b) {
     return a.acquired_ns > b.acquired_ns;
   }));
-  for (const FrameSummary& summary : list) {
-    EXPECT_THAT(store_->Get(summary.key), IsOk());
+  for (const FrameInfo& info : list) {
+    EXPECT_THAT(store_->Get(info.key), IsOk());
   }
+}
+
+TEST_P(FrameStoreTest, ListHoldsEachFramesInfoWithItsRecordSize) {
+  const core::PreprocessedFrame frame = MakeStoredFrame("scanner-a", 7, 1000);
+  ASSERT_THAT(store_->Put(frame), IsOk());
+  const std::vector<FrameInfo> list = store_->List().value();
+  ASSERT_EQ(list.size(), 1u);
+  const FrameInfo expected = InfoOf(frame);
+  EXPECT_EQ(list[0].key, expected.key);
+  EXPECT_EQ(list[0].sensor_in_world.matrix(), expected.sensor_in_world.matrix());
+  EXPECT_EQ(list[0].points_min_world_m, expected.points_min_world_m);
+  EXPECT_EQ(list[0].valid_pixels, expected.valid_pixels);
+  EXPECT_GT(list[0].stored_bytes, 24u * 40u * 9u);  // counts, reflectance, metres, reasons
+  EXPECT_EQ(store_->Usage().frames, 1u);
+  EXPECT_EQ(store_->Usage().record_bytes, list[0].stored_bytes);
+}
+
+// Puts `count` frames one acquisition second apart (frame ids 0..count-1),
+// checking after each Put that the frames the policy keeps are all there
+// and that what left the store is exactly what Put reported evicted.
+void PutAndCheckRetention(FrameStore& store, int count, const RetentionPolicy& policy) {
+  std::vector<FrameKey> evicted;
+  uint64_t frame_bytes = 0;
+  for (int i = 0; i < count; ++i) {
+    const absl::StatusOr<PutResult> put =
+        store.Put(MakeStoredFrame("s", i, int64_t{i} * 1'000'000'000, 24, 40, i));
+    ASSERT_THAT(put, IsOk());
+    ASSERT_TRUE(put->newly_stored);
+    evicted.insert(evicted.end(), put->evicted.begin(), put->evicted.end());
+    const std::vector<FrameInfo> list = store.List().value();
+    frame_bytes = list.front().stored_bytes;
+    // Newest first: the ids i, i-1, ... down to the oldest kept, none missing.
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      ASSERT_EQ(list[k].key.frame_id, static_cast<uint64_t>(i) - k);
+    }
+    // Evicted: exactly the ids below the oldest kept, oldest first.
+    ASSERT_EQ(evicted.size() + list.size(), static_cast<std::size_t>(i + 1));
+    for (std::size_t k = 0; k < evicted.size(); ++k) ASSERT_EQ(evicted[k].frame_id, k);
+    for (const FrameKey& key : put->evicted) {
+      EXPECT_THAT(store.Get(key), StatusIs(absl::StatusCode::kNotFound));
+    }
+    // Within retention: every frame the policy keeps.
+    const uint64_t kept = list.size();
+    if (policy.max_frames > 0) {
+      ASSERT_GE(kept, std::min<uint64_t>(policy.max_frames, i + 1));
+    }
+    if (policy.max_bytes > 0) {
+      ASSERT_GE(kept * frame_bytes, std::min<uint64_t>(policy.max_bytes, (i + 1) * frame_bytes) -
+                                        frame_bytes);
+    }
+    if (policy.max_age_ns > 0) {
+      ASSERT_GE(static_cast<int64_t>(kept) * 1'000'000'000,
+                std::min<int64_t>(policy.max_age_ns, int64_t{i} * 1'000'000'000));
+    }
+  }
+  ASSERT_FALSE(evicted.empty()) << "the test should overrun the budget";
+  // Reclaiming kept up: at most an eighth of the budget (one bucket) over.
+  const uint64_t kept = store.Usage().frames;
+  if (policy.max_frames > 0) {
+    EXPECT_LE(kept, policy.max_frames + policy.max_frames / 8 + 1);
+  }
+  if (policy.max_bytes > 0) {
+    EXPECT_LE(store.Usage().record_bytes, policy.max_bytes + policy.max_bytes / 8 + 2 * frame_bytes);
+  }
+  if (policy.max_age_ns > 0) {
+    EXPECT_LE(static_cast<int64_t>(kept - 1) * 1'000'000'000,
+              policy.max_age_ns + policy.max_age_ns / 8 + 1'000'000'000);
+  }
+}
+
+TEST_P(FrameStoreTest, CountRetentionKeepsTheNewestFramesAndReportsTheRest) {
+  const RetentionPolicy policy{.max_frames = 24};
+  Reopen(policy);
+  PutAndCheckRetention(*store_, 40, policy);
+}
+
+TEST_P(FrameStoreTest, ByteRetentionKeepsTheNewestFramesAndReportsTheRest) {
+  const uint64_t frame_bytes = store_->Put(MakeStoredFrame("probe", 1, 0)).ok()
+                                   ? store_->List().value().front().stored_bytes
+                                   : 0;
+  ASSERT_GT(frame_bytes, 0u);
+  spec_ = GetParam() == "memory" ? "memory" : "rocksdb:" + dir_.path() + "/bytes";
+  const RetentionPolicy policy{.max_bytes = 24 * frame_bytes};
+  Reopen(policy);
+  PutAndCheckRetention(*store_, 40, policy);
+}
+
+TEST_P(FrameStoreTest, AgeRetentionKeepsTheNewestFramesAndReportsTheRest) {
+  const RetentionPolicy policy{.max_age_ns = 24'000'000'000};
+  Reopen(policy);
+  PutAndCheckRetention(*store_, 40, policy);
+}
+
+TEST_P(FrameStoreTest, UnlimitedRetentionKeepsEverything) {
+  for (int i = 0; i < 40; ++i) {
+    const absl::StatusOr<PutResult> put = store_->Put(MakeStoredFrame("s", i, i, 8, 8, i));
+    ASSERT_THAT(put, IsOk());
+    EXPECT_TRUE(put->evicted.empty());
+  }
+  EXPECT_EQ(store_->Usage().frames, 40u);
 }
 
 INSTANTIATE_TEST_SUITE_P(BackEnds, FrameStoreTest, ::testing::Values("memory", "rocksdb"),
                          [](const auto& info) { return info.param; });
+
+TEST(OpenFrameStoreTest, NegativeAgeIsInvalidArgumentNamingTheFlag) {
+  EXPECT_THAT(OpenFrameStore("memory", {RetentionPolicy{.max_age_ns = -1}}),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--retain_hours")));
+}
 
 TEST(OpenFrameStoreTest, UnknownSpecIsInvalidArgumentNamingTheFlag) {
   for (const char* spec : {"", "redis:foo", "rocksdb:", "Memory", "rocksdb"}) {

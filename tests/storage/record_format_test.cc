@@ -5,13 +5,15 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/proto/test_frames.h"
+#include "tests/storage/stored_frames.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus::storage::internal {
 namespace {
 
+using ::locus::testing::ExpectSameFrame;
 using ::locus::testing::IsOk;
-using ::locus::testing::MakeTestFrame;
+using ::locus::testing::MakeStoredFrame;
 using ::locus::testing::StatusIs;
 using ::testing::HasSubstr;
 using namespace std::string_literals;
@@ -22,10 +24,10 @@ TEST(RecordFormatTest, Crc32cMatchesTheStandardCheckValue) {
 }
 
 TEST(RecordFormatTest, HeaderIsMagicVersionChecksum) {
-  const std::string record = EncodeFrameRecord(MakeTestFrame("s", 1, 2));
+  const std::string record = EncodeFrameRecord(MakeStoredFrame("s", 1, 2));
   ASSERT_GT(record.size(), kRecordHeaderBytes);
   EXPECT_EQ(record.substr(0, 4), "LCF1");
-  EXPECT_EQ(record.substr(4, 4), std::string("\x01\x00\x00\x00", 4));
+  EXPECT_EQ(record.substr(4, 4), std::string("\x02\x00\x00\x00", 4));
   const uint32_t crc = Crc32c(std::string_view(record).substr(kRecordHeaderBytes));
   for (int i = 0; i < 4; ++i) {
     EXPECT_EQ(static_cast<uint8_t>(record[8 + i]), (crc >> (8 * i)) & 0xFF);
@@ -33,23 +35,69 @@ TEST(RecordFormatTest, HeaderIsMagicVersionChecksum) {
 }
 
 TEST(RecordFormatTest, RecordRoundTrips) {
-  const core::RangeFrame frame = MakeTestFrame("s", 1, 2);
-  const absl::StatusOr<core::RangeFrame> decoded =
+  const core::PreprocessedFrame frame = MakeStoredFrame("s", 1, 2);
+  const absl::StatusOr<core::PreprocessedFrame> decoded =
       DecodeFrameRecord(EncodeFrameRecord(frame), {"s", 1});
   ASSERT_THAT(decoded, IsOk());
-  EXPECT_EQ(decoded->range_counts, frame.range_counts);
-  EXPECT_EQ(decoded->acquired_ns, 2);
+  ExpectSameFrame(*decoded, frame);
+}
+
+TEST(RecordFormatTest, OddSizedImagesRoundTrip) {
+  // Bit-packed edges and quads whose count is not a multiple of 8.
+  const core::PreprocessedFrame frame = MakeStoredFrame("s", 1, 2, 13, 7, 5);
+  const absl::StatusOr<core::PreprocessedFrame> decoded =
+      DecodeFrameRecord(EncodeFrameRecord(frame), {"s", 1});
+  ASSERT_THAT(decoded, IsOk());
+  ExpectSameFrame(*decoded, frame);
+}
+
+TEST(RecordFormatTest, RecordIsUnderTenBytesAPixel) {
+  const std::string record = EncodeFrameRecord(MakeStoredFrame("s", 1, 2, 256, 256));
+  EXPECT_LT(record.size(), 256u * 256u * 10u);
 }
 
 TEST(RecordFormatTest, UnknownVersionIsDataLoss) {
-  std::string record = EncodeFrameRecord(MakeTestFrame("s", 1, 2));
-  record[4] = 2;
+  std::string record = EncodeFrameRecord(MakeStoredFrame("s", 1, 2));
+  record[4] = 1;
   EXPECT_THAT(DecodeFrameRecord(record, {"s", 1}),
-              StatusIs(absl::StatusCode::kDataLoss, HasSubstr("version 2")));
+              StatusIs(absl::StatusCode::kDataLoss, HasSubstr("version 1")));
+}
+
+TEST(RecordFormatTest, EveryFlippedByteIsDataLoss) {
+  const std::string good = EncodeFrameRecord(MakeStoredFrame("s", 1, 2, 6, 5));
+  for (std::size_t i = 0; i < good.size(); ++i) {
+    std::string record = good;
+    record[i] ^= 0x01;
+    EXPECT_THAT(DecodeFrameRecord(record, {"s", 1}), StatusIs(absl::StatusCode::kDataLoss)) << i;
+  }
+}
+
+TEST(RecordFormatTest, EveryTruncationIsDataLoss) {
+  const std::string good = EncodeFrameRecord(MakeStoredFrame("s", 1, 2, 6, 5));
+  for (std::size_t size = 0; size < good.size(); ++size) {
+    EXPECT_THAT(DecodeFrameRecord(good.substr(0, size), {"s", 1}),
+                StatusIs(absl::StatusCode::kDataLoss))
+        << size;
+  }
+}
+
+TEST(RecordFormatTest, Crc32cOfLongInputsMatchesTheBytewiseDefinition) {
+  // The hardware path handles 8 bytes at a time: check odd lengths and
+  // offsets against a bit-at-a-time reference.
+  std::string data;
+  for (int i = 0; i < 1000; ++i) data.push_back(static_cast<char>(i * 37 + 11));
+  for (std::size_t length : {1u, 7u, 8u, 9u, 63u, 1000u}) {
+    uint32_t crc = 0xFFFFFFFFu;
+    for (std::size_t i = 0; i < length; ++i) {
+      crc ^= static_cast<uint8_t>(data[i]);
+      for (int bit = 0; bit < 8; ++bit) crc = (crc >> 1) ^ (0x82F63B78u & (0u - (crc & 1u)));
+    }
+    EXPECT_EQ(Crc32c(std::string_view(data).substr(0, length)), crc ^ 0xFFFFFFFFu) << length;
+  }
 }
 
 TEST(RecordFormatTest, BadMagicIsDataLoss) {
-  std::string record = EncodeFrameRecord(MakeTestFrame("s", 1, 2));
+  std::string record = EncodeFrameRecord(MakeStoredFrame("s", 1, 2));
   record[0] = 'X';
   EXPECT_THAT(DecodeFrameRecord(record, {"s", 1}),
               StatusIs(absl::StatusCode::kDataLoss, HasSubstr("magic")));
@@ -67,7 +115,17 @@ TEST(RecordFormatTest, KeysRoundTripAndSortByFrameIdWithinASource) {
 }
 
 TEST(RecordFormatTest, IndexValueRoundTrips) {
-  EXPECT_EQ(DecodeIndexValue(EncodeIndexValue(-123456789012345)).value(), -123456789012345);
+  FrameInfo info = InfoOf(MakeStoredFrame("scan\0ner"s, 9, -123456789012345));
+  const absl::StatusOr<FrameInfo> decoded = DecodeIndexValue(EncodeIndexValue(info, 4242));
+  ASSERT_THAT(decoded, IsOk());
+  EXPECT_EQ(decoded->key, info.key);
+  EXPECT_EQ(decoded->acquired_ns, -123456789012345);
+  EXPECT_EQ(decoded->stored_bytes, 4242u);
+  EXPECT_EQ(decoded->robot.body_in_world.matrix(), info.robot.body_in_world.matrix());
+  EXPECT_EQ(decoded->robot.legs[3].foot_in_body_m, info.robot.legs[3].foot_in_body_m);
+  EXPECT_EQ(decoded->world_in_sensor.matrix(), info.world_in_sensor.matrix());
+  EXPECT_EQ(decoded->points_max_world_m, info.points_max_world_m);
+  EXPECT_EQ(decoded->stats.edge_pixels, info.stats.edge_pixels);
   EXPECT_THAT(DecodeIndexValue("short"), StatusIs(absl::StatusCode::kDataLoss));
 }
 

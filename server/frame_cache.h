@@ -1,0 +1,58 @@
+#ifndef LOCUS_SERVER_FRAME_CACHE_H_
+#define LOCUS_SERVER_FRAME_CACHE_H_
+
+#include <cstddef>
+#include <list>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+
+#include "core/preprocessed_frame.h"
+#include "storage/frame_info.h"
+
+namespace locus::server {
+
+// Bytes a decoded frame holds in RAM: its images, samples and range pyramid.
+std::size_t DecodedFrameBytes(const core::PreprocessedFrame& frame);
+
+// The decoded frames the Image Queue Manager keeps in RAM: at most
+// `budget_bytes` of them (DecodedFrameBytes), the least recently used
+// evicted first. Frames are shared: one evicted while a map uses it lives
+// on until the map lets go. Not thread-safe: the ImageQueue locks.
+class FrameCache {
+ public:
+  explicit FrameCache(std::size_t budget_bytes) : budget_bytes_(budget_bytes) {}
+
+  // The frame cached under `key` (now the most recently used), or null.
+  std::shared_ptr<const core::PreprocessedFrame> Find(const storage::FrameKey& key);
+
+  // Caches `frame` as the most recently used, evicting the least recently
+  // used until within budget. A frame larger than the whole budget is not
+  // cached. Replaces a frame already cached under `key`.
+  void Insert(const storage::FrameKey& key, std::shared_ptr<const core::PreprocessedFrame> frame);
+
+  void Erase(const storage::FrameKey& key);
+
+  std::size_t bytes() const { return bytes_; }
+  std::size_t size() const { return entries_.size(); }
+  std::size_t budget_bytes() const { return budget_bytes_; }
+
+ private:
+  using Id = std::pair<std::string, uint64_t>;
+  struct Entry {
+    std::shared_ptr<const core::PreprocessedFrame> frame;
+    std::size_t bytes = 0;
+    std::list<Id>::iterator recency;
+  };
+  static Id IdOf(const storage::FrameKey& key) { return {key.source_id, key.frame_id}; }
+
+  const std::size_t budget_bytes_;
+  std::size_t bytes_ = 0;
+  std::list<Id> recency_;  // most recently used first
+  std::map<Id, Entry> entries_;
+};
+
+}  // namespace locus::server
+
+#endif  // LOCUS_SERVER_FRAME_CACHE_H_

@@ -1,0 +1,49 @@
+#ifndef LOCUS_STORAGE_RETENTION_POLICY_H_
+#define LOCUS_STORAGE_RETENTION_POLICY_H_
+
+#include <cstdint>
+
+#include "absl/status/status.h"
+
+namespace locus::storage {
+
+// How much a store keeps: the newest frames within every limit set (0 = no
+// limit). The newest stored frame is always kept. A frame is outside
+// retention once the frames newer than it fill a byte or count limit, or when
+// it was acquired more than max_age_ns before the newest stored frame (the
+// robot's clock, not the server's: a store left idle keeps what it has).
+// Stores reclaim in groups (the RocksDB store's time buckets) and reclaim a
+// group only when all of it is outside retention, so nothing within retention
+// is ever lost and a budget is exceeded by at most about one group.
+struct RetentionPolicy {
+  uint64_t max_bytes = 0;   // record bytes (FrameInfo::stored_bytes)
+  uint64_t max_frames = 0;
+  int64_t max_age_ns = 0;
+
+  bool unlimited() const { return max_bytes == 0 && max_frames == 0 && max_age_ns == 0; }
+};
+
+// INVALID_ARGUMENT naming the flag (--retain_hours) for a negative age.
+absl::Status ValidateRetentionPolicy(const RetentionPolicy& policy);
+
+// True when a group of frames, the newest of them acquired at
+// `group_newest_ns`, with `newer_frames` frames of `newer_bytes` record bytes
+// stored after it (all acquired later), lies wholly outside retention;
+// `newest_ns` is the newest stored acquisition.
+bool OutsideRetention(const RetentionPolicy& policy, uint64_t newer_frames, uint64_t newer_bytes,
+                      int64_t group_newest_ns, int64_t newest_ns);
+
+// The most one time bucket of the RocksDB store may hold before a newer
+// frame opens the next: an eighth of each limit set (so reclaiming whole
+// buckets overshoots a budget by at most an eighth), and at most 256 MiB and
+// one hour of acquisitions.
+struct BucketLimits {
+  uint64_t max_bytes = 0;
+  uint64_t max_frames = 0;
+  int64_t max_span_ns = 0;
+};
+BucketLimits BucketLimitsFor(const RetentionPolicy& policy);
+
+}  // namespace locus::storage
+
+#endif  // LOCUS_STORAGE_RETENTION_POLICY_H_

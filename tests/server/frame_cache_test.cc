@@ -1,0 +1,81 @@
+#include "server/frame_cache.h"
+
+#include <memory>
+
+#include "gtest/gtest.h"
+
+namespace locus::server {
+namespace {
+
+// A frame of rows x cols whose images are allocated (what the cache counts).
+std::shared_ptr<const core::PreprocessedFrame> FrameOf(uint64_t id, int rows = 16, int cols = 16) {
+  auto frame = std::make_shared<core::PreprocessedFrame>();
+  frame->frame.frame_id = id;
+  frame->range_m = cv::Mat1f::zeros(rows, cols);
+  frame->quad_ok = cv::Mat1b::zeros(rows - 1, cols - 1);
+  frame->edges = cv::Mat1b::zeros(rows, cols);
+  frame->invalid_reason = cv::Mat1b::zeros(rows, cols);
+  frame->frame.range_counts.assign(rows * cols, 0);
+  frame->frame.reflectance.assign(rows * cols, 0);
+  return frame;
+}
+
+storage::FrameKey Key(uint64_t id) { return {"s", id}; }
+
+TEST(FrameCacheTest, DecodedBytesCountImagesSamplesAndPyramid) {
+  const std::size_t bytes = DecodedFrameBytes(*FrameOf(1, 256, 256));
+  // 256 x 256: 4 (metres) + 1 + 1 + 2 + 2 bytes a pixel, plus quads and pyramid.
+  EXPECT_GT(bytes, 256u * 256u * 10u);
+  EXPECT_LT(bytes, 256u * 256u * 18u);
+}
+
+TEST(FrameCacheTest, EvictsTheLeastRecentlyUsedToStayWithinBudget) {
+  const std::size_t frame_bytes = DecodedFrameBytes(*FrameOf(1));
+  FrameCache cache(3 * frame_bytes);
+  for (uint64_t id = 1; id <= 3; ++id) cache.Insert(Key(id), FrameOf(id));
+  EXPECT_EQ(cache.size(), 3u);
+  ASSERT_NE(cache.Find(Key(1)), nullptr);  // 1 is now the most recently used
+  cache.Insert(Key(4), FrameOf(4));        // evicts 2, the least recently used
+  EXPECT_EQ(cache.Find(Key(2)), nullptr);
+  EXPECT_NE(cache.Find(Key(1)), nullptr);
+  EXPECT_NE(cache.Find(Key(3)), nullptr);
+  EXPECT_NE(cache.Find(Key(4)), nullptr);
+  EXPECT_EQ(cache.bytes(), 3 * frame_bytes);
+  EXPECT_LE(cache.bytes(), cache.budget_bytes());
+}
+
+TEST(FrameCacheTest, AFrameLargerThanTheBudgetIsNotCached) {
+  FrameCache cache(DecodedFrameBytes(*FrameOf(1)));
+  cache.Insert(Key(1), FrameOf(1));
+  cache.Insert(Key(2), FrameOf(2, 64, 64));
+  EXPECT_EQ(cache.Find(Key(2)), nullptr);
+  EXPECT_NE(cache.Find(Key(1)), nullptr);  // not evicted for nothing
+  FrameCache none(0);
+  none.Insert(Key(1), FrameOf(1));
+  EXPECT_EQ(none.size(), 0u);
+}
+
+TEST(FrameCacheTest, EraseAndReplaceKeepTheByteCountRight) {
+  FrameCache cache(std::size_t{1} << 20);
+  cache.Insert(Key(1), FrameOf(1));
+  cache.Insert(Key(1), FrameOf(1, 32, 32));
+  EXPECT_EQ(cache.size(), 1u);
+  EXPECT_EQ(cache.bytes(), DecodedFrameBytes(*FrameOf(1, 32, 32)));
+  cache.Erase(Key(1));
+  cache.Erase(Key(7));
+  EXPECT_EQ(cache.size(), 0u);
+  EXPECT_EQ(cache.bytes(), 0u);
+}
+
+TEST(FrameCacheTest, AnEvictedFrameLivesOnWhileShared) {
+  FrameCache cache(DecodedFrameBytes(*FrameOf(1)));
+  cache.Insert(Key(1), FrameOf(1));
+  const std::shared_ptr<const core::PreprocessedFrame> in_use = cache.Find(Key(1));
+  cache.Insert(Key(2), FrameOf(2));
+  EXPECT_EQ(cache.Find(Key(1)), nullptr);
+  EXPECT_EQ(in_use->frame.frame_id, 1u);
+  EXPECT_EQ(in_use->range_m.rows, 16);
+}
+
+}  // namespace
+}  // namespace locus::server
