@@ -116,9 +116,14 @@ class FrameView {
 
   // What can be said of the whole stretch of line between two samples
   // without sampling it.
-  enum class Stretch { kMustSample, kOutside, kFreeSpace };
+  // kOutsideToTheEnd: the stretch and the rest of the line below it down
+  // to `line_bottom` (the band's bottom) are outside the image.
+  // kCrossesBorder: an end outside the image, the other in it (or behind
+  // the sensor), so halving the stretch finds where the line enters.
+  enum class Stretch { kMustSample, kCrossesBorder, kOutside, kOutsideToTheEnd, kFreeSpace };
   Stretch ClassifyStretch(const std::optional<PixelProjection>& top,
-                          const std::optional<PixelProjection>& bottom) const;
+                          const std::optional<PixelProjection>& bottom,
+                          const std::optional<PixelProjection>& line_bottom) const;
 
   const PreprocessedFrame& frame() const { return frame_; }
 
@@ -146,20 +151,33 @@ class FrameView {
   double col_at_zero_azimuth_ = 0.0, row_at_zero_elevation_ = 0.0;
 };
 
-FrameView::Stretch FrameView::ClassifyStretch(const std::optional<PixelProjection>& top,
-                                              const std::optional<PixelProjection>& bottom) const {
+FrameView::Stretch FrameView::ClassifyStretch(
+    const std::optional<PixelProjection>& top, const std::optional<PixelProjection>& bottom,
+    const std::optional<PixelProjection>& line_bottom) const {
   const ScannerModel& scanner = frame_.frame.scanner;
-  if (!top || !bottom) return Stretch::kMustSample;
+  if (!top || !bottom) return Stretch::kCrossesBorder;
+  // Leaving the image: the column moves monotonically, so one beyond a
+  // side and moving away stays beyond it. The row has at most one
+  // extremum, so a row below the image and growing, with the line's bottom
+  // below it too, stays below down to there (a dip back in would take a
+  // second extremum).
+  const double last_row = scanner.rows - 1;
+  const double last_col = scanner.cols - 1;
+  if ((top->col < 0 && bottom->col <= top->col) ||
+      (top->col > last_col && bottom->col >= top->col) ||
+      (top->row > last_row && bottom->row > top->row && line_bottom &&
+       line_bottom->row > last_row)) {
+    return Stretch::kOutsideToTheEnd;
+  }
   // Azimuth is monotonic along a line and elevation has at most one
   // maximum, so both ends left or right of the image, or both above it,
   // put the whole stretch outside.
-  const double last_col = scanner.cols - 1;
   if ((top->col < 0 && bottom->col < 0) || (top->col > last_col && bottom->col > last_col) ||
       (top->row < 0 && bottom->row < 0)) {
     return Stretch::kOutside;
   }
   if (!scanner.Contains(top->row, top->col) || !scanner.Contains(bottom->row, bottom->col)) {
-    return Stretch::kMustSample;
+    return Stretch::kCrossesBorder;
   }
   // The range of a point on a line segment peaks at an end; if it stays
   // below every interpolable range the stretch images, f > 0 throughout.
@@ -237,17 +255,29 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
   // the top of the one that failed: project it once.
   int top_index = -1;
   std::optional<PixelProjection> top;
+  bool line_bottom_known = false;
+  std::optional<PixelProjection> line_bottom;
   while (i <= steps) {
-    while (i > sample_until && i + skip <= steps) {
+    while (i > sample_until && i < steps) {
+      skip = std::min(skip, steps - i);  // the last stretch ends at the band's bottom
       if (top_index != i) {
         top = project(i);
         top_index = i;
       }
       const std::optional<PixelProjection> bottom = project(i + skip);
-      const Stretch stretch = ClassifyStretch(top, bottom);
-      if (stretch == Stretch::kMustSample) {
-        if (skip == kMinSkipSamples) {
-          sample_until = i + kMinSkipSamples;
+      if (!line_bottom_known) {
+        line_bottom = project(steps);
+        line_bottom_known = true;
+      }
+      const Stretch stretch = ClassifyStretch(top, bottom, line_bottom);
+      if (stretch == Stretch::kOutsideToTheEnd) return {};
+      // Inside the image stretches shorter than kMinSkipSamples cost more
+      // to classify than to sample; across its border they save the
+      // samples outside.
+      const int min_skip = stretch == Stretch::kCrossesBorder ? 1 : kMinSkipSamples;
+      if (stretch == Stretch::kMustSample || stretch == Stretch::kCrossesBorder) {
+        if (skip <= min_skip) {
+          sample_until = i + skip;
           break;
         }
         skip /= 2;

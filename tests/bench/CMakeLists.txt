@@ -21,3 +21,10 @@ target_link_libraries(locus_ingest_bench PRIVATE
 target_include_directories(locus_ingest_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(locus_ingest_bench PRIVATE LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
 add_dependencies(locus_ingest_bench locus-server)
+
+# The composite site map (20 m x 20 m at 5 cm from a 100-frame walk): Locus
+# and the Kalman baseline, timed and scored against the simulator's truth.
+add_executable(locus_site_map_bench site_map_bench.cc)
+target_link_libraries(locus_site_map_bench PRIVATE
+  locus_ltm_evaluation locus_baseline locus_sim locus_core benchmark::benchmark)
+target_include_directories(locus_site_map_bench PRIVATE ${PROJECT_SOURCE_DIR})

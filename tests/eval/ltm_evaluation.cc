@@ -33,25 +33,9 @@ double Ratio(int64_t num, int64_t den) {
   return den > 0 ? static_cast<double>(num) / static_cast<double>(den) : std::nan("");
 }
 
-// The truth of one request's grid (WORLD frame): per cell the true height,
-// whether some examined frame sees it, whether it is in some examined
-// frame's view, and the largest |ray_z| over the frames that have it in view.
-struct RequestTruth {
-  core::GridGeometry grid;
-  std::vector<uint8_t> inside;
-  std::vector<double> height_m;
-  std::vector<uint8_t> seen;
-  std::vector<uint8_t> in_view;
-  std::vector<float> max_abs_ray_z;
-  std::vector<uint8_t> near_discontinuity;
-};
+}  // namespace
 
-struct FrameTruth {
-  core::Pose3 sensor_in_world;
-  core::Pose3 world_in_sensor;
-};
-
-RequestTruth ComputeTruth(const core::GridGeometry& grid, const core::Polygon2& polygon,
+RequestTruth ComputeRequestTruth(const core::GridGeometry& grid, const core::Polygon2& polygon,
                           const sim::VisibilityOracle& oracle,
                           const std::vector<FrameTruth>& frames_newest_first, double max_range_m,
                           double jump_m, int threads) {
@@ -132,6 +116,8 @@ void ScoreMap(const core::ElevationMap& map, const RequestTruth& truth, double n
     }
   }
 }
+
+namespace {
 
 // Elevation (world z) and stddev of the cell of `map` whose centre lies at
 // world (x, y) within 1 mm, for a map frame whose z axis is the world's.
@@ -343,7 +329,7 @@ absl::StatusOr<std::vector<EvalRow>> RunEvaluation(const EvalScenario& scenario,
       LOCUS_ASSIGN_OR_RETURN(
           const core::GridGeometry grid,
           core::GridCoveringPolygon(request.spec.polygon, request.spec.resolution_m, 16'000'000));
-      const RequestTruth truth = ComputeTruth(
+      const RequestTruth truth = ComputeRequestTruth(
           grid, request.spec.polygon, oracle, truth_newest_first,
           walk.scanner().effective_max_range_m(), options.discontinuity_jump_m, options.threads);
       for (std::size_t m = 0; m < options.methods.size(); ++m) {

@@ -15,8 +15,10 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/grid_geometry.h"
 #include "core/locus_solver.h"
 #include "sensor_bridge/sim/height_field.h"
+#include "sensor_bridge/sim/visibility.h"
 
 namespace locus::eval {
 
@@ -113,6 +115,38 @@ struct EvalRow {
   Method method = Method::kLocusNewest;
   Metrics metrics;
 };
+
+// The truth of one request's grid (WORLD frame): per cell the true height,
+// whether some examined frame sees it, whether it is in some examined
+// frame's view, and the largest |ray_z| over the frames that have it in view.
+struct RequestTruth {
+  core::GridGeometry grid;
+  std::vector<uint8_t> inside;
+  std::vector<double> height_m;
+  std::vector<uint8_t> seen;
+  std::vector<uint8_t> in_view;
+  std::vector<float> max_abs_ray_z;
+  std::vector<uint8_t> near_discontinuity;
+};
+
+struct FrameTruth {
+  core::Pose3 sensor_in_world;
+  core::Pose3 world_in_sensor;
+};
+
+// The truth of `grid` (cells inside `polygon`) for the frames given, by the
+// visibility oracle's ray casts on `threads` threads; cells within one cell
+// of a jump above `jump_m` are marked near_discontinuity.
+RequestTruth ComputeRequestTruth(const core::GridGeometry& grid, const core::Polygon2& polygon,
+                                 const sim::VisibilityOracle& oracle,
+                                 const std::vector<FrameTruth>& frames_newest_first,
+                                 double max_range_m, double jump_m, int threads);
+
+// Adds `map`'s figures against `truth` (same grid) to `metrics`: RMS,
+// coverage, false KNOWN and upper-bound validity (noise_sigma_m sets the
+// bounds' slack).
+void ScoreMap(const core::ElevationMap& map, const RequestTruth& truth, double noise_sigma_m,
+              Metrics& metrics);
 
 // Walks `scenario` (default walk from the origin heading +x, seeded),
 // preprocesses every frame and, after each round's frame, requests the
