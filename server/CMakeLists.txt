@@ -6,6 +6,9 @@ add_library(locus_server_lib STATIC
   image_queue.cc
   internal/frame_stream_reactor.cc
   internal/map_job.cc
+  internal/map_watch_reactor.cc
+  internal/region_visibility.cc
+  internal/task_timer.cc
   internal/work_tracker.cc
   locus_server.cc
   preprocess_config.cc

@@ -34,6 +34,14 @@ absl::Status ValidateOptions(const ServerOptions& options) {
         absl::StrCat("max_frames_in_flight_per_stream: must be >= 1, got ",
                      options.max_frames_in_flight_per_stream));
   }
+  if (options.watch_min_interval_ms < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--watch_min_interval_ms: must be >= 0, got ", options.watch_min_interval_ms));
+  }
+  if (options.max_watches < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--max_watches: must be >= 1, got ", options.max_watches));
+  }
   if (options.max_message_bytes < 4 * 1024 * 1024) {
     return absl::InvalidArgumentError(
         absl::StrCat("max_message_bytes: must be >= 4 MiB, got ", options.max_message_bytes));
@@ -77,6 +85,8 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
       TerrainMapServiceOptions{
           .max_frames_in_flight_per_stream = options.max_frames_in_flight_per_stream,
           .solver = options.solver,
+          .watch_min_interval = absl::Milliseconds(options.watch_min_interval_ms),
+          .max_watches = options.max_watches,
       });
 
   // Both are process-wide switches read when a builder is created.

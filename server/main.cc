@@ -56,6 +56,10 @@ ABSL_FLAG(std::string, range_correction_file, "",
           "exit-window coating table (LOCUS-RANGE-CORRECTION 1 format); empty = no correction");
 ABSL_FLAG(std::string, leg_geometry, "",
           "leg geometry file (LOCUS-LEG-GEOMETRY 1, see server/README.md); enables leg masking");
+ABSL_FLAG(int32_t, watch_min_interval_ms, 200,
+          "WatchElevationMap: least milliseconds between two maps of one watch");
+ABSL_FLAG(int32_t, max_watches, 64,
+          "WatchElevationMap: most watches open at once; beyond this RESOURCE_EXHAUSTED");
 ABSL_FLAG(std::string, port_file, "",
           "when set, the selected port is written here (atomically) once listening");
 ABSL_FLAG(double, shutdown_grace_s, 5.0,
@@ -71,7 +75,7 @@ const std::vector<absl::string_view>& FlagNames() {
       "listen",        "store",         "map_workers",  "map_queue",
       "ingest_workers", "ingest_queue", "cache_mb",     "retain_mb",
       "retain_frames", "retain_hours",  "range_correction_file", "leg_geometry",
-      "port_file",     "shutdown_grace_s"};
+      "watch_min_interval_ms", "max_watches", "port_file", "shutdown_grace_s"};
   return names;
 }
 
@@ -182,6 +186,8 @@ int main(int argc, char** argv) {
   options.map_queue_capacity = absl::GetFlag(FLAGS_map_queue);
   options.ingest_workers = absl::GetFlag(FLAGS_ingest_workers);
   options.ingest_queue_capacity = absl::GetFlag(FLAGS_ingest_queue);
+  options.watch_min_interval_ms = absl::GetFlag(FLAGS_watch_min_interval_ms);
+  options.max_watches = absl::GetFlag(FLAGS_max_watches);
   const double grace_s = absl::GetFlag(FLAGS_shutdown_grace_s);
   const std::string port_file = absl::GetFlag(FLAGS_port_file);
   if (options.listen_address.empty()) DieBadFlags("--listen: must not be empty");

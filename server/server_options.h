@@ -33,6 +33,11 @@ struct ServerOptions {
   int ingest_queue_capacity = 64;
   // A StreamFrames call reads on only while fewer of its frames are unacked.
   int max_frames_in_flight_per_stream = 4;
+  // WatchElevationMap: least time between two maps of one watch (from the
+  // start of one build to the start of the next), and the most watches open
+  // at once (beyond: RESOURCE_EXHAUSTED).
+  int watch_min_interval_ms = 200;
+  int max_watches = 64;
   // Largest gRPC message either way (a 256 x 256 frame is ~256 KiB, a
   // 1000 x 1000 map ~13 MiB).
   int max_message_bytes = 64 * 1024 * 1024;

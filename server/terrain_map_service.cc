@@ -57,7 +57,8 @@ TerrainMapService::TerrainMapService(ImageQueue* image_queue, WorkerPool* ingest
     : image_queue_(image_queue),
       ingest_pool_(ingest_pool),
       map_pool_(map_pool),
-      options_(options) {}
+      options_(options),
+      watches_(options.max_watches) {}
 
 grpc::ServerBidiReactor<v1::Frame, v1::FrameAck>* TerrainMapService::StreamFrames(
     grpc::CallbackServerContext* /*context*/) {
@@ -103,7 +104,12 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
   return reactor;
 }
 
-void TerrainMapService::StartDraining() { work_.StartDraining(); }
+void TerrainMapService::StartDraining() {
+  work_.StartDraining();
+  // Open watches are accepted work too: each ends (UNAVAILABLE) once its map
+  // in progress is done, so AwaitIdle does not wait out the grace for them.
+  watches_.DrainAll();
+}
 
 bool TerrainMapService::AwaitIdle(absl::Duration timeout) { return work_.AwaitIdle(timeout); }
 
@@ -128,9 +134,18 @@ grpc::ServerWriteReactor<v1::Subimage>* TerrainMapService::GetSubimages(
 }
 
 grpc::ServerWriteReactor<v1::ElevationMap>* TerrainMapService::WatchElevationMap(
-    grpc::CallbackServerContext* /*context*/, const v1::MapRequest* /*request*/) {
-  return new StatusOnlyWriteReactor<v1::ElevationMap>(
-      ToGrpcStatus(NotYet("WatchElevationMap", "Local Terrain Mapper")));
+    grpc::CallbackServerContext* /*context*/, const v1::MapRequest* request) {
+  absl::StatusOr<proto::ParsedMapRequest> parsed = proto::MapRequestFromProto(*request);
+  if (!parsed.ok())
+    return new StatusOnlyWriteReactor<v1::ElevationMap>(ToGrpcStatus(parsed.status()));
+  if (!work_.TryBegin()) {
+    return new StatusOnlyWriteReactor<v1::ElevationMap>(ToGrpcStatus(absl::UnavailableError(
+        "WatchElevationMap: locus-server is shutting down; watch again when it is back")));
+  }
+  return new internal::MapWatchReactor(
+      *std::move(parsed), image_queue_, map_pool_, &watch_timer_, &watches_, &work_,
+      internal::MapWatchOptions{.min_interval = options_.watch_min_interval,
+                                .solver = options_.solver});
 }
 
 grpc::ServerUnaryReactor* TerrainMapService::ReportFootContacts(

@@ -1,11 +1,13 @@
 #ifndef LOCUS_SERVER_TERRAIN_MAP_SERVICE_H_
 #define LOCUS_SERVER_TERRAIN_MAP_SERVICE_H_
 
+#include "absl/time/time.h"
 #include "core/locus_solver.h"
 #include "grpcpp/grpcpp.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
-#include "absl/time/time.h"
 #include "server/image_queue.h"
+#include "server/internal/map_watch_reactor.h"
+#include "server/internal/task_timer.h"
 #include "server/internal/work_tracker.h"
 #include "server/worker_pool.h"
 
@@ -16,6 +18,10 @@ struct TerrainMapServiceOptions {
   // of its frames are unacknowledged (received, but the ack not yet written).
   int max_frames_in_flight_per_stream = 4;
   core::LocusSolverOptions solver;
+  // WatchElevationMap: least time between the starts of two maps of one
+  // watch, and the most watches open at once (beyond: RESOURCE_EXHAUSTED).
+  absl::Duration watch_min_interval = absl::Milliseconds(200);
+  int max_watches = 64;
 };
 
 // locus.v1.TerrainMapService over the callback API (gRFC L67). Handlers are
@@ -39,6 +45,7 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   // idle. Streams left open are then merely idle.
   bool AwaitIdle(absl::Duration timeout);
   bool draining() const { return work_.draining(); }
+  internal::MapWatchCounters watch_counters() const { return watches_.counters(); }
 
   // Each frame gets one FrameAck, in the order the frames were sent: status
   // OK (duplicate = true when its key was already stored) once durably
@@ -59,6 +66,19 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
                                             const v1::MapRequest* request,
                                             v1::ElevationMap* response) override;
 
+  // The map of GetElevationMap at once when a frame of the source is stored
+  // (otherwise when the first frame that can see the region is), then a new
+  // one whenever a newly stored frame can see the region
+  // (internal::FrameSeesRegion), at most one per watch_min_interval; frames
+  // stored while a map is built or written coalesce into the next map
+  // (latest wins). BODY_CURRENT is resolved per map. Initial metadata is
+  // sent at once. Ends with INVALID_ARGUMENT naming the field for a bad
+  // request (as GetElevationMap); RESOURCE_EXHAUSTED beyond max_watches;
+  // UNAVAILABLE while shutting down; CANCELLED when the client cancels.
+  // A full map queue delays a map, it does not end the watch.
+  grpc::ServerWriteReactor<v1::ElevationMap>* WatchElevationMap(
+      grpc::CallbackServerContext* context, const v1::MapRequest* request) override;
+
   // Counters since start-up; subimages_transferred and
   // bytes_saved_by_subimaging are 0 until subimaging exists.
   grpc::ServerUnaryReactor* GetStats(grpc::CallbackServerContext* context,
@@ -67,8 +87,6 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   // Not yet implemented: UNIMPLEMENTED naming the issue that brings each.
   grpc::ServerWriteReactor<v1::Subimage>* GetSubimages(grpc::CallbackServerContext* context,
                                                        const v1::SubimageRequest* request) override;
-  grpc::ServerWriteReactor<v1::ElevationMap>* WatchElevationMap(
-      grpc::CallbackServerContext* context, const v1::MapRequest* request) override;
   grpc::ServerUnaryReactor* ReportFootContacts(grpc::CallbackServerContext* context,
                                                const v1::ReportFootContactsRequest* request,
                                                v1::ReportFootContactsResponse* response) override;
@@ -91,6 +109,10 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   WorkerPool* const map_pool_;
   const TerrainMapServiceOptions options_;
   internal::WorkTracker work_;
+  // For WatchElevationMap. Every watch is done before the service goes (the
+  // grpc::Server's shutdown ends them).
+  internal::TaskTimer watch_timer_;
+  internal::MapWatchRegistry watches_;
 };
 
 }  // namespace locus::server

@@ -40,6 +40,15 @@ locus_add_test(server_frame_cache_test
 locus_add_test(server_preprocess_config_test
   SOURCES preprocess_config_test.cc
   LIBS locus_server_lib)
+locus_add_test(server_task_timer_test
+  SOURCES task_timer_test.cc
+  LIBS locus_server_lib)
+locus_add_test(server_region_visibility_test
+  SOURCES region_visibility_test.cc
+  LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_map_watch_test
+  SOURCES map_watch_test.cc
+  LIBS locus_server_lib locus_server_test_util)
 locus_add_test(server_terrain_map_service_test
   SOURCES terrain_map_service_test.cc
   LIBS locus_server_lib locus_server_test_util)

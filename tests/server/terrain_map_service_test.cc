@@ -264,13 +264,6 @@ TEST_F(TerrainMapServiceTest, UnimplementedMethodsNameTheIssueThatBringsThem) {
   }
   {
     grpc::ClientContext context;
-    auto reader = stub_->WatchElevationMap(&context, ParseText<v1::MapRequest>(kWorldMapRequest));
-    v1::ElevationMap map;
-    EXPECT_FALSE(reader->Read(&map));
-    expect_unimplemented(reader->Finish(), "WatchElevationMap");
-  }
-  {
-    grpc::ClientContext context;
     v1::ReportFootContactsResponse response;
     expect_unimplemented(
         stub_->ReportFootContacts(&context, v1::ReportFootContactsRequest(), &response),
