@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <iterator>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -38,7 +39,7 @@ absl::StatusOr<std::unique_ptr<ImageQueue>> ImageQueue::Create(
   absl::MutexLock lock(&queue->mutex_);
   for (const FrameInfo& info : infos) queue->stored_.insert({info.key.source_id, info.key.frame_id});
   // List is newest first already.
-  queue->infos_ = std::move(infos);
+  queue->infos_.assign(std::make_move_iterator(infos.begin()), std::make_move_iterator(infos.end()));
   return queue;
 }
 

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <set>
 #include <string>
@@ -127,8 +128,10 @@ class ImageQueue {
   FrameListenerRegistry frame_listeners_;
 
   mutable absl::Mutex mutex_;
-  // Every stored frame, newest acquisition first; ties: larger frame_id first.
-  std::vector<FrameInfo> infos_ ABSL_GUARDED_BY(mutex_);
+  // Every stored frame, newest acquisition first; ties: larger frame_id
+  // first. A deque: the newest frame is inserted at (or near) the front in
+  // O(1), where a vector would move every FrameInfo.
+  std::deque<FrameInfo> infos_ ABSL_GUARDED_BY(mutex_);
   std::set<Id> stored_ ABSL_GUARDED_BY(mutex_);
   // Load() fills it on a miss, hence mutable.
   mutable FrameCache cache_ ABSL_GUARDED_BY(mutex_);

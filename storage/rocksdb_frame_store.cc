@@ -22,6 +22,7 @@
 #include "rocksdb/iterator.h"
 #include "rocksdb/options.h"
 #include "rocksdb/slice.h"
+#include "rocksdb/table.h"
 #include "rocksdb/write_batch.h"
 #include "storage/internal/frame_index.h"
 #include "storage/internal/record_format.h"
@@ -31,9 +32,6 @@ namespace {
 
 using internal::KeyForMessage;
 
-// Frames are ~600 KB: keep them in blob files so compactions move keys only.
-// Buckets are written once and dropped whole, so blobs never need GC.
-constexpr uint64_t kMinBlobBytes = 16 * 1024;
 // Small memtables bound the store's RAM (the open bucket's unflushed frames).
 constexpr std::size_t kWriteBufferBytes = std::size_t{8} << 20;
 constexpr uint64_t kMaxTotalWalBytes = uint64_t{32} << 20;
@@ -82,14 +80,24 @@ std::optional<int64_t> ParseBucketName(const std::string& name) {
 
 rocksdb::ColumnFamilyOptions BucketOptions() {
   rocksdb::ColumnFamilyOptions options;
-  options.enable_blob_files = true;
-  options.min_blob_size = kMinBlobBytes;
-  options.enable_blob_garbage_collection = false;
+  // A bucket is written once (memtable flushes into L0 files) and dropped
+  // whole: never compacted, so ~600 KB frames are never rewritten. (Blob
+  // files would do the same but checksum each frame again with the slow
+  // portable CRC of the packaged RocksDB; SST blocks use XXH3.)
+  options.disable_auto_compactions = true;
+  options.level0_file_num_compaction_trigger = 1 << 30;
+  options.level0_slowdown_writes_trigger = 1 << 30;
+  options.level0_stop_writes_trigger = 1 << 30;
   options.write_buffer_size = kWriteBufferBytes;
   options.max_write_buffer_number = 2;
-  // Ranges in metres and 12-bit counts barely compress; keys are tiny.
+  // Ranges in metres and 12-bit counts barely compress.
   options.compression = rocksdb::kNoCompression;
-  options.blob_compression_type = rocksdb::kNoCompression;
+  rocksdb::BlockBasedTableOptions table;
+  table.checksum = rocksdb::kXXH3;
+  // Frames are cached decoded by the ImageQueue; a block cache (one per
+  // column family by default) would hold them a second time.
+  table.no_block_cache = true;
+  options.table_factory.reset(rocksdb::NewBlockBasedTableFactory(table));
   return options;
 }
 
