@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -256,6 +257,53 @@ TEST_P(FrameStoreTest, AgeRetentionKeepsTheNewestFramesAndReportsTheRest) {
   const RetentionPolicy policy{.max_age_ns = 24'000'000'000};
   Reopen(policy);
   PutAndCheckRetention(*store_, 40, policy);
+}
+
+TEST_P(FrameStoreTest, ConcurrentPutsWithRetentionLoseNothingAndReportEachEvictionOnce) {
+  // Threads put interleaved acquisition times (so frames also land in
+  // buckets already closed) while buckets open, close and are dropped.
+  const RetentionPolicy policy{.max_frames = 24};
+  Reopen(policy);
+  constexpr int kThreads = 4;
+  constexpr int kFramesPerThread = 20;
+  std::vector<std::vector<FrameKey>> evicted(kThreads);
+  std::vector<int> failures(kThreads, 0);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < kFramesPerThread; ++i) {
+        const int id = i * kThreads + t;
+        const absl::StatusOr<PutResult> put = store_->Put(
+            MakeStoredFrame("s", id, int64_t{id} * 1'000'000'000, 8, 8, static_cast<uint32_t>(id)));
+        if (!put.ok() || !put->newly_stored) {
+          ++failures[t];
+          continue;
+        }
+        evicted[t].insert(evicted[t].end(), put->evicted.begin(), put->evicted.end());
+      }
+    });
+  }
+  for (std::thread& thread : threads) thread.join();
+  std::set<uint64_t> seen;
+  for (int t = 0; t < kThreads; ++t) {
+    EXPECT_EQ(failures[t], 0);
+    for (const FrameKey& key : evicted[t]) {
+      EXPECT_TRUE(seen.insert(key.frame_id).second) << "evicted twice: " << key.frame_id;
+      EXPECT_THAT(store_->Get(key), StatusIs(absl::StatusCode::kNotFound));
+    }
+  }
+  const std::vector<FrameInfo> list = store_->List().value();
+  for (const FrameInfo& info : list) {
+    EXPECT_TRUE(seen.insert(info.key.frame_id).second) << "listed and evicted: " << info.key.frame_id;
+    EXPECT_THAT(store_->Get(info.key), IsOk());
+  }
+  EXPECT_EQ(seen.size(), static_cast<std::size_t>(kThreads * kFramesPerThread));
+  // The newest 24 are all kept.
+  ASSERT_GE(list.size(), 24u);
+  for (std::size_t k = 0; k < 24; ++k) {
+    EXPECT_EQ(list[k].key.frame_id, static_cast<uint64_t>(kThreads * kFramesPerThread - 1 - k));
+  }
+  EXPECT_LT(list.size(), static_cast<std::size_t>(kThreads * kFramesPerThread));
 }
 
 TEST_P(FrameStoreTest, UnlimitedRetentionKeepsEverything) {
