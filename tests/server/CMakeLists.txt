@@ -37,6 +37,9 @@ locus_add_test(server_frame_listeners_test
 locus_add_test(server_frame_cache_test
   SOURCES frame_cache_test.cc
   LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_locus_server_storage_test
+  SOURCES locus_server_storage_test.cc
+  LIBS locus_server_lib locus_server_test_util)
 locus_add_test(server_preprocess_config_test
   SOURCES preprocess_config_test.cc
   LIBS locus_server_lib)
