@@ -38,7 +38,8 @@ constexpr uint64_t kMaxTotalWalBytes = uint64_t{32} << 20;
 constexpr std::string_view kBucketPrefix = "bucket-";
 // The default column family holds only this marker.
 constexpr std::string_view kFormatKey = "locus-store-format";
-constexpr std::string_view kFormatValue = "2";
+// 3: records of kRecordFormatVersion 3.
+constexpr std::string_view kFormatValue = "3";
 
 absl::Status FromRocksDb(const rocksdb::Status& status, std::string_view context) {
   const std::string message =
@@ -417,7 +418,8 @@ absl::Status CheckFormat(rocksdb::DB& db, rocksdb::ColumnFamilyHandle* default_h
   if (status.ok()) {
     if (value == kFormatValue) return absl::OkStatus();
     return absl::FailedPreconditionError(absl::StrCat("rocksdb:", dir, ": store format ", value,
-                                                      ", this server reads format 2"));
+                                                      ", this server reads format ",
+                                                      absl::string_view(kFormatValue.data(), kFormatValue.size())));
   }
   if (!status.IsNotFound()) return FromRocksDb(status, absl::StrCat("rocksdb:", dir, ": opening"));
   std::unique_ptr<rocksdb::Iterator> it(db.NewIterator(rocksdb::ReadOptions(), default_handle));
@@ -425,8 +427,9 @@ absl::Status CheckFormat(rocksdb::DB& db, rocksdb::ColumnFamilyHandle* default_h
   if (has_buckets || it->Valid()) {
     return absl::FailedPreconditionError(absl::StrCat(
         "rocksdb:", dir,
-        ": a store of format 1 (raw frames); this server reads format 2: move it away and "
-        "re-send the frames"));
+        ": a store of format 1 (raw frames); this server reads format ",
+        absl::string_view(kFormatValue.data(), kFormatValue.size()),
+        ": move it away and re-send the frames"));
   }
   rocksdb::WriteOptions options;
   options.sync = true;

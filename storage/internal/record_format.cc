@@ -75,6 +75,24 @@ class Writer {
   void PutVector(const Eigen::Vector3d& v) {
     for (int i = 0; i < 3; ++i) Put<double>(v[i]);
   }
+  // 12-bit samples, two in three bytes (the first in the low 12 bits); an
+  // odd last one in two bytes.
+  void Put12Bit(const uint16_t* values, std::size_t count) {
+    std::size_t i = 0;
+    for (; i + 1 < count; i += 2) {
+      const uint32_t packed = uint32_t{values[i]} | (uint32_t{values[i + 1]} << 12);
+      Put<uint8_t>(packed & 0xFF);
+      Put<uint8_t>((packed >> 8) & 0xFF);
+      Put<uint8_t>((packed >> 16) & 0xFF);
+    }
+    if (i < count) Put<uint16_t>(values[i]);
+  }
+  // Values below 16, two a byte (the first in the low nibble).
+  void Put4Bit(const uint8_t* values, std::size_t count) {
+    for (std::size_t i = 0; i < count; i += 2) {
+      Put<uint8_t>(static_cast<uint8_t>(values[i] | (i + 1 < count ? values[i + 1] << 4 : 0)));
+    }
+  }
   // Nonzero elements as set bits, LSB first.
   void PutBits(const uint8_t* values, std::size_t count) {
     for (std::size_t i = 0; i < count; i += 8) {
@@ -131,6 +149,29 @@ class Reader {
     Eigen::Vector3d v;
     for (int i = 0; i < 3; ++i) v[i] = Get<double>();
     return v;
+  }
+  void Get12Bit(uint16_t* values, std::size_t count) {
+    const std::size_t bytes = 3 * (count / 2) + 2 * (count % 2);
+    if (!ok_ || remaining() < bytes) {
+      ok_ = false;
+      return;
+    }
+    const auto* in = reinterpret_cast<const uint8_t*>(bytes_.data() + offset_);
+    std::size_t i = 0;
+    for (; i + 1 < count; i += 2, in += 3) {
+      const uint32_t packed = uint32_t{in[0]} | (uint32_t{in[1]} << 8) | (uint32_t{in[2]} << 16);
+      values[i] = static_cast<uint16_t>(packed & 0xFFF);
+      values[i + 1] = static_cast<uint16_t>(packed >> 12);
+    }
+    if (i < count) values[i] = static_cast<uint16_t>(in[0] | (in[1] << 8));
+    offset_ += bytes;
+  }
+  void Get4Bit(uint8_t* values, std::size_t count) {
+    for (std::size_t i = 0; i < count; i += 2) {
+      const uint8_t byte = Get<uint8_t>();
+      values[i] = byte & 0x0F;
+      if (i + 1 < count) values[i + 1] = byte >> 4;
+    }
   }
   void GetBits(uint8_t set_value, uint8_t* values, std::size_t count) {
     for (std::size_t i = 0; i < count; i += 8) {
@@ -302,6 +343,13 @@ absl::Status ValidateForStorage(const core::PreprocessedFrame& frame) {
                               check(frame.quad_ok, rows - 1, cols - 1, "quad_ok")}) {
     if (!status.ok()) return status;
   }
+  // Reasons are stored in 4 bits.
+  double max_reason = 0.0;
+  cv::minMaxLoc(frame.invalid_reason, nullptr, &max_reason);
+  if (max_reason > 15) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("invalid_reason: ", max_reason, " does not fit the record's 4 bits"));
+  }
   return absl::OkStatus();
 }
 
@@ -314,16 +362,18 @@ std::string EncodeFrameRecord(const core::PreprocessedFrame& frame) {
   const std::string info = EncodeFrameInfo(InfoOf(frame));
 
   std::string record;
-  record.reserve(kRecordHeaderBytes + 4 + info.size() + pixels * 9 + pixels / 8 + quads / 8 + 2);
+  record.reserve(kRecordHeaderBytes + 4 + info.size() + pixels * 7 + pixels / 8 + quads / 8 + 8);
   record.resize(kRecordHeaderBytes);
   Writer w(&record);
   w.Put<uint32_t>(static_cast<uint32_t>(info.size()));
   w.PutBytes(info.data(), info.size());
-  w.PutBytes(tags.range_counts.data(), pixels * sizeof(uint16_t));
-  w.PutBytes(tags.reflectance.data(), pixels * sizeof(uint16_t));
+  w.Put12Bit(tags.range_counts.data(), pixels);
+  w.Put12Bit(tags.reflectance.data(), pixels);
   // Mats of PreprocessFrame are continuous; a row at a time keeps any Mat right.
   for (std::size_t r = 0; r < rows; ++r) w.PutBytes(frame.range_m[r], cols * sizeof(float));
-  for (std::size_t r = 0; r < rows; ++r) w.PutBytes(frame.invalid_reason[r], cols);
+  const cv::Mat1b reasons =
+      frame.invalid_reason.isContinuous() ? frame.invalid_reason : frame.invalid_reason.clone();
+  w.Put4Bit(reasons.ptr<uint8_t>(), pixels);
   const cv::Mat1b edges = frame.edges.isContinuous() ? frame.edges : frame.edges.clone();
   w.PutBits(edges.ptr<uint8_t>(), pixels);
   const cv::Mat1b quad_ok = frame.quad_ok.isContinuous() ? frame.quad_ok : frame.quad_ok.clone();
@@ -382,12 +432,12 @@ absl::StatusOr<core::PreprocessedFrame> DecodeFrameRecord(std::string_view bytes
   const std::size_t quads = static_cast<std::size_t>(rows - 1) * (cols - 1);
   tags.range_counts.resize(pixels);
   tags.reflectance.resize(pixels);
-  pixels_reader.GetBytes(tags.range_counts.data(), pixels * sizeof(uint16_t));
-  pixels_reader.GetBytes(tags.reflectance.data(), pixels * sizeof(uint16_t));
+  pixels_reader.Get12Bit(tags.range_counts.data(), pixels);
+  pixels_reader.Get12Bit(tags.reflectance.data(), pixels);
   frame.range_m.create(rows, cols);
   pixels_reader.GetBytes(frame.range_m.ptr<float>(), pixels * sizeof(float));
   frame.invalid_reason.create(rows, cols);
-  pixels_reader.GetBytes(frame.invalid_reason.ptr<uint8_t>(), pixels);
+  pixels_reader.Get4Bit(frame.invalid_reason.ptr<uint8_t>(), pixels);
   frame.edges.create(rows, cols);
   pixels_reader.GetBits(255, frame.edges.ptr<uint8_t>(), pixels);
   frame.quad_ok.create(rows - 1, cols - 1);

@@ -13,9 +13,11 @@
 //   [magic "LCF1" u32][format version u32][crc32c of payload u32]
 //   payload: [info bytes u32][info][pixels]
 //   info:    the FrameInfo fields (EncodeFrameInfo), pixels aside
-//   pixels:  range_counts u16[n], reflectance u16[n], range_m f32[n],
-//            invalid_reason u8[n], edges bit[n], quad_ok bit[(rows-1)(cols-1)]
-//            (n = rows * cols, row-major; bits packed LSB first, padded)
+//   pixels:  range_counts u12[n], reflectance u12[n], range_m f32[n],
+//            invalid_reason u4[n], edges bit[n], quad_ok bit[(rows-1)(cols-1)]
+//            (n = rows * cols, row-major; u12: two samples in 3 bytes, the
+//            first in the low 12 bits, an odd last one in 2 bytes; u4: two a
+//            byte, the first in the low nibble; bits packed LSB first, padded)
 // Index value: [format version u32][crc32c of the rest u32]
 //              [record bytes u64][info], so that opening the store loads every
 //              frame's metadata without reading any pixel.
@@ -33,8 +35,9 @@ namespace locus::storage::internal {
 
 // "LCF1" read as a little-endian u32.
 inline constexpr uint32_t kRecordMagic = 0x3146434C;
-// 1: a serialized locus.v1.Frame (raw counts); 2: the preprocessed frame.
-inline constexpr uint32_t kRecordFormatVersion = 2;
+// 1: a serialized locus.v1.Frame (raw counts); 2: the preprocessed frame;
+// 3: the same with 12-bit samples and 4-bit rejection reasons.
+inline constexpr uint32_t kRecordFormatVersion = 3;
 inline constexpr std::size_t kRecordHeaderBytes = 12;
 inline constexpr uint32_t kIndexFormatVersion = 2;
 
@@ -53,7 +56,7 @@ absl::StatusOr<FrameKey> ParseKey(std::string_view key, char tag);
 
 // OK when `frame` can be stored: its tags pass core::ValidateRangeFrame
 // (INVALID_ARGUMENT naming the field) and its images have the scanner's size
-// (INVALID_ARGUMENT naming the image).
+// (INVALID_ARGUMENT naming the image), with rejection reasons below 16.
 absl::Status ValidateForStorage(const core::PreprocessedFrame& frame);
 
 // Serializes a preprocessed frame (header + payload). The frame must be

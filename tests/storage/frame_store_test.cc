@@ -178,7 +178,7 @@ TEST_P(FrameStoreTest, ListHoldsEachFramesInfoWithItsRecordSize) {
   EXPECT_EQ(list[0].sensor_in_world.matrix(), expected.sensor_in_world.matrix());
   EXPECT_EQ(list[0].points_min_world_m, expected.points_min_world_m);
   EXPECT_EQ(list[0].valid_pixels, expected.valid_pixels);
-  EXPECT_GT(list[0].stored_bytes, 24u * 40u * 9u);  // counts, reflectance, metres, reasons
+  EXPECT_GT(list[0].stored_bytes, 24u * 40u * 7u);  // counts, reflectance, metres, reasons
   EXPECT_EQ(store_->Usage().frames, 1u);
   EXPECT_EQ(store_->Usage().record_bytes, list[0].stored_bytes);
 }

@@ -27,7 +27,7 @@ TEST(RecordFormatTest, HeaderIsMagicVersionChecksum) {
   const std::string record = EncodeFrameRecord(MakeStoredFrame("s", 1, 2));
   ASSERT_GT(record.size(), kRecordHeaderBytes);
   EXPECT_EQ(record.substr(0, 4), "LCF1");
-  EXPECT_EQ(record.substr(4, 4), std::string("\x02\x00\x00\x00", 4));
+  EXPECT_EQ(record.substr(4, 4), std::string("\x03\x00\x00\x00", 4));
   const uint32_t crc = Crc32c(std::string_view(record).substr(kRecordHeaderBytes));
   for (int i = 0; i < 4; ++i) {
     EXPECT_EQ(static_cast<uint8_t>(record[8 + i]), (crc >> (8 * i)) & 0xFF);
@@ -51,9 +51,33 @@ TEST(RecordFormatTest, OddSizedImagesRoundTrip) {
   ExpectSameFrame(*decoded, frame);
 }
 
-TEST(RecordFormatTest, RecordIsUnderTenBytesAPixel) {
+TEST(RecordFormatTest, RecordIsUnderEightBytesAPixel) {
+  // 3 + 4 (metres) + 0.5 + 2 / 8 bytes a pixel.
   const std::string record = EncodeFrameRecord(MakeStoredFrame("s", 1, 2, 256, 256));
-  EXPECT_LT(record.size(), 256u * 256u * 10u);
+  EXPECT_LT(record.size(), 256u * 256u * 8u);
+}
+
+TEST(RecordFormatTest, TwelveBitSamplesRoundTripAtTheirExtremes) {
+  core::PreprocessedFrame frame = MakeStoredFrame("s", 1, 2, 5, 7);
+  for (std::size_t i = 0; i < frame.frame.range_counts.size(); ++i) {
+    frame.frame.range_counts[i] = i % 2 ? core::kMaxCounts12Bit : 0;
+    frame.frame.reflectance[i] = static_cast<uint16_t>((i * 1237) % 4096);
+  }
+  frame.invalid_reason.setTo(15);
+  ASSERT_THAT(ValidateForStorage(frame), IsOk());
+  const absl::StatusOr<core::PreprocessedFrame> decoded =
+      DecodeFrameRecord(EncodeFrameRecord(frame), {"s", 1});
+  ASSERT_THAT(decoded, IsOk());
+  EXPECT_EQ(decoded->frame.range_counts, frame.frame.range_counts);
+  EXPECT_EQ(decoded->frame.reflectance, frame.frame.reflectance);
+  EXPECT_TRUE(::locus::testing::SameBits(decoded->invalid_reason, frame.invalid_reason));
+}
+
+TEST(RecordFormatTest, ReasonsBeyondFourBitsAreRefused) {
+  core::PreprocessedFrame frame = MakeStoredFrame("s", 1, 2);
+  frame.invalid_reason(3, 4) = 16;
+  EXPECT_THAT(ValidateForStorage(frame),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("invalid_reason")));
 }
 
 TEST(RecordFormatTest, UnknownVersionIsDataLoss) {
