@@ -158,6 +158,11 @@ class RocksDbFrameStore final : public FrameStore {
       std::unique_lock<std::mutex> lock(mu_);
       in_flight_cv_.wait(lock, [&] { return !in_flight_.contains(id); });
       if (index_.Contains(key)) return PutResult{};
+      if (ReclaimedAtOnceLocked(info.acquired_ns)) {
+        // Older than every bucket and outside retention: storing it would
+        // open a bucket only to drop it. It counts as stored and reclaimed.
+        return PutResult{.newly_stored = true, .record_bytes = record.size(), .evicted = {key}};
+      }
       in_flight_.insert(id);
     }
     const absl::Status written = Write({key, info.acquired_ns, record.size()}, record, index_value);
@@ -300,6 +305,16 @@ class RocksDbFrameStore final : public FrameStore {
     auto it = buckets_.upper_bound(acquired_ns);
     if (it == buckets_.begin()) return buckets_.end();
     return std::prev(it);
+  }
+
+  // True for a frame older than every bucket that would lie outside
+  // retention as soon as it were stored.
+  bool ReclaimedAtOnceLocked(int64_t acquired_ns) const {
+    if (buckets_.empty() || acquired_ns >= buckets_.begin()->first) return false;
+    const std::optional<int64_t> newest_ns = index_.NewestAcquiredNs();
+    return newest_ns.has_value() &&
+           OutsideRetention(retention_, index_.size(), index_.record_bytes(), acquired_ns,
+                            *newest_ns);
   }
 
   // The bucket to write a frame to, or null when it needs a new one: it is

@@ -306,6 +306,22 @@ TEST_P(FrameStoreTest, ConcurrentPutsWithRetentionLoseNothingAndReportEachEvicti
   EXPECT_LT(list.size(), static_cast<std::size_t>(kThreads * kFramesPerThread));
 }
 
+TEST_P(FrameStoreTest, AFrameOlderThanRetentionIsReportedReclaimedAtOnce) {
+  Reopen(RetentionPolicy{.max_frames = 4});
+  for (int i = 10; i < 20; ++i) {
+    ASSERT_THAT(store_->Put(MakeStoredFrame("s", i, int64_t{i} * 1000, 8, 8, i)), IsOk());
+  }
+  const StoreUsage before = store_->Usage();
+  const absl::StatusOr<PutResult> late = store_->Put(MakeStoredFrame("s", 1, 1000, 8, 8, 1));
+  ASSERT_THAT(late, IsOk());
+  EXPECT_TRUE(late->newly_stored);
+  ASSERT_EQ(late->evicted.size(), 1u);
+  EXPECT_EQ(late->evicted[0], (FrameKey{"s", 1}));
+  EXPECT_THAT(store_->Get({"s", 1}), StatusIs(absl::StatusCode::kNotFound));
+  EXPECT_EQ(store_->Usage().frames, before.frames);
+  EXPECT_EQ(store_->List().value().front().key.frame_id, 19u);
+}
+
 TEST_P(FrameStoreTest, UnlimitedRetentionKeepsEverything) {
   for (int i = 0; i < 40; ++i) {
     const absl::StatusOr<PutResult> put = store_->Put(MakeStoredFrame("s", i, i, 8, 8, i));
