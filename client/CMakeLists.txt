@@ -1,6 +1,8 @@
 # The C++ client library and the programs its users run.
 add_library(locus_client STATIC
   command_line.cc
+  elevation_map_reply.cc
+  elevation_map_watch.cc
   frame_uploader.cc
   map_rendering.cc
   map_request_builder.cc

@@ -78,15 +78,12 @@ absl::StatusOr<ElevationMapReply> TerrainMapClient::GetElevationMap(const v1::Ma
   v1::ElevationMap reply;
   const grpc::Status status = stub_->GetElevationMap(&context, request, &reply);
   if (!status.ok()) return FromGrpcStatus(status, "GetElevationMap");
-  absl::StatusOr<core::ElevationMap> map = proto::ElevationMapFromProto(reply);
-  if (!map.ok()) {
-    return absl::InternalError(absl::StrCat("GetElevationMap: the server's reply does not decode: ",
-                                            map.status().message()));
-  }
-  ElevationMapReply out;
-  out.map = *std::move(map);
-  out.reference_frame = reply.reference_frame();
-  return out;
+  return ElevationMapReplyFromProto(reply, "GetElevationMap");
+}
+
+std::unique_ptr<ElevationMapWatch> TerrainMapClient::WatchElevationMap(
+    const v1::MapRequest& request) {
+  return ElevationMapWatch::Start(*stub_, request);
 }
 
 absl::StatusOr<v1::Stats> TerrainMapClient::GetStats() {

@@ -11,6 +11,8 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "client/elevation_map_reply.h"
+#include "client/elevation_map_watch.h"
 #include "core/elevation_map.h"
 #include "grpcpp/channel.h"
 #include "locus/v1/elevation_map.pb.h"
@@ -35,13 +37,6 @@ struct ClientOptions {
   // restarts is found again within about max_reconnect_backoff.
   absl::Duration initial_reconnect_backoff = absl::Milliseconds(200);
   absl::Duration max_reconnect_backoff = absl::Seconds(2);
-};
-
-// A decoded elevation map with the frame it is expressed in.
-// map.stats carries the server's MapStatistics.
-struct ElevationMapReply {
-  core::ElevationMap map;
-  v1::ReferenceFrame reference_frame = v1::REFERENCE_FRAME_UNSPECIFIED;
 };
 
 class TerrainMapClient {
@@ -72,6 +67,15 @@ class TerrainMapClient {
   // prefixed to the message; INTERNAL when the reply does not decode.
   absl::StatusOr<ElevationMapReply> GetElevationMap(const v1::MapRequest& request,
                                                     absl::Duration deadline);
+
+  // Subscribes to the map of `request`: the current map at once when the
+  // server holds a frame of the source (otherwise once the first frame that
+  // sees the region is stored), then a fresh map whenever a newly stored
+  // frame can see the region. The call has no deadline; end it with
+  // Cancel() or by destroying the watch. Errors (INVALID_ARGUMENT naming the
+  // request field, RESOURCE_EXHAUSTED beyond the server's --max_watches,
+  // UNAVAILABLE) come from the watch's WaitUntilSubscribed and Next.
+  std::unique_ptr<ElevationMapWatch> WatchElevationMap(const v1::MapRequest& request);
 
   // The server's counters (the paper's Table 1).
   absl::StatusOr<v1::Stats> GetStats();

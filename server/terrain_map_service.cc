@@ -134,7 +134,7 @@ grpc::ServerWriteReactor<v1::Subimage>* TerrainMapService::GetSubimages(
 }
 
 grpc::ServerWriteReactor<v1::ElevationMap>* TerrainMapService::WatchElevationMap(
-    grpc::CallbackServerContext* /*context*/, const v1::MapRequest* request) {
+    grpc::CallbackServerContext* context, const v1::MapRequest* request) {
   absl::StatusOr<proto::ParsedMapRequest> parsed = proto::MapRequestFromProto(*request);
   if (!parsed.ok())
     return new StatusOnlyWriteReactor<v1::ElevationMap>(ToGrpcStatus(parsed.status()));
@@ -143,7 +143,7 @@ grpc::ServerWriteReactor<v1::ElevationMap>* TerrainMapService::WatchElevationMap
         "WatchElevationMap: locus-server is shutting down; watch again when it is back")));
   }
   return new internal::MapWatchReactor(
-      *std::move(parsed), image_queue_, map_pool_, &watch_timer_, &watches_, &work_,
+      context, *std::move(parsed), image_queue_, map_pool_, &watch_timer_, &watches_, &work_,
       internal::MapWatchOptions{.min_interval = options_.watch_min_interval,
                                 .solver = options_.solver});
 }

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "proto/watch_metadata.h"
 #include "server/internal/map_job.h"
 #include "server/internal/region_visibility.h"
 #include "server/status_conversion.h"
@@ -71,7 +72,8 @@ MapWatchCounters MapWatchRegistry::counters() const {
   return counters;
 }
 
-MapWatchReactor::MapWatchReactor(proto::ParsedMapRequest request, ImageQueue* image_queue,
+MapWatchReactor::MapWatchReactor(grpc::CallbackServerContext* context,
+                                 proto::ParsedMapRequest request, ImageQueue* image_queue,
                                  WorkerPool* map_pool, TaskTimer* timer, MapWatchRegistry* registry,
                                  WorkTracker* work, MapWatchOptions options)
     : request_(std::move(request)),
@@ -96,6 +98,7 @@ MapWatchReactor::MapWatchReactor(proto::ParsedMapRequest request, ImageQueue* im
     metadata_in_flight_ = true;
   }
   // Tells the client the watch is live before any map exists.
+  context->AddInitialMetadata(proto::kWatchAcceptedMetadataKey, "1");
   StartSendInitialMetadata();
   // Listening before looking at the queue: a frame stored in between is
   // heard, not missed.

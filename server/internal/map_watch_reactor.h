@@ -82,8 +82,8 @@ struct MapWatchOptions {
 //
 // The first map is built at once when a frame of the source is stored;
 // otherwise the watch waits for the first frame that may see the region.
-// Initial metadata is sent at once, so a client can tell that the
-// subscription is live before any map. BODY_CURRENT is resolved per map
+// Initial metadata (proto::kWatchAcceptedMetadataKey) is sent at once, so
+// a client can tell that the subscription is live before any map. BODY_CURRENT is resolved per map
 // (the body pose of the newest frame then).
 //
 // The call ends: CANCELLED when the client cancels; UNAVAILABLE when the
@@ -105,9 +105,9 @@ class MapWatchReactor final : public grpc::ServerWriteReactor<v1::ElevationMap> 
   };
 
   // `work` already counts this call (TryBegin); OnDone ends it.
-  MapWatchReactor(proto::ParsedMapRequest request, ImageQueue* image_queue, WorkerPool* map_pool,
-                  TaskTimer* timer, MapWatchRegistry* registry, WorkTracker* work,
-                  MapWatchOptions options);
+  MapWatchReactor(grpc::CallbackServerContext* context, proto::ParsedMapRequest request,
+                  ImageQueue* image_queue, WorkerPool* map_pool, TaskTimer* timer,
+                  MapWatchRegistry* registry, WorkTracker* work, MapWatchOptions options);
 
   void OnSendInitialMetadataDone(bool ok) override;
   void OnWriteDone(bool ok) override;

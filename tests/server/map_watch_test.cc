@@ -22,6 +22,7 @@
 #include "gtest/gtest.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
 #include "proto/conversions.h"
+#include "proto/watch_metadata.h"
 #include "server/locus_server.h"
 #include "tests/server/server_test_util.h"
 #include "tests/server/test_frames.h"
@@ -110,11 +111,13 @@ class WatchCall {
     reading_.join();
   }
 
-  // True once the server has sent its initial metadata (the watch is live)
-  // or the call has ended.
+  // True once the server has marked the watch accepted in its initial
+  // metadata; false when the call ended without (or nothing came in time).
   bool WaitUntilSubscribed() {
     absl::MutexLock lock(&mutex_);
-    return mutex_.AwaitWithTimeout(absl::Condition(&subscribed_), kMustHappen);
+    const auto subscribed_or_ended = [this]() { return subscribed_ || ended_; };
+    mutex_.AwaitWithTimeout(absl::Condition(&subscribed_or_ended), kMustHappen);
+    return subscribed_;
   }
   // The next map not yet taken; nullopt when none comes within `timeout`.
   std::optional<v1::ElevationMap> Next(absl::Duration timeout = kMustHappen) {
@@ -144,9 +147,11 @@ class WatchCall {
  private:
   void ReadAll() {
     reader_->WaitForInitialMetadata();
+    const bool accepted =
+        context_.GetServerInitialMetadata().count(proto::kWatchAcceptedMetadataKey) > 0;
     {
       absl::MutexLock lock(&mutex_);
-      subscribed_ = true;
+      subscribed_ = accepted;
     }
     v1::ElevationMap map;
     while (reader_->Read(&map)) {
@@ -401,6 +406,7 @@ TEST_F(MapWatchTest, WatchesBeyondTheCapAreResourceExhausted) {
   auto first = Watch();
   ASSERT_TRUE(first->WaitUntilSubscribed());
   auto second = Watch();
+  EXPECT_FALSE(second->WaitUntilSubscribed());  // not marked accepted
   grpc::Status status = second->AwaitEnd();
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_THAT(status.error_message(), HasSubstr("max_watches"));
