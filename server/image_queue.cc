@@ -59,6 +59,7 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
   // earlier): the stored frame is left as it was.
   if (!put->newly_stored) return false;
   auto shared = std::make_shared<const core::PreprocessedFrame>(*std::move(preprocessed));
+  bool kept = false;
   {
     absl::MutexLock lock(&mutex_);
     FrameInfo info = storage::InfoOf(*shared);
@@ -68,9 +69,11 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
     cache_.Insert({shared->frame.source_id, shared->frame.frame_id}, shared);
     DropLocked(put->evicted);
     ++counters_.frames_stored;
+    // A late frame already outside retention was reclaimed by its own Put.
+    kept = stored_.contains({shared->frame.source_id, shared->frame.frame_id});
   }
   // Outside the lock: a listener may take a Snapshot.
-  frame_listeners_.Notify(*shared);
+  if (kept) frame_listeners_.Notify(*shared);
   return true;
 }
 

@@ -38,7 +38,9 @@ ABSL_FLAG(std::string, store, "rocksdb:./locus-store",
 ABSL_FLAG(int32_t, map_workers, 0, "map computation threads; 0 = one per core (at least 2)");
 ABSL_FLAG(int32_t, map_queue, 16,
           "map requests that may wait for a thread; beyond this RESOURCE_EXHAUSTED");
-ABSL_FLAG(int32_t, ingest_workers, 1, "threads that preprocess and store incoming frames");
+ABSL_FLAG(int32_t, ingest_workers, 2,
+          "threads that preprocess and store incoming frames (two overlap one frame's "
+          "preprocessing with another's synced write)");
 ABSL_FLAG(int32_t, ingest_queue, 64,
           "frames that may wait for an ingest thread; beyond this a frame is refused");
 ABSL_FLAG(int64_t, cache_mb, 256,
