@@ -76,15 +76,20 @@ BenchOptions ParseArgs(int argc, char** argv) {
   return options;
 }
 
-// Resident set of process `pid` (kB), from /proc/PID/status.
-long RssKb(int pid) {
+// A "Name:   N kB" field of /proc/PID/status (kB), -1 when absent.
+long StatusKb(int pid, const std::string& name) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/status");
   std::string line;
   while (std::getline(in, line)) {
-    if (line.rfind("VmRSS:", 0) == 0) return std::strtol(line.c_str() + 6, nullptr, 10);
+    if (line.rfind(name + ":", 0) == 0) {
+      return std::strtol(line.c_str() + name.size() + 1, nullptr, 10);
+    }
   }
   return -1;
 }
+
+// Resident set of process `pid` (kB).
+long RssKb(int pid) { return StatusKb(pid, "VmRSS"); }
 
 // CPU seconds (user + system) process `pid` has used, from /proc/PID/stat.
 double CpuSeconds(int pid) {
@@ -202,9 +207,11 @@ int Run(const BenchOptions& options) {
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (checkpoints[next_checkpoint] == 500) seconds_at_500 = seconds;
-      std::printf("after %5d frames: server RSS %7.1f MB, store on disk %8.1f MB, %6.1f s, %6.1f frames/s\n",
-                  done, RssKb(server->pid()) / 1024.0, BytesUnder(dir + "/store") / 1e6, seconds,
-                  done / seconds);
+      std::printf(
+          "after %5d frames: server RSS %6.1f MB (anonymous %6.1f MB), store on disk %7.1f MB, "
+          "%5.1f s, %6.1f frames/s\n",
+          done, RssKb(server->pid()) / 1024.0, StatusKb(server->pid(), "RssAnon") / 1024.0,
+          BytesUnder(dir + "/store") / 1e6, seconds, done / seconds);
       std::fflush(stdout);
       ++next_checkpoint;
       continue;
