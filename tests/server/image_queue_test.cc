@@ -3,6 +3,7 @@
 #include <atomic>
 #include <memory>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "gtest/gtest.h"
 #include "storage/frame_store.h"
 #include "tests/server/test_frames.h"
+#include "tests/storage/temp_dir.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus::server {
@@ -270,6 +272,53 @@ TEST(ImageQueueTest, ALateFrameReclaimedByItsOwnPutIsNotAnnounced) {
   }
   EXPECT_THAT(announced, ElementsAre(5, 6, 7));
   EXPECT_THAT(FrameIds((*queue)->Snapshot("", 0)), ElementsAre(7, 6));
+}
+
+TEST(ImageQueueTest, SnapshotsDuringIngestAndReclaimingStaySortedAndWhole) {
+  locus::testing::TempDir dir;
+  const std::size_t frame_bytes =
+      DecodedFrameBytes(core::PreprocessFrame(Frame("a", 1, 100)).value());
+  auto queue = ImageQueue::Create(
+      storage::OpenFrameStore("rocksdb:" + dir.path() + "/store",
+                              {storage::RetentionPolicy{.max_frames = 16}})
+          .value(),
+      {}, 3 * frame_bytes);
+  ASSERT_THAT(queue, IsOk());
+  std::atomic<bool> done{false};
+  std::atomic<int> bad_snapshots{0}, snapshots{0};
+  std::thread reader([&] {
+    while (!done) {
+      const auto snapshot = (*queue)->Snapshot("", 0);
+      for (std::size_t k = 0; k + 1 < snapshot.size(); ++k) {
+        if (snapshot[k]->frame.acquired_ns < snapshot[k + 1]->frame.acquired_ns) ++bad_snapshots;
+      }
+      for (const auto& frame : snapshot) {
+        if (frame->range_m.rows != 64 || frame->valid_pixels == 0) ++bad_snapshots;
+      }
+      ++snapshots;
+    }
+  });
+  std::vector<std::thread> writers;
+  for (int t = 0; t < 2; ++t) {
+    writers.emplace_back([&, t] {
+      for (uint64_t i = 0; i < 30; ++i) {
+        const uint64_t id = 1 + 2 * i + static_cast<uint64_t>(t);
+        EXPECT_THAT((*queue)->Ingest(Frame("a", id, static_cast<int64_t>(id) * 1'000'000'000)),
+                    IsOk());
+      }
+    });
+  }
+  for (std::thread& writer : writers) writer.join();
+  done = true;
+  reader.join();
+  EXPECT_EQ(bad_snapshots, 0);
+  EXPECT_GT(snapshots, 0);
+  EXPECT_GE((*queue)->size(), 16u);
+  // Plus at most a bucket (2 frames, one more for each concurrent writer).
+  EXPECT_LE((*queue)->size(), 20u);
+  EXPECT_EQ((*queue)->Infos().front().key.frame_id, 60u);
+  EXPECT_LE((*queue)->cache_usage().bytes, 3 * frame_bytes);
+  EXPECT_THAT(FrameIds((*queue)->Snapshot("", 3)), ElementsAre(60, 59, 58));
 }
 
 TEST(ImageQueueTest, CountsMapsAndTheirKnownAndOccludedCells) {
