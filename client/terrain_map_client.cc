@@ -86,6 +86,34 @@ std::unique_ptr<ElevationMapWatch> TerrainMapClient::WatchElevationMap(
   return ElevationMapWatch::Start(*stub_, request);
 }
 
+absl::StatusOr<std::vector<core::Subimage>> TerrainMapClient::GetSubimages(
+    const v1::SubimageRequest& request, absl::Duration deadline) {
+  grpc::ClientContext context;
+  SetDeadline(context, deadline);
+  std::unique_ptr<grpc::ClientReader<v1::Subimage>> reader = stub_->GetSubimages(&context, request);
+  std::vector<core::Subimage> subimages;
+  v1::Subimage message;
+  absl::Status decode_error;
+  while (reader->Read(&message)) {
+    if (!decode_error.ok()) continue;  // drain the stream to get its status
+    absl::StatusOr<core::Subimage> subimage = proto::SubimageFromProto(message);
+    if (!subimage.ok()) {
+      decode_error = subimage.status();
+      context.TryCancel();
+      continue;
+    }
+    subimages.push_back(*std::move(subimage));
+  }
+  const grpc::Status status = reader->Finish();
+  if (!decode_error.ok()) {
+    return absl::InternalError(absl::StrCat("GetSubimages: a subimage from the server does not "
+                                            "decode: ",
+                                            decode_error.message()));
+  }
+  if (!status.ok()) return FromGrpcStatus(status, "GetSubimages");
+  return subimages;
+}
+
 absl::StatusOr<v1::Stats> TerrainMapClient::GetStats() {
   return GetStats(options_.default_deadline);
 }

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -14,6 +15,7 @@
 #include "client/elevation_map_reply.h"
 #include "client/elevation_map_watch.h"
 #include "core/elevation_map.h"
+#include "core/subimage.h"
 #include "grpcpp/channel.h"
 #include "locus/v1/elevation_map.pb.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
@@ -76,6 +78,15 @@ class TerrainMapClient {
   // request field, RESOURCE_EXHAUSTED beyond the server's --max_watches,
   // UNAVAILABLE) come from the watch's WaitUntilSubscribed and Next.
   std::unique_ptr<ElevationMapWatch> WatchElevationMap(const v1::MapRequest& request);
+
+  // The Image Queue Manager's subimage query: for each stored frame that
+  // sees the world-frame prism request.polygon_world x request.band, newest
+  // first, the rectangle of its image that does, with its ranges, edges and
+  // geometry. `deadline` bounds the whole stream. The server's status on
+  // failure (INVALID_ARGUMENT naming polygon_world or band, ...), with
+  // "GetSubimages: " prefixed; INTERNAL when a subimage does not decode.
+  absl::StatusOr<std::vector<core::Subimage>> GetSubimages(const v1::SubimageRequest& request,
+                                                           absl::Duration deadline);
 
   // The server's counters (the paper's Table 1).
   absl::StatusOr<v1::Stats> GetStats();

@@ -251,4 +251,19 @@ PixelRect SubimageRect(const ScannerModel& scanner, const Pose3& sensor_in_world
   return PixelRect{row_first, col_first, row_last - row_first + 1, col_last - col_first + 1};
 }
 
+Subimage CutSubimage(const PreprocessedFrame& frame, const PixelRect& rect) {
+  Subimage out;
+  out.source_id = frame.frame.source_id;
+  out.frame_id = frame.frame.frame_id;
+  out.acquired_ns = frame.frame.acquired_ns;
+  out.rect = rect;
+  out.scanner = frame.frame.scanner;
+  out.sensor_in_world = frame.frame.sensor_in_world;
+  out.range_stddev_m = frame.frame.conversion.range_stddev_m;
+  const cv::Rect roi(rect.col_offset, rect.row_offset, rect.cols, rect.rows);
+  out.range_m = frame.range_m(roi).clone();
+  out.edges = frame.edges(roi).clone();
+  return out;
+}
+
 }  // namespace locus::core

@@ -2,12 +2,14 @@
 #define LOCUS_CORE_SUBIMAGE_H_
 
 #include <cstdint>
+#include <string>
 
 #include "absl/status/status.h"
 #include "absl/strings/string_view.h"
 #include "core/locus_solver.h"  // ElevationBand
 #include "core/polygon.h"
 #include "core/pose.h"
+#include "core/preprocessed_frame.h"
 #include "core/scanner_model.h"
 
 namespace locus::core {
@@ -73,6 +75,23 @@ struct SubimageOptions {
 // quadrilateral. The prism must be valid (ValidateRegionPrism).
 PixelRect SubimageRect(const ScannerModel& scanner, const Pose3& sensor_in_world,
                        const RegionPrism& prism, const SubimageOptions& options = {});
+
+// A rectangle cut from a preprocessed image, with what it takes to use it
+// on its own (what GetSubimages carries).
+struct Subimage {
+  std::string source_id;
+  uint64_t frame_id = 0;
+  int64_t acquired_ns = 0;
+  PixelRect rect;        // in the full image
+  ScannerModel scanner;  // the full image's geometry
+  Pose3 sensor_in_world = Pose3::Identity();
+  double range_stddev_m = 0.0;
+  cv::Mat1f range_m;  // rect.rows x rect.cols, metres, NaN where invalid
+  cv::Mat1b edges;    // rect.rows x rect.cols, 255 on a range discontinuity
+};
+
+// Copies `rect` (inside the image, not empty) out of `frame`.
+Subimage CutSubimage(const PreprocessedFrame& frame, const PixelRect& rect);
 
 }  // namespace locus::core
 

@@ -328,6 +328,108 @@ absl::StatusOr<ParsedMapRequest> MapRequestFromProto(const v1::MapRequest& reque
   return out;
 }
 
+// --- Subimages -------------------------------------------------------------
+
+absl::StatusOr<ParsedSubimageRequest> SubimageRequestFromProto(const v1::SubimageRequest& request) {
+  ParsedSubimageRequest out;
+  out.prism.polygon.vertices_m.reserve(request.polygon_world_size());
+  for (const v1::Point2& p : request.polygon_world()) {
+    out.prism.polygon.vertices_m.emplace_back(p.x_m(), p.y_m());
+  }
+  if (!request.has_band()) {
+    return absl::InvalidArgumentError(
+        "band: must be set (world z, min_m < max_m): the region's prism needs a height");
+  }
+  out.prism.band = core::ElevationBand{request.band().min_m(), request.band().max_m()};
+  LOCUS_RETURN_IF_ERROR(core::ValidateRegionPrism(out.prism, "polygon_world", "band"));
+  LOCUS_ASSIGN_OR_RETURN(out.max_images, ToInt(request.max_images(), "max_images"));
+  out.source_id = request.source_id();
+  return out;
+}
+
+void SubimageToProto(const core::PreprocessedFrame& frame, const core::PixelRect& rect,
+                     v1::Subimage* out) {
+  out->Clear();
+  const core::RangeFrame& tags = frame.frame;
+  out->set_source_id(tags.source_id);
+  out->set_frame_id(tags.frame_id);
+  out->set_acquired_ns(tags.acquired_ns);
+  out->set_row_offset(static_cast<uint32_t>(rect.row_offset));
+  out->set_col_offset(static_cast<uint32_t>(rect.col_offset));
+  out->set_rows(static_cast<uint32_t>(rect.rows));
+  out->set_cols(static_cast<uint32_t>(rect.cols));
+  std::vector<float> range;
+  std::vector<uint8_t> edges;
+  range.reserve(static_cast<std::size_t>(rect.pixel_count()));
+  edges.reserve(static_cast<std::size_t>(rect.pixel_count()));
+  for (int r = rect.row_offset; r < rect.row_offset + rect.rows; ++r) {
+    const float* range_row = frame.range_m[r];
+    const uint8_t* edge_row = frame.edges[r];
+    range.insert(range.end(), range_row + rect.col_offset, range_row + rect.col_offset + rect.cols);
+    edges.insert(edges.end(), edge_row + rect.col_offset, edge_row + rect.col_offset + rect.cols);
+  }
+  PackLittleEndian(range, out->mutable_range_m());
+  PackLittleEndian(edges, out->mutable_edges());
+  PoseToProto(tags.sensor_in_world, out->mutable_sensor_in_world());
+  out->set_range_stddev_m(tags.conversion.range_stddev_m);
+  out->set_full_rows(static_cast<uint32_t>(tags.scanner.rows));
+  out->set_full_cols(static_cast<uint32_t>(tags.scanner.cols));
+  out->set_azimuth_fov_rad(tags.scanner.azimuth_fov_rad);
+  out->set_elevation_fov_rad(tags.scanner.elevation_fov_rad);
+}
+
+absl::StatusOr<core::Subimage> SubimageFromProto(const v1::Subimage& subimage) {
+  core::Subimage out;
+  out.source_id = subimage.source_id();
+  out.frame_id = subimage.frame_id();
+  out.acquired_ns = subimage.acquired_ns();
+  // Bounds first, so the int conversions below cannot overflow.
+  if (subimage.full_rows() > 4096 || subimage.full_cols() > 4096) {
+    return absl::InvalidArgumentError(absl::StrCat("full_rows: image ", subimage.full_rows(), " x ",
+                                                   subimage.full_cols(), " is too large"));
+  }
+  out.scanner.rows = static_cast<int>(subimage.full_rows());
+  out.scanner.cols = static_cast<int>(subimage.full_cols());
+  out.scanner.azimuth_fov_rad = subimage.azimuth_fov_rad();
+  out.scanner.elevation_fov_rad = subimage.elevation_fov_rad();
+  if (absl::Status valid = out.scanner.Validate(); !valid.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("full_rows, full_cols, azimuth_fov_rad, elevation_fov_rad: ", valid.message()));
+  }
+  const uint64_t row_end = uint64_t{subimage.row_offset()} + subimage.rows();
+  const uint64_t col_end = uint64_t{subimage.col_offset()} + subimage.cols();
+  if (subimage.rows() == 0 || subimage.cols() == 0 || row_end > subimage.full_rows() ||
+      col_end > subimage.full_cols()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "rows: rectangle ", subimage.rows(), " x ", subimage.cols(), " at (", subimage.row_offset(),
+        ", ", subimage.col_offset(), ") is empty or leaves the ", subimage.full_rows(), " x ",
+        subimage.full_cols(), " image"));
+  }
+  out.rect = core::PixelRect{static_cast<int>(subimage.row_offset()),
+                             static_cast<int>(subimage.col_offset()),
+                             static_cast<int>(subimage.rows()), static_cast<int>(subimage.cols())};
+  LOCUS_RETURN_IF_ERROR(
+      CheckPackedLength(subimage.range_m(), sizeof(float), subimage.rows(), subimage.cols(), "range_m"));
+  LOCUS_RETURN_IF_ERROR(
+      CheckPackedLength(subimage.edges(), sizeof(uint8_t), subimage.rows(), subimage.cols(), "edges"));
+  LOCUS_ASSIGN_OR_RETURN(out.sensor_in_world,
+                         RequiredPose(subimage.has_sensor_in_world(), subimage.sensor_in_world(),
+                                      "sensor_in_world"));
+  if (!std::isfinite(subimage.range_stddev_m()) || subimage.range_stddev_m() < 0.0) {
+    return absl::InvalidArgumentError(absl::StrCat("range_stddev_m: must be finite and >= 0, got ",
+                                                   subimage.range_stddev_m()));
+  }
+  out.range_stddev_m = subimage.range_stddev_m();
+  const std::size_t pixels = static_cast<std::size_t>(out.rect.pixel_count());
+  const std::vector<float> range = UnpackLittleEndian<float>(subimage.range_m(), pixels);
+  const std::vector<uint8_t> edges = UnpackLittleEndian<uint8_t>(subimage.edges(), pixels);
+  out.range_m = cv::Mat1f(out.rect.rows, out.rect.cols);
+  out.edges = cv::Mat1b(out.rect.rows, out.rect.cols);
+  std::memcpy(out.range_m.data, range.data(), pixels * sizeof(float));
+  std::memcpy(out.edges.data, edges.data(), pixels);
+  return out;
+}
+
 // --- Elevation maps --------------------------------------------------------
 
 void ElevationMapToProto(const core::ElevationMap& map, v1::ReferenceFrame reference_frame,

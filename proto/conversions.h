@@ -14,6 +14,7 @@
 #include "core/locus_solver.h"
 #include "core/pose.h"
 #include "core/range_frame.h"
+#include "core/subimage.h"
 #include "locus/v1/elevation_map.pb.h"
 #include "locus/v1/frame.pb.h"
 #include "locus/v1/geometry.pb.h"
@@ -38,6 +39,23 @@ struct ParsedMapRequest {
   std::string source_id;
 };
 absl::StatusOr<ParsedMapRequest> MapRequestFromProto(const v1::MapRequest& request);
+
+// A subimage request with its prism validated: polygon_world (a valid
+// polygon), band (required, finite, min_m < max_m), max_images (fits an
+// int). The prism is in the world frame.
+struct ParsedSubimageRequest {
+  core::RegionPrism prism;
+  int max_images = 0;
+  std::string source_id;
+};
+absl::StatusOr<ParsedSubimageRequest> SubimageRequestFromProto(const v1::SubimageRequest& request);
+
+// Encodes rectangle `rect` (inside the image, not empty) of `frame`.
+void SubimageToProto(const core::PreprocessedFrame& frame, const core::PixelRect& rect,
+                     v1::Subimage* out);
+// Decodes and checks a subimage: the full geometry valid, the rectangle
+// inside it, the byte lengths matching the rectangle, the pose rigid.
+absl::StatusOr<core::Subimage> SubimageFromProto(const v1::Subimage& subimage);
 
 void ElevationMapToProto(const core::ElevationMap& map, v1::ReferenceFrame reference_frame,
                          v1::ElevationMap* out);

@@ -1,6 +1,7 @@
 # locus-server: the gRPC layer around the core (Image Queue Manager, Local
 # Terrain Mapper), the frame store, health and reflection.
 add_library(locus_server_lib STATIC
+  footprint_index.cc
   frame_cache.cc
   frame_listeners.cc
   image_queue.cc
@@ -9,10 +10,12 @@ add_library(locus_server_lib STATIC
   internal/map_watch_reactor.cc
   internal/region_visibility.cc
   internal/task_timer.cc
+  internal/subimage_stream_reactor.cc
   internal/work_tracker.cc
   locus_server.cc
   preprocess_config.cc
   status_conversion.cc
+  subimage_query.cc
   terrain_map_service.cc
   worker_pool.cc)
 target_include_directories(locus_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
@@ -20,6 +23,7 @@ target_link_libraries(locus_server_lib PUBLIC
   locus_proto locus_storage locus_core
   gRPC::grpc++ gRPC::grpc++_reflection
   absl::status absl::statusor absl::strings absl::synchronization absl::time
+  absl::flat_hash_map absl::flat_hash_set
   Threads::Threads)
 
 add_executable(locus-server main.cc)

@@ -40,6 +40,10 @@ absl::StatusOr<std::unique_ptr<ImageQueue>> ImageQueue::Create(
   for (const FrameInfo& info : infos) queue->stored_.insert({info.key.source_id, info.key.frame_id});
   // List is newest first already.
   queue->infos_.assign(std::make_move_iterator(infos.begin()), std::make_move_iterator(infos.end()));
+  // No pixels at start-up: footprints from the metadata (coarser, as safe).
+  for (const FrameInfo& info : queue->infos_) {
+    queue->footprint_index_.Insert(std::make_shared<const FrameGeometry>(GeometryOf(info)));
+  }
   return queue;
 }
 
@@ -59,9 +63,11 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
   // earlier): the stored frame is left as it was.
   if (!put->newly_stored) return false;
   auto shared = std::make_shared<const core::PreprocessedFrame>(*std::move(preprocessed));
+  auto geometry = std::make_shared<const FrameGeometry>(GeometryOf(*shared));
   bool kept = false;
   {
     absl::MutexLock lock(&mutex_);
+    footprint_index_.Insert(std::move(geometry));
     FrameInfo info = storage::InfoOf(*shared);
     info.stored_bytes = put->record_bytes;
     InsertLocked(std::move(info));
@@ -91,6 +97,7 @@ void ImageQueue::DropLocked(const std::vector<storage::FrameKey>& keys) {
     dropped.insert({key.source_id, key.frame_id});
     stored_.erase({key.source_id, key.frame_id});
     cache_.Erase(key);
+    footprint_index_.Remove(key);
   }
   std::erase_if(infos_, [&](const FrameInfo& info) {
     return dropped.contains({info.key.source_id, info.key.frame_id});
@@ -140,6 +147,80 @@ absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> ImageQueue::Load(
   // cached.
   if (stored_.contains({key.source_id, key.frame_id})) cache_.Insert(key, shared);
   return shared;
+}
+
+SubimageSelection ImageQueue::SelectSubimages(const SubimageQuery& query) const {
+  SubimageSelection out;
+  out.band = query.band;
+  std::vector<std::shared_ptr<const FrameGeometry>> candidates;
+  {
+    absl::MutexLock lock(&mutex_);
+    candidates = footprint_index_.FramesOver(
+        RegionShadowWorld(query.polygon, query.region_in_world, query.band), query.source_id);
+    if (!out.band) {
+      out.band = BandOverFrames(candidates, query.region_in_world, query.band_margin_m);
+      if (!out.band) return out;
+      // A tilted region's shadow depends on the band.
+      candidates = footprint_index_.FramesOver(
+          RegionShadowWorld(query.polygon, query.region_in_world, out.band), query.source_id);
+    }
+  }
+  // Rectangles from geometry alone, outside the lock.
+  const core::RegionPrism prism{query.polygon, *out.band, query.region_in_world};
+  for (auto& candidate : candidates) {
+    if (query.max_images > 0 && out.frames.size() >= static_cast<std::size_t>(query.max_images)) {
+      break;
+    }
+    const core::PixelRect rect = core::SubimageRect(candidate->scanner, candidate->sensor_in_world,
+                                                    prism, query.subimage);
+    if (rect.empty()) continue;
+    out.frames.push_back(FrameSubimage{std::move(candidate), rect, nullptr});
+  }
+  return out;
+}
+
+std::vector<FrameSubimage> ImageQueue::LoadSubimages(std::vector<FrameSubimage> subimages) const {
+  std::vector<FrameSubimage> loaded;
+  loaded.reserve(subimages.size());
+  for (FrameSubimage& subimage : subimages) {
+    if (subimage.frame == nullptr) {
+      absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> frame =
+          Load(subimage.geometry->key);
+      if (!frame.ok()) continue;  // reclaimed since it was selected
+      subimage.frame = *std::move(frame);
+    }
+    loaded.push_back(std::move(subimage));
+  }
+  return loaded;
+}
+
+SubimageSelection ImageQueue::FramesSeeing(const SubimageQuery& query) const {
+  SubimageSelection selection = SelectSubimages(query);
+  selection.frames = LoadSubimages(std::move(selection.frames));
+  return selection;
+}
+
+std::vector<FrameSubimage> ImageQueue::FramesSeeing(const core::Polygon2& polygon_world,
+                                                    const core::ElevationBand& band,
+                                                    std::string_view source_id,
+                                                    int max_images) const {
+  SubimageQuery query;
+  query.polygon = polygon_world;
+  query.band = band;
+  query.source_id = std::string(source_id);
+  query.max_images = max_images;
+  return FramesSeeing(query).frames;
+}
+
+std::size_t ImageQueue::indexed_frames() const {
+  absl::MutexLock lock(&mutex_);
+  return footprint_index_.size();
+}
+
+void ImageQueue::CountSubimages(uint64_t subimages, uint64_t bytes_saved) {
+  absl::MutexLock lock(&mutex_);
+  counters_.subimages_transferred += subimages;
+  counters_.bytes_saved_by_subimaging += bytes_saved;
 }
 
 void ImageQueue::CountAcquired() {

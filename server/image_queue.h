@@ -17,8 +17,10 @@
 #include "core/elevation_map.h"
 #include "core/preprocessed_frame.h"
 #include "core/range_frame.h"
+#include "server/footprint_index.h"
 #include "server/frame_cache.h"
 #include "server/frame_listeners.h"
+#include "server/subimage_query.h"
 #include "storage/frame_info.h"
 #include "storage/frame_store.h"
 
@@ -35,6 +37,12 @@ struct ImageQueueCounters {
   uint64_t frames_refused = 0;   // frames refused (not stored): invalid or not storable
   uint64_t maps_built = 0;       // elevation maps served
   uint64_t points_computed = 0;  // KNOWN + OCCLUDED cells over every map served
+  // Subimages handed out: streamed by GetSubimages, or given to a map built
+  // in-process (the paper's LTM asks the IQM for them too).
+  uint64_t subimages_transferred = 0;
+  // For each of those, the whole image's bytes minus the subimage's
+  // (kSubimageBytesPerPixel per pixel).
+  uint64_t bytes_saved_by_subimaging = 0;
 };
 
 // What the decoded-frame cache holds.
@@ -104,7 +112,29 @@ class ImageQueue {
     return frame_listeners_.Add(std::move(listener));
   }
 
+  // The subimage query, geometry only (no pixel is read): the frames that
+  // see the region's prism, newest first, each with the rectangle of its
+  // image that does (not empty), at most query.max_images of them. A frame
+  // is examined when its ground footprint meets the prism's shadow
+  // (FootprintIndex) and kept when its rectangle (core::SubimageRect) is
+  // not empty. The frames' pixels are left null. The query must be valid
+  // (core::ValidateRegionPrism when it has a band).
+  SubimageSelection SelectSubimages(const SubimageQuery& query) const;
+  // Loads the pixels of selected subimages (Load); one reclaimed since it
+  // was selected is dropped.
+  std::vector<FrameSubimage> LoadSubimages(std::vector<FrameSubimage> subimages) const;
+  // Both: SelectSubimages then LoadSubimages.
+  SubimageSelection FramesSeeing(const SubimageQuery& query) const;
+  // The same for a prism in the world frame.
+  std::vector<FrameSubimage> FramesSeeing(const core::Polygon2& polygon_world,
+                                          const core::ElevationBand& band,
+                                          std::string_view source_id, int max_images) const;
+  // Frames in the footprint index (every frame held).
+  std::size_t indexed_frames() const;
+
   // Counter updates for what the service sees outside Ingest.
+  // `subimages` handed out that saved `bytes_saved` in all.
+  void CountSubimages(uint64_t subimages, uint64_t bytes_saved);
   void CountAcquired();
   void CountRefused();
   void CountMapServed(const core::ElevationMap& map);
@@ -136,6 +166,8 @@ class ImageQueue {
   // Load() fills it on a miss, hence mutable.
   mutable FrameCache cache_ ABSL_GUARDED_BY(mutex_);
   ImageQueueCounters counters_ ABSL_GUARDED_BY(mutex_);
+  // Every held frame's footprint, for FramesSeeing.
+  FootprintIndex footprint_index_ ABSL_GUARDED_BY(mutex_);
 };
 
 }  // namespace locus::server

@@ -12,6 +12,7 @@
 #include "proto/conversions.h"
 #include "server/internal/frame_stream_reactor.h"
 #include "server/internal/map_job.h"
+#include "server/internal/subimage_stream_reactor.h"
 #include "server/status_conversion.h"
 
 namespace locus::server {
@@ -71,7 +72,8 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
                                                              v1::ElevationMap* response) {
   absl::StatusOr<proto::ParsedMapRequest> parsed = proto::MapRequestFromProto(*request);
   if (!parsed.ok()) return FinishUnary(context, parsed.status());
-  absl::StatusOr<internal::MapJob> job = internal::PrepareMapJob(*parsed, *image_queue_);
+  absl::StatusOr<internal::MapJob> job =
+      internal::PrepareMapJob(*parsed, *image_queue_, options_.solver.band_margin_m);
   if (!job.ok()) return FinishUnary(context, job.status());
   if (!work_.TryBegin()) {
     return FinishUnary(context, absl::UnavailableError(
@@ -94,6 +96,8 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
         }
         proto::ElevationMapToProto(*map, job.reference_frame, response);
         image_queue_->CountMapServed(*map);
+        image_queue_->CountSubimages(job.frames_newest_first.size(),
+                                     internal::BytesSavedBySubimaging(job));
         reactor->Finish(grpc::Status::OK);
       });
   if (!submitted) {
@@ -122,15 +126,43 @@ grpc::ServerUnaryReactor* TerrainMapService::GetStats(grpc::CallbackServerContex
   response->set_frames_refused(counters.frames_refused);
   response->set_maps_built(counters.maps_built);
   response->set_points_computed(counters.points_computed);
-  response->set_subimages_transferred(0);
-  response->set_bytes_saved_by_subimaging(0);
+  response->set_subimages_transferred(counters.subimages_transferred);
+  response->set_bytes_saved_by_subimaging(counters.bytes_saved_by_subimaging);
   return FinishUnary(context, absl::OkStatus());
 }
 
 grpc::ServerWriteReactor<v1::Subimage>* TerrainMapService::GetSubimages(
-    grpc::CallbackServerContext* /*context*/, const v1::SubimageRequest* /*request*/) {
-  return new StatusOnlyWriteReactor<v1::Subimage>(
-      ToGrpcStatus(NotYet("GetSubimages", "Image Queue Manager")));
+    grpc::CallbackServerContext* context, const v1::SubimageRequest* request) {
+  absl::StatusOr<proto::ParsedSubimageRequest> parsed = proto::SubimageRequestFromProto(*request);
+  if (!parsed.ok()) return new StatusOnlyWriteReactor<v1::Subimage>(ToGrpcStatus(parsed.status()));
+  if (!work_.TryBegin()) {
+    return new StatusOnlyWriteReactor<v1::Subimage>(ToGrpcStatus(absl::UnavailableError(
+        "GetSubimages: locus-server is shutting down; retry when it is back")));
+  }
+  SubimageQuery query;
+  query.polygon = std::move(parsed->prism.polygon);
+  query.band = parsed->prism.band;
+  query.source_id = std::move(parsed->source_id);
+  query.max_images = parsed->max_images;
+  // Selected now (geometry only), so later frames do not change the answer;
+  // the pixels are loaded by a worker.
+  std::vector<FrameSubimage> selected = image_queue_->SelectSubimages(query).frames;
+  auto* reactor = new internal::SubimageStreamReactor(image_queue_, &work_);
+  const bool submitted =
+      map_pool_->TrySubmit([this, context, reactor, selected = std::move(selected)]() mutable {
+        if (context->IsCancelled()) {
+          reactor->Fail(
+              grpc::Status(grpc::StatusCode::CANCELLED, "GetSubimages cancelled before it started"));
+          return;
+        }
+        reactor->Start(image_queue_->LoadSubimages(std::move(selected)));
+      });
+  if (!submitted) {
+    reactor->Fail(ToGrpcStatus(absl::ResourceExhaustedError(
+        absl::StrCat("GetSubimages: the server's map queue is full (", map_pool_->queue_capacity(),
+                     " requests waiting); retry later"))));
+  }
+  return reactor;
 }
 
 grpc::ServerWriteReactor<v1::ElevationMap>* TerrainMapService::WatchElevationMap(

@@ -58,10 +58,13 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   grpc::ServerBidiReactor<v1::Frame, v1::FrameAck>* StreamFrames(
       grpc::CallbackServerContext* context) override;
 
-  // INVALID_ARGUMENT naming the field for a bad request; UNIMPLEMENTED for
-  // MAP_POLICY_FUSED; FAILED_PRECONDITION for BODY_CURRENT with no stored
-  // frame of the source; RESOURCE_EXHAUSTED when the map queue is full;
-  // UNAVAILABLE while shutting down.
+  // The map looks only at the frames that see its prism (polygon x band in
+  // the map frame; the band derived from the frames over the polygon when
+  // the request has none), newest first, max_images of them at most.
+  // INVALID_ARGUMENT naming the field for a bad request;
+  // FAILED_PRECONDITION for BODY_CURRENT with no stored frame of the
+  // source; RESOURCE_EXHAUSTED when the map queue is full; UNAVAILABLE
+  // while shutting down.
   grpc::ServerUnaryReactor* GetElevationMap(grpc::CallbackServerContext* context,
                                             const v1::MapRequest* request,
                                             v1::ElevationMap* response) override;
@@ -79,12 +82,21 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   grpc::ServerWriteReactor<v1::ElevationMap>* WatchElevationMap(
       grpc::CallbackServerContext* context, const v1::MapRequest* request) override;
 
-  // Counters since start-up; subimages_transferred and
-  // bytes_saved_by_subimaging are 0 until subimaging exists.
+  // Counters since start-up (the paper's Table 1): subimages_transferred
+  // counts subimages streamed by GetSubimages and those handed to maps
+  // in-process; bytes_saved_by_subimaging the full-image bytes minus the
+  // subimage bytes of each.
   grpc::ServerUnaryReactor* GetStats(grpc::CallbackServerContext* context,
                                      const v1::StatsRequest* request, v1::Stats* response) override;
 
-  // Not yet implemented: UNIMPLEMENTED naming the issue that brings each.
+  // The Image Queue Manager's subimage query (ImageQueue::FramesSeeing):
+  // for each stored frame that sees the world-frame prism polygon_world x
+  // band, newest first (at most max_images; of source_id when set), the
+  // smallest rectangle of its image containing the prism's projection,
+  // with its ranges, edges and geometry. INVALID_ARGUMENT naming the field
+  // for a bad polygon_world or band (required); RESOURCE_EXHAUSTED when the
+  // map queue is full; UNAVAILABLE while shutting down. No frame sees it:
+  // OK with no message.
   grpc::ServerWriteReactor<v1::Subimage>* GetSubimages(grpc::CallbackServerContext* context,
                                                        const v1::SubimageRequest* request) override;
   grpc::ServerUnaryReactor* ReportFootContacts(grpc::CallbackServerContext* context,

@@ -8,27 +8,26 @@
 namespace locus::server::internal {
 
 absl::StatusOr<MapJob> PrepareMapJob(const proto::ParsedMapRequest& request,
-                                     const ImageQueue& image_queue) {
+                                     const ImageQueue& image_queue, double band_margin_m) {
   MapJob job;
   job.reference_frame = request.reference_frame;
   job.spec = request.spec;
-  // The snapshot fixes the frames this map sees: frames arriving later
-  // neither delay it nor change it.
-  job.frames_newest_first = image_queue.Snapshot(request.source_id, job.spec.max_images);
   switch (request.reference_frame) {
     case v1::REFERENCE_FRAME_WORLD:
       job.spec.map_in_world = core::Pose3::Identity();
       break;
-    case v1::REFERENCE_FRAME_BODY_CURRENT:
-      if (job.frames_newest_first.empty()) {
+    case v1::REFERENCE_FRAME_BODY_CURRENT: {
+      const std::vector<FrameInfo> newest = image_queue.Infos(request.source_id, 1);
+      if (newest.empty()) {
         return absl::FailedPreconditionError(absl::StrCat(
             "reference_frame: BODY_CURRENT needs a stored frame",
             request.source_id.empty() ? std::string()
                                       : absl::StrCat(" of source_id '", request.source_id, "'"),
             ", and there is none"));
       }
-      job.spec.map_in_world = job.frames_newest_first.front()->frame.robot.body_in_world;
+      job.spec.map_in_world = newest.front().robot.body_in_world;
       break;
+    }
     case v1::REFERENCE_FRAME_BODY_AT:
     case v1::REFERENCE_FRAME_CUSTOM:
       break;  // the parsed spec carries pose_in_world
@@ -36,7 +35,32 @@ absl::StatusOr<MapJob> PrepareMapJob(const proto::ParsedMapRequest& request,
       return absl::InvalidArgumentError(absl::StrCat("reference_frame: unsupported value ",
                                                      static_cast<int>(request.reference_frame)));
   }
+  // Only the frames that see the map: the Image Queue Manager's subimage
+  // query over the map's prism.
+  SubimageQuery query;
+  query.polygon = job.spec.polygon;
+  query.band = job.spec.band;
+  query.region_in_world = job.spec.map_in_world;
+  query.source_id = request.source_id;
+  query.max_images = job.spec.max_images;
+  query.band_margin_m = band_margin_m;
+  SubimageSelection selection = image_queue.FramesSeeing(query);
+  job.spec.band = selection.band;
+  job.frames_newest_first.reserve(selection.frames.size());
+  job.subimage_rects.reserve(selection.frames.size());
+  for (FrameSubimage& subimage : selection.frames) {
+    job.frames_newest_first.push_back(std::move(subimage.frame));
+    job.subimage_rects.push_back(subimage.rect);
+  }
   return job;
+}
+
+uint64_t BytesSavedBySubimaging(const MapJob& job) {
+  uint64_t saved = 0;
+  for (std::size_t i = 0; i < job.frames_newest_first.size() && i < job.subimage_rects.size(); ++i) {
+    saved += BytesSavedBySubimage(job.frames_newest_first[i]->frame.scanner, job.subimage_rects[i]);
+  }
+  return saved;
 }
 
 absl::StatusOr<core::ElevationMap> SolveMapJob(const MapJob& job,

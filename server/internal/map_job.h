@@ -1,6 +1,7 @@
 #ifndef LOCUS_SERVER_INTERNAL_MAP_JOB_H_
 #define LOCUS_SERVER_INTERNAL_MAP_JOB_H_
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -8,6 +9,7 @@
 #include "core/elevation_map.h"
 #include "core/locus_solver.h"
 #include "core/preprocessed_frame.h"
+#include "core/subimage.h"
 #include "locus/v1/elevation_map.pb.h"
 #include "proto/conversions.h"
 #include "server/image_queue.h"
@@ -21,16 +23,29 @@ struct MapJob {
   core::MapSpec spec;
   v1::ReferenceFrame reference_frame = v1::REFERENCE_FRAME_UNSPECIFIED;
   std::vector<std::shared_ptr<const core::PreprocessedFrame>> frames_newest_first;
+  // The subimage of each of those frames that sees the map's prism (same
+  // order): what the frame contributes, for the statistics.
+  std::vector<core::PixelRect> subimage_rects;
 };
 
-// Snapshots the frames of `request` (its source, at most max_images, newest
-// first) and resolves its map frame: identity for WORLD, the body pose of
-// the newest of those frames for BODY_CURRENT (FAILED_PRECONDITION when
-// there is none), the request's pose for BODY_AT and CUSTOM. `request`
-// comes from proto::MapRequestFromProto, which names a bad field
-// (INVALID_ARGUMENT).
+// Resolves the map frame of `request`: identity for WORLD, the body pose
+// of the newest frame of its source for BODY_CURRENT (FAILED_PRECONDITION
+// when there is none), the request's pose for BODY_AT and CUSTOM. Then
+// picks its frames with the Image Queue Manager's subimage query
+// (ImageQueue::FramesSeeing): those that see the map's prism (polygon x
+// band in the map frame), newest first, at most max_images. Without a band
+// in the request the query derives the solver's default band (the frames
+// over the polygon, widened by `band_margin_m`) and the job searches that
+// band. The frames are fixed now: later ones neither delay nor change the
+// map. `request` comes from proto::MapRequestFromProto, which names a bad
+// field (INVALID_ARGUMENT).
 absl::StatusOr<MapJob> PrepareMapJob(const proto::ParsedMapRequest& request,
-                                     const ImageQueue& image_queue);
+                                     const ImageQueue& image_queue,
+                                     double band_margin_m = core::LocusSolverOptions{}.band_margin_m);
+
+// Full-image bytes minus subimage bytes over the job's frames
+// (kSubimageBytesPerPixel per pixel).
+uint64_t BytesSavedBySubimaging(const MapJob& job);
 
 // Runs the Locus solver on the job's frames (on the caller's thread: a map
 // worker).

@@ -8,3 +8,6 @@ locus_add_test(proto_map_request_conversion_test
 locus_add_test(proto_elevation_map_conversion_test
   SOURCES elevation_map_conversion_test.cc
   LIBS locus_proto)
+locus_add_test(proto_subimage_conversion_test
+  SOURCES subimage_conversion_test.cc
+  LIBS locus_proto)

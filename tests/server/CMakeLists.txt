@@ -52,6 +52,15 @@ locus_add_test(server_region_visibility_test
 locus_add_test(server_map_watch_test
   SOURCES map_watch_test.cc
   LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_footprint_index_test
+  SOURCES footprint_index_test.cc
+  LIBS locus_server_lib)
+locus_add_test(server_image_queue_subimage_test
+  SOURCES image_queue_subimage_test.cc
+  LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_subimage_service_test
+  SOURCES subimage_service_test.cc
+  LIBS locus_server_lib locus_server_test_util locus_client)
 locus_add_test(server_terrain_map_service_test
   SOURCES terrain_map_service_test.cc
   LIBS locus_server_lib locus_server_test_util)

@@ -255,15 +255,6 @@ TEST_F(TerrainMapServiceTest, UnimplementedMethodsNameTheIssueThatBringsThem) {
   };
   {
     grpc::ClientContext context;
-    auto reader = stub_->GetSubimages(&context, v1::SubimageRequest());
-    v1::Subimage subimage;
-    EXPECT_FALSE(reader->Read(&subimage));
-    grpc::Status status = reader->Finish();
-    expect_unimplemented(status, "GetSubimages");
-    EXPECT_THAT(status.error_message(), HasSubstr("Image Queue Manager"));
-  }
-  {
-    grpc::ClientContext context;
     v1::ReportFootContactsResponse response;
     expect_unimplemented(
         stub_->ReportFootContacts(&context, v1::ReportFootContactsRequest(), &response),
