@@ -6,3 +6,8 @@ target_compile_definitions(integration_end_to_end_test PRIVATE
   LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
   LOCUS_CONSOLE_PATH="$<TARGET_FILE:locus-console>")
 add_dependencies(integration_end_to_end_test locus-server locus-bridge locus-console)
+
+# Subimaging's data reduction: the real server in-process, the real client.
+locus_add_test(integration_subimage_data_reduction_test
+  SOURCES subimage_data_reduction_test.cc
+  LIBS locus_server_lib locus_server_test_util locus_client locus_sim)
