@@ -157,5 +157,26 @@ TEST(ImageQueueSubimage, FramesReloadedFromTheStoreAreIndexed) {
   EXPECT_EQ((*queue)->indexed_frames(), 5u);
 }
 
+TEST(ImageQueueSubimage, FramesTheStoreReclaimsLeaveTheIndex) {
+  // Retention of 3 frames: ingesting 1..5 (oldest acquisition last: 5 is
+  // the oldest) reclaims by acquisition time.
+  auto queue = ImageQueue::Create(
+      storage::OpenFrameStore("memory", {storage::RetentionPolicy{.max_frames = 3}}).value());
+  ASSERT_THAT(queue, IsOk());
+  for (int id = 5; id >= 1; --id) ASSERT_THAT((*queue)->Ingest(FrameAt(id)), IsOk());
+  EXPECT_EQ((*queue)->size(), 3u);
+  EXPECT_EQ((*queue)->indexed_frames(), 3u);
+  const core::Polygon2 region{{{11.5, -0.5}, {12.5, -0.5}, {12.5, 0.5}, {11.5, 0.5}}};
+  std::vector<uint64_t> ids;
+  for (const FrameSubimage& s : (*queue)->FramesSeeing(region, {-0.3, 0.3}, "", 0)) {
+    ids.push_back(s.frame->frame.frame_id);
+  }
+  // Frames 4 and 5 (the oldest) are gone; 3 and 2 still see the region.
+  EXPECT_THAT(ids, ElementsAre(2, 3));
+  const core::Polygon2 far{{{21.5, -0.5}, {22.5, -0.5}, {22.5, 0.5}, {21.5, 0.5}}};
+  EXPECT_TRUE((*queue)->FramesSeeing(far, {-0.3, 0.3}, "", 0).empty())
+      << "only frames 4 and 5 saw x = 22";
+}
+
 }  // namespace
 }  // namespace locus::server
