@@ -181,6 +181,13 @@ int RunWatch() {
     return UsageError(absl::StrCat("--server: ", client.status().message()));
   }
   std::unique_ptr<ElevationMapWatch> watch = (*client)->WatchElevationMap(*request);
+  if (absl::Status subscribed = watch->WaitUntilSubscribed(absl::InfiniteDuration());
+      !subscribed.ok()) {
+    return Failure(absl::StrCat("watch on ", server), subscribed);
+  }
+  std::cerr << "locus-console: watching; a fresh map as the server stores frames that see the "
+               "region (Ctrl-C to stop)"
+            << std::endl;
   const std::string json = absl::GetFlag(FLAGS_json);
   for (int received = 0; count == 0 || received < count;) {
     absl::StatusOr<ElevationMapReply> reply = watch->Next(absl::InfiniteDuration());

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
 #include "client/terrain_map_client.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -173,6 +174,40 @@ TEST_F(EndToEnd, SimulatedWalkThroughBridgeAndServerGivesAccurateMapThatSurvives
     }
   }
   StopServer();
+}
+
+TEST_F(EndToEnd, ConsoleWatchRewritesItsPictureAsTheBridgeStreamsThenExitsAfterCount) {
+  const std::string address = StartServer();
+  ASSERT_FALSE(address.empty());
+  // Subscribed before any frame: the first map comes with the first frame,
+  // the next with the frames after it.
+  const std::string png = dir_ + "/watch.png", json = dir_ + "/watch.json";
+  const std::string console_log = dir_ + "/console.log";
+  auto console = ChildProcess::Start(
+      LOCUS_CONSOLE_PATH,
+      {"watch", "--server", address, "--frame", "world", "--polygon", "1.5,-2;10,-2;10,2;1.5,2",
+       "--resolution", "0.05", "--png", png, "--json", json, "--count", "2"},
+      console_log);
+  ASSERT_THAT(console, IsOk());
+  const absl::Time deadline = absl::Now() + absl::Seconds(30);
+  while (testing::ReadFile(console_log).find("watching") == std::string::npos &&
+         absl::Now() < deadline) {
+    absl::SleepFor(absl::Milliseconds(20));
+  }
+  ASSERT_THAT(testing::ReadFile(console_log), HasSubstr("watching"));
+
+  EXPECT_EQ(RunBridge(address), 0);
+  auto code = console->Wait(absl::Seconds(60));
+  ASSERT_THAT(code, IsOk());
+  EXPECT_EQ(*code, 0);
+  const std::string printed = testing::ReadFile(console_log);
+  EXPECT_THAT(printed, HasSubstr("[1] map 80x170 cells"));
+  EXPECT_THAT(printed, HasSubstr("[2] map 80x170 cells"));
+  EXPECT_FALSE(cv::imread(png, cv::IMREAD_COLOR).empty());
+  EXPECT_THAT(testing::ReadFile(json), HasSubstr("REFERENCE_FRAME_WORLD"));
+  EXPECT_FALSE(std::filesystem::exists(png + ".tmp"));
+  StopServer();
+  if (HasFailure()) std::printf("console output:\n%s\n", printed.c_str());
 }
 
 TEST_F(EndToEnd, BadRequestsGetInvalidArgumentNamingTheFieldAndServerKeepsServing) {

@@ -194,6 +194,8 @@ TEST(LocusServerMainTest, BadFlagValuesExitWithCode2AndNameTheFlag) {
       {{"--retain_hours=nan", "--store=memory"}, "--retain_hours"},
       {{"--range_correction_file=/no/such/table", "--store=memory"}, "--range_correction_file"},
       {{"--leg_geometry=/no/such/legs", "--store=memory"}, "--leg_geometry"},
+      {{"--watch_min_interval_ms=-1", "--store=memory"}, "--watch_min_interval_ms"},
+      {{"--max_watches=0", "--store=memory"}, "--max_watches"},
   };
   for (const auto& [args, expected] : cases) {
     ServerProcess server(args);
