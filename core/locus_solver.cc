@@ -31,9 +31,12 @@ constexpr double kAboveValidPointsMarginM = 0.01;
 constexpr int kRecentSamples = 16;
 
 // One sample of f(z) = measured range - range of the point on the line.
+// No member initializers, so that the search's buffer of recent samples
+// costs nothing to set up; LineSample{} is an outside sample.
 struct LineSample {
-  enum class Kind { kOutside, kInvalid, kValid } kind = Kind::kOutside;
-  double f_m = 0.0;
+  enum class Kind { kOutside, kInvalid, kValid } kind;
+  double f_m;
+  double row, col;  // where a valid sample lies in the image
 };
 
 // What one image says about one cell.
@@ -100,13 +103,13 @@ class FrameView {
     if (!pixel || !frame_.frame.scanner.Contains(pixel->row, pixel->col)) return {};
     const int r = std::min(static_cast<int>(pixel->row), frame_.quad_ok.rows - 1);
     const int c = std::min(static_cast<int>(pixel->col), frame_.quad_ok.cols - 1);
-    if (!frame_.quad_ok(r, c)) return {LineSample::Kind::kInvalid, 0.0};
+    if (!frame_.quad_ok(r, c)) return {LineSample::Kind::kInvalid, 0.0, 0.0, 0.0};
     const double u = pixel->col - c, v = pixel->row - r;
     const float* upper = frame_.range_m[r] + c;
     const float* lower = frame_.range_m[r + 1] + c;
     const double measured = (1 - v) * ((1 - u) * upper[0] + u * upper[1]) +
                             v * ((1 - u) * lower[0] + u * lower[1]);
-    return {LineSample::Kind::kValid, measured - pixel->range_m};
+    return {LineSample::Kind::kValid, measured - pixel->range_m, pixel->row, pixel->col};
   }
 
   // The cell's vertical line, from band top to bottom, newest-first logic
@@ -136,7 +139,7 @@ class FrameView {
  private:
   // `sample_at(i)`: the sample at z = z_top_m - i * dz_m of the line.
   template <typename SampleAt>
-  CellEvidence FitCrossing(const Eigen::Vector3d& base, double z_top_m, double dz_m, int crossing,
+  CellEvidence FitCrossing(double z_top_m, double dz_m, int crossing,
                            int half_window, SampleAt&& sample_at) const;
   CellEvidence Refine(const Eigen::Vector3d& base, double z_below, double f_below, double z_above,
                       double f_above) const;
@@ -316,7 +319,7 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       // A noisy crossing no line fits is no surface (most often a jump the
       // edge detector missed), and its free-space sample is too noisy to
       // bound one: this image says nothing of the cell.
-      return FitCrossing(base, band.max_m, dz, i - 1, noise_fit_half_window_, sample_at);
+      return FitCrossing(band.max_m, dz, i - 1, noise_fit_half_window_, sample_at);
     }
     return Refine(base, z, s.f_m, z_free, f_free);
   }
@@ -327,7 +330,7 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
 // sample ends the search), so the surface is where a line fitted to f over
 // the valid samples around the crossing meets zero.
 template <typename SampleAt>
-CellEvidence FrameView::FitCrossing(const Eigen::Vector3d& base, double z_top_m, double dz,
+CellEvidence FrameView::FitCrossing(double z_top_m, double dz,
                                     int crossing, int half_window, SampleAt&& sample_at) const {
   const double z_below = z_top_m - crossing * dz;
   double n = 0.0, sum_t = 0.0, sum_f = 0.0, sum_tt = 0.0, sum_tf = 0.0, sum_ff = 0.0;
@@ -356,13 +359,9 @@ CellEvidence FrameView::FitCrossing(const Eigen::Vector3d& base, double z_top_m,
   if (zero_t < -half_window || zero_t > half_window) return {};
   // Neighbouring samples share pixels through the interpolation: the
   // independent measurements are the pixels the window's image spans.
-  const Eigen::Vector3d up = map_in_sensor_.linear().col(2);
-  const auto top = Project(base + (z_below + highest * dz) * up);
-  const auto bottom = Project(base + (z_below + lowest * dz) * up);
-  const double pixels_spanned =
-      (top && bottom) ? std::sqrt((top->row - bottom->row) * (top->row - bottom->row) +
-                                  (top->col - bottom->col) * (top->col - bottom->col))
-                      : 1.0;
+  const LineSample top = sample_at(crossing - highest), bottom = sample_at(crossing - lowest);
+  const double pixels_spanned = std::sqrt((top.row - bottom.row) * (top.row - bottom.row) +
+                                          (top.col - bottom.col) * (top.col - bottom.col));
   const double independent = std::clamp(pixels_spanned, 1.0, n);
   const double slope = slope_per_step / dz;
   // Residuals well above the sensor's noise mean the window straddles more

@@ -1,6 +1,7 @@
 #ifndef LOCUS_CORE_SCANNER_MODEL_H_
 #define LOCUS_CORE_SCANNER_MODEL_H_
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -17,33 +18,58 @@ inline constexpr double kTanPiOver12 = 0.26794919243112270;  // 2 - sqrt(3)
 inline constexpr double kInvSqrt3 = 0.57735026918962576;
 
 // atan(u) for |u| <= tan(pi/12) by its series to u^15: the error is below
-// u^17/17 < 2e-11 rad, a millionth of a pixel of the paper's scanner.
-inline double AtanSmall(double u) {
+// u^17/17 < 2e-11 rad.
+constexpr double AtanSmall(double u) {
   const double u2 = u * u;
   return u * (1.0 + u2 * (-1.0 / 3 + u2 * (1.0 / 5 + u2 * (-1.0 / 7 + u2 * (1.0 / 9 +
          u2 * (-1.0 / 11 + u2 * (1.0 / 13 + u2 * (-1.0 / 15))))))));
 }
 
+// atan(a) for a in [0, 1] by the series after one argument reduction
+// (at compile time: it builds the table below).
+constexpr double AtanUnitSeries(double a) {
+  return a > kTanPiOver12 ? kPi / 6 + AtanSmall((a - kInvSqrt3) / (1.0 + a * kInvSqrt3))
+                          : AtanSmall(a);
+}
+
+// atan on [0, 1] as one cubic per interval of h = 1/kAtanIntervals, matching
+// the value and the slope at both ends (Hermite): the error is below
+// h^4 / 384 times the largest fourth derivative (< 5), under 1e-12 rad.
+inline constexpr int kAtanIntervals = 512;
+struct AtanCubic {
+  double c0, c1, c2, c3;  // in u, the position within the interval, in [0, 1]
+};
+constexpr std::array<AtanCubic, kAtanIntervals> MakeAtanTable() {
+  std::array<AtanCubic, kAtanIntervals> table{};
+  constexpr double h = 1.0 / kAtanIntervals;
+  for (int k = 0; k < kAtanIntervals; ++k) {
+    const double t0 = k * h, t1 = (k + 1) * h;
+    const double f0 = AtanUnitSeries(t0), f1 = AtanUnitSeries(t1);
+    const double d0 = h / (1.0 + t0 * t0), d1 = h / (1.0 + t1 * t1);
+    table[k] = {f0, d0, 3.0 * (f1 - f0) - 2.0 * d0 - d1, 2.0 * (f0 - f1) + d0 + d1};
+  }
+  return table;
+}
+inline constexpr std::array<AtanCubic, kAtanIntervals> kAtanTable = MakeAtanTable();
+
+// atan(a) for a in [0, 1].
+inline double AtanUnit(double a) {
+  const double x = a * kAtanIntervals;
+  const int k = x < kAtanIntervals - 1 ? static_cast<int>(x) : kAtanIntervals - 1;
+  const double u = x - k;
+  const AtanCubic& c = kAtanTable[k];
+  return c.c0 + u * (c.c1 + u * (c.c2 + u * c.c3));
+}
+
 }  // namespace scanner_model_internal
 
 // atan2(y, x) for x > 0, within 1e-10 rad of std::atan2 and several times
-// faster: the projection's innermost call (inline, so the solver's loops
-// keep it in registers).
+// faster (one division and a table cubic): the projection's innermost call,
+// inline so the solver's loops keep it in registers.
 inline double AtanOfRatio(double y, double x) {
   using namespace scanner_model_internal;
-  double a = std::abs(y) / x;
-  double offset = 0.0;
-  bool complement = false;
-  if (a > 1.0) {
-    a = 1.0 / a;
-    complement = true;
-  }
-  if (a > kTanPiOver12) {
-    a = (a - kInvSqrt3) / (1.0 + a * kInvSqrt3);
-    offset = kPi / 6;
-  }
-  double angle = offset + AtanSmall(a);
-  if (complement) angle = kPi / 2 - angle;
+  const double abs_y = std::abs(y);
+  const double angle = abs_y <= x ? AtanUnit(abs_y / x) : kPi / 2 - AtanUnit(x / abs_y);
   return std::copysign(angle, y);
 }
 
