@@ -8,7 +8,6 @@ add_library(locus_server_lib STATIC
   internal/frame_stream_reactor.cc
   internal/map_job.cc
   internal/map_watch_reactor.cc
-  internal/region_visibility.cc
   internal/task_timer.cc
   internal/subimage_stream_reactor.cc
   internal/work_tracker.cc

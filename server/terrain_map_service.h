@@ -72,7 +72,7 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   // The map of GetElevationMap at once when a frame of the source is stored
   // (otherwise when the first frame that can see the region is), then a new
   // one whenever a newly stored frame can see the region
-  // (internal::FrameSeesRegion), at most one per watch_min_interval; frames
+  // (one the map would use: internal::MapWouldUseFrame), at most one per watch_min_interval; frames
   // stored while a map is built or written coalesce into the next map
   // (latest wins). BODY_CURRENT is resolved per map. Initial metadata is
   // sent at once. Ends with INVALID_ARGUMENT naming the field for a bad

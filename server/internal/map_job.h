@@ -39,9 +39,16 @@ struct MapJob {
 // band. The frames are fixed now: later ones neither delay nor change the
 // map. `request` comes from proto::MapRequestFromProto, which names a bad
 // field (INVALID_ARGUMENT).
-absl::StatusOr<MapJob> PrepareMapJob(const proto::ParsedMapRequest& request,
-                                     const ImageQueue& image_queue,
-                                     double band_margin_m = core::LocusSolverOptions{}.band_margin_m);
+absl::StatusOr<MapJob> PrepareMapJob(
+    const proto::ParsedMapRequest& request, const ImageQueue& image_queue,
+    double band_margin_m = core::LocusSolverOptions{}.band_margin_m);
+
+// Whether a map of `request` built now would use the stored frame `key`:
+// the frame is among those PrepareMapJob's subimage query selects (same
+// map frame, band and max_images), geometry only, no pixel read. Watches
+// ask this of each new frame: one the map would not use cannot change it.
+bool MapWouldUseFrame(const proto::ParsedMapRequest& request, const ImageQueue& image_queue,
+                      const storage::FrameKey& key, double band_margin_m);
 
 // Full-image bytes minus subimage bytes over the job's frames
 // (kSubimageBytesPerPixel per pixel).

@@ -6,7 +6,6 @@
 #include "absl/strings/str_cat.h"
 #include "proto/watch_metadata.h"
 #include "server/internal/map_job.h"
-#include "server/internal/region_visibility.h"
 #include "server/status_conversion.h"
 
 namespace locus::server::internal {
@@ -115,15 +114,10 @@ MapWatchReactor::MapWatchReactor(grpc::CallbackServerContext* context,
 }
 
 void MapWatchReactor::OnFrameStored(const core::PreprocessedFrame& frame) {
-  if (!request_.source_id.empty() && frame.frame.source_id != request_.source_id) return;
-  core::MapSpec spec = request_.spec;
-  if (request_.reference_frame == v1::REFERENCE_FRAME_BODY_CURRENT) {
-    // The frame the next map will be expressed in: the newest one's body.
-    const auto newest = image_queue_->Infos(request_.source_id, 1);  // no pixels read
-    spec.map_in_world =
-        newest.empty() ? frame.frame.robot.body_in_world : newest.front().robot.body_in_world;
-  }
-  const bool triggering = FrameSeesRegion(frame, spec, options_.solver.band_margin_m);
+  // The map the next build would make uses the frame, or it cannot change.
+  const bool triggering =
+      MapWouldUseFrame(request_, *image_queue_, {frame.frame.source_id, frame.frame.frame_id},
+                       options_.solver.band_margin_m);
   registry_->CountFrame(triggering);
   if (!triggering) return;
   Actions actions;
@@ -142,7 +136,8 @@ void MapWatchReactor::Build() {
     // Frames stored from here on mark the watch dirty for the next build.
     dirty_ = false;
   }
-  absl::StatusOr<MapJob> job = PrepareMapJob(request_, *image_queue_);
+  absl::StatusOr<MapJob> job =
+      PrepareMapJob(request_, *image_queue_, options_.solver.band_margin_m);
   absl::StatusOr<core::ElevationMap> map =
       job.ok() ? SolveMapJob(*job, options_.solver) : job.status();
   if (map.ok()) proto::ElevationMapToProto(*map, request_.reference_frame, &writing_);
@@ -165,6 +160,7 @@ void MapWatchReactor::Build() {
   }
   if (sent) {
     image_queue_->CountMapServed(*map);
+    image_queue_->CountSubimages(job->frames_newest_first.size(), BytesSavedBySubimaging(*job));
     registry_->CountMapSent();
   }
   Perform(std::move(actions));

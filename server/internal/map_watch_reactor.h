@@ -72,8 +72,8 @@ struct MapWatchOptions {
 };
 
 // One WatchElevationMap call. It listens to the Image Queue Manager; a
-// stored frame that may see the region (FrameSeesRegion) marks the watch
-// dirty. A dirty watch builds a map on the map pool when no map is being
+// stored frame that the map would use (MapWouldUseFrame: the same subimage
+// query that picks a map's frames) marks the watch dirty. A dirty watch builds a map on the map pool when no map is being
 // built or written and min_interval has passed since the last build
 // started (a TaskTimer wakes it otherwise), clearing dirty as the build
 // takes its snapshot: frames stored meanwhile coalesce into the next build,

@@ -46,8 +46,8 @@ locus_add_test(server_preprocess_config_test
 locus_add_test(server_task_timer_test
   SOURCES task_timer_test.cc
   LIBS locus_server_lib)
-locus_add_test(server_region_visibility_test
-  SOURCES region_visibility_test.cc
+locus_add_test(server_map_would_use_frame_test
+  SOURCES map_would_use_frame_test.cc
   LIBS locus_server_lib locus_server_test_util)
 locus_add_test(server_map_watch_test
   SOURCES map_watch_test.cc
