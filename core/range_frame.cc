@@ -1,5 +1,6 @@
 #include "core/range_frame.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
@@ -14,6 +15,11 @@ absl::Status ValidateSamples(const std::vector<uint16_t>& samples, std::size_t e
     return absl::InvalidArgumentError(absl::StrCat(field, ": expected ", expected,
                                                    " samples (rows x cols), got ", samples.size()));
   }
+  // A branch-free maximum first (it vectorises); the offending index is
+  // looked for only when there is one.
+  uint16_t highest = 0;
+  for (const uint16_t sample : samples) highest = std::max(highest, sample);
+  if (highest <= kMaxCounts12Bit) return absl::OkStatus();
   for (std::size_t i = 0; i < samples.size(); ++i) {
     if (samples[i] > kMaxCounts12Bit) {
       return absl::InvalidArgumentError(

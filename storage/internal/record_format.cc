@@ -78,31 +78,48 @@ class Writer {
   // 12-bit samples, two in three bytes (the first in the low 12 bits); an
   // odd last one in two bytes.
   void Put12Bit(const uint16_t* values, std::size_t count) {
+    uint8_t* out = Grow(3 * (count / 2) + 2 * (count % 2));
     std::size_t i = 0;
-    for (; i + 1 < count; i += 2) {
+    for (; i + 1 < count; i += 2, out += 3) {
       const uint32_t packed = uint32_t{values[i]} | (uint32_t{values[i + 1]} << 12);
-      Put<uint8_t>(packed & 0xFF);
-      Put<uint8_t>((packed >> 8) & 0xFF);
-      Put<uint8_t>((packed >> 16) & 0xFF);
+      out[0] = static_cast<uint8_t>(packed);
+      out[1] = static_cast<uint8_t>(packed >> 8);
+      out[2] = static_cast<uint8_t>(packed >> 16);
     }
-    if (i < count) Put<uint16_t>(values[i]);
+    if (i < count) std::memcpy(out, &values[i], sizeof(uint16_t));
   }
   // Values below 16, two a byte (the first in the low nibble).
   void Put4Bit(const uint8_t* values, std::size_t count) {
-    for (std::size_t i = 0; i < count; i += 2) {
-      Put<uint8_t>(static_cast<uint8_t>(values[i] | (i + 1 < count ? values[i + 1] << 4 : 0)));
-    }
+    uint8_t* out = Grow((count + 1) / 2);
+    std::size_t i = 0;
+    for (; i + 1 < count; i += 2) *out++ = static_cast<uint8_t>(values[i] | (values[i + 1] << 4));
+    if (i < count) *out = values[i];
   }
   // Nonzero elements as set bits, LSB first.
   void PutBits(const uint8_t* values, std::size_t count) {
-    for (std::size_t i = 0; i < count; i += 8) {
+    uint8_t* out = Grow((count + 7) / 8);
+    std::size_t i = 0;
+    for (; i + 8 <= count; i += 8) {
       uint8_t byte = 0;
-      for (std::size_t b = 0; b < 8 && i + b < count; ++b) byte |= (values[i + b] != 0) << b;
-      Put<uint8_t>(byte);
+      for (std::size_t b = 0; b < 8; ++b) byte |= static_cast<uint8_t>((values[i + b] != 0) << b);
+      *out++ = byte;
+    }
+    if (i < count) {
+      uint8_t byte = 0;
+      for (std::size_t b = 0; i + b < count; ++b) byte |= static_cast<uint8_t>((values[i + b] != 0) << b);
+      *out = byte;
     }
   }
 
  private:
+  // Extends the output by `size` bytes (one resize, not a call per byte)
+  // and returns where they start.
+  uint8_t* Grow(std::size_t size) {
+    const std::size_t start = out_->size();
+    out_->resize(start + size);
+    return reinterpret_cast<uint8_t*>(out_->data() + start);
+  }
+
   std::string* out_;
 };
 
