@@ -28,3 +28,9 @@ add_executable(locus_site_map_bench site_map_bench.cc)
 target_link_libraries(locus_site_map_bench PRIVATE
   locus_ltm_evaluation locus_baseline locus_sim locus_core benchmark::benchmark)
 target_include_directories(locus_site_map_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+# The subimage query: one frame's rectangle, and the IQM's query over a walk.
+add_executable(locus_subimage_bench subimage_bench.cc)
+target_link_libraries(locus_subimage_bench PRIVATE
+  locus_server_lib locus_sim locus_core benchmark::benchmark)
+target_include_directories(locus_subimage_bench PRIVATE ${PROJECT_SOURCE_DIR})
