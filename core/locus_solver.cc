@@ -81,6 +81,11 @@ class FrameView {
     cols_per_rad_ = scanner.cols / scanner.azimuth_fov_rad;
     rows_per_rad_ = scanner.rows / scanner.elevation_fov_rad;
     col_at_zero_azimuth_ = 0.5 * scanner.cols - 0.5;
+    last_row_ = scanner.rows - 1;
+    last_col_ = scanner.cols - 1;
+    last_quad_row_ = frame.quad_ok.rows - 1;
+    last_quad_col_ = frame.quad_ok.cols - 1;
+    range_row_floats_ = static_cast<std::ptrdiff_t>(frame.range_m.step1());
     row_at_zero_elevation_ = 0.5 * scanner.rows - 0.5;
   }
 
@@ -100,13 +105,17 @@ class FrameView {
   LineSample Sample(const Eigen::Vector3d& base_sensor, double z_m) const {
     const Eigen::Vector3d p = base_sensor + z_m * map_in_sensor_.linear().col(2);
     const std::optional<PixelProjection> pixel = Project(p);
-    if (!pixel || !frame_.frame.scanner.Contains(pixel->row, pixel->col)) return {};
-    const int r = std::min(static_cast<int>(pixel->row), frame_.quad_ok.rows - 1);
-    const int c = std::min(static_cast<int>(pixel->col), frame_.quad_ok.cols - 1);
+    // ScannerModel::Contains, with the limits as doubles.
+    if (!pixel || !(pixel->row >= 0.0 && pixel->col >= 0.0 && pixel->row <= last_row_ &&
+                    pixel->col <= last_col_)) {
+      return {};
+    }
+    const int r = std::min(static_cast<int>(pixel->row), last_quad_row_);
+    const int c = std::min(static_cast<int>(pixel->col), last_quad_col_);
     if (!frame_.quad_ok(r, c)) return {LineSample::Kind::kInvalid, 0.0, 0.0, 0.0};
     const double u = pixel->col - c, v = pixel->row - r;
     const float* upper = frame_.range_m[r] + c;
-    const float* lower = frame_.range_m[r + 1] + c;
+    const float* lower = upper + range_row_floats_;
     const double measured = (1 - v) * ((1 - u) * upper[0] + u * upper[1]) +
                             v * ((1 - u) * lower[0] + u * lower[1]);
     return {LineSample::Kind::kValid, measured - pixel->range_m, pixel->row, pixel->col};
@@ -152,6 +161,9 @@ class FrameView {
   double free_above_m_ = std::numeric_limits<double>::infinity();
   double cols_per_rad_ = 0.0, rows_per_rad_ = 0.0;
   double col_at_zero_azimuth_ = 0.0, row_at_zero_elevation_ = 0.0;
+  double last_row_ = 0.0, last_col_ = 0.0;  // pixel centres span [0, last]
+  int last_quad_row_ = 0, last_quad_col_ = 0;
+  std::ptrdiff_t range_row_floats_ = 0;  // range_m's row stride
 };
 
 FrameView::Stretch FrameView::ClassifyStretch(
