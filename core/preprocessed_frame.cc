@@ -17,18 +17,20 @@ cv::Mat1f RangesInMetres(const RangeFrame& frame, const PreprocessOptions& optio
   cv::Mat1f range_m(frame.scanner.rows, frame.scanner.cols);
   const uint16_t min_reflectance = std::max<uint16_t>(options.min_reflectance, 1);
   int missing = 0;
+  // Branch-free per pixel (it vectorises); `invalid_reason` starts all zero.
+  const uint8_t no_return_reason = static_cast<uint8_t>(PixelRejection::kNoReturn);
   for (int r = 0; r < range_m.rows; ++r) {
     float* out = range_m[r];
     uint8_t* reason = (*invalid_reason)[r];
+    const std::size_t row_start = static_cast<std::size_t>(r) * range_m.cols;
+    const uint16_t* counts = frame.range_counts.data() + row_start;
+    const uint16_t* reflectance = frame.reflectance.data() + row_start;
     for (int c = 0; c < range_m.cols; ++c) {
-      const std::size_t i = static_cast<std::size_t>(r) * range_m.cols + c;
-      if (frame.reflectance[i] >= min_reflectance) {
-        out[c] = static_cast<float>(frame.conversion.MetresFromCounts(frame.range_counts[i]));
-      } else {
-        out[c] = kInvalid;
-        reason[c] = static_cast<uint8_t>(PixelRejection::kNoReturn);
-        ++missing;
-      }
+      const bool returned = reflectance[c] >= min_reflectance;
+      const float metres = static_cast<float>(frame.conversion.MetresFromCounts(counts[c]));
+      out[c] = returned ? metres : kInvalid;
+      reason[c] = returned ? reason[c] : no_return_reason;
+      missing += !returned;
     }
   }
   *no_return = missing;
@@ -44,6 +46,7 @@ void MarkQuads(const RangeFrame& frame, const PreprocessOptions& options, Prepro
   const cv::Mat1b canny = out->edges.clone();
   out->quad_ok = cv::Mat1b::zeros(range.rows - 1, range.cols - 1);
   const double noise_jump = options.discontinuity_noise_sigmas * frame.conversion.range_stddev_m;
+  const double jump_floor = std::max(options.discontinuity_min_jump_m, noise_jump);
   int spread_only = 0;
   for (int r = 0; r + 1 < range.rows; ++r) {
     const float* top = range[r];
@@ -57,8 +60,7 @@ void MarkQuads(const RangeFrame& frame, const PreprocessOptions& options, Prepro
       const bool on_edge = edge_top[c] | edge_top[c + 1] | edge_bottom[c] | edge_bottom[c + 1];
       const float lo = std::min({a, b, d, e});
       const float hi = std::max({a, b, d, e});
-      const double allowed = std::max({options.discontinuity_min_jump_m,
-                                       options.discontinuity_relative_jump * lo, noise_jump});
+      const double allowed = std::max(options.discontinuity_relative_jump * lo, jump_floor);
       if (hi - lo > allowed) {
         out->edges(r, c) = out->edges(r, c + 1) = out->edges(r + 1, c) =
             out->edges(r + 1, c + 1) = 255;

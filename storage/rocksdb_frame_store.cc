@@ -348,7 +348,9 @@ class RocksDbFrameStore final : public FrameStore {
           closed_bucket = handle != nullptr && handle != buckets_.rbegin()->second.handle;
         }
         if (handle != nullptr) {
-          rocksdb::WriteBatch batch;
+          // Reserved up front: a ~500 KB record would otherwise regrow
+          // (and copy) the batch's buffer as it is appended.
+          rocksdb::WriteBatch batch(record.size() + index_value.size() + 256);
           rocksdb::Status status = batch.Put(handle, internal::RecordKey(frame.key), record);
           if (status.ok()) status = batch.Put(handle, internal::IndexKey(frame.key), index_value);
           if (status.ok()) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "core/preprocessing/pixel_rejection.h"
@@ -35,16 +36,24 @@ int RejectBeyondAmbiguity(const AmbiguityIntervalOptions& options, const RangeFr
   std::vector<cv::Point> stack;
   constexpr int kDr[4] = {-1, 1, 0, 0};
   constexpr int kDc[4] = {0, 0, -1, 1};
+  // Row pointers, not Mat indexing: this loop visits every pixel. A missing
+  // neighbour reads NaN, which never reads far.
+  constexpr float kNone = std::numeric_limits<float>::quiet_NaN();
+  const double near_limit = interval - far;
   for (int r = 0; r < rows; ++r) {
     const float* row = range[r];
+    const float* above = r > 0 ? range[r - 1] : nullptr;
+    const float* below = r + 1 < rows ? range[r + 1] : nullptr;
     for (int c = 0; c < cols; ++c) {
       const float near = row[c];
-      if (std::isnan(near) || near > interval - far) continue;
+      if (std::isnan(near) || near > near_limit) continue;
+      // Up, down, left, right, as the growth below visits them.
+      const float neighbours[4] = {above != nullptr ? above[c] : kNone,
+                                   below != nullptr ? below[c] : kNone,
+                                   c > 0 ? row[c - 1] : kNone, c + 1 < cols ? row[c + 1] : kNone};
       bool seed = false;
       for (int k = 0; k < 4 && !seed; ++k) {
-        const int rr = r + kDr[k], cc = c + kDc[k];
-        if (rr < 0 || cc < 0 || rr >= rows || cc >= cols) continue;
-        const float neighbour = range(rr, cc);
+        const float neighbour = neighbours[k];
         if (!(neighbour > far)) continue;
         const double unfolded = near + interval;
         seed = std::abs(unfolded - neighbour) <= tolerance(unfolded);
@@ -72,8 +81,9 @@ int RejectBeyondAmbiguity(const AmbiguityIntervalOptions& options, const RangeFr
   }
   int rejected = 0;
   for (int r = 0; r < rows; ++r) {
+    const uint8_t* folded_row = folded[r];
     for (int c = 0; c < cols; ++c) {
-      if (folded(r, c)) {
+      if (folded_row[c]) {
         rejected += preprocessing_internal::Reject(r, c, PixelRejection::kBeyondAmbiguity, range_m,
                                                    invalid_reason);
       }
