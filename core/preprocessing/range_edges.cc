@@ -38,7 +38,11 @@ cv::Mat1b DetectRangeEdges(const RangeEdgeOptions& options, const cv::Mat1f& ran
     const float* w = smooth_weight[r];
     for (int c = 0; c < cols; ++c) {
       // Invalid pixels take the local mean of their valid neighbours (or 0).
-      s[c] = w[c] > 1e-3f ? s[c] / w[c] : 0.0f;
+      // Divides by 1 where the weight is too small so the loop has no
+      // branch (it vectorises); the result is the same.
+      const bool weighted = w[c] > 1e-3f;
+      const float mean = s[c] / (weighted ? w[c] : 1.0f);
+      s[c] = weighted ? mean : 0.0f;
     }
   }
   cv::Mat1f gx, gy;
@@ -63,13 +67,12 @@ cv::Mat1b DetectRangeEdges(const RangeEdgeOptions& options, const cv::Mat1f& ran
     int16_t* oy = dy.ptr<int16_t>(r);
     for (int c = 0; c < cols; ++c) {
       const float residual = m[c] - t[c];
-      if (!(residual > 0.0f) || w[c] == 0.0f) {
-        ox[c] = oy[c] = 0;
-        continue;
-      }
-      const double scale = kCountsPerMetrePerPixel * residual / m[c];
-      ox[c] = static_cast<int16_t>(std::clamp(x[c] * scale, -32767.0, 32767.0));
-      oy[c] = static_cast<int16_t>(std::clamp(y[c] * scale, -32767.0, 32767.0));
+      // Branch-free (it vectorises): every pixel is scaled, dividing by 1
+      // where the magnitude may be 0, and only kept pixels take the result.
+      const bool keep = residual > 0.0f && w[c] != 0.0f;
+      const double scale = kCountsPerMetrePerPixel * residual / (keep ? m[c] : 1.0f);
+      ox[c] = keep ? static_cast<int16_t>(std::clamp(x[c] * scale, -32767.0, 32767.0)) : 0;
+      oy[c] = keep ? static_cast<int16_t>(std::clamp(y[c] * scale, -32767.0, 32767.0)) : 0;
     }
   }
   // Gradient noise (per component) of white range noise after the Gaussian
@@ -86,9 +89,7 @@ cv::Mat1b DetectRangeEdges(const RangeEdgeOptions& options, const cv::Mat1f& ran
   for (int r = 0; r < rows; ++r) {
     const float* w = weight[r];
     uint8_t* e = out[r];
-    for (int c = 0; c < cols; ++c) {
-      if (w[c] == 0.0f) e[c] = 0;
-    }
+    for (int c = 0; c < cols; ++c) e[c] = w[c] == 0.0f ? 0 : e[c];
   }
   return out;
 }
