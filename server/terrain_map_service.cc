@@ -73,7 +73,7 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
   absl::StatusOr<proto::ParsedMapRequest> parsed = proto::MapRequestFromProto(*request);
   if (!parsed.ok()) return FinishUnary(context, parsed.status());
   absl::StatusOr<internal::MapJob> job =
-      internal::PrepareMapJob(*parsed, *image_queue_, options_.solver.band_margin_m);
+      internal::SelectMapJob(*parsed, *image_queue_, options_.solver.band_margin_m);
   if (!job.ok()) return FinishUnary(context, job.status());
   if (!work_.TryBegin()) {
     return FinishUnary(context, absl::UnavailableError(
@@ -83,12 +83,14 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
 
   auto* reactor = new MapReactor(&work_);
   const bool submitted =
-      map_pool_->TrySubmit([this, context, reactor, response, job = *std::move(job)]() {
+      map_pool_->TrySubmit([this, context, reactor, response, job = *std::move(job)]() mutable {
         if (context->IsCancelled()) {
           reactor->Finish(grpc::Status(grpc::StatusCode::CANCELLED,
                                        "GetElevationMap cancelled before it started"));
           return;
         }
+        // Pixels are read here, on the worker: a cache miss reads the store.
+        internal::LoadMapJobFrames(*image_queue_, &job);
         absl::StatusOr<core::ElevationMap> map = internal::SolveMapJob(job, options_.solver);
         if (!map.ok()) {
           reactor->Finish(ToGrpcStatus(map.status()));

@@ -50,8 +50,8 @@ SubimageQuery MapQuery(const core::MapSpec& spec, const std::string& source_id,
 
 }  // namespace
 
-absl::StatusOr<MapJob> PrepareMapJob(const proto::ParsedMapRequest& request,
-                                     const ImageQueue& image_queue, double band_margin_m) {
+absl::StatusOr<MapJob> SelectMapJob(const proto::ParsedMapRequest& request,
+                                    const ImageQueue& image_queue, double band_margin_m) {
   MapJob job;
   job.reference_frame = request.reference_frame;
   job.spec = request.spec;
@@ -61,14 +61,27 @@ absl::StatusOr<MapJob> PrepareMapJob(const proto::ParsedMapRequest& request,
   // Only the frames that see the map: the Image Queue Manager's subimage
   // query over the map's prism.
   SubimageSelection selection =
-      image_queue.FramesSeeing(MapQuery(job.spec, request.source_id, band_margin_m));
+      image_queue.SelectSubimages(MapQuery(job.spec, request.source_id, band_margin_m));
   job.spec.band = selection.band;
-  job.frames_newest_first.reserve(selection.frames.size());
-  job.subimage_rects.reserve(selection.frames.size());
-  for (FrameSubimage& subimage : selection.frames) {
-    job.frames_newest_first.push_back(std::move(subimage.frame));
-    job.subimage_rects.push_back(subimage.rect);
+  job.selected = std::move(selection.frames);
+  return job;
+}
+
+void LoadMapJobFrames(const ImageQueue& image_queue, MapJob* job) {
+  std::vector<FrameSubimage> loaded = image_queue.LoadSubimages(std::move(job->selected));
+  job->selected.clear();
+  job->frames_newest_first.reserve(job->frames_newest_first.size() + loaded.size());
+  job->subimage_rects.reserve(job->subimage_rects.size() + loaded.size());
+  for (FrameSubimage& subimage : loaded) {
+    job->frames_newest_first.push_back(std::move(subimage.frame));
+    job->subimage_rects.push_back(subimage.rect);
   }
+}
+
+absl::StatusOr<MapJob> PrepareMapJob(const proto::ParsedMapRequest& request,
+                                     const ImageQueue& image_queue, double band_margin_m) {
+  absl::StatusOr<MapJob> job = SelectMapJob(request, image_queue, band_margin_m);
+  if (job.ok()) LoadMapJobFrames(image_queue, &*job);
   return job;
 }
 

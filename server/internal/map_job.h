@@ -26,6 +26,9 @@ struct MapJob {
   // The subimage of each of those frames that sees the map's prism (same
   // order): what the frame contributes, for the statistics.
   std::vector<core::PixelRect> subimage_rects;
+  // Frames chosen by SelectMapJob whose pixels are not loaded yet
+  // (LoadMapJobFrames moves them into the two lists above).
+  std::vector<FrameSubimage> selected;
 };
 
 // Resolves the map frame of `request`: identity for WORLD, the body pose
@@ -42,6 +45,16 @@ struct MapJob {
 absl::StatusOr<MapJob> PrepareMapJob(
     const proto::ParsedMapRequest& request, const ImageQueue& image_queue,
     double band_margin_m = core::LocusSolverOptions{}.band_margin_m);
+
+// PrepareMapJob in two steps, for a caller on a gRPC thread: SelectMapJob
+// resolves the map frame and picks the frames (geometry only, no pixel
+// read: it fixes the frames at once), LoadMapJobFrames then reads their
+// pixels (cache or store) on a worker; a frame reclaimed in between is
+// left out.
+absl::StatusOr<MapJob> SelectMapJob(
+    const proto::ParsedMapRequest& request, const ImageQueue& image_queue,
+    double band_margin_m = core::LocusSolverOptions{}.band_margin_m);
+void LoadMapJobFrames(const ImageQueue& image_queue, MapJob* job);
 
 // Whether a map of `request` built now would use the stored frame `key`:
 // the frame is among those PrepareMapJob's subimage query selects (same
