@@ -93,8 +93,8 @@ void BoundValidPoints(PreprocessedFrame* out) {
   }
   const Eigen::Matrix3d rotation = sensor_in_world.linear();
   const Eigen::Vector3d origin = sensor_in_world.translation();
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double lo_x = kInf, lo_y = kInf, lo_z = kInf, hi_x = -kInf, hi_y = -kInf, hi_z = -kInf;
   int valid = 0;
   for (int r = 0; r < out->range_m.rows; ++r) {
     const float* row = out->range_m[r];
@@ -104,11 +104,19 @@ void BoundValidPoints(PreprocessedFrame* out) {
       const Eigen::Vector3d p_sensor(range * cos_e[r] * cos_a[c], range * cos_e[r] * sin_a[c],
                                      range * sin_e[r]);
       const Eigen::Vector3d p_world = rotation * p_sensor + origin;
-      lo = lo.cwiseMin(p_world);
-      hi = hi.cwiseMax(p_world);
+      // Scalars in registers: Eigen's cwiseMin/Max kept the bounds on the
+      // stack, a store-load chain through every pixel. Same values.
+      lo_x = std::min(lo_x, p_world.x());
+      lo_y = std::min(lo_y, p_world.y());
+      lo_z = std::min(lo_z, p_world.z());
+      hi_x = std::max(hi_x, p_world.x());
+      hi_y = std::max(hi_y, p_world.y());
+      hi_z = std::max(hi_z, p_world.z());
       ++valid;
     }
   }
+  const Eigen::Vector3d lo(lo_x, lo_y, lo_z);
+  const Eigen::Vector3d hi(hi_x, hi_y, hi_z);
   out->valid_pixels = valid;
   if (valid > 0) {
     out->points_min_world_m = lo;

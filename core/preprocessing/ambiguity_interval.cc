@@ -34,6 +34,7 @@ int RejectBeyondAmbiguity(const AmbiguityIntervalOptions& options, const RangeFr
   // pixel's unfolded range.
   cv::Mat1b folded = cv::Mat1b::zeros(rows, cols);
   std::vector<cv::Point> stack;
+  std::vector<cv::Point> folded_pixels;
   constexpr int kDr[4] = {-1, 1, 0, 0};
   constexpr int kDc[4] = {0, 0, -1, 1};
   // Row pointers, not Mat indexing: this loop visits every pixel. A missing
@@ -61,6 +62,7 @@ int RejectBeyondAmbiguity(const AmbiguityIntervalOptions& options, const RangeFr
       if (seed && may_be_folded(r, c)) {
         folded(r, c) = 1;
         stack.emplace_back(c, r);
+        folded_pixels.emplace_back(c, r);
       }
     }
   }
@@ -77,17 +79,15 @@ int RejectBeyondAmbiguity(const AmbiguityIntervalOptions& options, const RangeFr
       if (std::isnan(there) || std::abs(there - here) > allowed || !may_be_folded(rr, cc)) continue;
       folded(rr, cc) = 1;
       stack.emplace_back(cc, rr);
+      folded_pixels.emplace_back(cc, rr);
     }
   }
+  // Rejected from the list of folded pixels, not by scanning the image:
+  // each is valid until rejected here, so the order does not matter.
   int rejected = 0;
-  for (int r = 0; r < rows; ++r) {
-    const uint8_t* folded_row = folded[r];
-    for (int c = 0; c < cols; ++c) {
-      if (folded_row[c]) {
-        rejected += preprocessing_internal::Reject(r, c, PixelRejection::kBeyondAmbiguity, range_m,
-                                                   invalid_reason);
-      }
-    }
+  for (const cv::Point& p : folded_pixels) {
+    rejected += preprocessing_internal::Reject(p.y, p.x, PixelRejection::kBeyondAmbiguity, range_m,
+                                               invalid_reason);
   }
   return rejected;
 }

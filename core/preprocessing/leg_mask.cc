@@ -107,8 +107,9 @@ int RejectLegs(const LegMaskOptions& options, const RangeFrame& frame, cv::Mat1f
   const cv::Mat1b mask = LegMask(options, frame);
   int rejected = 0;
   for (int r = 0; r < mask.rows; ++r) {
+    const uint8_t* mask_row = mask[r];
     for (int c = 0; c < mask.cols; ++c) {
-      if (mask(r, c)) {
+      if (mask_row[c]) {
         rejected += preprocessing_internal::Reject(r, c, PixelRejection::kRobotLeg, range_m,
                                                    invalid_reason);
       }

@@ -14,6 +14,7 @@ int RejectMixedPixels(const MixedPixelOptions& options, double range_stddev_m, c
   const int cols = range_m->cols;
   const int lookahead = std::max(1, options.lookahead_px);
   const double noise_jump = options.noise_sigmas * std::sqrt(2.0) * range_stddev_m;
+  const double jump_floor = std::max(options.min_jump_m, noise_jump);
   std::vector<int> marked;
   int rejected = 0;
   for (int r = 0; r < range_m->rows; ++r) {
@@ -23,7 +24,7 @@ int RejectMixedPixels(const MixedPixelOptions& options, double range_stddev_m, c
       if (std::isnan(row[c])) continue;
       const float left = row[c - 1];
       if (std::isnan(left)) continue;
-      const double jump = std::max({options.min_jump_m, options.relative_jump * left, noise_jump});
+      const double jump = std::max(options.relative_jump * left, jump_floor);
       for (int k = 1; k <= lookahead && c + k < cols; ++k) {
         const float right = row[c + k];
         if (std::isnan(right)) continue;
