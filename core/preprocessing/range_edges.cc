@@ -16,32 +16,35 @@ constexpr double kCountsPerMetrePerPixel = 1000.0;
 cv::Mat1b DetectRangeEdges(const RangeEdgeOptions& options, const cv::Mat1f& range_m,
                            double range_stddev_m) {
   const int rows = range_m.rows, cols = range_m.cols;
-  cv::Mat1f weight(rows, cols), filled(rows, cols);
+  // The filled ranges and their weights side by side in one two-channel
+  // image: one Gaussian pass over both instead of two.
+  cv::Mat1f weight(rows, cols);
+  cv::Mat2f filled_and_weight(rows, cols);
   for (int r = 0; r < rows; ++r) {
     const float* in = range_m[r];
     float* w = weight[r];
-    float* f = filled[r];
+    cv::Vec2f* fw = filled_and_weight[r];
     for (int c = 0; c < cols; ++c) {
       const bool valid = !std::isnan(in[c]);
       w[c] = valid ? 1.0f : 0.0f;
-      f[c] = valid ? in[c] : 0.0f;
+      fw[c] = cv::Vec2f(valid ? in[c] : 0.0f, w[c]);
     }
   }
   const double sigma = options.smoothing_sigma_px;
   const int ksize = 2 * static_cast<int>(std::ceil(3.0 * sigma)) + 1;
-  cv::Mat1f smooth, smooth_weight;
-  cv::GaussianBlur(filled, smooth, cv::Size(ksize, ksize), sigma, sigma, cv::BORDER_REPLICATE);
-  cv::GaussianBlur(weight, smooth_weight, cv::Size(ksize, ksize), sigma, sigma,
+  cv::Mat2f smooth_and_weight;
+  cv::GaussianBlur(filled_and_weight, smooth_and_weight, cv::Size(ksize, ksize), sigma, sigma,
                    cv::BORDER_REPLICATE);
+  cv::Mat1f smooth(rows, cols);
   for (int r = 0; r < rows; ++r) {
+    const cv::Vec2f* sw = smooth_and_weight[r];
     float* s = smooth[r];
-    const float* w = smooth_weight[r];
     for (int c = 0; c < cols; ++c) {
       // Invalid pixels take the local mean of their valid neighbours (or 0).
       // Divides by 1 where the weight is too small so the loop has no
-      // branch (it vectorises); the result is the same.
-      const bool weighted = w[c] > 1e-3f;
-      const float mean = s[c] / (weighted ? w[c] : 1.0f);
+      // branch; the result is the same.
+      const bool weighted = sw[c][1] > 1e-3f;
+      const float mean = sw[c][0] / (weighted ? sw[c][1] : 1.0f);
       s[c] = weighted ? mean : 0.0f;
     }
   }
