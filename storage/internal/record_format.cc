@@ -184,22 +184,38 @@ class Reader {
     offset_ += bytes;
   }
   void Get4Bit(uint8_t* values, std::size_t count) {
-    for (std::size_t i = 0; i < count; i += 2) {
-      const uint8_t byte = Get<uint8_t>();
-      values[i] = byte & 0x0F;
-      if (i + 1 < count) values[i + 1] = byte >> 4;
+    const uint8_t* in = Take((count + 1) / 2);
+    if (in == nullptr) return;
+    std::size_t i = 0;
+    for (; i + 1 < count; i += 2, ++in) {
+      values[i] = *in & 0x0F;
+      values[i + 1] = *in >> 4;
     }
+    if (i < count) values[i] = *in & 0x0F;
   }
   void GetBits(uint8_t set_value, uint8_t* values, std::size_t count) {
-    for (std::size_t i = 0; i < count; i += 8) {
-      const uint8_t byte = Get<uint8_t>();
+    const uint8_t* in = Take((count + 7) / 8);
+    if (in == nullptr) return;
+    for (std::size_t i = 0; i < count; i += 8, ++in) {
       for (std::size_t b = 0; b < 8 && i + b < count; ++b) {
-        values[i + b] = (byte >> b) & 1 ? set_value : 0;
+        values[i + b] = (*in >> b) & 1 ? set_value : 0;
       }
     }
   }
 
  private:
+  // The next `size` bytes, checked once for the whole run (not per byte);
+  // nullptr (and !ok()) when they run past the end.
+  const uint8_t* Take(std::size_t size) {
+    if (!ok_ || remaining() < size) {
+      ok_ = false;
+      return nullptr;
+    }
+    const auto* start = reinterpret_cast<const uint8_t*>(bytes_.data() + offset_);
+    offset_ += size;
+    return start;
+  }
+
   std::string_view bytes_;
   std::size_t offset_ = 0;
   bool ok_ = true;
