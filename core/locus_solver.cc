@@ -71,7 +71,9 @@ class FrameView {
       : frame_(frame),
         map_in_sensor_(frame.world_in_sensor * map_in_world),
         noise_fit_min_stddev_m_(options.noise_fit_min_stddev_m),
-        noise_fit_half_window_(options.noise_fit_half_window) {
+        noise_fit_half_window_(options.noise_fit_half_window),
+        noise_fit_half_window_px_(options.noise_fit_half_window_rad /
+                                  frame.frame.scanner.PixelAngleRad()) {
     // Above the frame's highest valid point, with the sensor above it too,
     // no sample can lie behind the measured surface (f <= 0).
     const double sensor_z_m = map_in_sensor_.inverse().translation().z();
@@ -157,6 +159,7 @@ class FrameView {
   Pose3 map_in_sensor_;
   double noise_fit_min_stddev_m_;
   int noise_fit_half_window_;
+  double noise_fit_half_window_px_;  // noise_fit_half_window_rad in pixels
   // Map-frame height above which every valid sample has f > 0.
   double free_above_m_ = std::numeric_limits<double>::infinity();
   double cols_per_rad_ = 0.0, rows_per_rad_ = 0.0;
@@ -232,12 +235,35 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
                                    double step_pixels) const {
   const Eigen::Vector3d base = map_in_sensor_ * Eigen::Vector3d(xy.x(), xy.y(), 0.0);
   const Eigen::Vector3d up = map_in_sensor_.linear().col(2);
-  // Distance from the sensor to the line bounds how fast its image moves.
-  const double line_distance_m = (base - base.dot(up) * up).norm();
-  if (line_distance_m < 1e-3) return {};
-  const double step_m = step_pixels * frame_.frame.scanner.PixelAngleRad() * line_distance_m;
-  const int steps = std::max(1, static_cast<int>(std::ceil((band.max_m - band.min_m) / step_m)));
-  const double dz = (band.max_m - band.min_m) / steps;
+  // The line's point at height z moves d / (d^2 + (z - z_near)^2) radians
+  // per metre in the image (d: the sensor's distance to the line, z_near:
+  // the height of the line's point closest to it), fastest at the searched
+  // height nearest z_near; stepping by the fastest motion over the heights
+  // searched, from band.min_m up to `search_top_m`, keeps samples at most
+  // step_pixels apart there.
+  const double z_near_m = -base.dot(up);
+  const double line_distance_m = (base + z_near_m * up).norm();
+  if (line_distance_m < 1e-3) return {};  // a line (nearly) through the sensor
+  const double step_rad = step_pixels * frame_.frame.scanner.PixelAngleRad();
+  const auto step_m_below = [&](double search_top_m) {
+    const double z_fastest_m =
+        std::clamp(z_near_m, band.min_m, std::max(band.min_m, search_top_m));
+    const double offset_m = z_fastest_m - z_near_m;
+    return step_rad * (line_distance_m + offset_m * offset_m / line_distance_m);
+  };
+  const auto steps_of = [&](double step_m) {
+    return std::max(1, static_cast<int>(std::ceil((band.max_m - band.min_m) / step_m)));
+  };
+  // When the search starts below the band's top (see below), its first sample
+  // lies less than a step above free_above_m_; that step is at most the one
+  // for free_above_m_, and shrinks as the top it is worked out for rises,
+  // so one worked out for free_above_m_ plus that step covers the start.
+  const bool may_start_below_top = free_above_m_ < band.max_m;
+  int steps = steps_of(step_m_below(
+      may_start_below_top
+          ? std::min(band.max_m, free_above_m_ + step_m_below(free_above_m_))
+          : band.max_m));
+  double dz = (band.max_m - band.min_m) / steps;
 
   bool have_free_space = false;  // a valid sample above the surface
   bool gap_since_free = false;   // invalid pixels since that sample
@@ -262,9 +288,16 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
   // search state after a valid sample above the surface, or one outside
   // the image, does not depend on the samples before it.
   int i = 0;
-  if (free_above_m_ < band.max_m) {
+  if (may_start_below_top) {
     const int first = std::min(steps, static_cast<int>((band.max_m - free_above_m_) / dz));
-    if (sample_at(first).kind != LineSample::Kind::kInvalid) i = first;
+    if (sample_at(first).kind != LineSample::Kind::kInvalid) {
+      i = first;
+    } else {
+      // The search starts at the band's top after all: step for all of it.
+      steps = steps_of(step_m_below(band.max_m));
+      dz = (band.max_m - band.min_m) / steps;
+      recent_index.fill(std::numeric_limits<int>::min());
+    }
   }
   // The top of the next stretch is the bottom of the last one proved, or
   // the top of the one that failed: project it once.
@@ -345,11 +378,19 @@ template <typename SampleAt>
 CellEvidence FrameView::FitCrossing(double z_top_m, double dz,
                                     int crossing, int half_window, SampleAt&& sample_at) const {
   const double z_below = z_top_m - crossing * dz;
+  // f curves with the view angle, so a line fitted to it over a wide angle
+  // misses its zero (centimetres over +-8 pixels of a 64-pixel, 60 degree
+  // image): the window ends where its samples' image lies more than
+  // noise_fit_half_window_rad from the crossing's, however long the step.
+  const LineSample at_crossing = sample_at(crossing);
+  const double max_offset_sq_px = noise_fit_half_window_px_ * noise_fit_half_window_px_;
   double n = 0.0, sum_t = 0.0, sum_f = 0.0, sum_tt = 0.0, sum_tf = 0.0, sum_ff = 0.0;
   // j counts samples upwards from the crossing.
   const auto take = [&](int j) {
     const LineSample s = sample_at(crossing - j);
     if (s.kind != LineSample::Kind::kValid) return false;
+    const double d_row = s.row - at_crossing.row, d_col = s.col - at_crossing.col;
+    if (d_row * d_row + d_col * d_col > max_offset_sq_px) return false;
     n += 1.0;
     sum_t += j;
     sum_f += s.f_m;

@@ -48,6 +48,9 @@ struct LocusSolverOptions {
   // sign change, rather than by refining that one bracket.
   double noise_fit_min_stddev_m = 0.02;
   int noise_fit_half_window = 8;
+  // ...and over at most this view angle either side of it (2 degrees: the
+  // whole window on 256-pixel, 60 degree images; +-2 pixels on 64-pixel ones).
+  double noise_fit_half_window_rad = 0.035;
   // Threads for one map; 0: the machine's hardware threads. Small maps use
   // one whatever this says.
   int threads = 0;

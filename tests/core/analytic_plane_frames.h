@@ -24,14 +24,22 @@ struct AnalyticPlane {
 };
 
 // A body 2 m above the plane under it, scanner 1.5 m above the body and
-// pitched 55 degrees down: the Ambler-like mount.
+// pitched 55 degrees down: the Ambler-like mount. `image_side_px` > 0 sets
+// the image's rows and columns (the scanner's default otherwise); the
+// ranges are exact whatever noise `declared_range_stddev_m` declares.
 inline core::RangeFrame RenderPlaneFrame(const AnalyticPlane& plane, const Eigen::Vector2d& body_xy,
-                                         double body_yaw_rad, uint64_t frame_id) {
+                                         double body_yaw_rad, uint64_t frame_id,
+                                         int image_side_px = 0,
+                                         double declared_range_stddev_m = 0.003) {
   core::RangeFrame frame;
   frame.source_id = "analytic";
   frame.frame_id = frame_id;
   frame.acquired_ns = static_cast<int64_t>(frame_id) * 2'000'000'000;
-  frame.conversion.range_stddev_m = 0.003;
+  frame.conversion.range_stddev_m = declared_range_stddev_m;
+  if (image_side_px > 0) {
+    frame.scanner.rows = image_side_px;
+    frame.scanner.cols = image_side_px;
+  }
   const double body_z = plane.HeightAt(body_xy.x(), body_xy.y()) + 2.0;
   frame.robot.body_in_world = core::PoseFromTranslationRpy(
       Eigen::Vector3d(body_xy.x(), body_xy.y(), body_z), 0.0, 0.0, body_yaw_rad);

@@ -84,6 +84,34 @@ INSTANTIATE_TEST_SUITE_P(
                       PlaneCase{"slope20_sideways", {0.0, 20.0 * M_PI / 180.0, M_PI / 2}, 0.3}),
     [](const auto& info) { return std::string(info.param.name); });
 
+// Frames declaring 10 cm of noise locate the surface by a line fitted to f
+// around the crossing; f curves with the view angle, so a window spanning
+// many of a coarse image's pixels would put the surface centimetres low.
+// Exact ranges isolate that bias from the noise.
+TEST(LocusSolverNoiseFit, FlatGroundMeanErrorUnder5mmOnCoarseAndFineImages) {
+  const AnalyticPlane plane{0.3, 0.0, 0.0};
+  for (int image_side_px : {64, 128, 256}) {
+    auto frame = PreprocessFrame(RenderPlaneFrame(plane, {0.0, 0.0}, 0.0, 1, image_side_px, 0.10));
+    ASSERT_THAT(frame, IsOk());
+    MapSpec spec;
+    spec.polygon.vertices_m = {{2, -1.5}, {5, -1.5}, {5, 1.5}, {2, 1.5}};
+    spec.resolution_m = 0.05;
+    const PreprocessedFrame* frames[] = {&*frame};
+    auto map = LocusSolver().Solve(spec, frames);
+    ASSERT_THAT(map, IsOk());
+    double sum_error = 0.0;
+    int64_t known = 0;
+    for (std::size_t i = 0; i < map->grid.size(); ++i) {
+      if (map->LabelAt(i) != CellLabel::kKnown) continue;
+      sum_error += map->elevation_m[i] - plane.height_m;
+      ++known;
+    }
+    ASSERT_GT(known, 0.5 * map->grid.size()) << image_side_px;
+    EXPECT_NEAR(sum_error / known, 0.0, 0.005) << image_side_px << " px";
+    RecordProperty("mean_error_m_" + std::to_string(image_side_px), std::to_string(sum_error / known));
+  }
+}
+
 TEST(LocusSolverLabels, CellsOutsideThePolygonOrTheFieldOfViewAreUnknown) {
   auto frame = PreprocessFrame(RenderPlaneFrame({0.0, 0.0, 0.0}, {0.0, 0.0}, 0.0, 1));
   ASSERT_THAT(frame, IsOk());
