@@ -108,15 +108,20 @@ std::vector<std::shared_ptr<const core::PreprocessedFrame>> ImageQueue::Snapshot
     std::string_view source_id, int max_images) const {
   std::vector<std::shared_ptr<const core::PreprocessedFrame>> snapshot;
   for (const FrameInfo& info : Infos(source_id, max_images)) {
-    absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> frame = Load(info.key);
-    if (frame.ok()) {
-      snapshot.push_back(*std::move(frame));
-    } else if (!absl::IsNotFound(frame.status())) {  // NOT_FOUND: reclaimed meanwhile
-      std::cerr << "locus-server: warning: leaving frame " << info.key.source_id << "/"
-                << info.key.frame_id << " out of a map: " << frame.status() << "\n";
-    }
+    if (auto frame = LoadOrWarn(info.key)) snapshot.push_back(std::move(frame));
   }
   return snapshot;
+}
+
+std::shared_ptr<const core::PreprocessedFrame> ImageQueue::LoadOrWarn(
+    const storage::FrameKey& key) const {
+  absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> frame = Load(key);
+  if (frame.ok()) return *std::move(frame);
+  if (!absl::IsNotFound(frame.status())) {  // NOT_FOUND: reclaimed meanwhile
+    std::cerr << "locus-server: warning: leaving frame " << key.source_id << "/" << key.frame_id
+              << " out: " << frame.status() << "\n";
+  }
+  return nullptr;
 }
 
 std::vector<FrameInfo> ImageQueue::Infos(std::string_view source_id, int max_frames) const {
@@ -184,10 +189,8 @@ std::vector<FrameSubimage> ImageQueue::LoadSubimages(std::vector<FrameSubimage> 
   loaded.reserve(subimages.size());
   for (FrameSubimage& subimage : subimages) {
     if (subimage.frame == nullptr) {
-      absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> frame =
-          Load(subimage.geometry->key);
-      if (!frame.ok()) continue;  // reclaimed since it was selected
-      subimage.frame = *std::move(frame);
+      subimage.frame = LoadOrWarn(subimage.geometry->key);
+      if (subimage.frame == nullptr) continue;
     }
     loaded.push_back(std::move(subimage));
   }

@@ -121,7 +121,7 @@ class ImageQueue {
   // (core::ValidateRegionPrism when it has a band).
   SubimageSelection SelectSubimages(const SubimageQuery& query) const;
   // Loads the pixels of selected subimages (Load); one reclaimed since it
-  // was selected is dropped.
+  // was selected, or unreadable (warned on stderr), is dropped.
   std::vector<FrameSubimage> LoadSubimages(std::vector<FrameSubimage> subimages) const;
   // Both: SelectSubimages then LoadSubimages.
   SubimageSelection FramesSeeing(const SubimageQuery& query) const;
@@ -149,6 +149,10 @@ class ImageQueue {
 
   ImageQueue(std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options,
              std::size_t cache_bytes);
+
+  // Load() for a map or a subimage: null when the frame cannot be used, a
+  // warning on stderr unless it was merely reclaimed (NOT_FOUND) meanwhile.
+  std::shared_ptr<const core::PreprocessedFrame> LoadOrWarn(const storage::FrameKey& key) const;
 
   void InsertLocked(FrameInfo info) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
   void DropLocked(const std::vector<storage::FrameKey>& keys) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
