@@ -29,6 +29,15 @@ struct InPrismPixels {
   int count = 0;
   int row_min = 1 << 30, row_max = -1, col_min = 1 << 30, col_max = -1;
   int outside_rect = 0;  // of those, not in the rectangle under test
+
+  void Add(int r, int c, const PixelRect& rect) {
+    ++count;
+    row_min = std::min(row_min, r);
+    row_max = std::max(row_max, r);
+    col_min = std::min(col_min, c);
+    col_max = std::max(col_max, c);
+    if (!rect.Contains(r, c)) ++outside_rect;
+  }
 };
 
 bool PointInPrism(const RegionPrism& prism, const Eigen::Vector3d& p_world) {
@@ -47,13 +56,7 @@ InPrismPixels ScanPixels(const PreprocessedFrame& frame, const RegionPrism& pris
       if (std::isnan(range)) continue;
       const Eigen::Vector3d p_world =
           frame.frame.sensor_in_world * (static_cast<double>(range) * scanner.RayForPixel(r, c));
-      if (!PointInPrism(prism, p_world)) continue;
-      ++out.count;
-      out.row_min = std::min(out.row_min, r);
-      out.row_max = std::max(out.row_max, r);
-      out.col_min = std::min(out.col_min, c);
-      out.col_max = std::max(out.col_max, c);
-      if (!rect.Contains(r, c)) ++out.outside_rect;
+      if (PointInPrism(prism, p_world)) out.Add(r, c, rect);
     }
   }
   return out;
@@ -72,13 +75,7 @@ InPrismPixels ScanLevelGround(const PreprocessedFrame& frame, const RegionPrism&
       const Eigen::Vector3d ray = frame.frame.sensor_in_world.linear() * scanner.RayForPixel(r, c);
       if (ray.z() >= 0.0) continue;
       const Eigen::Vector3d p_world = origin + (-origin.z() / ray.z()) * ray;
-      if (!PointInPrism(prism, p_world)) continue;
-      ++out.count;
-      out.row_min = std::min(out.row_min, r);
-      out.row_max = std::max(out.row_max, r);
-      out.col_min = std::min(out.col_min, c);
-      out.col_max = std::max(out.col_max, c);
-      if (!rect.Contains(r, c)) ++out.outside_rect;
+      if (PointInPrism(prism, p_world)) out.Add(r, c, rect);
     }
   }
   return out;
