@@ -73,7 +73,8 @@ class FrameView {
         noise_fit_min_stddev_m_(options.noise_fit_min_stddev_m),
         noise_fit_half_window_(options.noise_fit_half_window),
         noise_fit_half_window_px_(options.noise_fit_half_window_rad /
-                                  frame.frame.scanner.PixelAngleRad()) {
+                                  frame.frame.scanner.PixelAngleRad()),
+        occlusion_margin_sigmas_(options.occlusion_margin_sigmas) {
     // Above the frame's highest valid point, with the sensor above it too,
     // no sample can lie behind the measured surface (f <= 0).
     const double sensor_z_m = map_in_sensor_.inverse().translation().z();
@@ -160,6 +161,7 @@ class FrameView {
   double noise_fit_min_stddev_m_;
   int noise_fit_half_window_;
   double noise_fit_half_window_px_;  // noise_fit_half_window_rad in pixels
+  double occlusion_margin_sigmas_;
   // Map-frame height above which every valid sample has f > 0.
   double free_above_m_ = std::numeric_limits<double>::infinity();
   double cols_per_rad_ = 0.0, rows_per_rad_ = 0.0;
@@ -268,6 +270,10 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
   bool have_free_space = false;  // a valid sample above the surface
   bool gap_since_free = false;   // invalid pixels since that sample
   double z_free = 0.0, f_free = 0.0;
+  // The latest gap of invalid pixels between two valid samples above the
+  // surface: the lower sample's height, and the higher's (a bound).
+  double z_below_gap = std::numeric_limits<double>::infinity();
+  double z_above_gap = 0.0;
   int skip = kMinSkipSamples;
   int sample_until = -1;  // samples up to here are taken one by one
   const auto project = [&](int i) { return Project(base + (band.max_m - i * dz) * up); };
@@ -352,6 +358,10 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       continue;
     }
     if (s.f_m > 0.0) {
+      if (gap_since_free) {
+        z_below_gap = z;
+        z_above_gap = z_free;
+      }
       have_free_space = true;
       gap_since_free = false;
       z_free = z;
@@ -364,7 +374,16 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       // A noisy crossing no line fits is no surface (most often a jump the
       // edge detector missed), and its free-space sample is too noisy to
       // bound one: this image says nothing of the cell.
-      return FitCrossing(band.max_m, dz, i - 1, noise_fit_half_window_, sample_at);
+      const CellEvidence fitted =
+          FitCrossing(band.max_m, dz, i - 1, noise_fit_half_window_, sample_at);
+      // Just below an occluding edge the line lies behind the near surface
+      // and noise can put f > 0 there: a surface the noise cannot place
+      // clearly below the gap may be that edge, which bounds the cell.
+      if (fitted.label == CellLabel::kKnown &&
+          fitted.elevation_m + occlusion_margin_sigmas_ * fitted.stddev_m >= z_below_gap) {
+        return {CellLabel::kOccluded, 0.0, 0.0, z_above_gap};
+      }
+      return fitted;
     }
     return Refine(base, z, s.f_m, z_free, f_free);
   }

@@ -51,6 +51,10 @@ struct LocusSolverOptions {
   // ...and over at most this view angle either side of it (2 degrees: the
   // whole window on 256-pixel, 60 degree images; +-2 pixels on 64-pixel ones).
   double noise_fit_half_window_rad = 0.035;
+  // A fitted surface less than this many of its stddevs below a gap of
+  // invalid pixels the line crossed above it (an occluding edge, as often
+  // as not) makes the cell OCCLUDED, bounded by the sample above the gap.
+  double occlusion_margin_sigmas = 2.0;
   // Threads for one map; 0: the machine's hardware threads. Small maps use
   // one whatever this says.
   int threads = 0;
@@ -76,8 +80,10 @@ class LocusSolver {
   // combined by inverse variance, an older one that disagrees with the
   // newer by more than 3 sigma being dropped. A crossing that straddles a
   // discontinuity or invalid pixels makes the cell OCCLUDED with the lowest
-  // free-space height as its upper bound; the tightest bound over the
-  // images is kept, and any KNOWN estimate overrides it. Otherwise UNKNOWN.
+  // free-space height as its upper bound, and so does, in a noisy image, a
+  // fitted surface too close below such a gap to tell from its edge; the
+  // tightest bound over the images is kept, and any KNOWN estimate
+  // overrides it. Otherwise UNKNOWN.
   absl::StatusOr<ElevationMap> Solve(
       const MapSpec& spec, absl::Span<const PreprocessedFrame* const> frames_newest_first) const;
 

@@ -10,6 +10,4 @@ cd "$BUILD_DIR"
 TEST_SCRATCH=$(mktemp -d "${TMPDIR:-/tmp}/locus-tests-XXXXXX")
 trap 'rm -rf "$TEST_SCRATCH"' EXIT
 export TMPDIR="$TEST_SCRATCH"
-# Tests labelled open_target assert targets of open issues not met yet; run
-# them with: ctest -L open_target
-ctest --output-on-failure -j "$(nproc)" --timeout 900 -LE open_target
+ctest --output-on-failure -j "$(nproc)" --timeout 900

@@ -20,17 +20,10 @@ locus_add_test(eval_visibility_test SOURCES visibility_test.cc LIBS locus_sim)
 locus_add_test(eval_dem_terrain_test SOURCES dem_terrain_test.cc LIBS locus_sim_dem)
 locus_add_test(eval_height_map_fusion_test SOURCES height_map_fusion_test.cc
   LIBS locus_baseline locus_sim)
-# The issue-4 targets. Those not met yet stay in the suite at the issue's
-# thresholds, labelled `open_target`: deploy/test.sh (and so CI) leaves them
-# out, `ctest -L open_target` runs them. Move a test out of OPEN_TARGETS when
-# it passes.
-set(LOCUS_OPEN_TARGETS "LtmTargetsObstacleCourse.NoiseTenCmMeetsRmsFusionGainCoverageFalseKnownBoundsAndAgreement")
+# The issue-4 targets, at the issue's thresholds.
 add_executable(eval_ltm_targets_test ltm_accuracy_targets_test.cc)
 target_link_libraries(eval_ltm_targets_test PRIVATE locus_test_support locus_ltm_evaluation)
-gtest_discover_tests(eval_ltm_targets_test DISCOVERY_TIMEOUT 60
-  TEST_FILTER "-${LOCUS_OPEN_TARGETS}" PROPERTIES TIMEOUT 600)
-gtest_discover_tests(eval_ltm_targets_test DISCOVERY_TIMEOUT 60 TEST_PREFIX "open_target."
-  TEST_FILTER "${LOCUS_OPEN_TARGETS}" PROPERTIES TIMEOUT 600 LABELS open_target)
+gtest_discover_tests(eval_ltm_targets_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 if(EXISTS "${LOCUS_SHARED_DATA_DIR}/dem/swiss_hinwil_2m.tif")
   locus_add_test(eval_dem_terrain_hinwil_test SOURCES dem_terrain_hinwil_test.cc LIBS locus_sim_dem)
   target_compile_definitions(eval_dem_terrain_hinwil_test PRIVATE
