@@ -141,6 +141,42 @@ TEST(LocusSolverLabels, CellsOutsideThePolygonOrTheFieldOfViewAreUnknown) {
             static_cast<int64_t>(map->grid.size()));
 }
 
+TEST(LocusSolverLabels, ConcavePolygonMapsItsArmsAndLeavesItsNotchUnknown) {
+  auto frame = PreprocessFrame(RenderPlaneFrame({0.0, 0.0, 0.0}, {0.0, 0.0}, 0.0, 1));
+  ASSERT_THAT(frame, IsOk());
+  // A U open towards the robot, 2-5 m ahead: arms at |y| in [0.5, 1.5], the
+  // notch between them from x = 2 to 4.
+  MapSpec spec;
+  spec.polygon.vertices_m = {{2.0, -1.5}, {5.0, -1.5}, {5.0, 1.5}, {2.0, 1.5},
+                             {2.0, 0.5},  {4.0, 0.5},  {4.0, -0.5}, {2.0, -0.5}};
+  spec.resolution_m = 0.05;
+  const PreprocessedFrame* frames[] = {&*frame};
+  auto map = LocusSolver().Solve(spec, frames);
+  ASSERT_THAT(map, IsOk());
+  int64_t notch = 0, arms = 0, arms_known = 0;
+  for (int r = 0; r < map->grid.rows; ++r) {
+    for (int c = 0; c < map->grid.cols; ++c) {
+      const Eigen::Vector2d xy = map->grid.CellCenter(r, c);
+      const std::size_t i = map->grid.Index(r, c);
+      // Half a cell clear of the polygon's edges, either side.
+      const double clear = 0.5 * spec.resolution_m + 1e-6;
+      if (xy.x() > 2.0 + clear && xy.x() < 4.0 - clear && std::abs(xy.y()) < 0.5 - clear) {
+        ++notch;
+        EXPECT_EQ(map->LabelAt(i), CellLabel::kUnknown) << "notch cell " << xy.transpose();
+      } else if (xy.x() > 2.0 + clear && xy.x() < 5.0 - clear && std::abs(xy.y()) > 0.5 + clear &&
+                 std::abs(xy.y()) < 1.5 - clear) {
+        ++arms;
+        if (map->LabelAt(i) != CellLabel::kKnown) continue;
+        ++arms_known;
+        EXPECT_NEAR(map->elevation_m[i], 0.0, 0.01) << xy.transpose();
+      }
+    }
+  }
+  EXPECT_GT(notch, 500);
+  EXPECT_GT(arms, 1000);
+  EXPECT_EQ(arms_known, arms) << "cells of the arms in plain view";
+}
+
 TEST(LocusSolverFrames, NewestFrameDecidesAndMaxImagesCapsTheSearch) {
   // The same patch seen by an old frame of a plane at z = 0 and a new frame
   // of a plane at z = 0.2 (the scene changed): the newest decides.
