@@ -1,14 +1,15 @@
 // Behind an occluding edge the Locus method must say OCCLUDED, not guess: a
 // 0.5 m deep trench across a flat walk hides its near wall and floor from
-// the scanner. At the paper's range noise (10 cm) the ground truth of the
-// simulator's visibility oracle decides which cells no frame sees; at most 1%
-// of them may come out KNOWN with an error beyond 3 of their standard
-// deviations, and the upper bounds of the OCCLUDED cells must hold, while
-// the flat ground the frames see, clear of the lips, stays KNOWN.
+// the scanner. At range noise from 0 to the paper's 10 cm, the simulator's
+// visibility oracle decides which cells no frame sees; at most 1% of them
+// may come out KNOWN with an error beyond 3 of their standard deviations,
+// and the upper bounds of the OCCLUDED cells must hold, while the flat
+// ground the frames see, clear of the lips, stays KNOWN.
 
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "core/locus_solver.h"
@@ -27,7 +28,6 @@ namespace {
 
 using ::locus::testing::IsOk;
 
-constexpr double kNoiseSigmaM = 0.10;
 constexpr double kTrenchCentreXM = 8.0;
 // 16 frames 0.5 m apart from x = -4 to 3.5: the trench is seen from 12 m
 // down to 4.5 m, and every frame gets its chance to see a lip cell wrongly.
@@ -56,10 +56,18 @@ struct OcclusionScore {
   int occluded = 0, bounds_valid = 0;
 };
 
-TEST(LocusSolverOcclusion, CellsBehindATrenchLipAreOccludedNotFalselyKnownAtTenCentimetreNoise) {
+class LocusSolverOcclusion : public ::testing::TestWithParam<double> {};
+
+TEST_P(LocusSolverOcclusion, CellsBehindATrenchLipAreOccludedNotFalselyKnown) {
+  const double noise_sigma_m = GetParam();
   const std::shared_ptr<const sim::HeightField> terrain = TrenchTerrain();
   sim::ScannerSimOptions scanner;
-  scanner.range_noise_sigma_m = kNoiseSigmaM;
+  scanner.range_noise_sigma_m = noise_sigma_m;
+  // The slack on a bound: 3 sigma of the range noise projected to
+  // the vertical, 1 cm at noise 0.
+  const auto bound_slack_m = [noise_sigma_m](double abs_ray_z) {
+    return noise_sigma_m > 0.0 ? 3.0 * noise_sigma_m * abs_ray_z : 0.01;
+  };
   OcclusionScore score;
   for (const MapPolicy policy : {MapPolicy::kNewest, MapPolicy::kFused}) {
     for (const uint64_t seed : {1, 2, 3}) {
@@ -111,16 +119,16 @@ TEST(LocusSolverOcclusion, CellsBehindATrenchLipAreOccludedNotFalselyKnownAtTenC
           if (label == CellLabel::kOccluded) {
             ++score.occluded;
             score.bounds_valid +=
-                truth_m <= map->upper_bound_m[i] + 3.0 * kNoiseSigmaM * max_abs_ray_z;
+                truth_m <= map->upper_bound_m[i] + bound_slack_m(max_abs_ray_z);
           }
         }
       }
     }
   }
-  std::printf("trench at 10 cm noise: %d of %d truly occluded cells falsely KNOWN (%d KNOWN); "
+  std::printf("trench at %.0f cm noise: %d of %d truly occluded cells falsely KNOWN (%d KNOWN); "
               "%d of %d truly seen KNOWN (%d of %d clear of the trench); %d of %d upper bounds "
               "hold\n",
-              score.false_known, score.truly_occluded, score.truly_occluded_known,
+              100.0 * noise_sigma_m, score.false_known, score.truly_occluded, score.truly_occluded_known,
               score.truly_seen_known, score.truly_seen, score.clear_seen_known, score.clear_seen,
               score.bounds_valid, score.occluded);
   // The trench must hide enough ground to judge by.
@@ -132,6 +140,11 @@ TEST(LocusSolverOcclusion, CellsBehindATrenchLipAreOccludedNotFalselyKnownAtTenC
   // lip); clear of the trench it must be KNOWN.
   EXPECT_GE(score.clear_seen_known, 0.99 * score.clear_seen);
 }
+
+INSTANTIATE_TEST_SUITE_P(RangeNoise, LocusSolverOcclusion, ::testing::Values(0.0, 0.02, 0.05, 0.10),
+                         [](const ::testing::TestParamInfo<double>& info) {
+                           return "noise_" + std::to_string(static_cast<int>(100.0 * info.param)) + "cm";
+                         });
 
 }  // namespace
 }  // namespace locus::core
