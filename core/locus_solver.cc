@@ -340,6 +340,14 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       // A free stretch ends on a valid sample above the surface, which the
       // loop then takes as usual.
       if (stretch == Stretch::kOutside) have_free_space = false;
+      if (stretch == Stretch::kFreeSpace && gap_since_free) {
+        // Its first sample is the first valid one below the gap: recorded
+        // as if taken, so that the gap does not depend on how the line was
+        // cut into stretches.
+        z_below_gap = band.max_m - i * dz;
+        z_above_gap = z_free;
+        gap_since_free = false;
+      }
       i += skip;
       top = bottom;
       top_index = i;
