@@ -90,6 +90,16 @@ class FrameView {
     last_quad_col_ = frame.quad_ok.cols - 1;
     range_row_floats_ = static_cast<std::ptrdiff_t>(frame.range_m.step1());
     row_at_zero_elevation_ = 0.5 * scanner.rows - 0.5;
+    const double half_azimuth_rad = 0.5 * scanner.azimuth_fov_rad * (1.0 - 0.8 / scanner.cols);
+    const double half_elevation_rad = 0.5 * scanner.elevation_fov_rad * (1.0 - 0.8 / scanner.rows);
+    view_.cos_half_azimuth = std::cos(half_azimuth_rad);
+    view_.sin_half_azimuth = std::sin(half_azimuth_rad);
+    view_.tan_sq_half_elevation = std::tan(half_elevation_rad) * std::tan(half_elevation_rad);
+    const Eigen::Vector3d up = map_in_sensor_.linear().col(2);
+    view_.up = up;
+    view_.plane_dot_up = {up.x(), view_.sin_half_azimuth * up.x() - view_.cos_half_azimuth * up.y(),
+                          view_.sin_half_azimuth * up.x() + view_.cos_half_azimuth * up.y()};
+    view_.cone_a = view_.tan_sq_half_elevation * (up.x() * up.x() + up.y() * up.y()) - up.z() * up.z();
   }
 
   // ScannerModel::Project with the image scales worked out once per frame
@@ -106,22 +116,36 @@ class FrameView {
 
   // Samples f at height z on the vertical line through (x, y) of the map.
   LineSample Sample(const Eigen::Vector3d& base_sensor, double z_m) const {
+    LineSample sample;
+    SampleInto(base_sensor, z_m, &sample);
+    return sample;
+  }
+
+  // Sample, written in place (into the search's buffer of recent samples).
+  void SampleInto(const Eigen::Vector3d& base_sensor, double z_m, LineSample* out) const {
     const Eigen::Vector3d p = base_sensor + z_m * map_in_sensor_.linear().col(2);
     const std::optional<PixelProjection> pixel = Project(p);
     // ScannerModel::Contains, with the limits as doubles.
     if (!pixel || !(pixel->row >= 0.0 && pixel->col >= 0.0 && pixel->row <= last_row_ &&
                     pixel->col <= last_col_)) {
-      return {};
+      *out = {};
+      return;
     }
     const int r = std::min(static_cast<int>(pixel->row), last_quad_row_);
     const int c = std::min(static_cast<int>(pixel->col), last_quad_col_);
-    if (!frame_.quad_ok(r, c)) return {LineSample::Kind::kInvalid, 0.0, 0.0, 0.0};
+    if (!frame_.quad_ok(r, c)) {
+      *out = {LineSample::Kind::kInvalid, 0.0, 0.0, 0.0};
+      return;
+    }
     const double u = pixel->col - c, v = pixel->row - r;
     const float* upper = frame_.range_m[r] + c;
     const float* lower = upper + range_row_floats_;
     const double measured = (1 - v) * ((1 - u) * upper[0] + u * upper[1]) +
                             v * ((1 - u) * lower[0] + u * lower[1]);
-    return {LineSample::Kind::kValid, measured - pixel->range_m, pixel->row, pixel->col};
+    out->kind = LineSample::Kind::kValid;
+    out->f_m = measured - pixel->range_m;
+    out->row = pixel->row;
+    out->col = pixel->col;
   }
 
   // The cell's vertical line, from band top to bottom, newest-first logic
@@ -132,7 +156,7 @@ class FrameView {
   // What can be said of the whole stretch of line between two samples
   // without sampling it.
   // kOutsideToTheEnd: the stretch and the rest of the line below it down
-  // to `line_bottom` (the band's bottom) are outside the image.
+  // to `line_bottom` (the last sample searched) are outside the image.
   // kCrossesBorder: an end outside the image, the other in it (or behind
   // the sensor), so halving the stretch finds where the line enters.
   enum class Stretch { kMustSample, kCrossesBorder, kOutside, kOutsideToTheEnd, kFreeSpace };
@@ -141,6 +165,15 @@ class FrameView {
                           const std::optional<PixelProjection>& line_bottom) const;
 
   const PreprocessedFrame& frame() const { return frame_; }
+
+  // The samples i in [0, steps] of a line (sensor frame: base + z * up at
+  // z = z_top_m - i * dz_m) that may land in the image: a superset, from the
+  // field of view widened by a tenth of a pixel. first > last when none may.
+  struct SampleSpan {
+    int first, last;
+  };
+  SampleSpan SamplesMayLandInImage(const Eigen::Vector3d& base, double z_top_m, double dz_m,
+                                   int steps) const;
 
   // False when no point of the convex hull of `corners_map` (map frame)
   // can land inside the image: all of them lie behind the sensor, or
@@ -169,6 +202,16 @@ class FrameView {
   double last_row_ = 0.0, last_col_ = 0.0;  // pixel centres span [0, last]
   int last_quad_row_ = 0, last_quad_col_ = 0;
   std::ptrdiff_t range_row_floats_ = 0;  // range_m's row stride
+  // The field of view for SamplesMayLandInImage: the outermost pixel
+  // centres' angles a tenth of a pixel further out (as MaySeeHull), far
+  // beyond the rounding of Project and of the bounds worked out from them.
+  struct WidenedView {
+    double cos_half_azimuth = 0.0, sin_half_azimuth = 0.0;
+    double tan_sq_half_elevation = 0.0;
+    Eigen::Vector3d up = Eigen::Vector3d::Zero();  // the map's z in the sensor frame
+    std::array<double, 3> plane_dot_up = {};       // the planes' normals . up
+    double cone_a = 0.0;                           // the cone's quadratic in z: z^2 term
+  } view_;
 };
 
 FrameView::Stretch FrameView::ClassifyStretch(
@@ -233,6 +276,56 @@ bool FrameView::MaySeeHull(absl::Span<const Eigen::Vector3d> corners_map) const 
   return !(all_behind || all_left || all_right || all_above || all_below);
 }
 
+FrameView::SampleSpan FrameView::SamplesMayLandInImage(const Eigen::Vector3d& base,
+                                                        double z_top_m, double dz_m,
+                                                        int steps) const {
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  double z_lo = -kInfinity, z_hi = kInfinity;
+  // A point in the image lies in front of the sensor and inside the
+  // azimuth wedge: normal . p(z) >= 0 for three planes through the sensor,
+  // each a half-line of z (normal . up is the frame's).
+  const std::array<double, 3> at_zero = {
+      base.x(), view_.sin_half_azimuth * base.x() - view_.cos_half_azimuth * base.y(),
+      view_.sin_half_azimuth * base.x() + view_.cos_half_azimuth * base.y()};
+  for (int k = 0; k < 3; ++k) {
+    const double per_m = view_.plane_dot_up[k];
+    if (per_m > 0.0) {
+      z_lo = std::max(z_lo, -at_zero[k] / per_m);
+    } else if (per_m < 0.0) {
+      z_hi = std::min(z_hi, -at_zero[k] / per_m);
+    } else if (at_zero[k] < 0.0) {
+      return {1, 0};
+    }
+  }
+  // ...and inside the elevation cone, q(z) = t^2 (x^2 + y^2) - z^2 >= 0
+  // (t: the tangent of the half elevation). A line steeper than the cone
+  // (a < 0) is inside it only between the roots; a shallower one may be on
+  // both sides of them, which the bound leaves alone.
+  const double a = view_.cone_a;
+  if (a < 0.0) {
+    const Eigen::Vector3d& up = view_.up;
+    const double t_sq = view_.tan_sq_half_elevation;
+    const double b = 2.0 * (t_sq * (base.x() * up.x() + base.y() * up.y()) - base.z() * up.z());
+    const double c = t_sq * (base.x() * base.x() + base.y() * base.y()) - base.z() * base.z();
+    const double discriminant = b * b - 4.0 * a * c;
+    if (discriminant < 0.0) return {1, 0};
+    // The roots without cancellation.
+    const double q = -0.5 * (b + std::copysign(std::sqrt(discriminant), b));
+    const double root_1 = q / a;
+    const double root_2 = q != 0.0 ? c / q : root_1;
+    z_lo = std::max(z_lo, std::min(root_1, root_2));
+    z_hi = std::min(z_hi, std::max(root_1, root_2));
+  }
+  if (z_lo > z_hi) return {1, 0};
+  if (!(z_lo <= z_hi)) return {0, steps};  // NaN: no bound
+  // Sample indices, clamped while doubles, truncated where non-negative
+  // (floor), one sample more on each side.
+  const double steps_d = steps;
+  const int first = static_cast<int>(std::clamp((z_top_m - z_hi) / dz_m, 0.0, steps_d + 1.0)) - 1;
+  const int last = static_cast<int>(std::clamp((z_top_m - z_lo) / dz_m + 1.0, 0.0, steps_d + 1.0)) + 1;
+  return {std::max(first, 0), std::min(last, steps)};
+}
+
 CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBand& band,
                                    double step_pixels) const {
   const Eigen::Vector3d base = map_in_sensor_ * Eigen::Vector3d(xy.x(), xy.y(), 0.0);
@@ -281,14 +374,13 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
   std::array<LineSample, kRecentSamples> recent;
   std::array<int, kRecentSamples> recent_index;
   recent_index.fill(std::numeric_limits<int>::min());
-  const auto sample_at = [&](int i) {
-    LineSample& slot = recent[i & (kRecentSamples - 1)];
-    int& slot_index = recent_index[i & (kRecentSamples - 1)];
-    if (slot_index != i) {
-      slot = Sample(base, band.max_m - i * dz);
-      slot_index = i;
+  const auto sample_at = [&](int i) -> const LineSample& {
+    const int slot = i & (kRecentSamples - 1);
+    if (recent_index[slot] != i) {
+      SampleInto(base, band.max_m - i * dz, &recent[slot]);
+      recent_index[slot] = i;
     }
-    return slot;
+    return recent[slot];
   };
   // Start below the band's top where the frame has nothing above: the
   // search state after a valid sample above the surface, or one outside
@@ -305,22 +397,33 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       recent_index.fill(std::numeric_limits<int>::min());
     }
   }
+  // From the start, samples outside the image change nothing: begin at the
+  // first that may land in it. Below the last, the line says nothing.
+  const SampleSpan in_view = SamplesMayLandInImage(base, band.max_m, dz, steps);
+  if (in_view.first > in_view.last) return {};
+  const int last = in_view.last;
+  if (in_view.first > i) {
+    // The line enters the image within a sample or two of the first:
+    // sampling them costs less than halving stretches across the border.
+    i = in_view.first;
+    sample_until = std::min(last, i + 2);
+  }
   // The top of the next stretch is the bottom of the last one proved, or
   // the top of the one that failed: project it once.
   int top_index = -1;
   std::optional<PixelProjection> top;
   bool line_bottom_known = false;
   std::optional<PixelProjection> line_bottom;
-  while (i <= steps) {
-    while (i > sample_until && i < steps) {
-      skip = std::min(skip, steps - i);  // the last stretch ends at the band's bottom
+  while (i <= last) {
+    while (i > sample_until && i < last) {
+      skip = std::min(skip, last - i);  // the last stretch ends at the last sample
       if (top_index != i) {
         top = project(i);
         top_index = i;
       }
       const std::optional<PixelProjection> bottom = project(i + skip);
       if (!line_bottom_known) {
-        line_bottom = project(steps);
+        line_bottom = project(last);
         line_bottom_known = true;
       }
       const Stretch stretch = ClassifyStretch(top, bottom, line_bottom);
@@ -353,7 +456,7 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       top_index = i;
       skip = std::min(2 * skip, kMaxSkipSamples);
     }
-    if (i > steps) break;
+    if (i > last) break;
     const double z = band.max_m - i * dz;
     const LineSample s = sample_at(i);
     ++i;
