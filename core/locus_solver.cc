@@ -251,7 +251,7 @@ FrameView::Stretch FrameView::ClassifyStretch(
   const int col0 = static_cast<int>(std::min(top->col, bottom->col));
   const int col1 = static_cast<int>(std::max(top->col, bottom->col));
   const double farthest = std::max(top->range_m, bottom->range_m);
-  return farthest < frame_.range_pyramid.MinInterpolableRange(row0, col0, row1, col1)
+  return frame_.range_pyramid.InterpolableBeyond(farthest, row0, col0, row1, col1)
              ? Stretch::kFreeSpace
              : Stretch::kMustSample;
 }
@@ -458,7 +458,7 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
     }
     if (i > last) break;
     const double z = band.max_m - i * dz;
-    const LineSample s = sample_at(i);
+    const LineSample& s = sample_at(i);
     ++i;
     if (s.kind == LineSample::Kind::kOutside) {
       have_free_space = false;
@@ -722,27 +722,52 @@ class CellFusion {
   double upper_bound_m_ = std::numeric_limits<double>::infinity();
 };
 
-// Labels one cell from every view, newest first.
+// Labels the cells of a tile from every view, each newest first.
 struct CellSolver {
   const MapSpec& spec;
   const ElevationBand& band;
   const std::vector<FrameView>& views;
   const LocusSolverOptions& options;
 
-  void Solve(const Eigen::Vector2d& xy, absl::Span<const int> candidates, std::size_t index,
-             ElevationMap* map, std::vector<uint8_t>* frame_used) const {
-    CellFusion fusion(spec.policy);
-    for (std::size_t n = 0; n < candidates.size() && fusion.WantsMore(); ++n) {
-      const int k = candidates[n];
-      if (!LineMayMeetFrame(views[k].frame(), spec.map_in_world, xy, band, map->grid.resolution_m)) {
-        continue;
+  // Every cell of one tile of the grid (TileCandidates::kTileCells square,
+  // cut to the grid), frame by frame rather than cell by cell: one frame's
+  // pixels stay in cache over the tile's lines. Each cell still takes the
+  // frames newest first. `fusions`: scratch space.
+  void SolveTile(int tile_row, int tile_col, const TileCandidates& candidates,
+                 const std::vector<uint8_t>& inside, ElevationMap* map,
+                 std::vector<uint8_t>* frame_used, std::vector<CellFusion>* fusions) const {
+    const GridGeometry& grid = map->grid;
+    const int row0 = tile_row * TileCandidates::kTileCells;
+    const int col0 = tile_col * TileCandidates::kTileCells;
+    const int rows = std::min(grid.rows - row0, TileCandidates::kTileCells);
+    const int cols = std::min(grid.cols - col0, TileCandidates::kTileCells);
+    fusions->assign(static_cast<std::size_t>(rows) * cols, CellFusion(spec.policy));
+    int wanting = rows * cols;  // cells whose answer may still change
+    for (const int k : candidates.ForCell(row0, col0)) {
+      if (wanting == 0) break;
+      wanting = 0;
+      for (int r = 0; r < rows; ++r) {
+        for (int c = 0; c < cols; ++c) {
+          CellFusion& fusion = (*fusions)[static_cast<std::size_t>(r) * cols + c];
+          if (!inside[grid.Index(row0 + r, col0 + c)] || !fusion.WantsMore()) continue;
+          ++wanting;
+          const Eigen::Vector2d xy = grid.CellCenter(row0 + r, col0 + c);
+          if (!LineMayMeetFrame(views[k].frame(), spec.map_in_world, xy, band, grid.resolution_m)) {
+            continue;
+          }
+          const CellEvidence evidence = views[k].SearchLine(xy, band, options.step_pixels);
+          if (evidence.label == CellLabel::kUnknown) continue;
+          (*frame_used)[k] = 1;
+          fusion.Add(evidence);
+        }
       }
-      const CellEvidence evidence = views[k].SearchLine(xy, band, options.step_pixels);
-      if (evidence.label == CellLabel::kUnknown) continue;
-      (*frame_used)[k] = 1;
-      fusion.Add(evidence);
     }
-    fusion.WriteTo(index, map);
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        const std::size_t index = grid.Index(row0 + r, col0 + c);
+        if (inside[index]) (*fusions)[static_cast<std::size_t>(r) * cols + c].WriteTo(index, map);
+      }
+    }
   }
 };
 
@@ -798,20 +823,20 @@ absl::StatusOr<ElevationMap> LocusSolver::Solve(
     const TileCandidates candidates(grid, *band, spec.map_in_world, views);
     const int threads = ThreadsFor(options_.threads, grid.size());
     std::vector<std::vector<uint8_t>> frame_used(threads, std::vector<uint8_t>(views.size(), 0));
-    const auto solve_rows = [&](int worker) {
-      for (int row = worker; row < grid.rows; row += threads) {
-        for (int col = 0; col < grid.cols; ++col) {
-          const std::size_t index = grid.Index(row, col);
-          if (inside[index]) {
-            cell_solver.Solve(grid.CellCenter(row, col), candidates.ForCell(row, col), index, &map,
-                              &frame_used[worker]);
-          }
+    const int tile_rows = (grid.rows + TileCandidates::kTileCells - 1) / TileCandidates::kTileCells;
+    const int tile_cols = (grid.cols + TileCandidates::kTileCells - 1) / TileCandidates::kTileCells;
+    const auto solve_tiles = [&](int worker) {
+      std::vector<CellFusion> fusions;
+      for (int tile_row = worker; tile_row < tile_rows; tile_row += threads) {
+        for (int tile_col = 0; tile_col < tile_cols; ++tile_col) {
+          cell_solver.SolveTile(tile_row, tile_col, candidates, inside, &map, &frame_used[worker],
+                                &fusions);
         }
       }
     };
     std::vector<std::thread> workers;
-    for (int worker = 1; worker < threads; ++worker) workers.emplace_back(solve_rows, worker);
-    solve_rows(0);
+    for (int worker = 1; worker < threads; ++worker) workers.emplace_back(solve_tiles, worker);
+    solve_tiles(0);
     for (std::thread& worker : workers) worker.join();
     for (std::size_t k = 0; k < views.size(); ++k) {
       map.stats.subimages_used += std::any_of(frame_used.begin(), frame_used.end(),

@@ -39,6 +39,28 @@ RangePyramid::RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok) {
 
 float RangePyramid::MinInterpolableRange(int row0, int col0, int row1, int col1) const {
   if (levels_.empty()) return kNotInterpolable;
+  const BlockSpan span = BlocksCovering(row0, col0, row1, col1);
+  float m = std::numeric_limits<float>::infinity();
+  for (int r = span.row0; r <= span.row1; ++r) {
+    const float* block_row = (*span.blocks)[r];
+    for (int c = span.col0; c <= span.col1; ++c) m = std::min(m, block_row[c]);
+  }
+  return m;
+}
+
+bool RangePyramid::InterpolableBeyond(double range_m, int row0, int col0, int row1, int col1) const {
+  if (levels_.empty()) return false;
+  const BlockSpan span = BlocksCovering(row0, col0, row1, col1);
+  for (int r = span.row0; r <= span.row1; ++r) {
+    const float* block_row = (*span.blocks)[r];
+    for (int c = span.col0; c <= span.col1; ++c) {
+      if (!(range_m < block_row[c])) return false;
+    }
+  }
+  return true;
+}
+
+RangePyramid::BlockSpan RangePyramid::BlocksCovering(int row0, int col0, int row1, int col1) const {
   const cv::Mat1f& base = levels_.front();
   row0 = std::clamp(row0, 0, base.rows - 1);
   row1 = std::clamp(row1, 0, base.rows - 1);
@@ -51,13 +73,7 @@ float RangePyramid::MinInterpolableRange(int row0, int col0, int row1, int col1)
   // the surface then meets the nearer ground below it).
   const int level = std::clamp<int>(std::bit_width(extent - 1) - 2, 0,
                                     static_cast<int>(levels_.size()) - 1);
-  const cv::Mat1f& blocks = levels_[level];
-  float m = std::numeric_limits<float>::infinity();
-  for (int r = row0 >> level; r <= (row1 >> level); ++r) {
-    const float* block_row = blocks[r];
-    for (int c = col0 >> level; c <= (col1 >> level); ++c) m = std::min(m, block_row[c]);
-  }
-  return m;
+  return {&levels_[level], row0 >> level, col0 >> level, row1 >> level, col1 >> level};
 }
 
 }  // namespace locus::core

@@ -23,7 +23,20 @@ class RangePyramid {
   // slightly larger region.
   float MinInterpolableRange(int row0, int col0, int row1, int col1) const;
 
+  // MinInterpolableRange(row0, col0, row1, col1) > range_m, stopping at the
+  // first block that is not (the solver asks this of every stretch of a
+  // line it tries to skip, and most near the surface fail early).
+  bool InterpolableBeyond(double range_m, int row0, int col0, int row1, int col1) const;
+
  private:
+  // The blocks of one level that cover quads [row0, row1] x [col0, col1]
+  // (clamped to the image), inclusive.
+  struct BlockSpan {
+    const cv::Mat1f* blocks;
+    int row0, col0, row1, col1;
+  };
+  BlockSpan BlocksCovering(int row0, int col0, int row1, int col1) const;
+
   // levels_[k](r, c): minimum over quads [r * 2^k, (r+1) * 2^k) x [...];
   // -infinity when any is not interpolable.
   std::vector<cv::Mat1f> levels_;
