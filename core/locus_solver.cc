@@ -374,6 +374,8 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
   std::array<LineSample, kRecentSamples> recent;
   std::array<int, kRecentSamples> recent_index;
   recent_index.fill(std::numeric_limits<int>::min());
+  // Returns a reference into the buffer (a copy stalls on the sample just
+  // written): it holds until a sample kRecentSamples away is taken.
   const auto sample_at = [&](int i) -> const LineSample& {
     const int slot = i & (kRecentSamples - 1);
     if (recent_index[slot] != i) {
@@ -517,7 +519,7 @@ CellEvidence FrameView::FitCrossing(double z_top_m, double dz,
   double n = 0.0, sum_t = 0.0, sum_f = 0.0, sum_tt = 0.0, sum_tf = 0.0, sum_ff = 0.0;
   // j counts samples upwards from the crossing.
   const auto take = [&](int j) {
-    const LineSample s = sample_at(crossing - j);
+    const LineSample& s = sample_at(crossing - j);
     if (s.kind != LineSample::Kind::kValid) return false;
     const double d_row = s.row - at_crossing.row, d_col = s.col - at_crossing.col;
     if (d_row * d_row + d_col * d_col > max_offset_sq_px) return false;
