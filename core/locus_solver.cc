@@ -100,6 +100,8 @@ class FrameView {
     view_.plane_dot_up = {up.x(), view_.sin_half_azimuth * up.x() - view_.cos_half_azimuth * up.y(),
                           view_.sin_half_azimuth * up.x() + view_.cos_half_azimuth * up.y()};
     view_.cone_a = view_.tan_sq_half_elevation * (up.x() * up.x() + up.y() * up.y()) - up.z() * up.z();
+    tan_inner_half_azimuth_ = std::tan(0.5 * scanner.azimuth_fov_rad * (1.0 - 3.0 / scanner.cols));
+    tan_inner_half_elevation_ = std::tan(0.5 * scanner.elevation_fov_rad * (1.0 - 3.0 / scanner.rows));
   }
 
   // ScannerModel::Project with the image scales worked out once per frame
@@ -150,8 +152,11 @@ class FrameView {
 
   // The cell's vertical line, from band top to bottom, newest-first logic
   // of the Locus method for one image.
+  // `in_image`: the caller knows the whole line (over the band) lands in
+  // the image (HullInImage), so where it enters and leaves need not be
+  // worked out.
   CellEvidence SearchLine(const Eigen::Vector2d& xy, const ElevationBand& band,
-                          double step_pixels) const;
+                          double step_pixels, bool in_image = false) const;
 
   // What can be said of the whole stretch of line between two samples
   // without sampling it.
@@ -180,6 +185,12 @@ class FrameView {
   // beyond one side of the field of view (each of those regions is
   // convex, so holding the corners it holds the hull).
   bool MaySeeHull(absl::Span<const Eigen::Vector3d> corners_map) const;
+
+  // True when every point of the convex hull of `corners_map` (map frame)
+  // lands in the image a pixel clear of its border: the corners lie in the
+  // convex cone x > 0, |y| <= x tan(a), |z| <= x tan(e) (a, e: the
+  // outermost pixel centres' angles less a pixel), inside the field of view.
+  bool HullInImage(absl::Span<const Eigen::Vector3d> corners_map) const;
 
  private:
   // `sample_at(i)`: the sample at z = z_top_m - i * dz_m of the line.
@@ -212,6 +223,8 @@ class FrameView {
     std::array<double, 3> plane_dot_up = {};       // the planes' normals . up
     double cone_a = 0.0;                           // the cone's quadratic in z: z^2 term
   } view_;
+  // HullInImage's cone: the tangents of the half angles a pixel inside.
+  double tan_inner_half_azimuth_ = 0.0, tan_inner_half_elevation_ = 0.0;
 };
 
 FrameView::Stretch FrameView::ClassifyStretch(
@@ -276,6 +289,17 @@ bool FrameView::MaySeeHull(absl::Span<const Eigen::Vector3d> corners_map) const 
   return !(all_behind || all_left || all_right || all_above || all_below);
 }
 
+bool FrameView::HullInImage(absl::Span<const Eigen::Vector3d> corners_map) const {
+  for (const Eigen::Vector3d& corner : corners_map) {
+    const Eigen::Vector3d p = map_in_sensor_ * corner;
+    if (!(p.x() > 0.0 && std::abs(p.y()) <= p.x() * tan_inner_half_azimuth_ &&
+          std::abs(p.z()) <= p.x() * tan_inner_half_elevation_)) {
+      return false;
+    }
+  }
+  return true;
+}
+
 FrameView::SampleSpan FrameView::SamplesMayLandInImage(const Eigen::Vector3d& base,
                                                         double z_top_m, double dz_m,
                                                         int steps) const {
@@ -327,7 +351,7 @@ FrameView::SampleSpan FrameView::SamplesMayLandInImage(const Eigen::Vector3d& ba
 }
 
 CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBand& band,
-                                   double step_pixels) const {
+                                   double step_pixels, bool in_image) const {
   const Eigen::Vector3d base = map_in_sensor_ * Eigen::Vector3d(xy.x(), xy.y(), 0.0);
   const Eigen::Vector3d up = map_in_sensor_.linear().col(2);
   // The line's point at height z moves d / (d^2 + (z - z_near)^2) radians
@@ -401,7 +425,8 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
   }
   // From the start, samples outside the image change nothing: begin at the
   // first that may land in it. Below the last, the line says nothing.
-  const SampleSpan in_view = SamplesMayLandInImage(base, band.max_m, dz, steps);
+  const SampleSpan in_view =
+      in_image ? SampleSpan{0, steps} : SamplesMayLandInImage(base, band.max_m, dz, steps);
   if (in_view.first > in_view.last) return {};
   const int last = in_view.last;
   if (in_view.first > i) {
@@ -745,9 +770,18 @@ struct CellSolver {
     const int cols = std::min(grid.cols - col0, TileCandidates::kTileCells);
     fusions->assign(static_cast<std::size_t>(rows) * cols, CellFusion(spec.policy));
     int wanting = rows * cols;  // cells whose answer may still change
+    // The tile's lines: the cell centres over the band.
+    const Eigen::Vector2d lo = grid.CellCenter(row0, col0);
+    const Eigen::Vector2d hi = grid.CellCenter(row0 + rows - 1, col0 + cols - 1);
+    std::array<Eigen::Vector3d, 8> corners;
+    for (int n = 0; n < 8; ++n) {
+      corners[n] = Eigen::Vector3d((n & 1) ? hi.x() : lo.x(), (n & 2) ? hi.y() : lo.y(),
+                                   (n & 4) ? band.max_m : band.min_m);
+    }
     for (const int k : candidates.ForCell(row0, col0)) {
       if (wanting == 0) break;
       wanting = 0;
+      const bool in_image = views[k].HullInImage(corners);
       for (int r = 0; r < rows; ++r) {
         for (int c = 0; c < cols; ++c) {
           CellFusion& fusion = (*fusions)[static_cast<std::size_t>(r) * cols + c];
@@ -757,7 +791,8 @@ struct CellSolver {
           if (!LineMayMeetFrame(views[k].frame(), spec.map_in_world, xy, band, grid.resolution_m)) {
             continue;
           }
-          const CellEvidence evidence = views[k].SearchLine(xy, band, options.step_pixels);
+          const CellEvidence evidence =
+              views[k].SearchLine(xy, band, options.step_pixels, in_image);
           if (evidence.label == CellLabel::kUnknown) continue;
           (*frame_used)[k] = 1;
           fusion.Add(evidence);
