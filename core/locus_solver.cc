@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -862,13 +863,14 @@ absl::StatusOr<ElevationMap> LocusSolver::Solve(
     std::vector<std::vector<uint8_t>> frame_used(threads, std::vector<uint8_t>(views.size(), 0));
     const int tile_rows = (grid.rows + TileCandidates::kTileCells - 1) / TileCandidates::kTileCells;
     const int tile_cols = (grid.cols + TileCandidates::kTileCells - 1) / TileCandidates::kTileCells;
+    // Workers take the next tile as they finish one: tiles differ in cost
+    // and the machine's cores in what else they run.
+    std::atomic<int> next_tile{0};
     const auto solve_tiles = [&](int worker) {
       std::vector<CellFusion> fusions;
-      for (int tile_row = worker; tile_row < tile_rows; tile_row += threads) {
-        for (int tile_col = 0; tile_col < tile_cols; ++tile_col) {
-          cell_solver.SolveTile(tile_row, tile_col, candidates, inside, &map, &frame_used[worker],
-                                &fusions);
-        }
+      for (int tile = next_tile++; tile < tile_rows * tile_cols; tile = next_tile++) {
+        cell_solver.SolveTile(tile / tile_cols, tile % tile_cols, candidates, inside, &map,
+                              &frame_used[worker], &fusions);
       }
     };
     std::vector<std::thread> workers;
