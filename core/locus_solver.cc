@@ -21,8 +21,11 @@ constexpr double kRefineToleranceM = 1e-5;
 constexpr double kMinRangeSlope = 1e-3;  // guards the stddev at grazing incidence
 // Samples per stretch of line that may be skipped at once (outside the image
 // or provably free space): the stretch doubles after each skip and falls
-// back to the minimum when it must be sampled.
-constexpr int kMinSkipSamples = 8;
+// back to the minimum when it must be sampled. 12 rather than 8: a stretch
+// near the surface mostly fails its free-space test, and the noise fit
+// takes the samples around the crossing anyway (foothold: 4% fewer
+// instructions; the results never depend on it).
+constexpr int kMinSkipSamples = 12;
 constexpr int kMaxSkipSamples = 128;
 // A bilinear sample's point lies within far less than this of the hull of
 // its four pixels' points (metres).
