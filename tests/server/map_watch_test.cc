@@ -17,7 +17,6 @@
 #include "absl/time/time.h"
 #include "core/elevation_map.h"
 #include "gmock/gmock.h"
-#include "google/protobuf/text_format.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
@@ -34,7 +33,9 @@ namespace {
 using ::locus::testing::IsOk;
 using ::testing::HasSubstr;
 using ::testing::Lt;
+using testing::kFrontSquareMapRequest;
 using testing::MakePlaneFrameProto;
+using testing::ParseText;
 using testing::PlaneFrameOptions;
 using ::testing::SizeIs;
 
@@ -44,24 +45,6 @@ constexpr absl::Duration kMustHappen = absl::Seconds(20);
 // How long a test waits to see that something does not happen: longer
 // than any minimum interval below.
 constexpr absl::Duration kMustNotHappen = absl::Milliseconds(300);
-
-template <typename T>
-T ParseText(const std::string& text) {
-  T message;
-  EXPECT_TRUE(google::protobuf::TextFormat::ParseFromString(text, &message)) << text;
-  return message;
-}
-
-// A square in front of a robot at the origin: in view of the test frames
-// with the body near x = 0 heading +x, out of view of one at x = 100.
-constexpr char kWorldRegion[] = R"pb(
-  polygon { x_m: 2.0 y_m: -0.5 }
-  polygon { x_m: 3.0 y_m: -0.5 }
-  polygon { x_m: 3.0 y_m: 0.5 }
-  polygon { x_m: 2.0 y_m: 0.5 }
-  resolution_m: 0.1
-  reference_frame: REFERENCE_FRAME_WORLD
-)pb";
 
 ServerOptions TestOptions() {
   ServerOptions options;
@@ -198,7 +181,7 @@ class MapWatchTest : public ::testing::Test {
     }
   }
 
-  std::unique_ptr<WatchCall> Watch(const std::string& request_text = kWorldRegion) {
+  std::unique_ptr<WatchCall> Watch(const std::string& request_text = kFrontSquareMapRequest) {
     return std::make_unique<WatchCall>(*stub_, ParseText<v1::MapRequest>(request_text));
   }
 
@@ -325,7 +308,7 @@ TEST_F(MapWatchTest, MapsOfOneWatchAreAtLeastTheMinimumIntervalApart) {
 }
 
 TEST_F(MapWatchTest, BadRequestIsInvalidArgumentNamingTheField) {
-  v1::MapRequest zero_resolution = ParseText<v1::MapRequest>(kWorldRegion);
+  v1::MapRequest zero_resolution = ParseText<v1::MapRequest>(kFrontSquareMapRequest);
   zero_resolution.set_resolution_m(0.0);
   WatchCall zero(*stub_, zero_resolution);
   grpc::Status status = zero.AwaitEnd();
@@ -342,7 +325,7 @@ TEST_F(MapWatchTest, BadRequestIsInvalidArgumentNamingTheField) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(status.error_message(), HasSubstr("polygon"));
 
-  v1::MapRequest body_at = ParseText<v1::MapRequest>(kWorldRegion);
+  v1::MapRequest body_at = ParseText<v1::MapRequest>(kFrontSquareMapRequest);
   body_at.set_reference_frame(v1::REFERENCE_FRAME_BODY_AT);
   WatchCall no_pose(*stub_, body_at);
   status = no_pose.AwaitEnd();
@@ -353,7 +336,7 @@ TEST_F(MapWatchTest, BadRequestIsInvalidArgumentNamingTheField) {
 
 TEST_F(MapWatchTest, BodyCurrentFollowsTheNewestFrameMapByMap) {
   Store({PlaneFrame(1, 0.0, /*body_x_m=*/0.0)});
-  std::string body_region = kWorldRegion;
+  std::string body_region = kFrontSquareMapRequest;
   body_region.replace(body_region.find("REFERENCE_FRAME_WORLD"), 21,
                       "REFERENCE_FRAME_BODY_CURRENT");
   auto watch = Watch(body_region);
@@ -372,7 +355,7 @@ TEST_F(MapWatchTest, BodyCurrentFollowsTheNewestFrameMapByMap) {
 
 TEST_F(MapWatchTest, FramesOfAnotherSourceAreIgnored) {
   Store({PlaneFrame(1)});
-  v1::MapRequest request = ParseText<v1::MapRequest>(kWorldRegion);
+  v1::MapRequest request = ParseText<v1::MapRequest>(kFrontSquareMapRequest);
   request.set_source_id("test-scanner");
   WatchCall watch(*stub_, request);
   ASSERT_TRUE(watch.Next().has_value());

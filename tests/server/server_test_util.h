@@ -2,17 +2,39 @@
 #define LOCUS_TESTS_SERVER_SERVER_TEST_UTIL_H_
 
 // Client-side helpers for the server tests: streaming frames, the health
-// check and the reflection service, over any channel.
+// check and the reflection service, over any channel; requests from text.
 
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "google/protobuf/text_format.h"
 #include "grpcpp/grpcpp.h"
+#include "gtest/gtest.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
 
 namespace locus::server::testing {
+
+// A message from its text format (a test failure when it does not parse).
+template <typename T>
+T ParseText(const std::string& text) {
+  T message;
+  EXPECT_TRUE(google::protobuf::TextFormat::ParseFromString(text, &message)) << text;
+  return message;
+}
+
+// A 1 m square 2-3 m in front of a robot at the origin heading +x, at 10 cm,
+// WORLD frame: in view of the test frames with the body near x = 0, out of
+// view of one at x = 100.
+inline constexpr char kFrontSquareMapRequest[] = R"pb(
+  polygon { x_m: 2.0 y_m: -0.5 }
+  polygon { x_m: 3.0 y_m: -0.5 }
+  polygon { x_m: 3.0 y_m: 0.5 }
+  polygon { x_m: 2.0 y_m: 0.5 }
+  resolution_m: 0.1
+  reference_frame: REFERENCE_FRAME_WORLD
+)pb";
 
 struct StreamResult {
   std::vector<v1::FrameAck> acks;

@@ -16,7 +16,6 @@
 #include "core/preprocessed_frame.h"
 #include "core/subimage.h"
 #include "gmock/gmock.h"
-#include "google/protobuf/text_format.h"
 #include "gtest/gtest.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
 #include "proto/conversions.h"
@@ -33,6 +32,7 @@ using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
+using testing::ParseText;
 using testing::PlaneFrameOptions;
 
 // Frames 1..5 with the body at x = 0, 5, 10, 15, 20 over the plane z = 0,
@@ -64,13 +64,6 @@ constexpr char kRegionMap[] = R"pb(
   resolution_m: 0.05
   reference_frame: REFERENCE_FRAME_WORLD
 )pb";
-
-template <typename T>
-T ParseText(const std::string& text) {
-  T message;
-  EXPECT_TRUE(google::protobuf::TextFormat::ParseFromString(text, &message)) << text;
-  return message;
-}
 
 class SubimageServiceTest : public ::testing::Test {
  protected:

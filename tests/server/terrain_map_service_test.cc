@@ -16,7 +16,6 @@
 #include "core/polygon.h"
 #include "core/pose.h"
 #include "gmock/gmock.h"
-#include "google/protobuf/text_format.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
@@ -35,16 +34,11 @@ using ::testing::AllOf;
 using ::testing::AnyOf;
 using ::testing::Contains;
 using ::testing::HasSubstr;
+using testing::kFrontSquareMapRequest;
 using testing::MakePlaneFrameProto;
+using testing::ParseText;
 using testing::PlaneFrameOptions;
 using ::testing::SizeIs;
-
-template <typename T>
-T ParseText(const std::string& text) {
-  T message;
-  EXPECT_TRUE(google::protobuf::TextFormat::ParseFromString(text, &message)) << text;
-  return message;
-}
 
 // In-process only, in-memory store, the rest as the program's defaults.
 ServerOptions TestOptions() {
@@ -57,16 +51,6 @@ ServerOptions TestOptions() {
 std::chrono::system_clock::time_point Deadline() {
   return std::chrono::system_clock::now() + std::chrono::seconds(60);
 }
-
-// A square in front of the robot, in view of every test frame.
-constexpr char kWorldMapRequest[] = R"pb(
-  polygon { x_m: 2.0 y_m: -0.5 }
-  polygon { x_m: 3.0 y_m: -0.5 }
-  polygon { x_m: 3.0 y_m: 0.5 }
-  polygon { x_m: 2.0 y_m: 0.5 }
-  resolution_m: 0.1
-  reference_frame: REFERENCE_FRAME_WORLD
-)pb";
 
 class TerrainMapServiceTest : public ::testing::Test {
  protected:
@@ -224,7 +208,7 @@ TEST_F(TerrainMapServiceTest, BadPolygonOrResolutionIsInvalidArgumentAndHealthSt
   EXPECT_EQ(two_vertices.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(two_vertices.error_message(), HasSubstr("polygon"));
 
-  v1::MapRequest zero_resolution = ParseText<v1::MapRequest>(kWorldMapRequest);
+  v1::MapRequest zero_resolution = ParseText<v1::MapRequest>(kFrontSquareMapRequest);
   zero_resolution.set_resolution_m(0.0);
   grpc::Status zero = GetMap(zero_resolution, &map);
   EXPECT_EQ(zero.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
@@ -239,7 +223,7 @@ TEST_F(TerrainMapServiceTest, BadPolygonOrResolutionIsInvalidArgumentAndHealthSt
   EXPECT_EQ(both.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(both.error_message(), AnyOf(HasSubstr("polygon"), HasSubstr("resolution_m")));
 
-  v1::MapRequest no_frame = ParseText<v1::MapRequest>(kWorldMapRequest);
+  v1::MapRequest no_frame = ParseText<v1::MapRequest>(kFrontSquareMapRequest);
   no_frame.clear_reference_frame();
   grpc::Status unspecified = GetMap(no_frame, &map);
   EXPECT_EQ(unspecified.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
@@ -289,7 +273,7 @@ TEST_F(TerrainMapServiceTest, UnimplementedMethodsNameTheIssueThatBringsThem) {
 
 TEST_F(TerrainMapServiceTest, FusedPolicyServesAMapAtLeastAsSureAsTheNewest) {
   StreamPlaneFrames(3);
-  v1::MapRequest request = ParseText<v1::MapRequest>(kWorldMapRequest);
+  v1::MapRequest request = ParseText<v1::MapRequest>(kFrontSquareMapRequest);
   v1::ElevationMap newest_map, fused_map;
   ASSERT_TRUE(GetMap(request, &newest_map).ok());
   request.set_policy(v1::MAP_POLICY_FUSED);
@@ -311,7 +295,7 @@ TEST_F(TerrainMapServiceTest, FusedPolicyServesAMapAtLeastAsSureAsTheNewest) {
 }
 
 TEST_F(TerrainMapServiceTest, BodyCurrentWithAnEmptyStoreIsFailedPrecondition) {
-  v1::MapRequest request = ParseText<v1::MapRequest>(kWorldMapRequest);
+  v1::MapRequest request = ParseText<v1::MapRequest>(kFrontSquareMapRequest);
   request.set_reference_frame(v1::REFERENCE_FRAME_BODY_CURRENT);
   v1::ElevationMap map;
   grpc::Status status = GetMap(request, &map);
@@ -321,7 +305,7 @@ TEST_F(TerrainMapServiceTest, BodyCurrentWithAnEmptyStoreIsFailedPrecondition) {
 
 TEST_F(TerrainMapServiceTest, BodyCurrentOfAnUnknownSourceIsFailedPrecondition) {
   StreamPlaneFrames(1);
-  v1::MapRequest request = ParseText<v1::MapRequest>(kWorldMapRequest);
+  v1::MapRequest request = ParseText<v1::MapRequest>(kFrontSquareMapRequest);
   request.set_reference_frame(v1::REFERENCE_FRAME_BODY_CURRENT);
   request.set_source_id("no-such-scanner");
   v1::ElevationMap map;
@@ -346,7 +330,7 @@ TEST_F(TerrainMapServiceTest, FullMapQueueAnswersResourceExhausted) {
   ASSERT_TRUE(server_->map_pool().TrySubmit([] {}));
 
   v1::ElevationMap map;
-  grpc::Status status = GetMap(ParseText<v1::MapRequest>(kWorldMapRequest), &map);
+  grpc::Status status = GetMap(ParseText<v1::MapRequest>(kFrontSquareMapRequest), &map);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_THAT(status.error_message(), HasSubstr("queue"));
   // Push back is not failure: health answers, and the request succeeds
@@ -356,7 +340,7 @@ TEST_F(TerrainMapServiceTest, FullMapQueueAnswersResourceExhausted) {
   while (server_->map_pool().queued() + server_->map_pool().running() > 0) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  EXPECT_TRUE(GetMap(ParseText<v1::MapRequest>(kWorldMapRequest), &map).ok());
+  EXPECT_TRUE(GetMap(ParseText<v1::MapRequest>(kFrontSquareMapRequest), &map).ok());
 }
 
 TEST_F(TerrainMapServiceTest, HealthAnswersWhileEveryMapThreadIsBusy) {
@@ -379,7 +363,7 @@ TEST_F(TerrainMapServiceTest, HealthAnswersWhileEveryMapThreadIsBusy) {
   for (int i = 0; i < 3; ++i) {
     clients.emplace_back([&, i] {
       v1::ElevationMap map;
-      statuses[i] = GetMap(ParseText<v1::MapRequest>(kWorldMapRequest), &map);
+      statuses[i] = GetMap(ParseText<v1::MapRequest>(kFrontSquareMapRequest), &map);
     });
   }
   // ...without starving the gRPC threads.
@@ -425,7 +409,7 @@ void ExpectConsistentMap(const v1::MapRequest& request, const v1::ElevationMap& 
 
 TEST_F(TerrainMapServiceTest, MapOverFramesHasTheRequestedGridAndConsistentLabels) {
   StreamPlaneFrames(3);
-  const v1::MapRequest request = ParseText<v1::MapRequest>(kWorldMapRequest);
+  const v1::MapRequest request = ParseText<v1::MapRequest>(kFrontSquareMapRequest);
   v1::ElevationMap map;
   grpc::Status status = GetMap(request, &map);
   ASSERT_TRUE(status.ok()) << status.error_message();
@@ -448,7 +432,7 @@ TEST_F(TerrainMapServiceTest, MapOverFramesHasTheRequestedGridAndConsistentLabel
 
 TEST_F(TerrainMapServiceTest, MaxImagesAndSourceIdLimitTheFramesExamined) {
   StreamPlaneFrames(3);
-  v1::MapRequest request = ParseText<v1::MapRequest>(kWorldMapRequest);
+  v1::MapRequest request = ParseText<v1::MapRequest>(kFrontSquareMapRequest);
   request.set_max_images(2);
   v1::ElevationMap map;
   ASSERT_TRUE(GetMap(request, &map).ok());
@@ -627,7 +611,7 @@ TEST_F(TerrainMapServiceTest, ShutdownFinishesAcceptedWorkRefusesNewWorkThenStop
   grpc::Status accepted_status;
   std::thread accepted([&] {
     v1::ElevationMap map;
-    accepted_status = GetMap(ParseText<v1::MapRequest>(kWorldMapRequest), &map);
+    accepted_status = GetMap(ParseText<v1::MapRequest>(kFrontSquareMapRequest), &map);
   });
   while (server_->map_pool().queued() < 1) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -640,7 +624,7 @@ TEST_F(TerrainMapServiceTest, ShutdownFinishesAcceptedWorkRefusesNewWorkThenStop
   // Draining: health says NOT_SERVING, new work is refused.
   EXPECT_EQ(testing::HealthCheck(channel_), "NOT_SERVING");
   v1::ElevationMap map;
-  grpc::Status refused = GetMap(ParseText<v1::MapRequest>(kWorldMapRequest), &map);
+  grpc::Status refused = GetMap(ParseText<v1::MapRequest>(kFrontSquareMapRequest), &map);
   EXPECT_EQ(refused.error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_THAT(refused.error_message(), HasSubstr("shutting down"));
   ASSERT_TRUE(stream->Write(MakePlaneFrameProto(PlaneFrameOptions{.frame_id = 2})));
@@ -665,7 +649,7 @@ TEST_F(TerrainMapServiceTest, ShutdownFinishesAcceptedWorkRefusesNewWorkThenStop
 
 TEST_F(TerrainMapServiceTest, ConcurrentStreamsAndMapRequestsAllSucceed) {
   StreamPlaneFrames(1);
-  const v1::MapRequest request = ParseText<v1::MapRequest>(kWorldMapRequest);
+  const v1::MapRequest request = ParseText<v1::MapRequest>(kFrontSquareMapRequest);
   std::vector<std::thread> threads;
   std::vector<testing::StreamResult> streams(3);
   std::vector<grpc::Status> maps(4);
@@ -703,7 +687,7 @@ TEST_F(TerrainMapServiceTest, RestartedServerWithRocksDbServesTheSameMap) {
   std::filesystem::remove_all(dir);
   ServerOptions options = TestOptions();
   options.store_spec = "rocksdb:" + dir.string();
-  const v1::MapRequest request = ParseText<v1::MapRequest>(kWorldMapRequest);
+  const v1::MapRequest request = ParseText<v1::MapRequest>(kFrontSquareMapRequest);
 
   StartServer(options);
   StreamPlaneFrames(3);
