@@ -37,6 +37,15 @@ core::RegionPrism Foothold() {
       core::ElevationBand{ground - 0.5, ground + 0.5}};
 }
 
+// The IQM's query for that prism, over every source and frame.
+server::SubimageQuery FootholdQuery() {
+  const core::RegionPrism prism = Foothold();
+  server::SubimageQuery query;
+  query.polygon = prism.polygon;
+  query.band = prism.band;
+  return query;
+}
+
 void BM_SubimageRectOneFrame(benchmark::State& state) {
   const server::FrameInfo newest = Queue().Infos("", 1).front();
   const core::RegionPrism prism = Foothold();
@@ -50,10 +59,7 @@ void BM_SubimageRectOneFrame(benchmark::State& state) {
 BENCHMARK(BM_SubimageRectOneFrame);
 
 void BM_SelectSubimages(benchmark::State& state) {
-  server::SubimageQuery query;
-  const core::RegionPrism prism = Foothold();
-  query.polygon = prism.polygon;
-  query.band = prism.band;
+  const server::SubimageQuery query = FootholdQuery();
   std::size_t seen = 0;
   for (auto _ : state) {
     seen = Queue().SelectSubimages(query).frames.size();
@@ -65,10 +71,7 @@ void BM_SelectSubimages(benchmark::State& state) {
 BENCHMARK(BM_SelectSubimages);
 
 void BM_FramesSeeingWithCachedPixels(benchmark::State& state) {
-  server::SubimageQuery query;
-  const core::RegionPrism prism = Foothold();
-  query.polygon = prism.polygon;
-  query.band = prism.band;
+  const server::SubimageQuery query = FootholdQuery();
   for (auto _ : state) benchmark::DoNotOptimize(Queue().FramesSeeing(query));
 }
 BENCHMARK(BM_FramesSeeingWithCachedPixels);
