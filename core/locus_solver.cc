@@ -51,19 +51,22 @@ struct CellEvidence {
   double upper_bound_m = 0.0;  // OCCLUDED
 };
 
-// Map-frame height of the highest corner of a frame's world bounding box of
-// valid points; -infinity for a frame without one.
-double TopOfValidPoints(const PreprocessedFrame& frame, const Pose3& map_in_world) {
-  if (frame.valid_pixels == 0) return -std::numeric_limits<double>::infinity();
-  const Pose3 world_in_map = map_in_world.inverse();
-  double top = -std::numeric_limits<double>::infinity();
+// Map-frame heights spanned by the corners of a frame's world bounding box
+// of valid points; empty (min_m = +infinity, max_m = -infinity) for a
+// frame without one.
+ElevationBand HeightsOfValidPoints(const PreprocessedFrame& frame, const Pose3& world_in_map) {
+  ElevationBand heights{std::numeric_limits<double>::infinity(),
+                        -std::numeric_limits<double>::infinity()};
+  if (frame.valid_pixels == 0) return heights;
   for (int corner = 0; corner < 8; ++corner) {
     const Eigen::Vector3d p((corner & 1) ? frame.points_max_world_m.x() : frame.points_min_world_m.x(),
                             (corner & 2) ? frame.points_max_world_m.y() : frame.points_min_world_m.y(),
                             (corner & 4) ? frame.points_max_world_m.z() : frame.points_min_world_m.z());
-    top = std::max(top, (world_in_map * p).z());
+    const double z = (world_in_map * p).z();
+    heights.min_m = std::min(heights.min_m, z);
+    heights.max_m = std::max(heights.max_m, z);
   }
-  return top;
+  return heights;
 }
 
 // One frame seen from the map frame: the map-to-sensor transform and the
@@ -82,7 +85,8 @@ class FrameView {
     // Above the frame's highest valid point, with the sensor above it too,
     // no sample can lie behind the measured surface (f <= 0).
     const double sensor_z_m = map_in_sensor_.inverse().translation().z();
-    const double top_m = TopOfValidPoints(frame, map_in_world) + kAboveValidPointsMarginM;
+    const double top_m =
+        HeightsOfValidPoints(frame, map_in_world.inverse()).max_m + kAboveValidPointsMarginM;
     if (sensor_z_m > top_m) free_above_m_ = top_m;
     const ScannerModel& scanner = frame.frame.scanner;
     cols_per_rad_ = scanner.cols / scanner.azimuth_fov_rad;
@@ -625,15 +629,9 @@ std::optional<ElevationBand> BandFromFrames(absl::Span<const PreprocessedFrame* 
   const Pose3 world_in_map = map_in_world.inverse();
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const PreprocessedFrame* frame : frames) {
-    if (frame->valid_pixels == 0) continue;
-    for (int corner = 0; corner < 8; ++corner) {
-      const Eigen::Vector3d p((corner & 1) ? frame->points_max_world_m.x() : frame->points_min_world_m.x(),
-                              (corner & 2) ? frame->points_max_world_m.y() : frame->points_min_world_m.y(),
-                              (corner & 4) ? frame->points_max_world_m.z() : frame->points_min_world_m.z());
-      const double z = (world_in_map * p).z();
-      lo = std::min(lo, z);
-      hi = std::max(hi, z);
-    }
+    const ElevationBand heights = HeightsOfValidPoints(*frame, world_in_map);
+    lo = std::min(lo, heights.min_m);
+    hi = std::max(hi, heights.max_m);
   }
   if (!(lo <= hi)) return std::nullopt;
   return ElevationBand{lo - margin_m, hi + margin_m};
@@ -661,6 +659,23 @@ class TileCandidates {
  public:
   static constexpr int kTileCells = 16;
 
+  // The corners of the box holding tile (tile_row, tile_col)'s lines: its
+  // cell centres' x-y span over the band (map frame).
+  static std::array<Eigen::Vector3d, 8> ColumnCorners(const GridGeometry& grid,
+                                                      const ElevationBand& band, int tile_row,
+                                                      int tile_col) {
+    const Eigen::Vector2d lo = grid.CellCenter(tile_row * kTileCells, tile_col * kTileCells);
+    const Eigen::Vector2d hi =
+        grid.CellCenter(std::min(grid.rows, (tile_row + 1) * kTileCells) - 1,
+                        std::min(grid.cols, (tile_col + 1) * kTileCells) - 1);
+    std::array<Eigen::Vector3d, 8> corners;
+    for (int k = 0; k < 8; ++k) {
+      corners[k] = Eigen::Vector3d((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(),
+                                   (k & 4) ? band.max_m : band.min_m);
+    }
+    return corners;
+  }
+
   TileCandidates(const GridGeometry& grid, const ElevationBand& band, const Pose3& map_in_world,
                  const std::vector<FrameView>& views)
       : tile_cols_((grid.cols + kTileCells - 1) / kTileCells) {
@@ -669,16 +684,10 @@ class TileCandidates {
     const double slack_m = grid.resolution_m;
     for (int tr = 0; tr < tile_rows; ++tr) {
       for (int tc = 0; tc < tile_cols_; ++tc) {
-        // Cell centres of the tile span [lo, hi] (x, y) in the map frame.
-        const Eigen::Vector2d lo = grid.CellCenter(tr * kTileCells, tc * kTileCells);
-        const Eigen::Vector2d hi = grid.CellCenter(std::min(grid.rows, (tr + 1) * kTileCells) - 1,
-                                                   std::min(grid.cols, (tc + 1) * kTileCells) - 1);
-        std::array<Eigen::Vector3d, 8> corners;
+        const std::array<Eigen::Vector3d, 8> corners = ColumnCorners(grid, band, tr, tc);
         Eigen::Vector2d world_lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
         Eigen::Vector2d world_hi = -world_lo;
         for (int k = 0; k < 8; ++k) {
-          corners[k] = Eigen::Vector3d((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(),
-                                       (k & 4) ? band.max_m : band.min_m);
           const Eigen::Vector2d world = (map_in_world * corners[k]).head<2>();
           world_lo = world_lo.cwiseMin(world);
           world_hi = world_hi.cwiseMax(world);
@@ -774,14 +783,8 @@ struct CellSolver {
     const int cols = std::min(grid.cols - col0, TileCandidates::kTileCells);
     fusions->assign(static_cast<std::size_t>(rows) * cols, CellFusion(spec.policy));
     int wanting = rows * cols;  // cells whose answer may still change
-    // The tile's lines: the cell centres over the band.
-    const Eigen::Vector2d lo = grid.CellCenter(row0, col0);
-    const Eigen::Vector2d hi = grid.CellCenter(row0 + rows - 1, col0 + cols - 1);
-    std::array<Eigen::Vector3d, 8> corners;
-    for (int n = 0; n < 8; ++n) {
-      corners[n] = Eigen::Vector3d((n & 1) ? hi.x() : lo.x(), (n & 2) ? hi.y() : lo.y(),
-                                   (n & 4) ? band.max_m : band.min_m);
-    }
+    const std::array<Eigen::Vector3d, 8> corners =
+        TileCandidates::ColumnCorners(grid, band, tile_row, tile_col);
     for (const int k : candidates.ForCell(row0, col0)) {
       if (wanting == 0) break;
       wanting = 0;
