@@ -239,14 +239,18 @@ PixelRect SubimageRect(const ScannerModel& scanner, const Pose3& sensor_in_world
   if (extent.empty()) return {};
 
   // Whole pixels: every pixel a bilinear interpolation inside the
-  // projection touches, then the margin, clipped to the image.
-  const int margin = std::max(0, options.margin_px);
-  const int row_first = std::max(0, static_cast<int>(std::floor(extent.row_min)) - margin);
+  // projection touches, then the margin, clipped to the image. In doubles
+  // until clipped: a degenerate scanner can put the extent at infinity.
+  const double margin = std::max(0, options.margin_px);
+  const auto clip = [](double pixel, int last) {
+    return static_cast<int>(std::clamp(pixel, -1.0, static_cast<double>(last) + 1.0));
+  };
+  const int row_first = std::max(0, clip(std::floor(extent.row_min) - margin, scanner.rows - 1));
   const int row_last =
-      std::min(scanner.rows - 1, static_cast<int>(std::ceil(extent.row_max)) + margin);
-  const int col_first = std::max(0, static_cast<int>(std::floor(extent.col_min)) - margin);
+      std::min(scanner.rows - 1, clip(std::ceil(extent.row_max) + margin, scanner.rows - 1));
+  const int col_first = std::max(0, clip(std::floor(extent.col_min) - margin, scanner.cols - 1));
   const int col_last =
-      std::min(scanner.cols - 1, static_cast<int>(std::ceil(extent.col_max)) + margin);
+      std::min(scanner.cols - 1, clip(std::ceil(extent.col_max) + margin, scanner.cols - 1));
   if (row_first > row_last || col_first > col_last) return {};
   return PixelRect{row_first, col_first, row_last - row_first + 1, col_last - col_first + 1};
 }

@@ -17,3 +17,11 @@ locus_add_test(core_subimage_rect_test
 locus_add_test(core_ground_footprint_test
   SOURCES ground_footprint_test.cc LIBS locus_core locus_sim)
 add_subdirectory(preprocessing)
+# Compiles core/subimage.cc itself under UBSan (float-cast-overflow is not
+# part of GCC's -fsanitize=undefined), so an int overflow aborts the test.
+locus_add_test(core_subimage_rect_overflow_test
+  SOURCES subimage_rect_overflow_test.cc ${PROJECT_SOURCE_DIR}/core/subimage.cc LIBS locus_core)
+target_compile_options(core_subimage_rect_overflow_test PRIVATE
+  -fsanitize=undefined,float-cast-overflow -fno-sanitize-recover=all)
+target_link_options(core_subimage_rect_overflow_test PRIVATE
+  -fsanitize=undefined,float-cast-overflow)
