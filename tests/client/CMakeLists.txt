@@ -19,3 +19,11 @@ locus_add_test(client_sim_frame_source_test SOURCES sim_frame_source_test.cc
 # Against the real server in-process (tests/server/server_test_util.h).
 locus_add_test(client_elevation_map_watch_test SOURCES elevation_map_watch_test.cc
   LIBS locus_client locus_server_lib locus_server_test_util)
+# The Python client (client/python) against the real locus-server process, with Debian's
+# /usr/bin/python3 (numpy, grpcio, protobuf from deploy/install_deps.sh).
+add_test(NAME client_python_client_test
+  COMMAND /usr/bin/python3 -m unittest -v test_python_client
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set_tests_properties(client_python_client_test PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/client/python;LOCUS_SERVER=$<TARGET_FILE:locus-server>;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 120)
