@@ -516,7 +516,7 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
     }
     if (!have_free_space) return {};  // the band's top is already hidden
     if (gap_since_free) return {CellLabel::kOccluded, 0.0, 0.0, z_free};
-    if (frame_.frame.conversion.range_stddev_m >= noise_fit_min_stddev_m_) {
+    if (frame_.frame.conversion.EstimateRangeStddevM() >= noise_fit_min_stddev_m_) {
       // A noisy crossing no line fits is no surface (most often a jump the
       // edge detector missed), and its free-space sample is too noisy to
       // bound one: this image says nothing of the cell.
@@ -586,7 +586,8 @@ CellEvidence FrameView::FitCrossing(double z_top_m, double dz,
   // than one surface (an edge the preprocessing missed): say so in sigma.
   const double residual_ss = std::max(0.0, sum_ff - sum_f * sum_f / n - slope_per_step * slope_per_step * s_tt);
   const double residual_sigma = n > 2.0 ? std::sqrt(residual_ss / (n - 2.0)) : 0.0;
-  const double sigma_r = std::max(frame_.frame.conversion.range_stddev_m, residual_sigma);
+  const double sigma_r =
+      std::max(frame_.frame.conversion.EstimateRangeStddevM(), residual_sigma);
   const double variance =
       sigma_r * sigma_r / (slope * slope) *
       (1.0 / independent + (n / independent) * (zero_t - mean_t) * (zero_t - mean_t) / s_tt);
@@ -619,7 +620,7 @@ CellEvidence FrameView::Refine(const Eigen::Vector3d& base, double z_below, doub
   }
   const double z = f_lo == 0.0 ? lo : lo + (hi - lo) * f_lo / (f_lo - f_hi);
   const double stddev =
-      frame_.frame.conversion.range_stddev_m / std::max(std::abs(slope), kMinRangeSlope);
+      frame_.frame.conversion.EstimateRangeStddevM() / std::max(std::abs(slope), kMinRangeSlope);
   return {CellLabel::kKnown, z, stddev, 0.0};
 }
 

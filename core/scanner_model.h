@@ -1,6 +1,7 @@
 #ifndef LOCUS_CORE_SCANNER_MODEL_H_
 #define LOCUS_CORE_SCANNER_MODEL_H_
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -73,6 +74,8 @@ inline double AtanOfRatio(double y, double x) {
   return std::copysign(angle, y);
 }
 
+inline constexpr double kInvSqrt12 = 0.28867513459481287;
+
 // Largest value of a 12-bit range or reflectance sample.
 inline constexpr uint16_t kMaxCounts12Bit = 4095;
 
@@ -132,12 +135,21 @@ struct RangeConversion {
   double scale_m_per_count = 40.0 / 4096.0;
   double ambiguity_interval_m = 40.0;
   // One-sigma range precision of the sensor (metres): the paper's 10-15 cm.
+  // 0 is allowed (a noise-free simulation): see EstimateRangeStddevM.
   double range_stddev_m = 0.10;
 
   double MetresFromCounts(uint16_t counts) const { return offset_m + scale_m_per_count * counts; }
 
   // Nearest count, clamped to [0, 4095].
   uint16_t CountsFromMetres(double range_m) const;
+
+  // The range precision the Locus method weighs its estimates by:
+  // range_stddev_m, floored at the quantisation noise of the counts,
+  // scale_m_per_count / sqrt(12). Rounding to counts is noise no scanner
+  // avoids, and a stddev of 0 would give an estimate infinite weight.
+  double EstimateRangeStddevM() const {
+    return std::max(range_stddev_m, scale_m_per_count * kInvSqrt12);
+  }
 
   // OK when every parameter is finite, the scale > 0, the interval > 0 and
   // the stddev >= 0; INVALID_ARGUMENT naming the field otherwise.

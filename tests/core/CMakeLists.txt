@@ -25,3 +25,5 @@ target_compile_options(core_subimage_rect_overflow_test PRIVATE
   -fsanitize=undefined,float-cast-overflow -fno-sanitize-recover=all)
 target_link_options(core_subimage_rect_overflow_test PRIVATE
   -fsanitize=undefined,float-cast-overflow)
+locus_add_test(core_locus_solver_finite_cells_test
+  SOURCES locus_solver_finite_cells_test.cc LIBS locus_core locus_sim)
