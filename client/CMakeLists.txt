@@ -18,4 +18,5 @@ add_executable(locus-console main_console.cc)
 target_link_libraries(locus-console PRIVATE locus_client absl::flags absl::flags_parse
                                             absl::flags_usage)
 install(TARGETS locus-console RUNTIME DESTINATION bin)
+add_subdirectory(load)
 add_subdirectory(python)

@@ -27,3 +27,7 @@ add_test(NAME client_python_client_test
 set_tests_properties(client_python_client_test PROPERTIES
   ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/client/python;LOCUS_SERVER=$<TARGET_FILE:locus-server>;PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 120)
+# locus-load's figures (the program itself runs against a real server in
+# tests/integration/locus_load_test.cc).
+locus_add_test(client_load_latency_recorder_test SOURCES load_latency_recorder_test.cc
+  LIBS locus_load_lib)

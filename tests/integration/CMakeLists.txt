@@ -11,3 +11,13 @@ add_dependencies(integration_end_to_end_test locus-server locus-bridge locus-con
 locus_add_test(integration_subimage_data_reduction_test
   SOURCES subimage_data_reduction_test.cc
   LIBS locus_server_lib locus_server_test_util locus_client locus_sim)
+
+# locus-load against the real server fed by the real bridge.
+locus_add_test(integration_locus_load_test
+  SOURCES locus_load_test.cc child_process.cc
+  LIBS locus_core absl::time absl::strings)
+target_compile_definitions(integration_locus_load_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
+  LOCUS_LOAD_PATH="$<TARGET_FILE:locus-load>")
+add_dependencies(integration_locus_load_test locus-server locus-bridge locus-load)

@@ -1,0 +1,172 @@
+#include "client/load/load_runner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
+#include "grpcpp/grpcpp.h"
+
+namespace locus::load {
+namespace {
+
+// One request in flight at a time; its outcomes are recorded here and merged
+// at the end, so recording takes no lock.
+struct Slot {
+  std::unique_ptr<grpc::ClientContext> context;
+  v1::MapRequest request;
+  v1::ElevationMap reply;
+  absl::Time due;
+  bool measured = false;
+  LatencyRecorder latencies;
+  uint64_t warmup_requests = 0;
+};
+
+// Owned by a shared_ptr that every pending callback holds, so the last
+// completion, not Execute's return, ends its life.
+class Run : public std::enable_shared_from_this<Run> {
+ public:
+  Run(v1::TerrainMapService::Stub& stub, MapRequestMix& mix, const LoadOptions& options)
+      : stub_(stub), mix_(mix), options_(options), slots_(options.concurrency),
+        start_(absl::Now()), measure_start_(start_ + options.warmup) {}
+
+  LoadResult Execute() {
+    if (open_loop()) {
+      Pace();
+    } else {
+      for (Slot& slot : slots_) IssueNext(&slot, absl::Now());
+    }
+    absl::MutexLock lock(&mutex_);
+    mutex_.Await(absl::Condition(+[](int* n) { return *n == 0; }, &in_flight_));
+    LoadResult result;
+    for (const Slot& slot : slots_) {
+      result.latencies.Merge(slot.latencies);
+      result.warmup_requests += slot.warmup_requests;
+    }
+    result.elapsed = std::max(last_completion_ - measure_start_, absl::ZeroDuration());
+    return result;
+  }
+
+ private:
+  bool open_loop() const { return options_.rate_per_s > 0.0; }
+
+  // Whether a request due at `due` belongs to the run, and to its measured
+  // part (`*measured`).
+  bool Admit(absl::Time due, bool* measured) {
+    *measured = due >= measure_start_;
+    if (!*measured) return true;
+    if (options_.requests > 0) return measured_issued_.fetch_add(1) < options_.requests;
+    return due < measure_start_ + options_.duration;
+  }
+
+  // Closed loop: the slot's next request, due now, unless the run is over.
+  void IssueNext(Slot* slot, absl::Time due) {
+    bool measured = false;
+    if (!Admit(due, &measured)) return;
+    {
+      absl::MutexLock lock(&mutex_);
+      ++in_flight_;
+    }
+    Start(slot, due, measured);
+  }
+
+  // Open loop: request i is due at start + i / rate and waits for a free slot.
+  void Pace() {
+    {
+      absl::MutexLock lock(&mutex_);
+      for (Slot& slot : slots_) free_slots_.push_back(&slot);
+    }
+    for (uint64_t i = 0;; ++i) {
+      const absl::Time due = start_ + absl::Seconds(i / options_.rate_per_s);
+      absl::SleepFor(due - absl::Now());
+      bool measured = false;
+      if (!Admit(due, &measured)) return;
+      Slot* slot;
+      {
+        absl::MutexLock lock(&mutex_);
+        mutex_.Await(absl::Condition(
+            +[](std::vector<Slot*>* free) { return !free->empty(); }, &free_slots_));
+        slot = free_slots_.back();
+        free_slots_.pop_back();
+        ++in_flight_;
+      }
+      Start(slot, due, measured);
+    }
+  }
+
+  void Start(Slot* slot, absl::Time due, bool measured) {
+    slot->due = due;
+    slot->measured = measured;
+    slot->request = mix_.Next();
+    slot->reply.Clear();
+    slot->context = std::make_unique<grpc::ClientContext>();
+    slot->context->set_deadline(absl::ToChronoTime(absl::Now() + options_.deadline));
+    stub_.async()->GetElevationMap(
+        slot->context.get(), &slot->request, &slot->reply,
+        [self = shared_from_this(), slot](grpc::Status status) { self->Complete(slot, status); });
+  }
+
+  void Complete(Slot* slot, const grpc::Status& status) {
+    const absl::Time done = absl::Now();
+    if (slot->measured) {
+      slot->latencies.Record({absl::ToDoubleMilliseconds(done - slot->due),
+                              static_cast<absl::StatusCode>(status.error_code())});
+    } else {
+      ++slot->warmup_requests;
+    }
+    {
+      absl::MutexLock lock(&mutex_);
+      if (slot->measured) last_completion_ = std::max(last_completion_, done);
+      if (open_loop()) free_slots_.push_back(slot);
+    }
+    // The next request counts in flight before this one stops counting, so
+    // Execute never sees a passing zero.
+    if (!open_loop()) IssueNext(slot, done);
+    absl::MutexLock lock(&mutex_);
+    --in_flight_;
+  }
+
+  v1::TerrainMapService::Stub& stub_;
+  MapRequestMix& mix_;
+  const LoadOptions options_;
+  std::vector<Slot> slots_;
+  const absl::Time start_;
+  const absl::Time measure_start_;
+  std::atomic<uint64_t> measured_issued_{0};
+
+  absl::Mutex mutex_;
+  int in_flight_ ABSL_GUARDED_BY(mutex_) = 0;
+  std::vector<Slot*> free_slots_ ABSL_GUARDED_BY(mutex_);
+  absl::Time last_completion_ ABSL_GUARDED_BY(mutex_) = absl::InfinitePast();
+};
+
+}  // namespace
+
+absl::Status ValidateLoadOptions(const LoadOptions& options) {
+  if (options.concurrency < 1 || options.concurrency > 10000) {
+    return absl::InvalidArgumentError("--concurrency: must be in [1, 10000]");
+  }
+  if ((options.requests > 0) == (options.duration > absl::ZeroDuration())) {
+    return absl::InvalidArgumentError("--requests / --duration_s: give exactly one, > 0");
+  }
+  if (!(options.rate_per_s >= 0.0) || !std::isfinite(options.rate_per_s)) {
+    return absl::InvalidArgumentError("--rate: must be finite and >= 0 (0: closed loop)");
+  }
+  if (options.warmup < absl::ZeroDuration()) {
+    return absl::InvalidArgumentError("--warmup_s: must be >= 0");
+  }
+  if (options.deadline <= absl::ZeroDuration()) {
+    return absl::InvalidArgumentError("--deadline_s: must be > 0");
+  }
+  return absl::OkStatus();
+}
+
+LoadResult RunLoad(v1::TerrainMapService::Stub& stub, MapRequestMix& mix,
+                   const LoadOptions& options) {
+  return std::make_shared<Run>(stub, mix, options)->Execute();
+}
+
+}  // namespace locus::load
