@@ -14,6 +14,7 @@ add_library(locus_server_lib STATIC
   locus_server.cc
   preprocess_config.cc
   status_conversion.cc
+  store_health.cc
   subimage_query.cc
   terrain_map_service.cc
   worker_pool.cc)

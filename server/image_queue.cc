@@ -6,6 +6,8 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "core/status_macros.h"
 
 namespace locus::server {
@@ -27,14 +29,22 @@ absl::Status NotStored(const storage::FrameKey& key) {
 }  // namespace
 
 ImageQueue::ImageQueue(std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options,
-                       std::size_t cache_bytes)
-    : store_(std::move(store)), options_(std::move(options)), cache_(cache_bytes) {}
+                       std::size_t cache_bytes, int64_t max_clock_ahead_ns)
+    : store_(std::move(store)),
+      options_(std::move(options)),
+      max_clock_ahead_ns_(max_clock_ahead_ns),
+      cache_(cache_bytes) {}
 
 absl::StatusOr<std::unique_ptr<ImageQueue>> ImageQueue::Create(
     std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options,
-    std::size_t cache_bytes) {
+    std::size_t cache_bytes, int64_t max_clock_ahead_ns) {
   if (store == nullptr) return absl::InvalidArgumentError("store: null FrameStore");
-  std::unique_ptr<ImageQueue> queue(new ImageQueue(std::move(store), std::move(options), cache_bytes));
+  if (max_clock_ahead_ns <= 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--max_clock_ahead_s: must be > 0, got ", max_clock_ahead_ns, " ns"));
+  }
+  std::unique_ptr<ImageQueue> queue(
+      new ImageQueue(std::move(store), std::move(options), cache_bytes, max_clock_ahead_ns));
   LOCUS_ASSIGN_OR_RETURN(std::vector<FrameInfo> infos, queue->store_->List());
   absl::MutexLock lock(&queue->mutex_);
   for (const FrameInfo& info : infos) queue->stored_.insert({info.key.source_id, info.key.frame_id});
@@ -47,7 +57,25 @@ absl::StatusOr<std::unique_ptr<ImageQueue>> ImageQueue::Create(
   return queue;
 }
 
+absl::Status ImageQueue::CheckNotAheadOfClock(const core::RangeFrame& frame) const {
+  const int64_t now_ns = absl::ToUnixNanos(absl::Now());
+  // now_ns > 0, so the difference cannot overflow.
+  if (frame.acquired_ns <= now_ns || frame.acquired_ns - now_ns <= max_clock_ahead_ns_) {
+    return absl::OkStatus();
+  }
+  constexpr int64_t kSecondNs = 1'000'000'000;
+  return absl::InvalidArgumentError(absl::StrCat(
+      "frame.acquired_ns: ", frame.acquired_ns, " is ", (frame.acquired_ns - now_ns) / kSecondNs,
+      " s ahead of the server's clock (", now_ns, " ns since the Unix epoch); at most ",
+      max_clock_ahead_ns_ / kSecondNs,
+      " s ahead is accepted (--max_clock_ahead_s): check the bridge's clock"));
+}
+
 absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
+  if (absl::Status in_time = CheckNotAheadOfClock(frame); !in_time.ok()) {
+    CountRefused();
+    return in_time;
+  }
   absl::StatusOr<core::PreprocessedFrame> preprocessed =
       core::PreprocessFrame(std::move(frame), options_);
   if (!preprocessed.ok()) {
@@ -75,7 +103,7 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
     cache_.Insert({shared->frame.source_id, shared->frame.frame_id}, shared);
     DropLocked(put->evicted);
     ++counters_.frames_stored;
-    // A late frame already outside retention was reclaimed by its own Put.
+    // A concurrent Put may have reclaimed it already.
     kept = stored_.contains({shared->frame.source_id, shared->frame.frame_id});
   }
   // Outside the lock: a listener may take a Snapshot.

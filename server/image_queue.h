@@ -20,6 +20,7 @@
 #include "server/footprint_index.h"
 #include "server/frame_cache.h"
 #include "server/frame_listeners.h"
+#include "server/server_options.h"
 #include "server/subimage_query.h"
 #include "storage/frame_info.h"
 #include "storage/frame_store.h"
@@ -67,24 +68,37 @@ class ImageQueue {
  public:
   static constexpr std::size_t kDefaultCacheBytes = std::size_t{256} << 20;
 
+  static constexpr int64_t kDefaultMaxClockAheadNs = kDefaultMaxClockAheadS * 1'000'000'000;
+
   // Takes the store and lists its frames' metadata (no pixels are read, no
   // frame is preprocessed again), so a restarted server serves the maps it
   // served before. Fails with the store's status when it cannot be listed.
   // `cache_bytes`: the RAM budget for decoded frames (0: none cached).
+  // `max_clock_ahead_ns`: how far past the server's clock a frame's
+  // acquisition time may lie.
   static absl::StatusOr<std::unique_ptr<ImageQueue>> Create(
       std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options = {},
-      std::size_t cache_bytes = kDefaultCacheBytes);
+      std::size_t cache_bytes = kDefaultCacheBytes,
+      int64_t max_clock_ahead_ns = kDefaultMaxClockAheadNs);
 
   ImageQueue(const ImageQueue&) = delete;
   ImageQueue& operator=(const ImageQueue&) = delete;
 
   // Preprocesses `frame` (INVALID_ARGUMENT naming the field when it is
-  // inconsistent), stores it durably (the store's status on failure) and
-  // makes it visible to Snapshot; drops the frames the store reclaimed to
-  // make room. Returns true when newly stored, false when its (source_id,
-  // frame_id) was already stored (nothing changes). Counts the frame as
-  // stored or refused.
+  // inconsistent, or frame.acquired_ns when it lies more than the clock
+  // tolerance ahead of the server's clock), stores it durably and makes it
+  // visible to Snapshot; drops the frames the store reclaimed to make room.
+  // Returns true when newly stored, false when the same frame was already
+  // stored (nothing changes). The store's status when it is not stored:
+  // ALREADY_EXISTS for another frame under its (source_id, frame_id),
+  // OUT_OF_RANGE when retention would reclaim it at once, RESOURCE_EXHAUSTED
+  // or UNAVAILABLE when the store cannot write. Counts the frame as stored or
+  // refused.
   absl::StatusOr<bool> Ingest(core::RangeFrame frame);
+
+  // OK while the store can write; otherwise why not (see
+  // FrameStore::CheckWritable, which also tries to recover).
+  absl::Status CheckStoreWritable() const { return store_->CheckWritable(); }
 
   // Frames of `source_id` (every source when empty), newest acquisition
   // first (ties: larger frame_id first), at most `max_images` of them (0: no
@@ -148,7 +162,11 @@ class ImageQueue {
   using Id = std::pair<std::string, uint64_t>;
 
   ImageQueue(std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options,
-             std::size_t cache_bytes);
+             std::size_t cache_bytes, int64_t max_clock_ahead_ns);
+
+  // INVALID_ARGUMENT naming frame.acquired_ns when it lies more than
+  // max_clock_ahead_ns_ after the server's clock.
+  absl::Status CheckNotAheadOfClock(const core::RangeFrame& frame) const;
 
   // Load() for a map or a subimage: null when the frame cannot be used, a
   // warning on stderr unless it was merely reclaimed (NOT_FOUND) meanwhile.
@@ -159,6 +177,7 @@ class ImageQueue {
 
   const std::unique_ptr<storage::FrameStore> store_;
   const core::PreprocessOptions options_;
+  const int64_t max_clock_ahead_ns_;
   FrameListenerRegistry frame_listeners_;
 
   mutable absl::Mutex mutex_;

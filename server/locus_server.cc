@@ -1,6 +1,7 @@
 #include "server/locus_server.h"
 
 #include <chrono>
+#include <iostream>
 #include <utility>
 
 #include "absl/status/status.h"
@@ -11,6 +12,11 @@
 
 namespace locus::server {
 namespace {
+
+// How often health asks whether the store can write.
+constexpr absl::Duration kStoreHealthInterval = absl::Milliseconds(100);
+// Ten years.
+constexpr int64_t kMaxClockAheadS = int64_t{10} * 365 * 24 * 3600;
 
 absl::Status ValidateOptions(const ServerOptions& options) {
   if (options.map_workers < 0) {
@@ -41,6 +47,11 @@ absl::Status ValidateOptions(const ServerOptions& options) {
   if (options.max_watches < 1) {
     return absl::InvalidArgumentError(
         absl::StrCat("--max_watches: must be >= 1, got ", options.max_watches));
+  }
+  if (options.max_clock_ahead_s < 1 || options.max_clock_ahead_s > kMaxClockAheadS) {
+    return absl::InvalidArgumentError(absl::StrCat("--max_clock_ahead_s: must be in [1, ",
+                                                   kMaxClockAheadS, "], got ",
+                                                   options.max_clock_ahead_s));
   }
   if (options.max_message_bytes < 4 * 1024 * 1024) {
     return absl::InvalidArgumentError(
@@ -75,7 +86,8 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
   std::unique_ptr<LocusServer> server(new LocusServer(options));
   LOCUS_ASSIGN_OR_RETURN(server->image_queue_,
                          ImageQueue::Create(std::move(store), options.preprocess,
-                                            options.cache_bytes));
+                                            options.cache_bytes,
+                                            options.max_clock_ahead_s * 1'000'000'000));
   server->ingest_pool_ =
       std::make_unique<WorkerPool>("ingest", options.ingest_workers, options.ingest_queue_capacity);
   server->map_pool_ = std::make_unique<WorkerPool>("map", ResolveWorkerThreads(options.map_workers),
@@ -115,6 +127,19 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
   grpc::HealthCheckServiceInterface* health = server->grpc_server_->GetHealthCheckService();
   if (health != nullptr) {
     health->SetServingStatus(v1::TerrainMapService::service_full_name(), true);
+    ImageQueue* queue = server->image_queue_.get();
+    server->store_health_ = std::make_unique<StoreHealthWatcher>(
+        [queue] { return queue->CheckStoreWritable(); },
+        [health](const absl::Status& writable) {
+          if (writable.ok()) {
+            std::cerr << "locus-server: the store writes again: SERVING\n";
+          } else {
+            std::cerr << "locus-server: the store cannot write (" << writable
+                      << "): NOT_SERVING until it can\n";
+          }
+          health->SetServingStatus(writable.ok());
+        },
+        kStoreHealthInterval);
   }
   return server;
 }
@@ -138,6 +163,8 @@ void LocusServer::Shutdown(absl::Duration grace) {
     shutdown_started_ = true;
   }
   if (grpc_server_ != nullptr) {
+    // Stopped first, so that it cannot turn health back to SERVING.
+    if (store_health_ != nullptr) store_health_->Stop();
     grpc::HealthCheckServiceInterface* health = grpc_server_->GetHealthCheckService();
     if (health != nullptr) health->SetServingStatus(false);
     // Let accepted work finish (maps answered, frames stored and acked) for

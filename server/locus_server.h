@@ -10,6 +10,7 @@
 #include "grpcpp/grpcpp.h"
 #include "server/image_queue.h"
 #include "server/server_options.h"
+#include "server/store_health.h"
 #include "server/terrain_map_service.h"
 #include "server/worker_pool.h"
 #include "storage/frame_store.h"
@@ -17,8 +18,11 @@
 namespace locus::server {
 
 // A running locus-server: the frame store, the Image Queue Manager, the
-// worker pools, the TerrainMapService, the health service (SERVING) and
-// server reflection, in one grpc::Server. Use it in-process from tests and
+// worker pools, the TerrainMapService, the health service and server
+// reflection, in one grpc::Server. Health answers SERVING while the store
+// can write and NOT_SERVING while it cannot (a full disk: checked every
+// 100 ms, so it turns SERVING again within about that once space is back)
+// and from shutdown on. Use it in-process from tests and
 // benchmarks:
 //
 //   ServerOptions options;
@@ -81,6 +85,7 @@ class LocusServer {
   std::unique_ptr<WorkerPool> map_pool_;
   std::unique_ptr<TerrainMapService> service_;
   std::unique_ptr<grpc::Server> grpc_server_;
+  std::unique_ptr<StoreHealthWatcher> store_health_;
   int port_ = 0;
   std::string address_;
 

@@ -54,6 +54,9 @@ ABSL_FLAG(int64_t, retain_frames, 0,
 ABSL_FLAG(double, retain_hours, 0.0,
           "frames acquired more than this many hours before the newest one are reclaimed; "
           "0 = unlimited");
+ABSL_FLAG(int64_t, max_clock_ahead_s, locus::server::kDefaultMaxClockAheadS,
+          "a frame acquired more than this many seconds ahead of the server's clock is refused "
+          "(bridge clock skew allowed for); in [1, 315360000]");
 ABSL_FLAG(std::string, range_correction_file, "",
           "exit-window coating table (LOCUS-RANGE-CORRECTION 1 format); empty = no correction");
 ABSL_FLAG(std::string, leg_geometry, "",
@@ -76,7 +79,7 @@ const std::vector<absl::string_view>& FlagNames() {
   static const std::vector<absl::string_view> names = {
       "listen",        "store",         "map_workers",  "map_queue",
       "ingest_workers", "ingest_queue", "cache_mb",     "retain_mb",
-      "retain_frames", "retain_hours",  "range_correction_file", "leg_geometry",
+      "retain_frames", "retain_hours",  "max_clock_ahead_s", "range_correction_file", "leg_geometry",
       "watch_min_interval_ms", "max_watches", "port_file", "shutdown_grace_s"};
   return names;
 }
@@ -190,6 +193,7 @@ int main(int argc, char** argv) {
   options.ingest_queue_capacity = absl::GetFlag(FLAGS_ingest_queue);
   options.watch_min_interval_ms = absl::GetFlag(FLAGS_watch_min_interval_ms);
   options.max_watches = absl::GetFlag(FLAGS_max_watches);
+  options.max_clock_ahead_s = absl::GetFlag(FLAGS_max_clock_ahead_s);
   const double grace_s = absl::GetFlag(FLAGS_shutdown_grace_s);
   const std::string port_file = absl::GetFlag(FLAGS_port_file);
   if (options.listen_address.empty()) DieBadFlags("--listen: must not be empty");

@@ -2,6 +2,7 @@
 #define LOCUS_SERVER_SERVER_OPTIONS_H_
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 
 #include "core/locus_solver.h"
@@ -9,6 +10,11 @@
 #include "storage/retention_policy.h"
 
 namespace locus::server {
+
+// How far ahead of the server's clock a frame's acquired_ns may lie
+// (--max_clock_ahead_s): clock skew between the bridge and the server, with
+// room to spare. A frame beyond it is refused.
+inline constexpr int64_t kDefaultMaxClockAheadS = 60;
 
 // How a locus-server is put together. The defaults are the program's.
 struct ServerOptions {
@@ -20,6 +26,11 @@ struct ServerOptions {
   // What the store keeps (--retain_mb, --retain_frames, --retain_hours);
   // unlimited by default.
   storage::RetentionPolicy retention;
+  // A frame acquired more than this many seconds after the server's clock
+  // says it is now is refused (INVALID_ARGUMENT naming frame.acquired_ns):
+  // one bridge clock glitch must not make every stored frame look old to
+  // retention. In [1, 315360000] (ten years).
+  int64_t max_clock_ahead_s = kDefaultMaxClockAheadS;
   // RAM budget for decoded frames (--cache_mb); the metadata of every
   // stored frame is kept besides.
   std::size_t cache_bytes = std::size_t{256} << 20;

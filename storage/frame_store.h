@@ -16,8 +16,8 @@ namespace locus::storage {
 
 // What a Put did.
 struct PutResult {
-  // True when newly stored, false when its key was already there (the
-  // stored frame is left as it was: re-sending is harmless).
+  // True when newly stored, false when the same frame was already stored
+  // under its key (left as it was: re-sending is harmless).
   bool newly_stored = false;
   // Bytes of the stored record (when newly stored).
   uint64_t record_bytes = 0;
@@ -41,8 +41,15 @@ class FrameStore {
 
   // Stores a preprocessed frame (as PreprocessFrame made it) durably before
   // returning (the server acks only after this), then reclaims the oldest
-  // frames beyond the retention policy. INVALID_ARGUMENT for an inconsistent
-  // frame.
+  // frames beyond the retention policy. An OK answer means the frame is
+  // stored (or was already). Errors, the frame not stored:
+  //  * INVALID_ARGUMENT for an inconsistent frame;
+  //  * ALREADY_EXISTS naming the key when another frame (other samples or
+  //    tags) is stored under its key: the stored one is kept;
+  //  * OUT_OF_RANGE naming frame.acquired_ns when retention would reclaim
+  //    it as soon as it were stored (a late frame older than all kept);
+  //  * RESOURCE_EXHAUSTED (no space left) or UNAVAILABLE (another I/O
+  //    failure) when the store cannot write; see CheckWritable.
   virtual absl::StatusOr<PutResult> Put(const core::PreprocessedFrame& frame) = 0;
 
   // NOT_FOUND when the key is not stored (never was, or was reclaimed);
@@ -54,6 +61,13 @@ class FrameStore {
   virtual absl::StatusOr<std::vector<FrameInfo>> List() const = 0;
 
   virtual StoreUsage Usage() const = 0;
+
+  // OK while a Put can be written; after a failed write, the failure
+  // (RESOURCE_EXHAUSTED, UNAVAILABLE) until the store has recovered. Each
+  // call tries to recover (RocksDB: DB::Resume, which succeeds once space
+  // is back), so polling it brings the store back promptly. Cheap when
+  // healthy (no I/O). A store whose writes cannot fail keeps this default.
+  virtual absl::Status CheckWritable() { return absl::OkStatus(); }
 };
 
 // How OpenFrameStore sets a store up.

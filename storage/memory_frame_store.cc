@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -10,6 +11,7 @@
 #include "core/status_macros.h"
 #include "storage/internal/frame_index.h"
 #include "storage/internal/record_format.h"
+#include "storage/internal/same_frame.h"
 
 namespace locus::storage {
 namespace {
@@ -26,10 +28,20 @@ class MemoryFrameStore final : public FrameStore {
     std::string record = internal::EncodeFrameRecord(frame);
     FrameInfo info = InfoOf(frame);
     info.stored_bytes = record.size();
-    std::lock_guard<std::mutex> lock(mu_);
+    std::unique_lock<std::mutex> lock(mu_);
+    if (const auto stored = frames_.find(Id(info.key)); stored != frames_.end()) {
+      const std::string stored_record = stored->second.record;
+      lock.unlock();
+      LOCUS_ASSIGN_OR_RETURN(core::PreprocessedFrame stored_frame,
+                             internal::DecodeFrameRecord(stored_record, info.key));
+      LOCUS_RETURN_IF_ERROR(internal::CheckSameFrame(stored_frame.frame, frame.frame));
+      return PutResult{};
+    }
+    if (ReclaimedAtOnceLocked(info)) {
+      return ReclaimedAtOnceError(KeyForMessage(info.key), info.acquired_ns);
+    }
     PutResult result;
     result.newly_stored = index_.Insert({info.key, info.acquired_ns, info.stored_bytes});
-    if (!result.newly_stored) return result;
     result.record_bytes = info.stored_bytes;
     auto id = Id(info.key);
     frames_.emplace(std::move(id), Entry{std::move(record), std::move(info)});
@@ -72,6 +84,18 @@ class MemoryFrameStore final : public FrameStore {
   };
   static std::pair<std::string, uint64_t> Id(const FrameKey& key) {
     return {key.source_id, key.frame_id};
+  }
+
+  // True for a frame older than every stored one that would lie outside
+  // retention as soon as it were stored.
+  bool ReclaimedAtOnceLocked(const FrameInfo& info) const {
+    const std::optional<internal::IndexedFrame> oldest = index_.Oldest();
+    if (!oldest.has_value()) return false;
+    const bool older_than_all =
+        info.acquired_ns < oldest->acquired_ns ||
+        (info.acquired_ns == oldest->acquired_ns && info.key.frame_id < oldest->key.frame_id);
+    return older_than_all && OutsideRetention(retention_, index_.size(), index_.record_bytes(),
+                                              info.acquired_ns, *index_.NewestAcquiredNs());
   }
 
   // Reclaims the oldest frames, one by one, while they lie outside retention.

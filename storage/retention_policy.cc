@@ -32,6 +32,15 @@ bool OutsideRetention(const RetentionPolicy& policy, uint64_t newer_frames, uint
   return false;
 }
 
+absl::Status ReclaimedAtOnceError(std::string_view key, int64_t acquired_ns) {
+  return absl::OutOfRangeError(absl::StrCat(
+      "frame.acquired_ns: frame ", absl::string_view(key.data(), key.size()), " acquired at ",
+      acquired_ns,
+      " ns is older than every frame the store keeps, and the newer ones fill its retention "
+      "(--retain_mb, --retain_frames, --retain_hours): it would be reclaimed at once, so it is "
+      "not stored"));
+}
+
 BucketLimits BucketLimitsFor(const RetentionPolicy& policy) {
   BucketLimits limits;
   limits.max_bytes = policy.max_bytes > 0

@@ -2,6 +2,7 @@
 #define LOCUS_STORAGE_RETENTION_POLICY_H_
 
 #include <cstdint>
+#include <string_view>
 
 #include "absl/status/status.h"
 
@@ -32,6 +33,11 @@ absl::Status ValidateRetentionPolicy(const RetentionPolicy& policy);
 // `newest_ns` is the newest stored acquisition.
 bool OutsideRetention(const RetentionPolicy& policy, uint64_t newer_frames, uint64_t newer_bytes,
                       int64_t group_newest_ns, int64_t newest_ns);
+
+// OUT_OF_RANGE naming frame.acquired_ns for the frame `key` ("source/id"),
+// which retention would reclaim as soon as it were stored: it is refused, so
+// that an OK answer always means stored.
+absl::Status ReclaimedAtOnceError(std::string_view key, int64_t acquired_ns);
 
 // The most one time bucket of the RocksDB store may hold before a newer
 // frame opens the next: an eighth of each limit set (so reclaiming whole

@@ -1,5 +1,7 @@
 #include "storage/rocksdb_frame_store.h"
 
+#include <sys/statvfs.h>
+
 #include <algorithm>
 #include <condition_variable>
 #include <cstdio>
@@ -20,12 +22,14 @@
 #include "core/status_macros.h"
 #include "rocksdb/db.h"
 #include "rocksdb/iterator.h"
+#include "rocksdb/listener.h"
 #include "rocksdb/options.h"
 #include "rocksdb/slice.h"
 #include "rocksdb/table.h"
 #include "rocksdb/write_batch.h"
 #include "storage/internal/frame_index.h"
 #include "storage/internal/record_format.h"
+#include "storage/internal/same_frame.h"
 
 namespace locus::storage {
 namespace {
@@ -36,6 +40,12 @@ using internal::KeyForMessage;
 constexpr std::size_t kWriteBufferBytes = std::size_t{8} << 20;
 constexpr uint64_t kMaxTotalWalBytes = uint64_t{32} << 20;
 constexpr std::string_view kBucketPrefix = "bucket-";
+// Free space the store leaves on its file system: a Put that would eat into
+// it is refused. RocksDB then never meets a full disk mid-write: the packaged
+// RocksDB 7.8 aborts the process (an assertion) when it appends to its log
+// after a failed append. It covers the memtables' flush (2 x 8 MiB), the
+// log's preallocated block and the manifest, with room to spare.
+constexpr uint64_t kFreeSpaceReserveBytes = uint64_t{64} << 20;
 // The default column family holds only this marker.
 constexpr std::string_view kFormatKey = "locus-store-format";
 // 3: records of kRecordFormatVersion 3.
@@ -102,8 +112,20 @@ rocksdb::ColumnFamilyOptions BucketOptions() {
   return options;
 }
 
+// RocksDB's own recovery from a full disk polls for free space every few
+// seconds; the store resumes the database itself (CheckWritable, Put) the
+// moment a write can succeed again, and two recoveries may not overlap.
+class ManualErrorRecovery final : public rocksdb::EventListener {
+ public:
+  void OnErrorRecoveryBegin(rocksdb::BackgroundErrorReason /*reason*/,
+                            rocksdb::Status /*bg_error*/, bool* auto_recovery) override {
+    *auto_recovery = false;
+  }
+};
+
 rocksdb::DBOptions StoreDbOptions() {
   rocksdb::DBOptions options;
+  options.listeners.push_back(std::make_shared<ManualErrorRecovery>());
   options.create_if_missing = true;
   options.create_missing_column_families = true;
   // A capped WAL: past this, RocksDB flushes the buckets holding the oldest
@@ -152,23 +174,33 @@ class RocksDbFrameStore final : public FrameStore {
     const std::string index_value = internal::EncodeIndexValue(info, record.size());
     const FrameKey& key = info.key;
     const auto id = std::make_pair(key.source_id, key.frame_id);
-    {
-      // Claim the key: a concurrent Put of the same key waits for this one
-      // to finish, then sees it in the index.
-      std::unique_lock<std::mutex> lock(mu_);
-      in_flight_cv_.wait(lock, [&] { return !in_flight_.contains(id); });
-      if (index_.Contains(key)) return PutResult{};
-      if (ReclaimedAtOnceLocked(info.acquired_ns)) {
-        // Older than every bucket and outside retention: storing it would
-        // open a bucket only to drop it. It counts as stored and reclaimed.
-        return PutResult{.newly_stored = true, .record_bytes = record.size(), .evicted = {key}};
+    for (;;) {
+      {
+        // Claim the key: a concurrent Put of the same key waits for this one
+        // to finish, then sees it in the index.
+        std::unique_lock<std::mutex> lock(mu_);
+        in_flight_cv_.wait(lock, [&] { return !in_flight_.contains(id); });
+        if (!index_.Contains(key)) {
+          if (ReclaimedAtOnceLocked(info.acquired_ns)) {
+            return ReclaimedAtOnceError(KeyForMessage(key), info.acquired_ns);
+          }
+          in_flight_.insert(id);
+          break;
+        }
       }
-      in_flight_.insert(id);
+      absl::StatusOr<core::PreprocessedFrame> stored = Get(key);
+      if (absl::IsNotFound(stored.status())) continue;  // reclaimed meanwhile: store it anew
+      if (!stored.ok()) return stored.status();
+      LOCUS_RETURN_IF_ERROR(internal::CheckSameFrame(stored->frame, frame.frame));
+      return PutResult{};
     }
-    const absl::Status written = Write({key, info.acquired_ns, record.size()}, record, index_value);
+    absl::Status written = CheckFreeSpace(record.size());
+    if (written.ok()) written = ResumeAfterWriteFailure();
+    if (written.ok()) written = Write({key, info.acquired_ns, record.size()}, record, index_value);
     {
       std::lock_guard<std::mutex> lock(mu_);
       in_flight_.erase(id);
+      if (!written.ok()) write_failed_ = true;
     }
     in_flight_cv_.notify_all();
     LOCUS_RETURN_IF_ERROR(written);
@@ -181,6 +213,17 @@ class RocksDbFrameStore final : public FrameStore {
       std::cerr << "locus storage: warning: reclaiming: " << evicted << "\n";
     }
     return result;
+  }
+
+  absl::Status CheckWritable() override {
+    LOCUS_RETURN_IF_ERROR(CheckFreeSpace(0));
+    absl::Status resumed = ResumeAfterWriteFailure();
+    if (resumed.ok()) {
+      // DB::Resume is a no-op without a background error.
+      const rocksdb::Status status = db_->Resume();
+      if (!status.ok()) resumed = CannotWrite(status);
+    }
+    return resumed;
   }
 
   absl::StatusOr<core::PreprocessedFrame> Get(const FrameKey& key) const override {
@@ -307,6 +350,39 @@ class RocksDbFrameStore final : public FrameStore {
     return std::prev(it);
   }
 
+  // After a failed write: resumes the database (DB::Resume clears RocksDB's
+  // background error once a flush succeeds again, which needs free space).
+  // The failure while it lasts; OK when there was none.
+  absl::Status ResumeAfterWriteFailure() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (!write_failed_) return absl::OkStatus();
+    }
+    const rocksdb::Status status = db_->Resume();
+    if (!status.ok()) return CannotWrite(status);
+    std::lock_guard<std::mutex> lock(mu_);
+    write_failed_ = false;
+    return absl::OkStatus();
+  }
+
+  // RESOURCE_EXHAUSTED when writing `bytes` would leave less than the
+  // reserve free; OK when it would not, or when the free space is unknown.
+  absl::Status CheckFreeSpace(uint64_t bytes) const {
+    struct statvfs fs;
+    if (::statvfs(dir_.c_str(), &fs) != 0) return absl::OkStatus();
+    const uint64_t free_bytes = static_cast<uint64_t>(fs.f_bavail) * fs.f_frsize;
+    if (free_bytes >= kFreeSpaceReserveBytes + bytes) return absl::OkStatus();
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "rocksdb:", dir_, ": the store cannot write: ", free_bytes >> 20,
+        " MiB free, and it keeps ", kFreeSpaceReserveBytes >> 20,
+        " MiB free besides what it writes; the frame was not stored (it is taken again once "
+        "space is freed)"));
+  }
+
+  absl::Status CannotWrite(const rocksdb::Status& status) const {
+    return FromRocksDb(status, absl::StrCat("rocksdb:", dir_, ": the store cannot write"));
+  }
+
   // True for a frame older than every bucket that would lie outside
   // retention as soon as it were stored.
   bool ReclaimedAtOnceLocked(int64_t acquired_ns) const {
@@ -423,6 +499,8 @@ class RocksDbFrameStore final : public FrameStore {
   std::map<int64_t, Bucket> buckets_;                     // by start; guarded by mu_
   internal::FrameIndex index_;                            // guarded by mu_
   std::set<std::pair<std::string, uint64_t>> in_flight_;  // guarded by mu_
+  // A write failed and the database has not been resumed since.
+  bool write_failed_ = false;  // guarded by mu_
 };
 
 // A new store gets the format marker; a store without it (format 1 kept

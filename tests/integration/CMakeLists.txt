@@ -21,3 +21,12 @@ target_compile_definitions(integration_locus_load_test PRIVATE
   LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
   LOCUS_LOAD_PATH="$<TARGET_FILE:locus-load>")
 add_dependencies(integration_locus_load_test locus-server locus-bridge locus-load)
+
+# A store on a full disk (a small tmpfs the test mounts and fills): the real
+# locus-server process.
+locus_add_test(integration_full_disk_test
+  SOURCES full_disk_test.cc child_process.cc
+  LIBS locus_server_test_util absl::time absl::strings)
+target_compile_definitions(integration_full_disk_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
+add_dependencies(integration_full_disk_test locus-server)

@@ -74,3 +74,7 @@ add_dependencies(server_main_test locus-server)
 locus_add_test(server_simulated_walk_test
   SOURCES simulated_walk_test.cc
   LIBS locus_server_lib locus_server_test_util locus_sim)
+
+locus_add_test(server_store_health_test
+  SOURCES store_health_test.cc
+  LIBS locus_server_lib locus_server_test_util)

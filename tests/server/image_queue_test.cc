@@ -260,18 +260,21 @@ TEST(ImageQueueTest, FramesTheStoreReclaimsAreDropped) {
   EXPECT_EQ((*queue)->counters().frames_stored, 6u);
 }
 
-TEST(ImageQueueTest, ALateFrameReclaimedByItsOwnPutIsNotAnnounced) {
+TEST(ImageQueueTest, ALateFrameOutsideRetentionIsRefusedAndNotAnnounced) {
   auto queue = ImageQueue::Create(
       storage::OpenFrameStore("memory", {storage::RetentionPolicy{.max_frames = 2}}).value());
   ASSERT_THAT(queue, IsOk());
   std::vector<uint64_t> announced;
   auto listener = (*queue)->AddFrameListener(
       [&](const core::PreprocessedFrame& frame) { announced.push_back(frame.frame.frame_id); });
-  for (uint64_t id : {5, 6, 7, 1}) {
+  for (uint64_t id : {5, 6, 7}) {
     ASSERT_THAT((*queue)->Ingest(Frame("a", id, static_cast<int64_t>(id) * 100)), IsOk());
   }
+  EXPECT_THAT((*queue)->Ingest(Frame("a", 1, 100)),
+              StatusIs(absl::StatusCode::kOutOfRange, HasSubstr("frame.acquired_ns")));
   EXPECT_THAT(announced, ElementsAre(5, 6, 7));
   EXPECT_THAT(FrameIds((*queue)->Snapshot("", 0)), ElementsAre(7, 6));
+  EXPECT_EQ((*queue)->counters().frames_refused, 1u);
 }
 
 TEST(ImageQueueTest, SnapshotsDuringIngestAndReclaimingStaySortedAndWhole) {

@@ -2,10 +2,13 @@
 // store, the cache budget reaches the Image Queue Manager, and a restarted
 // server serves the retained frames' map unchanged.
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "gmock/gmock.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
@@ -20,6 +23,7 @@ namespace locus::server {
 namespace {
 
 using ::locus::testing::IsOk;
+using ::testing::HasSubstr;
 
 v1::MapRequest WorldMapRequest() {
   v1::MapRequest request;
@@ -82,6 +86,61 @@ TEST(LocusServerStorageTest, RetentionAndCacheBudgetsApplyAndSurviveARestart) {
   EXPECT_GE((*restarted)->image_queue().size(), 4u);
   EXPECT_LE((*restarted)->image_queue().size(), 5u);
   EXPECT_EQ(MapBytes(**restarted), map_before);
+}
+
+v1::FrameAck SendOne(LocusServer& server, const v1::Frame& frame) {
+  auto stub = v1::TerrainMapService::NewStub(server.InProcessChannel());
+  const testing::StreamResult result = testing::StreamAll(*stub, {frame});
+  EXPECT_EQ(result.acks.size(), 1u);
+  return result.acks.empty() ? v1::FrameAck() : result.acks.front();
+}
+
+TEST(LocusServerStorageTest, AFrameFromTheFutureIsRefusedAndReclaimsNothing) {
+  locus::testing::TempDir dir;
+  ServerOptions options;
+  options.listen_address = "";
+  options.store_spec = "rocksdb:" + dir.path() + "/store";
+  options.map_workers = 2;
+  options.retention.max_age_ns = int64_t{3600} * 1'000'000'000;
+  absl::StatusOr<std::unique_ptr<LocusServer>> server = LocusServer::Start(options);
+  ASSERT_THAT(server, IsOk());
+  ImageQueue& queue = (*server)->image_queue();
+  const int64_t now_ns = absl::ToUnixNanos(absl::Now());
+  constexpr int64_t kSecondNs = 1'000'000'000;
+  std::vector<v1::Frame> frames;
+  for (uint64_t id = 1; id <= 30; ++id) {
+    frames.push_back(testing::MakePlaneFrameProto(
+        {.frame_id = id, .acquired_ns = now_ns - static_cast<int64_t>(31 - id) * kSecondNs}));
+  }
+  auto stub = v1::TerrainMapService::NewStub((*server)->InProcessChannel());
+  for (const v1::FrameAck& ack : testing::StreamAll(*stub, frames).acks) {
+    ASSERT_EQ(ack.status().code(), 0) << ack.status().message();
+  }
+  ASSERT_EQ(queue.size(), 30u);
+
+  // A bridge clock glitch: ten years ahead, or the largest time there is.
+  const int64_t ten_years_ns = int64_t{10} * 365 * 24 * 3600 * kSecondNs;
+  uint64_t id = 100;
+  for (const int64_t future_ns : {now_ns + ten_years_ns, std::numeric_limits<int64_t>::max()}) {
+    const v1::FrameAck ack =
+        SendOne(**server, testing::MakePlaneFrameProto({.frame_id = ++id, .acquired_ns = future_ns}));
+    EXPECT_EQ(ack.status().code(), grpc::StatusCode::INVALID_ARGUMENT) << future_ns;
+    EXPECT_THAT(ack.status().message(), HasSubstr("frame.acquired_ns"));
+    EXPECT_THAT(ack.status().message(), HasSubstr("ahead of the server's clock"));
+    EXPECT_EQ(queue.size(), 30u);
+  }
+
+  // Real frames go on being stored: one now, one a little ahead (within the
+  // tolerance).
+  const int64_t tolerance_ns = options.max_clock_ahead_s * kSecondNs;
+  for (const int64_t acquired_ns : {now_ns, now_ns + tolerance_ns / 2}) {
+    const v1::FrameAck ack =
+        SendOne(**server, testing::MakePlaneFrameProto({.frame_id = ++id, .acquired_ns = acquired_ns}));
+    EXPECT_EQ(ack.status().code(), 0) << ack.status().message();
+    EXPECT_FALSE(ack.duplicate());
+    EXPECT_EQ(queue.Infos().front().key.frame_id, id);
+  }
+  EXPECT_EQ(queue.size(), 32u);
 }
 
 }  // namespace

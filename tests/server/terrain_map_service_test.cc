@@ -172,6 +172,25 @@ TEST_F(TerrainMapServiceTest, ResentFrameIsAckedDuplicateAndStoredOnce) {
   EXPECT_EQ(GetStats().frames_stored(), 1u);
 }
 
+TEST_F(TerrainMapServiceTest, SameKeyWithOtherContentIsAckedAlreadyExistsAndNotStored) {
+  const v1::Frame frame = MakePlaneFrameProto(PlaneFrameOptions{.frame_id = 3});
+  v1::Frame other = MakePlaneFrameProto(PlaneFrameOptions{.frame_id = 3, .ground_z_m = 0.2});
+  testing::StreamResult result = testing::StreamAll(*stub_, {frame, other, frame});
+
+  ASSERT_THAT(result.acks, SizeIs(3));
+  EXPECT_EQ(result.acks[0].status().code(), 0);
+  EXPECT_EQ(result.acks[1].status().code(), grpc::StatusCode::ALREADY_EXISTS);
+  EXPECT_THAT(result.acks[1].status().message(), HasSubstr("test-scanner/3"));
+  EXPECT_FALSE(result.acks[1].duplicate());
+  // The identical re-send after it is still a harmless duplicate.
+  EXPECT_EQ(result.acks[2].status().code(), 0);
+  EXPECT_TRUE(result.acks[2].duplicate());
+  EXPECT_EQ(server_->image_queue().size(), 1u);
+  const v1::Stats stats = GetStats();
+  EXPECT_EQ(stats.frames_stored(), 1u);
+  EXPECT_EQ(stats.frames_refused(), 1u);
+}
+
 TEST_F(TerrainMapServiceTest, AcksComeInTheOrderFramesWereSent) {
   std::vector<v1::Frame> frames;
   for (int i = 1; i <= 12; ++i) {

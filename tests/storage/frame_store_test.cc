@@ -65,14 +65,26 @@ TEST_P(FrameStoreTest, PutOfANewKeyReturnsTrue) {
   EXPECT_TRUE(put->evicted.empty());
 }
 
-TEST_P(FrameStoreTest, DuplicatePutIsHarmlessAndReturnsFalse) {
-  const core::PreprocessedFrame first = MakeStoredFrame("scanner-a", 7, 1000, 24, 40, /*seed=*/1);
-  ASSERT_TRUE(store_->Put(first).value().newly_stored);
-  // Same key, different content: refused as a duplicate, the stored frame stays.
-  const core::PreprocessedFrame second = MakeStoredFrame("scanner-a", 7, 2000, 24, 40, /*seed=*/2);
-  const absl::StatusOr<PutResult> again = store_->Put(second);
+TEST_P(FrameStoreTest, IdenticalResendIsAHarmlessDuplicate) {
+  const core::PreprocessedFrame frame = MakeStoredFrame("scanner-a", 7, 1000, 24, 40, /*seed=*/1);
+  ASSERT_TRUE(store_->Put(frame).value().newly_stored);
+  const absl::StatusOr<PutResult> again = store_->Put(frame);
   ASSERT_THAT(again, IsOk());
   EXPECT_FALSE(again->newly_stored);
+  EXPECT_TRUE(again->evicted.empty());
+  EXPECT_EQ(store_->Usage().frames, 1u);
+}
+
+TEST_P(FrameStoreTest, SameKeyWithOtherContentIsAlreadyExistsAndKeepsTheStoredFrame) {
+  const core::PreprocessedFrame first = MakeStoredFrame("scanner-a", 7, 1000, 24, 40, /*seed=*/1);
+  ASSERT_TRUE(store_->Put(first).value().newly_stored);
+  // Other samples, then only another acquisition time: both conflict.
+  for (const core::PreprocessedFrame& other :
+       {MakeStoredFrame("scanner-a", 7, 1000, 24, 40, /*seed=*/2),
+        MakeStoredFrame("scanner-a", 7, 2000, 24, 40, /*seed=*/1)}) {
+    EXPECT_THAT(store_->Put(other), StatusIs(absl::StatusCode::kAlreadyExists,
+                                             HasSubstr("scanner-a/7")));
+  }
   const absl::StatusOr<core::PreprocessedFrame> got = store_->Get({"scanner-a", 7});
   ASSERT_THAT(got, IsOk());
   ExpectSameFrame(*got, first);
@@ -261,12 +273,15 @@ TEST_P(FrameStoreTest, AgeRetentionKeepsTheNewestFramesAndReportsTheRest) {
 
 TEST_P(FrameStoreTest, ConcurrentPutsWithRetentionLoseNothingAndReportEachEvictionOnce) {
   // Threads put interleaved acquisition times (so frames also land in
-  // buckets already closed) while buckets open, close and are dropped.
+  // buckets already closed) while buckets open, close and are dropped. A
+  // thread that falls behind may put a frame already outside retention:
+  // refused OUT_OF_RANGE, and then neither stored nor reported evicted.
   const RetentionPolicy policy{.max_frames = 24};
   Reopen(policy);
   constexpr int kThreads = 4;
   constexpr int kFramesPerThread = 20;
   std::vector<std::vector<FrameKey>> evicted(kThreads);
+  std::vector<std::vector<uint64_t>> refused(kThreads);
   std::vector<int> failures(kThreads, 0);
   std::vector<std::thread> threads;
   for (int t = 0; t < kThreads; ++t) {
@@ -275,6 +290,10 @@ TEST_P(FrameStoreTest, ConcurrentPutsWithRetentionLoseNothingAndReportEachEvicti
         const int id = i * kThreads + t;
         const absl::StatusOr<PutResult> put = store_->Put(
             MakeStoredFrame("s", id, int64_t{id} * 1'000'000'000, 8, 8, static_cast<uint32_t>(id)));
+        if (absl::IsOutOfRange(put.status())) {
+          refused[t].push_back(id);
+          continue;
+        }
         if (!put.ok() || !put->newly_stored) {
           ++failures[t];
           continue;
@@ -291,6 +310,10 @@ TEST_P(FrameStoreTest, ConcurrentPutsWithRetentionLoseNothingAndReportEachEvicti
       EXPECT_TRUE(seen.insert(key.frame_id).second) << "evicted twice: " << key.frame_id;
       EXPECT_THAT(store_->Get(key), StatusIs(absl::StatusCode::kNotFound));
     }
+    for (const uint64_t id : refused[t]) {
+      EXPECT_TRUE(seen.insert(id).second) << "refused and evicted: " << id;
+      EXPECT_THAT(store_->Get({"s", id}), StatusIs(absl::StatusCode::kNotFound));
+    }
   }
   const std::vector<FrameInfo> list = store_->List().value();
   for (const FrameInfo& info : list) {
@@ -306,20 +329,33 @@ TEST_P(FrameStoreTest, ConcurrentPutsWithRetentionLoseNothingAndReportEachEvicti
   EXPECT_LT(list.size(), static_cast<std::size_t>(kThreads * kFramesPerThread));
 }
 
-TEST_P(FrameStoreTest, AFrameOlderThanRetentionIsReportedReclaimedAtOnce) {
+// An ack means stored: a frame the policy would reclaim as soon as it were
+// stored is refused, never answered "stored" and dropped.
+void ExpectRefusedAsOutsideRetention(FrameStore& store, const core::PreprocessedFrame& late) {
+  const StoreUsage before = store.Usage();
+  const uint64_t newest_before = store.List().value().front().key.frame_id;
+  EXPECT_THAT(store.Put(late),
+              StatusIs(absl::StatusCode::kOutOfRange, HasSubstr("frame.acquired_ns")));
+  EXPECT_THAT(store.Get({late.frame.source_id, late.frame.frame_id}),
+              StatusIs(absl::StatusCode::kNotFound));
+  EXPECT_EQ(store.Usage().frames, before.frames);
+  EXPECT_EQ(store.List().value().front().key.frame_id, newest_before);
+}
+
+TEST_P(FrameStoreTest, AFrameOutsideCountRetentionIsRefusedNotAcked) {
   Reopen(RetentionPolicy{.max_frames = 4});
   for (int i = 10; i < 20; ++i) {
     ASSERT_THAT(store_->Put(MakeStoredFrame("s", i, int64_t{i} * 1000, 8, 8, i)), IsOk());
   }
-  const StoreUsage before = store_->Usage();
-  const absl::StatusOr<PutResult> late = store_->Put(MakeStoredFrame("s", 1, 1000, 8, 8, 1));
-  ASSERT_THAT(late, IsOk());
-  EXPECT_TRUE(late->newly_stored);
-  ASSERT_EQ(late->evicted.size(), 1u);
-  EXPECT_EQ(late->evicted[0], (FrameKey{"s", 1}));
-  EXPECT_THAT(store_->Get({"s", 1}), StatusIs(absl::StatusCode::kNotFound));
-  EXPECT_EQ(store_->Usage().frames, before.frames);
-  EXPECT_EQ(store_->List().value().front().key.frame_id, 19u);
+  ExpectRefusedAsOutsideRetention(*store_, MakeStoredFrame("s", 1, 1000, 8, 8, 1));
+}
+
+TEST_P(FrameStoreTest, AFrameOutsideAgeRetentionIsRefusedNotAcked) {
+  Reopen(RetentionPolicy{.max_age_ns = 10'000'000'000});
+  for (int i = 100; i < 110; ++i) {
+    ASSERT_THAT(store_->Put(MakeStoredFrame("s", i, int64_t{i} * 1'000'000'000, 8, 8, i)), IsOk());
+  }
+  ExpectRefusedAsOutsideRetention(*store_, MakeStoredFrame("s", 1, 50'000'000'000, 8, 8, 1));
 }
 
 TEST_P(FrameStoreTest, UnlimitedRetentionKeepsEverything) {

@@ -57,7 +57,8 @@ class PythonClientTest(unittest.TestCase):
         cls.scratch = tempfile.TemporaryDirectory()
         cls.server = LocusServerProcess(pathlib.Path(cls.scratch.name))
         cls.client = locus.Client(cls.server.address, timeout_s=30.0)
-        acks = cls.client.send_frames(walk(3))
+        cls.walk = walk(3)
+        acks = cls.client.send_frames(cls.walk)
         assert [a.code for a in acks] == [0, 0, 0], acks
 
     @classmethod
@@ -101,7 +102,9 @@ class PythonClientTest(unittest.TestCase):
             locus.map_request(REGION, RESOLUTION_M, frame="sideways")
 
     def test_resent_frame_is_a_duplicate_and_a_bad_one_is_refused_naming_the_field(self):
-        frames = walk(1, start_frame_id=1)
+        # The very frame stored before (another frame under its key would be
+        # refused ALREADY_EXISTS).
+        frames = [self.walk[0]]
         bad = plane_frames.plane_frame(99, 0.0, time.time_ns())
         bad.scanner.azimuth_fov_rad = 0.0
         acks = self.client.send_frames(frames + [bad])
