@@ -1,7 +1,6 @@
 #include "client/load/load_runner.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -25,19 +24,34 @@ struct Slot {
   uint64_t warmup_requests = 0;
 };
 
-// Owned by a shared_ptr that every pending callback holds, so the last
-// completion, not Execute's return, ends its life.
-class Run : public std::enable_shared_from_this<Run> {
+// Runs on the calling thread, which alone starts calls and creates and
+// destroys their contexts; gRPC's callbacks only record the outcome and hand
+// the slot back. So no context dies inside its own call's callback, and
+// every context is gone before Execute returns and the channel can go.
+class Run {
  public:
   Run(v1::TerrainMapService::Stub& stub, MapRequestMix& mix, const LoadOptions& options)
       : stub_(stub), mix_(mix), options_(options), slots_(options.concurrency),
-        start_(absl::Now()), measure_start_(start_ + options.warmup) {}
+        start_(absl::Now()), measure_start_(start_ + options.warmup) {
+    for (Slot& slot : slots_) free_slots_.push_back(&slot);
+  }
 
   LoadResult Execute() {
-    if (open_loop()) {
-      Pace();
-    } else {
-      for (Slot& slot : slots_) IssueNext(&slot, absl::Now());
+    for (uint64_t i = 0;; ++i) {
+      Slot* slot = TakeFreeSlot();
+      // Closed loop: due as soon as a caller is free. Open loop: request i is
+      // due at start + i / rate, whether or not a slot was free then.
+      absl::Time due = absl::Now();
+      if (open_loop()) {
+        due = start_ + absl::Seconds(i / options_.rate_per_s);
+        absl::SleepFor(due - absl::Now());
+      }
+      bool measured = false;
+      if (!Admit(due, &measured)) {
+        Release(slot);
+        break;
+      }
+      Start(slot, due, measured);
     }
     absl::MutexLock lock(&mutex_);
     mutex_.Await(absl::Condition(+[](int* n) { return *n == 0; }, &in_flight_));
@@ -58,43 +72,18 @@ class Run : public std::enable_shared_from_this<Run> {
   bool Admit(absl::Time due, bool* measured) {
     *measured = due >= measure_start_;
     if (!*measured) return true;
-    if (options_.requests > 0) return measured_issued_.fetch_add(1) < options_.requests;
+    if (options_.requests > 0) return measured_issued_++ < options_.requests;
     return due < measure_start_ + options_.duration;
   }
 
-  // Closed loop: the slot's next request, due now, unless the run is over.
-  void IssueNext(Slot* slot, absl::Time due) {
-    bool measured = false;
-    if (!Admit(due, &measured)) return;
-    {
-      absl::MutexLock lock(&mutex_);
-      ++in_flight_;
-    }
-    Start(slot, due, measured);
-  }
-
-  // Open loop: request i is due at start + i / rate and waits for a free slot.
-  void Pace() {
-    {
-      absl::MutexLock lock(&mutex_);
-      for (Slot& slot : slots_) free_slots_.push_back(&slot);
-    }
-    for (uint64_t i = 0;; ++i) {
-      const absl::Time due = start_ + absl::Seconds(i / options_.rate_per_s);
-      absl::SleepFor(due - absl::Now());
-      bool measured = false;
-      if (!Admit(due, &measured)) return;
-      Slot* slot;
-      {
-        absl::MutexLock lock(&mutex_);
-        mutex_.Await(absl::Condition(
-            +[](std::vector<Slot*>* free) { return !free->empty(); }, &free_slots_));
-        slot = free_slots_.back();
-        free_slots_.pop_back();
-        ++in_flight_;
-      }
-      Start(slot, due, measured);
-    }
+  Slot* TakeFreeSlot() {
+    absl::MutexLock lock(&mutex_);
+    mutex_.Await(absl::Condition(
+        +[](std::vector<Slot*>* free) { return !free->empty(); }, &free_slots_));
+    Slot* slot = free_slots_.back();
+    free_slots_.pop_back();
+    ++in_flight_;
+    return slot;
   }
 
   void Start(Slot* slot, absl::Time due, bool measured) {
@@ -104,9 +93,8 @@ class Run : public std::enable_shared_from_this<Run> {
     slot->reply.Clear();
     slot->context = std::make_unique<grpc::ClientContext>();
     slot->context->set_deadline(absl::ToChronoTime(absl::Now() + options_.deadline));
-    stub_.async()->GetElevationMap(
-        slot->context.get(), &slot->request, &slot->reply,
-        [self = shared_from_this(), slot](grpc::Status status) { self->Complete(slot, status); });
+    stub_.async()->GetElevationMap(slot->context.get(), &slot->request, &slot->reply,
+                                   [this, slot](grpc::Status status) { Complete(slot, status); });
   }
 
   void Complete(Slot* slot, const grpc::Status& status) {
@@ -120,12 +108,13 @@ class Run : public std::enable_shared_from_this<Run> {
     {
       absl::MutexLock lock(&mutex_);
       if (slot->measured) last_completion_ = std::max(last_completion_, done);
-      if (open_loop()) free_slots_.push_back(slot);
     }
-    // The next request counts in flight before this one stops counting, so
-    // Execute never sees a passing zero.
-    if (!open_loop()) IssueNext(slot, done);
+    Release(slot);
+  }
+
+  void Release(Slot* slot) {
     absl::MutexLock lock(&mutex_);
+    free_slots_.push_back(slot);
     --in_flight_;
   }
 
@@ -135,9 +124,10 @@ class Run : public std::enable_shared_from_this<Run> {
   std::vector<Slot> slots_;
   const absl::Time start_;
   const absl::Time measure_start_;
-  std::atomic<uint64_t> measured_issued_{0};
+  uint64_t measured_issued_ = 0;  // touched by the calling thread only
 
   absl::Mutex mutex_;
+  // Taken slots: in flight, or about to be.
   int in_flight_ ABSL_GUARDED_BY(mutex_) = 0;
   std::vector<Slot*> free_slots_ ABSL_GUARDED_BY(mutex_);
   absl::Time last_completion_ ABSL_GUARDED_BY(mutex_) = absl::InfinitePast();
@@ -166,7 +156,7 @@ absl::Status ValidateLoadOptions(const LoadOptions& options) {
 
 LoadResult RunLoad(v1::TerrainMapService::Stub& stub, MapRequestMix& mix,
                    const LoadOptions& options) {
-  return std::make_shared<Run>(stub, mix, options)->Execute();
+  return Run(stub, mix, options).Execute();
 }
 
 }  // namespace locus::load
