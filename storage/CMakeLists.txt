@@ -5,9 +5,20 @@ add_library(locus_storage STATIC
   memory_frame_store.cc
   retention_policy.cc
   rocksdb_frame_store.cc
+  store_salvage.cc
+  internal/byte_reading.cc
+  internal/open_recovery.cc
   internal/record_format.cc
-  internal/same_frame.cc)
+  internal/same_frame.cc
+  internal/store_contents.cc
+  internal/table_scan.cc
+  internal/wal_scan.cc)
 target_include_directories(locus_storage PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_storage
   PUBLIC locus_core locus_proto absl::status absl::statusor
   PRIVATE RocksDB::rocksdb absl::strings Threads::Threads)
+
+# locus-store verify|repair DIR: checks and salvages a RocksDB store.
+add_executable(locus-store locus_store_main.cc)
+target_link_libraries(locus-store PRIVATE locus_storage)
+install(TARGETS locus-store RUNTIME DESTINATION bin)

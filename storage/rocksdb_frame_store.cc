@@ -28,6 +28,7 @@
 #include "rocksdb/table.h"
 #include "rocksdb/write_batch.h"
 #include "storage/internal/frame_index.h"
+#include "storage/internal/open_recovery.h"
 #include "storage/internal/record_format.h"
 #include "storage/internal/same_frame.h"
 
@@ -136,6 +137,11 @@ rocksdb::DBOptions StoreDbOptions() {
   options.keep_log_file_num = 2;
   options.max_log_file_size = 1 << 20;
   options.info_log_level = rocksdb::WARN_LEVEL;
+  // A log may end inside a write (a crash mid-write: never acknowledged,
+  // every Put is synced); any other damage fails the open. The default,
+  // point-in-time recovery, would replay up to the damage and silently drop
+  // every acknowledged frame after it.
+  options.wal_recovery_mode = rocksdb::WALRecoveryMode::kTolerateCorruptedTailRecords;
   options.max_manifest_file_size = 4 << 20;
   return options;
 }
@@ -572,11 +578,21 @@ absl::StatusOr<std::unique_ptr<FrameStore>> OpenRocksDbFrameStore(const std::str
     descriptors.emplace_back(name, BucketOptions());
     starts.push_back(*start);
   }
+  const internal::WalCheck wal = internal::CheckWriteAheadLogs(dir);
+  if (!wal.damage.empty()) return internal::DamagedStoreError(dir, wal, absl::OkStatus());
   std::vector<rocksdb::ColumnFamilyHandle*> handles;
   rocksdb::DB* raw_db = nullptr;
   const rocksdb::Status status = rocksdb::DB::Open(db_options, dir, descriptors, &handles, &raw_db);
-  if (!status.ok()) return FromRocksDb(status, absl::StrCat("rocksdb:", dir, ": opening"));
+  if (!status.ok()) {
+    const absl::Status error = FromRocksDb(status, "opening");
+    if (error.code() == absl::StatusCode::kDataLoss) return internal::DamagedStoreError(dir, wal, error);
+    return FromRocksDb(status, absl::StrCat("rocksdb:", dir, ": opening"));
+  }
   std::unique_ptr<rocksdb::DB> db(raw_db);
+  for (const std::string& torn : wal.torn_writes) {
+    std::cerr << "locus storage: rocksdb:" << dir << ": dropped an incomplete last write, never "
+              << "acknowledged (a crash mid-write): " << torn << "\n";
+  }
 
   rocksdb::ColumnFamilyHandle* default_handle = nullptr;
   std::map<int64_t, Bucket> buckets;
@@ -606,6 +622,9 @@ absl::StatusOr<std::unique_ptr<FrameStore>> OpenRocksDbFrameStore(const std::str
   }
   if (!loaded.ok()) {
     close();
+    if (loaded.code() == absl::StatusCode::kDataLoss) {
+      return internal::DamagedStoreError(dir, wal, loaded);
+    }
     return loaded;
   }
   auto store = std::make_unique<RocksDbFrameStore>(dir, retention, std::move(db), default_handle,

@@ -15,11 +15,15 @@ namespace locus::storage {
 // outside `retention`. Puts are synced to disk before they return. Frames
 // live in time buckets (one column family each, by acquisition time), so
 // reclaiming drops whole buckets and frees their files at once (see
-// storage/README.md). One process at a time: UNAVAILABLE when the directory
-// is locked by another open store, DATA_LOSS when the database or its index
-// is corrupt, FAILED_PRECONDITION for a store of another format,
-// UNAVAILABLE/INTERNAL for other I/O failures; each message names the
-// directory.
+// storage/README.md). A write-ahead log that ends inside its last write (a
+// crash mid-write: never acknowledged) is replayed without it, with a
+// warning on stderr. One process at a time: UNAVAILABLE when the directory
+// is locked by another open store; DATA_LOSS when a write-ahead log is
+// damaged anywhere else, or the database or its index is corrupt (the
+// message names the damage and the `locus-store` commands that salvage the
+// store: store_salvage.h); FAILED_PRECONDITION for a store of another
+// format; UNAVAILABLE/INTERNAL for other I/O failures. Each message names
+// the directory.
 absl::StatusOr<std::unique_ptr<FrameStore>> OpenRocksDbFrameStore(
     const std::string& dir, const RetentionPolicy& retention = {});
 

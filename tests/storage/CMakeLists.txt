@@ -8,3 +8,15 @@ locus_add_test(storage_rocksdb_frame_store_test
 locus_add_test(storage_record_format_test
   SOURCES record_format_test.cc
   LIBS locus_storage)
+# Damaged store files: what opening does, what verify and repair find.
+add_executable(storage_frame_writer frame_writer_main.cc)
+target_link_libraries(storage_frame_writer PRIVATE locus_storage locus_test_support)
+locus_add_test(storage_rocksdb_recovery_test
+  SOURCES rocksdb_recovery_test.cc
+  LIBS locus_storage)
+target_compile_definitions(storage_rocksdb_recovery_test PRIVATE
+  LOCUS_FRAME_WRITER_PATH="$<TARGET_FILE:storage_frame_writer>")
+add_dependencies(storage_rocksdb_recovery_test storage_frame_writer)
+locus_add_test(storage_store_salvage_test
+  SOURCES store_salvage_test.cc
+  LIBS locus_storage)

@@ -1,0 +1,58 @@
+// locus-store: checks and salvages a RocksDB frame store (storage/README.md).
+//
+//   locus-store verify DIR   every index entry and record, and whether it opens
+//   locus-store repair DIR   rebuild from every readable frame; the damaged
+//                            files move to DIR.damaged-YYYYMMDDTHHMMSSZ
+//
+// Exit codes: 0 healthy (verify) or repaired / nothing to repair (repair);
+// 1 damaged (verify) or the check or repair failed; 2 bad usage. Stop the
+// server using the store first.
+
+#include <iostream>
+#include <string>
+#include <string_view>
+
+#include "storage/store_salvage.h"
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitDamagedOrFailed = 1;
+constexpr int kExitUsage = 2;
+
+int Usage() {
+  std::cerr << "usage: locus-store verify DIR | locus-store repair DIR\n"
+               "  verify: checks every index entry and record of the RocksDB store in DIR and\n"
+               "          whether it opens; exit 0 only when all is well\n"
+               "  repair: rebuilds DIR from every readable frame, listing the frames lost; the\n"
+               "          damaged files are moved to DIR.damaged-<UTC time>\n";
+  return kExitUsage;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 3) return Usage();
+  const std::string_view command = argv[1];
+  const std::string dir = argv[2];
+  if (command == "verify") {
+    const absl::StatusOr<locus::storage::StoreCheck> check = locus::storage::VerifyRocksDbStore(dir);
+    if (!check.ok()) {
+      std::cerr << "locus-store: " << check.status() << "\n";
+      return kExitDamagedOrFailed;
+    }
+    std::cout << locus::storage::FormatStoreCheck(*check);
+    return check->healthy() ? kExitOk : kExitDamagedOrFailed;
+  }
+  if (command == "repair") {
+    const absl::StatusOr<locus::storage::StoreRepair> repair =
+        locus::storage::RepairRocksDbStore(dir);
+    if (!repair.ok()) {
+      std::cerr << "locus-store: " << repair.status() << "\n";
+      return kExitDamagedOrFailed;
+    }
+    std::cout << locus::storage::FormatStoreRepair(*repair);
+    return kExitOk;
+  }
+  return Usage();
+}
