@@ -5,7 +5,9 @@
 // Prints "locus-server listening on HOST:PORT" once serving; --port_file
 // receives the selected port (useful with --listen HOST:0). SIGINT or
 // SIGTERM shut it down cleanly. Exit codes: 0 after a clean shutdown, 2 for
-// bad flags, 1 when the server cannot start.
+// bad flags, 1 when the server cannot start (e.g. a store whose write-ahead
+// log or tables are damaged where they hold acknowledged frames: DATA_LOSS,
+// with the `locus-store` commands that salvage it).
 
 #include <signal.h>
 #include <unistd.h>
@@ -219,7 +221,10 @@ int main(int argc, char** argv) {
   absl::StatusOr<std::unique_ptr<locus::server::LocusServer>> server =
       locus::server::LocusServer::Start(options);
   if (!server.ok()) {
-    std::cerr << "locus-server: " << server.status().message() << "\n";
+    // The code tells an operator a damaged store (DATA_LOSS) from a busy one
+    // (UNAVAILABLE) at a glance.
+    std::cerr << "locus-server: " << absl::StatusCodeToString(server.status().code()) << ": "
+              << server.status().message() << "\n";
     return server.status().code() == absl::StatusCode::kInvalidArgument ? kExitBadFlags
                                                                         : kExitCannotStart;
   }

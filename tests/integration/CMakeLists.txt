@@ -30,3 +30,13 @@ locus_add_test(integration_full_disk_test
 target_compile_definitions(integration_full_disk_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
 add_dependencies(integration_full_disk_test locus-server)
+
+# A damaged store through the real programs: locus-server refuses it,
+# locus-store verifies and repairs it.
+locus_add_test(integration_store_recovery_test
+  SOURCES store_recovery_test.cc child_process.cc
+  LIBS locus_storage absl::time absl::strings)
+target_compile_definitions(integration_store_recovery_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_STORE_PATH="$<TARGET_FILE:locus-store>")
+add_dependencies(integration_store_recovery_test locus-server locus-store)

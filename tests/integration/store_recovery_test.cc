@@ -1,0 +1,102 @@
+// The real locus-server and locus-store over a store whose write-ahead log
+// lost acknowledged frames: the server refuses to start (exit 1, DATA_LOSS
+// naming the store and the repair), verify reports it, repair rebuilds it,
+// and the server then serves every readable frame.
+
+#include <signal.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "storage/rocksdb_frame_store.h"
+#include "tests/integration/child_process.h"
+#include "tests/storage/store_files.h"
+#include "tests/storage/stored_frames.h"
+#include "tests/support/status_matchers.h"
+
+namespace locus {
+namespace {
+
+using ::locus::testing::IsOk;
+using ::testing::HasSubstr;
+
+constexpr uint64_t kAckedFrames = 12;
+
+class StoreRecovery : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir();
+    store_ = dir_ + "/store";
+    log_ = dir_ + "/programs.log";
+  }
+  void TearDown() override {
+    if (HasFailure()) {
+      std::printf("program output (kept in %s):\n%s\n", dir_.c_str(),
+                  testing::ReadFile(log_).c_str());
+    } else {
+      std::filesystem::remove_all(dir_);
+    }
+  }
+
+  int Run(const std::string& program, const std::vector<std::string>& args) {
+    const absl::StatusOr<int> code = testing::RunProgram(program, args, log_, absl::Seconds(60));
+    EXPECT_THAT(code, IsOk());
+    return code.ok() ? *code : -1;
+  }
+
+  std::vector<std::string> ServerArgs(const std::string& port_file) const {
+    return {"--listen", "127.0.0.1:0", "--store", "rocksdb:" + store_, "--port_file", port_file};
+  }
+
+  std::string dir_;
+  std::string store_;
+  std::string log_;
+};
+
+TEST_F(StoreRecovery, ServerRefusesAWriteAheadLogThatLostAckedFramesUntilRepaired) {
+  {
+    absl::StatusOr<std::unique_ptr<storage::FrameStore>> store =
+        storage::OpenRocksDbFrameStore(store_);
+    ASSERT_THAT(store, IsOk());
+    for (uint64_t id = 0; id < kAckedFrames; ++id) {
+      ASSERT_THAT((*store)->Put(testing::MakeStoredFrame("s", id, 1000 * (id + 1))), IsOk());
+    }
+  }
+  const std::string wal = testing::NewestWal(store_);
+  testing::FlipByte(wal, testing::FileBytes(wal) / 20);
+
+  const std::string refused_port = dir_ + "/port-refused";
+  EXPECT_EQ(Run(LOCUS_SERVER_PATH, ServerArgs(refused_port)), 1);
+  EXPECT_FALSE(std::filesystem::exists(refused_port)) << "the server listened";
+  const std::string refusal = testing::ReadFile(log_);
+  EXPECT_THAT(refusal, HasSubstr("DATA_LOSS"));
+  EXPECT_THAT(refusal, HasSubstr("rocksdb:" + store_));
+  EXPECT_THAT(refusal, HasSubstr("write-ahead log"));
+  EXPECT_THAT(refusal, HasSubstr("locus-store repair " + store_));
+
+  EXPECT_EQ(Run(LOCUS_STORE_PATH, {"verify", store_}), 1);
+  EXPECT_THAT(testing::ReadFile(log_), HasSubstr("11 ok, 0 corrupt, 1 unreadable"));
+  EXPECT_EQ(Run(LOCUS_STORE_PATH, {"repair", store_}), 0);
+  EXPECT_THAT(testing::ReadFile(log_), HasSubstr("11 frames kept"));
+  EXPECT_EQ(Run(LOCUS_STORE_PATH, {"verify", store_}), 0);
+
+  const std::string port_file = dir_ + "/port";
+  absl::StatusOr<testing::ChildProcess> server =
+      testing::ChildProcess::Start(LOCUS_SERVER_PATH, ServerArgs(port_file), log_);
+  ASSERT_THAT(server, IsOk());
+  ASSERT_THAT(testing::WaitForPortFile(port_file, absl::Seconds(30)), IsOk());
+  EXPECT_THAT(testing::ReadFile(log_), HasSubstr("11 stored frames listed"));
+  server->Signal(SIGTERM);
+  const absl::StatusOr<int> code = server->Wait(absl::Seconds(20));
+  ASSERT_THAT(code, IsOk());
+  EXPECT_EQ(*code, 0);
+}
+
+}  // namespace
+}  // namespace locus
