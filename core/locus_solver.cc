@@ -852,6 +852,9 @@ absl::StatusOr<ElevationMap> LocusSolver::Solve(
   LOCUS_ASSIGN_OR_RETURN(const GridGeometry grid,
                          GridCoveringPolygon(spec.polygon, spec.resolution_m, options_.max_cells));
   ElevationMap map = ElevationMap::AllUnknown(grid, spec.map_in_world);
+  // Laying out a large grid takes a while: ask once before the rest of the
+  // set-up too.
+  if (options_.cancellation) LOCUS_RETURN_IF_ERROR(options_.cancellation());
   absl::Span<const PreprocessedFrame* const> frames = frames_newest_first;
   if (spec.max_images > 0 && frames.size() > static_cast<std::size_t>(spec.max_images)) {
     frames = frames.subspan(0, spec.max_images);
@@ -873,9 +876,19 @@ absl::StatusOr<ElevationMap> LocusSolver::Solve(
     // Workers take the next tile as they finish one: tiles differ in cost
     // and the machine's cores in what else they run.
     std::atomic<int> next_tile{0};
+    std::vector<absl::Status> stopped(threads);
+    std::atomic<bool> any_stopped{false};
     const auto solve_tiles = [&](int worker) {
       std::vector<CellFusion> fusions;
       for (int tile = next_tile++; tile < tile_rows * tile_cols; tile = next_tile++) {
+        if (any_stopped.load(std::memory_order_relaxed)) return;
+        if (options_.cancellation) {
+          stopped[worker] = options_.cancellation();
+          if (!stopped[worker].ok()) {
+            any_stopped = true;
+            return;
+          }
+        }
         cell_solver.SolveTile(tile / tile_cols, tile % tile_cols, candidates, inside, &map,
                               &frame_used[worker], &fusions);
       }
@@ -884,6 +897,9 @@ absl::StatusOr<ElevationMap> LocusSolver::Solve(
     for (int worker = 1; worker < threads; ++worker) workers.emplace_back(solve_tiles, worker);
     solve_tiles(0);
     for (std::thread& worker : workers) worker.join();
+    for (const absl::Status& status : stopped) {
+      if (!status.ok()) return status;
+    }
     for (std::size_t k = 0; k < views.size(); ++k) {
       map.stats.subimages_used += std::any_of(frame_used.begin(), frame_used.end(),
                                               [k](const std::vector<uint8_t>& used) { return used[k] != 0; });

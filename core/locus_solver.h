@@ -2,8 +2,10 @@
 #define LOCUS_CORE_LOCUS_SOLVER_H_
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/types/span.h"
 #include "core/elevation_map.h"
@@ -58,6 +60,11 @@ struct LocusSolverOptions {
   // Threads for one map; 0: the machine's hardware threads. Small maps use
   // one whatever this says.
   int threads = 0;
+  // Asked once the grid is laid out and before each tile of 16 x 16 cells,
+  // from the solving threads at once (so it must be thread-safe and cheap): OK while the map is still
+  // wanted; any other status (CANCELLED, DEADLINE_EXCEEDED) stops the solve
+  // within a tile per thread, and Solve returns it. Unset: runs to the end.
+  std::function<absl::Status()> cancellation;
 };
 
 // OK for a valid polygon, a finite resolution in [1 mm, 100 m], a finite,
@@ -83,7 +90,9 @@ class LocusSolver {
   // free-space height as its upper bound, and so does, in a noisy image, a
   // fitted surface too close below such a gap to tell from its edge; the
   // tightest bound over the images is kept, and any KNOWN estimate
-  // overrides it. Otherwise UNKNOWN.
+  // overrides it. Otherwise UNKNOWN. INVALID_ARGUMENT naming the field for
+  // a bad spec, RESOURCE_EXHAUSTED above max_cells, the status of
+  // options.cancellation when it stops the solve.
   absl::StatusOr<ElevationMap> Solve(
       const MapSpec& spec, absl::Span<const PreprocessedFrame* const> frames_newest_first) const;
 

@@ -11,6 +11,8 @@ locus_add_test(core_locus_solver_image_border_test
   SOURCES locus_solver_image_border_test.cc LIBS locus_core)
 locus_add_test(core_locus_solver_threads_test
   SOURCES locus_solver_threads_test.cc LIBS locus_core locus_sim)
+locus_add_test(core_locus_solver_cancellation_test
+  SOURCES locus_solver_cancellation_test.cc LIBS locus_core locus_sim)
 locus_add_test(core_range_pyramid_test SOURCES range_pyramid_test.cc LIBS locus_core)
 locus_add_test(core_subimage_rect_test
   SOURCES subimage_rect_test.cc LIBS locus_core locus_sim)
