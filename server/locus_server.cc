@@ -109,6 +109,9 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
   builder.SetMaxReceiveMessageSize(options.max_message_bytes);
   builder.SetMaxSendMessageSize(options.max_message_bytes);
   builder.RegisterService(server->service_.get());
+  // gRPC sets SO_REUSEPORT by default: a second server on a port in use
+  // would start and take part of its connections instead of failing.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   int selected_port = 0;
   if (!options.listen_address.empty()) {
     builder.AddListeningPort(options.listen_address, grpc::InsecureServerCredentials(),

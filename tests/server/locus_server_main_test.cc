@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -74,6 +75,21 @@ class ServerProcess {
     waitpid(pid_, &status, 0);
     exited_ = true;
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+
+  // The exit code (or 128 + signal) once the child exits within `timeout`;
+  // nullopt while it still runs.
+  std::optional<int> WaitFor(std::chrono::milliseconds timeout) {
+    const auto give_up = std::chrono::steady_clock::now() + timeout;
+    do {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        exited_ = true;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    } while (std::chrono::steady_clock::now() < give_up);
+    return std::nullopt;
   }
 
   void Signal(int signal_number) { kill(pid_, signal_number); }
@@ -168,6 +184,38 @@ TEST(LocusServerMainTest, StopsPromptlyWhileAnIdleClientStaysConnected) {
   server.Signal(SIGTERM);
   EXPECT_EQ(server.Wait(), 0) << server.Stderr();
   EXPECT_LT(std::chrono::steady_clock::now() - signalled, std::chrono::seconds(3));
+  fs::remove(port_file);
+}
+
+TEST(LocusServerMainTest, ASecondServerOnAPortInUseExits1NamingTheAddress) {
+  const fs::path port_file =
+      fs::path(::testing::TempDir()) / ("port_in_use_" + std::to_string(getpid()));
+  fs::remove(port_file);
+  ServerProcess first(
+      {"--listen=127.0.0.1:0", "--store=memory", "--port_file=" + port_file.string()});
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!fs::exists(port_file) && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(fs::exists(port_file)) << first.Stderr();
+  const std::string address = "127.0.0.1:" + std::to_string(std::stoi(ReadFile(port_file)));
+
+  ServerProcess second({"--listen=" + address, "--store=memory"});
+  const std::optional<int> second_exit = second.WaitFor(std::chrono::seconds(10));
+  ASSERT_TRUE(second_exit.has_value()) << "a second server started on " << address;
+  EXPECT_EQ(*second_exit, 1) << second.Stderr();
+  EXPECT_THAT(second.Stderr(), HasSubstr(address));
+
+  // Every new connection reaches the first server, which still serves.
+  for (int i = 0; i < 8; ++i) {
+    grpc::ChannelArguments args;
+    args.SetInt("locus_test_channel", i);  // a connection of its own
+    auto channel =
+        grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+    EXPECT_EQ(testing::HealthCheck(channel), "SERVING") << "call " << i;
+  }
+  first.Signal(SIGTERM);
+  EXPECT_EQ(first.Wait(), 0) << first.Stderr();
   fs::remove(port_file);
 }
 
