@@ -5,8 +5,10 @@ add_library(locus_server_lib STATIC
   frame_cache.cc
   frame_listeners.cc
   image_queue.cc
+  internal/call_cancellation.cc
   internal/frame_stream_reactor.cc
   internal/map_job.cc
+  internal/map_reply_limit.cc
   internal/map_watch_reactor.cc
   internal/task_timer.cc
   internal/subimage_stream_reactor.cc

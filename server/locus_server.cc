@@ -99,6 +99,7 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
           .solver = options.solver,
           .watch_min_interval = absl::Milliseconds(options.watch_min_interval_ms),
           .max_watches = options.max_watches,
+          .max_reply_bytes = options.max_message_bytes,
       });
 
   // Both are process-wide switches read when a builder is created.

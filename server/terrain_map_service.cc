@@ -10,8 +10,10 @@
 #include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
 #include "proto/conversions.h"
+#include "server/internal/call_cancellation.h"
 #include "server/internal/frame_stream_reactor.h"
 #include "server/internal/map_job.h"
+#include "server/internal/map_reply_limit.h"
 #include "server/internal/subimage_stream_reactor.h"
 #include "server/status_conversion.h"
 
@@ -72,6 +74,11 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
                                                              v1::ElevationMap* response) {
   absl::StatusOr<proto::ParsedMapRequest> parsed = proto::MapRequestFromProto(*request);
   if (!parsed.ok()) return FinishUnary(context, parsed.status());
+  if (absl::Status fits = internal::CheckMapFitsReply(parsed->spec, options_.solver.max_cells,
+                                                      options_.max_reply_bytes);
+      !fits.ok()) {
+    return FinishUnary(context, fits);
+  }
   absl::StatusOr<internal::MapJob> job =
       internal::SelectMapJob(*parsed, *image_queue_, options_.solver.band_margin_m);
   if (!job.ok()) return FinishUnary(context, job.status());
@@ -91,7 +98,9 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
         }
         // Pixels are read here, on the worker: a cache miss reads the store.
         internal::LoadMapJobFrames(*image_queue_, &job);
-        absl::StatusOr<core::ElevationMap> map = internal::SolveMapJob(job, options_.solver);
+        core::LocusSolverOptions solver = options_.solver;
+        solver.cancellation = internal::CallCancellation(context, "GetElevationMap");
+        absl::StatusOr<core::ElevationMap> map = internal::SolveMapJob(job, solver);
         if (!map.ok()) {
           reactor->Finish(ToGrpcStatus(map.status()));
           return;
@@ -172,6 +181,11 @@ grpc::ServerWriteReactor<v1::ElevationMap>* TerrainMapService::WatchElevationMap
   absl::StatusOr<proto::ParsedMapRequest> parsed = proto::MapRequestFromProto(*request);
   if (!parsed.ok())
     return new StatusOnlyWriteReactor<v1::ElevationMap>(ToGrpcStatus(parsed.status()));
+  if (absl::Status fits = internal::CheckMapFitsReply(parsed->spec, options_.solver.max_cells,
+                                                      options_.max_reply_bytes);
+      !fits.ok()) {
+    return new StatusOnlyWriteReactor<v1::ElevationMap>(ToGrpcStatus(fits));
+  }
   if (!work_.TryBegin()) {
     return new StatusOnlyWriteReactor<v1::ElevationMap>(ToGrpcStatus(absl::UnavailableError(
         "WatchElevationMap: locus-server is shutting down; watch again when it is back")));

@@ -1,6 +1,8 @@
 #ifndef LOCUS_SERVER_TERRAIN_MAP_SERVICE_H_
 #define LOCUS_SERVER_TERRAIN_MAP_SERVICE_H_
 
+#include <cstdint>
+
 #include "absl/time/time.h"
 #include "core/locus_solver.h"
 #include "grpcpp/grpcpp.h"
@@ -9,6 +11,7 @@
 #include "server/internal/map_watch_reactor.h"
 #include "server/internal/task_timer.h"
 #include "server/internal/work_tracker.h"
+#include "server/server_options.h"
 #include "server/worker_pool.h"
 
 namespace locus::server {
@@ -22,6 +25,9 @@ struct TerrainMapServiceOptions {
   // watch, and the most watches open at once (beyond: RESOURCE_EXHAUSTED).
   absl::Duration watch_min_interval = absl::Milliseconds(200);
   int max_watches = 64;
+  // Largest reply the server sends (its gRPC send limit): a map whose reply
+  // would be larger is refused before any work.
+  int64_t max_reply_bytes = ServerOptions{}.max_message_bytes;
 };
 
 // locus.v1.TerrainMapService over the callback API (gRFC L67). Handlers are
@@ -61,10 +67,13 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   // The map looks only at the frames that see its prism (polygon x band in
   // the map frame; the band derived from the frames over the polygon when
   // the request has none), newest first, max_images of them at most.
-  // INVALID_ARGUMENT naming the field for a bad request;
-  // FAILED_PRECONDITION for BODY_CURRENT with no stored frame of the
-  // source; RESOURCE_EXHAUSTED when the map queue is full; UNAVAILABLE
-  // while shutting down.
+  // INVALID_ARGUMENT naming the field for a bad request, and naming the
+  // limit for a grid beyond the solver's max_cells or a reply beyond
+  // max_reply_bytes (checked before any work); FAILED_PRECONDITION for
+  // BODY_CURRENT with no stored frame of the source; RESOURCE_EXHAUSTED
+  // when the map queue is full; UNAVAILABLE while shutting down;
+  // DEADLINE_EXCEEDED or CANCELLED when the client stops waiting (the map
+  // stops within a tile and frees its worker).
   grpc::ServerUnaryReactor* GetElevationMap(grpc::CallbackServerContext* context,
                                             const v1::MapRequest* request,
                                             v1::ElevationMap* response) override;
@@ -76,7 +85,7 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   // stored while a map is built or written coalesce into the next map
   // (latest wins). BODY_CURRENT is resolved per map. Initial metadata is
   // sent at once. Ends with INVALID_ARGUMENT naming the field for a bad
-  // request (as GetElevationMap); RESOURCE_EXHAUSTED beyond max_watches;
+  // request or the limit for a map too large (as GetElevationMap, at once); RESOURCE_EXHAUSTED beyond max_watches;
   // UNAVAILABLE while shutting down; CANCELLED when the client cancels.
   // A full map queue delays a map, it does not end the watch.
   grpc::ServerWriteReactor<v1::ElevationMap>* WatchElevationMap(

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "proto/watch_metadata.h"
+#include "server/internal/call_cancellation.h"
 #include "server/internal/map_job.h"
 #include "server/status_conversion.h"
 
@@ -75,7 +76,8 @@ MapWatchReactor::MapWatchReactor(grpc::CallbackServerContext* context,
                                  proto::ParsedMapRequest request, ImageQueue* image_queue,
                                  WorkerPool* map_pool, TaskTimer* timer, MapWatchRegistry* registry,
                                  WorkTracker* work, MapWatchOptions options)
-    : request_(std::move(request)),
+    : context_(context),
+      request_(std::move(request)),
       image_queue_(image_queue),
       map_pool_(map_pool),
       timer_(timer),
@@ -138,8 +140,9 @@ void MapWatchReactor::Build() {
   }
   absl::StatusOr<MapJob> job =
       PrepareMapJob(request_, *image_queue_, options_.solver.band_margin_m);
-  absl::StatusOr<core::ElevationMap> map =
-      job.ok() ? SolveMapJob(*job, options_.solver) : job.status();
+  core::LocusSolverOptions solver = options_.solver;
+  solver.cancellation = CallCancellation(context_, "WatchElevationMap");
+  absl::StatusOr<core::ElevationMap> map = job.ok() ? SolveMapJob(*job, solver) : job.status();
   if (map.ok()) proto::ElevationMapToProto(*map, request_.reference_frame, &writing_);
 
   bool sent = false;

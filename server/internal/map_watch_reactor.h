@@ -137,6 +137,8 @@ class MapWatchReactor final : public grpc::ServerWriteReactor<v1::ElevationMap> 
     return cancelled_ || draining_ || !failure_.ok();
   }
 
+  // The call's, valid until OnDone; its cancellation stops a build.
+  const grpc::CallbackServerContext* const context_;
   const proto::ParsedMapRequest request_;
   ImageQueue* const image_queue_;
   WorkerPool* const map_pool_;
