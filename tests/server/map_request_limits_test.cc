@@ -49,6 +49,16 @@ v1::MapRequest SquareMapRequest(double side_m, double resolution_m) {
   return request;
 }
 
+// The ground the plane frames see, 8 m x 8 m at 8 mm, fused: 1,000 x 1,000
+// cells of real work, seconds of it (tens on a loaded machine), after a
+// set-up short beside it.
+v1::MapRequest ExpensiveMapRequest() {
+  v1::MapRequest request = SquareMapRequest(8.0, 0.008);
+  for (v1::Point2& vertex : *request.mutable_polygon()) vertex.set_y_m(vertex.y_m() - 4.0);
+  request.set_policy(v1::MAP_POLICY_FUSED);
+  return request;
+}
+
 class MapRequestLimitsTest : public ::testing::Test {
  protected:
   void StartServer(int map_workers) {
@@ -145,10 +155,7 @@ TEST_F(MapRequestLimitsTest, AWatchOfAMapTooLargeToSendEndsAtOnceWithInvalidArgu
 TEST_F(MapRequestLimitsTest, AMapPastItsDeadlineStopsAndFreesTheWorkerForTheNextRequest) {
   StartServer(1);
   StreamPlaneFrames(10);
-  // The ground the frames see, at 4 mm: 2,000 x 2,000 cells of real work,
-  // seconds of it.
-  v1::MapRequest big = SquareMapRequest(8.0, 0.004);
-  for (v1::Point2& vertex : *big.mutable_polygon()) vertex.set_y_m(vertex.y_m() - 4.0);
+  const v1::MapRequest big = ExpensiveMapRequest();
 
   v1::ElevationMap map;
   const grpc::Status status = GetMap(big, std::chrono::milliseconds(300), &map);
@@ -170,13 +177,12 @@ TEST_F(MapRequestLimitsTest, AMapPastItsDeadlineStopsAndFreesTheWorkerForTheNext
 TEST_F(MapRequestLimitsTest, AMapTheClientCancelsStopsAndFreesTheWorker) {
   StartServer(1);
   StreamPlaneFrames(10);
-  v1::MapRequest big = SquareMapRequest(8.0, 0.004);
-  for (v1::Point2& vertex : *big.mutable_polygon()) vertex.set_y_m(vertex.y_m() - 4.0);
+  const v1::MapRequest big = ExpensiveMapRequest();
 
   grpc::ClientContext context;
   v1::ElevationMap map;
   std::thread canceller([&context] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
     context.TryCancel();
   });
   const grpc::Status status = stub_->GetElevationMap(&context, big, &map);
