@@ -10,6 +10,7 @@ add_library(locus_server_lib STATIC
   internal/map_job.cc
   internal/map_reply_limit.cc
   internal/map_watch_reactor.cc
+  internal/raw_messages.cc
   internal/task_timer.cc
   internal/subimage_stream_reactor.cc
   internal/work_tracker.cc

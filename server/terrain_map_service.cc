@@ -14,6 +14,7 @@
 #include "server/internal/frame_stream_reactor.h"
 #include "server/internal/map_job.h"
 #include "server/internal/map_reply_limit.h"
+#include "server/internal/raw_messages.h"
 #include "server/internal/subimage_stream_reactor.h"
 #include "server/status_conversion.h"
 
@@ -28,26 +29,21 @@ class StatusOnlyWriteReactor final : public grpc::ServerWriteReactor<Response> {
   void OnDone() override { delete this; }
 };
 
-grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* context,
-                                      const absl::Status& status) {
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  reactor->Finish(ToGrpcStatus(status));
-  return reactor;
+// Answers `call` with `status` (its response when OK) and hands it back to
+// gRPC, which owns it until OnDone.
+template <typename Call>
+grpc::ServerUnaryReactor* Reply(Call* call, const absl::Status& status) {
+  call->Reply(status);
+  return call;
 }
 
-// A GetElevationMap call: holds one unit of the service's work from
-// acceptance until gRPC is done with the call.
-class MapReactor final : public grpc::ServerUnaryReactor {
- public:
-  explicit MapReactor(internal::WorkTracker* work) : work_(work) {}
-  void OnDone() override {
-    work_->End();
-    delete this;
-  }
-
- private:
-  internal::WorkTracker* const work_;
-};
+// The request of a server-streaming call, parsed from its bytes.
+template <typename Request>
+absl::Status ParseStreamRequest(absl::string_view method, const grpc::ByteBuffer& bytes,
+                                Request* request) {
+  if (internal::ParseRawMessage(bytes, request)) return absl::OkStatus();
+  return internal::UnparsableRequest(method, request->GetTypeName(), bytes.Length());
+}
 
 absl::Status NotYet(absl::string_view method, absl::string_view issue) {
   return absl::UnimplementedError(absl::StrCat(method, " arrives with the ", issue, " issue"));
@@ -63,37 +59,40 @@ TerrainMapService::TerrainMapService(ImageQueue* image_queue, WorkerPool* ingest
       options_(options),
       watches_(options.max_watches) {}
 
-grpc::ServerBidiReactor<v1::Frame, v1::FrameAck>* TerrainMapService::StreamFrames(
+grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* TerrainMapService::StreamFrames(
     grpc::CallbackServerContext* /*context*/) {
   return new internal::FrameStreamReactor(image_queue_, ingest_pool_, &work_,
                                           options_.max_frames_in_flight_per_stream);
 }
 
 grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServerContext* context,
-                                                             const v1::MapRequest* request,
-                                                             v1::ElevationMap* response) {
-  absl::StatusOr<proto::ParsedMapRequest> parsed = proto::MapRequestFromProto(*request);
-  if (!parsed.ok()) return FinishUnary(context, parsed.status());
+                                                             const grpc::ByteBuffer* request_bytes,
+                                                             grpc::ByteBuffer* response_bytes) {
+  auto* call = new internal::ParsedUnaryCall<v1::MapRequest, v1::ElevationMap>(
+      "GetElevationMap", *request_bytes, response_bytes);
+  if (!call->parsed()) return call;
+  absl::StatusOr<proto::ParsedMapRequest> parsed = proto::MapRequestFromProto(call->request());
+  if (!parsed.ok()) return Reply(call, parsed.status());
   if (absl::Status fits = internal::CheckMapFitsReply(parsed->spec, options_.solver.max_cells,
                                                       options_.max_reply_bytes);
       !fits.ok()) {
-    return FinishUnary(context, fits);
+    return Reply(call, fits);
   }
   absl::StatusOr<internal::MapJob> job =
       internal::SelectMapJob(*parsed, *image_queue_, options_.solver.band_margin_m);
-  if (!job.ok()) return FinishUnary(context, job.status());
+  if (!job.ok()) return Reply(call, job.status());
   if (!work_.TryBegin()) {
-    return FinishUnary(context, absl::UnavailableError(
-                                    "GetElevationMap: locus-server is shutting down; retry when "
-                                    "it is back"));
+    return Reply(call,
+                 absl::UnavailableError(
+                     "GetElevationMap: locus-server is shutting down; retry when it is back"));
   }
+  // The call holds one unit of the service's work until gRPC is done with it.
+  call->RunOnDone([this] { work_.End(); });
 
-  auto* reactor = new MapReactor(&work_);
   const bool submitted =
-      map_pool_->TrySubmit([this, context, reactor, response, job = *std::move(job)]() mutable {
+      map_pool_->TrySubmit([this, context, call, job = *std::move(job)]() mutable {
         if (context->IsCancelled()) {
-          reactor->Finish(grpc::Status(grpc::StatusCode::CANCELLED,
-                                       "GetElevationMap cancelled before it started"));
+          call->Reply(absl::CancelledError("GetElevationMap cancelled before it started"));
           return;
         }
         // Pixels are read here, on the worker: a cache miss reads the store.
@@ -102,21 +101,22 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
         solver.cancellation = internal::CallCancellation(context, "GetElevationMap");
         absl::StatusOr<core::ElevationMap> map = internal::SolveMapJob(job, solver);
         if (!map.ok()) {
-          reactor->Finish(ToGrpcStatus(map.status()));
+          call->Reply(map.status());
           return;
         }
-        proto::ElevationMapToProto(*map, job.reference_frame, response);
+        proto::ElevationMapToProto(*map, job.reference_frame, call->response());
         image_queue_->CountMapServed(*map);
         image_queue_->CountSubimages(job.frames_newest_first.size(),
                                      internal::BytesSavedBySubimaging(job));
-        reactor->Finish(grpc::Status::OK);
+        // Serialized here, on the worker, not on a gRPC thread.
+        call->Reply(absl::OkStatus());
       });
   if (!submitted) {
-    reactor->Finish(ToGrpcStatus(absl::ResourceExhaustedError(
+    call->Reply(absl::ResourceExhaustedError(
         absl::StrCat("GetElevationMap: the server's map queue is full (",
-                     map_pool_->queue_capacity(), " requests waiting); retry later"))));
+                     map_pool_->queue_capacity(), " requests waiting); retry later")));
   }
-  return reactor;
+  return call;
 }
 
 void TerrainMapService::StartDraining() {
@@ -128,9 +128,13 @@ void TerrainMapService::StartDraining() {
 
 bool TerrainMapService::AwaitIdle(absl::Duration timeout) { return work_.AwaitIdle(timeout); }
 
-grpc::ServerUnaryReactor* TerrainMapService::GetStats(grpc::CallbackServerContext* context,
-                                                      const v1::StatsRequest* /*request*/,
-                                                      v1::Stats* response) {
+grpc::ServerUnaryReactor* TerrainMapService::GetStats(grpc::CallbackServerContext* /*context*/,
+                                                      const grpc::ByteBuffer* request_bytes,
+                                                      grpc::ByteBuffer* response_bytes) {
+  auto* call = new internal::ParsedUnaryCall<v1::StatsRequest, v1::Stats>(
+      "GetStats", *request_bytes, response_bytes);
+  if (!call->parsed()) return call;
+  v1::Stats* response = call->response();
   const ImageQueueCounters counters = image_queue_->counters();
   response->set_images_acquired(counters.images_acquired);
   response->set_frames_stored(counters.frames_stored);
@@ -139,15 +143,21 @@ grpc::ServerUnaryReactor* TerrainMapService::GetStats(grpc::CallbackServerContex
   response->set_points_computed(counters.points_computed);
   response->set_subimages_transferred(counters.subimages_transferred);
   response->set_bytes_saved_by_subimaging(counters.bytes_saved_by_subimaging);
-  return FinishUnary(context, absl::OkStatus());
+  return Reply(call, absl::OkStatus());
 }
 
-grpc::ServerWriteReactor<v1::Subimage>* TerrainMapService::GetSubimages(
-    grpc::CallbackServerContext* context, const v1::SubimageRequest* request) {
-  absl::StatusOr<proto::ParsedSubimageRequest> parsed = proto::SubimageRequestFromProto(*request);
-  if (!parsed.ok()) return new StatusOnlyWriteReactor<v1::Subimage>(ToGrpcStatus(parsed.status()));
+grpc::ServerWriteReactor<grpc::ByteBuffer>* TerrainMapService::GetSubimages(
+    grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes) {
+  using StatusOnly = StatusOnlyWriteReactor<grpc::ByteBuffer>;
+  v1::SubimageRequest request;
+  if (absl::Status read = ParseStreamRequest("GetSubimages", *request_bytes, &request);
+      !read.ok()) {
+    return new StatusOnly(ToGrpcStatus(read));
+  }
+  absl::StatusOr<proto::ParsedSubimageRequest> parsed = proto::SubimageRequestFromProto(request);
+  if (!parsed.ok()) return new StatusOnly(ToGrpcStatus(parsed.status()));
   if (!work_.TryBegin()) {
-    return new StatusOnlyWriteReactor<v1::Subimage>(ToGrpcStatus(absl::UnavailableError(
+    return new StatusOnly(ToGrpcStatus(absl::UnavailableError(
         "GetSubimages: locus-server is shutting down; retry when it is back")));
   }
   SubimageQuery query;
@@ -162,8 +172,8 @@ grpc::ServerWriteReactor<v1::Subimage>* TerrainMapService::GetSubimages(
   const bool submitted =
       map_pool_->TrySubmit([this, context, reactor, selected = std::move(selected)]() mutable {
         if (context->IsCancelled()) {
-          reactor->Fail(
-              grpc::Status(grpc::StatusCode::CANCELLED, "GetSubimages cancelled before it started"));
+          reactor->Fail(grpc::Status(grpc::StatusCode::CANCELLED,
+                                     "GetSubimages cancelled before it started"));
           return;
         }
         reactor->Start(image_queue_->LoadSubimages(std::move(selected)));
@@ -176,18 +186,23 @@ grpc::ServerWriteReactor<v1::Subimage>* TerrainMapService::GetSubimages(
   return reactor;
 }
 
-grpc::ServerWriteReactor<v1::ElevationMap>* TerrainMapService::WatchElevationMap(
-    grpc::CallbackServerContext* context, const v1::MapRequest* request) {
-  absl::StatusOr<proto::ParsedMapRequest> parsed = proto::MapRequestFromProto(*request);
-  if (!parsed.ok())
-    return new StatusOnlyWriteReactor<v1::ElevationMap>(ToGrpcStatus(parsed.status()));
+grpc::ServerWriteReactor<grpc::ByteBuffer>* TerrainMapService::WatchElevationMap(
+    grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes) {
+  using StatusOnly = StatusOnlyWriteReactor<grpc::ByteBuffer>;
+  v1::MapRequest request;
+  if (absl::Status read = ParseStreamRequest("WatchElevationMap", *request_bytes, &request);
+      !read.ok()) {
+    return new StatusOnly(ToGrpcStatus(read));
+  }
+  absl::StatusOr<proto::ParsedMapRequest> parsed = proto::MapRequestFromProto(request);
+  if (!parsed.ok()) return new StatusOnly(ToGrpcStatus(parsed.status()));
   if (absl::Status fits = internal::CheckMapFitsReply(parsed->spec, options_.solver.max_cells,
                                                       options_.max_reply_bytes);
       !fits.ok()) {
-    return new StatusOnlyWriteReactor<v1::ElevationMap>(ToGrpcStatus(fits));
+    return new StatusOnly(ToGrpcStatus(fits));
   }
   if (!work_.TryBegin()) {
-    return new StatusOnlyWriteReactor<v1::ElevationMap>(ToGrpcStatus(absl::UnavailableError(
+    return new StatusOnly(ToGrpcStatus(absl::UnavailableError(
         "WatchElevationMap: locus-server is shutting down; watch again when it is back")));
   }
   return new internal::MapWatchReactor(
@@ -197,33 +212,49 @@ grpc::ServerWriteReactor<v1::ElevationMap>* TerrainMapService::WatchElevationMap
 }
 
 grpc::ServerUnaryReactor* TerrainMapService::ReportFootContacts(
-    grpc::CallbackServerContext* context, const v1::ReportFootContactsRequest* /*request*/,
-    v1::ReportFootContactsResponse* /*response*/) {
-  return FinishUnary(context, NotYet("ReportFootContacts", "elevation-error controller"));
+    grpc::CallbackServerContext* /*context*/, const grpc::ByteBuffer* request_bytes,
+    grpc::ByteBuffer* response_bytes) {
+  auto* call =
+      new internal::ParsedUnaryCall<v1::ReportFootContactsRequest, v1::ReportFootContactsResponse>(
+          "ReportFootContacts", *request_bytes, response_bytes);
+  if (!call->parsed()) return call;
+  return Reply(call, NotYet("ReportFootContacts", "elevation-error controller"));
 }
 
 grpc::ServerUnaryReactor* TerrainMapService::GetCompensation(
-    grpc::CallbackServerContext* context, const v1::CompensationRequest* /*request*/,
-    v1::Compensation* /*response*/) {
-  return FinishUnary(context, NotYet("GetCompensation", "elevation-error controller"));
+    grpc::CallbackServerContext* /*context*/, const grpc::ByteBuffer* request_bytes,
+    grpc::ByteBuffer* response_bytes) {
+  auto* call = new internal::ParsedUnaryCall<v1::CompensationRequest, v1::Compensation>(
+      "GetCompensation", *request_bytes, response_bytes);
+  if (!call->parsed()) return call;
+  return Reply(call, NotYet("GetCompensation", "elevation-error controller"));
 }
 
 grpc::ServerUnaryReactor* TerrainMapService::ConfigureCompensation(
-    grpc::CallbackServerContext* context, const v1::ConfigureCompensationRequest* /*request*/,
-    v1::Compensation* /*response*/) {
-  return FinishUnary(context, NotYet("ConfigureCompensation", "elevation-error controller"));
+    grpc::CallbackServerContext* /*context*/, const grpc::ByteBuffer* request_bytes,
+    grpc::ByteBuffer* response_bytes) {
+  auto* call = new internal::ParsedUnaryCall<v1::ConfigureCompensationRequest, v1::Compensation>(
+      "ConfigureCompensation", *request_bytes, response_bytes);
+  if (!call->parsed()) return call;
+  return Reply(call, NotYet("ConfigureCompensation", "elevation-error controller"));
 }
 
 grpc::ServerUnaryReactor* TerrainMapService::GetCalibration(
-    grpc::CallbackServerContext* context, const v1::CalibrationRequest* /*request*/,
-    v1::Calibration* /*response*/) {
-  return FinishUnary(context, NotYet("GetCalibration", "calibration"));
+    grpc::CallbackServerContext* /*context*/, const grpc::ByteBuffer* request_bytes,
+    grpc::ByteBuffer* response_bytes) {
+  auto* call = new internal::ParsedUnaryCall<v1::CalibrationRequest, v1::Calibration>(
+      "GetCalibration", *request_bytes, response_bytes);
+  if (!call->parsed()) return call;
+  return Reply(call, NotYet("GetCalibration", "calibration"));
 }
 
 grpc::ServerUnaryReactor* TerrainMapService::SetCalibration(
-    grpc::CallbackServerContext* context, const v1::SetCalibrationRequest* /*request*/,
-    v1::Calibration* /*response*/) {
-  return FinishUnary(context, NotYet("SetCalibration", "calibration"));
+    grpc::CallbackServerContext* /*context*/, const grpc::ByteBuffer* request_bytes,
+    grpc::ByteBuffer* response_bytes) {
+  auto* call = new internal::ParsedUnaryCall<v1::SetCalibrationRequest, v1::Calibration>(
+      "SetCalibration", *request_bytes, response_bytes);
+  if (!call->parsed()) return call;
+  return Reply(call, NotYet("SetCalibration", "calibration"));
 }
 
 }  // namespace locus::server

@@ -30,15 +30,34 @@ struct TerrainMapServiceOptions {
   int64_t max_reply_bytes = ServerOptions{}.max_message_bytes;
 };
 
-// locus.v1.TerrainMapService over the callback API (gRFC L67). Handlers are
-// thin: they decode and validate on the gRPC thread, hand the work (frame
+// Every method of locus.v1.TerrainMapService over the callback API, taking
+// and sending raw bytes: the service parses each request itself, so one
+// that does not parse is INVALID_ARGUMENT naming the method and the message
+// type (gRPC's own parsing answers UNIMPLEMENTED with no message, and ends
+// a stream at such a message as if the client had half-closed it).
+using RawTerrainMapService = v1::TerrainMapService::WithRawCallbackMethod_StreamFrames<
+    v1::TerrainMapService::WithRawCallbackMethod_GetElevationMap<
+        v1::TerrainMapService::WithRawCallbackMethod_GetSubimages<
+            v1::TerrainMapService::WithRawCallbackMethod_WatchElevationMap<
+                v1::TerrainMapService::WithRawCallbackMethod_ReportFootContacts<
+                    v1::TerrainMapService::WithRawCallbackMethod_GetCompensation<
+                        v1::TerrainMapService::WithRawCallbackMethod_ConfigureCompensation<
+                            v1::TerrainMapService::WithRawCallbackMethod_GetCalibration<
+                                v1::TerrainMapService::WithRawCallbackMethod_SetCalibration<
+                                    v1::TerrainMapService::WithRawCallbackMethod_GetStats<
+                                        v1::TerrainMapService::Service>>>>>>>>>>;
+
+// locus.v1.TerrainMapService (gRFC L67 callback API). Handlers are thin:
+// they parse, decode and validate on the gRPC thread, hand the work (frame
 // storage, map computation) to worker pools, and answer from the worker.
 // A full pool answers RESOURCE_EXHAUSTED rather than queueing without bound.
+// Each method's request and response are the locus.v1 messages the proto
+// names, as bytes; a request that does not parse is INVALID_ARGUMENT.
 //
 // The pointed-to queue and pools must outlive the grpc::Server that runs
 // this service, and the pools must keep running until Server::Shutdown has
 // returned (queued work finishes the calls it belongs to).
-class TerrainMapService final : public v1::TerrainMapService::CallbackService {
+class TerrainMapService final : public RawTerrainMapService {
  public:
   TerrainMapService(ImageQueue* image_queue, WorkerPool* ingest_pool, WorkerPool* map_pool,
                     TerrainMapServiceOptions options = {});
@@ -58,10 +77,13 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   // stored; INVALID_ARGUMENT naming the field for a frame that does not
   // decode or validate; RESOURCE_EXHAUSTED when the ingest queue is full
   // (resend later); UNAVAILABLE while shutting down; the store's status when
-  // it fails. A refused frame is
-  // not stored and the stream goes on. The call finishes OK once the client
-  // has half-closed and every ack is written.
-  grpc::ServerBidiReactor<v1::Frame, v1::FrameAck>* StreamFrames(
+  // it fails. A refused frame is not stored and the stream goes on. The
+  // call finishes OK once the client has half-closed and every ack is
+  // written. A message that does not parse as a locus.v1.Frame ends the
+  // stream: the frames before it are acked, then the call finishes
+  // INVALID_ARGUMENT naming the message's place in the stream; it and any
+  // after it are neither read nor acked.
+  grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* StreamFrames(
       grpc::CallbackServerContext* context) override;
 
   // The map looks only at the frames that see its prism (polygon x band in
@@ -75,8 +97,8 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   // DEADLINE_EXCEEDED or CANCELLED when the client stops waiting (the map
   // stops within a tile and frees its worker).
   grpc::ServerUnaryReactor* GetElevationMap(grpc::CallbackServerContext* context,
-                                            const v1::MapRequest* request,
-                                            v1::ElevationMap* response) override;
+                                            const grpc::ByteBuffer* request,
+                                            grpc::ByteBuffer* response) override;
 
   // The map of GetElevationMap at once when a frame of the source is stored
   // (otherwise when the first frame that can see the region is), then a new
@@ -85,18 +107,19 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   // stored while a map is built or written coalesce into the next map
   // (latest wins). BODY_CURRENT is resolved per map. Initial metadata is
   // sent at once. Ends with INVALID_ARGUMENT naming the field for a bad
-  // request or the limit for a map too large (as GetElevationMap, at once); RESOURCE_EXHAUSTED beyond max_watches;
-  // UNAVAILABLE while shutting down; CANCELLED when the client cancels.
-  // A full map queue delays a map, it does not end the watch.
-  grpc::ServerWriteReactor<v1::ElevationMap>* WatchElevationMap(
-      grpc::CallbackServerContext* context, const v1::MapRequest* request) override;
+  // request or the limit for a map too large (as GetElevationMap, at once); RESOURCE_EXHAUSTED
+  // beyond max_watches; UNAVAILABLE while shutting down; CANCELLED when the client cancels. A full
+  // map queue delays a map, it does not end the watch.
+  grpc::ServerWriteReactor<grpc::ByteBuffer>* WatchElevationMap(
+      grpc::CallbackServerContext* context, const grpc::ByteBuffer* request) override;
 
   // Counters since start-up (the paper's Table 1): subimages_transferred
   // counts subimages streamed by GetSubimages and those handed to maps
   // in-process; bytes_saved_by_subimaging the full-image bytes minus the
   // subimage bytes of each.
   grpc::ServerUnaryReactor* GetStats(grpc::CallbackServerContext* context,
-                                     const v1::StatsRequest* request, v1::Stats* response) override;
+                                     const grpc::ByteBuffer* request,
+                                     grpc::ByteBuffer* response) override;
 
   // The Image Queue Manager's subimage query (ImageQueue::FramesSeeing):
   // for each stored frame that sees the world-frame prism polygon_world x
@@ -106,23 +129,23 @@ class TerrainMapService final : public v1::TerrainMapService::CallbackService {
   // for a bad polygon_world or band (required); RESOURCE_EXHAUSTED when the
   // map queue is full; UNAVAILABLE while shutting down. No frame sees it:
   // OK with no message.
-  grpc::ServerWriteReactor<v1::Subimage>* GetSubimages(grpc::CallbackServerContext* context,
-                                                       const v1::SubimageRequest* request) override;
+  grpc::ServerWriteReactor<grpc::ByteBuffer>* GetSubimages(
+      grpc::CallbackServerContext* context, const grpc::ByteBuffer* request) override;
   grpc::ServerUnaryReactor* ReportFootContacts(grpc::CallbackServerContext* context,
-                                               const v1::ReportFootContactsRequest* request,
-                                               v1::ReportFootContactsResponse* response) override;
+                                               const grpc::ByteBuffer* request,
+                                               grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* GetCompensation(grpc::CallbackServerContext* context,
-                                            const v1::CompensationRequest* request,
-                                            v1::Compensation* response) override;
+                                            const grpc::ByteBuffer* request,
+                                            grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* ConfigureCompensation(grpc::CallbackServerContext* context,
-                                                  const v1::ConfigureCompensationRequest* request,
-                                                  v1::Compensation* response) override;
+                                                  const grpc::ByteBuffer* request,
+                                                  grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* GetCalibration(grpc::CallbackServerContext* context,
-                                           const v1::CalibrationRequest* request,
-                                           v1::Calibration* response) override;
+                                           const grpc::ByteBuffer* request,
+                                           grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* SetCalibration(grpc::CallbackServerContext* context,
-                                           const v1::SetCalibrationRequest* request,
-                                           v1::Calibration* response) override;
+                                           const grpc::ByteBuffer* request,
+                                           grpc::ByteBuffer* response) override;
 
  private:
   ImageQueue* const image_queue_;

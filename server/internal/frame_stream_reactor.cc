@@ -5,6 +5,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "proto/conversions.h"
+#include "server/internal/raw_messages.h"
 
 namespace locus::server::internal {
 
@@ -35,12 +36,17 @@ void FrameStreamReactor::OnReadDone(bool ok) {
     return;
   }
 
+  v1::Frame message;
+  if (!ParseRawMessage(incoming_, &message)) {
+    RefuseUnparsable();
+    return;
+  }
+  incoming_.Clear();  // decoded below into a frame of its own
   image_queue_->CountAcquired();
   v1::FrameAck ack;
-  ack.set_source_id(incoming_.source_id());
-  ack.set_frame_id(incoming_.frame_id());
-  // Decoding copies the samples out of `incoming_`, which the next read reuses.
-  absl::StatusOr<core::RangeFrame> frame = proto::FrameFromProto(incoming_);
+  ack.set_source_id(message.source_id());
+  ack.set_frame_id(message.frame_id());
+  absl::StatusOr<core::RangeFrame> frame = proto::FrameFromProto(message);
 
   uint64_t sequence = 0;
   bool accepted = false;  // to be stored: valid, and the server is not draining
@@ -85,6 +91,23 @@ void FrameStreamReactor::OnReadDone(bool ok) {
     if (!accepted) CompleteLocked(sequence, std::move(ack));
     // Reads the next frame at once while fewer than max_in_flight_ are
     // unacknowledged, so storage of this one overlaps the next transfer.
+    actions = NextActionsLocked();
+  }
+  Perform(std::move(actions));
+}
+
+void FrameStreamReactor::RefuseUnparsable() {
+  Actions actions;
+  {
+    absl::MutexLock lock(&mutex_);
+    read_in_flight_ = false;
+    reads_done_ = true;  // nothing after it can be trusted to be a frame either
+    unparsable_ = grpc::Status(
+        grpc::StatusCode::INVALID_ARGUMENT,
+        absl::StrCat("StreamFrames: message ", next_sequence_ + 1, " of the stream (",
+                     incoming_.Length(),
+                     " bytes) does not parse as a locus.v1.Frame message; the frames before "
+                     "it were acknowledged, it and any after it were not read: resend from it"));
     actions = NextActionsLocked();
   }
   Perform(std::move(actions));
@@ -156,10 +179,13 @@ FrameStreamReactor::Actions FrameStreamReactor::NextActionsLocked() {
   Actions actions;
   if (finished_) return actions;
   if (!broken_ && !write_in_flight_ && !to_write_.empty()) {
-    writing_ = std::move(to_write_.front());
+    if (SerializeRawMessage(to_write_.front(), &writing_)) {
+      write_in_flight_ = true;
+      actions.start_write = true;
+    } else {
+      broken_ = true;  // cannot happen to an ack of a few bytes; ends the call, never hangs it
+    }
     to_write_.pop_front();
-    write_in_flight_ = true;
-    actions.start_write = true;
   }
   if (!broken_ && !reads_done_ && !read_in_flight_ && in_flight_ < max_in_flight_) {
     read_in_flight_ = true;
@@ -173,7 +199,7 @@ FrameStreamReactor::Actions FrameStreamReactor::NextActionsLocked() {
   } else if (idle && reads_done_ && in_flight_ == 0) {
     finished_ = true;
     actions.finish = true;
-    actions.finish_status = grpc::Status::OK;
+    actions.finish_status = unparsable_;  // OK unless a message did not parse
   }
   // Every frame delivered and the stream merely open: nothing to wait for at
   // shutdown. (A finishing call keeps its unit until OnDone.)

@@ -16,11 +16,16 @@
 
 namespace locus::server::internal {
 
-// One StreamFrames call. Frames are decoded on the gRPC thread; good ones
-// are stored by an ingest worker; acks are written one at a time in the
+// One StreamFrames call over raw messages. Frames are parsed and decoded on
+// the gRPC thread; good ones are stored by an ingest worker; acks are written one at a time in the
 // order the frames arrived. At most `max_in_flight` frames are read but not
 // yet acknowledged, so a fast sender is paced by the store instead of
 // filling memory.
+//
+// A message that does not parse as a locus.v1.Frame ends the stream: no
+// more is read, the frames before it are acked, and the call finishes
+// INVALID_ARGUMENT naming the message's place in the stream (gRPC's own
+// parsing could not tell it from the client half-closing).
 //
 // While it has frames in flight the call holds one unit of `work` (see
 // WorkTracker); once draining, new frames are refused with UNAVAILABLE.
@@ -29,7 +34,8 @@ namespace locus::server::internal {
 // deletes it. Finish is called only once no read, write or ingest task is
 // outstanding, so no worker touches the reactor after it is gone. No gRPC
 // operation is started while `mutex_` is held.
-class FrameStreamReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::FrameAck> {
+class FrameStreamReactor final
+    : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer> {
  public:
   FrameStreamReactor(ImageQueue* image_queue, WorkerPool* ingest_pool, WorkTracker* work,
                      int max_in_flight);
@@ -52,6 +58,8 @@ class FrameStreamReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::F
 
   ~FrameStreamReactor() override = default;
 
+  // Ends reading at a message that does not parse (on the gRPC thread).
+  void RefuseUnparsable();
   // Runs on an ingest worker.
   void Ingest(uint64_t sequence, v1::FrameAck ack, core::RangeFrame frame);
   // Records the ack of frame `sequence`, releasing acks in arrival order.
@@ -66,11 +74,11 @@ class FrameStreamReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::F
   const int max_in_flight_;
 
   // Written by gRPC during a read; touched only between reads.
-  v1::Frame incoming_;
+  grpc::ByteBuffer incoming_;
 
   absl::Mutex mutex_;
-  // The ack being written; changed only when no write is in flight.
-  v1::FrameAck writing_ ABSL_GUARDED_BY(mutex_);
+  // The ack being written, serialized; changed only when no write is in flight.
+  grpc::ByteBuffer writing_ ABSL_GUARDED_BY(mutex_);
   uint64_t next_sequence_ ABSL_GUARDED_BY(mutex_) = 0;    // of the next frame read
   uint64_t next_to_release_ ABSL_GUARDED_BY(mutex_) = 0;  // next ack to queue for writing
   std::map<uint64_t, v1::FrameAck> completed_ ABSL_GUARDED_BY(mutex_);  // out of order
@@ -80,7 +88,9 @@ class FrameStreamReactor final : public grpc::ServerBidiReactor<v1::Frame, v1::F
   bool read_in_flight_ ABSL_GUARDED_BY(mutex_) = false;
   bool write_in_flight_ ABSL_GUARDED_BY(mutex_) = false;
   bool reads_done_ ABSL_GUARDED_BY(mutex_) = false;  // client half-closed (or the call broke)
-  bool broken_ ABSL_GUARDED_BY(mutex_) = false;      // cancelled, or a write failed
+  // A message did not parse: the call's status once every earlier ack is written.
+  grpc::Status unparsable_ ABSL_GUARDED_BY(mutex_);
+  bool broken_ ABSL_GUARDED_BY(mutex_) = false;  // cancelled, or a write failed
   bool finished_ ABSL_GUARDED_BY(mutex_) = false;
   bool holding_work_ ABSL_GUARDED_BY(mutex_) = false;  // a unit of work_ is counted
 };

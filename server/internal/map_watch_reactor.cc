@@ -7,6 +7,7 @@
 #include "proto/watch_metadata.h"
 #include "server/internal/call_cancellation.h"
 #include "server/internal/map_job.h"
+#include "server/internal/raw_messages.h"
 #include "server/status_conversion.h"
 
 namespace locus::server::internal {
@@ -143,7 +144,13 @@ void MapWatchReactor::Build() {
   core::LocusSolverOptions solver = options_.solver;
   solver.cancellation = CallCancellation(context_, "WatchElevationMap");
   absl::StatusOr<core::ElevationMap> map = job.ok() ? SolveMapJob(*job, solver) : job.status();
-  if (map.ok()) proto::ElevationMapToProto(*map, request_.reference_frame, &writing_);
+  if (map.ok()) {
+    v1::ElevationMap message;
+    proto::ElevationMapToProto(*map, request_.reference_frame, &message);
+    if (!SerializeRawMessage(message, &writing_)) {
+      map = absl::InternalError("WatchElevationMap: the map could not be serialized");
+    }
+  }
 
   bool sent = false;
   Actions actions;

@@ -73,8 +73,8 @@ struct MapWatchOptions {
 
 // One WatchElevationMap call. It listens to the Image Queue Manager; a
 // stored frame that the map would use (MapWouldUseFrame: the same subimage
-// query that picks a map's frames) marks the watch dirty. A dirty watch builds a map on the map pool when no map is being
-// built or written and min_interval has passed since the last build
+// query that picks a map's frames) marks the watch dirty. A dirty watch builds a map on the map
+// pool when no map is being built or written and min_interval has passed since the last build
 // started (a TaskTimer wakes it otherwise), clearing dirty as the build
 // takes its snapshot: frames stored meanwhile coalesce into the next build,
 // newest frames first (latest wins), and the server never holds more than
@@ -94,7 +94,7 @@ struct MapWatchOptions {
 // Lifetime: gRPC owns the reactor until OnDone, which deletes it. Finish is
 // called only once no build, write, timer or listener call is outstanding;
 // no gRPC operation is started while `mutex_` is held.
-class MapWatchReactor final : public grpc::ServerWriteReactor<v1::ElevationMap> {
+class MapWatchReactor final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
  public:
   // gRPC operations decided under the lock and started after releasing it.
   struct Actions {
@@ -150,9 +150,10 @@ class MapWatchReactor final : public grpc::ServerWriteReactor<v1::ElevationMap> 
   bool registered_ = false;                 // with registry_; set in the constructor only
 
   absl::Mutex mutex_;
-  // The map being written; filled by Build, which runs only while no write
-  // is in flight.
-  v1::ElevationMap writing_;
+  // The map being written, serialized (the method is raw: see
+  // raw_messages.h); filled by Build, which runs only while no write is in
+  // flight.
+  grpc::ByteBuffer writing_;
   bool dirty_ ABSL_GUARDED_BY(mutex_) = false;  // a new frame may change the map
   bool building_ ABSL_GUARDED_BY(mutex_) = false;
   bool write_in_flight_ ABSL_GUARDED_BY(mutex_) = false;

@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "proto/conversions.h"
+#include "server/internal/raw_messages.h"
 
 namespace locus::server::internal {
 
@@ -23,8 +24,14 @@ void SubimageStreamReactor::WriteNext() {
     return;
   }
   const FrameSubimage& subimage = subimages_[next_];
-  proto::SubimageToProto(*subimage.frame, subimage.rect, &message_);
-  StartWrite(&message_);
+  v1::Subimage message;
+  proto::SubimageToProto(*subimage.frame, subimage.rect, &message);
+  if (!SerializeRawMessage(message, &writing_)) {
+    Finish(grpc::Status(grpc::StatusCode::INTERNAL,
+                        "GetSubimages: a subimage could not be serialized"));
+    return;
+  }
+  StartWrite(&writing_);
 }
 
 void SubimageStreamReactor::OnWriteDone(bool ok) {
