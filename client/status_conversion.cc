@@ -1,8 +1,12 @@
 #include "client/status_conversion.h"
 
+#include <optional>
 #include <string>
 
+#include "absl/strings/cord.h"
 #include "absl/strings/str_cat.h"
+#include "core/field_error.h"
+#include "proto/status_details.h"
 
 namespace locus::client {
 namespace {
@@ -18,15 +22,25 @@ absl::Status FromGrpcStatus(const grpc::Status& status) {
     return absl::UnknownError(
         absl::StrCat("non-canonical gRPC status code ", code, ": ", status.error_message()));
   }
-  return absl::Status(static_cast<absl::StatusCode>(code), status.error_message());
+  absl::Status converted(static_cast<absl::StatusCode>(code), status.error_message());
+  google::rpc::Status details;
+  if (!status.error_details().empty() && details.ParseFromString(status.error_details())) {
+    const std::optional<std::string> field =
+        core::ViolatedField(proto::StatusFromRpcStatus(details));
+    if (field) converted.SetPayload(core::kFieldViolationPayloadUrl, absl::Cord(*field));
+  }
+  return converted;
 }
 
 absl::Status FromGrpcStatus(const grpc::Status& status, std::string_view context) {
   absl::Status converted = FromGrpcStatus(status);
   if (converted.ok() || context.empty()) return converted;
-  return absl::Status(
+  absl::Status with_context(
       converted.code(),
       absl::StrCat(absl::string_view(context.data(), context.size()), ": ", converted.message()));
+  const std::optional<std::string> field = core::ViolatedField(converted);
+  if (field) with_context.SetPayload(core::kFieldViolationPayloadUrl, absl::Cord(*field));
+  return with_context;
 }
 
 }  // namespace locus::client

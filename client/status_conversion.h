@@ -3,8 +3,9 @@
 
 // The one client-side place that converts grpc::Status to absl::Status.
 // gRPC's and Abseil's canonical codes have the same numeric values, so the
-// conversion keeps the code and the message; gRPC's error details (a
-// serialised google.rpc.Status, unused by Locus) are dropped.
+// conversion keeps the code and the message. From gRPC's binary error
+// details (a serialised google.rpc.Status) the field a google.rpc.BadRequest
+// names is recorded on the status: core::ViolatedField reads it.
 
 #include <string_view>
 
@@ -13,12 +14,14 @@
 
 namespace locus::client {
 
-// Same code, same message. An out-of-range code becomes UNKNOWN with the
-// original code named in the message.
+// Same code, same message, the refused field recorded (see above). An
+// out-of-range code becomes UNKNOWN with the original code named in the
+// message.
 absl::Status FromGrpcStatus(const grpc::Status& status);
 
 // Like FromGrpcStatus, with `context` (e.g. "GetElevationMap") prefixed to a
-// non-OK message: "GetElevationMap: <message>". The code is unchanged.
+// non-OK message: "GetElevationMap: <message>". The code and the recorded
+// field are unchanged.
 absl::Status FromGrpcStatus(const grpc::Status& status, std::string_view context);
 
 }  // namespace locus::client

@@ -2,6 +2,7 @@
 # method. Eigen, OpenCV (core, imgproc) and Abseil only.
 add_library(locus_core STATIC
   elevation_map.cc
+  field_error.cc
   grid_geometry.cc
   ground_footprint.cc
   locus_solver.cc
@@ -21,7 +22,7 @@ add_library(locus_core STATIC
 target_include_directories(locus_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_core PUBLIC
   Eigen3::Eigen opencv_core opencv_imgproc
-  absl::status absl::statusor absl::strings absl::span)
+  absl::status absl::statusor absl::strings absl::cord absl::span)
 
 # The baseline the Locus method is measured against (core/baseline/).
 add_subdirectory(baseline)

@@ -9,13 +9,12 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "core/field_error.h"
 #include "core/status_macros.h"
 
 namespace locus::core {
 namespace {
 
-constexpr double kMinResolutionM = 1e-3;
-constexpr double kMaxResolutionM = 100.0;
 constexpr int kMaxRefineIterations = 40;
 constexpr double kRefineToleranceM = 1e-5;
 constexpr double kMinRangeSlope = 1e-3;  // guards the stddev at grazing incidence
@@ -826,22 +825,24 @@ int ThreadsFor(int requested, std::size_t cells) {
 
 }  // namespace
 
+absl::Status ValidateElevationBand(const ElevationBand& band, absl::string_view field) {
+  const double min_m = band.min_m, max_m = band.max_m;
+  if (!(std::abs(min_m) <= kMaxCoordinateM && std::abs(max_m) <= kMaxCoordinateM && min_m < max_m &&
+        max_m - min_m <= kMaxBandSpanM)) {
+    return FieldError(field, absl::StrCat("min_m and max_m must be within +-", kMaxCoordinateM,
+                                          " m with min_m < max_m <= min_m + ", kMaxBandSpanM,
+                                          " m, got [", min_m, ", ", max_m, "]"));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status ValidateMapSpec(const MapSpec& spec) {
   LOCUS_RETURN_IF_ERROR(ValidatePolygon(spec.polygon, "polygon"));
-  if (!std::isfinite(spec.resolution_m) || spec.resolution_m < kMinResolutionM ||
-      spec.resolution_m > kMaxResolutionM) {
-    return absl::InvalidArgumentError(absl::StrCat("resolution_m: must be in [", kMinResolutionM,
-                                                   ", ", kMaxResolutionM, "] m, got ",
-                                                   spec.resolution_m));
-  }
+  LOCUS_RETURN_IF_ERROR(
+      CheckFieldInRange(spec.resolution_m, kMinResolutionM, kMaxResolutionM, "m", "resolution_m"));
   LOCUS_RETURN_IF_ERROR(ValidatePose(spec.map_in_world, "pose_in_world"));
-  if (spec.band && !(std::isfinite(spec.band->min_m) && std::isfinite(spec.band->max_m) &&
-                     spec.band->min_m < spec.band->max_m)) {
-    return absl::InvalidArgumentError("band: min_m and max_m must be finite with min_m < max_m");
-  }
-  if (spec.max_images < 0) {
-    return absl::InvalidArgumentError("max_images: must be >= 0");
-  }
+  if (spec.band) LOCUS_RETURN_IF_ERROR(ValidateElevationBand(*spec.band, "band"));
+  if (spec.max_images < 0) return FieldError("max_images", "must be >= 0");
   return absl::OkStatus();
 }
 

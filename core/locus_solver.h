@@ -22,6 +22,17 @@ struct ElevationBand {
   double max_m = 0.0;
 };
 
+// A band taller than this is no terrain's (and costs samples on every line).
+inline constexpr double kMaxBandSpanM = 1000.0;
+
+// OK when both limits are within +-kMaxCoordinateM, min_m < max_m and the
+// span is at most kMaxBandSpanM; INVALID_ARGUMENT naming `field` otherwise.
+absl::Status ValidateElevationBand(const ElevationBand& band, absl::string_view field);
+
+// Map cell edges a request may ask for.
+inline constexpr double kMinResolutionM = 1e-3;
+inline constexpr double kMaxResolutionM = 100.0;
+
 // How images that see the same cell are combined.
 enum class MapPolicy {
   kNewest,  // the newest image that sees the cell decides (the paper)
@@ -67,9 +78,10 @@ struct LocusSolverOptions {
   std::function<absl::Status()> cancellation;
 };
 
-// OK for a valid polygon, a finite resolution in [1 mm, 100 m], a finite,
-// rigid pose, an ordered band and max_images >= 0; INVALID_ARGUMENT naming
-// the field otherwise.
+// OK for a valid polygon (ValidatePolygon), a resolution in
+// [kMinResolutionM, kMaxResolutionM], a valid pose (ValidatePose), a valid
+// band (ValidateElevationBand) and max_images >= 0; INVALID_ARGUMENT naming
+// the field (core::FieldError) otherwise.
 absl::Status ValidateMapSpec(const MapSpec& spec);
 
 // The Locus method (Kweon & Kanade 1992) over preprocessed frames.

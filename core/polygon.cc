@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "core/field_error.h"
 
 namespace locus::core {
 namespace {
@@ -66,18 +67,21 @@ bool SegmentMeetsPolygon(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
 }
 
 absl::Status ValidatePolygon(const Polygon2& polygon, absl::string_view field) {
-  if (polygon.vertices_m.size() < 3) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": a polygon needs at least 3 vertices, got ",
-                                                   polygon.vertices_m.size()));
+  const std::size_t count = polygon.vertices_m.size();
+  if (count < 3 || count > kMaxPolygonVertices) {
+    return FieldError(
+        field, absl::StrCat("a polygon has 3 to ", kMaxPolygonVertices, " vertices, got ", count));
   }
-  for (std::size_t i = 0; i < polygon.vertices_m.size(); ++i) {
-    if (!polygon.vertices_m[i].allFinite()) {
-      return absl::InvalidArgumentError(absl::StrCat(field, "[", i, "]: vertex is not finite"));
+  for (std::size_t i = 0; i < count; ++i) {
+    const Eigen::Vector2d& v = polygon.vertices_m[i];
+    if (!(v.allFinite() && v.cwiseAbs().maxCoeff() <= kMaxCoordinateM)) {
+      return FieldError(
+          absl::StrCat(field, "[", i, "]"),
+          absl::StrCat("vertex (", v.x(), ", ", v.y(), ") must be finite and within +-",
+                       kMaxCoordinateM, " m on each axis"));
     }
   }
-  if (std::abs(SignedArea(polygon)) < 1e-12) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": polygon encloses no area"));
-  }
+  if (std::abs(SignedArea(polygon)) < 1e-12) return FieldError(field, "polygon encloses no area");
   return absl::OkStatus();
 }
 

@@ -2,12 +2,13 @@
 #define LOCUS_CORE_POLYGON_H_
 
 #include <cstdint>
-#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "Eigen/Core"
 #include "absl/status/status.h"
+#include "absl/strings/string_view.h"
 #include "core/grid_geometry.h"
+#include "core/pose.h"  // kMaxCoordinateM
 
 namespace locus::core {
 
@@ -17,8 +18,13 @@ struct Polygon2 {
   std::vector<Eigen::Vector2d> vertices_m;
 };
 
-// OK for at least 3 finite vertices enclosing a non-zero area;
-// INVALID_ARGUMENT naming `field` otherwise.
+// Most vertices a polygon may have: a region of interest, not a survey
+// (rasterising costs rows x vertices).
+inline constexpr std::size_t kMaxPolygonVertices = 4096;
+
+// OK for 3 to kMaxPolygonVertices vertices, each coordinate within
+// +-kMaxCoordinateM, enclosing a non-zero area; INVALID_ARGUMENT naming
+// `field` (or "<field>[i]" for a vertex; core::FieldError) otherwise.
 absl::Status ValidatePolygon(const Polygon2& polygon, absl::string_view field);
 
 // Axis-aligned bounds of the vertices: (min, max).

@@ -1,8 +1,11 @@
 #include "core/pose.h"
 
 #include <cmath>
+#include <string>
 
 #include "absl/strings/str_cat.h"
+#include "core/field_error.h"
+#include "core/status_macros.h"
 
 namespace locus::core {
 
@@ -26,15 +29,18 @@ Pose3 PoseFromTranslationQuaternion(const Eigen::Vector3d& translation_m,
 }
 
 absl::Status ValidatePose(const Pose3& pose, absl::string_view field) {
-  if (!pose.matrix().allFinite()) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": pose has a non-finite element"));
+  const std::string translation_field = absl::StrCat(field, ".translation_m");
+  for (int axis = 0; axis < 3; ++axis) {
+    LOCUS_RETURN_IF_ERROR(CheckFieldInRange(pose.translation()[axis], -kMaxCoordinateM,
+                                            kMaxCoordinateM, "m", translation_field));
   }
   const Eigen::Matrix3d r = pose.linear();
+  if (!r.allFinite()) return FieldError(absl::StrCat(field, ".rotation"), "not finite");
   const double orthonormal_error = (r.transpose() * r - Eigen::Matrix3d::Identity()).norm();
   if (orthonormal_error > 1e-6 || r.determinant() < 0.0) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(field, ": rotation is not a proper rotation (|R^T R - I| = ",
-                     orthonormal_error, ")"));
+    return FieldError(
+        absl::StrCat(field, ".rotation"),
+        absl::StrCat("not a proper rotation (|R^T R - I| = ", orthonormal_error, ")"));
   }
   return absl::OkStatus();
 }

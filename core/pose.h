@@ -21,8 +21,16 @@ Pose3 PoseFromTranslationRpy(const Eigen::Vector3d& translation_m, double roll_r
 Pose3 PoseFromTranslationQuaternion(const Eigen::Vector3d& translation_m,
                                     const Eigen::Quaterniond& rotation);
 
-// OK when every element is finite and the rotation is orthonormal with
-// determinant +1 (within 1e-6). INVALID_ARGUMENT naming `field` otherwise.
+// No position Locus handles (a pose's translation, a polygon's vertex, a
+// band's limit) lies farther than this from its frame's origin along any
+// axis: 1000 km, beyond any site a robot maps, and far inside the range
+// where a double still resolves a micrometre.
+inline constexpr double kMaxCoordinateM = 1e6;
+
+// OK when every element is finite, each translation component within
+// +-kMaxCoordinateM and the rotation orthonormal with determinant +1 (within
+// 1e-6). INVALID_ARGUMENT naming `field` (".translation_m" or ".rotation"
+// appended; core::FieldError) otherwise.
 absl::Status ValidatePose(const Pose3& pose, absl::string_view field);
 
 // True when the two poses differ by at most `translation_tol_m` in position

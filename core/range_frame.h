@@ -8,6 +8,7 @@
 
 #include "Eigen/Core"
 #include "absl/status/status.h"
+#include "absl/strings/string_view.h"
 #include "core/pose.h"
 #include "core/scanner_model.h"
 
@@ -44,16 +45,41 @@ struct RangeFrame {
   double sensor_temperature_c = 20.0;
 };
 
+// Physical ranges of a frame's tags (the wire contract quotes each).
+// source_id: 1 to kMaxSourceIdLength characters, each a letter, a digit or
+// one of "-_.:" (it names a device in logs, keys and file names).
+inline constexpr std::size_t kMaxSourceIdLength = 128;
+// A scanner or a foot farther than this from the body's origin along any
+// axis is on no robot.
+inline constexpr double kMaxOnBodyM = 100.0;
+// Beyond these the sensor is broken or the field garbage (a rover's night
+// on Mars is about -120 C).
+inline constexpr double kMinSensorTemperatureC = -150.0;
+inline constexpr double kMaxSensorTemperatureC = 150.0;
+
+// OK for a source id as above; INVALID_ARGUMENT naming `field` otherwise.
+absl::Status ValidateSourceId(absl::string_view source_id, absl::string_view field);
+
 // Tolerances within which sensor_in_world must equal
 // body_in_world * sensor_in_body.
 inline constexpr double kPoseAgreementTranslationM = 1e-3;
 inline constexpr double kPoseAgreementRotationRad = 1e-4;
 
-// Checks a frame's internal consistency: identity present, scanner and
-// conversion valid, sample counts equal rows * cols, 12-bit samples, poses
-// finite and rigid, and sensor_in_world agreeing with the composition.
-// INVALID_ARGUMENT naming the (wire) field otherwise.
+// Checks what any frame must meet to be used: source_id present, scanner and
+// conversion valid (their physical ranges included), sample counts equal
+// rows * cols, 12-bit samples, poses valid (ValidatePose), feet and
+// temperature finite, and sensor_in_world agreeing with the composition.
+// INVALID_ARGUMENT naming the wire field (core::FieldError) otherwise.
+// Preprocessing and storage check this.
 absl::Status ValidateRangeFrame(const RangeFrame& frame);
+
+// ValidateRangeFrame, and the physical ranges of the tags a newly acquired
+// frame carries: a valid source_id (ValidateSourceId), acquired_ns > 0,
+// sensor_in_body and every foot within kMaxOnBodyM of the body, and the
+// temperature in [kMinSensorTemperatureC, kMaxSensorTemperatureC]. The
+// server checks this on ingest (proto::FrameFromProto); frames already
+// stored are read back under ValidateRangeFrame alone.
+absl::Status ValidateNewFrame(const RangeFrame& frame);
 
 }  // namespace locus::core
 

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "core/field_error.h"
+#include "core/status_macros.h"
 
 namespace locus::core {
 Eigen::Vector3d ScannerModel::RayThrough(double row, double col) const {
@@ -33,21 +35,17 @@ double ScannerModel::PixelAngleRad() const {
 }
 
 absl::Status ScannerModel::Validate() const {
-  if (rows < 2 || rows > 4096) {
-    return absl::InvalidArgumentError(absl::StrCat("scanner.rows: must be in [2, 4096], got ", rows));
-  }
-  if (cols < 2 || cols > 4096) {
-    return absl::InvalidArgumentError(absl::StrCat("scanner.cols: must be in [2, 4096], got ", cols));
-  }
-  if (!(azimuth_fov_rad > 0.0 && azimuth_fov_rad < M_PI)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("scanner.azimuth_fov_rad: must be in (0, pi), got ", azimuth_fov_rad));
-  }
-  if (!(elevation_fov_rad > 0.0 && elevation_fov_rad < M_PI)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("scanner.elevation_fov_rad: must be in (0, pi), got ", elevation_fov_rad));
-  }
-  return absl::OkStatus();
+  const auto check_side = [](int side, absl::string_view field) {
+    if (side >= kMinImageSidePx && side <= kMaxImageSidePx) return absl::OkStatus();
+    return FieldError(field, absl::StrCat("must be in [", kMinImageSidePx, ", ", kMaxImageSidePx,
+                                          "] pixels, got ", side));
+  };
+  LOCUS_RETURN_IF_ERROR(check_side(rows, "scanner.rows"));
+  LOCUS_RETURN_IF_ERROR(check_side(cols, "scanner.cols"));
+  LOCUS_RETURN_IF_ERROR(CheckFieldInRange(azimuth_fov_rad, kMinFieldOfViewRad, kMaxFieldOfViewRad,
+                                          "rad", "scanner.azimuth_fov_rad"));
+  return CheckFieldInRange(elevation_fov_rad, kMinFieldOfViewRad, kMaxFieldOfViewRad, "rad",
+                           "scanner.elevation_fov_rad");
 }
 
 uint16_t RangeConversion::CountsFromMetres(double range_m) const {
@@ -56,22 +54,15 @@ uint16_t RangeConversion::CountsFromMetres(double range_m) const {
 }
 
 absl::Status RangeConversion::Validate() const {
-  if (!std::isfinite(offset_m)) {
-    return absl::InvalidArgumentError("range_conversion.offset_m: must be finite");
-  }
-  if (!(std::isfinite(scale_m_per_count) && scale_m_per_count > 0.0)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "range_conversion.scale_m_per_count: must be finite and > 0, got ", scale_m_per_count));
-  }
-  if (!(std::isfinite(ambiguity_interval_m) && ambiguity_interval_m > 0.0)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "range_conversion.ambiguity_interval_m: must be finite and > 0, got ", ambiguity_interval_m));
-  }
-  if (!(std::isfinite(range_stddev_m) && range_stddev_m >= 0.0)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "range_conversion.range_stddev_m: must be finite and >= 0, got ", range_stddev_m));
-  }
-  return absl::OkStatus();
+  LOCUS_RETURN_IF_ERROR(CheckFieldInRange(offset_m, -kMaxAbsRangeOffsetM, kMaxAbsRangeOffsetM, "m",
+                                          "range_conversion.offset_m"));
+  LOCUS_RETURN_IF_ERROR(CheckFieldInRange(scale_m_per_count, kMinScaleMPerCount, kMaxScaleMPerCount,
+                                          "m per count", "range_conversion.scale_m_per_count"));
+  LOCUS_RETURN_IF_ERROR(CheckFieldInRange(ambiguity_interval_m, kMinAmbiguityIntervalM,
+                                          kMaxAmbiguityIntervalM, "m",
+                                          "range_conversion.ambiguity_interval_m"));
+  return CheckFieldInRange(range_stddev_m, 0.0, kMaxRangeStddevM, "m",
+                           "range_conversion.range_stddev_m");
 }
 
 }  // namespace locus::core

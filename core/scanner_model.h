@@ -79,6 +79,23 @@ inline constexpr double kInvSqrt12 = 0.28867513459481287;
 // Largest value of a 12-bit range or reflectance sample.
 inline constexpr uint16_t kMaxCounts12Bit = 4095;
 
+// Physical ranges of a scanner's geometry and range conversion: what a real
+// rangefinder can have (the wire contract quotes each in its field).
+inline constexpr int kMinImageSidePx = 2;
+inline constexpr int kMaxImageSidePx = 4096;
+// A milliradian (0.06 degrees) to 3.1 rad (178 degrees): a ray must leave
+// the sensor forwards (x > 0).
+inline constexpr double kMinFieldOfViewRad = 1e-3;
+inline constexpr double kMaxFieldOfViewRad = 3.1;
+// The range at count 0, metres either way.
+inline constexpr double kMaxAbsRangeOffsetM = 100.0;
+// 4095 counts span 4 cm to 4 km.
+inline constexpr double kMinScaleMPerCount = 1e-5;
+inline constexpr double kMaxScaleMPerCount = 1.0;
+inline constexpr double kMinAmbiguityIntervalM = 0.1;
+inline constexpr double kMaxAmbiguityIntervalM = 10'000.0;
+inline constexpr double kMaxRangeStddevM = 10.0;
+
 // Where a sensor-frame point lands in the image. `row` and `col` are
 // continuous image coordinates in which the centre of pixel (r, c) is at
 // (r, c) exactly; `range_m` is the Euclidean distance from the sensor origin.
@@ -122,7 +139,9 @@ struct ScannerModel {
   // Angular size of one pixel (radians), the larger of the two axes.
   double PixelAngleRad() const;
 
-  // OK when the dimensions are in [2, 4096] and the fields of view in (0, pi).
+  // OK when rows and cols are in [kMinImageSidePx, kMaxImageSidePx] and the
+  // fields of view in [kMinFieldOfViewRad, kMaxFieldOfViewRad];
+  // INVALID_ARGUMENT naming the field (core::FieldError) otherwise.
   absl::Status Validate() const;
 };
 
@@ -151,8 +170,10 @@ struct RangeConversion {
     return std::max(range_stddev_m, scale_m_per_count * kInvSqrt12);
   }
 
-  // OK when every parameter is finite, the scale > 0, the interval > 0 and
-  // the stddev >= 0; INVALID_ARGUMENT naming the field otherwise.
+  // OK when |offset_m| <= kMaxAbsRangeOffsetM, the scale, the interval and
+  // the stddev within their k{Min,Max}... ranges (the stddev in [0,
+  // kMaxRangeStddevM]); INVALID_ARGUMENT naming the field (core::FieldError)
+  // otherwise.
   absl::Status Validate() const;
 };
 

@@ -195,12 +195,7 @@ bool RayMeetsPrism(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
 absl::Status ValidateRegionPrism(const RegionPrism& prism, absl::string_view polygon_field,
                                  absl::string_view band_field) {
   LOCUS_RETURN_IF_ERROR(ValidatePolygon(prism.polygon, polygon_field));
-  if (!std::isfinite(prism.band.min_m) || !std::isfinite(prism.band.max_m) ||
-      !(prism.band.min_m < prism.band.max_m)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(band_field, ": min_m and max_m must be finite with min_m < max_m, got [",
-                     prism.band.min_m, ", ", prism.band.max_m, "]"));
-  }
+  LOCUS_RETURN_IF_ERROR(ValidateElevationBand(prism.band, band_field));
   return ValidatePose(prism.region_in_world, "region_in_world");
 }
 

@@ -24,7 +24,7 @@ struct RegionPrism {
 };
 
 // OK for a valid polygon (ValidatePolygon, naming `polygon_field`), a
-// finite band with min_m < max_m (naming `band_field`) and a rigid pose.
+// valid band (ValidateElevationBand, naming `band_field`) and a valid pose.
 absl::Status ValidateRegionPrism(const RegionPrism& prism, absl::string_view polygon_field,
                                  absl::string_view band_field);
 

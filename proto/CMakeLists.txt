@@ -1,5 +1,7 @@
 # Wire types (locus.v1) and the one place that converts them to core types.
 set(LOCUS_PROTOS
+  google/rpc/status.proto
+  google/rpc/error_details.proto
   locus/v1/geometry.proto
   locus/v1/frame.proto
   locus/v1/elevation_map.proto
@@ -19,5 +21,5 @@ protobuf_generate(TARGET locus_proto_gen LANGUAGE grpc
 # Generated code is not ours to warn about.
 target_compile_options(locus_proto_gen PRIVATE -w)
 
-add_library(locus_proto STATIC conversions.cc)
+add_library(locus_proto STATIC conversions.cc status_details.cc)
 target_link_libraries(locus_proto PUBLIC locus_proto_gen locus_core)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "core/field_error.h"
 #include "core/polygon.h"
 #include "core/scanner_model.h"
 #include "core/status_macros.h"
@@ -28,6 +29,9 @@ static_assert(sizeof(float) == 4 && std::numeric_limits<float>::is_iec559,
 absl::string_view Sv(std::string_view s) { return absl::string_view(s.data(), s.size()); }
 
 constexpr uint64_t kMaxDecodedElements = uint64_t{1} << 36;
+
+// A quaternion whose norm is this close to 1 is normalised; others refused.
+constexpr double kQuaternionNormTolerance = 1e-3;
 
 // --- Little-endian packing -------------------------------------------------
 
@@ -85,16 +89,16 @@ absl::Status CheckPackedLength(const std::string& bytes, std::size_t element_siz
                                uint64_t cols, std::string_view field) {
   const uint64_t expected = element_size * rows * cols;
   if (bytes.size() != expected) {
-    return absl::InvalidArgumentError(absl::StrCat(Sv(field), ": expected ", expected, " bytes (",
-                                                   element_size, " x ", rows, " x ", cols,
-                                                   "), got ", bytes.size()));
+    return core::FieldError(
+        Sv(field), absl::StrCat("expected ", expected, " bytes (", element_size, " x ", rows, " x ",
+                                cols, "), got ", bytes.size()));
   }
   return absl::OkStatus();
 }
 
 absl::StatusOr<int> ToInt(uint64_t value, std::string_view field) {
   if (value > static_cast<uint64_t>(std::numeric_limits<int>::max())) {
-    return absl::InvalidArgumentError(absl::StrCat(Sv(field), ": ", value, " is too large"));
+    return core::FieldError(Sv(field), absl::StrCat(value, " is too large"));
   }
   return static_cast<int>(value);
 }
@@ -104,7 +108,7 @@ absl::StatusOr<int> ToInt(uint64_t value, std::string_view field) {
 absl::StatusOr<Eigen::Vector3d> Vector3FromProto(const v1::Vector3& v, std::string_view field) {
   const Eigen::Vector3d out(v.x(), v.y(), v.z());
   if (!out.allFinite()) {
-    return absl::InvalidArgumentError(absl::StrCat(Sv(field), ": not finite"));
+    return core::FieldError(Sv(field), "not finite");
   }
   return out;
 }
@@ -115,10 +119,16 @@ void Vector3ToProto(const Eigen::Vector3d& v, v1::Vector3* out) {
   out->set_z(v.z());
 }
 
+// OK for an empty source_id (every source) or a valid one.
+absl::Status OptionalSourceId(const std::string& source_id) {
+  if (source_id.empty()) return absl::OkStatus();
+  return core::ValidateSourceId(source_id, "source_id");
+}
+
 // The pose in message `field`, which must be present.
 absl::StatusOr<core::Pose3> RequiredPose(bool present, const v1::Pose& pose,
                                          std::string_view field) {
-  if (!present) return absl::InvalidArgumentError(absl::StrCat(Sv(field), ": must be set"));
+  if (!present) return core::FieldError(Sv(field), "must be set");
   return PoseFromProto(pose, field);
 }
 
@@ -133,16 +143,17 @@ absl::StatusOr<core::Pose3> PoseFromProto(const v1::Pose& pose, std::string_view
   const v1::Quaternion& q = pose.rotation();
   const Eigen::Quaterniond rotation(q.w(), q.x(), q.y(), q.z());
   if (!rotation.coeffs().allFinite()) {
-    return absl::InvalidArgumentError(absl::StrCat(Sv(field), ".rotation: not finite"));
+    return core::FieldError(absl::StrCat(Sv(field), ".rotation"), "not finite");
   }
   const double norm = rotation.norm();
   if (norm == 0.0) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        Sv(field), ".rotation: all-zero quaternion (unset); a unit quaternion is required"));
+    return core::FieldError(absl::StrCat(Sv(field), ".rotation"),
+                            "all-zero quaternion (unset); a unit quaternion is required");
   }
-  if (std::abs(norm - 1.0) > 1e-3) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(Sv(field), ".rotation: quaternion norm is ", norm, ", expected 1"));
+  if (std::abs(norm - 1.0) > kQuaternionNormTolerance) {
+    return core::FieldError(absl::StrCat(Sv(field), ".rotation"),
+                            absl::StrCat("quaternion norm is ", norm, ", must be within ",
+                                         kQuaternionNormTolerance, " of 1"));
   }
   return core::PoseFromTranslationQuaternion(translation, rotation.normalized());
 }
@@ -168,7 +179,7 @@ absl::StatusOr<core::RangeFrame> FrameFromProto(const v1::Frame& frame) {
   out.frame_id = frame.frame_id();
   out.acquired_ns = frame.acquired_ns();
 
-  if (!frame.has_scanner()) return absl::InvalidArgumentError("scanner: must be set");
+  if (!frame.has_scanner()) return core::FieldError("scanner", "must be set");
   LOCUS_ASSIGN_OR_RETURN(out.scanner.rows, ToInt(frame.scanner().rows(), "scanner.rows"));
   LOCUS_ASSIGN_OR_RETURN(out.scanner.cols, ToInt(frame.scanner().cols(), "scanner.cols"));
   out.scanner.azimuth_fov_rad = frame.scanner().azimuth_fov_rad();
@@ -176,7 +187,7 @@ absl::StatusOr<core::RangeFrame> FrameFromProto(const v1::Frame& frame) {
   LOCUS_RETURN_IF_ERROR(out.scanner.Validate());
 
   if (!frame.has_range_conversion()) {
-    return absl::InvalidArgumentError("range_conversion: must be set");
+    return core::FieldError("range_conversion", "must be set");
   }
   const v1::RangeConversion& rc = frame.range_conversion();
   out.conversion.offset_m = rc.offset_m();
@@ -194,13 +205,14 @@ absl::StatusOr<core::RangeFrame> FrameFromProto(const v1::Frame& frame) {
   out.range_counts = UnpackLittleEndian<uint16_t>(frame.range_counts(), pixels);
   out.reflectance = UnpackLittleEndian<uint16_t>(frame.reflectance(), pixels);
 
-  if (!frame.has_robot()) return absl::InvalidArgumentError("robot: must be set");
+  if (!frame.has_robot()) return core::FieldError("robot", "must be set");
   LOCUS_ASSIGN_OR_RETURN(out.robot.body_in_world,
                          RequiredPose(frame.robot().has_body_in_world(),
                                       frame.robot().body_in_world(), "robot.body_in_world"));
   if (frame.robot().legs_size() != core::kLegCount) {
-    return absl::InvalidArgumentError(absl::StrCat("robot.legs: expected ", core::kLegCount,
-                                                   " entries, got ", frame.robot().legs_size()));
+    return core::FieldError(
+        "robot.legs",
+        absl::StrCat("expected ", core::kLegCount, " entries, got ", frame.robot().legs_size()));
   }
   for (int i = 0; i < core::kLegCount; ++i) {
     const v1::LegState& leg = frame.robot().legs(i);
@@ -218,7 +230,7 @@ absl::StatusOr<core::RangeFrame> FrameFromProto(const v1::Frame& frame) {
       RequiredPose(frame.has_sensor_in_world(), frame.sensor_in_world(), "sensor_in_world"));
   out.sensor_temperature_c = frame.sensor_temperature_c();
 
-  LOCUS_RETURN_IF_ERROR(core::ValidateRangeFrame(out));
+  LOCUS_RETURN_IF_ERROR(core::ValidateNewFrame(out));
   return out;
 }
 
@@ -267,15 +279,11 @@ absl::StatusOr<ParsedMapRequest> MapRequestFromProto(const v1::MapRequest& reque
   }
   LOCUS_RETURN_IF_ERROR(core::ValidatePolygon(spec.polygon, "polygon"));
 
-  if (!std::isfinite(request.resolution_m()) || request.resolution_m() <= 0.0) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("resolution_m: must be finite and > 0, got ", request.resolution_m()));
-  }
   spec.resolution_m = request.resolution_m();
 
   switch (request.reference_frame()) {
     case v1::REFERENCE_FRAME_UNSPECIFIED:
-      return absl::InvalidArgumentError("reference_frame: must be set");
+      return core::FieldError("reference_frame", "must be set");
     case v1::REFERENCE_FRAME_WORLD:
     case v1::REFERENCE_FRAME_BODY_CURRENT:  // the server fills map_in_world
       spec.map_in_world = core::Pose3::Identity();
@@ -283,28 +291,22 @@ absl::StatusOr<ParsedMapRequest> MapRequestFromProto(const v1::MapRequest& reque
     case v1::REFERENCE_FRAME_BODY_AT:
     case v1::REFERENCE_FRAME_CUSTOM: {
       if (!request.has_pose_in_world()) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "pose_in_world: must be set for ", v1::ReferenceFrame_Name(request.reference_frame())));
+        return core::FieldError(
+            "pose_in_world",
+            absl::StrCat("must be set for ", v1::ReferenceFrame_Name(request.reference_frame())));
       }
       LOCUS_ASSIGN_OR_RETURN(spec.map_in_world,
                              PoseFromProto(request.pose_in_world(), "pose_in_world"));
       break;
     }
     default:
-      return absl::InvalidArgumentError(
-          absl::StrCat("reference_frame: unknown value ", request.reference_frame()));
+      return core::FieldError("reference_frame",
+                              absl::StrCat("unknown value ", request.reference_frame()));
   }
   out.reference_frame = request.reference_frame();
 
   if (request.has_band()) {
-    const double min_m = request.band().min_m();
-    const double max_m = request.band().max_m();
-    if (!std::isfinite(min_m) || !std::isfinite(max_m) || !(min_m < max_m)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("band: min_m and max_m must be finite with min_m < max_m, got [", min_m,
-                       ", ", max_m, "]"));
-    }
-    spec.band = core::ElevationBand{min_m, max_m};
+    spec.band = core::ElevationBand{request.band().min_m(), request.band().max_m()};
   }
 
   LOCUS_ASSIGN_OR_RETURN(spec.max_images, ToInt(request.max_images(), "max_images"));
@@ -320,8 +322,9 @@ absl::StatusOr<ParsedMapRequest> MapRequestFromProto(const v1::MapRequest& reque
       spec.policy = core::MapPolicy::kFused;
       break;
     default:
-      return absl::InvalidArgumentError(absl::StrCat("policy: unknown value ", request.policy()));
+      return core::FieldError("policy", absl::StrCat("unknown value ", request.policy()));
   }
+  LOCUS_RETURN_IF_ERROR(OptionalSourceId(request.source_id()));
   out.source_id = request.source_id();
 
   LOCUS_RETURN_IF_ERROR(core::ValidateMapSpec(spec));
@@ -337,12 +340,13 @@ absl::StatusOr<ParsedSubimageRequest> SubimageRequestFromProto(const v1::Subimag
     out.prism.polygon.vertices_m.emplace_back(p.x_m(), p.y_m());
   }
   if (!request.has_band()) {
-    return absl::InvalidArgumentError(
-        "band: must be set (world z, min_m < max_m): the region's prism needs a height");
+    return core::FieldError(
+        "band", "must be set (world z, min_m < max_m): the region's prism needs a height");
   }
   out.prism.band = core::ElevationBand{request.band().min_m(), request.band().max_m()};
   LOCUS_RETURN_IF_ERROR(core::ValidateRegionPrism(out.prism, "polygon_world", "band"));
   LOCUS_ASSIGN_OR_RETURN(out.max_images, ToInt(request.max_images(), "max_images"));
+  LOCUS_RETURN_IF_ERROR(OptionalSourceId(request.source_id()));
   out.source_id = request.source_id();
   return out;
 }
@@ -511,23 +515,6 @@ absl::StatusOr<core::ElevationMap> ElevationMapFromProto(const v1::ElevationMap&
   out.stats.cells_known = static_cast<int64_t>(stats.cells_known());
   out.stats.compute_ms = stats.compute_ms();
   return out;
-}
-
-// --- Status ----------------------------------------------------------------
-
-void StatusToProto(const absl::Status& status, v1::Status* out) {
-  out->set_code(static_cast<int32_t>(status.code()));
-  out->set_message(std::string(status.message()));
-}
-
-absl::Status StatusFromProto(const v1::Status& status) {
-  const int32_t code = status.code();
-  if (code == 0) return absl::OkStatus();
-  // Canonical codes are 0 (OK) to 16 (UNAUTHENTICATED), the same as gRPC's.
-  if (code < 0 || code > static_cast<int32_t>(absl::StatusCode::kUnauthenticated)) {
-    return absl::UnknownError(absl::StrCat("unknown status code ", code, ": ", status.message()));
-  }
-  return absl::Status(static_cast<absl::StatusCode>(code), status.message());
 }
 
 }  // namespace locus::proto

@@ -18,6 +18,7 @@
 #include "locus/v1/elevation_map.pb.h"
 #include "locus/v1/frame.pb.h"
 #include "locus/v1/geometry.pb.h"
+#include "proto/status_details.h"  // StatusToProto, StatusFromProto
 
 namespace locus::proto {
 
@@ -25,7 +26,7 @@ namespace locus::proto {
 absl::StatusOr<core::Pose3> PoseFromProto(const v1::Pose& pose, std::string_view field);
 void PoseToProto(const core::Pose3& pose, v1::Pose* out);
 
-// Decodes and validates (core::ValidateRangeFrame) a wire frame.
+// Decodes and validates (core::ValidateNewFrame) a wire frame.
 absl::StatusOr<core::RangeFrame> FrameFromProto(const v1::Frame& frame);
 void FrameToProto(const core::RangeFrame& frame, v1::Frame* out);
 
@@ -60,9 +61,6 @@ absl::StatusOr<core::Subimage> SubimageFromProto(const v1::Subimage& subimage);
 void ElevationMapToProto(const core::ElevationMap& map, v1::ReferenceFrame reference_frame,
                          v1::ElevationMap* out);
 absl::StatusOr<core::ElevationMap> ElevationMapFromProto(const v1::ElevationMap& map);
-
-void StatusToProto(const absl::Status& status, v1::Status* out);
-absl::Status StatusFromProto(const v1::Status& status);
 
 }  // namespace locus::proto
 

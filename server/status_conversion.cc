@@ -2,6 +2,9 @@
 
 #include <string>
 
+#include "core/field_error.h"
+#include "proto/status_details.h"
+
 namespace locus::server {
 
 // The codes are numerically equal; keep the compiler honest about it.
@@ -14,7 +17,11 @@ static_assert(static_cast<int>(absl::StatusCode::kUnauthenticated) ==
 
 grpc::Status ToGrpcStatus(const absl::Status& status) {
   if (status.ok()) return grpc::Status::OK;
-  return grpc::Status(static_cast<grpc::StatusCode>(status.code()), std::string(status.message()));
+  const auto code = static_cast<grpc::StatusCode>(status.code());
+  std::string message(status.message());
+  if (!core::ViolatedField(status)) return grpc::Status(code, std::move(message));
+  return grpc::Status(code, std::move(message),
+                      proto::StatusToRpcStatus(status).SerializeAsString());
 }
 
 }  // namespace locus::server

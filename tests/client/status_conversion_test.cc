@@ -1,7 +1,10 @@
 #include "client/status_conversion.h"
 
 #include "absl/status/status.h"
+#include "core/field_error.h"
 #include "gmock/gmock.h"
+#include "google/rpc/error_details.pb.h"
+#include "google/rpc/status.pb.h"
 #include "grpcpp/support/status.h"
 #include "gtest/gtest.h"
 #include "tests/support/status_matchers.h"
@@ -43,6 +46,41 @@ TEST(StatusConversion, NonCanonicalCodeBecomesUnknownNamingIt) {
   EXPECT_THAT(FromGrpcStatus(grpc::Status(static_cast<grpc::StatusCode>(42), "odd")),
               StatusIs(absl::StatusCode::kUnknown,
                        ::testing::AllOf(::testing::HasSubstr("42"), ::testing::HasSubstr("odd"))));
+}
+
+// What locus-server sends for a refused field (server/status_conversion.cc).
+grpc::Status RefusedField(const std::string& field, const std::string& description) {
+  google::rpc::BadRequest bad_request;
+  auto* violation = bad_request.add_field_violations();
+  violation->set_field(field);
+  violation->set_description(description);
+  google::rpc::Status details;
+  details.set_code(3);
+  details.set_message(field + ": " + description);
+  details.add_details()->PackFrom(bad_request);
+  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, details.message(),
+                      details.SerializeAsString());
+}
+
+TEST(StatusConversion, BadRequestDetailsRecordTheRefusedField) {
+  const absl::Status status = FromGrpcStatus(RefusedField("polygon[2]", "not finite"));
+  EXPECT_THAT(status, StatusIs(absl::StatusCode::kInvalidArgument, "polygon[2]: not finite"));
+  EXPECT_THAT(core::ViolatedField(status), ::testing::Optional(std::string("polygon[2]")));
+  const absl::Status with_context =
+      FromGrpcStatus(RefusedField("resolution_m", "too small"), "GetElevationMap");
+  EXPECT_THAT(with_context, StatusIs(absl::StatusCode::kInvalidArgument,
+                                     "GetElevationMap: resolution_m: too small"));
+  EXPECT_THAT(core::ViolatedField(with_context), ::testing::Optional(std::string("resolution_m")));
+}
+
+TEST(StatusConversion, MissingOrGarbledDetailsRecordNoField) {
+  EXPECT_EQ(core::ViolatedField(
+                FromGrpcStatus(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "band: bad"))),
+            std::nullopt);
+  const absl::Status garbled =
+      FromGrpcStatus(grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "band: bad", "\xff\x01"));
+  EXPECT_THAT(garbled, StatusIs(absl::StatusCode::kInvalidArgument, "band: bad"));
+  EXPECT_EQ(core::ViolatedField(garbled), std::nullopt);
 }
 
 }  // namespace

@@ -11,3 +11,6 @@ locus_add_test(proto_elevation_map_conversion_test
 locus_add_test(proto_subimage_conversion_test
   SOURCES subimage_conversion_test.cc
   LIBS locus_proto)
+locus_add_test(proto_field_limits_test
+  SOURCES field_limits_test.cc
+  LIBS locus_proto)

@@ -4,8 +4,10 @@
 #include <random>
 
 #include "core/elevation_map.h"
+#include "core/field_error.h"
 #include "core/pose.h"
 #include "gmock/gmock.h"
+#include "google/rpc/error_details.pb.h"
 #include "gtest/gtest.h"
 #include "proto/conversions.h"
 #include "tests/support/status_matchers.h"
@@ -171,6 +173,25 @@ TEST(StatusConversionTest, RoundTripPreservesCodeAndMessage) {
   wire.set_code(14);
   wire.set_message("try later");
   EXPECT_EQ(StatusFromProto(wire), absl::UnavailableError("try later"));
+}
+
+TEST(StatusConversionTest, RefusedFieldRoundTripsAsBadRequestDetails) {
+  const absl::Status status = core::FieldError("acquired_ns", "must be > 0, got -1");
+  v1::Status wire;
+  StatusToProto(status, &wire);
+  ASSERT_EQ(wire.details_size(), 1);
+  google::rpc::BadRequest bad_request;
+  ASSERT_TRUE(wire.details(0).UnpackTo(&bad_request));
+  ASSERT_EQ(bad_request.field_violations_size(), 1);
+  EXPECT_EQ(bad_request.field_violations(0).field(), "acquired_ns");
+  EXPECT_EQ(bad_request.field_violations(0).description(), "must be > 0, got -1");
+  const absl::Status decoded = StatusFromProto(wire);
+  EXPECT_EQ(decoded.message(), "acquired_ns: must be > 0, got -1");
+  EXPECT_EQ(core::ViolatedField(decoded), "acquired_ns");
+  // locus.v1.Status and google.rpc.Status share their wire format.
+  google::rpc::Status rpc;
+  ASSERT_TRUE(rpc.ParseFromString(wire.SerializeAsString()));
+  EXPECT_EQ(core::ViolatedField(StatusFromRpcStatus(rpc)), "acquired_ns");
 }
 
 TEST(StatusConversionTest, OutOfRangeCodeIsUnknown) {

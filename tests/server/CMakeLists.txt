@@ -84,3 +84,6 @@ locus_add_test(server_simulated_walk_test
 locus_add_test(server_store_health_test
   SOURCES store_health_test.cc
   LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_field_violation_details_test
+  SOURCES field_violation_details_test.cc
+  LIBS locus_server_lib locus_server_test_util locus_client)
