@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -722,10 +723,8 @@ class TileCandidates {
 // OCCLUDED; OCCLUDED keeps the tightest bound.
 class CellFusion {
  public:
-  explicit CellFusion(MapPolicy policy) : policy_(policy) {}
-
   // False once the answer cannot change (the newest policy has a KNOWN).
-  bool WantsMore() const { return policy_ == MapPolicy::kFused || weight_ == 0.0; }
+  bool WantsMore(MapPolicy policy) const { return policy == MapPolicy::kFused || weight_ == 0.0; }
 
   void Add(const CellEvidence& evidence) {
     if (evidence.label == CellLabel::kOccluded) {
@@ -756,15 +755,15 @@ class CellFusion {
 
  private:
   static constexpr double kFusionGateSigmas = 3.0;
-  MapPolicy policy_;
   double weight_ = 0.0;          // sum of inverse variances
   double weighted_sum_m_ = 0.0;  // sum of elevation / variance
   double upper_bound_m_ = std::numeric_limits<double>::infinity();
 };
 
-// Labels the cells of a tile from every view, each newest first.
+// Labels the cells of a tile from every view of a batch, each newest first.
 struct CellSolver {
   const MapSpec& spec;
+  const GridGeometry& grid;
   const ElevationBand& band;
   const std::vector<FrameView>& views;
   const LocusSolverOptions& options;
@@ -772,16 +771,15 @@ struct CellSolver {
   // Every cell of one tile of the grid (TileCandidates::kTileCells square,
   // cut to the grid), frame by frame rather than cell by cell: one frame's
   // pixels stay in cache over the tile's lines. Each cell still takes the
-  // frames newest first. `fusions`: scratch space.
+  // frames newest first, adding to what older batches left in `cells`
+  // (one per grid cell).
   void SolveTile(int tile_row, int tile_col, const TileCandidates& candidates,
-                 const std::vector<uint8_t>& inside, ElevationMap* map,
-                 std::vector<uint8_t>* frame_used, std::vector<CellFusion>* fusions) const {
-    const GridGeometry& grid = map->grid;
+                 const std::vector<uint8_t>& inside, std::vector<CellFusion>* cells,
+                 std::vector<uint8_t>* frame_used) const {
     const int row0 = tile_row * TileCandidates::kTileCells;
     const int col0 = tile_col * TileCandidates::kTileCells;
     const int rows = std::min(grid.rows - row0, TileCandidates::kTileCells);
     const int cols = std::min(grid.cols - col0, TileCandidates::kTileCells);
-    fusions->assign(static_cast<std::size_t>(rows) * cols, CellFusion(spec.policy));
     int wanting = rows * cols;  // cells whose answer may still change
     const std::array<Eigen::Vector3d, 8> corners =
         TileCandidates::ColumnCorners(grid, band, tile_row, tile_col);
@@ -791,8 +789,9 @@ struct CellSolver {
       const bool in_image = views[k].HullInImage(corners);
       for (int r = 0; r < rows; ++r) {
         for (int c = 0; c < cols; ++c) {
-          CellFusion& fusion = (*fusions)[static_cast<std::size_t>(r) * cols + c];
-          if (!inside[grid.Index(row0 + r, col0 + c)] || !fusion.WantsMore()) continue;
+          const std::size_t index = grid.Index(row0 + r, col0 + c);
+          CellFusion& fusion = (*cells)[index];
+          if (!inside[index] || !fusion.WantsMore(spec.policy)) continue;
           ++wanting;
           const Eigen::Vector2d xy = grid.CellCenter(row0 + r, col0 + c);
           if (!LineMayMeetFrame(views[k].frame(), spec.map_in_world, xy, band, grid.resolution_m)) {
@@ -804,12 +803,6 @@ struct CellSolver {
           (*frame_used)[k] = 1;
           fusion.Add(evidence);
         }
-      }
-    }
-    for (int r = 0; r < rows; ++r) {
-      for (int c = 0; c < cols; ++c) {
-        const std::size_t index = grid.Index(row0 + r, col0 + c);
-        if (inside[index]) (*fusions)[static_cast<std::size_t>(r) * cols + c].WriteTo(index, map);
       }
     }
   }
@@ -846,67 +839,158 @@ absl::Status ValidateMapSpec(const MapSpec& spec) {
   return absl::OkStatus();
 }
 
+struct LocusMapAccumulator::State {
+  MapSpec spec;  // its band set
+  LocusSolverOptions options;
+  GridGeometry grid;
+  ElevationMap map;
+  std::vector<uint8_t> inside;    // per grid cell: in the polygon
+  std::vector<CellFusion> cells;  // per grid cell
+  int frames_added = 0;
+  std::chrono::steady_clock::duration compute_time{};
+};
+
+LocusMapAccumulator::LocusMapAccumulator(std::unique_ptr<State> state) : state_(std::move(state)) {}
+LocusMapAccumulator::LocusMapAccumulator(LocusMapAccumulator&&) noexcept = default;
+LocusMapAccumulator& LocusMapAccumulator::operator=(LocusMapAccumulator&&) noexcept = default;
+LocusMapAccumulator::~LocusMapAccumulator() = default;
+
+absl::StatusOr<LocusMapAccumulator> LocusMapAccumulator::Create(const MapSpec& spec,
+                                                                const LocusSolverOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  LOCUS_RETURN_IF_ERROR(ValidateMapSpec(spec));
+  if (!spec.band) {
+    return absl::InvalidArgumentError(
+        "band: a map built batch by batch needs its band (the default spans every frame)");
+  }
+  auto state = std::make_unique<State>();
+  LOCUS_ASSIGN_OR_RETURN(state->grid,
+                         GridCoveringPolygon(spec.polygon, spec.resolution_m, options.max_cells));
+  state->spec = spec;
+  state->options = options;
+  state->map = ElevationMap::AllUnknown(state->grid, spec.map_in_world);
+  state->inside = RasterizePolygon(spec.polygon, state->grid);
+  state->cells.resize(state->grid.size());
+  // Laying out a large grid takes a while: ask once before any frame too.
+  if (options.cancellation) LOCUS_RETURN_IF_ERROR(options.cancellation());
+  state->compute_time = std::chrono::steady_clock::now() - start;
+  return LocusMapAccumulator(std::move(state));
+}
+
+absl::Status LocusMapAccumulator::Add(
+    absl::Span<const PreprocessedFrame* const> frames_newest_first) {
+  const auto start = std::chrono::steady_clock::now();
+  State& state = *state_;
+  absl::Span<const PreprocessedFrame* const> frames = frames_newest_first;
+  if (state.spec.max_images > 0) {
+    frames = frames.subspan(
+        0, std::min<std::size_t>(frames.size(), state.spec.max_images - state.frames_added));
+  }
+  state.frames_added += static_cast<int>(frames.size());
+  const GridGeometry& grid = state.grid;
+  const ElevationBand& band = *state.spec.band;
+  std::vector<FrameView> views;
+  views.reserve(frames.size());
+  for (const PreprocessedFrame* frame : frames) {
+    views.emplace_back(*frame, state.spec.map_in_world, state.options);
+  }
+  const CellSolver cell_solver{state.spec, grid, band, views, state.options};
+  const TileCandidates candidates(grid, band, state.spec.map_in_world, views);
+  const int threads = ThreadsFor(state.options.threads, grid.size());
+  std::vector<std::vector<uint8_t>> frame_used(threads, std::vector<uint8_t>(views.size(), 0));
+  const int tile_rows = (grid.rows + TileCandidates::kTileCells - 1) / TileCandidates::kTileCells;
+  const int tile_cols = (grid.cols + TileCandidates::kTileCells - 1) / TileCandidates::kTileCells;
+  // Workers take the next tile as they finish one: tiles differ in cost
+  // and the machine's cores in what else they run.
+  std::atomic<int> next_tile{0};
+  std::vector<absl::Status> stopped(threads);
+  std::atomic<bool> any_stopped{false};
+  const LocusSolverOptions& options = state.options;
+  const auto solve_tiles = [&](int worker) {
+    for (int tile = next_tile++; tile < tile_rows * tile_cols; tile = next_tile++) {
+      if (any_stopped.load(std::memory_order_relaxed)) return;
+      if (options.cancellation) {
+        stopped[worker] = options.cancellation();
+        if (!stopped[worker].ok()) {
+          any_stopped = true;
+          return;
+        }
+      }
+      cell_solver.SolveTile(tile / tile_cols, tile % tile_cols, candidates, state.inside,
+                            &state.cells, &frame_used[worker]);
+    }
+  };
+  std::vector<std::thread> workers;
+  for (int worker = 1; worker < threads; ++worker) workers.emplace_back(solve_tiles, worker);
+  solve_tiles(0);
+  for (std::thread& worker : workers) worker.join();
+  for (const absl::Status& status : stopped) {
+    if (!status.ok()) return status;
+  }
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    state.map.stats.subimages_used +=
+        std::any_of(frame_used.begin(), frame_used.end(),
+                    [k](const std::vector<uint8_t>& used) { return used[k] != 0; });
+  }
+  state.compute_time += std::chrono::steady_clock::now() - start;
+  return absl::OkStatus();
+}
+
+bool LocusMapAccumulator::Settled() const {
+  const State& state = *state_;
+  if (state.spec.max_images > 0 && state.frames_added >= state.spec.max_images) return true;
+  for (std::size_t index = 0; index < state.cells.size(); ++index) {
+    if (state.inside[index] && state.cells[index].WantsMore(state.spec.policy)) return false;
+  }
+  return true;
+}
+
+int LocusMapAccumulator::frames_added() const { return state_->frames_added; }
+
+ElevationMap LocusMapAccumulator::Finish() && {
+  const auto start = std::chrono::steady_clock::now();
+  State& state = *state_;
+  ElevationMap map = std::move(state.map);
+  for (std::size_t index = 0; index < state.cells.size(); ++index) {
+    if (state.inside[index]) state.cells[index].WriteTo(index, &map);
+  }
+  map.stats.images_examined = state.frames_added;
+  map.CountLabels();
+  map.stats.compute_ms = std::chrono::duration<double, std::milli>(
+                             state.compute_time + (std::chrono::steady_clock::now() - start))
+                             .count();
+  state_.reset();
+  return map;
+}
+
 absl::StatusOr<ElevationMap> LocusSolver::Solve(
     const MapSpec& spec, absl::Span<const PreprocessedFrame* const> frames_newest_first) const {
   const auto start = std::chrono::steady_clock::now();
   LOCUS_RETURN_IF_ERROR(ValidateMapSpec(spec));
-  LOCUS_ASSIGN_OR_RETURN(const GridGeometry grid,
-                         GridCoveringPolygon(spec.polygon, spec.resolution_m, options_.max_cells));
-  ElevationMap map = ElevationMap::AllUnknown(grid, spec.map_in_world);
-  // Laying out a large grid takes a while: ask once before the rest of the
-  // set-up too.
-  if (options_.cancellation) LOCUS_RETURN_IF_ERROR(options_.cancellation());
   absl::Span<const PreprocessedFrame* const> frames = frames_newest_first;
   if (spec.max_images > 0 && frames.size() > static_cast<std::size_t>(spec.max_images)) {
     frames = frames.subspan(0, spec.max_images);
   }
-  map.stats.images_examined = static_cast<int>(frames.size());
-  const std::optional<ElevationBand> band =
-      spec.band ? spec.band : BandFromFrames(frames, spec.map_in_world, options_.band_margin_m);
-  if (band) {
-    std::vector<FrameView> views;
-    views.reserve(frames.size());
-    for (const PreprocessedFrame* frame : frames) views.emplace_back(*frame, spec.map_in_world, options_);
-    const std::vector<uint8_t> inside = RasterizePolygon(spec.polygon, grid);
-    const CellSolver cell_solver{spec, *band, views, options_};
-    const TileCandidates candidates(grid, *band, spec.map_in_world, views);
-    const int threads = ThreadsFor(options_.threads, grid.size());
-    std::vector<std::vector<uint8_t>> frame_used(threads, std::vector<uint8_t>(views.size(), 0));
-    const int tile_rows = (grid.rows + TileCandidates::kTileCells - 1) / TileCandidates::kTileCells;
-    const int tile_cols = (grid.cols + TileCandidates::kTileCells - 1) / TileCandidates::kTileCells;
-    // Workers take the next tile as they finish one: tiles differ in cost
-    // and the machine's cores in what else they run.
-    std::atomic<int> next_tile{0};
-    std::vector<absl::Status> stopped(threads);
-    std::atomic<bool> any_stopped{false};
-    const auto solve_tiles = [&](int worker) {
-      std::vector<CellFusion> fusions;
-      for (int tile = next_tile++; tile < tile_rows * tile_cols; tile = next_tile++) {
-        if (any_stopped.load(std::memory_order_relaxed)) return;
-        if (options_.cancellation) {
-          stopped[worker] = options_.cancellation();
-          if (!stopped[worker].ok()) {
-            any_stopped = true;
-            return;
-          }
-        }
-        cell_solver.SolveTile(tile / tile_cols, tile % tile_cols, candidates, inside, &map,
-                              &frame_used[worker], &fusions);
-      }
-    };
-    std::vector<std::thread> workers;
-    for (int worker = 1; worker < threads; ++worker) workers.emplace_back(solve_tiles, worker);
-    solve_tiles(0);
-    for (std::thread& worker : workers) worker.join();
-    for (const absl::Status& status : stopped) {
-      if (!status.ok()) return status;
-    }
-    for (std::size_t k = 0; k < views.size(); ++k) {
-      map.stats.subimages_used += std::any_of(frame_used.begin(), frame_used.end(),
-                                              [k](const std::vector<uint8_t>& used) { return used[k] != 0; });
-    }
+  MapSpec resolved = spec;
+  if (!resolved.band) {
+    resolved.band = BandFromFrames(frames, spec.map_in_world, options_.band_margin_m);
   }
-  map.CountLabels();
+  ElevationMap map;
+  if (resolved.band) {
+    LOCUS_ASSIGN_OR_RETURN(LocusMapAccumulator accumulator,
+                           LocusMapAccumulator::Create(resolved, options_));
+    LOCUS_RETURN_IF_ERROR(accumulator.Add(frames));
+    map = std::move(accumulator).Finish();
+  } else {
+    // No frame has a valid point: nothing to search.
+    LOCUS_ASSIGN_OR_RETURN(
+        const GridGeometry grid,
+        GridCoveringPolygon(spec.polygon, spec.resolution_m, options_.max_cells));
+    if (options_.cancellation) LOCUS_RETURN_IF_ERROR(options_.cancellation());
+    map = ElevationMap::AllUnknown(grid, spec.map_in_world);
+    map.stats.images_examined = static_cast<int>(frames.size());
+    map.CountLabels();
+  }
   map.stats.compute_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return map;

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 
 #include "absl/status/status.h"
@@ -84,6 +85,56 @@ struct LocusSolverOptions {
 // the field (core::FieldError) otherwise.
 absl::Status ValidateMapSpec(const MapSpec& spec);
 
+// A map built from frames handed over in batches, newest first across the
+// batches, so that the caller holds only one batch of frames at a time.
+// Every cell carries what the frames added so far say of it (the newest
+// policy's answer, the fused inverse-variance sums, the tightest bound)
+// into the next batch, and a batch's cells are searched as
+// LocusSolver::Solve searches its frames: however the frames are cut into
+// batches, the map is Solve's over all of them at once, bit for bit. Holds
+// 24 bytes a cell besides the map. Not thread-safe; Add uses
+// LocusSolverOptions::threads workers.
+class LocusMapAccumulator {
+ public:
+  // ValidateMapSpec's INVALID_ARGUMENT; INVALID_ARGUMENT naming `band` when
+  // spec.band is absent (the default band spans every frame's points, which
+  // no one batch knows); GridCoveringPolygon's error for a grid of more than
+  // options.max_cells; the status of options.cancellation, asked once the
+  // grid is laid out.
+  static absl::StatusOr<LocusMapAccumulator> Create(const MapSpec& spec,
+                                                    const LocusSolverOptions& options = {});
+
+  LocusMapAccumulator(LocusMapAccumulator&&) noexcept;
+  LocusMapAccumulator& operator=(LocusMapAccumulator&&) noexcept;
+  ~LocusMapAccumulator();
+
+  // Searches, in `frames_newest_first` (each older than every frame added
+  // before), the cells whose answer may still change. Frames beyond
+  // spec.max_images in all (when > 0) are ignored. The frames need live only
+  // for the call. OK, or the status of options.cancellation when it stops
+  // the batch (asked before each tile, as Solve does; the accumulator is
+  // then to be dropped).
+  absl::Status Add(absl::Span<const PreprocessedFrame* const> frames_newest_first);
+
+  // True when no older frame can change the map: spec.max_images frames
+  // were added, or under MapPolicy::kNewest every cell in the polygon is
+  // KNOWN. Under kFused only the first.
+  bool Settled() const;
+
+  // Frames added so far (after the max_images cap).
+  int frames_added() const;
+
+  // The map. Its statistics: images_examined = frames_added(),
+  // subimages_used over every batch, compute_ms the time spent in Create,
+  // Add and Finish. Leaves the accumulator empty.
+  ElevationMap Finish() &&;
+
+ private:
+  struct State;
+  explicit LocusMapAccumulator(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
+};
+
 // The Locus method (Kweon & Kanade 1992) over preprocessed frames.
 class LocusSolver {
  public:
@@ -104,7 +155,8 @@ class LocusSolver {
   // tightest bound over the images is kept, and any KNOWN estimate
   // overrides it. Otherwise UNKNOWN. INVALID_ARGUMENT naming the field for
   // a bad spec, RESOURCE_EXHAUSTED above max_cells, the status of
-  // options.cancellation when it stops the solve.
+  // options.cancellation when it stops the solve. (A
+  // LocusMapAccumulator given every frame in one batch.)
   absl::StatusOr<ElevationMap> Solve(
       const MapSpec& spec, absl::Span<const PreprocessedFrame* const> frames_newest_first) const;
 
