@@ -454,6 +454,7 @@ void ElevationMapToProto(const core::ElevationMap& map, v1::ReferenceFrame refer
   v1::MapStatistics* stats = out->mutable_stats();
   stats->set_images_examined(static_cast<uint32_t>(map.stats.images_examined));
   stats->set_subimages_used(static_cast<uint32_t>(map.stats.subimages_used));
+  stats->set_images_skipped(static_cast<uint32_t>(map.stats.images_skipped));
   stats->set_cells_unknown(static_cast<uint64_t>(map.stats.cells_unknown));
   stats->set_cells_occluded(static_cast<uint64_t>(map.stats.cells_occluded));
   stats->set_cells_known(static_cast<uint64_t>(map.stats.cells_known));
@@ -505,6 +506,8 @@ absl::StatusOr<core::ElevationMap> ElevationMapFromProto(const v1::ElevationMap&
                          ToInt(stats.images_examined(), "stats.images_examined"));
   LOCUS_ASSIGN_OR_RETURN(out.stats.subimages_used,
                          ToInt(stats.subimages_used(), "stats.subimages_used"));
+  LOCUS_ASSIGN_OR_RETURN(out.stats.images_skipped,
+                         ToInt(stats.images_skipped(), "stats.images_skipped"));
   constexpr uint64_t kMaxInt64 = static_cast<uint64_t>(std::numeric_limits<int64_t>::max());
   if (stats.cells_unknown() > kMaxInt64 || stats.cells_occluded() > kMaxInt64 ||
       stats.cells_known() > kMaxInt64) {

@@ -14,6 +14,15 @@ std::size_t DecodedFrameBytes(const core::PreprocessedFrame& frame) {
          frame.frame.reflectance.size() * sizeof(uint16_t);
 }
 
+std::size_t DecodedFrameBytes(const core::ScannerModel& scanner) {
+  const std::size_t pixels = static_cast<std::size_t>(scanner.rows) * scanner.cols;
+  const std::size_t quads = static_cast<std::size_t>(scanner.rows - 1) * (scanner.cols - 1);
+  // Per pixel: range (float), edges, invalid reason, counts and reflectance
+  // (uint16 each); per quad: its flag and the pyramid's floats.
+  return sizeof(core::PreprocessedFrame) + pixels * (sizeof(float) + 2 + 2 * sizeof(uint16_t)) +
+         quads + quads * sizeof(float) * 4 / 3;
+}
+
 std::shared_ptr<const core::PreprocessedFrame> FrameCache::Find(const storage::FrameKey& key) {
   const auto it = entries_.find(IdOf(key));
   if (it == entries_.end()) return nullptr;

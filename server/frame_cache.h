@@ -15,11 +15,15 @@ namespace locus::server {
 
 // Bytes a decoded frame holds in RAM: its images, samples and range pyramid.
 std::size_t DecodedFrameBytes(const core::PreprocessedFrame& frame);
+// The same for a frame of `scanner`, known before its pixels are read.
+std::size_t DecodedFrameBytes(const core::ScannerModel& scanner);
 
 // The decoded frames the Image Queue Manager keeps in RAM: at most
 // `budget_bytes` of them (DecodedFrameBytes), the least recently used
 // evicted first. Frames are shared: one evicted while a map uses it lives
-// on until the map lets go. Not thread-safe: the ImageQueue locks.
+// on until the map lets go, counted in the map's own budget (MapBudget), so
+// decoded frames take at most the cache's budget plus each running map's.
+// Not thread-safe: the ImageQueue locks.
 class FrameCache {
  public:
   explicit FrameCache(std::size_t budget_bytes) : budget_bytes_(budget_bytes) {}

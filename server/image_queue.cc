@@ -200,14 +200,15 @@ SubimageSelection ImageQueue::SelectSubimages(const SubimageQuery& query) const 
   }
   // Rectangles from geometry alone, outside the lock.
   const core::RegionPrism prism{query.polygon, *out.band, query.region_in_world};
-  for (auto& candidate : candidates) {
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
     if (query.max_images > 0 && out.frames.size() >= static_cast<std::size_t>(query.max_images)) {
+      out.frames_beyond_cap = static_cast<int>(candidates.size() - i);
       break;
     }
-    const core::PixelRect rect = core::SubimageRect(candidate->scanner, candidate->sensor_in_world,
-                                                    prism, query.subimage);
+    const core::PixelRect rect = core::SubimageRect(
+        candidates[i]->scanner, candidates[i]->sensor_in_world, prism, query.subimage);
     if (rect.empty()) continue;
-    out.frames.push_back(FrameSubimage{std::move(candidate), rect, nullptr});
+    out.frames.push_back(FrameSubimage{std::move(candidates[i]), rect, nullptr});
   }
   return out;
 }

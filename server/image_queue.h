@@ -131,7 +131,8 @@ class ImageQueue {
   // image that does (not empty), at most query.max_images of them. A frame
   // is examined when its ground footprint meets the prism's shadow
   // (FootprintIndex) and kept when its rectangle (core::SubimageRect) is
-  // not empty. The frames' pixels are left null. The query must be valid
+  // not empty; selection.frames_beyond_cap counts those left past the cap.
+  // The frames' pixels are left null. The query must be valid
   // (core::ValidateRegionPrism when it has a band).
   SubimageSelection SelectSubimages(const SubimageQuery& query) const;
   // Loads the pixels of selected subimages (Load); one reclaimed since it

@@ -53,6 +53,13 @@ absl::Status ValidateOptions(const ServerOptions& options) {
                                                    kMaxClockAheadS, "], got ",
                                                    options.max_clock_ahead_s));
   }
+  if (options.map_budget.frame_bytes == 0) {
+    return absl::InvalidArgumentError("--map_frame_budget_mb: must be >= 1");
+  }
+  if (options.map_budget.max_frames < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("map_budget.max_frames: must be >= 1, got ",
+                                                   options.map_budget.max_frames));
+  }
   if (options.max_message_bytes < 4 * 1024 * 1024) {
     return absl::InvalidArgumentError(
         absl::StrCat("max_message_bytes: must be >= 4 MiB, got ", options.max_message_bytes));
@@ -97,6 +104,7 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
       TerrainMapServiceOptions{
           .max_frames_in_flight_per_stream = options.max_frames_in_flight_per_stream,
           .solver = options.solver,
+          .map_budget = options.map_budget,
           .watch_min_interval = absl::Milliseconds(options.watch_min_interval_ms),
           .max_watches = options.max_watches,
           .max_reply_bytes = options.max_message_bytes,

@@ -48,6 +48,10 @@ ABSL_FLAG(int32_t, ingest_queue, 64,
 ABSL_FLAG(int64_t, cache_mb, 256,
           "RAM budget (MiB) for decoded frames, least recently used evicted first; the metadata "
           "of every stored frame is kept besides; 0 = no cache");
+ABSL_FLAG(int64_t, map_frame_budget_mb,
+          static_cast<int64_t>(locus::server::MapBudget{}.frame_bytes >> 20),
+          "RAM (MiB) of decoded frames one map holds at once: it loads its frames newest first "
+          "in batches within this (at least one frame a batch); >= 1");
 ABSL_FLAG(int64_t, retain_mb, 0,
           "disk budget (MiB of frame records); beyond it the oldest frames are reclaimed; "
           "0 = unlimited");
@@ -80,7 +84,7 @@ constexpr int kExitCannotStart = 1;
 const std::vector<absl::string_view>& FlagNames() {
   static const std::vector<absl::string_view> names = {
       "listen",        "store",         "map_workers",  "map_queue",
-      "ingest_workers", "ingest_queue", "cache_mb",     "retain_mb",
+      "ingest_workers", "ingest_queue", "cache_mb",     "map_frame_budget_mb", "retain_mb",
       "retain_frames", "retain_hours",  "max_clock_ahead_s", "range_correction_file", "leg_geometry",
       "watch_min_interval_ms", "max_watches", "port_file", "shutdown_grace_s"};
   return names;
@@ -151,6 +155,11 @@ void SetStorageFlags(locus::server::ServerOptions* options) {
     return static_cast<uint64_t>(value) << 20;
   };
   options->cache_bytes = mebibytes("cache_mb", absl::GetFlag(FLAGS_cache_mb));
+  const int64_t map_frame_budget_mb = absl::GetFlag(FLAGS_map_frame_budget_mb);
+  if (map_frame_budget_mb < 1) {
+    DieBadFlags(absl::StrCat("--map_frame_budget_mb: must be >= 1, got ", map_frame_budget_mb));
+  }
+  options->map_budget.frame_bytes = mebibytes("map_frame_budget_mb", map_frame_budget_mb);
   options->retention.max_bytes = mebibytes("retain_mb", absl::GetFlag(FLAGS_retain_mb));
   const int64_t frames = absl::GetFlag(FLAGS_retain_frames);
   if (frames < 0) DieBadFlags(absl::StrCat("--retain_frames: must be >= 0, got ", frames));

@@ -7,6 +7,7 @@
 
 #include "core/locus_solver.h"
 #include "core/preprocessed_frame.h"
+#include "server/map_budget.h"
 #include "storage/retention_policy.h"
 
 namespace locus::server {
@@ -34,6 +35,10 @@ struct ServerOptions {
   // RAM budget for decoded frames (--cache_mb); the metadata of every
   // stored frame is kept besides.
   std::size_t cache_bytes = std::size_t{256} << 20;
+  // What one map may hold and examine (--map_frame_budget_mb sets its
+  // frame_bytes): decoded frames take at most cache_bytes plus
+  // map_workers x map_budget.frame_bytes.
+  MapBudget map_budget;
   // Map computation threads; 0: the machine's hardware threads, at least 2.
   int map_workers = 0;
   // Map requests waiting for a thread; beyond this RESOURCE_EXHAUSTED.

@@ -55,6 +55,10 @@ struct SubimageSelection {
   // none and no frame lies over the polygon.
   std::optional<core::ElevationBand> band;
   std::vector<FrameSubimage> frames;  // newest acquisition first
+  // Frames left unexamined once max_images were selected: those whose
+  // ground footprint meets the prism's shadow (their rectangles are not
+  // worked out, so a few may not see the prism after all).
+  int frames_beyond_cap = 0;
 };
 
 // Where the prism lies in the world x-y plane (for the footprint index):

@@ -79,7 +79,8 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
     return Reply(call, fits);
   }
   absl::StatusOr<internal::MapJob> job =
-      internal::SelectMapJob(*parsed, *image_queue_, options_.solver.band_margin_m);
+      internal::SelectMapJob(*parsed, *image_queue_, options_.solver.band_margin_m,
+                             options_.map_budget);
   if (!job.ok()) return Reply(call, job.status());
   if (!work_.TryBegin()) {
     return Reply(call,
@@ -95,19 +96,18 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
           call->Reply(absl::CancelledError("GetElevationMap cancelled before it started"));
           return;
         }
-        // Pixels are read here, on the worker: a cache miss reads the store.
-        internal::LoadMapJobFrames(*image_queue_, &job);
+        // Pixels are read here, on the worker, batch by batch: a cache miss
+        // reads the store.
         core::LocusSolverOptions solver = options_.solver;
         solver.cancellation = internal::CallCancellation(context, "GetElevationMap");
-        absl::StatusOr<core::ElevationMap> map = internal::SolveMapJob(job, solver);
-        if (!map.ok()) {
-          call->Reply(map.status());
+        absl::StatusOr<internal::BuiltMap> built = internal::BuildMap(job, *image_queue_, solver);
+        if (!built.ok()) {
+          call->Reply(built.status());
           return;
         }
-        proto::ElevationMapToProto(*map, job.reference_frame, call->response());
-        image_queue_->CountMapServed(*map);
-        image_queue_->CountSubimages(job.frames_newest_first.size(),
-                                     internal::BytesSavedBySubimaging(job));
+        proto::ElevationMapToProto(built->map, job.reference_frame, call->response());
+        image_queue_->CountMapServed(built->map);
+        image_queue_->CountSubimages(built->subimages, built->bytes_saved_by_subimaging);
         // Serialized here, on the worker, not on a gRPC thread.
         call->Reply(absl::OkStatus());
       });
@@ -208,7 +208,8 @@ grpc::ServerWriteReactor<grpc::ByteBuffer>* TerrainMapService::WatchElevationMap
   return new internal::MapWatchReactor(
       context, *std::move(parsed), image_queue_, map_pool_, &watch_timer_, &watches_, &work_,
       internal::MapWatchOptions{.min_interval = options_.watch_min_interval,
-                                .solver = options_.solver});
+                                .solver = options_.solver,
+                                .map_budget = options_.map_budget});
 }
 
 grpc::ServerUnaryReactor* TerrainMapService::ReportFootContacts(

@@ -11,6 +11,7 @@
 #include "server/internal/map_watch_reactor.h"
 #include "server/internal/task_timer.h"
 #include "server/internal/work_tracker.h"
+#include "server/map_budget.h"
 #include "server/server_options.h"
 #include "server/worker_pool.h"
 
@@ -21,6 +22,8 @@ struct TerrainMapServiceOptions {
   // of its frames are unacknowledged (received, but the ack not yet written).
   int max_frames_in_flight_per_stream = 4;
   core::LocusSolverOptions solver;
+  // What one map (GetElevationMap, or a watch's) may hold and examine.
+  MapBudget map_budget;
   // WatchElevationMap: least time between the starts of two maps of one
   // watch, and the most watches open at once (beyond: RESOURCE_EXHAUSTED).
   absl::Duration watch_min_interval = absl::Milliseconds(200);

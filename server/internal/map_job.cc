@@ -1,9 +1,13 @@
 #include "server/internal/map_job.h"
 
+#include <algorithm>
 #include <string>
+#include <utility>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/status_macros.h"
+#include "server/frame_cache.h"
 
 namespace locus::server::internal {
 
@@ -48,49 +52,60 @@ SubimageQuery MapQuery(const core::MapSpec& spec, const std::string& source_id,
   return query;
 }
 
+// A request's cap on the frames examined within the server's: 0 (none)
+// and anything above `max_frames` become `max_frames`.
+int CappedMaxImages(int requested, int max_frames) {
+  return requested > 0 ? std::min(requested, max_frames) : max_frames;
+}
+
+// Loads the selected frames from `*next` on, as many as
+// job.frame_budget_bytes holds (at least one), and moves `*next` past them;
+// a frame reclaimed since its selection is left out.
+std::vector<FrameSubimage> LoadBatch(const MapJob& job, const ImageQueue& image_queue,
+                                     std::size_t* next) {
+  std::vector<FrameSubimage> batch;
+  std::size_t batch_bytes = 0;
+  while (*next < job.selected.size()) {
+    const FrameSubimage& subimage = job.selected[*next];
+    const std::size_t bytes = DecodedFrameBytes(subimage.geometry->scanner);
+    if (!batch.empty() && batch_bytes + bytes > job.frame_budget_bytes) break;
+    batch.push_back(FrameSubimage{subimage.geometry, subimage.rect, nullptr});
+    batch_bytes += bytes;
+    ++*next;
+  }
+  return image_queue.LoadSubimages(std::move(batch));
+}
+
 }  // namespace
 
 absl::StatusOr<MapJob> SelectMapJob(const proto::ParsedMapRequest& request,
-                                    const ImageQueue& image_queue, double band_margin_m) {
+                                    const ImageQueue& image_queue, double band_margin_m,
+                                    const MapBudget& budget) {
   MapJob job;
   job.reference_frame = request.reference_frame;
   job.spec = request.spec;
   absl::StatusOr<core::Pose3> map_in_world = ResolveMapInWorld(request, image_queue);
   if (!map_in_world.ok()) return map_in_world.status();
   job.spec.map_in_world = *map_in_world;
+  job.spec.max_images = CappedMaxImages(job.spec.max_images, budget.max_frames);
   // Only the frames that see the map: the Image Queue Manager's subimage
   // query over the map's prism.
   SubimageSelection selection =
       image_queue.SelectSubimages(MapQuery(job.spec, request.source_id, band_margin_m));
   job.spec.band = selection.band;
   job.selected = std::move(selection.frames);
-  return job;
-}
-
-void LoadMapJobFrames(const ImageQueue& image_queue, MapJob* job) {
-  std::vector<FrameSubimage> loaded = image_queue.LoadSubimages(std::move(job->selected));
-  job->selected.clear();
-  job->frames_newest_first.reserve(job->frames_newest_first.size() + loaded.size());
-  job->subimage_rects.reserve(job->subimage_rects.size() + loaded.size());
-  for (FrameSubimage& subimage : loaded) {
-    job->frames_newest_first.push_back(std::move(subimage.frame));
-    job->subimage_rects.push_back(subimage.rect);
-  }
-}
-
-absl::StatusOr<MapJob> PrepareMapJob(const proto::ParsedMapRequest& request,
-                                     const ImageQueue& image_queue, double band_margin_m) {
-  absl::StatusOr<MapJob> job = SelectMapJob(request, image_queue, band_margin_m);
-  if (job.ok()) LoadMapJobFrames(image_queue, &*job);
+  job.frames_beyond_cap = selection.frames_beyond_cap;
+  job.frame_budget_bytes = budget.frame_bytes;
   return job;
 }
 
 bool MapWouldUseFrame(const proto::ParsedMapRequest& request, const ImageQueue& image_queue,
-                      const storage::FrameKey& key, double band_margin_m) {
+                      const storage::FrameKey& key, double band_margin_m, int max_frames) {
   core::MapSpec spec = request.spec;
   absl::StatusOr<core::Pose3> map_in_world = ResolveMapInWorld(request, image_queue);
   if (!map_in_world.ok()) return false;
   spec.map_in_world = *map_in_world;
+  spec.max_images = CappedMaxImages(spec.max_images, max_frames);
   const SubimageSelection selection =
       image_queue.SelectSubimages(MapQuery(spec, request.source_id, band_margin_m));
   for (const FrameSubimage& subimage : selection.frames) {
@@ -99,22 +114,36 @@ bool MapWouldUseFrame(const proto::ParsedMapRequest& request, const ImageQueue& 
   return false;
 }
 
-uint64_t BytesSavedBySubimaging(const MapJob& job) {
-  uint64_t saved = 0;
-  for (std::size_t i = 0; i < job.frames_newest_first.size() && i < job.subimage_rects.size();
-       ++i) {
-    saved += BytesSavedBySubimage(job.frames_newest_first[i]->frame.scanner, job.subimage_rects[i]);
+absl::StatusOr<BuiltMap> BuildMap(const MapJob& job, const ImageQueue& image_queue,
+                                  const core::LocusSolverOptions& options) {
+  BuiltMap built;
+  if (!job.spec.band) {  // no frame over the polygon: nothing to search
+    LOCUS_ASSIGN_OR_RETURN(built.map, core::LocusSolver(options).Solve(job.spec, {}));
+    built.map.stats.images_skipped = job.frames_beyond_cap;
+    return built;
   }
-  return saved;
-}
-
-absl::StatusOr<core::ElevationMap> SolveMapJob(const MapJob& job,
-                                               const core::LocusSolverOptions& options) {
-  std::vector<const core::PreprocessedFrame*> frames;
-  frames.reserve(job.frames_newest_first.size());
-  for (const auto& frame : job.frames_newest_first) frames.push_back(frame.get());
-  const core::LocusSolver solver(options);
-  return solver.Solve(job.spec, frames);
+  LOCUS_ASSIGN_OR_RETURN(core::LocusMapAccumulator accumulator,
+                         core::LocusMapAccumulator::Create(job.spec, options));
+  std::size_t next = 0;
+  while (next < job.selected.size() && !accumulator.Settled()) {
+    const std::vector<FrameSubimage> batch = LoadBatch(job, image_queue, &next);
+    std::vector<const core::PreprocessedFrame*> frames;
+    std::size_t held_bytes = 0;
+    for (const FrameSubimage& subimage : batch) {
+      frames.push_back(subimage.frame.get());
+      held_bytes += DecodedFrameBytes(*subimage.frame);
+      built.bytes_saved_by_subimaging +=
+          BytesSavedBySubimage(subimage.geometry->scanner, subimage.rect);
+    }
+    built.peak_frame_bytes = std::max(built.peak_frame_bytes, held_bytes);
+    built.subimages += batch.size();
+    ++built.batches;
+    LOCUS_RETURN_IF_ERROR(accumulator.Add(frames));
+  }
+  built.map = std::move(accumulator).Finish();
+  built.map.stats.images_skipped =
+      job.frames_beyond_cap + static_cast<int>(job.selected.size() - next);
+  return built;
 }
 
 }  // namespace locus::server::internal

@@ -1,6 +1,7 @@
 #ifndef LOCUS_SERVER_INTERNAL_MAP_JOB_H_
 #define LOCUS_SERVER_INTERNAL_MAP_JOB_H_
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -13,64 +14,78 @@
 #include "locus/v1/elevation_map.pb.h"
 #include "proto/conversions.h"
 #include "server/image_queue.h"
+#include "server/map_budget.h"
 
 namespace locus::server::internal {
 
 // Everything one map computation needs: the spec with its map frame
-// resolved, and the frames it sees. GetElevationMap and WatchElevationMap
-// both build their maps from one of these.
+// resolved, and the frames that see it. GetElevationMap and
+// WatchElevationMap both build their maps from one of these.
 struct MapJob {
+  // Its band resolved by the subimage query; absent when no frame lies over
+  // the polygon.
   core::MapSpec spec;
   v1::ReferenceFrame reference_frame = v1::REFERENCE_FRAME_UNSPECIFIED;
-  std::vector<std::shared_ptr<const core::PreprocessedFrame>> frames_newest_first;
-  // The subimage of each of those frames that sees the map's prism (same
-  // order): what the frame contributes, for the statistics.
-  std::vector<core::PixelRect> subimage_rects;
-  // Frames chosen by SelectMapJob whose pixels are not loaded yet
-  // (LoadMapJobFrames moves them into the two lists above).
+  // The frames to examine, newest first, each with the subimage that sees
+  // the map's prism; pixels not loaded (BuildMap loads them batch by batch).
   std::vector<FrameSubimage> selected;
+  // Frames over the map's region left out beyond the cap on the frames a
+  // map examines.
+  int frames_beyond_cap = 0;
+  std::size_t frame_budget_bytes = MapBudget{}.frame_bytes;
 };
 
 // Resolves the map frame of `request`: identity for WORLD, the body pose
 // of the newest frame of its source for BODY_CURRENT (FAILED_PRECONDITION
 // when there is none), the request's pose for BODY_AT and CUSTOM. Then
 // picks its frames with the Image Queue Manager's subimage query
-// (ImageQueue::FramesSeeing): those that see the map's prism (polygon x
-// band in the map frame), newest first, at most max_images. Without a band
-// in the request the query derives the solver's default band (the frames
-// over the polygon, widened by `band_margin_m`) and the job searches that
-// band. The frames are fixed now: later ones neither delay nor change the
-// map. `request` comes from proto::MapRequestFromProto, which names a bad
-// field (INVALID_ARGUMENT).
-absl::StatusOr<MapJob> PrepareMapJob(
-    const proto::ParsedMapRequest& request, const ImageQueue& image_queue,
-    double band_margin_m = core::LocusSolverOptions{}.band_margin_m);
-
-// PrepareMapJob in two steps, for a caller on a gRPC thread: SelectMapJob
-// resolves the map frame and picks the frames (geometry only, no pixel
-// read: it fixes the frames at once), LoadMapJobFrames then reads their
-// pixels (cache or store) on a worker; a frame reclaimed in between is
-// left out.
-absl::StatusOr<MapJob> SelectMapJob(
-    const proto::ParsedMapRequest& request, const ImageQueue& image_queue,
-    double band_margin_m = core::LocusSolverOptions{}.band_margin_m);
-void LoadMapJobFrames(const ImageQueue& image_queue, MapJob* job);
+// (ImageQueue::SelectSubimages, geometry only, no pixel read): those that
+// see the map's prism (polygon x band in the map frame), newest first, at
+// most max_images and at most budget.max_frames. Without a band in the
+// request the query derives the solver's default band (the frames over the
+// polygon, widened by `band_margin_m`) and the job searches that band. The
+// frames are fixed now: later ones neither delay nor change the map.
+// `request` comes from proto::MapRequestFromProto, which names a bad field
+// (INVALID_ARGUMENT). Cheap enough for a gRPC thread.
+absl::StatusOr<MapJob> SelectMapJob(const proto::ParsedMapRequest& request,
+                                    const ImageQueue& image_queue, double band_margin_m,
+                                    const MapBudget& budget);
 
 // Whether a map of `request` built now would use the stored frame `key`:
-// the frame is among those PrepareMapJob's subimage query selects (same
-// map frame, band and max_images), geometry only, no pixel read. Watches
-// ask this of each new frame: one the map would not use cannot change it.
+// the frame is among those SelectMapJob's subimage query selects (same map
+// frame, band, max_images and max_frames), geometry only, no pixel read.
+// Watches ask this of each new frame: one the map would not use cannot
+// change it.
 bool MapWouldUseFrame(const proto::ParsedMapRequest& request, const ImageQueue& image_queue,
-                      const storage::FrameKey& key, double band_margin_m);
+                      const storage::FrameKey& key, double band_margin_m, int max_frames);
 
-// Full-image bytes minus subimage bytes over the job's frames
-// (kSubimageBytesPerPixel per pixel).
-uint64_t BytesSavedBySubimaging(const MapJob& job);
+// A map and what building it took.
+struct BuiltMap {
+  core::ElevationMap map;
+  // Frames loaded and examined (one reclaimed since it was selected is
+  // not), and for each the whole image's bytes minus its subimage's
+  // (kSubimageBytesPerPixel per pixel).
+  uint64_t subimages = 0;
+  uint64_t bytes_saved_by_subimaging = 0;
+  // The most decoded-frame bytes (DecodedFrameBytes) the build held at once,
+  // and the batches it loaded.
+  std::size_t peak_frame_bytes = 0;
+  int batches = 0;
+};
 
-// Runs the Locus solver on the job's frames (on the caller's thread: a map
-// worker).
-absl::StatusOr<core::ElevationMap> SolveMapJob(const MapJob& job,
-                                               const core::LocusSolverOptions& options);
+// Builds the job's map on the caller's thread (a map worker): loads the
+// selected frames newest first (cache or store, Image Queue Manager) in
+// batches of at most job.frame_budget_bytes (estimated from each frame's
+// scanner before it is read; at least one frame a batch), searches with each
+// batch the cells older frames may still change (core::LocusMapAccumulator:
+// the map is the one the solver builds from all of them at once), and lets
+// the batch go before loading the next. It stops early once no older frame
+// can change the map (NEWEST, every cell KNOWN). map.stats.images_skipped
+// counts the frames over the region left unexamined: beyond the cap, or
+// after that early stop. The solver's errors (too many cells) as they are,
+// and options.cancellation's status when it stops the map.
+absl::StatusOr<BuiltMap> BuildMap(const MapJob& job, const ImageQueue& image_queue,
+                                  const core::LocusSolverOptions& options);
 
 }  // namespace locus::server::internal
 

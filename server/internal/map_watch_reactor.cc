@@ -120,7 +120,7 @@ void MapWatchReactor::OnFrameStored(const core::PreprocessedFrame& frame) {
   // The map the next build would make uses the frame, or it cannot change.
   const bool triggering =
       MapWouldUseFrame(request_, *image_queue_, {frame.frame.source_id, frame.frame.frame_id},
-                       options_.solver.band_margin_m);
+                       options_.solver.band_margin_m, options_.map_budget.max_frames);
   registry_->CountFrame(triggering);
   if (!triggering) return;
   Actions actions;
@@ -139,14 +139,15 @@ void MapWatchReactor::Build() {
     // Frames stored from here on mark the watch dirty for the next build.
     dirty_ = false;
   }
-  absl::StatusOr<MapJob> job =
-      PrepareMapJob(request_, *image_queue_, options_.solver.band_margin_m);
+  absl::StatusOr<MapJob> job = SelectMapJob(request_, *image_queue_,
+                                            options_.solver.band_margin_m, options_.map_budget);
   core::LocusSolverOptions solver = options_.solver;
   solver.cancellation = CallCancellation(context_, "WatchElevationMap");
-  absl::StatusOr<core::ElevationMap> map = job.ok() ? SolveMapJob(*job, solver) : job.status();
+  absl::StatusOr<BuiltMap> map = job.ok() ? BuildMap(*job, *image_queue_, solver)
+                                          : absl::StatusOr<BuiltMap>(job.status());
   if (map.ok()) {
     v1::ElevationMap message;
-    proto::ElevationMapToProto(*map, request_.reference_frame, &message);
+    proto::ElevationMapToProto(map->map, request_.reference_frame, &message);
     if (!SerializeRawMessage(message, &writing_)) {
       map = absl::InternalError("WatchElevationMap: the map could not be serialized");
     }
@@ -169,8 +170,8 @@ void MapWatchReactor::Build() {
     actions.finish_status = std::move(next.finish_status);
   }
   if (sent) {
-    image_queue_->CountMapServed(*map);
-    image_queue_->CountSubimages(job->frames_newest_first.size(), BytesSavedBySubimaging(*job));
+    image_queue_->CountMapServed(map->map);
+    image_queue_->CountSubimages(map->subimages, map->bytes_saved_by_subimaging);
     registry_->CountMapSent();
   }
   Perform(std::move(actions));

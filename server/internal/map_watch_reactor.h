@@ -19,6 +19,7 @@
 #include "server/image_queue.h"
 #include "server/internal/task_timer.h"
 #include "server/internal/work_tracker.h"
+#include "server/map_budget.h"
 #include "server/worker_pool.h"
 
 namespace locus::server::internal {
@@ -69,6 +70,7 @@ struct MapWatchOptions {
   // Wait before trying again when the map pool's queue is full.
   absl::Duration retry_when_pool_full = absl::Milliseconds(50);
   core::LocusSolverOptions solver;
+  MapBudget map_budget;
 };
 
 // One WatchElevationMap call. It listens to the Image Queue Manager; a

@@ -46,6 +46,7 @@ core::ElevationMap MakeMap() {
   }
   map.CountLabels();
   map.stats.images_examined = 4;
+  map.stats.images_skipped = 9;
   map.stats.subimages_used = 2;
   map.stats.compute_ms = 12.5;
   return map;
@@ -78,6 +79,7 @@ TEST(ElevationMapConversionTest, RoundTripPreservesEveryField) {
   EXPECT_TRUE(SameFloats(decoded->stddev_m, map.stddev_m));
   EXPECT_EQ(decoded->label, map.label);
   EXPECT_EQ(decoded->stats.images_examined, 4);
+  EXPECT_EQ(decoded->stats.images_skipped, 9);
   EXPECT_EQ(decoded->stats.subimages_used, 2);
   EXPECT_EQ(decoded->stats.cells_unknown, map.stats.cells_unknown);
   EXPECT_EQ(decoded->stats.cells_occluded, map.stats.cells_occluded);

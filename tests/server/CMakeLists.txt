@@ -87,3 +87,6 @@ locus_add_test(server_store_health_test
 locus_add_test(server_field_violation_details_test
   SOURCES field_violation_details_test.cc
   LIBS locus_server_lib locus_server_test_util locus_client)
+locus_add_test(server_map_budget_test
+  SOURCES map_budget_test.cc
+  LIBS locus_server_lib locus_server_test_util)

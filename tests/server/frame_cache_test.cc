@@ -2,7 +2,9 @@
 
 #include <memory>
 
+#include "core/preprocessed_frame.h"
 #include "gtest/gtest.h"
+#include "tests/server/test_frames.h"
 
 namespace locus::server {
 namespace {
@@ -27,6 +29,16 @@ TEST(FrameCacheTest, DecodedBytesCountImagesSamplesAndPyramid) {
   // 256 x 256: 4 (metres) + 1 + 1 + 2 + 2 bytes a pixel, plus quads and pyramid.
   EXPECT_GT(bytes, 256u * 256u * 10u);
   EXPECT_LT(bytes, 256u * 256u * 18u);
+}
+
+TEST(FrameCacheTest, ABudgetPlannedFromTheScannerIsWhatItsPreprocessedFrameHolds) {
+  testing::PlaneFrameOptions options;
+  options.rows = 48;
+  options.cols = 80;
+  absl::StatusOr<core::PreprocessedFrame> frame =
+      core::PreprocessFrame(testing::MakePlaneFrame(options));
+  ASSERT_TRUE(frame.ok()) << frame.status();
+  EXPECT_EQ(DecodedFrameBytes(frame->frame.scanner), DecodedFrameBytes(*frame));
 }
 
 TEST(FrameCacheTest, EvictsTheLeastRecentlyUsedToStayWithinBudget) {

@@ -56,7 +56,7 @@ class MapWouldUseFrameTest : public ::testing::Test {
   }
 
   bool WouldUse(const proto::ParsedMapRequest& request, const storage::FrameKey& key) {
-    return MapWouldUseFrame(request, *queue_, key, kBandMarginM);
+    return MapWouldUseFrame(request, *queue_, key, kBandMarginM, MapBudget{}.max_frames);
   }
 
   std::unique_ptr<ImageQueue> queue_;
