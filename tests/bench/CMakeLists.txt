@@ -34,3 +34,13 @@ add_executable(locus_subimage_bench subimage_bench.cc)
 target_link_libraries(locus_subimage_bench PRIVATE
   locus_server_lib locus_sim locus_core benchmark::benchmark)
 target_include_directories(locus_subimage_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+# A robot standing still: 1,500 / 2,000 frames of one spot in a locus-server
+# child process (RocksDB, --cache_mb 32), then foothold maps: map time and
+# server RSS (current and peak).
+add_executable(locus_map_budget_bench map_budget_bench.cc ${PROJECT_SOURCE_DIR}/tests/integration/child_process.cc)
+target_link_libraries(locus_map_budget_bench PRIVATE
+  locus_client locus_sim locus_core absl::time absl::strings)
+target_include_directories(locus_map_budget_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(locus_map_budget_bench PRIVATE LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
+add_dependencies(locus_map_budget_bench locus-server)
