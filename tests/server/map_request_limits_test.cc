@@ -79,20 +79,7 @@ class MapRequestLimitsTest : public ::testing::Test {
     return stub_->GetElevationMap(&context, request, map);
   }
 
-  // Frames 1..count of the ground plane, the body 0.1 m further each frame.
-  void StreamPlaneFrames(int count) {
-    std::vector<v1::Frame> frames;
-    for (int i = 1; i <= count; ++i) {
-      PlaneFrameOptions options;
-      options.frame_id = i;
-      options.acquired_ns = 1'000'000'000LL * i;
-      options.body_position_m.x() = 0.1 * i;
-      frames.push_back(MakePlaneFrameProto(options));
-    }
-    testing::StreamResult result = testing::StreamAll(*stub_, frames);
-    ASSERT_TRUE(result.status.ok()) << result.status.error_message();
-    ASSERT_THAT(result.acks, SizeIs(count));
-  }
+  void StreamPlaneFrames(int count) { testing::StreamPlaneWalk(*stub_, count); }
 
   // Waits (up to 30 s) until no map task runs or waits: how long it took.
   double MillisecondsUntilMapPoolIdle() {

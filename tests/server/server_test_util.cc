@@ -10,6 +10,7 @@
 #include "grpcpp/generic/generic_stub.h"
 #include "locus_test/health.pb.h"
 #include "locus_test/reflection.pb.h"
+#include "tests/server/test_frames.h"
 
 namespace locus::server::testing {
 namespace {
@@ -134,6 +135,23 @@ absl::StatusOr<std::vector<std::string>> ReflectionListServices(
     }
   }
   return names;
+}
+
+void StreamPlaneWalk(v1::TerrainMapService::Stub& stub, int count) {
+  std::vector<v1::Frame> frames;
+  for (int i = 1; i <= count; ++i) {
+    PlaneFrameOptions options;
+    options.frame_id = i;
+    options.acquired_ns = 1'000'000'000LL * i;
+    options.body_position_m.x() = 0.1 * i;
+    frames.push_back(MakePlaneFrameProto(options));
+  }
+  const StreamResult result = StreamAll(stub, frames);
+  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+  ASSERT_EQ(result.acks.size(), static_cast<size_t>(count));
+  for (const v1::FrameAck& ack : result.acks) {
+    ASSERT_EQ(ack.status().code(), 0) << ack.status().message();
+  }
 }
 
 }  // namespace locus::server::testing

@@ -45,6 +45,11 @@ struct StreamResult {
 // ack and the final status.
 StreamResult StreamAll(v1::TerrainMapService::Stub& stub, const std::vector<v1::Frame>& frames);
 
+// Streams frames 1..count of the plane (test_frames.h), acquired a second
+// apart, the body 0.1 m further along +x each frame; a test failure unless
+// the call ends OK with every frame acked stored.
+void StreamPlaneWalk(v1::TerrainMapService::Stub& stub, int count);
+
 // grpc.health.v1.Health/Check for `service` ("" for the whole server): the
 // status's name ("SERVING", ...), or "rpc error: <code>: <message>".
 std::string HealthCheck(const std::shared_ptr<grpc::Channel>& channel,

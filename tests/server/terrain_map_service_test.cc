@@ -79,23 +79,7 @@ class TerrainMapServiceTest : public ::testing::Test {
     return stats;
   }
 
-  // Streams frames 1..count of the plane, walking forward 0.1 m a frame.
-  void StreamPlaneFrames(int count) {
-    std::vector<v1::Frame> frames;
-    for (int i = 1; i <= count; ++i) {
-      PlaneFrameOptions options;
-      options.frame_id = i;
-      options.acquired_ns = 1'000'000'000LL * i;
-      options.body_position_m.x() = 0.1 * i;
-      frames.push_back(MakePlaneFrameProto(options));
-    }
-    testing::StreamResult result = testing::StreamAll(*stub_, frames);
-    ASSERT_TRUE(result.status.ok()) << result.status.error_message();
-    ASSERT_THAT(result.acks, SizeIs(count));
-    for (const v1::FrameAck& ack : result.acks) {
-      ASSERT_EQ(ack.status().code(), 0) << ack.status().message();
-    }
-  }
+  void StreamPlaneFrames(int count) { testing::StreamPlaneWalk(*stub_, count); }
 
   std::unique_ptr<LocusServer> server_;
   std::shared_ptr<grpc::Channel> channel_;
