@@ -113,8 +113,9 @@ class FullDiskTest : public ::testing::Test {
 
   // A 256 x 256 frame (a ~500 KB record).
   static v1::Frame Frame(uint64_t frame_id) {
+    const int64_t acquired_ns = 1'000'000'000LL * static_cast<int64_t>(frame_id);
     return server::testing::MakePlaneFrameProto({.frame_id = frame_id,
-                                                 .acquired_ns = 1'000'000'000LL * frame_id,
+                                                 .acquired_ns = acquired_ns,
                                                  .rows = 256,
                                                  .cols = 256});
   }
