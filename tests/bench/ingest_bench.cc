@@ -22,8 +22,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <sstream>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -35,6 +35,7 @@
 #include "client/terrain_map_client.h"
 #include "core/range_frame.h"
 #include "sensor_bridge/sim/walk.h"
+#include "tests/bench/proc_status.h"
 #include "tests/integration/child_process.h"
 
 #ifndef LOCUS_SERVER_PATH
@@ -76,20 +77,8 @@ BenchOptions ParseArgs(int argc, char** argv) {
   return options;
 }
 
-// A "Name:   N kB" field of /proc/PID/status (kB), -1 when absent.
-long StatusKb(int pid, const std::string& name) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind(name + ":", 0) == 0) {
-      return std::strtol(line.c_str() + name.size() + 1, nullptr, 10);
-    }
-  }
-  return -1;
-}
-
 // Resident set of process `pid` (kB).
-long RssKb(int pid) { return StatusKb(pid, "VmRSS"); }
+long RssKb(int pid) { return bench::ProcStatusKb(pid, "VmRSS"); }
 
 // CPU seconds (user + system) process `pid` has used, from /proc/PID/stat.
 double CpuSeconds(int pid) {
@@ -146,7 +135,8 @@ int Run(const BenchOptions& options) {
   }
   absl::StatusOr<int> port = testing::WaitForPortFile(port_file, absl::Seconds(30));
   if (!port.ok()) {
-    std::fprintf(stderr, "server did not start: %s\n", testing::ReadFile(dir + "/server.log").c_str());
+    std::fprintf(stderr, "server did not start: %s\n",
+                 testing::ReadFile(dir + "/server.log").c_str());
     return 1;
   }
   std::printf("server pid %d, RSS at start %.1f MB; store %s/store\n", server->pid(),
@@ -210,8 +200,9 @@ int Run(const BenchOptions& options) {
       std::printf(
           "after %5d frames: server RSS %6.1f MB (anonymous %6.1f MB), store on disk %7.1f MB, "
           "%5.1f s, %6.1f frames/s\n",
-          done, RssKb(server->pid()) / 1024.0, StatusKb(server->pid(), "RssAnon") / 1024.0,
-          BytesUnder(dir + "/store") / 1e6, seconds, done / seconds);
+          done, RssKb(server->pid()) / 1024.0,
+          bench::ProcStatusKb(server->pid(), "RssAnon") / 1024.0, BytesUnder(dir + "/store") / 1e6,
+          seconds, done / seconds);
       std::fflush(stdout);
       ++next_checkpoint;
       continue;
@@ -230,9 +221,10 @@ int Run(const BenchOptions& options) {
   }
   std::printf(" (%d streams, %d ingest workers, synced writes)\n", options.streams,
               options.ingest_workers);
-  std::printf("CPU per frame: server %.2f ms, this client %.2f ms (2 cores shared with the machine)\n",
-              1e3 * (CpuSeconds(server->pid()) - server_cpu_at_start) / options.frames,
-              1e3 * (CpuSeconds(getpid()) - bench_cpu_at_start) / options.frames);
+  std::printf(
+      "CPU per frame: server %.2f ms, this client %.2f ms (2 cores shared with the machine)\n",
+      1e3 * (CpuSeconds(server->pid()) - server_cpu_at_start) / options.frames,
+      1e3 * (CpuSeconds(getpid()) - bench_cpu_at_start) / options.frames);
   if (!first_error.empty()) std::printf("first error: %s\n", first_error.c_str());
   if (auto stats = (*client)->GetStats(); stats.ok()) {
     std::printf("server stats: %s\n", stats->ShortDebugString().c_str());

@@ -30,6 +30,7 @@
 #include "client/terrain_map_client.h"
 #include "core/range_frame.h"
 #include "sensor_bridge/sim/walk.h"
+#include "tests/bench/proc_status.h"
 #include "tests/integration/child_process.h"
 
 #ifndef LOCUS_SERVER_PATH
@@ -86,14 +87,8 @@ BenchOptions ParseArgs(int argc, char** argv) {
 
 // A "Name:   N kB" field of /proc/PID/status, in MB; -1 when absent.
 double StatusMb(int pid, const std::string& name) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind(name + ":", 0) == 0) {
-      return std::strtol(line.c_str() + name.size() + 1, nullptr, 10) / 1024.0;
-    }
-  }
-  return -1.0;
+  const long kb = bench::ProcStatusKb(pid, name);
+  return kb < 0 ? -1.0 : kb / 1024.0;
 }
 
 // The one frame of the spot, re-keyed as the index-th (0-based) of the run.
