@@ -14,9 +14,16 @@ target_link_libraries(locus_client
          absl::flags absl::flags_reflection Threads::Threads
   PRIVATE opencv_imgcodecs)
 
+# GIS export, apart so that only the programs that write GeoTIFFs link GDAL
+# (public: its readers, the tests, use GDAL too).
+find_package(GDAL CONFIG REQUIRED)
+add_library(locus_client_geotiff STATIC geotiff_export.cc)
+target_link_libraries(locus_client_geotiff PUBLIC locus_core absl::status Eigen3::Eigen GDAL::GDAL
+                                           PRIVATE absl::strings absl::str_format)
+
 add_executable(locus-console main_console.cc)
-target_link_libraries(locus-console PRIVATE locus_client absl::flags absl::flags_parse
-                                            absl::flags_usage)
+target_link_libraries(locus-console PRIVATE locus_client locus_client_geotiff absl::flags
+                                            absl::flags_parse absl::flags_usage)
 install(TARGETS locus-console RUNTIME DESTINATION bin)
 add_subdirectory(load)
 add_subdirectory(python)

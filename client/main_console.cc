@@ -2,10 +2,12 @@
 //
 //   locus-console map --server ADDR --frame world|body
 //       --polygon "x1,y1;x2,y2;..." --resolution M --png FILE
-//       [--json FILE] [--max-images N] [--deadline-s S] [--source-id ID]
+//       [--json FILE] [--geotiff FILE [--epsg N --world-origin E,N,H]]
+//       [--max-images N] [--deadline-s S] [--source-id ID]
 //
 // asks the server for an elevation map and writes a picture (and a JSON
-// summary).
+// summary, and a four-band GeoTIFF for GIS tools; at least one of --png and
+// --geotiff).
 //
 //   locus-console watch ... (the same map flags) [--count N]
 //
@@ -29,10 +31,14 @@
 #include "absl/flags/usage_config.h"
 #include "absl/status/status.h"
 #include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "absl/time/time.h"
 #include "client/command_line.h"
+#include "client/geotiff_export.h"
 #include "client/map_rendering.h"
 #include "client/map_request_builder.h"
 #include "client/terrain_map_client.h"
@@ -43,10 +49,20 @@ ABSL_FLAG(std::string, polygon, "",
           "Region of interest in the map frame, metres: \"x1,y1;x2,y2;...\", at least 3 "
           "vertices (required)");
 ABSL_FLAG(double, resolution, 0.0, "Cell edge in metres, > 0 (required)");
-ABSL_FLAG(std::string, png, "", "Write the rendered map to this PNG file (required)");
+ABSL_FLAG(std::string, png, "", "Write the rendered map to this PNG file");
 ABSL_FLAG(std::string, json, "",
           "Also write the map's geometry, label counts and statistics "
           "to this JSON file");
+ABSL_FLAG(std::string, geotiff, "",
+          "Also write the map as a GeoTIFF (bands: elevation, upper bound, stddev, label; "
+          "nodata NaN) to this file");
+ABSL_FLAG(int32_t, epsg, 0,
+          "GeoTIFF: place a world-frame map in this EPSG projected system (metres, east/north); "
+          "0: a local system, the map frame itself");
+ABSL_FLAG(
+    std::string, world_origin, "",
+    "GeoTIFF with --epsg: the world frame's origin in that system, \"easting,northing,height\" "
+    "(metres; the world frame taken as x east, y north, z up)");
 ABSL_FLAG(int32_t, max_images, 0, "Examine at most this many frames, newest first; 0: all");
 ABSL_FLAG(double, deadline_s, 30.0, "Deadline of the map request, seconds");
 ABSL_FLAG(std::string, source_id, "", "Use only frames of this source; empty: every source");
@@ -58,7 +74,8 @@ namespace {
 
 constexpr char kUsage[] =
     "locus-console map|watch --server ADDR --frame world|body --polygon \"x1,y1;x2,y2;...\" "
-    "--resolution M --png FILE [--json FILE] [--max-images N] [--source-id ID] "
+    "--resolution M (--png FILE | --geotiff FILE) [--json FILE] [--epsg N --world-origin E,N,H] "
+    "[--max-images N] [--source-id ID] "
     "[map: --deadline-s S] [watch: --count N]";
 
 int UsageError(const std::string& message) {
@@ -104,20 +121,91 @@ absl::Status ReplaceFile(const std::string& path,
   return absl::OkStatus();
 }
 
-// Writes the PNG (and the JSON) of `reply` and prints its one-line summary;
-// exit code.
-int WriteMap(const ElevationMapReply& reply, const std::string& png, const std::string& json,
-             const std::string& prefix) {
+// The files a map is written to; empty names are not written.
+struct MapOutputs {
+  std::string png;
+  std::string json;
+  std::string geotiff;
+  GeoTiffPlacement placement;
+};
+
+// "easting,northing[,height]" in metres.
+absl::StatusOr<Eigen::Vector3d> ParseWorldOrigin(const std::string& text) {
+  const std::vector<std::string> parts = absl::StrSplit(text, ',');
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  bool ok = parts.size() == 2 || parts.size() == 3;
+  for (std::size_t i = 0; ok && i < parts.size(); ++i) {
+    ok = absl::SimpleAtod(parts[i], &origin[static_cast<Eigen::Index>(i)]) &&
+         std::isfinite(origin[static_cast<Eigen::Index>(i)]);
+  }
+  if (!ok) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--world-origin: expected \"easting,northing[,height]\" in metres, got \"", text, "\""));
+  }
+  return origin;
+}
+
+absl::StatusOr<MapOutputs> OutputsFromFlags() {
+  MapOutputs outputs{
+      absl::GetFlag(FLAGS_png), absl::GetFlag(FLAGS_json), absl::GetFlag(FLAGS_geotiff), {}};
+  if (outputs.png.empty() && outputs.geotiff.empty()) {
+    return absl::InvalidArgumentError("--png or --geotiff: at least one is required");
+  }
+  outputs.placement.epsg = absl::GetFlag(FLAGS_epsg);
+  const std::string world_origin = absl::GetFlag(FLAGS_world_origin);
+  if (outputs.placement.epsg < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--epsg: must be >= 0, got ", outputs.placement.epsg));
+  }
+  if ((outputs.placement.epsg != 0 || !world_origin.empty()) && outputs.geotiff.empty()) {
+    return absl::InvalidArgumentError("--epsg, --world-origin: only with --geotiff");
+  }
+  if (outputs.placement.epsg != 0 && absl::GetFlag(FLAGS_frame) != "world") {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--epsg: ", outputs.placement.epsg,
+        " places the map on the Earth, which needs --frame world (a body-frame map moves with the "
+        "robot)"));
+  }
+  if (!world_origin.empty()) {
+    if (outputs.placement.epsg == 0) {
+      return absl::InvalidArgumentError("--world-origin: needs --epsg (the system it is in)");
+    }
+    absl::StatusOr<Eigen::Vector3d> origin = ParseWorldOrigin(world_origin);
+    if (!origin.ok()) return origin.status();
+    outputs.placement.world_origin_m = *origin;
+  }
+  return outputs;
+}
+
+// Writes the files of `reply` and prints its one-line summary; exit code.
+int WriteMap(const ElevationMapReply& reply, const MapOutputs& outputs, const std::string& prefix) {
   const core::ElevationMap& map = reply.map;
   const std::string frame_name = v1::ReferenceFrame_Name(reply.reference_frame);
+  const std::string& png = outputs.png;
+  const std::string& json = outputs.json;
   RenderOptions render;
   render.title =
       absl::StrFormat("%s: %d x %d cells of %.3g m, %d images examined", frame_name, map.grid.rows,
                       map.grid.cols, map.grid.resolution_m, map.stats.images_examined);
-  if (absl::Status status = ReplaceFile(
-          png, [&](const std::string& path) { return WriteElevationMapPng(map, path, render); });
+  if (absl::Status status = png.empty()
+                                ? absl::OkStatus()
+                                : ReplaceFile(png,
+                                              [&](const std::string& path) {
+                                                return WriteElevationMapPng(map, path, render);
+                                              });
       !status.ok()) {
     return Failure(absl::StrCat("writing --png ", png), status);
+  }
+  if (!outputs.geotiff.empty()) {
+    const bool world = reply.reference_frame == v1::REFERENCE_FRAME_WORLD;
+    if (absl::Status status = ReplaceFile(outputs.geotiff,
+                                          [&](const std::string& path) {
+                                            return WriteElevationMapGeoTiff(
+                                                map, world, outputs.placement, path);
+                                          });
+        !status.ok()) {
+      return Failure(absl::StrCat("writing --geotiff ", outputs.geotiff), status);
+    }
   }
   if (!json.empty()) {
     if (absl::Status status = ReplaceFile(json,
@@ -129,23 +217,27 @@ int WriteMap(const ElevationMapReply& reply, const std::string& png, const std::
       return Failure(absl::StrCat("writing --json ", json), status);
     }
   }
+  std::vector<std::string> written;
+  for (const std::string* name : {&png, &outputs.geotiff, &json}) {
+    if (!name->empty()) written.push_back(*name);
+  }
   std::cout << prefix
             << absl::StrFormat(
                    "map %dx%d cells at %.3g m (%s): known %d, occluded %d, unknown %d; %d images "
-                   "examined, %d used; compute %.1f ms -> %s%s\n",
+                   "examined, %d used; compute %.1f ms -> %s\n",
                    map.grid.rows, map.grid.cols, map.grid.resolution_m, frame_name,
                    map.stats.cells_known, map.stats.cells_occluded, map.stats.cells_unknown,
-                   map.stats.images_examined, map.stats.subimages_used, map.stats.compute_ms, png,
-                   json.empty() ? "" : ", " + json)
+                   map.stats.images_examined, map.stats.subimages_used, map.stats.compute_ms,
+                   absl::StrJoin(written, ", "))
             << std::flush;
   return kExitOk;
 }
 
 int RunMap() {
   const std::string server = absl::GetFlag(FLAGS_server);
-  const std::string png = absl::GetFlag(FLAGS_png);
   if (server.empty()) return UsageError("--server: required");
-  if (png.empty()) return UsageError("--png: required");
+  absl::StatusOr<MapOutputs> outputs = OutputsFromFlags();
+  if (!outputs.ok()) return UsageError(std::string(outputs.status().message()));
   const double deadline_s = absl::GetFlag(FLAGS_deadline_s);
   if (!std::isfinite(deadline_s) || deadline_s <= 0.0) {
     return UsageError(absl::StrCat("--deadline-s: must be > 0, got ", deadline_s));
@@ -160,17 +252,17 @@ int RunMap() {
   absl::StatusOr<ElevationMapReply> reply =
       (*client)->GetElevationMap(*request, absl::Seconds(deadline_s));
   if (!reply.ok()) return Failure(absl::StrCat("map request to ", server), reply.status());
-  return WriteMap(*reply, png, absl::GetFlag(FLAGS_json), "");
+  return WriteMap(*reply, *outputs, "");
 }
 
-// Rewrites the PNG (and JSON) each time the server sends a map, until
+// Rewrites the files each time the server sends a map, until
 // --count maps have come (0: until the server ends the watch or the
 // program is interrupted).
 int RunWatch() {
   const std::string server = absl::GetFlag(FLAGS_server);
-  const std::string png = absl::GetFlag(FLAGS_png);
   if (server.empty()) return UsageError("--server: required");
-  if (png.empty()) return UsageError("--png: required");
+  absl::StatusOr<MapOutputs> outputs = OutputsFromFlags();
+  if (!outputs.ok()) return UsageError(std::string(outputs.status().message()));
   const int count = absl::GetFlag(FLAGS_count);
   if (count < 0) return UsageError(absl::StrCat("--count: must be >= 0, got ", count));
   absl::StatusOr<v1::MapRequest> request = RequestFromFlags();
@@ -188,12 +280,11 @@ int RunWatch() {
   std::cerr << "locus-console: watching; a fresh map as the server stores frames that see the "
                "region (Ctrl-C to stop)"
             << std::endl;
-  const std::string json = absl::GetFlag(FLAGS_json);
   for (int received = 0; count == 0 || received < count;) {
     absl::StatusOr<ElevationMapReply> reply = watch->Next(absl::InfiniteDuration());
     if (!reply.ok()) return Failure(absl::StrCat("watch on ", server), reply.status());
     ++received;
-    const int exit_code = WriteMap(*reply, png, json, absl::StrCat("[", received, "] "));
+    const int exit_code = WriteMap(*reply, *outputs, absl::StrCat("[", received, "] "));
     if (exit_code != kExitOk) return exit_code;
   }
   return kExitOk;

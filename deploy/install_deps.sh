@@ -8,6 +8,7 @@ PACKAGES=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libeigen3-dev libopencv-dev libabsl-dev librocksdb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libgdal-dev
   python3-numpy python3-grpcio python3-protobuf python3-setuptools
 )
 

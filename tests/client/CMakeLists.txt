@@ -31,3 +31,6 @@ set_tests_properties(client_python_client_test PROPERTIES
 # tests/integration/locus_load_test.cc).
 locus_add_test(client_load_latency_recorder_test SOURCES load_latency_recorder_test.cc
   LIBS locus_load_lib)
+# GeoTIFF export, read back with GDAL.
+locus_add_test(client_geotiff_export_test SOURCES geotiff_export_test.cc
+  LIBS locus_client_geotiff)

@@ -1,6 +1,7 @@
 locus_add_test(integration_end_to_end_test
   SOURCES end_to_end_test.cc child_process.cc
-  LIBS locus_client locus_sim locus_core opencv_imgcodecs absl::time absl::strings)
+  LIBS locus_client locus_client_geotiff locus_sim locus_core opencv_imgcodecs
+       absl::time absl::strings)
 target_compile_definitions(integration_end_to_end_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
   LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"

@@ -17,6 +17,7 @@
 #include "opencv2/imgcodecs.hpp"
 #include "sensor_bridge/sim/terrains.h"
 #include "tests/integration/child_process.h"
+#include "tests/support/geotiff_cells.h"
 #include "tests/support/status_matchers.h"
 #include "tests/support/terrain_truth.h"
 
@@ -229,6 +230,45 @@ TEST_F(EndToEnd, BadRequestsGetInvalidArgumentNamingTheFieldAndServerKeepsServin
   auto empty = (*client)->GetElevationMap(GroundAheadRequest(), absl::Seconds(10));
   ASSERT_THAT(empty, IsOk());
   EXPECT_EQ(empty->map.stats.cells_known, 0);
+  StopServer();
+}
+
+TEST_F(EndToEnd, ConsoleGeoTiffHoldsEveryCellOfTheServersMapWhereGisToolsPlaceIt) {
+  const std::string address = StartServer();
+  ASSERT_FALSE(address.empty());
+  ASSERT_EQ(RunBridge(address), 0);
+  auto client = client::TerrainMapClient::Connect(address);
+  ASSERT_THAT(client, IsOk());
+  auto reply = (*client)->GetElevationMap(GroundAheadRequest(), absl::Seconds(60));
+  ASSERT_THAT(reply, IsOk());
+  ASSERT_GT(reply->map.stats.cells_known, 0);
+  ASSERT_GT(reply->map.stats.cells_occluded, 0);
+
+  // UTM zone 32N, the world frame's origin somewhere near Zurich.
+  const Eigen::Vector3d world_origin_m(465123.5, 5247321.25, 412.0);
+  const std::string tif = dir_ + "/map.tif";
+  auto console = RunProgram(LOCUS_CONSOLE_PATH,
+                            {"map", "--server", address, "--frame", "world", "--polygon",
+                             "1.5,-2;10,-2;10,2;1.5,2", "--resolution", "0.05", "--geotiff", tif,
+                             "--epsg", "32632", "--world-origin", "465123.5,5247321.25,412"},
+                            log_, absl::Seconds(60));
+  ASSERT_THAT(console, IsOk());
+  EXPECT_EQ(*console, 0);
+  auto file = testing::OpenGeoTiff(tif);
+  ASSERT_NE(file, nullptr);
+  testing::ExpectEveryCellAtItsPlace(*file, reply->map, world_origin_m);
+  ASSERT_NE(file->GetSpatialRef(), nullptr);
+  EXPECT_STREQ(file->GetSpatialRef()->GetAuthorityCode(nullptr), "32632");
+
+  // A body-frame map cannot be placed on the Earth: a usage error naming the flag.
+  auto refused = RunProgram(LOCUS_CONSOLE_PATH,
+                            {"map", "--server", address, "--frame", "body", "--polygon",
+                             "1.5,-2;10,-2;10,2;1.5,2", "--resolution", "0.05", "--geotiff",
+                             dir_ + "/body.tif", "--epsg", "32632"},
+                            log_, absl::Seconds(60));
+  ASSERT_THAT(refused, IsOk());
+  EXPECT_EQ(*refused, 2);
+  EXPECT_THAT(testing::ReadFile(log_), HasSubstr("--epsg: 32632"));
   StopServer();
 }
 
