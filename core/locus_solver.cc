@@ -40,15 +40,22 @@ constexpr int kRecentSamples = 16;
 struct LineSample {
   enum class Kind { kOutside, kInvalid, kValid } kind;
   double f_m;
-  double row, col;  // where a valid sample lies in the image
+  double measured_m;  // the interpolated range f_m was taken from
+  double row, col;    // where a valid sample lies in the image
 };
 
 // What one image says about one cell.
+// A KNOWN estimate's error has two parts: the range noise (stddev_m),
+// independent from image to image, and the crossing fit's model error
+// (systematic_m, a stddev: the surface is not a plane over the fit's
+// window), which images seeing the same ground from nearly the same side
+// share, so that it does not average away when they are fused.
 struct CellEvidence {
   CellLabel label = CellLabel::kUnknown;
   double elevation_m = 0.0;    // KNOWN
-  double stddev_m = 0.0;       // KNOWN
+  double stddev_m = 0.0;       // KNOWN: the range noise's part
   double upper_bound_m = 0.0;  // OCCLUDED
+  double systematic_m = 0.0;   // KNOWN: the fit's model error
 };
 
 // Map-frame heights spanned by the corners of a frame's world bounding box
@@ -144,7 +151,7 @@ class FrameView {
     const int r = std::min(static_cast<int>(pixel->row), last_quad_row_);
     const int c = std::min(static_cast<int>(pixel->col), last_quad_col_);
     if (!frame_.quad_ok(r, c)) {
-      *out = {LineSample::Kind::kInvalid, 0.0, 0.0, 0.0};
+      *out = {LineSample::Kind::kInvalid, 0.0, 0.0, 0.0, 0.0};
       return;
     }
     const double u = pixel->col - c, v = pixel->row - r;
@@ -154,6 +161,7 @@ class FrameView {
                             v * ((1 - u) * lower[0] + u * lower[1]);
     out->kind = LineSample::Kind::kValid;
     out->f_m = measured - pixel->range_m;
+    out->measured_m = measured;
     out->row = pixel->row;
     out->col = pixel->col;
   }
@@ -205,6 +213,12 @@ class FrameView {
   template <typename SampleAt>
   CellEvidence FitCrossing(double z_top_m, double dz_m, int crossing,
                            int half_window, SampleAt&& sample_at) const;
+  // FitCrossing's model error (metres, a stddev) over the window's samples
+  // j in [lowest, highest] above the crossing.
+  template <typename SampleAt>
+  static double CurvatureBiasM(int lowest, int highest, double mean_t, double zero_t,
+                               double slope_per_step, double dz, int crossing,
+                               SampleAt&& sample_at);
   CellEvidence Refine(const Eigen::Vector3d& base, double z_below, double f_below, double z_above,
                       double f_above) const;
 
@@ -537,31 +551,39 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
 }
 
 // With noisy ranges the first sign change comes early (a negative noise
-// sample ends the search), so the surface is where a line fitted to f over
-// the valid samples around the crossing meets zero.
+// sample ends the search), so the surface is where a line fitted over the
+// valid samples around the crossing meets zero. The line is fitted to
+//   g = f / measured range = 1 - (range of the point) / (measured range),
+// not to f: seen from the sensor, a plane n.x = d meets the ray through a
+// point p at the range |p| d / (n.p), so g = 1 - n.p / d is linear in the
+// point's height, while f curves (f = |p| (d / n.p - 1)). A line fitted to f
+// misses its zero by about -f'' w^2 / (3 f') over a window of half-height w:
+// 3-5 mm on the ground 5-8 m away, below the truth in every frame, which
+// fusing frames cannot average away (issue 12).
 template <typename SampleAt>
 CellEvidence FrameView::FitCrossing(double z_top_m, double dz,
                                     int crossing, int half_window, SampleAt&& sample_at) const {
   const double z_below = z_top_m - crossing * dz;
-  // f curves with the view angle, so a line fitted to it over a wide angle
-  // misses its zero (centimetres over +-8 pixels of a 64-pixel, 60 degree
+  // Ground that bends bends g too, more the wider the view angle the
+  // window spans (centimetres over +-8 pixels of a 64-pixel, 60 degree
   // image): the window ends where its samples' image lies more than
   // noise_fit_half_window_rad from the crossing's, however long the step.
   const LineSample at_crossing = sample_at(crossing);
   const double max_offset_sq_px = noise_fit_half_window_px_ * noise_fit_half_window_px_;
-  double n = 0.0, sum_t = 0.0, sum_f = 0.0, sum_tt = 0.0, sum_tf = 0.0, sum_ff = 0.0;
+  double n = 0.0, sum_t = 0.0, sum_g = 0.0, sum_tt = 0.0, sum_tg = 0.0, sum_gg = 0.0;
   // j counts samples upwards from the crossing.
   const auto take = [&](int j) {
     const LineSample& s = sample_at(crossing - j);
     if (s.kind != LineSample::Kind::kValid) return false;
     const double d_row = s.row - at_crossing.row, d_col = s.col - at_crossing.col;
     if (d_row * d_row + d_col * d_col > max_offset_sq_px) return false;
+    const double g = s.f_m / s.measured_m;
     n += 1.0;
     sum_t += j;
-    sum_f += s.f_m;
+    sum_g += g;
     sum_tt += static_cast<double>(j) * j;
-    sum_tf += j * s.f_m;
-    sum_ff += s.f_m * s.f_m;
+    sum_tg += j * g;
+    sum_gg += g * g;
     return true;
   };
   int lowest = 0, highest = 0;
@@ -570,10 +592,10 @@ CellEvidence FrameView::FitCrossing(double z_top_m, double dz,
   ++lowest;
   const double s_tt = sum_tt - sum_t * sum_t / n;
   if (n < 4.0 || s_tt <= 0.0) return {};
-  const double slope_per_step = (sum_tf - sum_t * sum_f / n) / s_tt;
+  const double slope_per_step = (sum_tg - sum_t * sum_g / n) / s_tt;
   if (!(slope_per_step > 0.0)) return {};
   const double mean_t = sum_t / n;
-  const double zero_t = mean_t - (sum_f / n) / slope_per_step;
+  const double zero_t = mean_t - (sum_g / n) / slope_per_step;
   if (zero_t < -half_window || zero_t > half_window) return {};
   // Neighbouring samples share pixels through the interpolation: the
   // independent measurements are the pixels the window's image spans.
@@ -584,14 +606,49 @@ CellEvidence FrameView::FitCrossing(double z_top_m, double dz,
   const double slope = slope_per_step / dz;
   // Residuals well above the sensor's noise mean the window straddles more
   // than one surface (an edge the preprocessing missed): say so in sigma.
-  const double residual_ss = std::max(0.0, sum_ff - sum_f * sum_f / n - slope_per_step * slope_per_step * s_tt);
+  const double residual_ss = std::max(0.0, sum_gg - sum_g * sum_g / n - slope_per_step * slope_per_step * s_tt);
   const double residual_sigma = n > 2.0 ? std::sqrt(residual_ss / (n - 2.0)) : 0.0;
-  const double sigma_r =
-      std::max(frame_.frame.conversion.EstimateRangeStddevM(), residual_sigma);
+  // The range noise in g: measured ranges across the window differ by far
+  // less than the noise scales with them.
+  const double sigma_g = std::max(
+      frame_.frame.conversion.EstimateRangeStddevM() / at_crossing.measured_m, residual_sigma);
   const double variance =
-      sigma_r * sigma_r / (slope * slope) *
+      sigma_g * sigma_g / (slope * slope) *
       (1.0 / independent + (n / independent) * (zero_t - mean_t) * (zero_t - mean_t) / s_tt);
-  return {CellLabel::kKnown, z_below + zero_t * dz, std::sqrt(variance), 0.0};
+  return {CellLabel::kKnown, z_below + zero_t * dz, std::sqrt(variance), 0.0,
+          CurvatureBiasM(lowest, highest, mean_t, zero_t, slope_per_step, dz, crossing,
+                         sample_at)};
+}
+
+// The crossing fit's model error: a surface that curves over the window
+// bends g, and the line's zero then lies c p2(u0) / b steps from the
+// surface (b: the line's slope, c: the coefficient of the quadratic p2(u)
+// orthogonal to the line over the window, u0: the zero, u the samples'
+// offsets from their mean). Its size is the error's stddev, noise and all:
+// one image cannot tell a bend below its noise from none, and the images
+// that fuse share the bend, so their fused estimate cannot either.
+template <typename SampleAt>
+double FrameView::CurvatureBiasM(int lowest, int highest, double mean_t, double zero_t,
+                                 double slope_per_step, double dz, int crossing,
+                                 SampleAt&& sample_at) {
+  double n = 0.0, sum_uu = 0.0, sum_uuu = 0.0;
+  for (int j = lowest; j <= highest; ++j) {
+    const double u = j - mean_t;
+    n += 1.0;
+    sum_uu += u * u;
+    sum_uuu += u * u * u;
+  }
+  const double alpha = sum_uuu / sum_uu, beta = sum_uu / n;
+  const auto p2 = [alpha, beta](double u) { return u * u - alpha * u - beta; };
+  double sum_pp = 0.0, sum_pg = 0.0;
+  for (int j = lowest; j <= highest; ++j) {
+    const LineSample& s = sample_at(crossing - j);
+    const double p = p2(j - mean_t);
+    sum_pp += p * p;
+    sum_pg += p * (s.f_m / s.measured_m);
+  }
+  if (!(sum_pp > 0.0)) return 0.0;
+  return std::abs(sum_pg / sum_pp * p2(zero_t - mean_t) / slope_per_step) * dz;
 }
 
 // Illinois regula falsi on the bracket [z_below, z_above] where f changes
@@ -731,22 +788,26 @@ class CellFusion {
       upper_bound_m_ = std::min(upper_bound_m_, evidence.upper_bound_m);
       return;
     }
-    const double variance = evidence.stddev_m * evidence.stddev_m;
+    const double noise_variance = evidence.stddev_m * evidence.stddev_m;
+    const double variance = noise_variance + evidence.systematic_m * evidence.systematic_m;
     if (weight_ > 0.0) {
       // The newer estimate wins a conflict: an older image that disagrees
       // saw a scene that has changed (a moved leg, a shifted rock).
-      const double gate = kFusionGateSigmas * std::sqrt(variance + 1.0 / weight_);
+      const double gate = kFusionGateSigmas * std::sqrt(variance + Variance());
       if (std::abs(evidence.elevation_m - weighted_sum_m_ / weight_) > gate) return;
     }
-    weight_ += 1.0 / variance;
-    weighted_sum_m_ += evidence.elevation_m / variance;
+    const double weight = 1.0 / variance;
+    weight_ += weight;
+    weighted_sum_m_ += weight * evidence.elevation_m;
+    weighted_noise_sq_ += weight * weight * noise_variance;
+    weighted_systematic_m_ += weight * evidence.systematic_m;
   }
 
   void WriteTo(std::size_t index, ElevationMap* map) const {
     if (weight_ > 0.0) {
       map->label[index] = static_cast<uint8_t>(CellLabel::kKnown);
       map->elevation_m[index] = static_cast<float>(weighted_sum_m_ / weight_);
-      map->stddev_m[index] = static_cast<float>(1.0 / std::sqrt(weight_));
+      map->stddev_m[index] = static_cast<float>(std::sqrt(Variance()));
     } else if (std::isfinite(upper_bound_m_)) {
       map->label[index] = static_cast<uint8_t>(CellLabel::kOccluded);
       map->upper_bound_m[index] = static_cast<float>(upper_bound_m_);
@@ -754,9 +815,21 @@ class CellFusion {
   }
 
  private:
+  // The weighted mean's variance. The images' range noise is independent;
+  // their fits' model errors are taken as shared (images that fuse see the
+  // cell from nearby poses, so their windows bend alike): they add as
+  // stddevs, and do not average down with the noise.
+  double Variance() const {
+    const double systematic_m = weighted_systematic_m_ / weight_;
+    return weighted_noise_sq_ / (weight_ * weight_) + systematic_m * systematic_m;
+  }
+
   static constexpr double kFusionGateSigmas = 3.0;
-  double weight_ = 0.0;          // sum of inverse variances
-  double weighted_sum_m_ = 0.0;  // sum of elevation / variance
+  // Over the images fused, weights w = 1 / (noise^2 + systematic^2):
+  double weight_ = 0.0;                 // sum of w
+  double weighted_sum_m_ = 0.0;         // sum of w elevation
+  double weighted_noise_sq_ = 0.0;      // sum of w^2 noise^2
+  double weighted_systematic_m_ = 0.0;  // sum of w systematic
   double upper_bound_m_ = std::numeric_limits<double>::infinity();
 };
 

@@ -92,7 +92,7 @@ absl::Status ValidateMapSpec(const MapSpec& spec);
 // into the next batch, and a batch's cells are searched as
 // LocusSolver::Solve searches its frames: however the frames are cut into
 // batches, the map is Solve's over all of them at once, bit for bit. Holds
-// 24 bytes a cell besides the map. Not thread-safe; Add uses
+// 48 bytes a cell besides the map. Not thread-safe; Add uses
 // LocusSolverOptions::threads workers.
 class LocusMapAccumulator {
  public:
@@ -145,10 +145,12 @@ class LocusSolver {
   // each image, newest first, for the first change of
   //   measured range - range of the point on the line
   // from positive to negative, inside quads of valid pixels, and refines it
-  // by regula falsi. Under MapPolicy::kNewest the newest image with such a
-  // crossing decides (KNOWN); under kFused every image's estimate is
-  // combined by inverse variance, an older one that disagrees with the
-  // newer by more than 3 sigma being dropped. A crossing that straddles a
+  // by regula falsi (in a noisy image: fits a line over the samples around
+  // it). Under MapPolicy::kNewest the newest image with such a crossing
+  // decides (KNOWN); under kFused every image's estimate is combined by
+  // inverse variance, an older one that disagrees with the newer by more
+  // than 3 sigma being dropped; the fits' model errors are taken as shared
+  // by the images, so they do not average down (core/README.md). A crossing that straddles a
   // discontinuity or invalid pixels makes the cell OCCLUDED with the lowest
   // free-space height as its upper bound, and so does, in a noisy image, a
   // fitted surface too close below such a gap to tell from its edge; the

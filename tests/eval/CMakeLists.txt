@@ -24,6 +24,10 @@ locus_add_test(eval_height_map_fusion_test SOURCES height_map_fusion_test.cc
 add_executable(eval_ltm_targets_test ltm_accuracy_targets_test.cc)
 target_link_libraries(eval_ltm_targets_test PRIVATE locus_test_support locus_ltm_evaluation)
 gtest_discover_tests(eval_ltm_targets_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# Issue 12: honest stddevs under both policies on the generated terrains.
+add_executable(eval_ltm_calibration_test ltm_calibration_test.cc)
+target_link_libraries(eval_ltm_calibration_test PRIVATE locus_test_support locus_ltm_evaluation)
+gtest_discover_tests(eval_ltm_calibration_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 if(EXISTS "${LOCUS_SHARED_DATA_DIR}/dem/swiss_hinwil_2m.tif")
   locus_add_test(eval_dem_terrain_hinwil_test SOURCES dem_terrain_hinwil_test.cc LIBS locus_sim_dem)
   target_compile_definitions(eval_dem_terrain_hinwil_test PRIVATE

@@ -2,13 +2,13 @@
 // ground truth (issue 4) and prints the table with PASS/FAIL per target.
 //
 //   locus_ltm_eval [--frames=N] [--seed=S] [--data_dir=DIR] [--scenarios=a,b]
-//                  [--strict]
+//                  [--noises_m=0,0.02,0.1] [--strict]
 //
 // Scenarios: obstacle-course, field, and the real DEMs dem-hinwil and
 // dem-leonhard (only when DIR/dem/swiss_hinwil_2m.tif, resp.
 // swiss_leonhardstrasse_2m_dsm.tif exist; DIR defaults to ../shared/data,
-// the rescale is printed). Noise
-// 0 and 0.10 m; methods locus-newest, locus-fused and the Kalman baseline.
+// the rescale is printed). Range noise (one sigma) 0, 0.02 and 0.10 m unless
+// --noises_m says otherwise; methods locus-newest, locus-fused and the Kalman baseline.
 // Exits 0 whatever the figures (a measuring tool) unless --strict, when a
 // failed target exits 1. Usage errors exit 2.
 
@@ -37,7 +37,8 @@ int Usage(const char* message) {
   std::fprintf(
       stderr,
       "locus_ltm_eval: %s\nusage: locus_ltm_eval [--frames=N] [--seed=S] "
-      "[--data_dir=DIR] [--scenarios=obstacle-course,field,dem-hinwil,dem-leonhard] [--strict]\n",
+      "[--data_dir=DIR] [--noises_m=0,0.02,0.1]\n"
+      "       [--scenarios=obstacle-course,field,dem-hinwil,dem-leonhard] [--strict]\n",
       message);
   return 2;
 }
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
   EvalOptions options;
   std::string data_dir = "../shared/data";
   std::vector<std::string> wanted = {"obstacle-course", "field", "dem-hinwil", "dem-leonhard"};
+  std::vector<double> noises_m = {0.0, 0.02, 0.10};
   bool strict = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -63,6 +65,15 @@ int main(int argc, char** argv) {
       }
     } else if (ParseFlag(arg, "seed", value)) {
       if (!absl::SimpleAtoi(value, &options.seed)) return Usage("--seed: want an integer");
+    } else if (ParseFlag(arg, "noises_m", value)) {
+      noises_m.clear();
+      for (const absl::string_view noise : absl::StrSplit(value, ',', absl::SkipEmpty())) {
+        double noise_m = 0.0;
+        if (!absl::SimpleAtod(noise, &noise_m) || !(noise_m >= 0.0 && noise_m <= 1.0)) {
+          return Usage("--noises_m: want metres in [0, 1], comma-separated");
+        }
+        noises_m.push_back(noise_m);
+      }
     } else if (ParseFlag(arg, "data_dir", value)) {
       data_dir = value;
     } else if (ParseFlag(arg, "scenarios", value)) {
@@ -113,7 +124,7 @@ int main(int argc, char** argv) {
   std::vector<EvalRow> rows;
   for (const EvalScenario& scenario : scenarios) {
     std::printf("scenario %s: %s\n", scenario.name.c_str(), scenario.description.c_str());
-    for (const double noise : {0.0, 0.10}) {
+    for (const double noise : noises_m) {
       EvalOptions run = options;
       run.noise_sigma_m = noise;
       const auto start = std::chrono::steady_clock::now();
@@ -138,6 +149,11 @@ int main(int argc, char** argv) {
       "sqrt(s1^2+s2^2); ms: solver compute time per map.\n\n");
   const std::string table = locus::eval::FormatTable(rows);
   std::fputs(table.c_str(), stdout);
+  std::printf(
+      "\nCalibration: share of KNOWN cells (those of the RMS; all>: every KNOWN cell) whose "
+      "|error| exceeds 1, 2, 3 stddevs (a Gaussian: 31.73%%, 4.55%%, 0.27%%), per round (frames "
+      "so far) and over the run:\n\n");
+  std::fputs(locus::eval::FormatCalibrationTable(rows).c_str(), stdout);
   bool all_pass = true;
   for (const EvalRow& row : rows) {
     const EvalRow* newest = nullptr;

@@ -8,7 +8,9 @@
 // the agreement of one terrain requested in two frames and at two
 // resolutions. The same requests also run the elevation_mapping baseline.
 
+#include <array>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -70,6 +72,17 @@ struct EvalOptions {
   int threads = 2;  // for the ground truth (visibility ray casts)
 };
 
+// How honest KNOWN cells' stddevs are: of the KNOWN cells scored, those
+// whose |error| exceeds 1, 2 and 3 stddevs (a Gaussian: 31.7%, 4.55%, 0.27%).
+struct Calibration {
+  int64_t known = 0;
+  std::array<int64_t, 3> beyond = {};  // beyond[k]: |error| > (k + 1) stddev
+
+  void Add(const Calibration& other);
+  // The share of `known` beyond `sigmas` (1, 2 or 3) stddevs; NaN for none.
+  double ShareBeyond(int sigmas) const;
+};
+
 // Counts behind each figure, summed over the maps of a run.
 struct Metrics {
   int maps = 0;
@@ -98,6 +111,10 @@ struct Metrics {
   int64_t agreement_points = 0;
   int64_t agreeing = 0;
   int64_t agreement_label_mismatch = 0;
+  // Calibration over the KNOWN cells of the RMS (away from discontinuities),
+  // and over every KNOWN cell.
+  Calibration calibration;
+  Calibration calibration_all;
 
   void Add(const Metrics& other);
   double RmsM() const;
@@ -114,6 +131,8 @@ struct EvalRow {
   double noise_sigma_m = 0.0;
   Method method = Method::kLocusNewest;
   Metrics metrics;
+  // The scored maps' calibration per round, by the frames the round had.
+  std::map<int, Calibration> calibration_by_frames;
 };
 
 // The truth of one request's grid (WORLD frame): per cell the true height,
@@ -171,6 +190,17 @@ std::vector<TargetCheck> CheckTargets(const EvalRow& row, const EvalRow* newest)
 
 // The table: one line per row, measured figures and PASS/FAIL per target.
 std::string FormatTable(const std::vector<EvalRow>& rows);
+
+// The calibration table: per row and round (frames so far), the share of
+// KNOWN cells beyond 1, 2 and 3 stddevs of the truth.
+std::string FormatCalibrationTable(const std::vector<EvalRow>& rows);
+
+// Calibration (issue 12): in the rounds with these many frames, at most
+// these shares of the scored KNOWN cells lie beyond 2 and 3 stddevs of the
+// truth (a Gaussian: 4.55% and 0.27%).
+inline constexpr int kCalibrationFrames[] = {5, 25};
+inline constexpr double kMaxShareBeyond2Sd = 0.10;
+inline constexpr double kMaxShareBeyond3Sd = 0.01;
 
 // Agreement at or above this share of coincident points counts as agreeing
 // (the issue gives no share; every point should agree).
