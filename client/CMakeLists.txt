@@ -3,7 +3,10 @@ add_library(locus_client STATIC
   command_line.cc
   elevation_map_reply.cc
   elevation_map_watch.cc
+  file_output.cc
   frame_uploader.cc
+  internal/map_annotation.cc
+  map_json.cc
   map_rendering.cc
   map_request_builder.cc
   status_conversion.cc
@@ -21,7 +24,7 @@ add_library(locus_client_geotiff STATIC geotiff_export.cc)
 target_link_libraries(locus_client_geotiff PUBLIC locus_core absl::status Eigen3::Eigen GDAL::GDAL
                                            PRIVATE absl::strings absl::str_format)
 
-add_executable(locus-console main_console.cc)
+add_executable(locus-console main_console.cc console_map_output.cc)
 target_link_libraries(locus-console PRIVATE locus_client locus_client_geotiff absl::flags
                                             absl::flags_parse absl::flags_usage)
 install(TARGETS locus-console RUNTIME DESTINATION bin)

@@ -19,10 +19,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <functional>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/flags/flag.h"
@@ -34,17 +35,24 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/strings/str_join.h"
-#include "absl/strings/str_split.h"
 #include "absl/time/time.h"
 #include "client/command_line.h"
-#include "client/geotiff_export.h"
+#include "client/console_map_output.h"
 #include "client/map_rendering.h"
 #include "client/map_request_builder.h"
 #include "client/terrain_map_client.h"
 
 ABSL_FLAG(std::string, server, "", "Server address, host:port (required)");
-ABSL_FLAG(std::string, frame, "", "Map frame: world | body (the current body pose) (required)");
+ABSL_FLAG(std::string, frame, "",
+          "Map frame: world | body (the current body pose) | body_at (a future body pose, "
+          "--pose) | custom (any pose, --pose) (required)");
+ABSL_FLAG(std::string, pose, "",
+          "body_at, custom: the map frame in the world, \"x,y,z,yaw_deg\" (metres, degrees)");
+ABSL_FLAG(std::string, policy, "newest", "Map policy: newest | fused");
+ABSL_FLAG(std::string, zmin, "",
+          "PNG: fixed low end of the colour scale, metres (with --zmax); empty: the map's lowest "
+          "KNOWN cell");
+ABSL_FLAG(std::string, zmax, "", "PNG: fixed high end of the colour scale, metres");
 ABSL_FLAG(std::string, polygon, "",
           "Region of interest in the map frame, metres: \"x1,y1;x2,y2;...\", at least 3 "
           "vertices (required)");
@@ -98,56 +106,39 @@ absl::StatusOr<v1::MapRequest> RequestFromFlags() {
   flags.resolution_m = absl::GetFlag(FLAGS_resolution);
   flags.max_images = absl::GetFlag(FLAGS_max_images);
   flags.source_id = absl::GetFlag(FLAGS_source_id);
+  flags.pose = absl::GetFlag(FLAGS_pose);
+  flags.policy = absl::GetFlag(FLAGS_policy);
   if (flags.frame.empty()) return absl::InvalidArgumentError("--frame: required (world or body)");
   if (flags.polygon.empty()) return absl::InvalidArgumentError("--polygon: required");
   if (flags.resolution_m == 0.0) return absl::InvalidArgumentError("--resolution: required");
   return BuildMapRequest(flags);
 }
 
-// Writes `path` through a temporary file renamed over it, so that a viewer
-// reloading it while a watch rewrites it never reads half a file.
-absl::Status ReplaceFile(const std::string& path,
-                         const std::function<absl::Status(const std::string&)>& write) {
-  const std::string tmp = absl::StrCat(path, ".tmp");
-  if (absl::Status status = write(tmp); !status.ok()) {
-    std::remove(tmp.c_str());
-    return status;
+// --zmin / --zmax: both or neither.
+absl::Status SetColourRange(RenderOptions& picture) {
+  const std::string zmin = absl::GetFlag(FLAGS_zmin);
+  const std::string zmax = absl::GetFlag(FLAGS_zmax);
+  if (zmin.empty() && zmax.empty()) return absl::OkStatus();
+  double low = 0.0;
+  double high = 0.0;
+  if (!absl::SimpleAtod(zmin, &low) || !absl::SimpleAtod(zmax, &high) || !std::isfinite(low) ||
+      !std::isfinite(high) || !(low < high)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--zmin, --zmax: need both, finite metres with zmin < zmax, got \"", zmin,
+                     "\", \"", zmax, "\""));
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return absl::FailedPreconditionError(
-        absl::StrCat("cannot rename \"", tmp, "\" to \"", path, "\""));
-  }
+  picture.min_elevation_m = static_cast<float>(low);
+  picture.max_elevation_m = static_cast<float>(high);
   return absl::OkStatus();
 }
 
-// The files a map is written to; empty names are not written.
-struct MapOutputs {
-  std::string png;
-  std::string json;
-  std::string geotiff;
-  GeoTiffPlacement placement;
-};
-
-// "easting,northing[,height]" in metres.
-absl::StatusOr<Eigen::Vector3d> ParseWorldOrigin(const std::string& text) {
-  const std::vector<std::string> parts = absl::StrSplit(text, ',');
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
-  bool ok = parts.size() == 2 || parts.size() == 3;
-  for (std::size_t i = 0; ok && i < parts.size(); ++i) {
-    ok = absl::SimpleAtod(parts[i], &origin[static_cast<Eigen::Index>(i)]) &&
-         std::isfinite(origin[static_cast<Eigen::Index>(i)]);
-  }
-  if (!ok) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--world-origin: expected \"easting,northing[,height]\" in metres, got \"", text, "\""));
-  }
-  return origin;
-}
-
-absl::StatusOr<MapOutputs> OutputsFromFlags() {
+absl::StatusOr<MapOutputs> OutputsFromFlags(const v1::MapRequest& request) {
   MapOutputs outputs{
-      absl::GetFlag(FLAGS_png), absl::GetFlag(FLAGS_json), absl::GetFlag(FLAGS_geotiff), {}};
+      absl::GetFlag(FLAGS_png), absl::GetFlag(FLAGS_json), absl::GetFlag(FLAGS_geotiff), {}, {}};
+  if (absl::Status status = SetColourRange(outputs.picture); !status.ok()) return status;
+  for (const v1::Point2& vertex : request.polygon()) {
+    outputs.picture.region_m.emplace_back(vertex.x_m(), vertex.y_m());
+  }
   if (outputs.png.empty() && outputs.geotiff.empty()) {
     return absl::InvalidArgumentError("--png or --geotiff: at least one is required");
   }
@@ -178,72 +169,25 @@ absl::StatusOr<MapOutputs> OutputsFromFlags() {
 }
 
 // Writes the files of `reply` and prints its one-line summary; exit code.
-int WriteMap(const ElevationMapReply& reply, const MapOutputs& outputs, const std::string& prefix) {
-  const core::ElevationMap& map = reply.map;
-  const std::string frame_name = v1::ReferenceFrame_Name(reply.reference_frame);
-  const std::string& png = outputs.png;
-  const std::string& json = outputs.json;
-  RenderOptions render;
-  render.title =
-      absl::StrFormat("%s: %d x %d cells of %.3g m, %d images examined", frame_name, map.grid.rows,
-                      map.grid.cols, map.grid.resolution_m, map.stats.images_examined);
-  if (absl::Status status = png.empty()
-                                ? absl::OkStatus()
-                                : ReplaceFile(png,
-                                              [&](const std::string& path) {
-                                                return WriteElevationMapPng(map, path, render);
-                                              });
-      !status.ok()) {
-    return Failure(absl::StrCat("writing --png ", png), status);
-  }
-  if (!outputs.geotiff.empty()) {
-    const bool world = reply.reference_frame == v1::REFERENCE_FRAME_WORLD;
-    if (absl::Status status = ReplaceFile(outputs.geotiff,
-                                          [&](const std::string& path) {
-                                            return WriteElevationMapGeoTiff(
-                                                map, world, outputs.placement, path);
-                                          });
-        !status.ok()) {
-      return Failure(absl::StrCat("writing --geotiff ", outputs.geotiff), status);
-    }
-  }
-  if (!json.empty()) {
-    if (absl::Status status = ReplaceFile(json,
-                                          [&](const std::string& path) {
-                                            return WriteElevationMapJson(map, reply.reference_frame,
-                                                                         path);
-                                          });
-        !status.ok()) {
-      return Failure(absl::StrCat("writing --json ", json), status);
-    }
-  }
-  std::vector<std::string> written;
-  for (const std::string* name : {&png, &outputs.geotiff, &json}) {
-    if (!name->empty()) written.push_back(*name);
-  }
-  std::cout << prefix
-            << absl::StrFormat(
-                   "map %dx%d cells at %.3g m (%s): known %d, occluded %d, unknown %d; %d images "
-                   "examined, %d used; compute %.1f ms -> %s\n",
-                   map.grid.rows, map.grid.cols, map.grid.resolution_m, frame_name,
-                   map.stats.cells_known, map.stats.cells_occluded, map.stats.cells_unknown,
-                   map.stats.images_examined, map.stats.subimages_used, map.stats.compute_ms,
-                   absl::StrJoin(written, ", "))
-            << std::flush;
+int WriteMap(const ElevationMapReply& reply, const MapOutputs& outputs,
+             const std::optional<MapPose2>& robot, const std::string& prefix) {
+  absl::StatusOr<std::string> summary = WriteMapFiles(reply, outputs, robot);
+  if (!summary.ok()) return Failure("writing the map", summary.status());
+  std::cout << prefix << *summary << "\n" << std::flush;
   return kExitOk;
 }
 
 int RunMap() {
   const std::string server = absl::GetFlag(FLAGS_server);
   if (server.empty()) return UsageError("--server: required");
-  absl::StatusOr<MapOutputs> outputs = OutputsFromFlags();
-  if (!outputs.ok()) return UsageError(std::string(outputs.status().message()));
   const double deadline_s = absl::GetFlag(FLAGS_deadline_s);
   if (!std::isfinite(deadline_s) || deadline_s <= 0.0) {
     return UsageError(absl::StrCat("--deadline-s: must be > 0, got ", deadline_s));
   }
   absl::StatusOr<v1::MapRequest> request = RequestFromFlags();
   if (!request.ok()) return UsageError(std::string(request.status().message()));
+  absl::StatusOr<MapOutputs> outputs = OutputsFromFlags(*request);
+  if (!outputs.ok()) return UsageError(std::string(outputs.status().message()));
 
   absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = TerrainMapClient::Connect(server);
   if (!client.ok()) {
@@ -252,7 +196,7 @@ int RunMap() {
   absl::StatusOr<ElevationMapReply> reply =
       (*client)->GetElevationMap(*request, absl::Seconds(deadline_s));
   if (!reply.ok()) return Failure(absl::StrCat("map request to ", server), reply.status());
-  return WriteMap(*reply, *outputs, "");
+  return WriteMap(*reply, *outputs, RobotInMap(**client, *request), "");
 }
 
 // Rewrites the files each time the server sends a map, until
@@ -261,12 +205,12 @@ int RunMap() {
 int RunWatch() {
   const std::string server = absl::GetFlag(FLAGS_server);
   if (server.empty()) return UsageError("--server: required");
-  absl::StatusOr<MapOutputs> outputs = OutputsFromFlags();
-  if (!outputs.ok()) return UsageError(std::string(outputs.status().message()));
   const int count = absl::GetFlag(FLAGS_count);
   if (count < 0) return UsageError(absl::StrCat("--count: must be >= 0, got ", count));
   absl::StatusOr<v1::MapRequest> request = RequestFromFlags();
   if (!request.ok()) return UsageError(std::string(request.status().message()));
+  absl::StatusOr<MapOutputs> outputs = OutputsFromFlags(*request);
+  if (!outputs.ok()) return UsageError(std::string(outputs.status().message()));
 
   absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = TerrainMapClient::Connect(server);
   if (!client.ok()) {
@@ -284,7 +228,8 @@ int RunWatch() {
     absl::StatusOr<ElevationMapReply> reply = watch->Next(absl::InfiniteDuration());
     if (!reply.ok()) return Failure(absl::StrCat("watch on ", server), reply.status());
     ++received;
-    const int exit_code = WriteMap(*reply, *outputs, absl::StrCat("[", received, "] "));
+    const int exit_code = WriteMap(*reply, *outputs, RobotInMap(**client, *request),
+                                   absl::StrCat("[", received, "] "));
     if (exit_code != kExitOk) return exit_code;
   }
   return kExitOk;

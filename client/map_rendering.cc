@@ -3,30 +3,35 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <limits>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_format.h"
+#include "client/file_output.h"
+#include "client/internal/map_annotation.h"
 #include "opencv2/imgcodecs.hpp"
 
 namespace locus::client {
 namespace {
 
+using internal::kAxisBandPx;
+using internal::kAxisLabelPx;
+using internal::kTextLinePx;
+using internal::PutText;
+using internal::TextWidth;
+
 constexpr int kMarginPx = 10;
 constexpr int kLegendMinWidthPx = 480;
-constexpr int kTitleHeightPx = 22;
 constexpr int kBarHeightPx = 18;
-constexpr int kBarLabelHeightPx = 22;
+constexpr int kBarTicksPx = 22;
 constexpr int kSwatchRowHeightPx = 26;
+constexpr int kScaleRowHeightPx = 22;
 constexpr int kSwatchPx = 16;
 constexpr int kHatchPeriodPx = 6;
 constexpr int kHatchWidthPx = 2;
-constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
-constexpr double kFontScale = 0.45;
-const cv::Scalar kTextColor(0, 0, 0);
 const cv::Scalar kFrameColor(96, 96, 96);
+// Light from the north-west (up-left in the picture), 45 degrees high.
+const Eigen::Vector3d kLightDirection = Eigen::Vector3d(-1.0, 1.0, std::sqrt(2.0)).normalized();
 
 cv::Scalar ToScalar(const cv::Vec3b& bgr) { return cv::Scalar(bgr[0], bgr[1], bgr[2]); }
 
@@ -43,27 +48,21 @@ std::vector<cv::Vec3b> ColormapLut(int colormap) {
   return lut;
 }
 
+double ScaleFraction(float z, float min_z, float max_z) {
+  if (!(max_z > min_z)) return 0.5;
+  return std::clamp((static_cast<double>(z) - min_z) / (static_cast<double>(max_z) - min_z), 0.0,
+                    1.0);
+}
+
 int LutIndex(float z, float min_z, float max_z) {
-  if (!(max_z > min_z)) return 128;
-  const double t = (static_cast<double>(z) - min_z) / (static_cast<double>(max_z) - min_z);
-  return std::clamp(static_cast<int>(std::lround(t * 255.0)), 0, 255);
+  return static_cast<int>(std::lround(ScaleFraction(z, min_z, max_z) * 255.0));
 }
 
-void PutText(cv::Mat& image, const std::string& text, cv::Point baseline_left) {
-  cv::putText(image, text, baseline_left, kFont, kFontScale, kTextColor, 1, cv::LINE_AA);
-}
-
-int TextWidth(const std::string& text) {
-  int baseline = 0;
-  return cv::getTextSize(text, kFont, kFontScale, 1, &baseline).width;
-}
-
-void FillHatched(cv::Mat& image, const cv::Rect& rect) {
-  for (int y = rect.y; y < rect.y + rect.height; ++y) {
-    for (int x = rect.x; x < rect.x + rect.width; ++x) {
-      image.at<cv::Vec3b>(y, x) = IsHatchPixel(x, y) ? kOccludedHatchBgr : kOccludedBgr;
-    }
-  }
+cv::Vec3b OccludedGrey(float upper_bound_m, float min_z, float max_z) {
+  const double t = std::isfinite(upper_bound_m) ? ScaleFraction(upper_bound_m, min_z, max_z) : 0.0;
+  const auto grey = static_cast<uint8_t>(
+      std::lround(kOccludedLowBgr[0] + t * (kOccludedHighBgr[0] - kOccludedLowBgr[0])));
+  return cv::Vec3b(grey, grey, grey);
 }
 
 absl::Status CheckLayers(const core::ElevationMap& map) {
@@ -80,63 +79,9 @@ absl::Status CheckLayers(const core::ElevationMap& map) {
   return absl::OkStatus();
 }
 
-absl::Status WriteBytes(const std::string& path, const char* data, std::size_t size) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return absl::FailedPreconditionError(absl::StrCat("cannot open \"", path, "\""));
-  out.write(data, static_cast<std::streamsize>(size));
-  out.close();
-  if (!out) return absl::FailedPreconditionError(absl::StrCat("cannot write \"", path, "\""));
-  return absl::OkStatus();
-}
-
-// Doubles (geometry) with 12 significant digits; float layer values with 7,
-// their own precision, so 0.9f prints as 0.9.
-std::string JsonNumber(double value) {
-  if (!std::isfinite(value)) return "null";
-  return absl::StrFormat("%.12g", value);
-}
-std::string JsonFloat(double value) {
-  if (!std::isfinite(value)) return "null";
-  return absl::StrFormat("%.7g", value);
-}
-
-// min / max / mean of the values of cells with `label`; nulls when none.
-std::string JsonSummary(const core::ElevationMap& map, const std::vector<float>& layer,
-                        core::CellLabel label) {
-  double min = std::numeric_limits<double>::infinity();
-  double max = -std::numeric_limits<double>::infinity();
-  double sum = 0.0;
-  int64_t count = 0;
-  for (std::size_t i = 0; i < layer.size() && i < map.label.size(); ++i) {
-    if (map.LabelAt(i) != label || !std::isfinite(layer[i])) continue;
-    min = std::min<double>(min, layer[i]);
-    max = std::max<double>(max, layer[i]);
-    sum += layer[i];
-    ++count;
-  }
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  return absl::StrCat("{\"min\": ", JsonFloat(count > 0 ? min : nan),
-                      ", \"max\": ", JsonFloat(count > 0 ? max : nan),
-                      ", \"mean\": ", JsonFloat(count > 0 ? sum / count : nan),
-                      ", \"cells\": ", count, "}");
-}
-
-}  // namespace
-
-cv::Point RenderedMap::CellCenterPixel(int row, int col) const {
-  return cv::Point(map_area.x + col * cell_px + cell_px / 2,
-                   map_area.y + (map_rows - 1 - row) * cell_px + cell_px / 2);
-}
-
-absl::StatusOr<RenderedMap> RenderElevationMap(const core::ElevationMap& map,
-                                               const RenderOptions& options) {
-  if (absl::Status status = CheckLayers(map); !status.ok()) return status;
-  const int rows = map.grid.rows;
-  const int cols = map.grid.cols;
-
-  RenderedMap out;
-  out.map_rows = rows;
-  // Colour scale: the KNOWN cells' extremes.
+// The colour scale: the fixed range, else the KNOWN cells' extremes.
+absl::Status SetColourScale(const core::ElevationMap& map, const RenderOptions& options,
+                            RenderedMap& out) {
   float min_z = std::numeric_limits<float>::infinity();
   float max_z = -std::numeric_limits<float>::infinity();
   for (std::size_t i = 0; i < map.grid.size(); ++i) {
@@ -146,32 +91,69 @@ absl::StatusOr<RenderedMap> RenderElevationMap(const core::ElevationMap& map,
     }
   }
   out.has_known = min_z <= max_z;
-  out.min_elevation_m = out.has_known ? min_z : 0.0f;
-  out.max_elevation_m = out.has_known ? max_z : 0.0f;
+  out.min_elevation_m = options.min_elevation_m.value_or(out.has_known ? min_z : 0.0f);
+  out.max_elevation_m = options.max_elevation_m.value_or(out.has_known ? max_z : 0.0f);
+  const bool fixed = options.min_elevation_m.has_value() || options.max_elevation_m.has_value();
+  if (fixed && !(std::isfinite(out.min_elevation_m) && std::isfinite(out.max_elevation_m) &&
+                 out.min_elevation_m < out.max_elevation_m)) {
+    return absl::InvalidArgumentError(absl::StrCat("colour range: need finite min < max, got ",
+                                                   out.min_elevation_m, " .. ",
+                                                   out.max_elevation_m));
+  }
+  return absl::OkStatus();
+}
 
-  // Cell size.
-  const int longer = std::max(rows, cols);
-  int cell_px = std::max(options.min_cell_px, (options.min_map_px + longer - 1) / longer);
-  cell_px = std::max(cell_px, 1);
+int CellSizePx(const core::GridGeometry& grid, const RenderOptions& options) {
+  const int longer = std::max(grid.rows, grid.cols);
+  int cell_px = std::max({options.min_cell_px, (options.min_map_px + longer - 1) / longer, 1});
   if (static_cast<int64_t>(longer) * cell_px > options.max_map_px) {
     cell_px = std::max(1, options.max_map_px / longer);
   }
-  out.cell_px = cell_px;
+  return cell_px;
+}
 
-  // Layout: the map (centred), then the legend below it.
-  const int map_w = cols * cell_px;
-  const int map_h = rows * cell_px;
-  const int content_w = std::max(map_w, kLegendMinWidthPx);
-  const int title_h = options.title.empty() ? 0 : kTitleHeightPx;
-  const int legend_h = title_h + kBarHeightPx + kBarLabelHeightPx + kSwatchRowHeightPx;
-  const int width = content_w + 2 * kMarginPx;
-  const int height = kMarginPx + map_h + kMarginPx + legend_h + kMarginPx;
-  out.image = cv::Mat(height, width, CV_8UC3, ToScalar(kBackgroundBgr));
-  out.map_area = cv::Rect(kMarginPx + (content_w - map_w) / 2, kMarginPx, map_w, map_h);
-  out.legend_area = cv::Rect(kMarginPx, kMarginPx + map_h + kMarginPx, content_w, legend_h);
+// The elevation of a KNOWN neighbour, or NaN.
+float KnownElevation(const core::ElevationMap& map, int row, int col) {
+  if (row < 0 || col < 0 || row >= map.grid.rows || col >= map.grid.cols) return NAN;
+  const std::size_t i = map.grid.Index(row, col);
+  return map.LabelAt(i) == core::CellLabel::kKnown ? map.elevation_m[i] : NAN;
+}
 
+// Slope of the KNOWN surface through a cell along one axis (centred where
+// both neighbours are KNOWN, one-sided otherwise, 0 with neither).
+double Slope(const core::ElevationMap& map, int row, int col, int d_row, int d_col) {
+  const float here = map.elevation_m[map.grid.Index(row, col)];
+  const float ahead = KnownElevation(map, row + d_row, col + d_col);
+  const float behind = KnownElevation(map, row - d_row, col - d_col);
+  const double res = map.grid.resolution_m;
+  if (std::isfinite(ahead) && std::isfinite(behind)) return (ahead - behind) / (2.0 * res);
+  if (std::isfinite(ahead)) return (ahead - here) / res;
+  if (std::isfinite(behind)) return (here - behind) / res;
+  return 0.0;
+}
+
+// Lambertian brightness relative to flat ground (flat: exactly 1).
+double HillShade(const core::ElevationMap& map, int row, int col) {
+  const Eigen::Vector3d normal =
+      Eigen::Vector3d(-Slope(map, row, col, 0, 1), -Slope(map, row, col, 1, 0), 1.0).normalized();
+  const double lit = std::max(0.0, normal.dot(kLightDirection)) / kLightDirection.z();
+  return std::clamp(0.45 + 0.55 * lit, 0.35, 1.3);
+}
+
+cv::Vec3b Shaded(const cv::Vec3b& colour, double factor) {
+  if (factor == 1.0) return colour;
+  cv::Vec3b out;
+  for (int k = 0; k < 3; ++k) {
+    out[k] = static_cast<uint8_t>(std::clamp(std::lround(colour[k] * factor), 0L, 255L));
+  }
+  return out;
+}
+
+void DrawCells(const core::ElevationMap& map, const RenderOptions& options,
+               const std::vector<cv::Vec3b>& lut, RenderedMap& out) {
+  const int rows = map.grid.rows;
+  const int cols = map.grid.cols;
   // One pixel per cell, +y up, then scaled by nearest neighbour.
-  const std::vector<cv::Vec3b> lut = ColormapLut(options.colormap);
   cv::Mat cells(rows, cols, CV_8UC3);
   cv::Mat occluded(rows, cols, CV_8UC1, cv::Scalar(0));
   for (int r = 0; r < rows; ++r) {
@@ -182,11 +164,12 @@ absl::StatusOr<RenderedMap> RenderElevationMap(const core::ElevationMap& map,
       switch (map.LabelAt(i)) {
         case core::CellLabel::kKnown:
           if (std::isfinite(map.elevation_m[i])) {
-            colour = lut[LutIndex(map.elevation_m[i], min_z, max_z)];
+            colour = lut[LutIndex(map.elevation_m[i], out.min_elevation_m, out.max_elevation_m)];
+            if (options.hill_shading) colour = Shaded(colour, HillShade(map, r, c));
           }
           break;
         case core::CellLabel::kOccluded:
-          colour = kOccludedBgr;
+          colour = OccludedGrey(map.upper_bound_m[i], out.min_elevation_m, out.max_elevation_m);
           occluded.at<uint8_t>(image_row, c) = 1;
           break;
         case core::CellLabel::kUnknown:
@@ -199,28 +182,27 @@ absl::StatusOr<RenderedMap> RenderElevationMap(const core::ElevationMap& map,
   cv::resize(cells, map_view, map_view.size(), 0, 0, cv::INTER_NEAREST);
   cv::Mat occluded_px;
   cv::resize(occluded, occluded_px, map_view.size(), 0, 0, cv::INTER_NEAREST);
-  for (int y = 0; y < map_h; ++y) {
+  for (int y = 0; y < map_view.rows; ++y) {
     const uint8_t* mask = occluded_px.ptr<uint8_t>(y);
     cv::Vec3b* pixel = map_view.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < map_w; ++x) {
+    for (int x = 0; x < map_view.cols; ++x) {
       if (mask[x] != 0 && IsHatchPixel(out.map_area.x + x, out.map_area.y + y)) {
         pixel[x] = kOccludedHatchBgr;
       }
     }
   }
-  cv::rectangle(out.image, cv::Rect(out.map_area.x - 1, out.map_area.y - 1, map_w + 2, map_h + 2),
-                kFrameColor, 1);
+  const cv::Rect& a = out.map_area;
+  cv::rectangle(out.image, cv::Rect(a.x - 1, a.y - 1, a.width + 2, a.height + 2), kFrameColor, 1);
+}
 
-  // Legend.
-  int y = out.legend_area.y;
-  const int x0 = out.legend_area.x;
-  if (!options.title.empty()) {
-    PutText(out.image, options.title, cv::Point(x0, y + 15));
-    y += kTitleHeightPx;
-  }
-  const int bar_w = std::min(content_w, 400);
-  const cv::Rect bar(x0 + 1, y, bar_w - 2, kBarHeightPx);
-  if (out.has_known) {
+// The colour bar with round ticks in metres, under a line naming it.
+int DrawColourBar(const std::vector<cv::Vec3b>& lut, int x0, int y, int width, RenderedMap& out) {
+  PutText(out.image, "elevation of KNOWN cells, m", cv::Point(x0, y + 13));
+  y += kTextLinePx;
+  out.colour_bar = cv::Rect(x0 + 1, y, width - 2, kBarHeightPx);
+  const cv::Rect& bar = out.colour_bar;
+  const bool scaled = out.max_elevation_m > out.min_elevation_m;
+  if (out.has_known || scaled) {
     for (int x = 0; x < bar.width; ++x) {
       const int index = (x * 255 + (bar.width - 1) / 2) / (bar.width - 1);
       cv::line(out.image, cv::Point(bar.x + x, bar.y), cv::Point(bar.x + x, bar.y + bar.height - 1),
@@ -234,26 +216,105 @@ absl::StatusOr<RenderedMap> RenderElevationMap(const core::ElevationMap& map,
   cv::rectangle(out.image, cv::Rect(bar.x - 1, bar.y - 1, bar.width + 2, bar.height + 2),
                 kFrameColor, 1);
   y += kBarHeightPx;
-  const std::string min_text =
-      out.has_known ? absl::StrFormat("%.3f m", out.min_elevation_m) : std::string("-");
-  const std::string max_text =
-      out.has_known ? absl::StrFormat("%.3f m", out.max_elevation_m) : std::string("-");
-  const std::string bar_caption = "elevation (KNOWN)";
-  PutText(out.image, min_text, cv::Point(x0, y + 16));
-  PutText(out.image, max_text, cv::Point(x0 + bar_w - TextWidth(max_text), y + 16));
-  PutText(out.image, bar_caption, cv::Point(x0 + (bar_w - TextWidth(bar_caption)) / 2, y + 16));
-  y += kBarLabelHeightPx;
+  if (scaled) {
+    const double span = out.max_elevation_m - out.min_elevation_m;
+    const double px_per_m = (bar.width - 1) / span;
+    const std::vector<double> ticks =
+        internal::NiceTicks(out.min_elevation_m, out.max_elevation_m, px_per_m, 60);
+    const double spacing = ticks.size() > 1 ? ticks[1] - ticks[0] : span;
+    for (const double z : ticks) {
+      const int px = bar.x + static_cast<int>(std::lround((z - out.min_elevation_m) * px_per_m));
+      cv::line(out.image, cv::Point(px, y + 1), cv::Point(px, y + internal::kTickLengthPx),
+               ToScalar(kOutlineDarkBgr), 1);
+      const std::string label = internal::TickText(z, spacing);
+      const int left = std::clamp(px - TextWidth(label) / 2, x0, x0 + width - TextWidth(label));
+      PutText(out.image, label, cv::Point(left, y + internal::kTickLengthPx + 14));
+      out.bar_ticks.push_back({z, px});
+    }
+  }
+  return y + kBarTicksPx;
+}
 
+int DrawSwatches(int x0, int y, RenderedMap& out) {
   const cv::Rect unknown_swatch(x0, y + 5, kSwatchPx, kSwatchPx);
   out.image(unknown_swatch).setTo(ToScalar(kUnknownBgr));
   cv::rectangle(out.image, unknown_swatch, kFrameColor, 1);
   PutText(out.image, "UNKNOWN", cv::Point(unknown_swatch.x + kSwatchPx + 6, y + 18));
-  const cv::Rect occluded_swatch(x0 + 120, y + 5, kSwatchPx, kSwatchPx);
-  FillHatched(out.image, occluded_swatch);
+  // OCCLUDED: its grey ramp, low to high upper bound, hatched.
+  const cv::Rect occluded_swatch(x0 + 110, y + 5, 3 * kSwatchPx, kSwatchPx);
+  for (int x = occluded_swatch.x; x < occluded_swatch.br().x; ++x) {
+    const float t = static_cast<float>(x - occluded_swatch.x) / (occluded_swatch.width - 1);
+    const cv::Vec3b grey = OccludedGrey(t, 0.0f, 1.0f);
+    for (int yy = occluded_swatch.y; yy < occluded_swatch.br().y; ++yy) {
+      out.image.at<cv::Vec3b>(yy, x) = IsHatchPixel(x, yy) ? kOccludedHatchBgr : grey;
+    }
+  }
   cv::rectangle(out.image, occluded_swatch, kFrameColor, 1);
-  PutText(out.image, "OCCLUDED", cv::Point(occluded_swatch.x + kSwatchPx + 6, y + 18));
-  PutText(out.image, absl::StrFormat("+x right, +y up, cell %.3g m", map.grid.resolution_m),
-          cv::Point(x0 + 250, y + 18));
+  PutText(out.image, "OCCLUDED (grey: its upper bound)",
+          cv::Point(occluded_swatch.br().x + 6, y + 18));
+  return y + kSwatchRowHeightPx;
+}
+
+}  // namespace
+
+cv::Point RenderedMap::CellCenterPixel(int row, int col) const {
+  return cv::Point(map_area.x + col * cell_px + cell_px / 2,
+                   map_area.y + (map_rows - 1 - row) * cell_px + cell_px / 2);
+}
+
+cv::Point RenderedMap::MapPointPixel(const core::GridGeometry& grid,
+                                     const Eigen::Vector2d& point_m) const {
+  const double px_per_m = cell_px / grid.resolution_m;
+  return cv::Point(
+      map_area.x + static_cast<int>(std::lround((point_m.x() - grid.origin_m.x()) * px_per_m)),
+      map_area.y + map_area.height -
+          static_cast<int>(std::lround((point_m.y() - grid.origin_m.y()) * px_per_m)));
+}
+
+absl::StatusOr<RenderedMap> RenderElevationMap(const core::ElevationMap& map,
+                                               const RenderOptions& options) {
+  if (absl::Status status = CheckLayers(map); !status.ok()) return status;
+  RenderedMap out;
+  out.map_rows = map.grid.rows;
+  if (absl::Status status = SetColourScale(map, options, out); !status.ok()) return status;
+  out.cell_px = CellSizePx(map.grid, options);
+
+  // Layout: the y labels and the map (centred), the x labels, the legend.
+  const int map_w = map.grid.cols * out.cell_px;
+  const int map_h = map.grid.rows * out.cell_px;
+  const int content_w = std::max(kAxisLabelPx + map_w, kLegendMinWidthPx);
+  const std::vector<std::string> caption = options.title.empty()
+                                               ? std::vector<std::string>{}
+                                               : internal::WrapText(options.title, content_w);
+  const int caption_h = static_cast<int>(caption.size()) * kTextLinePx;
+  const int legend_h =
+      caption_h + kTextLinePx + kBarHeightPx + kBarTicksPx + kSwatchRowHeightPx + kScaleRowHeightPx;
+  const int width = content_w + 2 * kMarginPx;
+  const int height = kMarginPx + map_h + kAxisBandPx + kMarginPx + legend_h + kMarginPx;
+  out.image = cv::Mat(height, width, CV_8UC3, ToScalar(kBackgroundBgr));
+  out.map_area = cv::Rect(kMarginPx + kAxisLabelPx + (content_w - kAxisLabelPx - map_w) / 2,
+                          kMarginPx, map_w, map_h);
+  out.legend_area =
+      cv::Rect(kMarginPx, kMarginPx + map_h + kAxisBandPx + kMarginPx, content_w, legend_h);
+
+  const std::vector<cv::Vec3b> lut = ColormapLut(options.colormap);
+  DrawCells(map, options, lut, out);
+  internal::DrawAxes(map.grid, out);
+  internal::DrawRegion(map.grid, options.region_m, out);
+  if (options.robot.has_value()) internal::DrawRobot(map.grid, *options.robot, out);
+
+  const int x0 = out.legend_area.x;
+  int y = out.legend_area.y;
+  if (!caption.empty()) out.caption_area = cv::Rect(x0, y, content_w, caption_h);
+  for (const std::string& line : caption) {
+    PutText(out.image, line, cv::Point(x0, y + 13));
+    y += kTextLinePx;
+  }
+  y = DrawColourBar(lut, x0, y, std::min(content_w, 400), out);
+  y = DrawSwatches(x0, y, out);
+  internal::DrawScaleBar(map.grid, cv::Point(x0 + 1, y + 6), out);
+  const std::string axes = "+x right, +y up, metres";
+  PutText(out.image, axes, cv::Point(x0 + content_w - TextWidth(axes), y + 13));
   return out;
 }
 
@@ -269,112 +330,7 @@ absl::Status WriteElevationMapPng(const core::ElevationMap& map, const std::stri
   } catch (const cv::Exception& e) {
     return absl::InternalError(absl::StrCat("PNG encoding failed: ", e.what()));
   }
-  return WriteBytes(path, reinterpret_cast<const char*>(png.data()), png.size());
-}
-
-std::string JsonString(std::string_view text) {
-  std::string out = "\"";
-  for (const char ch : text) {
-    const unsigned char u = static_cast<unsigned char>(ch);
-    switch (ch) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '\b':
-        out += "\\b";
-        break;
-      case '\f':
-        out += "\\f";
-        break;
-      default:
-        if (u < 0x20) {
-          out += absl::StrFormat("\\u%04x", u);
-        } else {
-          out += ch;
-        }
-    }
-  }
-  out += "\"";
-  return out;
-}
-
-std::string ElevationMapToJson(const core::ElevationMap& map, v1::ReferenceFrame reference_frame) {
-  const core::GridGeometry& g = map.grid;
-  int64_t unknown = 0;
-  int64_t occluded = 0;
-  int64_t known = 0;
-  for (uint8_t l : map.label) {
-    switch (static_cast<core::CellLabel>(l)) {
-      case core::CellLabel::kUnknown:
-        ++unknown;
-        break;
-      case core::CellLabel::kOccluded:
-        ++occluded;
-        break;
-      case core::CellLabel::kKnown:
-        ++known;
-        break;
-    }
-  }
-  const Eigen::Vector3d t = map.map_in_world.translation();
-  const Eigen::Quaterniond q(map.map_in_world.rotation());
-  std::string frame_name = v1::ReferenceFrame_Name(reference_frame);
-  if (frame_name.empty()) frame_name = absl::StrCat(static_cast<int>(reference_frame));
-
-  std::string json = "{\n";
-  absl::StrAppend(&json, "  \"rows\": ", g.rows, ",\n");
-  absl::StrAppend(&json, "  \"cols\": ", g.cols, ",\n");
-  absl::StrAppend(&json, "  \"resolution_m\": ", JsonNumber(g.resolution_m), ",\n");
-  absl::StrAppend(&json, "  \"origin_m\": {\"x\": ", JsonNumber(g.origin_m.x()),
-                  ", \"y\": ", JsonNumber(g.origin_m.y()), "},\n");
-  absl::StrAppend(&json, "  \"extent_m\": {\"min_x\": ", JsonNumber(g.origin_m.x()),
-                  ", \"min_y\": ", JsonNumber(g.origin_m.y()),
-                  ", \"max_x\": ", JsonNumber(g.origin_m.x() + g.cols * g.resolution_m),
-                  ", \"max_y\": ", JsonNumber(g.origin_m.y() + g.rows * g.resolution_m), "},\n");
-  absl::StrAppend(&json, "  \"layout\": ",
-                  JsonString("row-major; row r along +y, col c along +x; "
-                             "cell (0,0) at minimum x and y"),
-                  ",\n");
-  absl::StrAppend(&json, "  \"reference_frame\": ", JsonString(frame_name), ",\n");
-  absl::StrAppend(&json, "  \"map_in_world\": {\"translation_m\": {\"x\": ", JsonNumber(t.x()),
-                  ", \"y\": ", JsonNumber(t.y()), ", \"z\": ", JsonNumber(t.z()),
-                  "}, \"rotation\": {\"w\": ", JsonNumber(q.w()), ", \"x\": ", JsonNumber(q.x()),
-                  ", \"y\": ", JsonNumber(q.y()), ", \"z\": ", JsonNumber(q.z()), "}},\n");
-  absl::StrAppend(&json, "  \"label_counts\": {\"unknown\": ", unknown,
-                  ", \"occluded\": ", occluded, ", \"known\": ", known, "},\n");
-  absl::StrAppend(&json, "  \"statistics\": {\"images_examined\": ", map.stats.images_examined,
-                  ", \"subimages_used\": ", map.stats.subimages_used,
-                  ", \"cells_unknown\": ", map.stats.cells_unknown,
-                  ", \"cells_occluded\": ", map.stats.cells_occluded,
-                  ", \"cells_known\": ", map.stats.cells_known,
-                  ", \"compute_ms\": ", JsonNumber(map.stats.compute_ms), "},\n");
-  absl::StrAppend(&json,
-                  "  \"elevation_m\": ", JsonSummary(map, map.elevation_m, core::CellLabel::kKnown),
-                  ",\n");
-  absl::StrAppend(
-      &json, "  \"stddev_m\": ", JsonSummary(map, map.stddev_m, core::CellLabel::kKnown), ",\n");
-  absl::StrAppend(&json, "  \"upper_bound_m\": ",
-                  JsonSummary(map, map.upper_bound_m, core::CellLabel::kOccluded), "\n");
-  json += "}\n";
-  return json;
-}
-
-absl::Status WriteElevationMapJson(const core::ElevationMap& map,
-                                   v1::ReferenceFrame reference_frame, const std::string& path) {
-  const std::string json = ElevationMapToJson(map, reference_frame);
-  return WriteBytes(path, json.data(), json.size());
+  return WriteFileBytes(path, reinterpret_cast<const char*>(png.data()), png.size());
 }
 
 }  // namespace locus::client

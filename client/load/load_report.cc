@@ -7,7 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "client/map_rendering.h"
+#include "client/map_json.h"
 
 namespace locus::load {
 namespace {

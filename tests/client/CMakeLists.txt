@@ -7,6 +7,9 @@ locus_add_test(client_map_request_builder_test SOURCES map_request_builder_test.
   LIBS locus_client)
 locus_add_test(client_map_rendering_test SOURCES map_rendering_test.cc
   LIBS locus_client opencv_imgcodecs)
+locus_add_test(client_map_rendering_annotations_test SOURCES map_rendering_annotations_test.cc
+  LIBS locus_client)
+locus_add_test(client_map_json_test SOURCES map_json_test.cc LIBS locus_client)
 locus_add_test(client_command_line_test SOURCES command_line_test.cc
   LIBS locus_client absl::flags)
 # Against a scripted in-process service (fake_terrain_map_service.h).

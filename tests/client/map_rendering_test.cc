@@ -13,55 +13,18 @@
 #include "gtest/gtest.h"
 #include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
+#include "tests/client/synthetic_map.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus::client {
 namespace {
 
+using ::locus::client::testing::kCols;
+using ::locus::client::testing::kRows;
+using ::locus::client::testing::SyntheticMap;
 using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;
 using ::testing::HasSubstr;
-
-constexpr int kRows = 6;
-constexpr int kCols = 8;
-
-// Row 0: KNOWN, elevation 0.0 .. 0.7 m along x. Row 1: OCCLUDED. Row 2:
-// UNKNOWN. Rows 3-5: KNOWN at 0.35 m, except (5, 7) OCCLUDED and (4, 0)
-// UNKNOWN.
-core::ElevationMap SyntheticMap() {
-  core::GridGeometry grid;
-  grid.origin_m = Eigen::Vector2d(-0.4, -0.3);
-  grid.resolution_m = 0.1;
-  grid.rows = kRows;
-  grid.cols = kCols;
-  core::ElevationMap map = core::ElevationMap::AllUnknown(grid, core::Pose3::Identity());
-  auto set_known = [&map](int r, int c, float z) {
-    const std::size_t i = map.grid.Index(r, c);
-    map.label[i] = static_cast<uint8_t>(core::CellLabel::kKnown);
-    map.elevation_m[i] = z;
-    map.stddev_m[i] = 0.01f;
-  };
-  auto set_occluded = [&map](int r, int c, float bound) {
-    const std::size_t i = map.grid.Index(r, c);
-    map.label[i] = static_cast<uint8_t>(core::CellLabel::kOccluded);
-    map.upper_bound_m[i] = bound;
-  };
-  for (int c = 0; c < kCols; ++c) {
-    set_known(0, c, 0.1f * c);
-    set_occluded(1, c, 0.9f);
-  }
-  for (int r = 3; r < kRows; ++r) {
-    for (int c = 0; c < kCols; ++c) set_known(r, c, 0.35f);
-  }
-  set_occluded(5, 7, 1.2f);
-  map.label[map.grid.Index(4, 0)] = static_cast<uint8_t>(core::CellLabel::kUnknown);
-  map.elevation_m[map.grid.Index(4, 0)] = std::numeric_limits<float>::quiet_NaN();
-  map.CountLabels();
-  map.stats.images_examined = 4;
-  map.stats.subimages_used = 3;
-  map.stats.compute_ms = 12.5;
-  return map;
-}
 
 cv::Vec3b Turbo(int index) {
   cv::Mat one(1, 1, CV_8UC1, cv::Scalar(index));
@@ -70,8 +33,20 @@ cv::Vec3b Turbo(int index) {
   return colour.at<cv::Vec3b>(0, 0);
 }
 
+bool IsOccludedGrey(const cv::Vec3b& pixel) {
+  return pixel[0] == pixel[1] && pixel[1] == pixel[2] && pixel[0] >= kOccludedLowBgr[0] &&
+         pixel[0] <= kOccludedHighBgr[0];
+}
+
 bool IsOccludedColour(const cv::Vec3b& pixel) {
-  return pixel == kOccludedBgr || pixel == kOccludedHatchBgr;
+  return IsOccludedGrey(pixel) || pixel == kOccludedHatchBgr;
+}
+
+// Colours exactly as the colour bar gives them.
+RenderOptions Unshaded() {
+  RenderOptions options;
+  options.hill_shading = false;
+  return options;
 }
 
 cv::Vec3b At(const cv::Mat& image, cv::Point p) { return image.at<cv::Vec3b>(p); }
@@ -82,17 +57,20 @@ TEST(MapRendering, FlatColoursAreDistinctAndOutsideTheColourMap) {
     const cv::Vec3b c = Turbo(i);
     colour_map.emplace(c[0], c[1], c[2]);
   }
-  for (const cv::Vec3b& flat : {kUnknownBgr, kOccludedBgr, kOccludedHatchBgr, kBackgroundBgr}) {
+  for (int grey = kOccludedLowBgr[0]; grey <= kOccludedHighBgr[0]; ++grey) {
+    EXPECT_EQ(colour_map.count({grey, grey, grey}), 0u) << grey;
+  }
+  for (const cv::Vec3b& flat : {kUnknownBgr, kOccludedHatchBgr, kBackgroundBgr}) {
     EXPECT_EQ(colour_map.count({flat[0], flat[1], flat[2]}), 0u) << flat;
   }
-  EXPECT_NE(kUnknownBgr, kOccludedBgr);
+  EXPECT_FALSE(IsOccludedGrey(kUnknownBgr));
   EXPECT_NE(kUnknownBgr, kOccludedHatchBgr);
   EXPECT_NE(kUnknownBgr, kBackgroundBgr);
 }
 
 TEST(MapRendering, CellsHaveTheirLabelsColours) {
   const core::ElevationMap map = SyntheticMap();
-  auto rendered = RenderElevationMap(map);
+  auto rendered = RenderElevationMap(map, Unshaded());
   ASSERT_THAT(rendered, IsOk());
   const cv::Mat& image = rendered->image;
   ASSERT_EQ(image.type(), CV_8UC3);
@@ -109,7 +87,8 @@ TEST(MapRendering, CellsHaveTheirLabelsColours) {
     EXPECT_EQ(At(image, rendered->CellCenterPixel(2, c)), kUnknownBgr) << c;
   }
   EXPECT_EQ(At(image, rendered->CellCenterPixel(4, 0)), kUnknownBgr);
-  // OCCLUDED: grey hatched in magenta; both show within a cell.
+  // OCCLUDED: grey hatched in magenta; both show within a cell (away from
+  // the region outline and ticks, which this map has none of).
   for (const auto& [r, c] : {std::pair{1, 0}, {1, 4}, {5, 7}}) {
     EXPECT_TRUE(IsOccludedColour(At(image, rendered->CellCenterPixel(r, c)))) << r << "," << c;
     const cv::Point centre = rendered->CellCenterPixel(r, c);
@@ -120,7 +99,7 @@ TEST(MapRendering, CellsHaveTheirLabelsColours) {
     for (int y = 0; y < cell.rows; ++y) {
       for (int x = 0; x < cell.cols; ++x) {
         const cv::Vec3b p = cell.at<cv::Vec3b>(y, x);
-        grey += p == kOccludedBgr;
+        grey += IsOccludedGrey(p);
         magenta += p == kOccludedHatchBgr;
         EXPECT_TRUE(IsOccludedColour(p));
       }
@@ -131,7 +110,7 @@ TEST(MapRendering, CellsHaveTheirLabelsColours) {
 }
 
 TEST(MapRendering, PlusYIsUpAndSmallMapsAreUpscaled) {
-  auto rendered = RenderElevationMap(SyntheticMap());
+  auto rendered = RenderElevationMap(SyntheticMap(), Unshaded());
   ASSERT_THAT(rendered, IsOk());
   EXPECT_GE(rendered->cell_px, 4);
   EXPECT_GE(std::max(rendered->map_area.width, rendered->map_area.height), 512);
@@ -164,7 +143,7 @@ TEST(MapRendering, LegendHasTheColourBarTheSwatchesAndText) {
       const cv::Vec3b p = area.at<cv::Vec3b>(y, x);
       colours.emplace(p[0], p[1], p[2]);
       black += p == kUnknownBgr;
-      grey += p == kOccludedBgr;
+      grey += IsOccludedGrey(p);
       magenta += p == kOccludedHatchBgr;
       dark_text += p[0] == p[1] && p[1] == p[2] && p[0] > 0 && p[0] < 100;  // anti-aliased text
       lowest = lowest || p == turbo_lowest;
@@ -183,10 +162,10 @@ TEST(MapRendering, LegendHasTheColourBarTheSwatchesAndText) {
 TEST(MapRendering, PngReadsBackWithTheSamePixels) {
   const core::ElevationMap map = SyntheticMap();
   const std::string path = ::testing::TempDir() + "/locus_map_rendering_test.png";
-  ASSERT_THAT(WriteElevationMapPng(map, path), IsOk());
+  ASSERT_THAT(WriteElevationMapPng(map, path, Unshaded()), IsOk());
   const cv::Mat read = cv::imread(path, cv::IMREAD_COLOR);
   ASSERT_FALSE(read.empty());
-  auto rendered = RenderElevationMap(map);
+  auto rendered = RenderElevationMap(map, Unshaded());
   ASSERT_THAT(rendered, IsOk());
   ASSERT_EQ(read.size(), rendered->image.size());
   EXPECT_EQ(cv::norm(read, rendered->image, cv::NORM_INF), 0.0);
@@ -245,51 +224,6 @@ TEST(MapRendering, RefusesEmptyOrInconsistentMaps) {
 TEST(MapRendering, UnwritablePathIsAFailedPreconditionNamingIt) {
   EXPECT_THAT(WriteElevationMapPng(SyntheticMap(), "/nonexistent-dir/x/map.png"),
               StatusIs(absl::StatusCode::kFailedPrecondition, HasSubstr("/nonexistent-dir/x")));
-  EXPECT_THAT(
-      WriteElevationMapJson(SyntheticMap(), v1::REFERENCE_FRAME_WORLD, "/nonexistent-dir/m.json"),
-      StatusIs(absl::StatusCode::kFailedPrecondition, HasSubstr("/nonexistent-dir")));
-}
-
-TEST(MapJson, HoldsGeometryLabelCountsAndStatistics) {
-  const core::ElevationMap map = SyntheticMap();
-  // 8 + 24 - 2 KNOWN, 8 + 1 OCCLUDED, 8 + 1 UNKNOWN.
-  ASSERT_EQ(map.stats.cells_known, 30);
-  const std::string json = ElevationMapToJson(map, v1::REFERENCE_FRAME_WORLD);
-  EXPECT_THAT(json,
-              HasSubstr("\"label_counts\": {\"unknown\": 9, \"occluded\": 9, \"known\": 30}"));
-  EXPECT_THAT(json, HasSubstr("\"rows\": 6"));
-  EXPECT_THAT(json, HasSubstr("\"cols\": 8"));
-  EXPECT_THAT(json, HasSubstr("\"resolution_m\": 0.1"));
-  EXPECT_THAT(json, HasSubstr("\"origin_m\": {\"x\": -0.4, \"y\": -0.3}"));
-  EXPECT_THAT(json, HasSubstr("\"reference_frame\": \"REFERENCE_FRAME_WORLD\""));
-  EXPECT_THAT(json, HasSubstr("\"rotation\": {\"w\": 1, \"x\": 0, \"y\": 0, \"z\": 0}"));
-  EXPECT_THAT(json, HasSubstr("\"images_examined\": 4"));
-  EXPECT_THAT(json, HasSubstr("\"subimages_used\": 3"));
-  EXPECT_THAT(json, HasSubstr("\"cells_known\": 30"));
-  EXPECT_THAT(json, HasSubstr("\"compute_ms\": 12.5"));
-  EXPECT_THAT(json, HasSubstr("\"upper_bound_m\": {\"min\": 0.9"));
-  EXPECT_THAT(json, ::testing::Not(HasSubstr("nan")));
-  EXPECT_THAT(json, ::testing::Not(HasSubstr("inf")));
-}
-
-TEST(MapJson, EmptySummariesAreNull) {
-  core::GridGeometry grid;
-  grid.resolution_m = 0.5;
-  grid.rows = 2;
-  grid.cols = 2;
-  const std::string json =
-      ElevationMapToJson(core::ElevationMap::AllUnknown(grid, core::Pose3::Identity()),
-                         v1::REFERENCE_FRAME_BODY_CURRENT);
-  EXPECT_THAT(json, HasSubstr("\"elevation_m\": {\"min\": null, \"max\": null, \"mean\": null, "
-                              "\"cells\": 0}"));
-  EXPECT_THAT(json, HasSubstr("\"REFERENCE_FRAME_BODY_CURRENT\""));
-}
-
-TEST(MapJson, StringsAreEscaped) {
-  EXPECT_EQ(JsonString("plain"), "\"plain\"");
-  EXPECT_EQ(JsonString("a\"b\\c"), "\"a\\\"b\\\\c\"");
-  EXPECT_EQ(JsonString("line\nnext\ttab"), "\"line\\nnext\\ttab\"");
-  EXPECT_EQ(JsonString(std::string("\x01", 1)), "\"\\u0001\"");
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "client/map_request_builder.h"
 
+#include <cmath>
 #include <string>
 #include <utility>
 
@@ -58,10 +59,13 @@ TEST(PolygonFlag, ErrorNamesTheVertex) {
                        ::testing::AllOf(HasSubstr("vertex 3"), HasSubstr("1,oops"))));
 }
 
-TEST(FrameFlag, WorldAndBody) {
+TEST(FrameFlag, EveryReferenceFrameOfTheApi) {
   for (const auto& [text, frame] :
        {std::pair<std::string, v1::ReferenceFrame>{"world", v1::REFERENCE_FRAME_WORLD},
         {"body", v1::REFERENCE_FRAME_BODY_CURRENT},
+        {"body_at", v1::REFERENCE_FRAME_BODY_AT},
+        {"Body-At", v1::REFERENCE_FRAME_BODY_AT},
+        {"custom", v1::REFERENCE_FRAME_CUSTOM},
         {"World", v1::REFERENCE_FRAME_WORLD},
         {" BODY ", v1::REFERENCE_FRAME_BODY_CURRENT}}) {
     auto parsed = ParseFrameFlag(text);
@@ -71,7 +75,7 @@ TEST(FrameFlag, WorldAndBody) {
 }
 
 TEST(FrameFlag, OthersAreRefusedNamingTheFlag) {
-  for (const std::string text : {"", "sensor", "body_at", "worlds", "1"}) {
+  for (const std::string text : {"", "sensor", "bodyat", "worlds", "1"}) {
     EXPECT_THAT(ParseFrameFlag(text),
                 StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--frame")))
         << text;
@@ -94,6 +98,46 @@ TEST(BuildMapRequest, FillsEveryField) {
   EXPECT_EQ(request->max_images(), 7u);
   EXPECT_EQ(request->policy(), v1::MAP_POLICY_NEWEST);
   EXPECT_EQ(request->source_id(), "sim-field-s1");
+}
+
+TEST(BuildMapRequest, BodyAtAndCustomTakeAPoseAndOnlyThey) {
+  MapRequestFlags flags;
+  flags.polygon = "0,0;2,0;2,1";
+  flags.resolution_m = 0.05;
+  flags.policy = "fused";
+  flags.frame = "body_at";
+  flags.pose = "1.5,-2,0.25,90";
+  auto request = BuildMapRequest(flags);
+  ASSERT_THAT(request, IsOk());
+  EXPECT_EQ(request->reference_frame(), v1::REFERENCE_FRAME_BODY_AT);
+  EXPECT_EQ(request->policy(), v1::MAP_POLICY_FUSED);
+  EXPECT_DOUBLE_EQ(request->pose_in_world().translation_m().x(), 1.5);
+  EXPECT_DOUBLE_EQ(request->pose_in_world().translation_m().y(), -2.0);
+  EXPECT_DOUBLE_EQ(request->pose_in_world().translation_m().z(), 0.25);
+  // 90 degrees about +z.
+  EXPECT_NEAR(request->pose_in_world().rotation().w(), std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(request->pose_in_world().rotation().z(), std::sqrt(0.5), 1e-12);
+  EXPECT_EQ(request->pose_in_world().rotation().x(), 0.0);
+
+  flags.frame = "custom";
+  EXPECT_THAT(BuildMapRequest(flags), IsOk());
+  flags.pose = "";
+  EXPECT_THAT(BuildMapRequest(flags),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--pose: required")));
+  for (const std::string bad : {"1,2,3", "1,2,3,x", "1,2,3,4,5", "1,2,nan,0"}) {
+    flags.pose = bad;
+    EXPECT_THAT(BuildMapRequest(flags),
+                StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--pose")))
+        << bad;
+  }
+  flags.frame = "world";
+  flags.pose = "0,0,0,0";
+  EXPECT_THAT(BuildMapRequest(flags),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--pose: only")));
+  flags.pose = "";
+  flags.policy = "average";
+  EXPECT_THAT(BuildMapRequest(flags),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--policy")));
 }
 
 TEST(BuildMapRequest, RefusesBadNumbersNamingTheFlag) {
