@@ -1,6 +1,7 @@
 # The C++ client library and the programs its users run.
 add_library(locus_client STATIC
   command_line.cc
+  console_stats.cc
   elevation_map_reply.cc
   elevation_map_watch.cc
   file_output.cc
@@ -8,8 +9,10 @@ add_library(locus_client STATIC
   internal/map_annotation.cc
   map_json.cc
   map_rendering.cc
+  subimage_rendering.cc
   map_request_builder.cc
   status_conversion.cc
+  terminal_map_view.cc
   terrain_map_client.cc)
 target_link_libraries(locus_client
   PUBLIC locus_proto locus_core gRPC::grpc++ opencv_core opencv_imgproc

@@ -12,9 +12,21 @@
 //   locus-console watch ... (the same map flags) [--count N]
 //
 // subscribes to the region (WatchElevationMap) and rewrites the picture
-// (and the JSON) each time the server sends a fresh map; exits after N maps
-// (0: when the server ends the watch). Exit codes: 0 done, 1 the call or a
-// write failed, 2 bad usage.
+// (and the JSON) each time the server sends a fresh map, with --terminal
+// also redrawing the map and the server's counters in the terminal; exits
+// after N maps (0: when the server ends the watch).
+//
+//   locus-console stats --server ADDR [--interval-s S]
+//
+// prints the server's counters (the paper's Table 1) and their rates.
+//
+//   locus-console subimages --server ADDR --polygon ... [--band MIN,MAX]
+//       [--max-images N] --png FILE
+//
+// draws, for the newest N frames that see the world-frame region, the whole
+// image with the rectangle the Image Queue Manager sends for it.
+//
+// Exit codes: 0 done, 1 the call or a write failed, 2 bad usage.
 
 #include <cmath>
 #include <cstdint>
@@ -35,11 +47,16 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "client/command_line.h"
 #include "client/console_map_output.h"
+#include "client/console_stats.h"
 #include "client/map_rendering.h"
 #include "client/map_request_builder.h"
+#include "client/subimage_rendering.h"
+#include "client/terminal_map_view.h"
 #include "client/terrain_map_client.h"
 
 ABSL_FLAG(std::string, server, "", "Server address, host:port (required)");
@@ -74,6 +91,12 @@ ABSL_FLAG(
 ABSL_FLAG(int32_t, max_images, 0, "Examine at most this many frames, newest first; 0: all");
 ABSL_FLAG(double, deadline_s, 30.0, "Deadline of the map request, seconds");
 ABSL_FLAG(std::string, source_id, "", "Use only frames of this source; empty: every source");
+ABSL_FLAG(bool, terminal, false,
+          "watch: also redraw the map (24-bit colour) and the server's counters in the terminal");
+ABSL_FLAG(int32_t, terminal_columns, 100, "watch --terminal: widest the map is drawn, characters");
+ABSL_FLAG(double, interval_s, 1.0,
+          "stats: seconds between the two samples the rates come from; 0: values only");
+ABSL_FLAG(std::string, band, "-5,5", "subimages: the region's world z band, \"min,max\" metres");
 ABSL_FLAG(int32_t, count, 0,
           "watch: exit after this many maps; 0: until the server ends the watch or Ctrl-C");
 
@@ -81,10 +104,14 @@ namespace locus::client {
 namespace {
 
 constexpr char kUsage[] =
-    "locus-console map|watch --server ADDR --frame world|body --polygon \"x1,y1;x2,y2;...\" "
-    "--resolution M (--png FILE | --geotiff FILE) [--json FILE] [--epsg N --world-origin E,N,H] "
-    "[--max-images N] [--source-id ID] "
-    "[map: --deadline-s S] [watch: --count N]";
+    "locus-console map|watch --server ADDR --frame world|body|body_at|custom [--pose "
+    "x,y,z,yaw_deg] "
+    "--polygon \"x1,y1;x2,y2;...\" --resolution M (--png FILE | --geotiff FILE) [--json FILE] "
+    "[--epsg N --world-origin E,N,H] [--zmin Z --zmax Z] [--policy newest|fused] "
+    "[--max-images N] [--source-id ID] [map: --deadline-s S] [watch: --count N --terminal]\n"
+    "       locus-console stats --server ADDR [--interval-s S]\n"
+    "       locus-console subimages --server ADDR --polygon ... [--band MIN,MAX] [--max-images N] "
+    "--png FILE";
 
 int UsageError(const std::string& message) {
   std::cerr << "locus-console: " << message << "\nusage: " << kUsage
@@ -132,15 +159,17 @@ absl::Status SetColourRange(RenderOptions& picture) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<MapOutputs> OutputsFromFlags(const v1::MapRequest& request) {
+// `terminal`: the map is also drawn in the terminal, so no file is needed.
+absl::StatusOr<MapOutputs> OutputsFromFlags(const v1::MapRequest& request, bool terminal) {
   MapOutputs outputs{
       absl::GetFlag(FLAGS_png), absl::GetFlag(FLAGS_json), absl::GetFlag(FLAGS_geotiff), {}, {}};
   if (absl::Status status = SetColourRange(outputs.picture); !status.ok()) return status;
   for (const v1::Point2& vertex : request.polygon()) {
     outputs.picture.region_m.emplace_back(vertex.x_m(), vertex.y_m());
   }
-  if (outputs.png.empty() && outputs.geotiff.empty()) {
-    return absl::InvalidArgumentError("--png or --geotiff: at least one is required");
+  if (outputs.png.empty() && outputs.geotiff.empty() && !terminal) {
+    return absl::InvalidArgumentError(
+        "--png or --geotiff (or, for watch, --terminal): at least one is required");
   }
   outputs.placement.epsg = absl::GetFlag(FLAGS_epsg);
   const std::string world_origin = absl::GetFlag(FLAGS_world_origin);
@@ -186,7 +215,7 @@ int RunMap() {
   }
   absl::StatusOr<v1::MapRequest> request = RequestFromFlags();
   if (!request.ok()) return UsageError(std::string(request.status().message()));
-  absl::StatusOr<MapOutputs> outputs = OutputsFromFlags(*request);
+  absl::StatusOr<MapOutputs> outputs = OutputsFromFlags(*request, /*terminal=*/false);
   if (!outputs.ok()) return UsageError(std::string(outputs.status().message()));
 
   absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = TerrainMapClient::Connect(server);
@@ -209,7 +238,11 @@ int RunWatch() {
   if (count < 0) return UsageError(absl::StrCat("--count: must be >= 0, got ", count));
   absl::StatusOr<v1::MapRequest> request = RequestFromFlags();
   if (!request.ok()) return UsageError(std::string(request.status().message()));
-  absl::StatusOr<MapOutputs> outputs = OutputsFromFlags(*request);
+  const bool terminal = absl::GetFlag(FLAGS_terminal);
+  const int columns = absl::GetFlag(FLAGS_terminal_columns);
+  if (columns < 1)
+    return UsageError(absl::StrCat("--terminal-columns: must be >= 1, got ", columns));
+  absl::StatusOr<MapOutputs> outputs = OutputsFromFlags(*request, terminal);
   if (!outputs.ok()) return UsageError(std::string(outputs.status().message()));
 
   absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = TerrainMapClient::Connect(server);
@@ -228,10 +261,97 @@ int RunWatch() {
     absl::StatusOr<ElevationMapReply> reply = watch->Next(absl::InfiniteDuration());
     if (!reply.ok()) return Failure(absl::StrCat("watch on ", server), reply.status());
     ++received;
-    const int exit_code = WriteMap(*reply, *outputs, RobotInMap(**client, *request),
-                                   absl::StrCat("[", received, "] "));
+    const std::optional<MapPose2> robot = RobotInMap(**client, *request);
+    if (terminal) {
+      RenderOptions view_options = outputs->picture;
+      view_options.robot = robot;
+      absl::StatusOr<std::string> view = TerminalMapView(reply->map, view_options, columns);
+      if (!view.ok()) return Failure("drawing the map", view.status());
+      absl::StatusOr<v1::Stats> stats = (*client)->GetStats(absl::Seconds(5));
+      std::cout << kTerminalRedraw << *view
+                << (stats.ok() ? FormatStatsTable(*stats, *stats, 0.0) : "(no counters)\n");
+    }
+    const int exit_code = WriteMap(*reply, *outputs, robot, absl::StrCat("[", received, "] "));
     if (exit_code != kExitOk) return exit_code;
   }
+  return kExitOk;
+}
+
+int RunStats() {
+  const std::string server = absl::GetFlag(FLAGS_server);
+  if (server.empty()) return UsageError("--server: required");
+  const double interval_s = absl::GetFlag(FLAGS_interval_s);
+  if (!std::isfinite(interval_s) || interval_s < 0.0 || interval_s > 3600.0) {
+    return UsageError(absl::StrCat("--interval-s: must be in [0, 3600], got ", interval_s));
+  }
+  absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = TerrainMapClient::Connect(server);
+  if (!client.ok()) return UsageError(absl::StrCat("--server: ", client.status().message()));
+  absl::StatusOr<v1::Stats> before = (*client)->GetStats(absl::Seconds(10));
+  if (!before.ok()) return Failure(absl::StrCat("stats from ", server), before.status());
+  absl::StatusOr<v1::Stats> after = before;
+  const absl::Time start = absl::Now();
+  if (interval_s > 0.0) {
+    absl::SleepFor(absl::Seconds(interval_s));
+    after = (*client)->GetStats(absl::Seconds(10));
+    if (!after.ok()) return Failure(absl::StrCat("stats from ", server), after.status());
+  }
+  const double measured_s = interval_s > 0.0 ? absl::ToDoubleSeconds(absl::Now() - start) : 0.0;
+  std::cout << FormatStatsTable(*before, *after, measured_s) << std::flush;
+  return kExitOk;
+}
+
+// "min,max" metres.
+absl::StatusOr<v1::ElevationBand> ParseBand(const std::string& text) {
+  const std::vector<std::string> parts = absl::StrSplit(text, ',');
+  double low = 0.0;
+  double high = 0.0;
+  if (parts.size() != 2 || !absl::SimpleAtod(parts[0], &low) ||
+      !absl::SimpleAtod(parts[1], &high) || !std::isfinite(low) || !std::isfinite(high) ||
+      !(low < high)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--band: expected \"min,max\" metres with min < max, got \"", text, "\""));
+  }
+  v1::ElevationBand band;
+  band.set_min_m(low);
+  band.set_max_m(high);
+  return band;
+}
+
+int RunSubimages() {
+  const std::string server = absl::GetFlag(FLAGS_server);
+  const std::string png = absl::GetFlag(FLAGS_png);
+  if (server.empty()) return UsageError("--server: required");
+  if (png.empty()) return UsageError("--png: required");
+  const int panels = absl::GetFlag(FLAGS_max_images) == 0 ? 4 : absl::GetFlag(FLAGS_max_images);
+  if (panels < 1) return UsageError(absl::StrCat("--max-images: must be >= 0, got ", panels));
+  v1::SubimageRequest request;
+  absl::StatusOr<std::vector<v1::Point2>> polygon = ParsePolygonFlag(absl::GetFlag(FLAGS_polygon));
+  if (!polygon.ok()) return UsageError(std::string(polygon.status().message()));
+  for (const v1::Point2& vertex : *polygon) *request.add_polygon_world() = vertex;
+  absl::StatusOr<v1::ElevationBand> band = ParseBand(absl::GetFlag(FLAGS_band));
+  if (!band.ok()) return UsageError(std::string(band.status().message()));
+  *request.mutable_band() = *band;
+  request.set_max_images(static_cast<uint32_t>(panels));
+  request.set_source_id(absl::GetFlag(FLAGS_source_id));
+
+  absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = TerrainMapClient::Connect(server);
+  if (!client.ok()) return UsageError(absl::StrCat("--server: ", client.status().message()));
+  absl::StatusOr<std::vector<core::Subimage>> subimages =
+      (*client)->GetSubimages(request, absl::Seconds(absl::GetFlag(FLAGS_deadline_s)));
+  if (!subimages.ok()) return Failure(absl::StrCat("subimages from ", server), subimages.status());
+  if (subimages->empty()) {
+    return Failure(absl::StrCat("subimages from ", server),
+                   absl::NotFoundError("no stored frame sees the region"));
+  }
+  if (absl::Status status = WriteSubimagesPng(*subimages, panels, png); !status.ok()) {
+    return Failure(absl::StrCat("writing --png ", png), status);
+  }
+  for (const core::Subimage& s : *subimages) {
+    std::cout << absl::StrFormat("%s frame %d: rows %d+%d, cols %d+%d of %dx%d\n", s.source_id,
+                                 s.frame_id, s.rect.row_offset, s.rect.rows, s.rect.col_offset,
+                                 s.rect.cols, s.scanner.rows, s.scanner.cols);
+  }
+  std::cout << "-> " << png << "\n" << std::flush;
   return kExitOk;
 }
 
@@ -247,15 +367,17 @@ int Main(int argc, char** argv) {
   if (!command_line.ok()) return UsageError(std::string(command_line.status().message()));
   const std::vector<char*> positional =
       absl::ParseCommandLine(command_line->argc(), command_line->argv());
-  if (positional.size() < 2) return UsageError("missing command (expected: map or watch)");
+  constexpr char kCommands[] = "(expected: map, watch, stats or subimages)";
+  if (positional.size() < 2) return UsageError(absl::StrCat("missing command ", kCommands));
   const std::string command = positional[1];
-  if (command != "map" && command != "watch") {
-    return UsageError(absl::StrCat("unknown command \"", command, "\" (expected: map or watch)"));
-  }
   if (positional.size() > 2) {
     return UsageError(absl::StrCat("unexpected argument \"", positional[2], "\""));
   }
-  return command == "map" ? RunMap() : RunWatch();
+  if (command == "map") return RunMap();
+  if (command == "watch") return RunWatch();
+  if (command == "stats") return RunStats();
+  if (command == "subimages") return RunSubimages();
+  return UsageError(absl::StrCat("unknown command \"", command, "\" ", kCommands));
 }
 
 }  // namespace

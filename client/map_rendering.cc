@@ -9,7 +9,6 @@
 #include "absl/strings/str_cat.h"
 #include "client/file_output.h"
 #include "client/internal/map_annotation.h"
-#include "opencv2/imgcodecs.hpp"
 
 namespace locus::client {
 namespace {
@@ -149,13 +148,14 @@ cv::Vec3b Shaded(const cv::Vec3b& colour, double factor) {
   return out;
 }
 
-void DrawCells(const core::ElevationMap& map, const RenderOptions& options,
-               const std::vector<cv::Vec3b>& lut, RenderedMap& out) {
+// One pixel per cell, +y up (`occluded` marks the OCCLUDED ones).
+cv::Mat CellColourImage(const core::ElevationMap& map, const RenderOptions& options,
+                        const std::vector<cv::Vec3b>& lut, const RenderedMap& out,
+                        cv::Mat& occluded) {
   const int rows = map.grid.rows;
   const int cols = map.grid.cols;
-  // One pixel per cell, +y up, then scaled by nearest neighbour.
   cv::Mat cells(rows, cols, CV_8UC3);
-  cv::Mat occluded(rows, cols, CV_8UC1, cv::Scalar(0));
+  occluded = cv::Mat(rows, cols, CV_8UC1, cv::Scalar(0));
   for (int r = 0; r < rows; ++r) {
     const int image_row = rows - 1 - r;
     for (int c = 0; c < cols; ++c) {
@@ -178,6 +178,14 @@ void DrawCells(const core::ElevationMap& map, const RenderOptions& options,
       cells.at<cv::Vec3b>(image_row, c) = colour;
     }
   }
+  return cells;
+}
+
+void DrawCells(const core::ElevationMap& map, const RenderOptions& options,
+               const std::vector<cv::Vec3b>& lut, RenderedMap& out) {
+  // One pixel per cell, then scaled by nearest neighbour and hatched.
+  cv::Mat occluded;
+  const cv::Mat cells = CellColourImage(map, options, lut, out, occluded);
   cv::Mat map_view = out.image(out.map_area);
   cv::resize(cells, map_view, map_view.size(), 0, 0, cv::INTER_NEAREST);
   cv::Mat occluded_px;
@@ -271,6 +279,15 @@ cv::Point RenderedMap::MapPointPixel(const core::GridGeometry& grid,
           static_cast<int>(std::lround((point_m.y() - grid.origin_m.y()) * px_per_m)));
 }
 
+absl::StatusOr<cv::Mat> RenderCellColours(const core::ElevationMap& map,
+                                          const RenderOptions& options) {
+  if (absl::Status status = CheckLayers(map); !status.ok()) return status;
+  RenderedMap scale;
+  if (absl::Status status = SetColourScale(map, options, scale); !status.ok()) return status;
+  cv::Mat occluded;
+  return CellColourImage(map, options, ColormapLut(options.colormap), scale, occluded);
+}
+
 absl::StatusOr<RenderedMap> RenderElevationMap(const core::ElevationMap& map,
                                                const RenderOptions& options) {
   if (absl::Status status = CheckLayers(map); !status.ok()) return status;
@@ -322,15 +339,7 @@ absl::Status WriteElevationMapPng(const core::ElevationMap& map, const std::stri
                                   const RenderOptions& options) {
   absl::StatusOr<RenderedMap> rendered = RenderElevationMap(map, options);
   if (!rendered.ok()) return rendered.status();
-  std::vector<uint8_t> png;
-  try {
-    if (!cv::imencode(".png", rendered->image, png)) {
-      return absl::InternalError("PNG encoding failed");
-    }
-  } catch (const cv::Exception& e) {
-    return absl::InternalError(absl::StrCat("PNG encoding failed: ", e.what()));
-  }
-  return WriteFileBytes(path, reinterpret_cast<const char*>(png.data()), png.size());
+  return WritePngFile(rendered->image, path);
 }
 
 }  // namespace locus::client

@@ -101,6 +101,11 @@ struct RenderedMap {
 absl::StatusOr<RenderedMap> RenderElevationMap(const core::ElevationMap& map,
                                                const RenderOptions& options = {});
 
+// The colour of each cell as RenderElevationMap paints it, before the
+// hatching: rows x cols, CV_8UC3, image row 0 the map's last row (+y up).
+absl::StatusOr<cv::Mat> RenderCellColours(const core::ElevationMap& map,
+                                          const RenderOptions& options = {});
+
 // Renders and writes a PNG. FAILED_PRECONDITION naming `path` when it
 // cannot be written.
 absl::Status WriteElevationMapPng(const core::ElevationMap& map, const std::string& path,

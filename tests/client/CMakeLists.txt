@@ -37,3 +37,7 @@ locus_add_test(client_load_latency_recorder_test SOURCES load_latency_recorder_t
 # GeoTIFF export, read back with GDAL.
 locus_add_test(client_geotiff_export_test SOURCES geotiff_export_test.cc
   LIBS locus_client_geotiff)
+# The console's stats table, terminal view and subimage pictures.
+locus_add_test(client_console_stats_test SOURCES console_stats_test.cc LIBS locus_client)
+locus_add_test(client_terminal_map_view_test SOURCES terminal_map_view_test.cc LIBS locus_client)
+locus_add_test(client_subimage_rendering_test SOURCES subimage_rendering_test.cc LIBS locus_client)

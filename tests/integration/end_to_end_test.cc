@@ -31,6 +31,8 @@ using ::testing::HasSubstr;
 
 constexpr uint64_t kSeed = 11;
 constexpr int kSteps = 8;
+// What locus-console writes to redraw a terminal view in place.
+constexpr char kTerminalRedrawForTest[] = "\x1b[H\x1b[2J";
 
 class EndToEnd : public ::testing::Test {
  protected:
@@ -269,6 +271,49 @@ TEST_F(EndToEnd, ConsoleGeoTiffHoldsEveryCellOfTheServersMapWhereGisToolsPlaceIt
   ASSERT_THAT(refused, IsOk());
   EXPECT_EQ(*refused, 2);
   EXPECT_THAT(testing::ReadFile(log_), HasSubstr("--epsg: 32632"));
+  StopServer();
+}
+
+TEST_F(EndToEnd, ConsoleStatsSubimagesAndTerminalWatchShowTheServersState) {
+  const std::string address = StartServer();
+  ASSERT_FALSE(address.empty());
+  ASSERT_EQ(RunBridge(address), 0);
+  const std::string console_log = dir_ + "/console.log";
+
+  auto stats = RunProgram(LOCUS_CONSOLE_PATH, {"stats", "--server", address, "--interval-s", "0"},
+                          console_log, absl::Seconds(30));
+  ASSERT_THAT(stats, IsOk());
+  EXPECT_EQ(*stats, 0);
+  EXPECT_THAT(testing::ReadFile(console_log),
+              ::testing::ContainsRegex(absl::StrCat("frames stored +", kSteps, "\n")));
+
+  const std::string png = dir_ + "/subimages.png";
+  auto subimages = RunProgram(LOCUS_CONSOLE_PATH,
+                              {"subimages", "--server", address, "--polygon",
+                               "3,-0.5;4,-0.5;4,0.5;3,0.5", "--band", "-1,1", "--max-images", "2",
+                               "--png", png},
+                              console_log, absl::Seconds(30));
+  ASSERT_THAT(subimages, IsOk());
+  EXPECT_EQ(*subimages, 0);
+  const cv::Mat picture = cv::imread(png, cv::IMREAD_COLOR);
+  ASSERT_FALSE(picture.empty());
+  EXPECT_GE(picture.cols, 2 * 256);  // two panels
+  EXPECT_THAT(testing::ReadFile(console_log),
+              ::testing::ContainsRegex("frame [0-9]+: rows [0-9]+\\+[0-9]+, cols [0-9]+\\+[0-9]+ of "
+                                       "256x256"));
+
+  auto watch = RunProgram(LOCUS_CONSOLE_PATH,
+                          {"watch", "--server", address, "--frame", "world", "--polygon",
+                           "1.5,-2;10,-2;10,2;1.5,2", "--resolution", "0.1", "--terminal",
+                           "--count", "1"},
+                          console_log, absl::Seconds(30));
+  ASSERT_THAT(watch, IsOk());
+  EXPECT_EQ(*watch, 0);
+  const std::string printed = testing::ReadFile(console_log);
+  EXPECT_THAT(printed, HasSubstr(kTerminalRedrawForTest));
+  EXPECT_THAT(printed, HasSubstr("\x1b[38;2;"));
+  EXPECT_THAT(printed, HasSubstr("maps built"));
+  EXPECT_THAT(printed, HasSubstr("[1] map 40x85 cells"));
   StopServer();
 }
 
