@@ -32,4 +32,5 @@ target_link_libraries(locus-console PRIVATE locus_client locus_client_geotiff ab
                                             absl::flags_parse absl::flags_usage)
 install(TARGETS locus-console RUNTIME DESTINATION bin)
 add_subdirectory(load)
+add_subdirectory(planner)
 add_subdirectory(python)

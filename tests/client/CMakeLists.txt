@@ -41,3 +41,5 @@ locus_add_test(client_geotiff_export_test SOURCES geotiff_export_test.cc
 locus_add_test(client_console_stats_test SOURCES console_stats_test.cc LIBS locus_client)
 locus_add_test(client_terminal_map_view_test SOURCES terminal_map_view_test.cc LIBS locus_client)
 locus_add_test(client_subimage_rendering_test SOURCES subimage_rendering_test.cc LIBS locus_client)
+# The foothold planner (client/planner).
+add_subdirectory(planner)
