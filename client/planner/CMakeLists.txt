@@ -6,7 +6,7 @@ target_link_libraries(locus_foothold_planner PUBLIC locus_core Eigen3::Eigen abs
 
 add_library(locus_step_planner STATIC step_planner.cc step_plan_output.cc)
 target_link_libraries(locus_step_planner PUBLIC locus_foothold_planner locus_client
-                                         PRIVATE opencv_imgcodecs absl::str_format)
+                                         PRIVATE absl::str_format)
 
 add_executable(locus-planner main_planner.cc)
 target_link_libraries(locus-planner PRIVATE locus_step_planner absl::flags absl::flags_parse

@@ -9,9 +9,11 @@
 
 namespace locus::planner {
 
-// The cells of `map` whose centres lie within radius_m of the centre of
-// cell (row, col), and the ring beyond them up to radius_m + clearance_m.
-// Cells beyond the map's edge count as UNKNOWN: the map does not know them.
+// The cells of `map` a foot of radius_m centred on cell (row, col) touches
+// (some of the cell's area lies within radius_m of the centre: a foot
+// whose rim crosses a cell stands partly on it), and those touched by the
+// disc of radius_m + clearance_m. Cells beyond the map's edge count as
+// UNKNOWN: the map does not know them.
 struct FootDisc {
   int cells = 0;          // cells under the foot (on or off the map)
   int known_cells = 0;    // of those, KNOWN with a finite elevation
@@ -20,11 +22,13 @@ struct FootDisc {
   bool clear = false;
   // Least-squares plane z = h + g . (p - centre) through the KNOWN cells
   // under the foot (map frame): its height at the centre, its tilt from
-  // the map frame's x-y plane and the RMS of the cells' residuals. NaN
-  // unless every cell under the foot is KNOWN.
+  // the map frame's x-y plane, the RMS of the cells' residuals and the
+  // largest residual (an edge or a rock under part of the foot). NaN unless
+  // every cell under the foot is KNOWN.
   double height_m = std::numeric_limits<double>::quiet_NaN();
   double slope_rad = std::numeric_limits<double>::quiet_NaN();
   double roughness_m = std::numeric_limits<double>::quiet_NaN();
+  double max_residual_m = std::numeric_limits<double>::quiet_NaN();
   // RMS of the KNOWN cells' standard deviations under the foot.
   double stddev_m = std::numeric_limits<double>::quiet_NaN();
 

@@ -14,11 +14,18 @@ absl::Status FieldError(absl::string_view prefix, absl::string_view field, absl:
   return absl::InvalidArgumentError(absl::StrCat(prefix, field, ": must be ", rule, ", got ", value));
 }
 
-Verdict Judge(const FootDisc& disc, const FootholdLimits& limits) {
+Verdict Judge(const FootDisc& disc, const Eigen::Vector2d& xy_m, const FootholdLimits& limits,
+              const std::vector<Eigen::Vector2d>& other_feet_xy_m) {
   if (!disc.all_known()) return Verdict::kNotKnownUnderFoot;
   if (!disc.clear) return Verdict::kNearUnknown;
   if (!(disc.slope_rad <= limits.max_slope_rad)) return Verdict::kTooSteep;
-  if (!(disc.roughness_m <= limits.max_roughness_m)) return Verdict::kTooRough;
+  if (!(disc.roughness_m <= limits.max_roughness_m) ||
+      !(disc.max_residual_m <= limits.max_residual_m)) {
+    return Verdict::kTooRough;
+  }
+  for (const Eigen::Vector2d& other : other_feet_xy_m) {
+    if ((other - xy_m).norm() < limits.min_foot_spacing_m) return Verdict::kNearOtherFoot;
+  }
   return Verdict::kAccepted;
 }
 
@@ -42,8 +49,14 @@ absl::Status FootholdLimits::Validate(absl::string_view prefix) const {
   if (!std::isfinite(max_roughness_m) || max_roughness_m <= 0.0) {
     return FieldError(prefix, "max_roughness_m", "finite and > 0", max_roughness_m);
   }
+  if (!std::isfinite(max_residual_m) || max_residual_m <= 0.0) {
+    return FieldError(prefix, "max_residual_m", "finite and > 0", max_residual_m);
+  }
   if (!std::isfinite(clearance_m) || clearance_m < 0.0) {
     return FieldError(prefix, "clearance_m", "finite and >= 0", clearance_m);
+  }
+  if (!std::isfinite(min_foot_spacing_m) || min_foot_spacing_m < 0.0) {
+    return FieldError(prefix, "min_foot_spacing_m", "finite and >= 0", min_foot_spacing_m);
   }
   if (!std::isfinite(cost_per_m_off_nominal) || cost_per_m_off_nominal < 0.0) {
     return FieldError(prefix, "cost_per_m_off_nominal", "finite and >= 0", cost_per_m_off_nominal);
@@ -63,6 +76,8 @@ const char* VerdictName(Verdict verdict) {
       return "too_steep";
     case Verdict::kTooRough:
       return "too_rough";
+    case Verdict::kNearOtherFoot:
+      return "near_other_foot";
   }
   return "?";
 }
@@ -70,7 +85,8 @@ const char* VerdictName(Verdict verdict) {
 FootholdSearch SearchFoothold(const core::ElevationMap& map, const Eigen::Vector2d& reach_min_m,
                               const Eigen::Vector2d& reach_max_m,
                               const Eigen::Vector3d& current_foot_m,
-                              const Eigen::Vector2d& nominal_xy_m, const FootholdLimits& limits) {
+                              const Eigen::Vector2d& nominal_xy_m, const FootholdLimits& limits,
+                              const std::vector<Eigen::Vector2d>& other_feet_xy_m) {
   const core::GridGeometry& grid = map.grid;
   const auto [c0, c1] = CentresWithin(reach_min_m.x(), reach_max_m.x(), grid.origin_m.x(),
                                       grid.resolution_m, grid.cols);
@@ -84,7 +100,7 @@ FootholdSearch SearchFoothold(const core::ElevationMap& map, const Eigen::Vector
       c.col = col;
       c.xy_m = grid.CellCenter(row, col);
       c.disc = MeasureFootDisc(map, row, col, 0.5 * limits.foot_diameter_m, limits.clearance_m);
-      c.verdict = Judge(c.disc, limits);
+      c.verdict = Judge(c.disc, c.xy_m, limits, other_feet_xy_m);
       ++search.verdict_counts[static_cast<int>(c.verdict)];
       if (c.verdict == Verdict::kAccepted) {
         c.height_change_m = std::abs(c.disc.height_m - current_foot_m.z());

@@ -48,7 +48,11 @@ ABSL_FLAG(double, resolution, 0.05, "Cell edge of the legs' maps, metres");
 ABSL_FLAG(double, foot_diameter_m, 0.30, "Diameter of the foot, metres");
 ABSL_FLAG(double, max_slope_deg, 20.0, "Steepest ground under a foot, degrees");
 ABSL_FLAG(double, max_roughness_m, 0.03, "Roughest ground under a foot (RMS off its plane)");
+ABSL_FLAG(double, max_residual_m, 0.08,
+          "Largest height of a cell under a foot off its plane (an edge, a rock)");
 ABSL_FLAG(double, clearance_m, 0.10, "Distance kept from OCCLUDED and UNKNOWN cells");
+ABSL_FLAG(double, min_foot_spacing_m, 0.45,
+          "Least distance between the centres of two feet placed in one step");
 ABSL_FLAG(double, cost_per_m_off_nominal, 0.05,
           "Metres of height change worth one metre off the nominal foot place");
 ABSL_FLAG(std::string, policy, "newest", "Map policy: newest | fused");
@@ -66,7 +70,7 @@ using client::kExitUsage;
 constexpr char kUsage[] =
     "locus-planner --server ADDR --body_pose x,y,z,yaw_deg --next_body_pose x,y,z,yaw_deg "
     "[--feet \"x,y,z;...\"] [--legs_file FILE] [--json] [--png FILE] [--resolution M] "
-    "[--foot_diameter_m M] [--max_slope_deg D] [--max_roughness_m M] [--clearance_m M] "
+    "[--foot_diameter_m M] [--max_slope_deg D] [--max_roughness_m M] [--max_residual_m M] [--clearance_m M] "
     "[--policy newest|fused] [--source_id ID]";
 
 int UsageError(const absl::Status& status) {
@@ -118,7 +122,9 @@ absl::StatusOr<FootholdLimits> LimitsFromFlags() {
   limits.foot_diameter_m = absl::GetFlag(FLAGS_foot_diameter_m);
   limits.max_slope_rad = absl::GetFlag(FLAGS_max_slope_deg) * std::numbers::pi / 180.0;
   limits.max_roughness_m = absl::GetFlag(FLAGS_max_roughness_m);
+  limits.max_residual_m = absl::GetFlag(FLAGS_max_residual_m);
   limits.clearance_m = absl::GetFlag(FLAGS_clearance_m);
+  limits.min_foot_spacing_m = absl::GetFlag(FLAGS_min_foot_spacing_m);
   limits.cost_per_m_off_nominal = absl::GetFlag(FLAGS_cost_per_m_off_nominal);
   if (absl::Status valid = limits.Validate("--"); !valid.ok()) return valid;
   return limits;

@@ -11,7 +11,6 @@
 #include "absl/strings/str_join.h"
 #include "client/file_output.h"
 #include "client/map_json.h"
-#include "opencv2/imgcodecs.hpp"
 
 namespace locus::planner {
 namespace {
@@ -161,11 +160,7 @@ absl::Status WriteStepPlanPng(const std::vector<LegPlan>& plans, double foot_dia
                               const std::string& path) {
   absl::StatusOr<client::RenderedMap> rendered = RenderStepPlan(plans, foot_diameter_m);
   if (!rendered.ok()) return rendered.status();
-  std::vector<uint8_t> png;
-  if (!cv::imencode(".png", rendered->image, png)) {
-    return absl::InternalError("PNG encoding failed");
-  }
-  return client::WriteFileBytes(path, reinterpret_cast<const char*>(png.data()), png.size());
+  return client::WritePngFile(rendered->image, path);
 }
 
 }  // namespace locus::planner

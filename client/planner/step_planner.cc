@@ -41,7 +41,8 @@ v1::MapRequest LegMapRequest(const LegReach& leg, const StepRequest& request) {
 }
 
 LegPlan PlanLegOnMap(const LegReach& leg, core::ElevationMap map,
-                     const Eigen::Vector3d& foot_in_world_m, const StepRequest& request) {
+                     const Eigen::Vector3d& foot_in_world_m, const StepRequest& request,
+                     const std::vector<Eigen::Vector3d>& placed_feet_in_world_m) {
   LegPlan plan;
   plan.leg = leg;
   plan.map = std::move(map);
@@ -50,8 +51,12 @@ LegPlan PlanLegOnMap(const LegReach& leg, core::ElevationMap map,
   // The map frame is the next body frame (BODY_AT): its x-y is the reach's.
   const core::Pose3 world_in_map = plan.map.map_in_world.inverse();
   const Eigen::Vector3d foot_in_map = world_in_map * foot_in_world_m;
+  std::vector<Eigen::Vector2d> other_feet;
+  for (const Eigen::Vector3d& placed : placed_feet_in_world_m) {
+    other_feet.push_back((world_in_map * placed).head<2>());
+  }
   plan.search = SearchFoothold(plan.map, leg.min_xy_m(), leg.max_xy_m(), foot_in_map,
-                               leg.nominal_xy_m, request.limits);
+                               leg.nominal_xy_m, request.limits, other_feet);
   if (const Candidate* chosen = plan.search.chosen()) {
     plan.outcome = LegOutcome::kStep;
     const Eigen::Vector3d in_map(chosen->xy_m.x(), chosen->xy_m.y(), chosen->disc.height_m);
@@ -117,11 +122,14 @@ absl::StatusOr<std::vector<LegPlan>> PlanStep(client::TerrainMapClient& client,
                                                    " feet"));
   }
   std::vector<LegPlan> plans;
+  std::vector<Eigen::Vector3d> placed;
   for (std::size_t i = 0; i < request.legs.size(); ++i) {
     const LegReach& leg = request.legs[i];
     absl::StatusOr<core::ElevationMap> map = LegMap(client, leg, request);
     if (!map.ok()) return map.status();
-    plans.push_back(PlanLegOnMap(leg, *std::move(map), request.feet_in_world_m[i], request));
+    plans.push_back(
+        PlanLegOnMap(leg, *std::move(map), request.feet_in_world_m[i], request, placed));
+    if (plans.back().outcome != LegOutcome::kNone) placed.push_back(plans.back().foot_in_world_m);
   }
   return plans;
 }

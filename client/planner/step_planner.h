@@ -58,7 +58,8 @@ struct LegPlan {
 // rectangle grown by the foot's radius, the clearance and one cell.
 v1::MapRequest LegMapRequest(const LegReach& leg, const StepRequest& request);
 
-// Plans every leg in request.legs order. INVALID_ARGUMENT naming the field
+// Plans every leg in request.legs order, each foot kept apart from those
+// placed before it. INVALID_ARGUMENT naming the field
 // when the limits, the resolution or the number of feet are wrong; a map
 // request's failure as the client returns it (with the leg named).
 absl::StatusOr<std::vector<LegPlan>> PlanStep(client::TerrainMapClient& client,
@@ -72,9 +73,12 @@ absl::StatusOr<std::vector<Eigen::Vector3d>> NominalFeetOnMappedGround(
     client::TerrainMapClient& client, const core::Pose3& body_in_world,
     const StepRequest& request);
 
-// Plans one leg on a map already at hand (the map of LegMapRequest).
+// Plans one leg on a map already at hand (the map of LegMapRequest), its
+// foot kept request.limits.min_foot_spacing_m from `placed_feet_in_world_m`
+// (the feet of the legs planned before it in this step).
 LegPlan PlanLegOnMap(const LegReach& leg, core::ElevationMap map,
-                     const Eigen::Vector3d& foot_in_world_m, const StepRequest& request);
+                     const Eigen::Vector3d& foot_in_world_m, const StepRequest& request,
+                     const std::vector<Eigen::Vector3d>& placed_feet_in_world_m = {});
 
 }  // namespace locus::planner
 

@@ -47,8 +47,8 @@ TEST(FootholdPlanner, FlatGroundGivesTheNominalPlaceLevelAndSmooth) {
   EXPECT_NEAR(chosen->disc.height_m, 0.2, 1e-6);
   EXPECT_NEAR(chosen->disc.slope_rad, 0.0, 1e-6);
   EXPECT_NEAR(chosen->disc.roughness_m, 0.0, 1e-6);
-  // A 30 cm foot on 5 cm cells: the centres within 3 cells.
-  EXPECT_EQ(chosen->disc.cells, 29);
+  // A 30 cm foot on 5 cm cells touches 45: the 7 x 7 block less its corners.
+  EXPECT_EQ(chosen->disc.cells, 45);
 }
 
 TEST(FootholdPlanner, NeverPutsAFootOverOrNearCellsTheMapDoesNotKnow) {
@@ -76,9 +76,12 @@ TEST(FootholdPlanner, NeverPutsAFootOverOrNearCellsTheMapDoesNotKnow) {
         for (int c = 0; c < kCells; ++c) {
           const std::size_t i = map.grid.Index(r, c);
           if (map.LabelAt(i) == core::CellLabel::kKnown) continue;
-          // Every unseen cell's centre lies beyond the foot's rim plus the
-          // clearance (less half a cell: cells are judged by their centres).
-          EXPECT_GT((map.grid.CellCenter(r, c) - candidate.xy_m).norm(), keep_out - 1e-9)
+          // No unseen cell reaches within the foot's rim plus the clearance.
+          const Eigen::Vector2d gap =
+              ((map.grid.CellCenter(r, c) - candidate.xy_m).cwiseAbs().array() - 0.5 * kRes)
+                  .max(0.0)
+                  .matrix();
+          EXPECT_GT(gap.norm(), keep_out - 1e-9)
               << "seed " << seed << " candidate " << candidate.row << "," << candidate.col;
         }
       }
@@ -155,6 +158,29 @@ TEST(FootholdPlanner, MeasuresRoughnessAndRefusesGroundRougherThanTheLimit) {
   }
 }
 
+TEST(FootholdPlanner, RefusesAFootWithOneRockUnderItsRim) {
+  // One cell 12 cm proud: too little for the RMS limit over the foot's 45
+  // cells, but its residual is beyond max_residual_m.
+  const FootholdLimits limits;
+  auto map = SampledMap(kOrigin, kRes, kCells, kCells, [](double, double) { return 0.0; });
+  const int rock_row = 20, rock_col = 23;
+  map.elevation_m[map.grid.Index(rock_row, rock_col)] = 0.12f;
+  const FootholdSearch search = Search(map, Eigen::Vector3d::Zero(), limits);
+  int refused = 0;
+  for (const Candidate& c : search.candidates) {
+    const int dr = std::abs(c.row - rock_row), dc = std::abs(c.col - rock_col);
+    const bool rock_under_foot = dr <= 3 && dc <= 3 && !(dr == 3 && dc == 3);
+    if (!rock_under_foot) {
+      EXPECT_EQ(c.verdict, Verdict::kAccepted);
+      continue;
+    }
+    EXPECT_EQ(c.verdict, Verdict::kTooRough) << c.row << "," << c.col;
+    EXPECT_LT(c.disc.roughness_m, limits.max_roughness_m);
+    ++refused;
+  }
+  EXPECT_EQ(refused, 45);
+}
+
 // Two terraces: z = 0 for x < 0.1, z = high for x >= 0.1 (an edge no foot
 // may straddle: its plane is steep or rough).
 core::ElevationMap Terraces(double high_m) {
@@ -194,6 +220,21 @@ TEST(FootholdPlanner, NeverStraddlesAnEdge) {
     const bool straddles = std::abs(c.xy_m.x() - 0.1) < 0.5 * limits.foot_diameter_m;
     EXPECT_EQ(c.verdict == Verdict::kAccepted, !straddles) << c.xy_m.transpose();
   }
+}
+
+TEST(FootholdPlanner, KeepsClearOfTheFeetAlreadyPlaced) {
+  const auto map = SampledMap(kOrigin, kRes, kCells, kCells, [](double, double) { return 0.0; });
+  const FootholdLimits limits;
+  const Eigen::Vector2d other(0.1, 0.0);
+  const FootholdSearch search = SearchFoothold(map, kReachMin, kReachMax, Eigen::Vector3d::Zero(),
+                                               Eigen::Vector2d::Zero(), limits, {other});
+  for (const Candidate& c : search.candidates) {
+    const bool near = (c.xy_m - other).norm() < limits.min_foot_spacing_m;
+    EXPECT_EQ(c.verdict, near ? Verdict::kNearOtherFoot : Verdict::kAccepted);
+  }
+  ASSERT_NE(search.chosen(), nullptr);
+  EXPECT_GE((search.chosen()->xy_m - other).norm(), limits.min_foot_spacing_m);
+  EXPECT_GT(search.verdict_counts[static_cast<int>(Verdict::kNearOtherFoot)], 0);
 }
 
 TEST(FootholdPlanner, LimitsNameTheFieldTheyRefuse) {
