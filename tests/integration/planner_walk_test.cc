@@ -5,6 +5,7 @@
 // stand there, and every foothold is checked against the ground truth.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -51,11 +52,12 @@ constexpr char kSourceId[] = "planner-walk";
 constexpr double kMaxTrueSlopeRad = 30.0 * kDeg;
 constexpr double kMaxSigmas = 3.0;
 
-// The robot: level, heading +x along y = 0, its body origin body_height_m
-// above the true ground under it (the simulator's walk, walk.h).
-core::Pose3 BodyPoseAt(const sim::HeightField& terrain, double x_m) {
-  const double z = terrain.HeightAt(x_m, 0.0) + sim::WalkOptions{}.body_height_m;
-  return core::PoseFromTranslationRpy(Eigen::Vector3d(x_m, 0.0, z), 0.0, 0.0, 0.0);
+// The robot: level, heading +x along y = path_y_m, its body origin
+// body_height_m above the true ground under it (the simulator's walk,
+// walk.h).
+core::Pose3 BodyPoseAt(const sim::HeightField& terrain, double x_m, double path_y_m) {
+  const double z = terrain.HeightAt(x_m, path_y_m) + sim::WalkOptions{}.body_height_m;
+  return core::PoseFromTranslationRpy(Eigen::Vector3d(x_m, path_y_m, z), 0.0, 0.0, 0.0);
 }
 
 // Feet at their nominal places under `body`, on the true ground.
@@ -80,11 +82,18 @@ struct WalkFigures {
   double worst_height_range_m = 0.0;
   int ditch_wall_footholds = 0;
   int boulder_edge_footholds = 0;
+  // Footholds chosen with some candidate of the leg's reach refused: ground
+  // the planner had to avoid was within reach.
+  int footholds_beside_refused = 0;
+  std::array<int64_t, kVerdictCount> verdicts{};
   std::vector<std::string> events;
 };
 
-class PlannerWalk : public ::testing::Test {
+// The walk's path: the robot heads +x along y = path_y_m.
+class PlannerWalk : public ::testing::TestWithParam<double> {
  protected:
+  double path_y_m() const { return path_y_m_; }
+
   void SetUp() override {
     dir_ = locus::testing::MakeTempDir();
     const std::string port_file = dir_ + "/port";
@@ -136,13 +145,14 @@ class PlannerWalk : public ::testing::Test {
                   const std::vector<LegReach>& legs, std::vector<Eigen::Vector3d>& feet) {
     double x_m = kApproachStartXM;
     for (int i = 0; i < kApproachFrames; ++i, x_m += kStrideM) {
-      feet = NominalFeet(terrain, BodyPoseAt(terrain, x_m), legs);
-      AcquireFrame(scanner, BodyPoseAt(terrain, x_m), feet);
+      feet = NominalFeet(terrain, BodyPoseAt(terrain, x_m, path_y_m_), legs);
+      AcquireFrame(scanner, BodyPoseAt(terrain, x_m, path_y_m_), feet);
       if (HasFatalFailure()) break;
     }
     return x_m - kStrideM;
   }
 
+  double path_y_m_ = 0.0;
   std::string address_;
   std::string dir_;
   std::optional<ChildProcess> server_;
@@ -163,6 +173,9 @@ void CheckFoothold(const sim::ObstacleCourseLayout& layout, const sim::HeightFie
       plan.map.map_in_world * Eigen::Vector3d(chosen.xy_m.x(), chosen.xy_m.y(), plan.map.elevation_m[cell]);
   const double sigmas = std::abs(truth.height_m - mapped_world.z()) / plan.map.stddev_m[cell];
   ++figures.footholds;
+  const int accepted = plan.search.verdict_counts[static_cast<int>(Verdict::kAccepted)];
+  figures.footholds_beside_refused += accepted < static_cast<int>(plan.search.candidates.size());
+  for (int v = 0; v < kVerdictCount; ++v) figures.verdicts[v] += plan.search.verdict_counts[v];
   figures.worst_true_slope_deg = std::max(figures.worst_true_slope_deg, truth.slope_rad / kDeg);
   figures.worst_sigmas = std::max(figures.worst_sigmas, sigmas);
   figures.worst_height_range_m = std::max(figures.worst_height_range_m, truth.height_range_m);
@@ -182,7 +195,8 @@ bool AnyLegWithout(const std::vector<LegPlan>& plans) {
                      [](const LegPlan& p) { return p.outcome == LegOutcome::kNone; });
 }
 
-TEST_F(PlannerWalk, FiftyStepsOverTheObstacleCourseStandOnlyOnGroundTheTruthAgreesWith) {
+TEST_P(PlannerWalk, FiftyStepsOverTheObstacleCourseStandOnlyOnGroundTheTruthAgreesWith) {
+  path_y_m_ = GetParam();
   const absl::Time start = absl::Now();
   const sim::ObstacleCourseLayout layout = sim::MakeObstacleCourseLayout(kCourseSeed);
   const sim::HeightField terrain = sim::RenderObstacleCourse(layout);
@@ -208,7 +222,7 @@ TEST_F(PlannerWalk, FiftyStepsOverTheObstacleCourseStandOnlyOnGroundTheTruthAgre
     absl::StatusOr<std::vector<LegPlan>> plans;
     double stride = kStrideM;
     for (; stride >= kStrideM / 4; stride /= 2) {
-      request.next_body_in_world = BodyPoseAt(terrain, x_m + stride);
+      request.next_body_in_world = BodyPoseAt(terrain, x_m + stride, path_y_m_);
       plans = PlanStep(*client_, request);
       ASSERT_THAT(plans, IsOk());
       if (!AnyLegWithout(*plans)) break;
@@ -225,7 +239,7 @@ TEST_F(PlannerWalk, FiftyStepsOverTheObstacleCourseStandOnlyOnGroundTheTruthAgre
       // stands where it is (every foot still stands in its reach).
       ++figures.standing_steps;
       figures.events.push_back(absl::StrFormat("step %d: the robot stood still", step));
-      AcquireFrame(scanner, BodyPoseAt(terrain, x_m), feet);
+      AcquireFrame(scanner, BodyPoseAt(terrain, x_m, path_y_m_), feet);
       continue;
     }
     x_m += stride;
@@ -245,21 +259,39 @@ TEST_F(PlannerWalk, FiftyStepsOverTheObstacleCourseStandOnlyOnGroundTheTruthAgre
   }
 
   const double seconds = absl::ToDoubleSeconds(absl::Now() - start);
+  std::string verdicts;
+  for (int v = 0; v < kVerdictCount; ++v) {
+    absl::StrAppend(&verdicts, v ? ", " : "", VerdictName(static_cast<Verdict>(v)), " ",
+                    figures.verdicts[v]);
+  }
   std::printf(
-      "planner walk: %d planned steps, body from x = %.2f to %.2f m, %.1f s\n"
+      "planner walk along y = %.1f m: %d planned steps, body from x = %.2f to %.2f m, %.1f s\n"
       "  footholds chosen %d, holds %d, steps shortened %d, steps standing %d\n"
       "  worst true slope under a foot %.2f deg, worst |true - mapped| / stddev %.2f, worst true "
       "height range under a foot %.3f m\n"
-      "  footholds on the ditch's walls %d, on a boulder's edge %d\n",
-      kPlannedSteps, kApproachStartXM + (kApproachFrames - 1) * kStrideM, x_m, seconds,
+      "  footholds on the ditch's walls %d, on a boulder's edge %d; chosen beside refused "
+      "candidates %d\n  candidates of the chosen footholds' legs: %s\n",
+      path_y_m_, kPlannedSteps, kApproachStartXM + (kApproachFrames - 1) * kStrideM, x_m, seconds,
       figures.footholds, figures.holds, figures.shortened_steps, figures.standing_steps,
       figures.worst_true_slope_deg, figures.worst_sigmas, figures.worst_height_range_m,
-      figures.ditch_wall_footholds, figures.boulder_edge_footholds);
+      figures.ditch_wall_footholds, figures.boulder_edge_footholds,
+      figures.footholds_beside_refused, verdicts.c_str());
   for (const std::string& event : figures.events) std::printf("  %s\n", event.c_str());
   // The walk crosses the ditch (x = 17) and passes the boulders beside it.
   EXPECT_GT(x_m, layout.ditch.center_x_m + 1.0);
   EXPECT_GT(figures.footholds, 4 * kPlannedSteps);
 }
+
+// Along the default walk's line, and 0.6 m to either side: the left feet
+// then reach the boulders at x = 5 and 12, the right feet the ramp's edge
+// and the boulder at x = 7.5.
+INSTANTIATE_TEST_SUITE_P(Paths, PlannerWalk, ::testing::Values(0.0, 0.6, -0.6),
+                         [](const ::testing::TestParamInfo<double>& info) {
+                           const int cm = static_cast<int>(std::lround(info.param * 100));
+                           return cm == 0 ? std::string("AlongY0")
+                                          : absl::StrCat(cm > 0 ? "Left" : "Right",
+                                                         std::abs(cm), "cm");
+                         });
 
 
 // locus-planner itself, against the same server after the approach.
@@ -276,7 +308,7 @@ class LocusPlannerProgram : public PlannerWalk {
 
   // "x,y,z,yaw_deg" of the level body at x.
   std::string PoseFlag(double x_m) const {
-    const Eigen::Vector3d t = BodyPoseAt(*terrain_, x_m).translation();
+    const Eigen::Vector3d t = BodyPoseAt(*terrain_, x_m, 0.0).translation();
     return absl::StrFormat("%.6f,%.6f,%.6f,0", t.x(), t.y(), t.z());
   }
 
@@ -324,7 +356,7 @@ TEST_F(LocusPlannerProgram, PrintsEachLegsFootholdAsJsonAndDrawsTheCandidates) {
 
 TEST_F(LocusPlannerProgram, TakesTheFeetGivenInTheBodyFrameAndPrintsText) {
   std::vector<std::string> feet;
-  const core::Pose3 body = BodyPoseAt(*terrain_, x_m_);
+  const core::Pose3 body = BodyPoseAt(*terrain_, x_m_, 0.0);
   for (const Eigen::Vector3d& foot : feet_) {
     const Eigen::Vector3d f = body.inverse() * foot;
     feet.push_back(absl::StrFormat("%.4f,%.4f,%.4f", f.x(), f.y(), f.z()));
