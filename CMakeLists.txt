@@ -15,6 +15,8 @@ option(LOCUS_BUILD_TESTS "Build the test suite and benchmarks" ON)
 # LOCUS_CORE_ONLY=ON builds core/, the simulator and their tests without gRPC,
 # protobuf or RocksDB: the build itself proves the core never sees the transport.
 option(LOCUS_CORE_ONLY "Build only core/, the simulator and their tests" OFF)
+# LOCUS_SANITIZE (address,undefined | thread) and LOCUS_FUZZ: cmake/LocusSanitizers.cmake.
+include(cmake/LocusSanitizers.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)

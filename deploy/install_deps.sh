@@ -10,6 +10,9 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libgdal-dev
   python3-numpy python3-grpcio python3-protobuf python3-setuptools
+  # The sanitizer and fuzzing builds (deploy/sanitize.sh, deploy/fuzz.sh):
+  # clang++ and its runtimes (ASan, UBSan, TSan, libFuzzer).
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

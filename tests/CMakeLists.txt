@@ -10,8 +10,18 @@ function(locus_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE locus_test_support ${ARG_LIBS})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if(LOCUS_SANITIZE STREQUAL "thread")
+    # Abseil's synchronisation made visible to TSan (tests/tsan/README.md);
+    # TSAN_OPTIONS (the suppressions) come from deploy/sanitizer_env.sh.
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 600 ENVIRONMENT "LD_PRELOAD=${LOCUS_TSAN_PRELOAD}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
 endfunction()
+# Where the TSan tree's preloaded annotation library lands (tests/tsan).
+set(LOCUS_TSAN_PRELOAD_DIR ${CMAKE_CURRENT_BINARY_DIR}/tsan)
+set(LOCUS_TSAN_PRELOAD ${LOCUS_TSAN_PRELOAD_DIR}/liblocus_tsan_absl_sync.so)
 
 include(GoogleTest)
 add_subdirectory(core)
@@ -24,4 +34,11 @@ if(NOT LOCUS_CORE_ONLY)
   add_subdirectory(client)
   add_subdirectory(integration)
   add_subdirectory(bench)
+  # libFuzzer targets (LOCUS_FUZZ=ON) and the ThreadSanitizer self-test.
+  if(LOCUS_FUZZ)
+    add_subdirectory(fuzz)
+  endif()
+  if(LOCUS_SANITIZE STREQUAL "thread")
+    add_subdirectory(tsan)
+  endif()
 endif()
