@@ -1,23 +1,37 @@
-# The C++ client library and the programs its users run.
+# The C++ client library: calls and their results as core types.
 add_library(locus_client STATIC
-  command_line.cc
-  console_stats.cc
   elevation_map_reply.cc
   elevation_map_watch.cc
-  file_output.cc
   frame_uploader.cc
+  json_string.cc
+  status_conversion.cc
+  terrain_map_client.cc)
+target_link_libraries(locus_client
+  PUBLIC locus_proto locus_core gRPC::grpc++
+         absl::status absl::statusor absl::strings absl::str_format absl::time Threads::Threads)
+
+# What the programs (console, bridge, load) share on their command lines:
+# flag checks and exit codes, the map flags -> MapRequest.
+add_library(locus_program_flags STATIC command_line.cc map_request_builder.cc)
+target_link_libraries(locus_program_flags
+  PUBLIC locus_proto absl::status absl::statusor absl::strings absl::flags
+         absl::flags_reflection)
+
+# What the console shows and writes (pictures, JSON, terminal view, the
+# map flags), apart from the library so that planners and the bridge do not
+# carry it.
+add_library(locus_console STATIC
+  console_map_output.cc
+  console_stats.cc
+  file_output.cc
   internal/map_annotation.cc
   map_json.cc
   map_rendering.cc
   subimage_rendering.cc
-  map_request_builder.cc
-  status_conversion.cc
-  terminal_map_view.cc
-  terrain_map_client.cc)
-target_link_libraries(locus_client
-  PUBLIC locus_proto locus_core gRPC::grpc++ opencv_core opencv_imgproc
+  terminal_map_view.cc)
+target_link_libraries(locus_console
+  PUBLIC locus_client locus_client_geotiff locus_program_flags locus_proto locus_core opencv_core opencv_imgproc
          absl::status absl::statusor absl::strings absl::str_format absl::time
-         absl::flags absl::flags_reflection Threads::Threads
   PRIVATE opencv_imgcodecs)
 
 # GIS export, apart so that only the programs that write GeoTIFFs link GDAL
@@ -27,9 +41,9 @@ add_library(locus_client_geotiff STATIC geotiff_export.cc)
 target_link_libraries(locus_client_geotiff PUBLIC locus_core absl::status Eigen3::Eigen GDAL::GDAL
                                            PRIVATE absl::strings absl::str_format)
 
-add_executable(locus-console main_console.cc console_map_output.cc)
-target_link_libraries(locus-console PRIVATE locus_client locus_client_geotiff absl::flags
-                                            absl::flags_parse absl::flags_usage)
+add_executable(locus-console main_console.cc)
+target_link_libraries(locus-console PRIVATE locus_console absl::flags absl::flags_parse
+                                            absl::flags_usage)
 install(TARGETS locus-console RUNTIME DESTINATION bin)
 add_subdirectory(load)
 add_subdirectory(planner)

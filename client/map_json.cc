@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/file_output.h"
+#include "client/json_string.h"
 
 namespace locus::client {
 namespace {
@@ -46,44 +47,6 @@ std::string JsonSummary(const core::ElevationMap& map, const std::vector<float>&
 }
 
 }  // namespace
-
-std::string JsonString(std::string_view text) {
-  std::string out = "\"";
-  for (const char ch : text) {
-    const unsigned char u = static_cast<unsigned char>(ch);
-    switch (ch) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '\b':
-        out += "\\b";
-        break;
-      case '\f':
-        out += "\\f";
-        break;
-      default:
-        if (u < 0x20) {
-          out += absl::StrFormat("\\u%04x", u);
-        } else {
-          out += ch;
-        }
-    }
-  }
-  out += "\"";
-  return out;
-}
 
 std::string ElevationMapToJson(const core::ElevationMap& map, v1::ReferenceFrame reference_frame) {
   const core::GridGeometry& g = map.grid;

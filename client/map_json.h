@@ -9,6 +9,7 @@
 
 #include "absl/status/status.h"
 #include "core/elevation_map.h"
+#include "client/json_string.h"
 #include "locus/v1/elevation_map.pb.h"
 
 namespace locus::client {
@@ -25,9 +26,6 @@ std::string ElevationMapToJson(const core::ElevationMap& map, v1::ReferenceFrame
 // it cannot be written.
 absl::Status WriteElevationMapJson(const core::ElevationMap& map,
                                    v1::ReferenceFrame reference_frame, const std::string& path);
-
-// `text` as a JSON string literal, quotes included.
-std::string JsonString(std::string_view text);
 
 }  // namespace locus::client
 

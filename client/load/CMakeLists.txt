@@ -6,6 +6,7 @@ target_link_libraries(locus_load_lib PUBLIC locus_client locus_core absl::status
                                             absl::statusor absl::synchronization absl::time)
 
 add_executable(locus-load main_load.cc)
-target_link_libraries(locus-load PRIVATE locus_load_lib absl::flags absl::flags_parse
+target_link_libraries(locus-load PRIVATE locus_load_lib locus_program_flags absl::flags
+                                         absl::flags_parse
                                          absl::flags_usage)
 install(TARGETS locus-load RUNTIME DESTINATION bin)

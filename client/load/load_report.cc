@@ -7,7 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "client/map_json.h"
+#include "client/json_string.h"
 
 namespace locus::load {
 namespace {

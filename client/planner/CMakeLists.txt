@@ -5,10 +5,12 @@ target_link_libraries(locus_foothold_planner PUBLIC locus_core Eigen3::Eigen abs
                                                     absl::statusor absl::strings)
 
 add_library(locus_step_planner STATIC step_planner.cc step_plan_output.cc)
-target_link_libraries(locus_step_planner PUBLIC locus_foothold_planner locus_client
+# (locus_console: the plan's PNG is drawn over the console's map picture.)
+target_link_libraries(locus_step_planner PUBLIC locus_foothold_planner locus_client locus_console
                                          PRIVATE absl::str_format)
 
 add_executable(locus-planner main_planner.cc)
-target_link_libraries(locus-planner PRIVATE locus_step_planner absl::flags absl::flags_parse
+target_link_libraries(locus-planner PRIVATE locus_step_planner locus_program_flags absl::flags
+                                            absl::flags_parse
                                             absl::flags_usage)
 install(TARGETS locus-planner RUNTIME DESTINATION bin)

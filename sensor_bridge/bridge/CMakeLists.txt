@@ -9,6 +9,7 @@ target_link_libraries(locus_bridge_lib PUBLIC
   absl::status absl::statusor absl::strings absl::time)
 
 add_executable(locus-bridge main.cc)
-target_link_libraries(locus-bridge PRIVATE locus_bridge_lib absl::flags absl::flags_parse
+target_link_libraries(locus-bridge PRIVATE locus_bridge_lib locus_program_flags absl::flags
+                                           absl::flags_parse
                                            absl::flags_usage)
 install(TARGETS locus-bridge RUNTIME DESTINATION bin)

@@ -1,17 +1,18 @@
-# Tests of the client library (locus_client) and the bridge's library
+# Tests of the client library (locus_client), the console (locus_console),
+# the programs' flags (locus_program_flags) and the bridge's library
 # (locus_bridge_lib). Client/server end-to-end tests live in
 # tests/integration.
 locus_add_test(client_status_conversion_test SOURCES status_conversion_test.cc
   LIBS locus_client)
 locus_add_test(client_map_request_builder_test SOURCES map_request_builder_test.cc
-  LIBS locus_client)
+  LIBS locus_program_flags)
 locus_add_test(client_map_rendering_test SOURCES map_rendering_test.cc
-  LIBS locus_client opencv_imgcodecs)
+  LIBS locus_console opencv_imgcodecs)
 locus_add_test(client_map_rendering_annotations_test SOURCES map_rendering_annotations_test.cc
-  LIBS locus_client)
-locus_add_test(client_map_json_test SOURCES map_json_test.cc LIBS locus_client)
+  LIBS locus_console)
+locus_add_test(client_map_json_test SOURCES map_json_test.cc LIBS locus_console)
 locus_add_test(client_command_line_test SOURCES command_line_test.cc
-  LIBS locus_client absl::flags)
+  LIBS locus_program_flags absl::flags)
 # Against a scripted in-process service (fake_terrain_map_service.h).
 locus_add_test(client_terrain_map_client_test SOURCES terrain_map_client_test.cc
   LIBS locus_client)
@@ -38,8 +39,8 @@ locus_add_test(client_load_latency_recorder_test SOURCES load_latency_recorder_t
 locus_add_test(client_geotiff_export_test SOURCES geotiff_export_test.cc
   LIBS locus_client_geotiff)
 # The console's stats table, terminal view and subimage pictures.
-locus_add_test(client_console_stats_test SOURCES console_stats_test.cc LIBS locus_client)
-locus_add_test(client_terminal_map_view_test SOURCES terminal_map_view_test.cc LIBS locus_client)
-locus_add_test(client_subimage_rendering_test SOURCES subimage_rendering_test.cc LIBS locus_client)
+locus_add_test(client_console_stats_test SOURCES console_stats_test.cc LIBS locus_console)
+locus_add_test(client_terminal_map_view_test SOURCES terminal_map_view_test.cc LIBS locus_console)
+locus_add_test(client_subimage_rendering_test SOURCES subimage_rendering_test.cc LIBS locus_console)
 # The foothold planner (client/planner).
 add_subdirectory(planner)
