@@ -1,6 +1,7 @@
 // locus-planner: footholds for the next step of a walking robot.
 //
-//   locus-planner --server ADDR --body_pose x,y,z,yaw_deg --next_body_pose x,y,z,yaw_deg
+//   locus-planner --server ADDR [--body_pose x,y,z,yaw_deg]
+//       (--next_body_pose x,y,z,yaw_deg | --advance_m D [--turn_deg T])
 //       [--feet "x,y,z;..."] [--legs_file FILE] [--json] [--png FILE] [limits ...]
 //
 // For each leg it asks the server for the map of the leg's reach in the next
@@ -12,6 +13,7 @@
 #include <iostream>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,9 +35,13 @@
 
 ABSL_FLAG(std::string, server, "", "Server address, host:port (required)");
 ABSL_FLAG(std::string, body_pose, "",
-          "The body pose now, \"x,y,z,yaw_deg\" in the world frame (required)");
+          "The body pose now, \"x,y,z,yaw_deg\" in the world frame; empty: the newest "
+          "stored frame's");
 ABSL_FLAG(std::string, next_body_pose, "",
-          "The body pose after the step, \"x,y,z,yaw_deg\" in the world frame (required)");
+          "The body pose after the step, \"x,y,z,yaw_deg\" in the world frame (or --advance_m)");
+ABSL_FLAG(double, advance_m, 0.0,
+          "Instead of --next_body_pose: the body moves this far forward (metres, along its x)");
+ABSL_FLAG(double, turn_deg, 0.0, "With --advance_m: and turns this much left (degrees)");
 ABSL_FLAG(std::string, feet, "",
           "Where the feet stand now, \"x,y,z;...\" in the current body frame, one per leg; "
           "empty: at their nominal places on the mapped ground");
@@ -68,8 +74,8 @@ using client::kExitOk;
 using client::kExitUsage;
 
 constexpr char kUsage[] =
-    "locus-planner --server ADDR --body_pose x,y,z,yaw_deg --next_body_pose x,y,z,yaw_deg "
-    "[--feet \"x,y,z;...\"] [--legs_file FILE] [--json] [--png FILE] [--resolution M] "
+    "locus-planner --server ADDR [--body_pose x,y,z,yaw_deg] (--next_body_pose x,y,z,yaw_deg | "
+    "--advance_m D [--turn_deg T]) [--feet \"x,y,z;...\"] [--legs_file FILE] [--json] [--png FILE] [--resolution M] "
     "[--foot_diameter_m M] [--max_slope_deg D] [--max_roughness_m M] [--max_residual_m M] [--clearance_m M] "
     "[--policy newest|fused] [--source_id ID]";
 
@@ -132,10 +138,6 @@ absl::StatusOr<FootholdLimits> LimitsFromFlags() {
 
 absl::StatusOr<StepRequest> RequestFromFlags() {
   StepRequest request;
-  absl::StatusOr<core::Pose3> next = PoseFlag(absl::GetFlag(FLAGS_next_body_pose),
-                                              "--next_body_pose");
-  if (!next.ok()) return next.status();
-  request.next_body_in_world = *next;
   if (const std::string file = absl::GetFlag(FLAGS_legs_file); !file.empty()) {
     absl::StatusOr<std::vector<LegReach>> legs = LoadLegLayoutFile(file, "--legs_file");
     if (!legs.ok()) return absl::InvalidArgumentError(legs.status().message());
@@ -160,11 +162,43 @@ absl::StatusOr<StepRequest> RequestFromFlags() {
   return request;
 }
 
+// The motion of the step in the body frame (--advance_m, --turn_deg), or
+// nullopt when --next_body_pose gives the next pose instead.
+absl::StatusOr<std::optional<core::Pose3>> StepMotionFromFlags() {
+  const double advance_m = absl::GetFlag(FLAGS_advance_m);
+  const double turn_deg = absl::GetFlag(FLAGS_turn_deg);
+  const bool next_given = !absl::GetFlag(FLAGS_next_body_pose).empty();
+  if (!std::isfinite(advance_m) || !std::isfinite(turn_deg)) {
+    return absl::InvalidArgumentError("--advance_m, --turn_deg: must be finite");
+  }
+  const bool motion_given = advance_m != 0.0 || turn_deg != 0.0;
+  if (next_given == motion_given) {
+    return absl::InvalidArgumentError(
+        "--next_body_pose: give it or --advance_m / --turn_deg, not both nor neither");
+  }
+  if (next_given) return std::optional<core::Pose3>();
+  return std::optional<core::Pose3>(core::PoseFromTranslationRpy(
+      Eigen::Vector3d(advance_m, 0.0, 0.0), 0.0, 0.0, turn_deg * std::numbers::pi / 180.0));
+}
+
 int RunFromFlags() {
   const std::string server = absl::GetFlag(FLAGS_server);
   if (server.empty()) return UsageError(absl::InvalidArgumentError("--server: required"));
-  absl::StatusOr<core::Pose3> body = PoseFlag(absl::GetFlag(FLAGS_body_pose), "--body_pose");
-  if (!body.ok()) return UsageError(body.status());
+  std::optional<core::Pose3> body;
+  if (const std::string pose = absl::GetFlag(FLAGS_body_pose); !pose.empty()) {
+    absl::StatusOr<core::Pose3> parsed = PoseFlag(pose, "--body_pose");
+    if (!parsed.ok()) return UsageError(parsed.status());
+    body = *parsed;
+  }
+  absl::StatusOr<std::optional<core::Pose3>> motion = StepMotionFromFlags();
+  if (!motion.ok()) return UsageError(motion.status());
+  std::optional<core::Pose3> next;
+  if (!motion->has_value()) {
+    absl::StatusOr<core::Pose3> parsed =
+        PoseFlag(absl::GetFlag(FLAGS_next_body_pose), "--next_body_pose");
+    if (!parsed.ok()) return UsageError(parsed.status());
+    next = *parsed;
+  }
   absl::StatusOr<StepRequest> request = RequestFromFlags();
   if (!request.ok()) return UsageError(request.status());
   std::vector<Eigen::Vector3d> feet_in_body;
@@ -181,6 +215,12 @@ int RunFromFlags() {
       !ready.ok()) {
     return Failure(absl::StrCat("reaching ", server), ready);
   }
+  if (!body) {
+    absl::StatusOr<core::Pose3> newest = NewestBodyPose(**client, *request);
+    if (!newest.ok()) return Failure("finding the newest body pose", newest.status());
+    body = *newest;
+  }
+  request->next_body_in_world = next ? *next : *body * **motion;
   if (feet_in_body.empty()) {
     absl::StatusOr<std::vector<Eigen::Vector3d>> nominal =
         NominalFeetOnMappedGround(**client, *body, *request);

@@ -85,6 +85,19 @@ absl::StatusOr<core::ElevationMap> LegMap(client::TerrainMapClient& client, cons
 
 }  // namespace
 
+absl::StatusOr<core::Pose3> NewestBodyPose(client::TerrainMapClient& client,
+                                           const StepRequest& request) {
+  if (request.legs.empty()) return absl::InvalidArgumentError("legs: none");
+  v1::MapRequest body = LegMapRequest(request.legs.front(), request);
+  body.set_reference_frame(v1::REFERENCE_FRAME_BODY_CURRENT);
+  body.clear_pose_in_world();
+  body.set_max_images(1);
+  absl::StatusOr<client::ElevationMapReply> reply =
+      client.GetElevationMap(body, request.deadline);
+  if (!reply.ok()) return reply.status();
+  return reply->map.map_in_world;
+}
+
 absl::StatusOr<std::vector<Eigen::Vector3d>> NominalFeetOnMappedGround(
     client::TerrainMapClient& client, const core::Pose3& body_in_world,
     const StepRequest& request) {

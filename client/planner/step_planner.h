@@ -65,6 +65,12 @@ v1::MapRequest LegMapRequest(const LegReach& leg, const StepRequest& request);
 absl::StatusOr<std::vector<LegPlan>> PlanStep(client::TerrainMapClient& client,
                                               const StepRequest& request);
 
+// The body pose of the newest stored frame (of request.source_id): the
+// frame of a BODY_CURRENT map of the first leg's reach. The server's
+// status when it has none (FAILED_PRECONDITION).
+absl::StatusOr<core::Pose3> NewestBodyPose(client::TerrainMapClient& client,
+                                           const StepRequest& request);
+
 // The feet at their nominal places (request.legs) under the body at
 // `body_in_world`, each at the height of the plane fitted to the mapped
 // ground under it: body frame. FAILED_PRECONDITION naming the leg when a

@@ -44,12 +44,20 @@ add_dependencies(integration_store_recovery_test locus-server locus-store)
 
 # The foothold planner's 50-step walk over the simulated obstacle course:
 # the real locus-server process, the simulator's frames, the planner on the
-# real client library, footholds checked against the truth; and locus-planner.
+# real client library, footholds checked against the truth.
 locus_add_test(integration_planner_walk_test
   SOURCES planner_walk_test.cc child_process.cc
-  LIBS locus_step_planner locus_foothold_truth locus_sim opencv_imgcodecs absl::time
-       absl::strings absl::str_format)
+  LIBS locus_step_planner locus_foothold_truth locus_sim absl::time absl::strings
+       absl::str_format)
 target_compile_definitions(integration_planner_walk_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
+add_dependencies(integration_planner_walk_test locus-server)
+
+# locus-planner against the real server.
+locus_add_test(integration_locus_planner_test
+  SOURCES locus_planner_test.cc child_process.cc
+  LIBS locus_step_planner locus_sim opencv_imgcodecs absl::time absl::strings absl::str_format)
+target_compile_definitions(integration_locus_planner_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
   LOCUS_PLANNER_PATH="$<TARGET_FILE:locus-planner>")
-add_dependencies(integration_planner_walk_test locus-server locus-planner)
+add_dependencies(integration_locus_planner_test locus-server locus-planner)
