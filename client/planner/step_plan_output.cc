@@ -10,7 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "client/file_output.h"
-#include "client/map_json.h"
+#include "client/json_string.h"
 
 namespace locus::planner {
 namespace {
