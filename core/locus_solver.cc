@@ -18,6 +18,8 @@ namespace {
 
 constexpr int kMaxRefineIterations = 40;
 constexpr double kRefineToleranceM = 1e-5;
+// Halvings of the step between a gap and the crossing below it: 1/256 px.
+constexpr int kGapBisections = 8;
 constexpr double kMinRangeSlope = 1e-3;  // guards the stddev at grazing incidence
 // Samples per stretch of line that may be skipped at once (outside the image
 // or provably free space): the stretch doubles after each skip and falls
@@ -219,6 +221,10 @@ class FrameView {
   static double CurvatureBiasM(int lowest, int highest, double mean_t, double zero_t,
                                double slope_per_step, double dz, int crossing,
                                SampleAt&& sample_at);
+  CellEvidence RefineBelowGap(const Eigen::Vector3d& base, double z_invalid, double z_valid,
+                              double f_valid) const;
+  // Refine's model error (metres of range) at a sensor-frame point.
+  double InterpolationErrorM(const Eigen::Vector3d& p_sensor) const;
   CellEvidence Refine(const Eigen::Vector3d& base, double z_below, double f_below, double z_above,
                       double f_above) const;
 
@@ -529,8 +535,18 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       continue;
     }
     if (!have_free_space) return {};  // the band's top is already hidden
-    if (gap_since_free) return {CellLabel::kOccluded, 0.0, 0.0, z_free};
-    if (frame_.frame.conversion.EstimateRangeStddevM() >= noise_fit_min_stddev_m_) {
+    const bool noisy = frame_.frame.conversion.EstimateRangeStddevM() >= noise_fit_min_stddev_m_;
+    if (gap_since_free) {
+      // The sign change straddles invalid quads: an occluding edge, unless
+      // the surface lies in the valid quads just below the gap (a crest,
+      // the ground far behind it above the gap), as a bracket of its own.
+      if (!noisy) {
+        const CellEvidence below_gap = RefineBelowGap(base, z + dz, z, s.f_m);
+        if (below_gap.label == CellLabel::kKnown) return below_gap;
+      }
+      return {CellLabel::kOccluded, 0.0, 0.0, z_free};
+    }
+    if (noisy) {
       // A noisy crossing no line fits is no surface (most often a jump the
       // edge detector missed), and its free-space sample is too noisy to
       // bound one: this image says nothing of the cell.
@@ -651,6 +667,26 @@ double FrameView::CurvatureBiasM(int lowest, int highest, double mean_t, double 
   return std::abs(sum_pg / sum_pp * p2(zero_t - mean_t) / slope_per_step) * dz;
 }
 
+// The valid sample nearest below a gap: bisects between `z_invalid` (in
+// the gap) and `z_valid` (below it, f <= 0); KNOWN by Refine when f > 0
+// there, so that the surface lies inside valid quads, UNKNOWN otherwise.
+CellEvidence FrameView::RefineBelowGap(const Eigen::Vector3d& base, double z_invalid,
+                                       double z_valid, double f_valid) const {
+  double z_top = z_valid, f_top = f_valid;
+  for (int i = 0; i < kGapBisections; ++i) {
+    const double z = 0.5 * (z_invalid + z_top);
+    const LineSample s = Sample(base, z);
+    if (s.kind != LineSample::Kind::kValid) {
+      z_invalid = z;
+    } else {
+      z_top = z;
+      f_top = s.f_m;
+      if (f_top > 0.0) return Refine(base, z_valid, f_valid, z_top, f_top);
+    }
+  }
+  return {};
+}
+
 // Illinois regula falsi on the bracket [z_below, z_above] where f changes
 // sign; a sample off the valid quads means the bracket straddles an edge.
 CellEvidence FrameView::Refine(const Eigen::Vector3d& base, double z_below, double f_below,
@@ -676,9 +712,36 @@ CellEvidence FrameView::Refine(const Eigen::Vector3d& base, double z_below, doub
     if (f_lo == 0.0) break;
   }
   const double z = f_lo == 0.0 ? lo : lo + (hi - lo) * f_lo / (f_lo - f_hi);
-  const double stddev =
-      frame_.frame.conversion.EstimateRangeStddevM() / std::max(std::abs(slope), kMinRangeSlope);
-  return {CellLabel::kKnown, z, stddev, 0.0};
+  const double per_slope = 1.0 / std::max(std::abs(slope), kMinRangeSlope);
+  const double stddev = frame_.frame.conversion.EstimateRangeStddevM() * per_slope;
+  return {CellLabel::kKnown, z, stddev, 0.0,
+          InterpolationErrorM(base + z * map_in_sensor_.linear().col(2)) * per_slope};
+}
+
+// Bilinear interpolation between pixels that see a bent surface (a crease
+// through the quad) misses it by up to h^2 |r''| / 8 for pixel spacing h:
+// the largest second difference of range at the quad's corners, along rows
+// and columns, over 8 (metres of range). Images that fuse see the crease
+// from nearby poses, so this error is shared like the fit's.
+double FrameView::InterpolationErrorM(const Eigen::Vector3d& p_sensor) const {
+  const std::optional<PixelProjection> pixel = Project(p_sensor);
+  if (!pixel) return 0.0;
+  const int r0 = std::clamp(static_cast<int>(pixel->row), 0, last_quad_row_);
+  const int c0 = std::clamp(static_cast<int>(pixel->col), 0, last_quad_col_);
+  const cv::Mat1f& range = frame_.range_m;
+  double largest = 0.0;
+  const auto second_difference = [&](int r, int c, int dr, int dc) {
+    if (r - dr < 0 || c - dc < 0 || r + dr >= range.rows || c + dc >= range.cols) return;
+    const double d = range(r - dr, c - dc) - 2.0 * range(r, c) + range(r + dr, c + dc);
+    if (std::isfinite(d)) largest = std::max(largest, std::abs(d));
+  };
+  for (int r = r0; r <= r0 + 1; ++r) {
+    for (int c = c0; c <= c0 + 1; ++c) {
+      second_difference(r, c, 1, 0);
+      second_difference(r, c, 0, 1);
+    }
+  }
+  return largest / 8.0;
 }
 
 // The band spanned by the frames' valid points, in the map frame.

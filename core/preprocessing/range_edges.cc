@@ -11,6 +11,41 @@ namespace {
 // Metres per pixel of gradient per 16-bit count handed to cv::Canny.
 constexpr double kCountsPerMetrePerPixel = 1000.0;
 
+// A step peaks at least this share of the gradient beside it above it; a
+// surface curving at grazing incidence (its gradient grows with range)
+// makes smaller bumps.
+constexpr double kPeakRatio = 0.25;
+
+// Bilinear sample of `m` at (row, col), clamped to the image.
+double SampleAt(const cv::Mat1f& m, double row, double col) {
+  row = std::clamp(row, 0.0, m.rows - 1.0);
+  col = std::clamp(col, 0.0, m.cols - 1.0);
+  const int r = std::min(static_cast<int>(row), m.rows - 2);
+  const int c = std::min(static_cast<int>(col), m.cols - 2);
+  const double v = row - r, u = col - c;
+  return (1 - v) * ((1 - u) * m(r, c) + u * m(r, c + 1)) +
+         v * ((1 - u) * m(r + 1, c) + u * m(r + 1, c + 1));
+}
+
+// Whether the range gradient at (r, c), along its own direction n, stands
+// above the gradient offset_px either side by more than `margin` (metres
+// per pixel): a step in range is a peak of its gradient across the edge; a
+// break of slope (a crease, a riser's foot) only moves the gradient from
+// one value to another, and the peak test leaves it out.
+bool GradientPeaksAcross(const cv::Mat1f& gx, const cv::Mat1f& gy, int r, int c,
+                         double offset_px, double margin) {
+  const double x = gx(r, c), y = gy(r, c);
+  const double magnitude = std::hypot(x, y);
+  if (!(magnitude > 0.0)) return false;
+  const double nx = x / magnitude, ny = y / magnitude;
+  const auto along = [&](double t) {
+    const double row = r + t * ny, col = c + t * nx;
+    return SampleAt(gx, row, col) * nx + SampleAt(gy, row, col) * ny;
+  };
+  const double beside = std::max(along(-offset_px), along(offset_px));
+  return magnitude - beside > std::max(margin, kPeakRatio * beside);
+}
+
 }  // namespace
 
 cv::Mat1b DetectRangeEdges(const RangeEdgeOptions& options, const cv::Mat1f& range_m,
@@ -89,10 +124,14 @@ cv::Mat1b DetectRangeEdges(const RangeEdgeOptions& options, const cv::Mat1f& ran
   cv::Mat edges;
   cv::Canny(dx, dy, edges, low * kCountsPerMetrePerPixel, high * kCountsPerMetrePerPixel, true);
   cv::Mat1b out = edges;
+  const double peak_offset_px = options.peak_offset_px;
   for (int r = 0; r < rows; ++r) {
     const float* w = weight[r];
     uint8_t* e = out[r];
-    for (int c = 0; c < cols; ++c) e[c] = w[c] == 0.0f ? 0 : e[c];
+    for (int c = 0; c < cols; ++c) {
+      e[c] = w[c] == 0.0f ? 0 : e[c];
+      if (e[c] != 0 && !GradientPeaksAcross(gx, gy, r, c, peak_offset_px, low)) e[c] = 0;
+    }
   }
   return out;
 }

@@ -7,6 +7,7 @@ add_library(locus_sim STATIC
   obstacle_course.cc
   plane_waves.cc
   scanner_simulator.cc
+  slope_breaks.cc
   terrains.cc
   walk.cc)
 target_include_directories(locus_sim PUBLIC ${PROJECT_SOURCE_DIR})

@@ -2,7 +2,7 @@
 # (issue 4): an evaluation library, the locus_ltm_eval program that prints
 # the table, and tests asserting the issue's targets. Core + simulator only,
 # so it builds with LOCUS_CORE_ONLY.
-add_library(locus_ltm_evaluation STATIC ltm_evaluation.cc)
+add_library(locus_ltm_evaluation STATIC eval_scenarios.cc ltm_evaluation.cc surface_continuity.cc)
 target_include_directories(locus_ltm_evaluation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_ltm_evaluation PUBLIC
   locus_core locus_baseline locus_sim locus_sim_dem Threads::Threads
@@ -28,10 +28,16 @@ gtest_discover_tests(eval_ltm_targets_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEO
 add_executable(eval_ltm_calibration_test ltm_calibration_test.cc)
 target_link_libraries(eval_ltm_calibration_test PRIVATE locus_test_support locus_ltm_evaluation)
 gtest_discover_tests(eval_ltm_calibration_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# Issue 12: seen ground at breaks of slope stays KNOWN.
+add_executable(eval_ltm_slope_breaks_test ltm_slope_breaks_test.cc)
+target_link_libraries(eval_ltm_slope_breaks_test PRIVATE locus_test_support locus_ltm_evaluation)
+gtest_discover_tests(eval_ltm_slope_breaks_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 if(EXISTS "${LOCUS_SHARED_DATA_DIR}/dem/swiss_hinwil_2m.tif")
   locus_add_test(eval_dem_terrain_hinwil_test SOURCES dem_terrain_hinwil_test.cc LIBS locus_sim_dem)
   target_compile_definitions(eval_dem_terrain_hinwil_test PRIVATE
     LOCUS_SHARED_DATA_DIR="${LOCUS_SHARED_DATA_DIR}")
   target_compile_definitions(eval_ltm_targets_test PRIVATE
+    LOCUS_SHARED_DATA_DIR="${LOCUS_SHARED_DATA_DIR}")
+  target_compile_definitions(eval_ltm_slope_breaks_test PRIVATE
     LOCUS_SHARED_DATA_DIR="${LOCUS_SHARED_DATA_DIR}")
 endif()

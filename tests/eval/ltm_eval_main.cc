@@ -4,9 +4,9 @@
 //   locus_ltm_eval [--frames=N] [--seed=S] [--data_dir=DIR] [--scenarios=a,b]
 //                  [--noises_m=0,0.02,0.1] [--strict]
 //
-// Scenarios: obstacle-course, field, and the real DEMs dem-hinwil and
-// dem-leonhard (only when DIR/dem/swiss_hinwil_2m.tif, resp.
-// swiss_leonhardstrasse_2m_dsm.tif exist; DIR defaults to ../shared/data,
+// Scenarios: obstacle-course, field, creases, terraces, and the real DEMs
+// dem-hinwil, dem-leonhard and dem-hinwil-steep (only when
+// DIR/dem/swiss_hinwil_2m.tif, resp. swiss_leonhardstrasse_2m_dsm.tif exist; DIR defaults to ../shared/data,
 // the rescale is printed). Range noise (one sigma) 0, 0.02 and 0.10 m unless
 // --noises_m says otherwise; methods locus-newest, locus-fused and the Kalman baseline.
 // Exits 0 whatever the figures (a measuring tool) unless --strict, when a
@@ -38,7 +38,8 @@ int Usage(const char* message) {
       stderr,
       "locus_ltm_eval: %s\nusage: locus_ltm_eval [--frames=N] [--seed=S] "
       "[--data_dir=DIR] [--noises_m=0,0.02,0.1]\n"
-      "       [--scenarios=obstacle-course,field,dem-hinwil,dem-leonhard] [--strict]\n",
+      "       [--scenarios=obstacle-course,field,creases,terraces,dem-hinwil,dem-leonhard,"
+      "dem-hinwil-steep]\n       [--strict]\n",
       message);
   return 2;
 }
@@ -51,7 +52,9 @@ int main(int argc, char** argv) {
   using locus::eval::EvalScenario;
   EvalOptions options;
   std::string data_dir = "../shared/data";
-  std::vector<std::string> wanted = {"obstacle-course", "field", "dem-hinwil", "dem-leonhard"};
+  std::vector<std::string> wanted = {"obstacle-course", "field",        "creases",
+                                     "terraces",        "dem-hinwil",   "dem-leonhard",
+                                     "dem-hinwil-steep"};
   std::vector<double> noises_m = {0.0, 0.02, 0.10};
   bool strict = false;
   for (int i = 1; i < argc; ++i) {
@@ -93,10 +96,14 @@ int main(int argc, char** argv) {
   if (wants("obstacle-course"))
     scenarios.push_back(locus::eval::ObstacleCourseScenario(options.seed));
   if (wants("field")) scenarios.push_back(locus::eval::RollingFieldScenario(options.seed));
+  if (wants("creases")) scenarios.push_back(locus::eval::CreaseFieldScenario(options.seed));
+  if (wants("terraces")) scenarios.push_back(locus::eval::TerracedSlopeScenario());
   for (const auto& [name, file, make] :
        {std::tuple{"dem-hinwil", "swiss_hinwil_2m.tif", &locus::eval::HinwilDemScenario},
         std::tuple{"dem-leonhard", "swiss_leonhardstrasse_2m_dsm.tif",
-                   &locus::eval::LeonhardstrasseDemScenario}}) {
+                   &locus::eval::LeonhardstrasseDemScenario},
+        std::tuple{"dem-hinwil-steep", "swiss_hinwil_2m.tif",
+                   &locus::eval::HinwilSteepDemScenario}}) {
     if (!wants(name)) continue;
     const std::string path = data_dir + "/dem/" + file;
     if (std::filesystem::exists(path)) {

@@ -18,6 +18,7 @@
 #include "sensor_bridge/sim/terrains.h"
 #include "sensor_bridge/sim/visibility.h"
 #include "sensor_bridge/sim/walk.h"
+#include "tests/eval/surface_continuity.h"
 #include "tests/support/terrain_truth.h"
 
 namespace locus::eval {
@@ -46,6 +47,7 @@ RequestTruth ComputeRequestTruth(const core::GridGeometry& grid, const core::Pol
   const std::size_t n = grid.size();
   truth.height_m.assign(n, 0.0);
   truth.seen.assign(n, 0);
+  truth.seen_one_surface.assign(n, 0);
   truth.in_view.assign(n, 0);
   truth.max_abs_ray_z.assign(n, 0.0f);
   const sim::HeightField& terrain = oracle.terrain();
@@ -61,17 +63,24 @@ RequestTruth ComputeRequestTruth(const core::GridGeometry& grid, const core::Pol
         for (const FrameTruth& frame : frames_newest_first) {
           const std::optional<core::PixelProjection> pixel =
               scanner.Project(frame.world_in_sensor * target);
-          if (!pixel || !scanner.Contains(pixel->row, pixel->col) || pixel->range_m > max_range_m) {
-            continue;
-          }
-          truth.in_view[i] = 1;
+          if (!pixel || !scanner.Contains(pixel->row, pixel->col)) continue;
+          // A bound may come from a frame whose view holds the line above
+          // the cell but not the cell's surface (beyond max range): its
+          // noise slack counts too.
           const Eigen::Vector3d ray = target - frame.sensor_in_world.translation();
           truth.max_abs_ray_z[i] =
               std::max(truth.max_abs_ray_z[i], static_cast<float>(std::abs(ray.z()) / ray.norm()));
-          if (!truth.seen[i] && oracle.Classify(frame.sensor_in_world, frame.world_in_sensor,
-                                                xy.x(), xy.y()) == sim::PointVisibility::kVisible) {
-            truth.seen[i] = 1;
+          if (pixel->range_m > max_range_m) continue;
+          truth.in_view[i] = 1;
+          if (truth.seen_one_surface[i] ||
+              oracle.Classify(frame.sensor_in_world, frame.world_in_sensor, xy.x(), xy.y()) !=
+                  sim::PointVisibility::kVisible) {
+            continue;
           }
+          truth.seen[i] = 1;
+          truth.seen_one_surface[i] = QuadSeesOneSurface(
+              terrain, scanner, frame.sensor_in_world, static_cast<int>(std::floor(pixel->row)),
+              static_cast<int>(std::floor(pixel->col)), max_range_m);
         }
       }
     }
@@ -106,6 +115,10 @@ void ScoreMap(const core::ElevationMap& map, const RequestTruth& truth, double n
         count(metrics.calibration);
       }
     }
+    if (truth.seen_one_surface[i]) {
+      ++metrics.one_surface;
+      metrics.one_surface_occluded += label == core::CellLabel::kOccluded;
+    }
     if (truth.seen[i]) {
       ++metrics.truly_seen;
       if (label == core::CellLabel::kKnown) ++metrics.truly_seen_known;
@@ -118,8 +131,11 @@ void ScoreMap(const core::ElevationMap& map, const RequestTruth& truth, double n
     }
     if (label == core::CellLabel::kOccluded) {
       ++metrics.occluded;
-      const double slack = noise_sigma_m > 0.0 ? 3.0 * noise_sigma_m * truth.max_abs_ray_z[i]
-                                               : kNoiseZeroBoundSlackM;
+      // A cell in no frame's image got its bound from the line above it:
+      // its rays' |z| is at most 1.
+      const double ray_z = truth.max_abs_ray_z[i] > 0.0f ? truth.max_abs_ray_z[i] : 1.0;
+      const double slack =
+          noise_sigma_m > 0.0 ? 3.0 * noise_sigma_m * ray_z : kNoiseZeroBoundSlackM;
       if (truth.height_m[i] <= map.upper_bound_m[i] + slack) ++metrics.bounds_valid;
     }
   }
@@ -203,40 +219,6 @@ double SnapTo(double value, double step) { return std::round(value / step) * ste
 
 }  // namespace
 
-EvalScenario ObstacleCourseScenario(uint64_t seed) {
-  return {"obstacle-course", "the paper's indoor course, 2 cm truth grid",
-          std::make_shared<const sim::HeightField>(sim::MakeObstacleCourse(seed))};
-}
-
-EvalScenario RollingFieldScenario(uint64_t seed) {
-  return {"field", "rolling outdoor field, 5 cm truth grid",
-          std::make_shared<const sim::HeightField>(sim::MakeRollingField(seed))};
-}
-
-absl::StatusOr<EvalScenario> DemScenario(const std::string& path, std::string name,
-                                         std::string description) {
-  sim::DemTerrainOptions options;
-  options.pixel_size_m = 0.2;
-  options.vertical_scale = 0.1;
-  options.centre_offset_m = Eigen::Vector2d(20.0, 0.0);
-  LOCUS_ASSIGN_OR_RETURN(sim::HeightField terrain, sim::LoadDemTerrain(path, options));
-  return EvalScenario{std::move(name), std::move(description),
-                      std::make_shared<const sim::HeightField>(std::move(terrain))};
-}
-
-absl::StatusOr<EvalScenario> HinwilDemScenario(const std::string& path) {
-  return DemScenario(path, "dem-hinwil",
-                     "swiss_hinwil_2m.tif: 2 m pixels read as 0.2 m, heights x 0.1 (1:10), "
-                     "bilinear truth, start 20 m west of the centre");
-}
-
-absl::StatusOr<EvalScenario> LeonhardstrasseDemScenario(const std::string& path) {
-  return DemScenario(path, "dem-leonhard",
-                     "swiss_leonhardstrasse_2m_dsm.tif: 2 m pixels read as 0.2 m, heights x 0.1 "
-                     "(1:10, buildings become blocks), bilinear truth, start 20 m west of the "
-                     "centre");
-}
-
 const char* MethodName(Method method) {
   switch (method) {
     case Method::kLocusNewest:
@@ -267,6 +249,8 @@ void Metrics::Add(const Metrics& o) {
   sum_sq_error_m2 += o.sum_sq_error_m2;
   truly_seen += o.truly_seen;
   truly_seen_known += o.truly_seen_known;
+  one_surface += o.one_surface;
+  one_surface_occluded += o.one_surface_occluded;
   truly_occluded += o.truly_occluded;
   truly_occluded_known += o.truly_occluded_known;
   false_known += o.false_known;
@@ -285,6 +269,8 @@ double Metrics::RmsM() const {
 }
 double Metrics::Coverage() const { return Ratio(truly_seen_known, truly_seen); }
 double Metrics::FalseKnownShare() const { return Ratio(false_known, truly_occluded); }
+double Metrics::OneSurfaceOccludedShare() const { return Ratio(one_surface_occluded, one_surface); }
+double Metrics::HiddenKnownShare() const { return Ratio(truly_occluded_known, truly_occluded); }
 double Metrics::BoundValidShare() const { return Ratio(bounds_valid, occluded); }
 double Metrics::AgreementShare() const { return Ratio(agreeing, agreement_points); }
 double Metrics::MsPerFoothold() const {
@@ -460,8 +446,15 @@ std::vector<TargetCheck> CheckTargets(const EvalRow& row, const EvalRow* newest)
   add("coverage >= 95%", absl::StrFormat("%.2f%%", 100.0 * m.Coverage()), m.Coverage() >= 0.95);
   add("false KNOWN <= 1%", absl::StrFormat("%.2f%%", 100.0 * m.FalseKnownShare()),
       m.FalseKnownShare() <= 0.01);
-  add("upper bounds >= 99%", absl::StrFormat("%.2f%%", 100.0 * m.BoundValidShare()),
-      m.BoundValidShare() >= 0.99);
+  add(absl::StrFormat("upper bounds >= %.1f%%", 100 * kMinBoundValidShare),
+      absl::StrFormat("%.2f%%", 100.0 * m.BoundValidShare()),
+      m.BoundValidShare() >= kMinBoundValidShare);
+  add(absl::StrFormat("one surface OCCLUDED <= %.0f%%", 100 * kMaxOneSurfaceOccludedShare),
+      absl::StrFormat("%.2f%% of %d", 100.0 * m.OneSurfaceOccludedShare(), m.one_surface),
+      m.OneSurfaceOccludedShare() <= kMaxOneSurfaceOccludedShare);
+  add(absl::StrFormat("hidden KNOWN <= %.1f%%", 100 * kMaxHiddenKnownShare),
+      absl::StrFormat("%.2f%% of %d", 100.0 * m.HiddenKnownShare(), m.truly_occluded),
+      m.HiddenKnownShare() <= kMaxHiddenKnownShare);
   add("frames/resolutions agree >= 99%", absl::StrFormat("%.2f%%", 100.0 * m.AgreementShare()),
       m.AgreementShare() >= kAgreementTarget);
   return checks;
@@ -469,16 +462,19 @@ std::vector<TargetCheck> CheckTargets(const EvalRow& row, const EvalRow* newest)
 
 std::string FormatTable(const std::vector<EvalRow>& rows) {
   std::string out = absl::StrFormat(
-      "%-16s %5s %-15s | %8s %7s %7s | %7s %8s | %8s %7s %6s | %8s %7s | %8s %7s | %8s %8s\n",
-      "scenario", "noise", "method", "RMS_m", "scored", "excl", "cover%", "seen", "falseK%",
-      "occl_K", "occl", "bounds%", "OCCL", "agree%", "points", "ms/foot", "ms/region");
+      "%-16s %5s %-15s | %8s %7s %7s | %7s %8s | %7s %7s | %8s %7s %6s | %8s %7s | %8s %7s | %8s "
+      "%8s\n",
+      "scenario", "noise", "method", "RMS_m", "scored", "excl", "cover%", "seen", "1sOCC%",
+      "1surf", "falseK%", "occl_K", "occl", "bounds%", "OCCL", "agree%", "points", "ms/foot",
+      "ms/region");
   for (const EvalRow& row : rows) {
     const Metrics& m = row.metrics;
     out += absl::StrFormat(
-        "%-16s %5.2f %-15s | %8.4f %7d %7d | %7.2f %8d | %8.3f %7d %6d | %8.2f %7d | %8.2f %7d | "
-        "%8.2f %8.2f\n",
+        "%-16s %5.2f %-15s | %8.4f %7d %7d | %7.2f %8d | %7.2f %7d | %8.3f %7d %6d | %8.2f %7d | "
+        "%8.2f %7d | %8.2f %8.2f\n",
         row.scenario, row.noise_sigma_m, MethodName(row.method), m.RmsM(), m.known_scored,
-        m.known_excluded, 100.0 * m.Coverage(), m.truly_seen, 100.0 * m.FalseKnownShare(),
+        m.known_excluded, 100.0 * m.Coverage(), m.truly_seen, 100.0 * m.OneSurfaceOccludedShare(),
+        m.one_surface, 100.0 * m.FalseKnownShare(),
         m.truly_occluded_known, m.truly_occluded, 100.0 * m.BoundValidShare(), m.occluded,
         100.0 * m.AgreementShare(), m.agreement_points, m.MsPerFoothold(), m.MsPerRegion());
   }

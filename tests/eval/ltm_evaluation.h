@@ -41,6 +41,12 @@ absl::StatusOr<EvalScenario> HinwilDemScenario(const std::string& path);
 // vertical steps) at the same rescale: 2 m pixels as 0.2 m, heights x 0.1,
 // so buildings become 1-3 m blocks; the start 20 m west of the centre.
 absl::StatusOr<EvalScenario> LeonhardstrasseDemScenario(const std::string& path);
+// Issue 12's breaks of slope: swiss_hinwil_2m.tif as above with heights
+// x 0.3 (slopes three times steeper), sim::MakeCreaseField and
+// sim::MakeTerracedSlope. (Definitions in eval_scenarios.cc.)
+absl::StatusOr<EvalScenario> HinwilSteepDemScenario(const std::string& path);
+EvalScenario CreaseFieldScenario(uint64_t seed);
+EvalScenario TerracedSlopeScenario();
 
 enum class Method { kLocusNewest, kLocusFused, kBaseline };
 const char* MethodName(Method method);
@@ -97,6 +103,9 @@ struct Metrics {
   // Coverage: cells some examined frame truly sees, and those KNOWN.
   int64_t truly_seen = 0;
   int64_t truly_seen_known = 0;
+  // Issue 12: cells seen across one continuous surface, and those OCCLUDED.
+  int64_t one_surface = 0;
+  int64_t one_surface_occluded = 0;
   // False KNOWN: cells in some examined frame's view but seen by none, and
   // those KNOWN with |error| > 3 stddev.
   int64_t truly_occluded = 0;
@@ -120,6 +129,9 @@ struct Metrics {
   double RmsM() const;
   double Coverage() const;
   double FalseKnownShare() const;
+  double OneSurfaceOccludedShare() const;
+  // KNOWN share of truly occluded cells, whatever their error.
+  double HiddenKnownShare() const;
   double BoundValidShare() const;
   double AgreementShare() const;
   double MsPerFoothold() const;
@@ -143,6 +155,9 @@ struct RequestTruth {
   std::vector<uint8_t> inside;
   std::vector<double> height_m;
   std::vector<uint8_t> seen;
+  // Seen by some examined frame whose four pixels around the cell see one
+  // continuous surface (QuadSeesOneSurface): such a cell is no occlusion.
+  std::vector<uint8_t> seen_one_surface;
   std::vector<uint8_t> in_view;
   std::vector<float> max_abs_ray_z;
   std::vector<uint8_t> near_discontinuity;
@@ -194,6 +209,13 @@ std::string FormatTable(const std::vector<EvalRow>& rows);
 // The calibration table: per row and round (frames so far), the share of
 // KNOWN cells beyond 1, 2 and 3 stddevs of the truth.
 std::string FormatCalibrationTable(const std::vector<EvalRow>& rows);
+
+// Issue 12's breaks of slope: at most this share of the cells seen across
+// one continuous surface OCCLUDED, of the truly occluded cells KNOWN, and at
+// least this share of OCCLUDED cells' bounds valid.
+inline constexpr double kMaxOneSurfaceOccludedShare = 0.02;
+inline constexpr double kMaxHiddenKnownShare = 0.005;
+inline constexpr double kMinBoundValidShare = 0.995;
 
 // Calibration (issue 12): in the rounds with these many frames, at most
 // these shares of the scored KNOWN cells lie beyond 2 and 3 stddevs of the

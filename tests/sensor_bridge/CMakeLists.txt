@@ -11,6 +11,7 @@ set(LOCUS_SIM_TESTS
   ray_intersection_test
   raycast_analytic_range_test
   rolling_field_test
+  slope_breaks_test
   scenario_parsing_test
   walk_steps_test)
 foreach(test_name IN LISTS LOCUS_SIM_TESTS)

@@ -55,6 +55,44 @@ TEST(RangeEdges, FindsAStepAlongItsWholeLength) {
   EXPECT_EQ(cv::countNonZero(edges(cv::Rect(110, 90, 40, 80))), 0);
 }
 
+// Issue 12: ground whose slope breaks is one surface. Ranges growing
+// 2 cm a row above a crease and 15 cm a row below it (a gentle slope
+// meeting a grazing one), or a crease folded diagonally across the image,
+// give no edge; a 30 cm step on the grazing side still does, whole.
+TEST(RangeEdges, BreakOfSlopeIsNoEdgeButAStepOnItIs) {
+  constexpr int kBorderPx = 12;
+  // The crease along rows, across the image diagonally, and bent into a
+  // chevron (where the crease turns, a 2-D opening of the gradient keeps
+  // a bump).
+  for (const int shape : {0, 1, 2}) {
+    cv::Mat1f range(256, 256);
+    for (int r = 0; r < 256; ++r) {
+      for (int c = 0; c < 256; ++c) {
+        const double s = shape == 0 ? r : shape == 1 ? 0.5 * (r + c) : r + 0.7 * std::abs(c - 128);
+        range(r, c) = static_cast<float>(6.0 + 0.02 * std::min(s, 128.0) +
+                                         0.15 * std::max(0.0, s - 128.0));
+      }
+    }
+    // Within the smoothing's reach of the image border the replicated
+    // ranges bend the gradient themselves: not judged.
+    const cv::Mat1b edges = DetectRangeEdges(RangeEdgeOptions{}, range, 0.003);
+    EXPECT_EQ(cv::countNonZero(edges(cv::Rect(kBorderPx, kBorderPx, 256 - 2 * kBorderPx,
+                                              256 - 2 * kBorderPx))),
+              0)
+        << "crease shape " << shape;
+  }
+  cv::Mat1f range(256, 256);
+  for (int r = 0; r < 256; ++r) {
+    range.row(r).setTo(6.0 + 0.02 * std::min(r, 128) + 0.15 * std::max(0, r - 128) +
+                       (r >= 180 ? 0.3 : 0.0));
+  }
+  const cv::Mat1b edges = DetectRangeEdges(RangeEdgeOptions{}, range, 0.003);
+  int on_step = 0;
+  for (int c = 10; c < 246; ++c) on_step += edges(179, c) || edges(180, c);
+  EXPECT_EQ(on_step, 236);
+  EXPECT_EQ(cv::countNonZero(edges(cv::Rect(0, 100, 256, 60))), 0) << "at the crease";
+}
+
 TEST(RangeEdges, NoisyPlanesGiveFewEdges) {
   for (const double sigma : {0.003, 0.10, 0.15}) {
     for (const AnalyticPlane& plane :
