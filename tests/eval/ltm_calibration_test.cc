@@ -22,12 +22,7 @@ using ::locus::testing::IsOk;
 class LtmCalibration : public ::testing::TestWithParam<double> {};
 
 void ExpectCalibrated(const EvalScenario& scenario, double noise_sigma_m) {
-  EvalOptions options;
-  options.frames = 25;
-  options.noise_sigma_m = noise_sigma_m;
-  options.agreement_rounds = 0;
-  options.methods = {Method::kLocusNewest, Method::kLocusFused};
-  absl::StatusOr<std::vector<EvalRow>> rows = RunEvaluation(scenario, options);
+  absl::StatusOr<std::vector<EvalRow>> rows = RunLocusWalkOf25Frames(scenario, noise_sigma_m);
   ASSERT_THAT(rows, IsOk());
   std::fputs(FormatCalibrationTable(*rows).c_str(), stdout);
   for (const EvalRow& row : *rows) {

@@ -403,6 +403,16 @@ absl::StatusOr<std::vector<EvalRow>> RunEvaluation(const EvalScenario& scenario,
   return rows;
 }
 
+absl::StatusOr<std::vector<EvalRow>> RunLocusWalkOf25Frames(const EvalScenario& scenario,
+                                                            double noise_sigma_m) {
+  EvalOptions options;
+  options.frames = 25;
+  options.noise_sigma_m = noise_sigma_m;
+  options.agreement_rounds = 0;
+  options.methods = {Method::kLocusNewest, Method::kLocusFused};
+  return RunEvaluation(scenario, options);
+}
+
 std::vector<TargetCheck> CheckTargets(const EvalRow& row, const EvalRow* newest) {
   const Metrics& m = row.metrics;
   const bool locus = row.method != Method::kBaseline;

@@ -190,6 +190,12 @@ void ScoreMap(const core::ElevationMap& map, const RequestTruth& truth, double n
 absl::StatusOr<std::vector<EvalRow>> RunEvaluation(const EvalScenario& scenario,
                                                    const EvalOptions& options);
 
+// Issue 12's test runs: RunEvaluation over a 25-frame walk (rounds after
+// 5, 10, ... 25 frames) at `noise_sigma_m`, Locus newest and fused only,
+// no agreement maps.
+absl::StatusOr<std::vector<EvalRow>> RunLocusWalkOf25Frames(const EvalScenario& scenario,
+                                                            double noise_sigma_m);
+
 // The issue's targets as judged for one row (Locus rows only: the
 // baseline's checks are not applicable). A share over no cells (e.g. no
 // occlusion on gentle terrain) reads "n/a (no cells)" and is not applicable.
