@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "core/field_error.h"
 #include "core/status_macros.h"
 
 namespace locus::server {
@@ -64,11 +65,12 @@ absl::Status ImageQueue::CheckNotAheadOfClock(const core::RangeFrame& frame) con
     return absl::OkStatus();
   }
   constexpr int64_t kSecondNs = 1'000'000'000;
-  return absl::InvalidArgumentError(absl::StrCat(
-      "frame.acquired_ns: ", frame.acquired_ns, " is ", (frame.acquired_ns - now_ns) / kSecondNs,
-      " s ahead of the server's clock (", now_ns, " ns since the Unix epoch); at most ",
-      max_clock_ahead_ns_ / kSecondNs,
-      " s ahead is accepted (--max_clock_ahead_s): check the bridge's clock"));
+  return core::FieldError(
+      "acquired_ns",
+      absl::StrCat(frame.acquired_ns, " is ", (frame.acquired_ns - now_ns) / kSecondNs,
+                   " s ahead of the server's clock (", now_ns, " ns since the Unix epoch); at most ",
+                   max_clock_ahead_ns_ / kSecondNs,
+                   " s ahead is accepted (--max_clock_ahead_s): check the bridge's clock"));
 }
 
 absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {

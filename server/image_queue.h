@@ -85,7 +85,7 @@ class ImageQueue {
   ImageQueue& operator=(const ImageQueue&) = delete;
 
   // Preprocesses `frame` (INVALID_ARGUMENT naming the field when it is
-  // inconsistent, or frame.acquired_ns when it lies more than the clock
+  // inconsistent, or acquired_ns when it lies more than the clock
   // tolerance ahead of the server's clock), stores it durably and makes it
   // visible to Snapshot; drops the frames the store reclaimed to make room.
   // Returns true when newly stored, false when the same frame was already
@@ -165,8 +165,8 @@ class ImageQueue {
   ImageQueue(std::unique_ptr<storage::FrameStore> store, core::PreprocessOptions options,
              std::size_t cache_bytes, int64_t max_clock_ahead_ns);
 
-  // INVALID_ARGUMENT naming frame.acquired_ns when it lies more than
-  // max_clock_ahead_ns_ after the server's clock.
+  // INVALID_ARGUMENT naming acquired_ns (core::FieldError) when it lies
+  // more than max_clock_ahead_ns_ after the server's clock.
   absl::Status CheckNotAheadOfClock(const core::RangeFrame& frame) const;
 
   // Load() for a map or a subimage: null when the frame cannot be used, a

@@ -9,6 +9,7 @@ add_library(locus_storage STATIC
   internal/byte_reading.cc
   internal/open_recovery.cc
   internal/record_format.cc
+  internal/rocksdb_database.cc
   internal/same_frame.cc
   internal/store_contents.cc
   internal/table_scan.cc

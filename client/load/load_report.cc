@@ -31,6 +31,16 @@ std::string Mode(const RunDescription& run) {
                               : std::string("closed loop");
 }
 
+std::string JsonCodes(const LatencyRecorder& l) {
+  std::vector<std::string> codes;
+  for (const auto& [code, n] : l.codes()) codes.push_back(absl::StrFormat("\"%s\": %d", code, n));
+  return absl::StrCat("{", absl::StrJoin(codes, ", "), "}");
+}
+
+double IntervalStartS(const LoadResult& result, std::size_t k) {
+  return absl::ToDoubleSeconds(result.interval) * static_cast<double>(k);
+}
+
 }  // namespace
 
 std::string FormatTextReport(const RunDescription& run, LoadResult& result) {
@@ -56,6 +66,16 @@ std::string FormatTextReport(const RunDescription& run, LoadResult& result) {
   }
   out += "\nStatus code distribution:\n";
   for (const auto& [code, n] : l.codes()) absl::StrAppendFormat(&out, "  [%s] %d\n", code, n);
+  if (!result.by_interval.empty()) {
+    out += "\nLatency by interval (requests by due time; errors: not OK):\n"
+           "    from s   count  errors    p50 ms    p99 ms    max ms\n";
+    for (std::size_t k = 0; k < result.by_interval.size(); ++k) {
+      LatencyRecorder& w = result.by_interval[k];
+      absl::StrAppendFormat(&out, "  %8.1f %7d %7d %9.3f %9.3f %9.3f\n", IntervalStartS(result, k),
+                            w.count(), w.errors(), w.Quantile(0.5), w.Quantile(0.99),
+                            w.Quantile(1.0));
+    }
+  }
   return out;
 }
 
@@ -73,15 +93,24 @@ std::string FormatJsonReport(const RunDescription& run, LoadResult& result) {
   for (const auto& [upper, n] : l.Histogram(kHistogramBuckets)) {
     histogram.push_back(absl::StrFormat("{\"upper_ms\": %.6g, \"count\": %d}", upper, n));
   }
-  std::vector<std::string> codes;
-  for (const auto& [code, n] : l.codes()) codes.push_back(absl::StrFormat("\"%s\": %d", code, n));
+  std::vector<std::string> intervals;
+  for (std::size_t k = 0; k < result.by_interval.size(); ++k) {
+    LatencyRecorder& w = result.by_interval[k];
+    intervals.push_back(absl::StrFormat(
+        "{\"start_s\": %.6g, \"count\": %d, \"errors\": %d, \"p50\": %.6g, \"p99\": %.6g, "
+        "\"max\": %.6g, \"status\": %s}",
+        IntervalStartS(result, k), w.count(), w.errors(), w.Quantile(0.5), w.Quantile(0.99),
+        w.Quantile(1.0), JsonCodes(w)));
+  }
   return absl::StrFormat(
       "{\"server\": %s, \"mix\": %s, \"concurrency\": %d, \"rate_per_s\": %.6g, "
       "\"count\": %d, \"warmup_requests\": %d, \"errors\": %d, \"total_s\": %.6g, "
-      "\"qps\": %.6g, \"latency_ms\": {%s}, \"histogram\": [%s], \"status\": {%s}}\n",
+      "\"qps\": %.6g, \"latency_ms\": {%s}, \"histogram\": [%s], \"status\": %s, "
+      "\"interval_s\": %.6g, \"intervals\": [%s]}\n",
       client::JsonString(run.server), client::JsonString(run.mix), run.concurrency, run.rate_per_s, l.count(),
       result.warmup_requests, l.errors(), absl::ToDoubleSeconds(result.elapsed), Qps(result),
-      absl::StrJoin(latency, ", "), absl::StrJoin(histogram, ", "), absl::StrJoin(codes, ", "));
+      absl::StrJoin(latency, ", "), absl::StrJoin(histogram, ", "), JsonCodes(l),
+      absl::ToDoubleSeconds(result.interval), absl::StrJoin(intervals, ",\n  "));
 }
 
 }  // namespace locus::load

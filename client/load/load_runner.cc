@@ -21,6 +21,7 @@ struct Slot {
   absl::Time due;
   bool measured = false;
   LatencyRecorder latencies;
+  std::vector<LatencyRecorder> by_interval;
   uint64_t warmup_requests = 0;
 };
 
@@ -56,9 +57,16 @@ class Run {
     absl::MutexLock lock(&mutex_);
     mutex_.Await(absl::Condition(+[](int* n) { return *n == 0; }, &in_flight_));
     LoadResult result;
+    result.interval = options_.interval;
     for (const Slot& slot : slots_) {
       result.latencies.Merge(slot.latencies);
       result.warmup_requests += slot.warmup_requests;
+      if (result.by_interval.size() < slot.by_interval.size()) {
+        result.by_interval.resize(slot.by_interval.size());
+      }
+      for (std::size_t k = 0; k < slot.by_interval.size(); ++k) {
+        result.by_interval[k].Merge(slot.by_interval[k]);
+      }
     }
     result.elapsed = std::max(last_completion_ - measure_start_, absl::ZeroDuration());
     return result;
@@ -100,8 +108,14 @@ class Run {
   void Complete(Slot* slot, const grpc::Status& status) {
     const absl::Time done = absl::Now();
     if (slot->measured) {
-      slot->latencies.Record({absl::ToDoubleMilliseconds(done - slot->due),
-                              static_cast<absl::StatusCode>(status.error_code())});
+      const RequestOutcome outcome{absl::ToDoubleMilliseconds(done - slot->due),
+                                   static_cast<absl::StatusCode>(status.error_code())};
+      slot->latencies.Record(outcome);
+      if (options_.interval > absl::ZeroDuration()) {
+        const auto k = static_cast<std::size_t>((slot->due - measure_start_) / options_.interval);
+        if (slot->by_interval.size() <= k) slot->by_interval.resize(k + 1);
+        slot->by_interval[k].Record(outcome);
+      }
     } else {
       ++slot->warmup_requests;
     }
@@ -150,6 +164,9 @@ absl::Status ValidateLoadOptions(const LoadOptions& options) {
   }
   if (options.deadline <= absl::ZeroDuration()) {
     return absl::InvalidArgumentError("--deadline_s: must be > 0");
+  }
+  if (options.interval < absl::ZeroDuration()) {
+    return absl::InvalidArgumentError("--interval_s: must be >= 0 (0: no intervals)");
   }
   return absl::OkStatus();
 }

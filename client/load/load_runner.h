@@ -2,6 +2,7 @@
 #define LOCUS_CLIENT_LOAD_LOAD_RUNNER_H_
 
 #include <cstdint>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/time/time.h"
@@ -28,14 +29,22 @@ struct LoadOptions {
   // Requests started in the first `warmup` are sent but not measured.
   absl::Duration warmup = absl::ZeroDuration();
   absl::Duration deadline = absl::Seconds(10);
+  // > 0: the measured requests are also counted in windows of this length,
+  // by when each was due (so a soak shows whether p99 drifts); 0: not.
+  absl::Duration interval = absl::ZeroDuration();
 };
 
 // INVALID_ARGUMENT naming the flag (--concurrency, --requests/--duration_s,
-// --rate, --warmup_s, --deadline_s) for options that cannot run.
+// --rate, --warmup_s, --deadline_s, --interval_s) for options that cannot
+// run.
 absl::Status ValidateLoadOptions(const LoadOptions& options);
 
 struct LoadResult {
   LatencyRecorder latencies;  // the measured requests
+  // With options.interval: entry k holds the measured requests due in
+  // [k, k + 1) intervals after the measured part began.
+  std::vector<LatencyRecorder> by_interval;
+  absl::Duration interval = absl::ZeroDuration();
   // From the start of the measured part to its last completion.
   absl::Duration elapsed = absl::ZeroDuration();
   uint64_t warmup_requests = 0;

@@ -51,6 +51,8 @@ ABSL_FLAG(std::string, region, "",
 ABSL_FLAG(double, discover_radius_m, 20.0,
           "Half-side of the square about the newest body pose searched for seen ground");
 ABSL_FLAG(double, deadline_s, 10.0, "Deadline of each request, seconds");
+ABSL_FLAG(double, interval_s, 0.0,
+          "Also report the latency figures by window of this many seconds; 0: not");
 ABSL_FLAG(double, wait_s, 10.0, "Wait this long for the server to answer before starting");
 ABSL_FLAG(std::string, json, "", "Also write the figures as JSON to this file");
 ABSL_FLAG(std::string, frame, "", "custom: map frame, world | body");
@@ -89,8 +91,10 @@ absl::StatusOr<LoadOptions> OptionsFromFlags() {
   const double duration_s = absl::GetFlag(FLAGS_duration_s);
   const double warmup_s = absl::GetFlag(FLAGS_warmup_s);
   const double deadline_s = absl::GetFlag(FLAGS_deadline_s);
-  for (const auto& [name, value] : {std::pair{"--duration_s", duration_s},
-                                    {"--warmup_s", warmup_s}, {"--deadline_s", deadline_s}}) {
+  const double interval_s = absl::GetFlag(FLAGS_interval_s);
+  for (const auto& [name, value] :
+       {std::pair{"--duration_s", duration_s}, {"--warmup_s", warmup_s},
+        {"--deadline_s", deadline_s}, {"--interval_s", interval_s}}) {
     if (!std::isfinite(value) || value < 0.0) {
       return absl::InvalidArgumentError(absl::StrCat(name, ": must be finite and >= 0"));
     }
@@ -99,6 +103,7 @@ absl::StatusOr<LoadOptions> OptionsFromFlags() {
   options.warmup = absl::Seconds(warmup_s);
   options.deadline = absl::Seconds(deadline_s);
   options.rate_per_s = absl::GetFlag(FLAGS_rate);
+  options.interval = absl::Seconds(interval_s);
   if (absl::Status valid = ValidateLoadOptions(options); !valid.ok()) return valid;
   return options;
 }

@@ -1,6 +1,7 @@
 #include "sensor_bridge/bridge/frame_delivery.h"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -50,6 +51,11 @@ absl::StatusOr<std::unique_ptr<FrameDeliverer>> FrameDeliverer::Create(
   if (options.uploader.ack_timeout <= absl::ZeroDuration()) {
     return absl::InvalidArgumentError("ack_timeout: must be > 0");
   }
+  if (!(options.frames_per_s >= 0.0) || !std::isfinite(options.frames_per_s)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("frames_per_s: must be finite and >= 0 (0: no limit), got ",
+                     options.frames_per_s));
+  }
   return std::unique_ptr<FrameDeliverer>(new FrameDeliverer(std::move(channel), options));
 }
 
@@ -75,7 +81,11 @@ absl::StatusOr<v1::FrameAck> FrameDeliverer::Deliver(const v1::Frame& frame) {
     last_attempts_ = attempt;
     if (attempt > 1) {
       ++retries_;
-      absl::SleepFor(Backoff(attempt - 1));
+      const absl::Duration wait = Backoff(attempt - 1);
+      if (options_.on_retry) {
+        options_.on_retry({frame.source_id(), frame.frame_id(), attempt, wait, last});
+      }
+      absl::SleepFor(wait);
     }
     if (uploader_ == nullptr || !uploader_->is_open()) {
       absl::StatusOr<std::unique_ptr<client::FrameUploader>> uploader =
@@ -87,10 +97,12 @@ absl::StatusOr<v1::FrameAck> FrameDeliverer::Deliver(const v1::Frame& frame) {
     absl::StatusOr<v1::FrameAck> ack = uploader_->SendAndWait(frame);
     if (ack.ok()) return ack;
     last = ack.status();
-    last_refused_ = uploader_->is_open();
-    if (last_refused_) {
+    if (uploader_->is_open()) {
       // The server answered: a refusal. Final unless it is push-back.
-      if (!IsRetryableRefusal(last)) return last;
+      if (!IsRetryableRefusal(last)) {
+        last_refused_ = true;
+        return last;
+      }
     } else {
       uploader_.reset();
       if (!IsRetryableStreamError(last)) return last;
@@ -112,6 +124,7 @@ DeliverySummary DeliverAll(FrameSource& source, FrameDeliverer& deliverer,
                            const std::function<void(const FrameOutcome&)>& on_frame) {
   DeliverySummary summary;
   const int64_t retries_before = deliverer.retries();
+  const absl::Time start = absl::Now();
   while (true) {
     absl::StatusOr<std::optional<core::RangeFrame>> next = source.Next();
     if (!next.ok()) {
@@ -121,6 +134,9 @@ DeliverySummary DeliverAll(FrameSource& source, FrameDeliverer& deliverer,
     }
     if (!next->has_value()) break;
     const core::RangeFrame& frame = **next;
+    if (const double rate = deliverer.frames_per_s(); rate > 0.0) {
+      absl::SleepFor(start + absl::Seconds(summary.frames / rate) - absl::Now());
+    }
     ++summary.frames;
     FrameOutcome outcome;
     outcome.source_id = frame.source_id;
@@ -131,8 +147,9 @@ DeliverySummary DeliverAll(FrameSource& source, FrameDeliverer& deliverer,
       ++summary.acked;
       if (outcome.result->duplicate()) ++summary.duplicates;
     }
-    // A refusal leaves the stream usable; anything else stopped the stream
-    // for good: no later frame would fare better.
+    // A final refusal concerns this frame alone; anything else (a stream
+    // that cannot be restored, push-back that outlasted the retries) stops
+    // the run: no later frame would fare better.
     const bool refused = !outcome.result.ok() && deliverer.last_refused();
     if (refused) ++summary.refused;
     if (on_frame) on_frame(outcome);

@@ -23,6 +23,15 @@
 
 namespace locus::bridge {
 
+// A try that failed and is about to be made again.
+struct RetryNotice {
+  std::string source_id;
+  uint64_t frame_id = 0;
+  int next_attempt = 0;  // 2 for the first retry
+  absl::Duration wait;   // before it
+  absl::Status cause;    // why the last try failed (the refusal or the stream's end)
+};
+
 struct DeliveryOptions {
   // Tries per frame, the first included, for stream failures and transient
   // refusals. >= 1.
@@ -30,6 +39,13 @@ struct DeliveryOptions {
   // Wait before the n-th retry: initial_backoff * 2^(n-1), at most max_backoff.
   absl::Duration initial_backoff = absl::Milliseconds(250);
   absl::Duration max_backoff = absl::Seconds(4);
+  // Called before each retry (may be empty): the cause reaches the operator
+  // while the bridge waits for the server or its store to recover.
+  std::function<void(const RetryNotice&)> on_retry;
+  // DeliverAll takes frames at most this many a second (0: as fast as the
+  // source makes them and the server acks them): frame i is sent no earlier
+  // than the run's start + i / rate.
+  double frames_per_s = 0.0;
   client::UploaderOptions uploader;
 };
 
@@ -60,11 +76,15 @@ class FrameDeliverer {
   absl::Status Close();
 
   int64_t retries() const { return retries_; }  // every extra try
+  double frames_per_s() const { return options_.frames_per_s; }
   int64_t streams_opened() const { return streams_opened_; }
   // Tries spent on the last Deliver (1 when it went through at once).
   int last_attempts() const { return last_attempts_; }
-  // The last Deliver failed because the server refused the frame (its ack
-  // said so); the stream is still usable. False after a stream failure.
+  // The last Deliver failed because the server refused the frame for good
+  // (its ack said so, with a code that is not push-back); the stream is
+  // still usable. False after a stream failure, and after push-back that
+  // outlasted max_attempts (the store cannot write, the queue stays full):
+  // the next frame would fare no better.
   bool last_refused() const { return last_refused_; }
 
  private:
@@ -102,9 +122,12 @@ struct DeliverySummary {
   bool all_delivered() const { return stopped.ok() && acked == frames; }
 };
 
-// Takes every frame of `source` and delivers it, calling `on_frame` (may be
-// empty) after each one. A refused frame is counted and the next follows;
-// a stream that cannot be restored, or a source error, stops the run.
+// Takes every frame of `source` and delivers it (paced by
+// options.frames_per_s), calling `on_frame` (may be empty) after each one. A
+// frame refused for good is counted and the next follows; a stream that
+// cannot be restored, push-back that outlasts the retries, or a source
+// error stops the run, so no frame is skipped while the server cannot take
+// it.
 DeliverySummary DeliverAll(FrameSource& source, FrameDeliverer& deliverer,
                            const std::function<void(const FrameOutcome&)>& on_frame);
 

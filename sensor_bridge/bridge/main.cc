@@ -40,7 +40,9 @@ ABSL_FLAG(uint64_t, seed, 1, "Seed of the simulated terrain and noise");
 ABSL_FLAG(std::string, source_id, "", "Tag frames with this source id; empty: the source's own");
 ABSL_FLAG(double, connect_timeout_s, 10.0, "Wait at most this long for the server, seconds");
 ABSL_FLAG(double, ack_timeout_s, 30.0, "Wait at most this long for one frame's ack, seconds");
-ABSL_FLAG(int32_t, max_attempts, 5, "Tries per frame when the stream fails, >= 1");
+ABSL_FLAG(int32_t, max_attempts, 5,
+          "Tries per frame when the stream fails or the server pushes back, >= 1");
+ABSL_FLAG(double, rate_hz, 0.0, "Send at most this many frames a second; 0: as fast as acked");
 
 namespace locus::bridge {
 namespace {
@@ -116,6 +118,16 @@ int Run() {
   if (delivery.max_attempts < 1) {
     return UsageError(absl::StrCat("--max-attempts: must be >= 1, got ", delivery.max_attempts));
   }
+  delivery.frames_per_s = absl::GetFlag(FLAGS_rate_hz);
+  if (!(delivery.frames_per_s >= 0.0) || !std::isfinite(delivery.frames_per_s)) {
+    return UsageError(absl::StrCat("--rate-hz: must be >= 0, got ", delivery.frames_per_s));
+  }
+  delivery.on_retry = [](const RetryNotice& retry) {
+    std::cout << absl::StrFormat("frame %s/%d not acked: %s; attempt %d in %s\n",
+                                 retry.source_id, retry.frame_id, StatusText(retry.cause),
+                                 retry.next_attempt, absl::FormatDuration(retry.wait));
+    std::cout.flush();
+  };
 
   absl::StatusOr<std::unique_ptr<FrameSource>> source = MakeSource();
   if (!source.ok()) return UsageError(std::string(source.status().message()));

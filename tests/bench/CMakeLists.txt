@@ -15,9 +15,9 @@ target_include_directories(locus_sim_frame_bench PRIVATE ${PROJECT_SOURCE_DIR})
 
 # Ingest through gRPC into a locus-server child process with a RocksDB store:
 # server RSS as frames accumulate (32 MB cache), and frames/s with synced writes.
-add_executable(locus_ingest_bench ingest_bench.cc ${PROJECT_SOURCE_DIR}/tests/integration/child_process.cc)
+add_executable(locus_ingest_bench ingest_bench.cc)
 target_link_libraries(locus_ingest_bench PRIVATE
-  locus_client locus_sim locus_core absl::time absl::strings)
+  locus_child_process locus_client locus_sim locus_core absl::time absl::strings)
 target_include_directories(locus_ingest_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(locus_ingest_bench PRIVATE LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
 add_dependencies(locus_ingest_bench locus-server)
@@ -38,9 +38,23 @@ target_include_directories(locus_subimage_bench PRIVATE ${PROJECT_SOURCE_DIR})
 # A robot standing still: 1,500 / 2,000 frames of one spot in a locus-server
 # child process (RocksDB, --cache_mb 32), then foothold maps: map time and
 # server RSS (current and peak).
-add_executable(locus_map_budget_bench map_budget_bench.cc ${PROJECT_SOURCE_DIR}/tests/integration/child_process.cc)
+add_executable(locus_map_budget_bench map_budget_bench.cc)
 target_link_libraries(locus_map_budget_bench PRIVATE
-  locus_client locus_sim locus_core absl::time absl::strings)
+  locus_child_process locus_client locus_sim locus_core absl::time absl::strings)
 target_include_directories(locus_map_budget_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(locus_map_budget_bench PRIVATE LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
 add_dependencies(locus_map_budget_bench locus-server)
+
+# Soak: locus-load's foothold maps at a fixed rate while locus-bridge ingests
+# at several times the scanner's rate, into a locus-server child process:
+# server RSS, latency by interval, errors; exit 1 on an unintended error or
+# RSS growth (tests/integration runs a short one).
+add_executable(locus_soak soak.cc)
+target_link_libraries(locus_soak PRIVATE locus_child_process absl::flags absl::flags_parse
+  absl::time absl::strings)
+target_include_directories(locus_soak PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(locus_soak PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
+  LOCUS_LOAD_PATH="$<TARGET_FILE:locus-load>")
+add_dependencies(locus_soak locus-server locus-bridge locus-load)

@@ -1,7 +1,13 @@
+# The project's programs as child processes (ChildProcess, ServerProcess),
+# for these tests and the benches.
+add_library(locus_child_process STATIC child_process.cc server_process.cc)
+target_link_libraries(locus_child_process PUBLIC absl::status absl::statusor absl::time absl::strings)
+target_include_directories(locus_child_process PUBLIC ${PROJECT_SOURCE_DIR})
+
 locus_add_test(integration_end_to_end_test
-  SOURCES end_to_end_test.cc child_process.cc
-  LIBS locus_client locus_client_geotiff locus_sim locus_core opencv_imgcodecs
-       absl::time absl::strings)
+  SOURCES end_to_end_test.cc
+  LIBS locus_child_process locus_client locus_client_geotiff locus_sim locus_core
+       opencv_imgcodecs)
 target_compile_definitions(integration_end_to_end_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
   LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
@@ -15,8 +21,8 @@ locus_add_test(integration_subimage_data_reduction_test
 
 # locus-load against the real server fed by the real bridge.
 locus_add_test(integration_locus_load_test
-  SOURCES locus_load_test.cc child_process.cc
-  LIBS locus_core absl::time absl::strings)
+  SOURCES locus_load_test.cc
+  LIBS locus_child_process locus_core)
 target_compile_definitions(integration_locus_load_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
   LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
@@ -26,28 +32,52 @@ add_dependencies(integration_locus_load_test locus-server locus-bridge locus-loa
 # A store on a full disk (a small tmpfs the test mounts and fills): the real
 # locus-server process.
 locus_add_test(integration_full_disk_test
-  SOURCES full_disk_test.cc child_process.cc
-  LIBS locus_server_test_util absl::time absl::strings)
+  SOURCES full_disk_test.cc
+  LIBS locus_child_process locus_server_test_util)
 target_compile_definitions(integration_full_disk_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
 add_dependencies(integration_full_disk_test locus-server)
 
-# A damaged store through the real programs: locus-server refuses it,
-# locus-store verifies and repairs it.
+# A damaged store through the real programs: locus-server refuses a damaged
+# log and maps around a corrupt record; locus-store verifies and repairs.
 locus_add_test(integration_store_recovery_test
-  SOURCES store_recovery_test.cc child_process.cc
-  LIBS locus_storage absl::time absl::strings)
+  SOURCES store_recovery_test.cc
+  LIBS locus_child_process locus_storage locus_client)
 target_compile_definitions(integration_store_recovery_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
   LOCUS_STORE_PATH="$<TARGET_FILE:locus-store>")
-add_dependencies(integration_store_recovery_test locus-server locus-store)
+add_dependencies(integration_store_recovery_test locus-server locus-bridge locus-store)
+
+# kill -9 of the real locus-server during ingest by the real locus-bridge, six
+# times at seeded random points; locus-store verify after each.
+locus_add_test(integration_kill_nine_during_ingest_test
+  SOURCES kill_nine_during_ingest_test.cc
+  LIBS locus_child_process locus_client)
+target_compile_definitions(integration_kill_nine_during_ingest_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
+  LOCUS_STORE_PATH="$<TARGET_FILE:locus-store>")
+add_dependencies(integration_kill_nine_during_ingest_test locus-server locus-bridge locus-store)
+
+# A store whose writes fail (the running server's file-size limit lowered,
+# then lifted; no mount or privilege needed): the real server, bridge and
+# locus-store.
+locus_add_test(integration_store_write_failure_test
+  SOURCES store_write_failure_test.cc
+  LIBS locus_child_process locus_server_test_util)
+target_compile_definitions(integration_store_write_failure_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
+  LOCUS_STORE_PATH="$<TARGET_FILE:locus-store>")
+add_dependencies(integration_store_write_failure_test locus-server locus-bridge locus-store)
 
 # The foothold planner's 50-step walk over the simulated obstacle course:
 # the real locus-server process, the simulator's frames, the planner on the
 # real client library, footholds checked against the truth.
 locus_add_test(integration_planner_walk_test
-  SOURCES planner_walk_test.cc child_process.cc
-  LIBS locus_step_planner locus_foothold_truth locus_sim absl::time absl::strings
+  SOURCES planner_walk_test.cc
+  LIBS locus_child_process locus_step_planner locus_foothold_truth locus_sim absl::time absl::strings
        absl::str_format)
 target_compile_definitions(integration_planner_walk_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
@@ -55,8 +85,8 @@ add_dependencies(integration_planner_walk_test locus-server)
 
 # locus-planner against the real server.
 locus_add_test(integration_locus_planner_test
-  SOURCES locus_planner_test.cc child_process.cc
-  LIBS locus_step_planner locus_sim opencv_imgcodecs absl::time absl::strings absl::str_format)
+  SOURCES locus_planner_test.cc
+  LIBS locus_child_process locus_step_planner locus_sim opencv_imgcodecs absl::time absl::strings absl::str_format)
 target_compile_definitions(integration_locus_planner_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
   LOCUS_PLANNER_PATH="$<TARGET_FILE:locus-planner>")

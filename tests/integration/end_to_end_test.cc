@@ -2,7 +2,6 @@
 // loopback port with a RocksDB store in a temp dir, the real locus-bridge on
 // the simulator, the real client library and locus-console.
 
-#include <signal.h>
 
 #include <filesystem>
 
@@ -17,6 +16,7 @@
 #include "opencv2/imgcodecs.hpp"
 #include "sensor_bridge/sim/terrains.h"
 #include "tests/integration/child_process.h"
+#include "tests/integration/server_process.h"
 #include "tests/support/geotiff_cells.h"
 #include "tests/support/status_matchers.h"
 #include "tests/support/terrain_truth.h"
@@ -52,22 +52,16 @@ class EndToEnd : public ::testing::Test {
 
   // Starts locus-server on 127.0.0.1:0 over the store in dir_; its address.
   std::string StartServer() {
-    const std::string port_file = absl::StrCat(dir_, "/port", ++server_starts_);
-    auto server = ChildProcess::Start(
-        LOCUS_SERVER_PATH,
-        {"--listen", "127.0.0.1:0", "--store", "rocksdb:" + dir_ + "/store", "--port_file", port_file},
-        log_);
+    auto server = testing::ServerProcess::Start(LOCUS_SERVER_PATH, "rocksdb:" + dir_ + "/store",
+                                                dir_, log_);
     EXPECT_THAT(server, IsOk());
     if (!server.ok()) return "";
     server_.emplace(std::move(*server));
-    auto port = testing::WaitForPortFile(port_file, absl::Seconds(30));
-    EXPECT_THAT(port, IsOk());
-    return port.ok() ? absl::StrCat("127.0.0.1:", *port) : "";
+    return server_->address();
   }
 
   void StopServer() {
-    server_->Signal(SIGTERM);
-    auto code = server_->Wait(absl::Seconds(20));
+    auto code = server_->Stop();
     EXPECT_THAT(code, IsOk());
     if (code.ok()) {
       EXPECT_EQ(*code, 0);
@@ -78,8 +72,7 @@ class EndToEnd : public ::testing::Test {
   // kill -9: no shutdown, no flush; only what the store made durable
   // survives.
   void KillServer() {
-    server_->Signal(SIGKILL);
-    EXPECT_THAT(server_->Wait(absl::Seconds(20)), IsOk());
+    EXPECT_THAT(server_->Kill(), IsOk());
     server_.reset();
   }
 
@@ -107,8 +100,7 @@ class EndToEnd : public ::testing::Test {
 
   std::string dir_;
   std::string log_;
-  int server_starts_ = 0;
-  std::optional<ChildProcess> server_;
+  std::optional<testing::ServerProcess> server_;
 };
 
 TEST_F(EndToEnd, SimulatedWalkThroughBridgeAndServerGivesAccurateMapThatSurvivesKillNine) {

@@ -1,7 +1,9 @@
-// The real locus-server and locus-store over a store whose write-ahead log
-// lost acknowledged frames: the server refuses to start (exit 1, DATA_LOSS
-// naming the store and the repair), verify reports it, repair rebuilds it,
-// and the server then serves every readable frame.
+// The real locus-server and locus-store over a damaged store. A write-ahead
+// log that lost acknowledged frames: the server refuses to start (exit 1,
+// DATA_LOSS naming the store and the repair), verify reports it, repair
+// rebuilds it, and the server then serves every readable frame. One frame's
+// record damaged in a table: the server starts, names that frame when a map
+// needs it and builds the map from the others; verify names it.
 
 #include <signal.h>
 
@@ -12,10 +14,13 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "client/terrain_map_client.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "storage/internal/record_format.h"
 #include "storage/rocksdb_frame_store.h"
 #include "tests/integration/child_process.h"
+#include "tests/integration/server_process.h"
 #include "tests/storage/store_files.h"
 #include "tests/storage/stored_frames.h"
 #include "tests/support/status_matchers.h"
@@ -96,6 +101,81 @@ TEST_F(StoreRecovery, ServerRefusesAWriteAheadLogThatLostAckedFramesUntilRepaire
   const absl::StatusOr<int> code = server->Wait(absl::Seconds(20));
   ASSERT_THAT(code, IsOk());
   EXPECT_EQ(*code, 0);
+}
+
+// Ground ahead of the bridge's obstacle-course walk, in the world frame.
+v1::MapRequest WalkMapRequest() {
+  v1::MapRequest request;
+  for (auto [x, y] : {std::pair{1.5, -2.0}, {6.0, -2.0}, {6.0, 2.0}, {1.5, 2.0}}) {
+    v1::Point2* p = request.add_polygon();
+    p->set_x_m(x);
+    p->set_y_m(y);
+  }
+  request.set_resolution_m(0.05);
+  request.set_reference_frame(v1::REFERENCE_FRAME_WORLD);
+  return request;
+}
+
+absl::StatusOr<client::ElevationMapReply> Map(const std::string& address) {
+  absl::StatusOr<std::unique_ptr<client::TerrainMapClient>> client =
+      client::TerrainMapClient::Connect(address);
+  if (!client.ok()) return client.status();
+  if (absl::Status ready = (*client)->WaitForReady(absl::Seconds(10)); !ready.ok()) return ready;
+  return (*client)->GetElevationMap(WalkMapRequest(), absl::Seconds(60));
+}
+
+TEST_F(StoreRecovery, ServerNamesACorruptRecordAndMapsOverEveryOtherFrame) {
+  constexpr int kFrames = 6;
+  const std::string source = "walk";
+  int frames_seen = 0;
+  {
+    absl::StatusOr<testing::ServerProcess> server =
+        testing::ServerProcess::Start(LOCUS_SERVER_PATH, "rocksdb:" + store_, dir_, log_);
+    ASSERT_THAT(server, IsOk());
+    ASSERT_EQ(Run(LOCUS_BRIDGE_PATH, {"--server", server->address(), "--source", "sim",
+                                      "--scenario", "obstacle-course", "--steps",
+                                      std::to_string(kFrames), "--seed", "3", "--source_id",
+                                      source}),
+              0);
+    const absl::StatusOr<client::ElevationMapReply> map = Map(server->address());
+    ASSERT_THAT(map, IsOk());
+    frames_seen = map->map.stats.images_examined;
+    ASSERT_THAT(server->Stop(), ::testing::Eq(absl::StatusOr<int>(0)));
+  }
+  ASSERT_GE(frames_seen, 3) << "the map should see several frames of the walk";
+  // Opening replays the log into tables; then one byte of frame 2's record
+  // (its pixels) is flipped.
+  ASSERT_THAT(storage::OpenRocksDbFrameStore(store_), IsOk());
+  const std::string record_key = storage::internal::RecordKey({source, 2});
+  std::string damaged_table;
+  for (const std::string& sst : testing::StoreFiles(store_, ".sst")) {
+    if (testing::FindInFile(sst, record_key) != std::string::npos) damaged_table = sst;
+  }
+  ASSERT_FALSE(damaged_table.empty());
+  testing::FlipByte(damaged_table, testing::FindInFile(damaged_table, record_key) + 100'000);
+
+  absl::StatusOr<testing::ServerProcess> server =
+      testing::ServerProcess::Start(LOCUS_SERVER_PATH, "rocksdb:" + store_, dir_, log_);
+  ASSERT_THAT(server, IsOk());
+  EXPECT_THAT(testing::ReadFile(log_), HasSubstr(absl::StrCat(kFrames, " stored frames listed")));
+  const absl::StatusOr<client::ElevationMapReply> map = Map(server->address());
+  ASSERT_THAT(map, IsOk());
+  std::printf("corrupt record: the map examined %d frames (%d before), %ld KNOWN cells\n",
+              map->map.stats.images_examined, frames_seen,
+              static_cast<long>(map->map.stats.cells_known));
+  EXPECT_EQ(map->map.stats.images_examined, frames_seen - 1);
+  EXPECT_GT(map->map.stats.cells_known, 0);
+  const std::string printed = testing::ReadFile(log_);
+  EXPECT_THAT(printed, HasSubstr("leaving frame walk/2 out"));
+  EXPECT_THAT(printed, HasSubstr("DATA_LOSS"));
+  // The server keeps serving.
+  EXPECT_THAT(Map(server->address()), IsOk());
+  ASSERT_THAT(server->Stop(), ::testing::Eq(absl::StatusOr<int>(0)));
+
+  EXPECT_EQ(Run(LOCUS_STORE_PATH, {"verify", store_}), 1);
+  const std::string report = testing::ReadFile(log_);
+  EXPECT_THAT(report, HasSubstr(absl::StrCat(kFrames - 1, " ok, 1 corrupt, 0 unreadable")));
+  EXPECT_THAT(report, HasSubstr("walk/2"));
 }
 
 }  // namespace

@@ -3,10 +3,12 @@
 // google.rpc.BadRequest naming the field, and the client library records
 // that field on the absl::Status it returns (core::ViolatedField).
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "client/frame_uploader.h"
 #include "client/terrain_map_client.h"
@@ -74,6 +76,23 @@ TEST_F(FieldViolationDetailsTest, RefusedFrameAckCarriesTheField) {
   ASSERT_TRUE(violation.has_value());
   EXPECT_EQ(violation->field(), "range_conversion.range_stddev_m");
   EXPECT_THAT(violation->description(), StartsWith("must be in [0, 10] m, got 1e+300"));
+}
+
+TEST_F(FieldViolationDetailsTest, FrameFromBeyondTheServersClockCarriesTheField) {
+  constexpr int64_t kTenYearsNs = int64_t{10} * 365 * 24 * 3600 * 1'000'000'000;
+  v1::Frame frame = MakePlaneFrameProto();
+  frame.set_acquired_ns(absl::ToUnixNanos(absl::Now()) + kTenYearsNs);
+  const testing::StreamResult result = testing::StreamAll(*stub_, {frame});
+  ASSERT_TRUE(result.status.ok()) << result.status.error_message();
+  ASSERT_EQ(result.acks.size(), 1u);
+  const v1::Status& refused = result.acks[0].status();
+  EXPECT_EQ(refused.code(), static_cast<int>(absl::StatusCode::kInvalidArgument));
+  EXPECT_THAT(refused.message(), StartsWith("acquired_ns: "));
+  const auto violation = OnlyViolation(refused.details());
+  ASSERT_TRUE(violation.has_value());
+  EXPECT_EQ(violation->field(), "acquired_ns");
+  EXPECT_THAT(violation->description(), HasSubstr("ahead of the server's clock"));
+  EXPECT_THAT(violation->description(), HasSubstr("--max_clock_ahead_s"));
 }
 
 TEST_F(FieldViolationDetailsTest, ClientUploaderReturnsTheRefusedField) {

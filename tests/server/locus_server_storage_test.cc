@@ -24,6 +24,7 @@ namespace {
 
 using ::locus::testing::IsOk;
 using ::testing::HasSubstr;
+using ::testing::StartsWith;
 
 v1::MapRequest WorldMapRequest() {
   v1::MapRequest request;
@@ -125,7 +126,7 @@ TEST(LocusServerStorageTest, AFrameFromTheFutureIsRefusedAndReclaimsNothing) {
     const v1::FrameAck ack =
         SendOne(**server, testing::MakePlaneFrameProto({.frame_id = ++id, .acquired_ns = future_ns}));
     EXPECT_EQ(ack.status().code(), grpc::StatusCode::INVALID_ARGUMENT) << future_ns;
-    EXPECT_THAT(ack.status().message(), HasSubstr("frame.acquired_ns"));
+    EXPECT_THAT(ack.status().message(), StartsWith("acquired_ns: "));
     EXPECT_THAT(ack.status().message(), HasSubstr("ahead of the server's clock"));
     EXPECT_EQ(queue.size(), 30u);
   }

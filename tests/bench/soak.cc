@@ -1,0 +1,230 @@
+// locus_soak: the real locus-server (RocksDB store in a temp dir) under
+// locus-load's open-loop foothold maps at a fixed rate while locus-bridge
+// ingests simulated walks at several times the scanner's 2 Hz, for a bounded
+// time. Prints the server's RSS every few seconds, the load's latency by
+// interval (p50 / p99 / max by due time) and its status codes, and a
+// verdict: exit 0 when no request failed other than by intended shedding
+// (RESOURCE_EXHAUSTED, counted apart), every bridge run delivered every
+// frame, and RSS grew by at most --max_rss_growth_mb from the end of the
+// first minute (or of the first third of a shorter run) to the end. Timings
+// are printed, never asserted (machines are shared and noisy).
+//
+//   locus_soak [--duration_s 180] [--ingest_hz 8] [--map_rate 20]
+//              [--concurrency 4] [--interval_s 30] [--max_rss_growth_mb 48]
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
+#include "tests/bench/proc_status.h"
+#include "tests/integration/child_process.h"
+#include "tests/integration/server_process.h"
+
+ABSL_FLAG(double, duration_s, 180.0, "Seconds of load (and of ingest alongside it)");
+ABSL_FLAG(double, ingest_hz, 8.0, "Frames a second the bridge sends (the scanner makes 2)");
+ABSL_FLAG(double, map_rate, 20.0, "Foothold map requests a second (open loop)");
+ABSL_FLAG(int32_t, concurrency, 4, "Map requests in flight at most");
+ABSL_FLAG(double, interval_s, 30.0, "Latency figures by window of this many seconds");
+ABSL_FLAG(double, sample_s, 5.0, "Seconds between RSS samples");
+ABSL_FLAG(double, max_rss_growth_mb, 48.0,
+          "Fail when the server's RSS grows by more than this after the warm-up part");
+ABSL_FLAG(std::string, keep_dir, "", "Keep the store and logs here instead of a temp dir");
+
+namespace locus::bench {
+namespace {
+
+using testing::ChildProcess;
+using testing::ServerProcess;
+
+constexpr int kStepsPerWalk = 40;
+
+// The first "key": number of a JSON text, or -1.
+double JsonNumber(const std::string& json, const std::string& key) {
+  std::smatch match;
+  if (!std::regex_search(json, match,
+                         std::regex(absl::StrCat("\"", key, "\": ([-0-9.eE+]+)")))) {
+    return -1.0;
+  }
+  return std::stod(match[1]);
+}
+
+struct RssSample {
+  double at_s = 0.0;
+  long rss_kb = 0;
+};
+
+// What the bridge delivered.
+struct IngestTally {
+  std::atomic<int> walks{0};
+  std::atomic<int> failed_walks{0};
+  std::atomic<long> frames_acked{0};
+};
+
+// One walk of kStepsPerWalk frames at `hz` (0: as fast as acked) under a
+// fresh source id: a robot going over the same ground again.
+void RunWalk(const std::string& address, double hz, const std::string& dir, IngestTally* tally) {
+  static const std::regex kSummary(R"(summary: \d+ frames, (\d+) acked)");
+  const int walk = tally->walks.fetch_add(1) + 1;
+  const std::string log = absl::StrCat(dir, "/bridge-", walk, ".log");
+  absl::StatusOr<int> code = testing::RunProgram(
+      LOCUS_BRIDGE_PATH,
+      {"--server", address, "--source", "sim", "--scenario", "obstacle-course", "--steps",
+       std::to_string(kStepsPerWalk), "--noise-m", "0.02", "--seed", "3", "--source_id",
+       absl::StrCat("soak-", walk), "--rate_hz", absl::StrCat(hz), "--max_attempts", "10"},
+      log, absl::Seconds(600));
+  const std::string printed = testing::ReadFile(log);
+  std::smatch match;
+  if (std::regex_search(printed, match, kSummary)) tally->frames_acked += std::stol(match[1]);
+  if (!code.ok() || *code != 0) {
+    ++tally->failed_walks;
+    std::printf("bridge walk %d failed (exit %d):\n%s\n", walk, code.ok() ? *code : -1,
+                printed.c_str());
+  }
+}
+
+// The "start_s", "count", "errors", "p50", "p99", "max" of each interval of
+// locus-load's JSON report, and its RESOURCE_EXHAUSTED count.
+struct IntervalFigures {
+  double start_s, count, errors, p50, p99, max, shed;
+};
+std::vector<IntervalFigures> Intervals(const std::string& json) {
+  static const std::regex kInterval(
+      R"re(\{"start_s": ([-0-9.eE+]+), "count": (\d+), "errors": (\d+), "p50": ([-0-9.eE+]+), "p99": ([-0-9.eE+]+), "max": ([-0-9.eE+]+), "status": (\{[^}]*\})\})re");
+  std::vector<IntervalFigures> out;
+  for (auto it = std::sregex_iterator(json.begin(), json.end(), kInterval);
+       it != std::sregex_iterator(); ++it) {
+    const std::smatch& m = *it;
+    out.push_back({std::stod(m[1]), std::stod(m[2]), std::stod(m[3]), std::stod(m[4]),
+                   std::stod(m[5]), std::stod(m[6]),
+                   std::max(0.0, JsonNumber(m[7], "RESOURCE_EXHAUSTED"))});
+  }
+  return out;
+}
+
+long MedianKb(std::vector<long> values) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  return values[values.size() / 2];
+}
+
+int Main() {
+  const double duration_s = absl::GetFlag(FLAGS_duration_s);
+  const double ingest_hz = absl::GetFlag(FLAGS_ingest_hz);
+  const double sample_s = absl::GetFlag(FLAGS_sample_s);
+  std::string dir = absl::GetFlag(FLAGS_keep_dir);
+  const bool keep = !dir.empty();
+  if (keep) {
+    std::filesystem::create_directories(dir);
+  } else {
+    dir = testing::MakeTempDir();
+  }
+  absl::StatusOr<ServerProcess> server = ServerProcess::Start(
+      LOCUS_SERVER_PATH, "rocksdb:" + dir + "/store", dir, dir + "/server.log");
+  if (!server.ok()) {
+    std::printf("locus_soak: %s\n", server.status().ToString().c_str());
+    return 1;
+  }
+  // A first walk, so that the load finds ground the frames see.
+  IngestTally tally;
+  RunWalk(server->address(), 0.0, dir, &tally);
+
+  const std::string json_path = dir + "/load.json";
+  absl::StatusOr<ChildProcess> load = ChildProcess::Start(
+      LOCUS_LOAD_PATH,
+      {"--server", server->address(), "--mix", "foothold", "--duration_s",
+       absl::StrCat(duration_s), "--rate", absl::StrCat(absl::GetFlag(FLAGS_map_rate)),
+       "--concurrency", absl::StrCat(absl::GetFlag(FLAGS_concurrency)), "--interval_s",
+       absl::StrCat(absl::GetFlag(FLAGS_interval_s)), "--seed", "7", "--json", json_path},
+      dir + "/load.log");
+  if (!load.ok()) {
+    std::printf("locus_soak: %s\n", load.status().ToString().c_str());
+    return 1;
+  }
+  std::atomic<bool> stop{false};
+  std::thread ingest([&] {
+    while (!stop.load()) RunWalk(server->address(), ingest_hz, dir, &tally);
+  });
+
+  std::printf("locus_soak: %.0f s, bridge at %.3g Hz (walks of %d frames), foothold maps at "
+              "%.3g/s, concurrency %d; server pid %d\n",
+              duration_s, ingest_hz, kStepsPerWalk, absl::GetFlag(FLAGS_map_rate),
+              absl::GetFlag(FLAGS_concurrency), server->pid());
+  std::printf("   t s   RSS MB   frames acked\n");
+  std::vector<RssSample> samples;
+  const absl::Time start = absl::Now();
+  std::optional<int> load_code;
+  while (!load_code.has_value()) {
+    absl::StatusOr<int> done = load->Wait(absl::Seconds(sample_s));
+    if (done.ok()) load_code = *done;
+    const double at_s = absl::ToDoubleSeconds(absl::Now() - start);
+    const long rss_kb = ProcStatusKb(server->pid(), "VmRSS");
+    samples.push_back({at_s, rss_kb});
+    std::printf("  %5.0f %8.1f %14ld\n", at_s, rss_kb / 1024.0, tally.frames_acked.load());
+    std::fflush(stdout);
+    if (at_s > duration_s + 120) break;  // the load hangs: reported below
+  }
+  stop = true;
+  ingest.join();
+  const double ingest_s = absl::ToDoubleSeconds(absl::Now() - start);
+
+  // Figures.
+  const std::string json = testing::ReadFile(json_path);
+  const double count = JsonNumber(json, "count"), errors = JsonNumber(json, "errors");
+  const double shed = std::max(0.0, JsonNumber(json, "RESOURCE_EXHAUSTED"));
+  const double unintended = errors - shed;
+  std::printf("\nfoothold maps by due time:\n    from s   count  shed  other errors   p50 ms"
+              "    p99 ms    max ms\n");
+  for (const IntervalFigures& w : Intervals(json)) {
+    std::printf("  %8.0f %7.0f %5.0f %13.0f %8.1f %9.1f %9.1f\n", w.start_s, w.count, w.shed,
+                w.errors - w.shed, w.p50, w.p99, w.max);
+  }
+  const double warmup_s = std::min(60.0, duration_s / 3);
+  std::vector<long> early, late;
+  for (const RssSample& s : samples) {
+    if (s.at_s <= warmup_s) early.push_back(s.rss_kb);
+    if (s.at_s >= ingest_s - warmup_s) late.push_back(s.rss_kb);
+  }
+  long peak_kb = 0;
+  for (const RssSample& s : samples) peak_kb = std::max(peak_kb, s.rss_kb);
+  // After the warm-up: the last early sample (caches and memtables filled).
+  const long after_warmup_kb = early.empty() ? 0 : early.back();
+  const double growth_mb = (MedianKb(late) - after_warmup_kb) / 1024.0;
+  std::printf("\nmaps: %.0f requests, %.0f shed (RESOURCE_EXHAUSTED), %.0f other errors "
+              "(load exit %d)\n",
+              count, shed, unintended, load_code.value_or(-1));
+  std::printf("ingest: %ld frames acked in %.0f s = %.2f frames/s, %d walks, %d failed\n",
+              tally.frames_acked.load(), ingest_s, tally.frames_acked.load() / ingest_s,
+              tally.walks.load(), tally.failed_walks.load());
+  std::printf("server RSS: %.1f MB at %.0f s, median %.1f MB over the last %.0f s, peak %.1f MB: "
+              "growth %.1f MB (at most %.0f)\n",
+              after_warmup_kb / 1024.0, warmup_s, MedianKb(late) / 1024.0, warmup_s,
+              peak_kb / 1024.0, growth_mb, absl::GetFlag(FLAGS_max_rss_growth_mb));
+
+  const absl::StatusOr<int> stopped = server->Stop();
+  const bool ok = load_code == 0 && count > 0 && unintended == 0 && tally.failed_walks == 0 &&
+                  stopped.ok() && *stopped == 0 &&
+                  growth_mb <= absl::GetFlag(FLAGS_max_rss_growth_mb);
+  std::printf("%s\n", ok ? "soak: OK" : "soak: FAILED");
+  if (!ok) std::printf("(logs in %s)\n", dir.c_str());
+  if (ok && !keep) std::filesystem::remove_all(dir);
+  return ok ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace locus::bench
+
+int main(int argc, char** argv) {
+  absl::ParseCommandLine(argc, argv);
+  return locus::bench::Main();
+}
