@@ -11,6 +11,7 @@
 //
 //   locus_soak [--duration_s 180] [--ingest_hz 8] [--map_rate 20]
 //              [--concurrency 4] [--interval_s 30] [--max_rss_growth_mb 48]
+//              [--cache_mb 96] [--keep_dir DIR]
 
 #include <algorithm>
 #include <atomic>
@@ -39,6 +40,8 @@ ABSL_FLAG(double, interval_s, 30.0, "Latency figures by window of this many seco
 ABSL_FLAG(double, sample_s, 5.0, "Seconds between RSS samples");
 ABSL_FLAG(double, max_rss_growth_mb, 48.0,
           "Fail when the server's RSS grows by more than this after the warm-up part");
+ABSL_FLAG(int32_t, cache_mb, 96,
+          "The server's --cache_mb: its RSS levels off once this cache of decoded frames fills");
 ABSL_FLAG(std::string, keep_dir, "", "Keep the store and logs here instead of a temp dir");
 
 namespace locus::bench {
@@ -129,8 +132,9 @@ int Main() {
   } else {
     dir = testing::MakeTempDir();
   }
-  absl::StatusOr<ServerProcess> server = ServerProcess::Start(
-      LOCUS_SERVER_PATH, "rocksdb:" + dir + "/store", dir, dir + "/server.log");
+  absl::StatusOr<ServerProcess> server =
+      ServerProcess::Start(LOCUS_SERVER_PATH, "rocksdb:" + dir + "/store", dir, dir + "/server.log",
+                           {"--cache_mb", absl::StrCat(absl::GetFlag(FLAGS_cache_mb))});
   if (!server.ok()) {
     std::printf("locus_soak: %s\n", server.status().ToString().c_str());
     return 1;
@@ -157,9 +161,9 @@ int Main() {
   });
 
   std::printf("locus_soak: %.0f s, bridge at %.3g Hz (walks of %d frames), foothold maps at "
-              "%.3g/s, concurrency %d; server pid %d\n",
+              "%.3g/s, concurrency %d; server pid %d, --cache_mb %d\n",
               duration_s, ingest_hz, kStepsPerWalk, absl::GetFlag(FLAGS_map_rate),
-              absl::GetFlag(FLAGS_concurrency), server->pid());
+              absl::GetFlag(FLAGS_concurrency), server->pid(), absl::GetFlag(FLAGS_cache_mb));
   std::printf("   t s   RSS MB   frames acked\n");
   std::vector<RssSample> samples;
   const absl::Time start = absl::Now();

@@ -149,6 +149,46 @@ TEST_F(DeliveryTest, RefusedFrameIsCountedNotRetriedAndTheRunGoesOn) {
   EXPECT_THAT(service().received(), ElementsAre(1, 2, 3, 4));
 }
 
+TEST_F(DeliveryTest, PushBackOutlastingTheTriesStopsTheRunNamingTheCauseOfEachRetry) {
+  service().SetScript(2, FakeTerrainMapService::Script::kCannotWrite);
+  DeliveryOptions options = FastOptions();
+  std::vector<RetryNotice> notices;
+  options.on_retry = [&](const RetryNotice& notice) { notices.push_back(notice); };
+  VectorSource source(4);
+  auto deliverer = Deliverer(options);
+  const DeliverySummary summary = DeliverAll(source, *deliverer, nullptr);
+  // Frame 3 is never taken: the store that refused 2 would refuse it too.
+  EXPECT_THAT(summary.stopped,
+              StatusIs(absl::StatusCode::kUnavailable,
+                       HasSubstr("frame test/2 not delivered after 4 attempts: the store cannot "
+                                 "write: File too large")));
+  EXPECT_EQ(summary.frames, 2);
+  EXPECT_EQ(summary.acked, 1);
+  EXPECT_EQ(summary.refused, 0);
+  EXPECT_THAT(service().received(), ElementsAre(1, 2, 2, 2, 2));
+  ASSERT_EQ(notices.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(notices[i].frame_id, 2u);
+    EXPECT_EQ(notices[i].next_attempt, i + 2);
+    EXPECT_THAT(notices[i].cause, StatusIs(absl::StatusCode::kUnavailable,
+                                           HasSubstr("the store cannot write")));
+  }
+  EXPECT_EQ(notices[0].wait, absl::Milliseconds(5));
+  EXPECT_EQ(notices[2].wait, absl::Milliseconds(20));
+}
+
+TEST_F(DeliveryTest, RateLimitSpacesTheFrames) {
+  DeliveryOptions options = FastOptions();
+  options.frames_per_s = 20.0;
+  VectorSource source(5);
+  auto deliverer = Deliverer(options);
+  const absl::Time start = absl::Now();
+  const DeliverySummary summary = DeliverAll(source, *deliverer, nullptr);
+  EXPECT_TRUE(summary.all_delivered()) << summary.stopped;
+  // Frame i is sent no earlier than start + i / 20 s: the fifth at 200 ms.
+  EXPECT_GE(absl::Now() - start, absl::Milliseconds(200));
+}
+
 TEST_F(DeliveryTest, UnreachableServerStopsAfterMaxAttempts) {
   auto channel = grpc::CreateChannel("127.0.0.1:1", grpc::InsecureChannelCredentials());
   DeliveryOptions options = FastOptions();

@@ -29,6 +29,7 @@ class FakeTerrainMapService final : public v1::TerrainMapService::Service {
   // What the service does with a frame id (once each, unless noted).
   enum class Script {
     kRefuse,          // every time: ack INVALID_ARGUMENT "range_counts: ..."
+    kCannotWrite,     // every time: ack UNAVAILABLE "the store cannot write: ..."
     kPushBackOnce,    // ack RESOURCE_EXHAUSTED, then normal
     kDropStreamOnce,  // store the frame, then end the stream UNAVAILABLE without an ack
     kStallOnce,       // no ack until the client cancels
@@ -85,8 +86,13 @@ class FakeTerrainMapService final : public v1::TerrainMapService::Service {
         auto script = scripts_.find(frame.frame_id());
         const bool scripted = script != scripts_.end();
         const Script what = scripted ? script->second : Script::kRefuse;
-        if (scripted && what != Script::kRefuse) scripts_.erase(script);
-        if (scripted && what == Script::kRefuse) {
+        if (scripted && what != Script::kRefuse && what != Script::kCannotWrite) {
+          scripts_.erase(script);
+        }
+        if (scripted && what == Script::kCannotWrite) {
+          ack.mutable_status()->set_code(grpc::StatusCode::UNAVAILABLE);
+          ack.mutable_status()->set_message("the store cannot write: File too large");
+        } else if (scripted && what == Script::kRefuse) {
           ack.mutable_status()->set_code(grpc::StatusCode::INVALID_ARGUMENT);
           ack.mutable_status()->set_message("range_counts: 3 samples, expected 65536");
         } else if (scripted && what == Script::kPushBackOnce) {

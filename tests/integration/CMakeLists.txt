@@ -91,3 +91,11 @@ target_compile_definitions(integration_locus_planner_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
   LOCUS_PLANNER_PATH="$<TARGET_FILE:locus-planner>")
 add_dependencies(integration_locus_planner_test locus-server locus-planner)
+
+# A 75 s soak (tests/bench/soak.cc): maps at a fixed rate while the bridge
+# ingests at four times the scanner's rate; no unintended error, bounded RSS.
+locus_add_test(integration_soak_test
+  SOURCES soak_test.cc
+  LIBS locus_child_process)
+target_compile_definitions(integration_soak_test PRIVATE LOCUS_SOAK_PATH="$<TARGET_FILE:locus_soak>")
+add_dependencies(integration_soak_test locus_soak)

@@ -109,10 +109,18 @@ TEST_F(LocusLoad, ClosedLoopFootholdRunSendsExactlyTheRequestsAskedAndAllSucceed
 
 TEST_F(LocusLoad, OpenLoopRunSendsOneRequestPerDueTimeOfItsDuration) {
   std::string json;
-  ASSERT_EQ(Load({"--concurrency", "4", "--duration_s", "1", "--rate", "50", "--mix", "body"},
+  ASSERT_EQ(Load({"--concurrency", "4", "--duration_s", "1", "--rate", "50", "--mix", "body",
+                  "--interval_s", "0.5"},
                  &json, "open"),
             0)
       << log_;
+  // By due time: 25 in each half second.
+  EXPECT_NE(json.find("\"intervals\": [{\"start_s\": 0, \"count\": 25, \"errors\": 0"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(json.find("{\"start_s\": 0.5, \"count\": 25, \"errors\": 0"), std::string::npos)
+      << json;
+  EXPECT_NE(log_.find("Latency by interval"), std::string::npos) << log_;
   // Due times start + i / 50 s within the 1 s measured: exactly 50 requests.
   EXPECT_EQ(JsonNumber(json, "count"), 50) << json;
   EXPECT_EQ(JsonNumber(json, "errors"), 0) << json;

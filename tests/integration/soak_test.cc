@@ -1,0 +1,41 @@
+// A short soak through the real programs (tests/bench/soak.cc, locus_soak):
+// 75 s of foothold maps at 10/s while the bridge ingests at 8 Hz, four times
+// the scanner's rate. No request may fail but by intended shedding
+// (RESOURCE_EXHAUSTED), every walk must be delivered whole, and the server's
+// RSS may grow by at most 48 MB after the first 25 s. No timing is asserted:
+// the figures are printed for a look (the machines are shared and noisy).
+
+#include <cstdio>
+#include <string>
+
+#include "absl/time/time.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/integration/child_process.h"
+#include "tests/support/status_matchers.h"
+
+namespace locus {
+namespace {
+
+using ::locus::testing::IsOk;
+using ::testing::HasSubstr;
+
+TEST(Soak, MapsAndFastIngestTogetherFailNothingButSheddingAndKeepRssBounded) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string log = dir + "/soak.log";
+  const absl::StatusOr<int> code = testing::RunProgram(
+      LOCUS_SOAK_PATH,
+      {"--duration_s", "75", "--ingest_hz", "8", "--map_rate", "10", "--concurrency", "4",
+       "--interval_s", "25", "--sample_s", "5", "--max_rss_growth_mb", "48"},
+      log, absl::Seconds(400));
+  const std::string printed = testing::ReadFile(log);
+  std::printf("%s", printed.c_str());
+  ASSERT_THAT(code, IsOk());
+  EXPECT_EQ(*code, 0);
+  EXPECT_THAT(printed, HasSubstr(" 0 other errors"));
+  EXPECT_THAT(printed, HasSubstr(", 0 failed\n"));
+  EXPECT_THAT(printed, HasSubstr("soak: OK"));
+}
+
+}  // namespace
+}  // namespace locus
