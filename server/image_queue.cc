@@ -100,6 +100,7 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
     footprint_index_.Insert(std::move(geometry));
     FrameInfo info = storage::InfoOf(*shared);
     info.stored_bytes = put->record_bytes;
+    info.received_ns = put->received_ns;
     InsertLocked(std::move(info));
     // The newest frames are the likeliest to be mapped next.
     cache_.Insert({shared->frame.source_id, shared->frame.frame_id}, shared);

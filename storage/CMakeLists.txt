@@ -17,7 +17,7 @@ add_library(locus_storage STATIC
 target_include_directories(locus_storage PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_storage
   PUBLIC locus_core locus_proto absl::status absl::statusor
-  PRIVATE RocksDB::rocksdb absl::strings Threads::Threads)
+  PRIVATE RocksDB::rocksdb absl::strings absl::time Threads::Threads)
 
 # locus-store verify|repair DIR: checks and salvages a RocksDB store.
 add_executable(locus-store locus_store_main.cc)

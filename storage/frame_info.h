@@ -25,7 +25,11 @@ struct FrameKey {
 // the pixels stay on disk or in its cache.
 struct FrameInfo {
   FrameKey key;
-  int64_t acquired_ns = 0;  // ns since the Unix epoch
+  int64_t acquired_ns = 0;  // ns since the Unix epoch, the robot's clock
+  // When the store took the frame: the server's clock, ns since the Unix
+  // epoch. Retention ages frames by it. (Records written before it was
+  // kept read back with their acquisition time here.)
+  int64_t received_ns = 0;
   core::ScannerModel scanner;
   core::RangeConversion conversion;
   core::RobotState robot;
@@ -43,7 +47,7 @@ struct FrameInfo {
   uint64_t stored_bytes = 0;
 };
 
-// The info of a preprocessed frame (stored_bytes left 0).
+// The info of a preprocessed frame (received_ns and stored_bytes left 0).
 FrameInfo InfoOf(const core::PreprocessedFrame& frame);
 
 }  // namespace locus::storage

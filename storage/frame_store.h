@@ -19,8 +19,10 @@ struct PutResult {
   // True when newly stored, false when the same frame was already stored
   // under its key (left as it was: re-sending is harmless).
   bool newly_stored = false;
-  // Bytes of the stored record (when newly stored).
+  // Bytes of the stored record, and the server's clock when it was taken
+  // (FrameInfo::received_ns) (when newly stored).
   uint64_t record_bytes = 0;
+  int64_t received_ns = 0;
   // Frames the retention policy reclaimed to make room (oldest first); they
   // are gone from the store: the caller drops what it keeps of them.
   std::vector<FrameKey> evicted;
@@ -73,6 +75,8 @@ class FrameStore {
 // How OpenFrameStore sets a store up.
 struct FrameStoreOptions {
   RetentionPolicy retention;
+  // Stamps each frame's receive time; empty: absl::Now().
+  ReceiveClock receive_clock;
 };
 
 // Opens a store from a flag value: "memory", or "rocksdb:DIR" (created when

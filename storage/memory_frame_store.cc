@@ -20,13 +20,16 @@ using internal::KeyForMessage;
 
 class MemoryFrameStore final : public FrameStore {
  public:
-  explicit MemoryFrameStore(const RetentionPolicy& retention) : retention_(retention) {}
+  MemoryFrameStore(const RetentionPolicy& retention, ReceiveClock clock)
+      : retention_(retention), clock_(std::move(clock)) {}
 
   absl::StatusOr<PutResult> Put(const core::PreprocessedFrame& frame) override {
     LOCUS_RETURN_IF_ERROR(internal::ValidateForStorage(frame));
     // Records, as on disk: every Get decodes and checks one.
-    std::string record = internal::EncodeFrameRecord(frame);
+    const int64_t received_ns = ReceivedNow(clock_);
+    std::string record = internal::EncodeFrameRecord(frame, received_ns);
     FrameInfo info = InfoOf(frame);
+    info.received_ns = received_ns;
     info.stored_bytes = record.size();
     std::unique_lock<std::mutex> lock(mu_);
     if (const auto stored = frames_.find(Id(info.key)); stored != frames_.end()) {
@@ -41,8 +44,10 @@ class MemoryFrameStore final : public FrameStore {
       return ReclaimedAtOnceError(KeyForMessage(info.key), info.acquired_ns);
     }
     PutResult result;
-    result.newly_stored = index_.Insert({info.key, info.acquired_ns, info.stored_bytes});
+    result.newly_stored =
+        index_.Insert({info.key, info.acquired_ns, info.stored_bytes, info.received_ns});
     result.record_bytes = info.stored_bytes;
+    result.received_ns = info.received_ns;
     auto id = Id(info.key);
     frames_.emplace(std::move(id), Entry{std::move(record), std::move(info)});
     EvictLocked(&result.evicted);
@@ -87,33 +92,43 @@ class MemoryFrameStore final : public FrameStore {
   }
 
   // True for a frame older than every stored one that would lie outside
-  // retention as soon as it were stored.
+  // retention as soon as it were stored (received now, it is never outside
+  // the age limit).
   bool ReclaimedAtOnceLocked(const FrameInfo& info) const {
     const std::optional<internal::IndexedFrame> oldest = index_.Oldest();
     if (!oldest.has_value()) return false;
     const bool older_than_all =
         info.acquired_ns < oldest->acquired_ns ||
         (info.acquired_ns == oldest->acquired_ns && info.key.frame_id < oldest->key.frame_id);
-    return older_than_all && OutsideRetention(retention_, index_.size(), index_.record_bytes(),
-                                              info.acquired_ns, *index_.NewestAcquiredNs());
+    return older_than_all &&
+           OutsideSizeRetention(retention_, index_.size(), index_.record_bytes());
   }
 
-  // Reclaims the oldest frames, one by one, while they lie outside retention.
+  // Reclaims, one by one, the frames received longer ago than the age limit
+  // and the oldest acquired while they lie outside the size limits.
   void EvictLocked(std::vector<FrameKey>* evicted) {
+    const auto reclaim = [&](const internal::IndexedFrame& frame) {
+      index_.Erase(frame.key);
+      frames_.erase(Id(frame.key));
+      evicted->push_back(frame.key);
+    };
+    while (index_.size() > 1) {
+      const internal::IndexedFrame first = *index_.OldestReceived();
+      if (!OutsideAgeRetention(retention_, first.received_ns, *index_.NewestReceivedNs())) break;
+      reclaim(first);
+    }
     while (index_.size() > 1) {
       const internal::IndexedFrame oldest = *index_.Oldest();
-      if (!OutsideRetention(retention_, index_.size() - 1,
-                            index_.record_bytes() - oldest.record_bytes, oldest.acquired_ns,
-                            *index_.NewestAcquiredNs())) {
+      if (!OutsideSizeRetention(retention_, index_.size() - 1,
+                                index_.record_bytes() - oldest.record_bytes)) {
         return;
       }
-      index_.Erase(oldest.key);
-      frames_.erase(Id(oldest.key));
-      evicted->push_back(oldest.key);
+      reclaim(oldest);
     }
   }
 
   const RetentionPolicy retention_;
+  const ReceiveClock clock_;
   mutable std::mutex mu_;
   internal::FrameIndex index_;
   std::map<std::pair<std::string, uint64_t>, Entry> frames_;
@@ -121,8 +136,9 @@ class MemoryFrameStore final : public FrameStore {
 
 }  // namespace
 
-std::unique_ptr<FrameStore> NewMemoryFrameStore(const RetentionPolicy& retention) {
-  return std::make_unique<MemoryFrameStore>(retention);
+std::unique_ptr<FrameStore> NewMemoryFrameStore(const RetentionPolicy& retention,
+                                                ReceiveClock clock) {
+  return std::make_unique<MemoryFrameStore>(retention, std::move(clock));
 }
 
 }  // namespace locus::storage

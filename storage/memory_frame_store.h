@@ -10,8 +10,10 @@ namespace locus::storage {
 
 // A thread-safe FrameStore that keeps encoded records in memory (tests,
 // demos); "durable" means for the life of the object. It reclaims frame by
-// frame, oldest first, once they are outside `retention`.
-std::unique_ptr<FrameStore> NewMemoryFrameStore(const RetentionPolicy& retention = {});
+// frame, oldest first, once they are outside `retention`; `clock` stamps the
+// receive times retention ages frames by (empty: absl::Now()).
+std::unique_ptr<FrameStore> NewMemoryFrameStore(const RetentionPolicy& retention = {},
+                                                ReceiveClock clock = {});
 
 }  // namespace locus::storage
 

@@ -4,6 +4,8 @@
 #include <limits>
 
 #include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
 
 namespace locus::storage {
 namespace {
@@ -24,12 +26,20 @@ absl::Status ValidateRetentionPolicy(const RetentionPolicy& policy) {
   return absl::OkStatus();
 }
 
-bool OutsideRetention(const RetentionPolicy& policy, uint64_t newer_frames, uint64_t newer_bytes,
-                      int64_t group_newest_ns, int64_t newest_ns) {
+bool OutsideSizeRetention(const RetentionPolicy& policy, uint64_t newer_frames,
+                          uint64_t newer_bytes) {
   if (policy.max_frames > 0 && newer_frames >= policy.max_frames) return true;
   if (policy.max_bytes > 0 && newer_frames > 0 && newer_bytes >= policy.max_bytes) return true;
-  if (policy.max_age_ns > 0 && newest_ns - group_newest_ns > policy.max_age_ns) return true;
   return false;
+}
+
+bool OutsideAgeRetention(const RetentionPolicy& policy, int64_t group_newest_received_ns,
+                         int64_t newest_received_ns) {
+  return policy.max_age_ns > 0 && newest_received_ns - group_newest_received_ns > policy.max_age_ns;
+}
+
+int64_t ReceivedNow(const ReceiveClock& clock) {
+  return clock ? clock() : absl::ToUnixNanos(absl::Now());
 }
 
 absl::Status ReclaimedAtOnceError(std::string_view key, int64_t acquired_ns) {
@@ -37,8 +47,7 @@ absl::Status ReclaimedAtOnceError(std::string_view key, int64_t acquired_ns) {
       "frame.acquired_ns: frame ", absl::string_view(key.data(), key.size()), " acquired at ",
       acquired_ns,
       " ns is older than every frame the store keeps, and the newer ones fill its retention "
-      "(--retain_mb, --retain_frames, --retain_hours): it would be reclaimed at once, so it is "
-      "not stored"));
+      "(--retain_mb, --retain_frames): it would be reclaimed at once, so it is not stored"));
 }
 
 BucketLimits BucketLimitsFor(const RetentionPolicy& policy) {

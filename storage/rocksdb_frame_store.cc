@@ -47,10 +47,11 @@ constexpr uint64_t kFreeSpaceReserveBytes = uint64_t{64} << 20;
 
 class RocksDbFrameStore final : public FrameStore {
  public:
-  RocksDbFrameStore(std::string dir, const RetentionPolicy& retention,
+  RocksDbFrameStore(std::string dir, const RetentionPolicy& retention, ReceiveClock clock,
                     internal::StoreDatabase database)
       : dir_(std::move(dir)),
         retention_(retention),
+        clock_(std::move(clock)),
         limits_(BucketLimitsFor(retention)),
         db_(std::move(database.db)),
         default_handle_(database.default_handle),
@@ -76,8 +77,10 @@ class RocksDbFrameStore final : public FrameStore {
 
   absl::StatusOr<PutResult> Put(const core::PreprocessedFrame& frame) override {
     LOCUS_RETURN_IF_ERROR(internal::ValidateForStorage(frame));
-    const std::string record = internal::EncodeFrameRecord(frame);
-    const FrameInfo info = InfoOf(frame);
+    const int64_t received_ns = ReceivedNow(clock_);
+    const std::string record = internal::EncodeFrameRecord(frame, received_ns);
+    FrameInfo info = InfoOf(frame);
+    info.received_ns = received_ns;
     const std::string index_value = internal::EncodeIndexValue(info, record.size());
     const FrameKey& key = info.key;
     const auto id = std::make_pair(key.source_id, key.frame_id);
@@ -103,7 +106,9 @@ class RocksDbFrameStore final : public FrameStore {
     }
     absl::Status written = CheckFreeSpace(record.size());
     if (written.ok()) written = ResumeAfterWriteFailure();
-    if (written.ok()) written = Write({key, info.acquired_ns, record.size()}, record, index_value);
+    if (written.ok()) {
+      written = Write({key, info.acquired_ns, record.size(), received_ns}, record, index_value);
+    }
     {
       std::lock_guard<std::mutex> lock(mu_);
       in_flight_.erase(id);
@@ -114,6 +119,7 @@ class RocksDbFrameStore final : public FrameStore {
     PutResult result;
     result.newly_stored = true;
     result.record_bytes = record.size();
+    result.received_ns = received_ns;
     // The frame is stored and acked whatever happens here; a bucket that
     // could not be dropped now is dropped by a later Put or the next open.
     if (absl::Status evicted = Evict(&result.evicted); !evicted.ok()) {
@@ -169,8 +175,8 @@ class RocksDbFrameStore final : public FrameStore {
     return {index_.size(), index_.record_bytes()};
   }
 
-  // Reclaims the oldest buckets while they lie wholly outside retention;
-  // appends their frames' keys, oldest first.
+  // Reclaims buckets while one lies wholly outside retention
+  // (ReclaimableBucketLocked); appends their frames' keys, oldest first.
   absl::Status Evict(std::vector<FrameKey>* evicted) {
     if (retention_.unlimited()) return absl::OkStatus();
     std::unique_lock<std::shared_mutex> buckets_lock(buckets_mu_);
@@ -179,23 +185,15 @@ class RocksDbFrameStore final : public FrameStore {
       std::vector<FrameKey> keys;
       {
         std::lock_guard<std::mutex> lock(mu_);
-        if (buckets_.empty()) return absl::OkStatus();
-        const auto oldest = buckets_.begin();
-        const Bucket& bucket = oldest->second;
-        const bool empty_and_old = bucket.frames == 0 && buckets_.size() > 1;
-        const std::optional<int64_t> newest_ns = index_.NewestAcquiredNs();
-        if (!empty_and_old &&
-            (!newest_ns.has_value() ||
-             !OutsideRetention(retention_, index_.size() - bucket.frames,
-                               index_.record_bytes() - bucket.bytes, bucket.newest_ns, *newest_ns))) {
-          return absl::OkStatus();
-        }
-        const auto next = std::next(oldest);
-        keys = index_.OldestBefore(next == buckets_.end() ? std::numeric_limits<int64_t>::max()
-                                                          : next->first);
+        const auto victim = ReclaimableBucketLocked();
+        if (victim == buckets_.end()) return absl::OkStatus();
+        const auto next = std::next(victim);
+        keys = index_.AcquiredIn(
+            victim == buckets_.begin() ? std::numeric_limits<int64_t>::min() : victim->first,
+            next == buckets_.end() ? std::numeric_limits<int64_t>::max() : next->first);
         for (const FrameKey& key : keys) index_.Erase(key);
-        handle = bucket.handle;
-        buckets_.erase(oldest);
+        handle = victim->second.handle;
+        buckets_.erase(victim);
       }
       // Dropping a column family deletes its files: the space is back now,
       // not after some compaction.
@@ -271,13 +269,37 @@ class RocksDbFrameStore final : public FrameStore {
   }
 
   // True for a frame older than every bucket that would lie outside
-  // retention as soon as it were stored.
+  // retention as soon as it were stored (received now, it is never outside
+  // the age limit).
   bool ReclaimedAtOnceLocked(int64_t acquired_ns) const {
     if (buckets_.empty() || acquired_ns >= buckets_.begin()->first) return false;
-    const std::optional<int64_t> newest_ns = index_.NewestAcquiredNs();
-    return newest_ns.has_value() &&
-           OutsideRetention(retention_, index_.size(), index_.record_bytes(), acquired_ns,
-                            *newest_ns);
+    return !index_.empty() &&
+           OutsideSizeRetention(retention_, index_.size(), index_.record_bytes());
+  }
+
+  // The bucket to reclaim next, or buckets_.end(): the oldest when it is
+  // empty (and not the only one) or the frames acquired after it fill a
+  // size limit; else the first whose frames were all received longer ago
+  // than the age limit before the newest receive time (a replayed log's
+  // frames, acquired long ago, sit in old buckets but age as received).
+  std::map<int64_t, Bucket>::iterator ReclaimableBucketLocked() {
+    if (buckets_.empty()) return buckets_.end();
+    const auto oldest = buckets_.begin();
+    const Bucket& first = oldest->second;
+    if (first.frames == 0 && buckets_.size() > 1) return oldest;
+    if (first.frames > 0 && OutsideSizeRetention(retention_, index_.size() - first.frames,
+                                                 index_.record_bytes() - first.bytes)) {
+      return oldest;
+    }
+    const std::optional<int64_t> newest_received_ns = index_.NewestReceivedNs();
+    if (!newest_received_ns.has_value()) return buckets_.end();
+    for (auto it = buckets_.begin(); it != buckets_.end(); ++it) {
+      if (it->second.frames > 0 &&
+          OutsideAgeRetention(retention_, it->second.newest_received_ns, *newest_received_ns)) {
+        return it;
+      }
+    }
+    return buckets_.end();
   }
 
   // The bucket to write a frame to, or null when it needs a new one: it is
@@ -331,6 +353,7 @@ class RocksDbFrameStore final : public FrameStore {
             ++bucket.frames;
             bucket.bytes += frame.record_bytes;
             bucket.newest_ns = std::max(bucket.newest_ns, frame.acquired_ns);
+            bucket.newest_received_ns = std::max(bucket.newest_received_ns, frame.received_ns);
           }
           // A late frame in a closed bucket would pin the WAL: flush it too.
           if (closed_bucket) FlushBucket(handle);
@@ -376,6 +399,7 @@ class RocksDbFrameStore final : public FrameStore {
 
   const std::string dir_;
   const RetentionPolicy retention_;
+  const ReceiveClock clock_;
   const BucketLimits limits_;
   std::unique_ptr<rocksdb::DB> db_;
   rocksdb::ColumnFamilyHandle* const default_handle_;
@@ -395,7 +419,8 @@ class RocksDbFrameStore final : public FrameStore {
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<FrameStore>> OpenRocksDbFrameStore(const std::string& dir,
-                                                                  const RetentionPolicy& retention) {
+                                                                  const RetentionPolicy& retention,
+                                                                  ReceiveClock clock) {
   LOCUS_RETURN_IF_ERROR(ValidateRetentionPolicy(retention));
   std::error_code error;
   std::filesystem::create_directories(dir, error);
@@ -404,7 +429,8 @@ absl::StatusOr<std::unique_ptr<FrameStore>> OpenRocksDbFrameStore(const std::str
         absl::StrCat("rocksdb:", dir, ": cannot create the directory: ", error.message()));
   }
   LOCUS_ASSIGN_OR_RETURN(internal::StoreDatabase database, internal::OpenStoreDatabase(dir));
-  auto store = std::make_unique<RocksDbFrameStore>(dir, retention, std::move(database));
+  auto store = std::make_unique<RocksDbFrameStore>(dir, retention, std::move(clock),
+                                                   std::move(database));
   // A tighter policy than the last run's reclaims at once.
   std::vector<FrameKey> evicted;
   LOCUS_RETURN_IF_ERROR(store->Evict(&evicted));

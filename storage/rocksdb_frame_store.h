@@ -24,8 +24,10 @@ namespace locus::storage {
 // store: store_salvage.h); FAILED_PRECONDITION for a store of another
 // format; UNAVAILABLE/INTERNAL for other I/O failures. Each message names
 // the directory.
+// `clock` stamps the receive times retention ages frames by (empty:
+// absl::Now()).
 absl::StatusOr<std::unique_ptr<FrameStore>> OpenRocksDbFrameStore(
-    const std::string& dir, const RetentionPolicy& retention = {});
+    const std::string& dir, const RetentionPolicy& retention = {}, ReceiveClock clock = {});
 
 }  // namespace locus::storage
 

@@ -18,11 +18,12 @@ struct IndexedFrame {
   FrameKey key;
   int64_t acquired_ns = 0;
   uint64_t record_bytes = 0;
+  int64_t received_ns = 0;
 };
 
 // The in-memory index of stored frames, ordered newest acquisition first
-// (ties: larger frame_id first, then source_id ascending), with their totals.
-// Not thread-safe: its owner locks.
+// (ties: larger frame_id first, then source_id ascending) and by receive
+// time, with their totals. Not thread-safe: its owner locks.
 class FrameIndex {
  public:
   bool Contains(const FrameKey& key) const { return by_key_.contains(Id(key)); }
@@ -31,15 +32,15 @@ class FrameIndex {
   std::optional<IndexedFrame> Find(const FrameKey& key) const {
     const auto it = by_key_.find(Id(key));
     if (it == by_key_.end()) return std::nullopt;
-    return IndexedFrame{key, it->second.first, it->second.second};
+    return it->second;
   }
 
   // Adds a frame; false (and no change) when its key is already there.
   bool Insert(const IndexedFrame& frame) {
-    const auto [it, inserted] =
-        by_key_.emplace(Id(frame.key), std::make_pair(frame.acquired_ns, frame.record_bytes));
+    const auto [it, inserted] = by_key_.emplace(Id(frame.key), frame);
     if (inserted) {
       by_time_.insert(frame);
+      by_received_.emplace(frame.received_ns, Id(frame.key));
       record_bytes_ += frame.record_bytes;
     }
     return inserted;
@@ -48,8 +49,9 @@ class FrameIndex {
   void Erase(const FrameKey& key) {
     const auto it = by_key_.find(Id(key));
     if (it == by_key_.end()) return;
-    by_time_.erase(IndexedFrame{key, it->second.first, it->second.second});
-    record_bytes_ -= it->second.second;
+    by_time_.erase(it->second);
+    by_received_.erase({it->second.received_ns, it->first});
+    record_bytes_ -= it->second.record_bytes;
     by_key_.erase(it);
   }
 
@@ -61,6 +63,26 @@ class FrameIndex {
       keys.push_back(it->key);
     }
     return keys;
+  }
+
+  // Acquired in [begin_ns, end_ns), oldest first.
+  std::vector<FrameKey> AcquiredIn(int64_t begin_ns, int64_t end_ns) const {
+    std::vector<FrameKey> keys;
+    for (auto it = by_time_.rbegin(); it != by_time_.rend() && it->acquired_ns < end_ns; ++it) {
+      if (it->acquired_ns >= begin_ns) keys.push_back(it->key);
+    }
+    return keys;
+  }
+
+  // The frame received first (ties: the smaller key), and the last receive
+  // time.
+  std::optional<IndexedFrame> OldestReceived() const {
+    if (by_received_.empty()) return std::nullopt;
+    return by_key_.at(by_received_.begin()->second);
+  }
+  std::optional<int64_t> NewestReceivedNs() const {
+    if (by_received_.empty()) return std::nullopt;
+    return by_received_.rbegin()->first;
   }
 
   std::optional<IndexedFrame> Oldest() const {
@@ -77,6 +99,7 @@ class FrameIndex {
   }
 
   std::size_t size() const { return by_key_.size(); }
+  bool empty() const { return by_key_.empty(); }
   uint64_t record_bytes() const { return record_bytes_; }
 
  private:
@@ -91,9 +114,9 @@ class FrameIndex {
     return {key.source_id, key.frame_id};
   }
 
-  // key -> (acquired_ns, record_bytes)
-  std::map<std::pair<std::string, uint64_t>, std::pair<int64_t, uint64_t>> by_key_;
+  std::map<std::pair<std::string, uint64_t>, IndexedFrame> by_key_;
   std::set<IndexedFrame, NewestFirstOrder> by_time_;
+  std::set<std::pair<int64_t, std::pair<std::string, uint64_t>>> by_received_;
   uint64_t record_bytes_ = 0;
 };
 

@@ -325,10 +325,11 @@ std::string EncodeFrameInfo(const FrameInfo& info) {
   w.PutVector(info.points_min_world_m);
   w.PutVector(info.points_max_world_m);
   PutStats(info.stats, &w);
+  w.Put<int64_t>(info.received_ns);
   return out;
 }
 
-absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes) {
+absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes, bool with_received_ns) {
   Reader r(bytes);
   FrameInfo info;
   info.key.source_id = r.GetString();
@@ -355,6 +356,7 @@ absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes) {
   info.points_min_world_m = r.GetVector();
   info.points_max_world_m = r.GetVector();
   info.stats = GetStats(&r);
+  info.received_ns = with_received_ns ? r.Get<int64_t>() : info.acquired_ns;
   if (!r.ok() || r.remaining() != 0) {
     return absl::DataLossError(absl::StrCat("frame info of ", bytes.size(), " bytes is malformed"));
   }
@@ -386,13 +388,15 @@ absl::Status ValidateForStorage(const core::PreprocessedFrame& frame) {
   return absl::OkStatus();
 }
 
-std::string EncodeFrameRecord(const core::PreprocessedFrame& frame) {
+std::string EncodeFrameRecord(const core::PreprocessedFrame& frame, int64_t received_ns) {
   const core::RangeFrame& tags = frame.frame;
   const std::size_t rows = static_cast<std::size_t>(tags.scanner.rows);
   const std::size_t cols = static_cast<std::size_t>(tags.scanner.cols);
   const std::size_t pixels = rows * cols;
   const std::size_t quads = (rows - 1) * (cols - 1);
-  const std::string info = EncodeFrameInfo(InfoOf(frame));
+  FrameInfo frame_info = InfoOf(frame);
+  frame_info.received_ns = received_ns;
+  const std::string info = EncodeFrameInfo(frame_info);
 
   std::string record;
   record.reserve(kRecordHeaderBytes + 4 + info.size() + pixels * 7 + pixels / 8 + quads / 8 + 8);
@@ -434,7 +438,7 @@ absl::StatusOr<core::PreprocessedFrame> DecodeFrameRecord(std::string_view bytes
   if (magic != kRecordMagic) {
     return absl::DataLossError(absl::StrCat(where, ": bad magic (not an LCF1 record)"));
   }
-  if (version != kRecordFormatVersion) {
+  if (version != kRecordFormatVersion && version != kRecordFormatVersionBeforeReceiveTimes) {
     return absl::DataLossError(absl::StrCat(where, ": unknown format version ", version));
   }
   const std::string_view payload = bytes.substr(kRecordHeaderBytes);
@@ -446,7 +450,8 @@ absl::StatusOr<core::PreprocessedFrame> DecodeFrameRecord(std::string_view bytes
   if (!r.ok() || r.remaining() < info_bytes) {
     return absl::DataLossError(absl::StrCat(where, ": truncated frame info"));
   }
-  absl::StatusOr<FrameInfo> info = DecodeFrameInfo(payload.substr(4, info_bytes));
+  absl::StatusOr<FrameInfo> info = DecodeFrameInfo(
+      payload.substr(4, info_bytes), version != kRecordFormatVersionBeforeReceiveTimes);
   if (!info.ok()) return absl::DataLossError(absl::StrCat(where, ": ", info.status().message()));
   if (info->key != expected) {
     return absl::DataLossError(absl::StrCat(where, ": holds frame ", KeyForMessage(info->key)));
@@ -508,13 +513,14 @@ absl::StatusOr<FrameInfo> DecodeIndexValue(std::string_view bytes) {
     return absl::DataLossError(absl::StrCat("index entry of ", bytes.size(), " bytes is too short"));
   }
   const uint32_t version = static_cast<uint32_t>(ReadLe(bytes, 0, 4));
-  if (version != kIndexFormatVersion) {
+  if (version != kIndexFormatVersion && version != kIndexFormatVersionBeforeReceiveTimes) {
     return absl::DataLossError(absl::StrCat("index entry of unknown version ", version));
   }
   if (Crc32c(bytes.substr(8)) != static_cast<uint32_t>(ReadLe(bytes, 4, 4))) {
     return absl::DataLossError("index entry checksum mismatch");
   }
-  absl::StatusOr<FrameInfo> info = DecodeFrameInfo(bytes.substr(16));
+  absl::StatusOr<FrameInfo> info =
+      DecodeFrameInfo(bytes.substr(16), version != kIndexFormatVersionBeforeReceiveTimes);
   if (!info.ok()) return info.status();
   info->stored_bytes = ReadLe(bytes, 8, 8);
   return info;

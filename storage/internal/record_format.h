@@ -12,7 +12,8 @@
 // Record value: a 12-byte header, then the payload.
 //   [magic "LCF1" u32][format version u32][crc32c of payload u32]
 //   payload: [info bytes u32][info][pixels]
-//   info:    the FrameInfo fields (EncodeFrameInfo), pixels aside
+//   info:    the FrameInfo fields (EncodeFrameInfo), pixels aside, the
+//            receive time (i64 ns) last
 //   pixels:  range_counts u12[n], reflectance u12[n], range_m f32[n],
 //            invalid_reason u4[n], edges bit[n], quad_ok bit[(rows-1)(cols-1)]
 //            (n = rows * cols, row-major; u12: two samples in 3 bytes, the
@@ -36,10 +37,15 @@ namespace locus::storage::internal {
 // "LCF1" read as a little-endian u32.
 inline constexpr uint32_t kRecordMagic = 0x3146434C;
 // 1: a serialized locus.v1.Frame (raw counts); 2: the preprocessed frame;
-// 3: the same with 12-bit samples and 4-bit rejection reasons.
-inline constexpr uint32_t kRecordFormatVersion = 3;
+// 3: the same with 12-bit samples and 4-bit rejection reasons; 4: the info
+// ends with the receive time. Versions 3 and 4 are read (a version-3 record
+// reads back with its acquisition time as its receive time).
+inline constexpr uint32_t kRecordFormatVersion = 4;
+inline constexpr uint32_t kRecordFormatVersionBeforeReceiveTimes = 3;
 inline constexpr std::size_t kRecordHeaderBytes = 12;
-inline constexpr uint32_t kIndexFormatVersion = 2;
+// 3: the info ends with the receive time; 2 (read too): without it.
+inline constexpr uint32_t kIndexFormatVersion = 3;
+inline constexpr uint32_t kIndexFormatVersionBeforeReceiveTimes = 2;
 
 inline constexpr char kRecordTag = 'r';
 inline constexpr char kIndexTag = 'i';
@@ -59,9 +65,10 @@ absl::StatusOr<FrameKey> ParseKey(std::string_view key, char tag);
 // (INVALID_ARGUMENT naming the image), with rejection reasons below 16.
 absl::Status ValidateForStorage(const core::PreprocessedFrame& frame);
 
-// Serializes a preprocessed frame (header + payload). The frame must be
-// consistent (as PreprocessFrame makes it): mats of the image's size.
-std::string EncodeFrameRecord(const core::PreprocessedFrame& frame);
+// Serializes a preprocessed frame the store took at `received_ns` (header +
+// payload). The frame must be consistent (as PreprocessFrame makes it): mats
+// of the image's size.
+std::string EncodeFrameRecord(const core::PreprocessedFrame& frame, int64_t received_ns = 0);
 // Decodes a record stored under `expected`, rebuilding the range pyramid.
 // DATA_LOSS (naming the key) for a short record, a wrong magic, an unknown
 // version, a checksum mismatch, a malformed or invalid payload, or a payload
@@ -75,9 +82,11 @@ std::string EncodeIndexValue(const FrameInfo& info, uint64_t record_bytes);
 // wrong size, version or checksum.
 absl::StatusOr<FrameInfo> DecodeIndexValue(std::string_view bytes);
 
-// The metadata part of a record (and of an index entry).
+// The metadata part of a record (and of an index entry), received_ns last.
 std::string EncodeFrameInfo(const FrameInfo& info);
-absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes);
+// `with_received_ns` false: the layout before receive times were kept
+// (received_ns := acquired_ns).
+absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes, bool with_received_ns = true);
 
 // "source_id/frame_id", for messages.
 std::string KeyForMessage(const FrameKey& key);

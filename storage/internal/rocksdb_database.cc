@@ -24,8 +24,11 @@ constexpr uint64_t kMaxTotalWalBytes = uint64_t{32} << 20;
 constexpr std::string_view kBucketPrefix = "bucket-";
 // The default column family holds only this marker.
 constexpr std::string_view kFormatKey = "locus-store-format";
-// 3: records of kRecordFormatVersion 3.
-constexpr std::string_view kFormatValue = "3";
+// 4: records of kRecordFormatVersion 4 or 3 (and index entries of version 3
+// or 2). A store of format 3 is read, and marked 4 when opened: from then on
+// it may hold records a reader of format 3 would take for damage.
+constexpr std::string_view kFormatValue = "4";
+constexpr std::string_view kFormatValueBeforeReceiveTimes = "3";
 
 std::optional<int64_t> ParseBucketName(const std::string& name) {
   if (!name.starts_with(kBucketPrefix) || name.size() != kBucketPrefix.size() + 16) {
@@ -48,8 +51,8 @@ std::optional<int64_t> ParseBucketName(const std::string& name) {
 // moment a write can succeed again, and two recoveries may not overlap.
 class ManualErrorRecovery final : public rocksdb::EventListener {
  public:
-  void OnErrorRecoveryBegin(rocksdb::BackgroundErrorReason /*reason*/,
-                            rocksdb::Status /*bg_error*/, bool* auto_recovery) override {
+  void OnErrorRecoveryBegin(rocksdb::BackgroundErrorReason /*reason*/, rocksdb::Status /*bg_error*/,
+                            bool* auto_recovery) override {
     *auto_recovery = false;
   }
 };
@@ -80,37 +83,41 @@ rocksdb::DBOptions StoreDbOptions() {
 // raw frames in the default column family) or with another is refused.
 absl::Status CheckFormat(rocksdb::DB& db, rocksdb::ColumnFamilyHandle* default_handle,
                          bool has_buckets, const std::string& dir) {
+  const rocksdb::Slice key(kFormatKey.data(), kFormatKey.size());
+  // Synced and flushed: unflushed, the marker would pin every WAL file.
+  const auto mark = [&]() -> absl::Status {
+    rocksdb::WriteOptions options;
+    options.sync = true;
+    const rocksdb::Status put =
+        db.Put(options, default_handle, key, rocksdb::Slice(kFormatValue.data(), kFormatValue.size()));
+    if (!put.ok()) {
+      return FromRocksDb(put, absl::StrCat("rocksdb:", dir, ": writing the format marker"));
+    }
+    const rocksdb::Status flushed = db.Flush(rocksdb::FlushOptions(), default_handle);
+    if (!flushed.ok()) {
+      return FromRocksDb(flushed, absl::StrCat("rocksdb:", dir, ": flushing the format marker"));
+    }
+    return absl::OkStatus();
+  };
   std::string value;
-  const rocksdb::Status status =
-      db.Get(rocksdb::ReadOptions(), default_handle, rocksdb::Slice(kFormatKey.data(), kFormatKey.size()), &value);
+  const rocksdb::Status status = db.Get(rocksdb::ReadOptions(), default_handle, key, &value);
   if (status.ok()) {
     if (value == kFormatValue) return absl::OkStatus();
-    return absl::FailedPreconditionError(absl::StrCat("rocksdb:", dir, ": store format ", value,
-                                                      ", this server reads format ",
-                                                      absl::string_view(kFormatValue.data(), kFormatValue.size())));
+    if (value == kFormatValueBeforeReceiveTimes) return mark();
+    return absl::FailedPreconditionError(
+        absl::StrCat("rocksdb:", dir, ": store format ", value, ", this server reads format ",
+                     absl::string_view(kFormatValue.data(), kFormatValue.size())));
   }
   if (!status.IsNotFound()) return FromRocksDb(status, absl::StrCat("rocksdb:", dir, ": opening"));
   std::unique_ptr<rocksdb::Iterator> it(db.NewIterator(rocksdb::ReadOptions(), default_handle));
   it->SeekToFirst();
   if (has_buckets || it->Valid()) {
     return absl::FailedPreconditionError(absl::StrCat(
-        "rocksdb:", dir,
-        ": a store of format 1 (raw frames); this server reads format ",
+        "rocksdb:", dir, ": a store of format 1 (raw frames); this server reads format ",
         absl::string_view(kFormatValue.data(), kFormatValue.size()),
         ": move it away and re-send the frames"));
   }
-  rocksdb::WriteOptions options;
-  options.sync = true;
-  const rocksdb::Status put =
-      db.Put(options, default_handle, rocksdb::Slice(kFormatKey.data(), kFormatKey.size()),
-             rocksdb::Slice(kFormatValue.data(), kFormatValue.size()));
-  if (!put.ok()) return FromRocksDb(put, absl::StrCat("rocksdb:", dir, ": writing the format marker"));
-  // Unflushed, the marker would pin every WAL file from now on.
-  const rocksdb::Status flushed = db.Flush(rocksdb::FlushOptions(), default_handle);
-  if (!flushed.ok()) {
-    return FromRocksDb(flushed, absl::StrCat("rocksdb:", dir, ": flushing the format marker"));
-  }
-  return absl::OkStatus();
+  return mark();
 }
 
 }  // namespace
@@ -132,8 +139,9 @@ absl::Status FromRocksDb(const rocksdb::Status& status, std::string_view context
 // as times do.
 std::string BucketName(int64_t start_ns) {
   char hex[17];
-  std::snprintf(hex, sizeof(hex), "%016llx",
-                static_cast<unsigned long long>(static_cast<uint64_t>(start_ns) ^ (uint64_t{1} << 63)));
+  std::snprintf(
+      hex, sizeof(hex), "%016llx",
+      static_cast<unsigned long long>(static_cast<uint64_t>(start_ns) ^ (uint64_t{1} << 63)));
   return absl::StrCat(absl::string_view(kBucketPrefix.data(), kBucketPrefix.size()), hex);
 }
 
@@ -162,8 +170,10 @@ rocksdb::ColumnFamilyOptions BucketOptions() {
 
 void StoreDatabase::Close() {
   if (db == nullptr) return;
-  for (auto& [start, bucket] : buckets) db->DestroyColumnFamilyHandle(bucket.handle).PermitUncheckedError();
-  if (default_handle != nullptr) db->DestroyColumnFamilyHandle(default_handle).PermitUncheckedError();
+  for (auto& [start, bucket] : buckets)
+    db->DestroyColumnFamilyHandle(bucket.handle).PermitUncheckedError();
+  if (default_handle != nullptr)
+    db->DestroyColumnFamilyHandle(default_handle).PermitUncheckedError();
   db->Close().PermitUncheckedError();
   db.reset();
   default_handle = nullptr;
@@ -171,8 +181,7 @@ void StoreDatabase::Close() {
 }
 
 absl::Status ReadBucketIndex(rocksdb::DB& db, rocksdb::ColumnFamilyHandle* handle,
-                             const std::string& dir,
-                             const std::function<void(FrameInfo)>& visit) {
+                             const std::string& dir, const std::function<void(FrameInfo)>& visit) {
   rocksdb::ReadOptions options;
   options.fill_cache = false;
   std::unique_ptr<rocksdb::Iterator> it(db.NewIterator(options, handle));
@@ -260,10 +269,11 @@ absl::StatusOr<StoreDatabase> OpenStoreDatabase(const std::string& dir) {
   for (auto it = buckets.begin(); loaded.ok() && it != buckets.end(); ++it) {
     Bucket& bucket = it->second;
     loaded = ReadBucketIndex(*db, bucket.handle, dir, [&](const FrameInfo& info) {
-      index.Insert({info.key, info.acquired_ns, info.stored_bytes});
+      index.Insert({info.key, info.acquired_ns, info.stored_bytes, info.received_ns});
       ++bucket.frames;
       bucket.bytes += info.stored_bytes;
       bucket.newest_ns = std::max(bucket.newest_ns, info.acquired_ns);
+      bucket.newest_received_ns = std::max(bucket.newest_received_ns, info.received_ns);
     });
   }
   if (!loaded.ok()) {

@@ -30,7 +30,8 @@ struct Bucket {
   rocksdb::ColumnFamilyHandle* handle = nullptr;
   uint64_t frames = 0;
   uint64_t bytes = 0;
-  int64_t newest_ns = std::numeric_limits<int64_t>::min();
+  int64_t newest_ns = std::numeric_limits<int64_t>::min();           // acquisition
+  int64_t newest_received_ns = std::numeric_limits<int64_t>::min();  // the server's clock
 };
 
 // A RocksDB status as an absl::Status with the same meaning, prefixed by
@@ -60,8 +61,7 @@ struct StoreDatabase {
 // Calls `visit` with each index entry of a bucket. DATA_LOSS naming the key
 // for a malformed one.
 absl::Status ReadBucketIndex(rocksdb::DB& db, rocksdb::ColumnFamilyHandle* handle,
-                             const std::string& dir,
-                             const std::function<void(FrameInfo)>& visit);
+                             const std::string& dir, const std::function<void(FrameInfo)>& visit);
 
 // Opens the database in `dir` (created when absent): checks the
 // write-ahead logs first (DATA_LOSS where they hold acknowledged frames),

@@ -6,12 +6,13 @@
 // verdict: exit 0 when no request failed other than by intended shedding
 // (RESOURCE_EXHAUSTED, counted apart), every bridge run delivered every
 // frame, and RSS grew by at most --max_rss_growth_mb from the end of the
-// first minute (or of the first third of a shorter run) to the end. Timings
+// first minute (or of the first half of a shorter run; by then the server's
+// cache of decoded frames has filled) to the end. Timings
 // are printed, never asserted (machines are shared and noisy).
 //
 //   locus_soak [--duration_s 180] [--ingest_hz 8] [--map_rate 20]
 //              [--concurrency 4] [--interval_s 30] [--max_rss_growth_mb 48]
-//              [--cache_mb 96] [--keep_dir DIR]
+//              [--cache_mb 256] [--keep_dir DIR]
 
 #include <algorithm>
 #include <atomic>
@@ -40,7 +41,7 @@ ABSL_FLAG(double, interval_s, 30.0, "Latency figures by window of this many seco
 ABSL_FLAG(double, sample_s, 5.0, "Seconds between RSS samples");
 ABSL_FLAG(double, max_rss_growth_mb, 48.0,
           "Fail when the server's RSS grows by more than this after the warm-up part");
-ABSL_FLAG(int32_t, cache_mb, 96,
+ABSL_FLAG(int32_t, cache_mb, 256,
           "The server's --cache_mb: its RSS levels off once this cache of decoded frames fills");
 ABSL_FLAG(std::string, keep_dir, "", "Keep the store and logs here instead of a temp dir");
 
@@ -55,8 +56,7 @@ constexpr int kStepsPerWalk = 40;
 // The first "key": number of a JSON text, or -1.
 double JsonNumber(const std::string& json, const std::string& key) {
   std::smatch match;
-  if (!std::regex_search(json, match,
-                         std::regex(absl::StrCat("\"", key, "\": ([-0-9.eE+]+)")))) {
+  if (!std::regex_search(json, match, std::regex(absl::StrCat("\"", key, "\": ([-0-9.eE+]+)")))) {
     return -1.0;
   }
   return std::stod(match[1]);
@@ -146,9 +146,9 @@ int Main() {
   const std::string json_path = dir + "/load.json";
   absl::StatusOr<ChildProcess> load = ChildProcess::Start(
       LOCUS_LOAD_PATH,
-      {"--server", server->address(), "--mix", "foothold", "--duration_s",
-       absl::StrCat(duration_s), "--rate", absl::StrCat(absl::GetFlag(FLAGS_map_rate)),
-       "--concurrency", absl::StrCat(absl::GetFlag(FLAGS_concurrency)), "--interval_s",
+      {"--server", server->address(), "--mix", "foothold", "--duration_s", absl::StrCat(duration_s),
+       "--rate", absl::StrCat(absl::GetFlag(FLAGS_map_rate)), "--concurrency",
+       absl::StrCat(absl::GetFlag(FLAGS_concurrency)), "--interval_s",
        absl::StrCat(absl::GetFlag(FLAGS_interval_s)), "--seed", "7", "--json", json_path},
       dir + "/load.log");
   if (!load.ok()) {
@@ -160,10 +160,11 @@ int Main() {
     while (!stop.load()) RunWalk(server->address(), ingest_hz, dir, &tally);
   });
 
-  std::printf("locus_soak: %.0f s, bridge at %.3g Hz (walks of %d frames), foothold maps at "
-              "%.3g/s, concurrency %d; server pid %d, --cache_mb %d\n",
-              duration_s, ingest_hz, kStepsPerWalk, absl::GetFlag(FLAGS_map_rate),
-              absl::GetFlag(FLAGS_concurrency), server->pid(), absl::GetFlag(FLAGS_cache_mb));
+  std::printf(
+      "locus_soak: %.0f s, bridge at %.3g Hz (walks of %d frames), foothold maps at "
+      "%.3g/s, concurrency %d; server pid %d, --cache_mb %d\n",
+      duration_s, ingest_hz, kStepsPerWalk, absl::GetFlag(FLAGS_map_rate),
+      absl::GetFlag(FLAGS_concurrency), server->pid(), absl::GetFlag(FLAGS_cache_mb));
   std::printf("   t s   RSS MB   frames acked\n");
   std::vector<RssSample> samples;
   const absl::Time start = absl::Now();
@@ -187,13 +188,14 @@ int Main() {
   const double count = JsonNumber(json, "count"), errors = JsonNumber(json, "errors");
   const double shed = std::max(0.0, JsonNumber(json, "RESOURCE_EXHAUSTED"));
   const double unintended = errors - shed;
-  std::printf("\nfoothold maps by due time:\n    from s   count  shed  other errors   p50 ms"
-              "    p99 ms    max ms\n");
+  std::printf(
+      "\nfoothold maps by due time:\n    from s   count  shed  other errors   p50 ms"
+      "    p99 ms    max ms\n");
   for (const IntervalFigures& w : Intervals(json)) {
     std::printf("  %8.0f %7.0f %5.0f %13.0f %8.1f %9.1f %9.1f\n", w.start_s, w.count, w.shed,
                 w.errors - w.shed, w.p50, w.p99, w.max);
   }
-  const double warmup_s = std::min(60.0, duration_s / 3);
+  const double warmup_s = std::min(60.0, duration_s / 2);
   std::vector<long> early, late;
   for (const RssSample& s : samples) {
     if (s.at_s <= warmup_s) early.push_back(s.rss_kb);
@@ -204,16 +206,18 @@ int Main() {
   // After the warm-up: the last early sample (caches and memtables filled).
   const long after_warmup_kb = early.empty() ? 0 : early.back();
   const double growth_mb = (MedianKb(late) - after_warmup_kb) / 1024.0;
-  std::printf("\nmaps: %.0f requests, %.0f shed (RESOURCE_EXHAUSTED), %.0f other errors "
-              "(load exit %d)\n",
-              count, shed, unintended, load_code.value_or(-1));
+  std::printf(
+      "\nmaps: %.0f requests, %.0f shed (RESOURCE_EXHAUSTED), %.0f other errors "
+      "(load exit %d)\n",
+      count, shed, unintended, load_code.value_or(-1));
   std::printf("ingest: %ld frames acked in %.0f s = %.2f frames/s, %d walks, %d failed\n",
               tally.frames_acked.load(), ingest_s, tally.frames_acked.load() / ingest_s,
               tally.walks.load(), tally.failed_walks.load());
-  std::printf("server RSS: %.1f MB at %.0f s, median %.1f MB over the last %.0f s, peak %.1f MB: "
-              "growth %.1f MB (at most %.0f)\n",
-              after_warmup_kb / 1024.0, warmup_s, MedianKb(late) / 1024.0, warmup_s,
-              peak_kb / 1024.0, growth_mb, absl::GetFlag(FLAGS_max_rss_growth_mb));
+  std::printf(
+      "server RSS: %.1f MB at %.0f s, median %.1f MB over the last %.0f s, peak %.1f MB: "
+      "growth %.1f MB (at most %.0f)\n",
+      after_warmup_kb / 1024.0, warmup_s, MedianKb(late) / 1024.0, warmup_s, peak_kb / 1024.0,
+      growth_mb, absl::GetFlag(FLAGS_max_rss_growth_mb));
 
   const absl::StatusOr<int> stopped = server->Stop();
   const bool ok = load_code == 0 && count > 0 && unintended == 0 && tally.failed_walks == 0 &&

@@ -2,9 +2,7 @@
 // loopback port with a RocksDB store in a temp dir, the real locus-bridge on
 // the simulator, the real client library and locus-console.
 
-
 #include <filesystem>
-
 #include <string>
 #include <vector>
 
@@ -17,6 +15,7 @@
 #include "sensor_bridge/sim/terrains.h"
 #include "tests/integration/child_process.h"
 #include "tests/integration/server_process.h"
+#include "tests/integration/walk_maps.h"
 #include "tests/support/geotiff_cells.h"
 #include "tests/support/status_matchers.h"
 #include "tests/support/terrain_truth.h"
@@ -44,7 +43,8 @@ class EndToEnd : public ::testing::Test {
     server_.reset();
     // A failed run keeps its store and logs for a look.
     if (HasFailure()) {
-      std::printf("program output (kept in %s):\n%s\n", dir_.c_str(), testing::ReadFile(log_).c_str());
+      std::printf("program output (kept in %s):\n%s\n", dir_.c_str(),
+                  testing::ReadFile(log_).c_str());
     } else {
       std::filesystem::remove_all(dir_);
     }
@@ -52,8 +52,8 @@ class EndToEnd : public ::testing::Test {
 
   // Starts locus-server on 127.0.0.1:0 over the store in dir_; its address.
   std::string StartServer() {
-    auto server = testing::ServerProcess::Start(LOCUS_SERVER_PATH, "rocksdb:" + dir_ + "/store",
-                                                dir_, log_);
+    auto server =
+        testing::ServerProcess::Start(LOCUS_SERVER_PATH, "rocksdb:" + dir_ + "/store", dir_, log_);
     EXPECT_THAT(server, IsOk());
     if (!server.ok()) return "";
     server_.emplace(std::move(*server));
@@ -77,25 +77,13 @@ class EndToEnd : public ::testing::Test {
   }
 
   int RunBridge(const std::string& address) {
-    auto code = RunProgram(LOCUS_BRIDGE_PATH,
-                           {"--server", address, "--source", "sim", "--scenario", "obstacle-course",
-                            "--steps", std::to_string(kSteps), "--noise-m", "0", "--seed",
-                            std::to_string(kSeed)},
-                           log_, absl::Seconds(120));
+    auto code = RunProgram(
+        LOCUS_BRIDGE_PATH,
+        {"--server", address, "--source", "sim", "--scenario", "obstacle-course", "--steps",
+         std::to_string(kSteps), "--noise-m", "0", "--seed", std::to_string(kSeed)},
+        log_, absl::Seconds(120));
     EXPECT_THAT(code, IsOk());
     return code.ok() ? *code : -1;
-  }
-
-  static v1::MapRequest GroundAheadRequest() {
-    v1::MapRequest request;
-    for (auto [x, y] : {std::pair{1.5, -2.0}, {10.0, -2.0}, {10.0, 2.0}, {1.5, 2.0}}) {
-      v1::Point2* p = request.add_polygon();
-      p->set_x_m(x);
-      p->set_y_m(y);
-    }
-    request.set_resolution_m(0.05);
-    request.set_reference_frame(v1::REFERENCE_FRAME_WORLD);
-    return request;
   }
 
   std::string dir_;
@@ -115,7 +103,7 @@ TEST_F(EndToEnd, SimulatedWalkThroughBridgeAndServerGivesAccurateMapThatSurvives
   ASSERT_THAT(stats, IsOk());
   EXPECT_EQ(stats->frames_stored(), kSteps);
 
-  auto reply = (*client)->GetElevationMap(GroundAheadRequest(), absl::Seconds(60));
+  auto reply = (*client)->GetElevationMap(testing::GroundAheadOfTheWalk(), absl::Seconds(60));
   ASSERT_THAT(reply, IsOk());
   const core::ElevationMap& map = reply->map;
   EXPECT_EQ(reply->reference_frame, v1::REFERENCE_FRAME_WORLD);
@@ -125,8 +113,9 @@ TEST_F(EndToEnd, SimulatedWalkThroughBridgeAndServerGivesAccurateMapThatSurvives
   const sim::HeightField terrain = sim::MakeScenarioTerrain(sim::Scenario::kObstacleCourse, kSeed);
   const testing::KnownCellScore score = testing::ScoreKnownCells(
       map, [&terrain](double x, double y) { return terrain.HeightAt(x, y); }, 0.10);
-  std::printf("end to end: %ld KNOWN cells scored, RMS %.4f m (%ld near discontinuities excluded)\n",
-              static_cast<long>(score.scored), score.rms_m, static_cast<long>(score.excluded));
+  std::printf(
+      "end to end: %ld KNOWN cells scored, RMS %.4f m (%ld near discontinuities excluded)\n",
+      static_cast<long>(score.scored), score.rms_m, static_cast<long>(score.excluded));
   EXPECT_GT(score.scored, 0.6 * map.grid.size());
   EXPECT_LE(score.rms_m, 0.03);
 
@@ -138,11 +127,11 @@ TEST_F(EndToEnd, SimulatedWalkThroughBridgeAndServerGivesAccurateMapThatSurvives
 
   // The console writes a PNG a user can open and the map's JSON.
   const std::string png = dir_ + "/map.png", json = dir_ + "/map.json";
-  auto console = RunProgram(LOCUS_CONSOLE_PATH,
-                            {"map", "--server", address, "--frame", "world", "--polygon",
-                             "1.5,-2;10,-2;10,2;1.5,2", "--resolution", "0.05", "--png", png,
-                             "--json", json},
-                            log_, absl::Seconds(60));
+  auto console =
+      RunProgram(LOCUS_CONSOLE_PATH,
+                 {"map", "--server", address, "--frame", "world", "--polygon",
+                  "1.5,-2;10,-2;10,2;1.5,2", "--resolution", "0.05", "--png", png, "--json", json},
+                 log_, absl::Seconds(60));
   ASSERT_THAT(console, IsOk());
   EXPECT_EQ(*console, 0);
   const cv::Mat image = cv::imread(png, cv::IMREAD_COLOR);
@@ -158,7 +147,7 @@ TEST_F(EndToEnd, SimulatedWalkThroughBridgeAndServerGivesAccurateMapThatSurvives
   auto again_client = client::TerrainMapClient::Connect(restarted);
   ASSERT_THAT(again_client, IsOk());
   ASSERT_THAT((*again_client)->WaitForReady(absl::Seconds(10)), IsOk());
-  auto again = (*again_client)->GetElevationMap(GroundAheadRequest(), absl::Seconds(60));
+  auto again = (*again_client)->GetElevationMap(testing::GroundAheadOfTheWalk(), absl::Seconds(60));
   ASSERT_THAT(again, IsOk());
   EXPECT_EQ(again->map.stats.images_examined, kSteps);
   EXPECT_EQ(again->map.label, map.label);
@@ -212,16 +201,16 @@ TEST_F(EndToEnd, BadRequestsGetInvalidArgumentNamingTheFieldAndServerKeepsServin
   ASSERT_THAT(client, IsOk());
   ASSERT_THAT((*client)->WaitForReady(absl::Seconds(10)), IsOk());
 
-  v1::MapRequest two_vertices = GroundAheadRequest();
+  v1::MapRequest two_vertices = testing::GroundAheadOfTheWalk();
   two_vertices.mutable_polygon()->DeleteSubrange(2, 2);
   EXPECT_THAT((*client)->GetElevationMap(two_vertices, absl::Seconds(10)),
               testing::StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("polygon")));
-  v1::MapRequest zero_resolution = GroundAheadRequest();
+  v1::MapRequest zero_resolution = testing::GroundAheadOfTheWalk();
   zero_resolution.set_resolution_m(0.0);
   EXPECT_THAT((*client)->GetElevationMap(zero_resolution, absl::Seconds(10)),
               testing::StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("resolution_m")));
   // Still serving: a valid request on the empty store is answered.
-  auto empty = (*client)->GetElevationMap(GroundAheadRequest(), absl::Seconds(10));
+  auto empty = (*client)->GetElevationMap(testing::GroundAheadOfTheWalk(), absl::Seconds(10));
   ASSERT_THAT(empty, IsOk());
   EXPECT_EQ(empty->map.stats.cells_known, 0);
   StopServer();
@@ -233,7 +222,7 @@ TEST_F(EndToEnd, ConsoleGeoTiffHoldsEveryCellOfTheServersMapWhereGisToolsPlaceIt
   ASSERT_EQ(RunBridge(address), 0);
   auto client = client::TerrainMapClient::Connect(address);
   ASSERT_THAT(client, IsOk());
-  auto reply = (*client)->GetElevationMap(GroundAheadRequest(), absl::Seconds(60));
+  auto reply = (*client)->GetElevationMap(testing::GroundAheadOfTheWalk(), absl::Seconds(60));
   ASSERT_THAT(reply, IsOk());
   ASSERT_GT(reply->map.stats.cells_known, 0);
   ASSERT_GT(reply->map.stats.cells_occluded, 0);
@@ -255,11 +244,11 @@ TEST_F(EndToEnd, ConsoleGeoTiffHoldsEveryCellOfTheServersMapWhereGisToolsPlaceIt
   EXPECT_STREQ(file->GetSpatialRef()->GetAuthorityCode(nullptr), "32632");
 
   // A body-frame map cannot be placed on the Earth: a usage error naming the flag.
-  auto refused = RunProgram(LOCUS_CONSOLE_PATH,
-                            {"map", "--server", address, "--frame", "body", "--polygon",
-                             "1.5,-2;10,-2;10,2;1.5,2", "--resolution", "0.05", "--geotiff",
-                             dir_ + "/body.tif", "--epsg", "32632"},
-                            log_, absl::Seconds(60));
+  auto refused = RunProgram(
+      LOCUS_CONSOLE_PATH,
+      {"map", "--server", address, "--frame", "body", "--polygon", "1.5,-2;10,-2;10,2;1.5,2",
+       "--resolution", "0.05", "--geotiff", dir_ + "/body.tif", "--epsg", "32632"},
+      log_, absl::Seconds(60));
   ASSERT_THAT(refused, IsOk());
   EXPECT_EQ(*refused, 2);
   EXPECT_THAT(testing::ReadFile(log_), HasSubstr("--epsg: 32632"));

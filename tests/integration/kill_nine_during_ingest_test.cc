@@ -23,11 +23,11 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
-#include "client/terrain_map_client.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/integration/child_process.h"
 #include "tests/integration/server_process.h"
+#include "tests/integration/walk_maps.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus {
@@ -66,18 +66,6 @@ int NewAcks(const std::map<uint64_t, bool>& acked) {
   return fresh;
 }
 
-v1::MapRequest WalkMapRequest() {
-  v1::MapRequest request;
-  for (auto [x, y] : {std::pair{1.5, -2.0}, {10.0, -2.0}, {10.0, 2.0}, {1.5, 2.0}}) {
-    v1::Point2* p = request.add_polygon();
-    p->set_x_m(x);
-    p->set_y_m(y);
-  }
-  request.set_resolution_m(0.05);
-  request.set_reference_frame(v1::REFERENCE_FRAME_WORLD);
-  return request;
-}
-
 // The exit code, or -1 when the program could not be waited for.
 int ExitCode(const absl::StatusOr<int>& code) { return code.ok() ? *code : -1; }
 
@@ -111,21 +99,12 @@ class KillNineDuringIngest : public ::testing::Test {
 
   // The bridge streaming the whole walk; one try per frame, so it stops at
   // once when its server dies.
-  absl::StatusOr<ChildProcess> StartBridge(const std::string& address,
-                                           const std::string& output) {
-    return ChildProcess::Start(LOCUS_BRIDGE_PATH,
-                               {"--server", address, "--source", "sim", "--scenario",
-                                "obstacle-course", "--steps", std::to_string(kSteps), "--noise-m",
-                                "0.02", "--seed", "11", "--max_attempts", "1"},
-                               output);
-  }
-
-  absl::StatusOr<client::ElevationMapReply> Map(const std::string& address) {
-    absl::StatusOr<std::unique_ptr<client::TerrainMapClient>> client =
-        client::TerrainMapClient::Connect(address);
-    if (!client.ok()) return client.status();
-    if (absl::Status ready = (*client)->WaitForReady(absl::Seconds(10)); !ready.ok()) return ready;
-    return (*client)->GetElevationMap(WalkMapRequest(), absl::Seconds(60));
+  absl::StatusOr<ChildProcess> StartBridge(const std::string& address, const std::string& output) {
+    return ChildProcess::Start(
+        LOCUS_BRIDGE_PATH,
+        {"--server", address, "--source", "sim", "--scenario", "obstacle-course", "--steps",
+         std::to_string(kSteps), "--noise-m", "0.02", "--seed", "11", "--max_attempts", "1"},
+        output);
   }
 
   std::string dir_;
@@ -150,15 +129,17 @@ TEST_F(KillNineDuringIngest, EveryAckedFrameSurvivesWholeAndTheMapIsBitIdentical
       absl::SleepFor(absl::Milliseconds(2));
     }
     ASSERT_GE(NewAcks(AckedFrames(testing::ReadFile(output))), new_acks)
-        << "kill " << kill << ": the bridge never got that far:\n" << testing::ReadFile(output);
+        << "kill " << kill << ": the bridge never got that far:\n"
+        << testing::ReadFile(output);
     absl::SleepFor(absl::Milliseconds(extra_ms));
     ASSERT_THAT(server->Kill(), IsOk());
     // Acks the bridge got before the kill are printed by now.
     const int bridge_code = ExitCode(bridge->Wait(absl::Seconds(30)));
     const std::map<uint64_t, bool> round = AckedFrames(testing::ReadFile(output));
-    std::printf("kill %d of %d: after %d new acks + %d ms; the bridge saw %zu acks (%d new), "
-                "exit %d\n",
-                kill, kKills, new_acks, extra_ms, round.size(), NewAcks(round), bridge_code);
+    std::printf(
+        "kill %d of %d: after %d new acks + %d ms; the bridge saw %zu acks (%d new), "
+        "exit %d\n",
+        kill, kKills, new_acks, extra_ms, round.size(), NewAcks(round), bridge_code);
     EXPECT_LT(round.size(), static_cast<std::size_t>(kSteps)) << "the walk ended before the kill";
     // Every frame acked before this round was re-sent first and is stored.
     for (const uint64_t id : acked) {
@@ -190,7 +171,8 @@ TEST_F(KillNineDuringIngest, EveryAckedFrameSurvivesWholeAndTheMapIsBitIdentical
   const std::map<uint64_t, bool> last = AckedFrames(testing::ReadFile(last_output));
   ASSERT_EQ(last.size(), static_cast<std::size_t>(kSteps));
   for (const uint64_t id : acked) EXPECT_TRUE(last.at(id)) << "frame " << id << " was lost";
-  const absl::StatusOr<client::ElevationMapReply> map = Map(server->address());
+  const absl::StatusOr<client::ElevationMapReply> map =
+      testing::RequestMap(server->address(), testing::GroundAheadOfTheWalk());
   ASSERT_THAT(map, IsOk());
 
   // ... and on a server that never stopped.
@@ -200,13 +182,15 @@ TEST_F(KillNineDuringIngest, EveryAckedFrameSurvivesWholeAndTheMapIsBitIdentical
       StartBridge(reference->address(), dir_ + "/bridge-reference.log");
   ASSERT_THAT(reference_bridge, IsOk());
   ASSERT_EQ(ExitCode(reference_bridge->Wait(absl::Seconds(300))), 0);
-  const absl::StatusOr<client::ElevationMapReply> expected = Map(reference->address());
+  const absl::StatusOr<client::ElevationMapReply> expected =
+      testing::RequestMap(reference->address(), testing::GroundAheadOfTheWalk());
   ASSERT_THAT(expected, IsOk());
 
-  std::printf("after %d kills: %zu frames acked before a kill, map %dx%d, %ld KNOWN, %d frames "
-              "examined\n",
-              kKills, acked.size(), map->map.grid.rows, map->map.grid.cols,
-              static_cast<long>(map->map.stats.cells_known), map->map.stats.images_examined);
+  std::printf(
+      "after %d kills: %zu frames acked before a kill, map %dx%d, %ld KNOWN, %d frames "
+      "examined\n",
+      kKills, acked.size(), map->map.grid.rows, map->map.grid.cols,
+      static_cast<long>(map->map.stats.cells_known), map->map.stats.images_examined);
   EXPECT_GT(map->map.stats.cells_known, 0);
   EXPECT_EQ(map->map.stats.images_examined, expected->map.stats.images_examined);
   EXPECT_TRUE(SameBits(map->map.label, expected->map.label));

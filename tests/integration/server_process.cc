@@ -9,17 +9,15 @@
 
 namespace locus::testing {
 
-absl::StatusOr<ServerProcess> ServerProcess::Start(const std::string& program,
-                                                   const std::string& store_spec,
-                                                   const std::string& work_dir,
-                                                   const std::string& log_path,
-                                                   const std::vector<std::string>& extra_args,
-                                                   int port) {
+absl::StatusOr<ServerProcess> ServerProcess::Start(
+    const std::string& program, const std::string& store_spec, const std::string& work_dir,
+    const std::string& log_path, const std::vector<std::string>& extra_args, int port) {
   // Each start writes its own port file: a stale one never answers for it.
   static std::atomic<int> starts{0};
   const std::string port_file = absl::StrCat(work_dir, "/port-", getpid(), "-", ++starts);
-  std::vector<std::string> args = {"--listen", absl::StrCat("127.0.0.1:", port), "--store",
-                                   store_spec, "--port_file", port_file};
+  std::vector<std::string> args = {"--listen",    absl::StrCat("127.0.0.1:", port),
+                                   "--store",     store_spec,
+                                   "--port_file", port_file};
   args.insert(args.end(), extra_args.begin(), extra_args.end());
   absl::StatusOr<ChildProcess> child = ChildProcess::Start(program, args, log_path);
   if (!child.ok()) return child.status();

@@ -23,12 +23,9 @@ class ServerProcess {
   // free port) --store `store_spec` --port_file <work_dir>/port-<n> and
   // `extra_args`, output appended to `log_path`, and waits up to 30 s for
   // it to listen.
-  static absl::StatusOr<ServerProcess> Start(const std::string& program,
-                                             const std::string& store_spec,
-                                             const std::string& work_dir,
-                                             const std::string& log_path,
-                                             const std::vector<std::string>& extra_args = {},
-                                             int port = 0);
+  static absl::StatusOr<ServerProcess> Start(
+      const std::string& program, const std::string& store_spec, const std::string& work_dir,
+      const std::string& log_path, const std::vector<std::string>& extra_args = {}, int port = 0);
   ServerProcess(ServerProcess&&) noexcept = default;
   ServerProcess& operator=(ServerProcess&&) = delete;
 

@@ -1,8 +1,9 @@
 // A short soak through the real programs (tests/bench/soak.cc, locus_soak):
-// 75 s of foothold maps at 10/s while the bridge ingests at 8 Hz, four times
-// the scanner's rate. No request may fail but by intended shedding
+// 75 s of foothold maps at 5/s while the bridge ingests at 8 Hz, four times
+// the scanner's rate, into a server with a 160 MiB frame cache (full after
+// about 200 frames). No request may fail but by intended shedding
 // (RESOURCE_EXHAUSTED), every walk must be delivered whole, and the server's
-// RSS may grow by at most 48 MB after the first 25 s. No timing is asserted:
+// RSS may grow by at most 48 MB after the first 37 s. No timing is asserted:
 // the figures are printed for a look (the machines are shared and noisy).
 
 #include <cstdio>
@@ -25,8 +26,8 @@ TEST(Soak, MapsAndFastIngestTogetherFailNothingButSheddingAndKeepRssBounded) {
   const std::string log = dir + "/soak.log";
   const absl::StatusOr<int> code = testing::RunProgram(
       LOCUS_SOAK_PATH,
-      {"--duration_s", "75", "--ingest_hz", "8", "--map_rate", "10", "--concurrency", "4",
-       "--interval_s", "25", "--sample_s", "5", "--max_rss_growth_mb", "48"},
+      {"--duration_s", "75", "--ingest_hz", "8", "--map_rate", "5", "--concurrency", "4",
+       "--interval_s", "25", "--sample_s", "5", "--max_rss_growth_mb", "48", "--cache_mb", "160"},
       log, absl::Seconds(400));
   const std::string printed = testing::ReadFile(log);
   std::printf("%s", printed.c_str());

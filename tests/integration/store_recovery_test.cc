@@ -14,13 +14,13 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "client/terrain_map_client.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "storage/internal/record_format.h"
 #include "storage/rocksdb_frame_store.h"
 #include "tests/integration/child_process.h"
 #include "tests/integration/server_process.h"
+#include "tests/integration/walk_maps.h"
 #include "tests/storage/store_files.h"
 #include "tests/storage/stored_frames.h"
 #include "tests/support/status_matchers.h"
@@ -103,27 +103,6 @@ TEST_F(StoreRecovery, ServerRefusesAWriteAheadLogThatLostAckedFramesUntilRepaire
   EXPECT_EQ(*code, 0);
 }
 
-// Ground ahead of the bridge's obstacle-course walk, in the world frame.
-v1::MapRequest WalkMapRequest() {
-  v1::MapRequest request;
-  for (auto [x, y] : {std::pair{1.5, -2.0}, {6.0, -2.0}, {6.0, 2.0}, {1.5, 2.0}}) {
-    v1::Point2* p = request.add_polygon();
-    p->set_x_m(x);
-    p->set_y_m(y);
-  }
-  request.set_resolution_m(0.05);
-  request.set_reference_frame(v1::REFERENCE_FRAME_WORLD);
-  return request;
-}
-
-absl::StatusOr<client::ElevationMapReply> Map(const std::string& address) {
-  absl::StatusOr<std::unique_ptr<client::TerrainMapClient>> client =
-      client::TerrainMapClient::Connect(address);
-  if (!client.ok()) return client.status();
-  if (absl::Status ready = (*client)->WaitForReady(absl::Seconds(10)); !ready.ok()) return ready;
-  return (*client)->GetElevationMap(WalkMapRequest(), absl::Seconds(60));
-}
-
 TEST_F(StoreRecovery, ServerNamesACorruptRecordAndMapsOverEveryOtherFrame) {
   constexpr int kFrames = 6;
   const std::string source = "walk";
@@ -132,12 +111,13 @@ TEST_F(StoreRecovery, ServerNamesACorruptRecordAndMapsOverEveryOtherFrame) {
     absl::StatusOr<testing::ServerProcess> server =
         testing::ServerProcess::Start(LOCUS_SERVER_PATH, "rocksdb:" + store_, dir_, log_);
     ASSERT_THAT(server, IsOk());
-    ASSERT_EQ(Run(LOCUS_BRIDGE_PATH, {"--server", server->address(), "--source", "sim",
-                                      "--scenario", "obstacle-course", "--steps",
-                                      std::to_string(kFrames), "--seed", "3", "--source_id",
-                                      source}),
-              0);
-    const absl::StatusOr<client::ElevationMapReply> map = Map(server->address());
+    ASSERT_EQ(
+        Run(LOCUS_BRIDGE_PATH,
+            {"--server", server->address(), "--source", "sim", "--scenario", "obstacle-course",
+             "--steps", std::to_string(kFrames), "--seed", "3", "--source_id", source}),
+        0);
+    const absl::StatusOr<client::ElevationMapReply> map =
+        testing::RequestMap(server->address(), testing::GroundAheadOfTheWalk(6.0));
     ASSERT_THAT(map, IsOk());
     frames_seen = map->map.stats.images_examined;
     ASSERT_THAT(server->Stop(), ::testing::Eq(absl::StatusOr<int>(0)));
@@ -158,7 +138,8 @@ TEST_F(StoreRecovery, ServerNamesACorruptRecordAndMapsOverEveryOtherFrame) {
       testing::ServerProcess::Start(LOCUS_SERVER_PATH, "rocksdb:" + store_, dir_, log_);
   ASSERT_THAT(server, IsOk());
   EXPECT_THAT(testing::ReadFile(log_), HasSubstr(absl::StrCat(kFrames, " stored frames listed")));
-  const absl::StatusOr<client::ElevationMapReply> map = Map(server->address());
+  const absl::StatusOr<client::ElevationMapReply> map =
+      testing::RequestMap(server->address(), testing::GroundAheadOfTheWalk(6.0));
   ASSERT_THAT(map, IsOk());
   std::printf("corrupt record: the map examined %d frames (%d before), %ld KNOWN cells\n",
               map->map.stats.images_examined, frames_seen,
@@ -169,7 +150,7 @@ TEST_F(StoreRecovery, ServerNamesACorruptRecordAndMapsOverEveryOtherFrame) {
   EXPECT_THAT(printed, HasSubstr("leaving frame walk/2 out"));
   EXPECT_THAT(printed, HasSubstr("DATA_LOSS"));
   // The server keeps serving.
-  EXPECT_THAT(Map(server->address()), IsOk());
+  EXPECT_THAT(testing::RequestMap(server->address(), testing::GroundAheadOfTheWalk(6.0)), IsOk());
   ASSERT_THAT(server->Stop(), ::testing::Eq(absl::StatusOr<int>(0)));
 
   EXPECT_EQ(Run(LOCUS_STORE_PATH, {"verify", store_}), 1);

@@ -99,8 +99,8 @@ absl::Status SetFileSizeLimit(pid_t pid, rlim_t bytes) {
 
 int Count(const std::string& text, const std::string& pattern) {
   const std::regex re(pattern);
-  return static_cast<int>(std::distance(std::sregex_iterator(text.begin(), text.end(), re),
-                                        std::sregex_iterator()));
+  return static_cast<int>(
+      std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator()));
 }
 
 class StoreWriteFailure : public ::testing::Test {
@@ -136,12 +136,11 @@ class StoreWriteFailure : public ::testing::Test {
 
   absl::StatusOr<ChildProcess> StartBridge(const std::string& source_id, int max_attempts,
                                            const std::string& output) {
-    return ChildProcess::Start(
-        LOCUS_BRIDGE_PATH,
-        {"--server", server_->address(), "--source", "sim", "--scenario", "obstacle-course",
-         "--steps", "4", "--seed", "5", "--source_id", source_id, "--max_attempts",
-         std::to_string(max_attempts)},
-        output);
+    return ChildProcess::Start(LOCUS_BRIDGE_PATH,
+                               {"--server", server_->address(), "--source", "sim", "--scenario",
+                                "obstacle-course", "--steps", "4", "--seed", "5", "--source_id",
+                                source_id, "--max_attempts", std::to_string(max_attempts)},
+                               output);
   }
 
   // Runs a bridge to its end: its exit code; its output in `*output`.
@@ -185,7 +184,8 @@ TEST_F(StoreWriteFailure, FramesAreNotAckedTheBridgeNamesTheCauseAndIngestResume
   std::printf("bridge out of tries while writes fail:\n%s", output.c_str());
   EXPECT_THAT(output, HasSubstr("0 acked"));
   EXPECT_THAT(output, Not(HasSubstr("acked duplicate")));
-  EXPECT_THAT(output, HasSubstr("stopped: UNAVAILABLE: frame during/1 not delivered after 2 attempts"));
+  EXPECT_THAT(output,
+              HasSubstr("stopped: UNAVAILABLE: frame during/1 not delivered after 2 attempts"));
   EXPECT_THAT(output, HasSubstr("the store cannot write"));
   EXPECT_THAT(output, HasSubstr("File too large"));
   EXPECT_NE(AwaitHealth("NOT_SERVING", absl::Seconds(2)), std::nullopt);

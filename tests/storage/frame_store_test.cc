@@ -1,6 +1,7 @@
 #include "storage/frame_store.h"
 
 #include <algorithm>
+#include <atomic>
 #include <memory>
 #include <set>
 #include <string>
@@ -37,10 +38,12 @@ class FrameStoreTest : public ::testing::TestWithParam<std::string> {
     Reopen({});
   }
 
-  // A fresh store (rocksdb: the same directory) with a retention policy.
+  // A fresh store (rocksdb: the same directory) with a retention policy,
+  // receiving frames at now_ns_.
   void Reopen(const RetentionPolicy& retention) {
     store_.reset();
-    absl::StatusOr<std::unique_ptr<FrameStore>> store = OpenFrameStore(spec_, {retention});
+    absl::StatusOr<std::unique_ptr<FrameStore>> store =
+        OpenFrameStore(spec_, {retention, [this] { return now_ns_.load(); }});
     ASSERT_THAT(store, IsOk());
     store_ = *std::move(store);
   }
@@ -48,6 +51,8 @@ class FrameStoreTest : public ::testing::TestWithParam<std::string> {
   locus::testing::TempDir dir_;
   std::string spec_;
   std::unique_ptr<FrameStore> store_;
+  // The server's clock the store stamps receive times with.
+  std::atomic<int64_t> now_ns_{1'700'000'000'000'000'000};
 };
 
 TEST_P(FrameStoreTest, PutThenGetReturnsTheFrame) {
@@ -195,13 +200,16 @@ TEST_P(FrameStoreTest, ListHoldsEachFramesInfoWithItsRecordSize) {
   EXPECT_EQ(store_->Usage().record_bytes, list[0].stored_bytes);
 }
 
-// Puts `count` frames one acquisition second apart (frame ids 0..count-1),
-// checking after each Put that the frames the policy keeps are all there
-// and that what left the store is exactly what Put reported evicted.
-void PutAndCheckRetention(FrameStore& store, int count, const RetentionPolicy& policy) {
+// Puts `count` frames one second apart, acquired and received (frame ids
+// 0..count-1; `now_ns` is the store's clock), checking after each Put that
+// the frames the policy keeps are all there and that what left the store is
+// exactly what Put reported evicted.
+void PutAndCheckRetention(FrameStore& store, int count, const RetentionPolicy& policy,
+                          std::atomic<int64_t>& now_ns) {
   std::vector<FrameKey> evicted;
   uint64_t frame_bytes = 0;
   for (int i = 0; i < count; ++i) {
+    now_ns += 1'000'000'000;
     const absl::StatusOr<PutResult> put =
         store.Put(MakeStoredFrame("s", i, int64_t{i} * 1'000'000'000, 24, 40, i));
     ASSERT_THAT(put, IsOk());
@@ -251,7 +259,7 @@ void PutAndCheckRetention(FrameStore& store, int count, const RetentionPolicy& p
 TEST_P(FrameStoreTest, CountRetentionKeepsTheNewestFramesAndReportsTheRest) {
   const RetentionPolicy policy{.max_frames = 24};
   Reopen(policy);
-  PutAndCheckRetention(*store_, 40, policy);
+  PutAndCheckRetention(*store_, 40, policy, now_ns_);
 }
 
 TEST_P(FrameStoreTest, ByteRetentionKeepsTheNewestFramesAndReportsTheRest) {
@@ -262,13 +270,13 @@ TEST_P(FrameStoreTest, ByteRetentionKeepsTheNewestFramesAndReportsTheRest) {
   spec_ = GetParam() == "memory" ? "memory" : "rocksdb:" + dir_.path() + "/bytes";
   const RetentionPolicy policy{.max_bytes = 24 * frame_bytes};
   Reopen(policy);
-  PutAndCheckRetention(*store_, 40, policy);
+  PutAndCheckRetention(*store_, 40, policy, now_ns_);
 }
 
 TEST_P(FrameStoreTest, AgeRetentionKeepsTheNewestFramesAndReportsTheRest) {
   const RetentionPolicy policy{.max_age_ns = 24'000'000'000};
   Reopen(policy);
-  PutAndCheckRetention(*store_, 40, policy);
+  PutAndCheckRetention(*store_, 40, policy, now_ns_);
 }
 
 TEST_P(FrameStoreTest, ConcurrentPutsWithRetentionLoseNothingAndReportEachEvictionOnce) {
@@ -350,12 +358,66 @@ TEST_P(FrameStoreTest, AFrameOutsideCountRetentionIsRefusedNotAcked) {
   ExpectRefusedAsOutsideRetention(*store_, MakeStoredFrame("s", 1, 1000, 8, 8, 1));
 }
 
-TEST_P(FrameStoreTest, AFrameOutsideAgeRetentionIsRefusedNotAcked) {
-  Reopen(RetentionPolicy{.max_age_ns = 10'000'000'000});
+TEST_P(FrameStoreTest, FramesAcquiredLongAgoButReceivedNowAreKeptUnderAgeRetention) {
+  // A log replayed a year after it was recorded, into a store holding frames
+  // acquired now: every frame was received within the hour.
+  constexpr int64_t kYearNs = int64_t{365} * 24 * 3600 * 1'000'000'000;
+  Reopen(RetentionPolicy{.max_age_ns = int64_t{3600} * 1'000'000'000});
+  const int64_t now_ns = now_ns_.load();
   for (int i = 100; i < 110; ++i) {
-    ASSERT_THAT(store_->Put(MakeStoredFrame("s", i, int64_t{i} * 1'000'000'000, 8, 8, i)), IsOk());
+    now_ns_ += 1'000'000'000;
+    ASSERT_THAT(store_->Put(MakeStoredFrame("live", i, now_ns + int64_t{i} * 1'000'000'000, 8, 8, i)),
+                IsOk());
   }
-  ExpectRefusedAsOutsideRetention(*store_, MakeStoredFrame("s", 1, 50'000'000'000, 8, 8, 1));
+  for (int i = 0; i < 10; ++i) {
+    now_ns_ += 1'000'000'000;
+    const absl::StatusOr<PutResult> put =
+        store_->Put(MakeStoredFrame("log", i, now_ns - kYearNs + int64_t{i} * 1'000'000'000, 8, 8, i));
+    ASSERT_THAT(put, IsOk()) << i;
+    EXPECT_TRUE(put->newly_stored);
+    EXPECT_EQ(put->received_ns, now_ns_.load());
+    EXPECT_TRUE(put->evicted.empty());
+  }
+  EXPECT_EQ(store_->Usage().frames, 20u);
+  const std::vector<FrameInfo> list = store_->List().value();
+  EXPECT_EQ(list.back().key.source_id, "log");  // oldest acquisition last
+  EXPECT_EQ(list.back().received_ns, now_ns + 11 * int64_t{1'000'000'000});
+  if (GetParam() == "rocksdb") {
+    // The receive times are stored: a reopened store ages by them too.
+    Reopen(RetentionPolicy{.max_age_ns = int64_t{3600} * 1'000'000'000});
+    EXPECT_EQ(store_->Usage().frames, 20u);
+    EXPECT_EQ(store_->List().value().back().received_ns, list.back().received_ns);
+  }
+}
+
+TEST_P(FrameStoreTest, FramesReceivedLongerAgoThanTheAgeAreReclaimedWhateverTheirAcquisition) {
+  constexpr int64_t kHourNs = int64_t{3600} * 1'000'000'000;
+  Reopen(RetentionPolicy{.max_age_ns = kHourNs});
+  const int64_t start_ns = now_ns_.load();
+  // The newest acquisitions, received two hours before the rest: by the
+  // robot's clock they would be the ones kept.
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_THAT(
+        store_->Put(MakeStoredFrame("early", i, start_ns + 10 * kHourNs + i, 8, 8, i)), IsOk());
+  }
+  now_ns_ += 2 * kHourNs;
+  std::vector<std::string> evicted;
+  for (int i = 0; i < 5; ++i) {
+    now_ns_ += 1'000'000'000;
+    const absl::StatusOr<PutResult> put =
+        store_->Put(MakeStoredFrame("late", i, start_ns + i, 8, 8, 10 + i));
+    ASSERT_THAT(put, IsOk());
+    EXPECT_TRUE(put->newly_stored);
+    for (const FrameKey& key : put->evicted) evicted.push_back(key.source_id);
+  }
+  EXPECT_THAT(evicted, ElementsAre("early", "early", "early", "early", "early"));
+  EXPECT_EQ(store_->Usage().frames, 5u);
+  const std::vector<FrameInfo> kept = store_->List().value();
+  for (const FrameInfo& info : kept) EXPECT_EQ(info.key.source_id, "late");
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_THAT(store_->Get({"early", static_cast<uint64_t>(i)}),
+                StatusIs(absl::StatusCode::kNotFound));
+  }
 }
 
 TEST_P(FrameStoreTest, UnlimitedRetentionKeepsEverything) {

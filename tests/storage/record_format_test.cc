@@ -27,7 +27,7 @@ TEST(RecordFormatTest, HeaderIsMagicVersionChecksum) {
   const std::string record = EncodeFrameRecord(MakeStoredFrame("s", 1, 2));
   ASSERT_GT(record.size(), kRecordHeaderBytes);
   EXPECT_EQ(record.substr(0, 4), "LCF1");
-  EXPECT_EQ(record.substr(4, 4), std::string("\x03\x00\x00\x00", 4));
+  EXPECT_EQ(record.substr(4, 4), std::string("\x04\x00\x00\x00", 4));
   const uint32_t crc = Crc32c(std::string_view(record).substr(kRecordHeaderBytes));
   for (int i = 0; i < 4; ++i) {
     EXPECT_EQ(static_cast<uint8_t>(record[8 + i]), (crc >> (8 * i)) & 0xFF);
@@ -140,17 +140,66 @@ TEST(RecordFormatTest, KeysRoundTripAndSortByFrameIdWithinASource) {
 
 TEST(RecordFormatTest, IndexValueRoundTrips) {
   FrameInfo info = InfoOf(MakeStoredFrame("scan\0ner"s, 9, -123456789012345));
+  info.received_ns = 1'700'000'000'123'456'789;
   const absl::StatusOr<FrameInfo> decoded = DecodeIndexValue(EncodeIndexValue(info, 4242));
   ASSERT_THAT(decoded, IsOk());
   EXPECT_EQ(decoded->key, info.key);
   EXPECT_EQ(decoded->acquired_ns, -123456789012345);
   EXPECT_EQ(decoded->stored_bytes, 4242u);
+  EXPECT_EQ(decoded->received_ns, 1'700'000'000'123'456'789);
   EXPECT_EQ(decoded->robot.body_in_world.matrix(), info.robot.body_in_world.matrix());
   EXPECT_EQ(decoded->robot.legs[3].foot_in_body_m, info.robot.legs[3].foot_in_body_m);
   EXPECT_EQ(decoded->world_in_sensor.matrix(), info.world_in_sensor.matrix());
   EXPECT_EQ(decoded->points_max_world_m, info.points_max_world_m);
   EXPECT_EQ(decoded->stats.edge_pixels, info.stats.edge_pixels);
   EXPECT_THAT(DecodeIndexValue("short"), StatusIs(absl::StatusCode::kDataLoss));
+}
+
+uint32_t Le32(std::string_view bytes, std::size_t at) {
+  uint32_t value = 0;
+  for (int i = 3; i >= 0; --i) value = (value << 8) | static_cast<uint8_t>(bytes[at + i]);
+  return value;
+}
+void PutLe32(uint32_t value, std::string* bytes, std::size_t at) {
+  for (int i = 0; i < 4; ++i) (*bytes)[at + i] = static_cast<char>((value >> (8 * i)) & 0xFF);
+}
+
+// The record as format 3 wrote it: the same, without the receive time that
+// ends the info, under version 3.
+std::string WithoutReceiveTime(const std::string& record) {
+  const std::string_view payload = std::string_view(record).substr(kRecordHeaderBytes);
+  const uint32_t info_bytes = Le32(payload, 0);
+  std::string old_payload(4, '\0');
+  PutLe32(info_bytes - 8, &old_payload, 0);
+  old_payload += payload.substr(4, info_bytes - 8);
+  old_payload += payload.substr(4 + info_bytes);
+  std::string old = record.substr(0, kRecordHeaderBytes) + old_payload;
+  PutLe32(3, &old, 4);
+  PutLe32(Crc32c(old_payload), &old, 8);
+  return old;
+}
+
+TEST(RecordFormatTest, RecordsAndIndexEntriesWrittenBeforeReceiveTimesReadWithTheirAcquisitionTime) {
+  const core::PreprocessedFrame frame = MakeStoredFrame("s", 1, 2'000'000'000, 6, 5);
+  const std::string record = EncodeFrameRecord(frame, 9'000'000'000);
+  const absl::StatusOr<core::PreprocessedFrame> decoded =
+      DecodeFrameRecord(WithoutReceiveTime(record), {"s", 1});
+  ASSERT_THAT(decoded, IsOk());
+  ExpectSameFrame(*decoded, frame);
+
+  FrameInfo info = InfoOf(frame);
+  info.received_ns = 9'000'000'000;
+  std::string index = EncodeIndexValue(info, 77);
+  index.resize(index.size() - 8);
+  PutLe32(2, &index, 0);
+  PutLe32(Crc32c(std::string_view(index).substr(8)), &index, 4);
+  const absl::StatusOr<FrameInfo> old_info = DecodeIndexValue(index);
+  ASSERT_THAT(old_info, IsOk());
+  EXPECT_EQ(old_info->received_ns, 2'000'000'000);
+  EXPECT_EQ(old_info->stored_bytes, 77u);
+  // A version neither writes is refused.
+  PutLe32(1, &index, 0);
+  EXPECT_THAT(DecodeIndexValue(index), StatusIs(absl::StatusCode::kDataLoss, HasSubstr("version 1")));
 }
 
 }  // namespace
