@@ -50,7 +50,8 @@ class FullDiskTest : public ::testing::Test {
     std::filesystem::create_directories(disk_);
     if (::mount("tmpfs", disk_.c_str(), "tmpfs", 0, kDiskSize) != 0) {
       GTEST_SKIP() << "cannot mount a tmpfs on " << disk_ << ": " << std::strerror(errno)
-                   << " (needs CAP_SYS_ADMIN)";
+                   << " (needs CAP_SYS_ADMIN, which a default docker run lacks); "
+                   << "store_write_failure_test covers failing writes without a mount";
     }
     mounted_ = true;
   }

@@ -38,6 +38,9 @@ class ServerProcess {
   absl::StatusOr<int> Stop(absl::Duration timeout = absl::Seconds(20));
   // SIGKILL, then waits for it to die.
   absl::Status Kill();
+  // Waits up to `timeout` for it to exit by itself: its exit code (128 +
+  // signal when killed), DEADLINE_EXCEEDED while it runs.
+  absl::StatusOr<int> Wait(absl::Duration timeout) { return child_->Wait(timeout); }
 
  private:
   ServerProcess(ChildProcess child, int port);

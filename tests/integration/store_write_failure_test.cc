@@ -5,7 +5,9 @@
 // privilege (root is bound by the limit too), so, unlike the full-disk test,
 // it runs everywhere. While writes fail: no frame is acked, health says
 // NOT_SERVING, and the real locus-bridge prints the cause; a bridge out of
-// tries exits 1 naming it. RocksDB does not resume after a failed log write,
+// tries exits 1 naming it (unless the packaged RocksDB aborts the server on
+// the failed write, which it sometimes does: then the bridge sees the
+// connection drop; see the test). RocksDB does not resume after a failed log write,
 // so the store says to restart the server; a bridge with tries to spare
 // rides the outage and the restart (on the same port) out and delivers
 // every frame once the disk takes writes again. Nothing acked is lost: every
@@ -17,6 +19,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -56,21 +59,26 @@ class FifoLog {
   FifoLog(std::string fifo, std::string file) : fifo_(std::move(fifo)), file_(std::move(file)) {
     if (::mkfifo(fifo_.c_str(), 0600) != 0) std::abort();
     copier_ = std::thread([this] {
-      const int in = ::open(fifo_.c_str(), O_RDONLY);  // until the writer opens it
       std::FILE* out = std::fopen(file_.c_str(), "ab");
-      char buffer[4096];
-      for (ssize_t n; in >= 0 && (n = ::read(in, buffer, sizeof(buffer))) > 0;) {
-        std::fwrite(buffer, 1, static_cast<std::size_t>(n), out);
-        std::fflush(out);
+      // One writer after another (each server started): reopened after
+      // each has closed it, until the log is destroyed.
+      while (!stopping_.load()) {
+        const int in = ::open(fifo_.c_str(), O_RDONLY);  // until a writer opens it
+        if (in < 0) break;
+        char buffer[4096];
+        for (ssize_t n; (n = ::read(in, buffer, sizeof(buffer))) > 0;) {
+          std::fwrite(buffer, 1, static_cast<std::size_t>(n), out);
+          std::fflush(out);
+        }
+        ::close(in);
       }
       std::fclose(out);
-      if (in >= 0) ::close(in);
     });
   }
   // Waits until every writer has closed the FIFO.
   ~FifoLog() {
-    // A writer that never came: open (and close) it ourselves so the copier
-    // returns.
+    stopping_ = true;
+    // Wakes a copier waiting for a writer.
     const int unblock = ::open(fifo_.c_str(), O_WRONLY | O_NONBLOCK);
     if (unblock >= 0) ::close(unblock);
     copier_.join();
@@ -80,6 +88,7 @@ class FifoLog {
  private:
   std::string fifo_;
   std::string file_;
+  std::atomic<bool> stopping_{false};
   std::thread copier_;
 };
 
@@ -184,33 +193,49 @@ TEST_F(StoreWriteFailure, FramesAreNotAckedTheBridgeNamesTheCauseAndIngestResume
   std::printf("bridge out of tries while writes fail:\n%s", output.c_str());
   EXPECT_THAT(output, HasSubstr("0 acked"));
   EXPECT_THAT(output, Not(HasSubstr("acked duplicate")));
-  EXPECT_THAT(output,
-              HasSubstr("stopped: UNAVAILABLE: frame during/1 not delivered after 2 attempts"));
-  EXPECT_THAT(output, HasSubstr("the store cannot write"));
-  EXPECT_THAT(output, HasSubstr("File too large"));
-  EXPECT_NE(AwaitHealth("NOT_SERVING", absl::Seconds(2)), std::nullopt);
+  EXPECT_THAT(output, HasSubstr("stopped: "));
+  // The packaged RocksDB 7.8 sometimes aborts the process on a failed log
+  // write (WritableFileWriter::AssertFalseAndGetStatusForPrevError, in some
+  // interleavings of the failing write with the next): nothing acked is lost
+  // then either, and a restart takes frames again, but the bridge sees the
+  // connection drop instead of the cause. Both outcomes are checked.
+  const bool aborted = server_->Wait(absl::ZeroDuration()).ok();
+  if (aborted) {
+    std::printf("the server ABORTED on the failed write (RocksDB assertion):\n%s\n",
+                testing::ReadFile(log_).c_str());
+    EXPECT_THAT(testing::ReadFile(log_), HasSubstr("writable_file_writer"));
+  } else {
+    EXPECT_THAT(output,
+                HasSubstr("stopped: UNAVAILABLE: frame during/1 not delivered after 2 attempts"));
+    EXPECT_THAT(output, HasSubstr("the store cannot write"));
+    EXPECT_THAT(output, HasSubstr("File too large"));
+    EXPECT_NE(AwaitHealth("NOT_SERVING", absl::Seconds(2)), std::nullopt);
+  }
 
   // A bridge with tries to spare waits the outage out, saying why.
   const std::string patient_output = dir_ + "/bridge-patient.log";
   absl::StatusOr<ChildProcess> patient = StartBridge("patient", 30, patient_output);
   ASSERT_THAT(patient, IsOk());
-  const absl::Time deadline = absl::Now() + absl::Seconds(30);
-  while (Count(testing::ReadFile(patient_output), "not acked: .*; attempt") < 2 &&
-         absl::Now() < deadline) {
-    absl::SleepFor(absl::Milliseconds(50));
-  }
-  ASSERT_GE(Count(testing::ReadFile(patient_output), "not acked: .*; attempt"), 2)
-      << testing::ReadFile(patient_output);
-  EXPECT_EQ(server::testing::HealthCheck(channel_), "NOT_SERVING");
-
-  // The disk takes writes again; the store says a restart reopens it.
-  ASSERT_THAT(SetFileSizeLimit(server_->pid(), RLIM_INFINITY), IsOk());
-  EXPECT_THAT(testing::ReadFile(log_), HasSubstr("NOT_SERVING until it can"));
-  EXPECT_THAT(testing::ReadFile(patient_output), HasSubstr("restart the server once"));
   const int port = server_->port();
-  const absl::StatusOr<int> stopped = server_->Stop();
-  ASSERT_THAT(stopped, IsOk());
-  EXPECT_EQ(*stopped, 0) << "a stopped store must not abort the shutdown";
+  if (!aborted) {
+    const absl::Time deadline = absl::Now() + absl::Seconds(30);
+    while (Count(testing::ReadFile(patient_output), "not acked: .*; attempt") < 2 &&
+           absl::Now() < deadline) {
+      absl::SleepFor(absl::Milliseconds(50));
+    }
+    ASSERT_GE(Count(testing::ReadFile(patient_output), "not acked: .*; attempt"), 2)
+        << testing::ReadFile(patient_output);
+    EXPECT_EQ(server::testing::HealthCheck(channel_), "NOT_SERVING");
+    EXPECT_THAT(testing::ReadFile(patient_output), HasSubstr("the store cannot write"));
+
+    // The disk takes writes again; the store says a restart reopens it.
+    ASSERT_THAT(SetFileSizeLimit(server_->pid(), RLIM_INFINITY), IsOk());
+    EXPECT_THAT(testing::ReadFile(log_), HasSubstr("NOT_SERVING until it can"));
+    EXPECT_THAT(testing::ReadFile(patient_output), HasSubstr("restart the server once"));
+    const absl::StatusOr<int> stopped = server_->Stop();
+    ASSERT_THAT(stopped, IsOk());
+    EXPECT_EQ(*stopped, 0) << "a stopped store must not abort the shutdown";
+  }
   server_.reset();
   const std::string verify_log = dir_ + "/verify.log";
   const absl::StatusOr<int> verified =
@@ -226,7 +251,6 @@ TEST_F(StoreWriteFailure, FramesAreNotAckedTheBridgeNamesTheCauseAndIngestResume
               absl::ToDoubleSeconds(absl::Now() - restart), patient_printed.c_str());
   ASSERT_THAT(patient_code, IsOk());
   EXPECT_EQ(*patient_code, 0) << patient_printed;
-  EXPECT_THAT(patient_printed, HasSubstr("the store cannot write"));
   EXPECT_THAT(patient_printed, HasSubstr("4 acked (0 duplicates)"));
 
   // Nothing acked was lost: each acked frame is stored as it was sent.
