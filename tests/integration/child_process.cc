@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -90,6 +92,14 @@ std::string MakeTempDir() {
   std::string pattern = absl::StrCat(tmp != nullptr ? tmp : "/tmp", "/locus-it-XXXXXX");
   if (mkdtemp(pattern.data()) == nullptr) std::abort();
   return pattern;
+}
+
+void KeepForALookIfFailed(const std::string& dir, const std::string& log, bool failed) {
+  if (failed) {
+    std::printf("program output (kept in %s):\n%s\n", dir.c_str(), ReadFile(log).c_str());
+  } else {
+    std::filesystem::remove_all(dir);
+  }
 }
 
 std::string ReadFile(const std::string& path) {

@@ -50,6 +50,10 @@ std::string MakeTempDir();
 // The whole content of a file, or "" when it cannot be read.
 std::string ReadFile(const std::string& path);
 
+// At the end of a test: when it `failed`, prints the programs' output in
+// `log` and keeps `dir` for a look; otherwise removes `dir`.
+void KeepForALookIfFailed(const std::string& dir, const std::string& log, bool failed);
+
 }  // namespace locus::testing
 
 #endif  // LOCUS_TESTS_INTEGRATION_CHILD_PROCESS_H_

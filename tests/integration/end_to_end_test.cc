@@ -42,12 +42,7 @@ class EndToEnd : public ::testing::Test {
   void TearDown() override {
     server_.reset();
     // A failed run keeps its store and logs for a look.
-    if (HasFailure()) {
-      std::printf("program output (kept in %s):\n%s\n", dir_.c_str(),
-                  testing::ReadFile(log_).c_str());
-    } else {
-      std::filesystem::remove_all(dir_);
-    }
+    testing::KeepForALookIfFailed(dir_, log_, HasFailure());
   }
 
   // Starts locus-server on 127.0.0.1:0 over the store in dir_; its address.

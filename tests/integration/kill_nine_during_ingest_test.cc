@@ -81,12 +81,7 @@ class KillNineDuringIngest : public ::testing::Test {
     log_ = dir_ + "/programs.log";
   }
   void TearDown() override {
-    if (HasFailure()) {
-      std::printf("program output (kept in %s):\n%s\n", dir_.c_str(),
-                  testing::ReadFile(log_).c_str());
-    } else {
-      std::filesystem::remove_all(dir_);
-    }
+    testing::KeepForALookIfFailed(dir_, log_, HasFailure());
   }
 
   std::optional<ServerProcess> StartServer(const std::string& store_spec) {

@@ -41,12 +41,7 @@ class StoreRecovery : public ::testing::Test {
     log_ = dir_ + "/programs.log";
   }
   void TearDown() override {
-    if (HasFailure()) {
-      std::printf("program output (kept in %s):\n%s\n", dir_.c_str(),
-                  testing::ReadFile(log_).c_str());
-    } else {
-      std::filesystem::remove_all(dir_);
-    }
+    testing::KeepForALookIfFailed(dir_, log_, HasFailure());
   }
 
   int Run(const std::string& program, const std::vector<std::string>& args) {

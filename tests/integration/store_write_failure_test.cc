@@ -126,12 +126,7 @@ class StoreWriteFailure : public ::testing::Test {
   void TearDown() override {
     server_.reset();
     fifo_log_.reset();
-    if (HasFailure()) {
-      std::printf("program output (kept in %s):\n%s\n", dir_.c_str(),
-                  testing::ReadFile(log_).c_str());
-    } else {
-      std::filesystem::remove_all(dir_);
-    }
+    testing::KeepForALookIfFailed(dir_, log_, HasFailure());
   }
 
   void StartServer(int port = 0) {
