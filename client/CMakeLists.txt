@@ -1,5 +1,6 @@
 # The C++ client library: calls and their results as core types.
 add_library(locus_client STATIC
+  client_credentials.cc
   elevation_map_reply.cc
   elevation_map_watch.cc
   frame_uploader.cc
@@ -10,11 +11,12 @@ target_link_libraries(locus_client
   PUBLIC locus_proto locus_core gRPC::grpc++
          absl::status absl::statusor absl::strings absl::str_format absl::time Threads::Threads)
 
-# What the programs (console, bridge, load) share on their command lines:
-# flag checks and exit codes, the map flags -> MapRequest.
+# What the programs (console, bridge, load, planner) share on their command
+# lines: flag checks and exit codes, the connection flags, the map flags ->
+# MapRequest.
 add_library(locus_program_flags STATIC command_line.cc map_request_builder.cc)
 target_link_libraries(locus_program_flags
-  PUBLIC locus_proto absl::status absl::statusor absl::strings absl::flags
+  PUBLIC locus_client locus_proto absl::status absl::statusor absl::strings absl::flags
          absl::flags_reflection)
 
 # What the console shows and writes (pictures, JSON, terminal view, the

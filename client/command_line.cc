@@ -3,11 +3,21 @@
 #include <algorithm>
 
 #include "absl/flags/commandlineflag.h"
+#include "absl/flags/flag.h"
 #include "absl/flags/reflection.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
+
+ABSL_FLAG(std::string, tls_ca, "",
+          "PEM CA certificate(s) of the server's certificate: connect with TLS (empty: plaintext)");
+ABSL_FLAG(std::string, tls_cert, "",
+          "PEM client certificate chain, for a server that asks for mutual TLS (with --tls_key)");
+ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls_cert");
+ABSL_FLAG(std::string, token_file, "",
+          "file holding the bearer token sent with every call (the token itself; the server "
+          "keeps only its hash)");
 
 namespace locus::client {
 namespace {
@@ -72,6 +82,28 @@ absl::StatusOr<CommandLine> CommandLine::Prepare(int argc, char** argv) {
     }
   }
   return out;
+}
+
+absl::StatusOr<ClientSecurity> ClientSecurityFromFlags() {
+  return LoadClientSecurity(ClientSecurityFiles{
+      .tls_ca = absl::GetFlag(FLAGS_tls_ca),
+      .tls_cert = absl::GetFlag(FLAGS_tls_cert),
+      .tls_key = absl::GetFlag(FLAGS_tls_key),
+      .token_file = absl::GetFlag(FLAGS_token_file),
+  });
+}
+
+absl::StatusOr<std::unique_ptr<TerrainMapClient>> ConnectWithFlags(const std::string& address) {
+  absl::StatusOr<ClientSecurity> security = ClientSecurityFromFlags();
+  if (!security.ok()) return security.status();
+  ClientOptions options;
+  options.security = *std::move(security);
+  absl::StatusOr<std::unique_ptr<TerrainMapClient>> client =
+      TerrainMapClient::Connect(address, std::move(options));
+  if (!client.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("--server: ", client.status().message()));
+  }
+  return client;
 }
 
 char** CommandLine::argv() {

@@ -4,10 +4,13 @@
 // Helpers shared by the Locus programs (locus-console, locus-bridge) for
 // their command lines.
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "client/client_credentials.h"
+#include "client/terrain_map_client.h"
 
 namespace locus::client {
 
@@ -37,6 +40,26 @@ class CommandLine {
   std::vector<std::string> args_;
   std::vector<char*> pointers_;
 };
+
+// The connection flags every client program shares, defined once here
+// (client/command_line.cc: list it in the program's help flags):
+//   --tls_ca FILE      PEM CA of the server's certificate: TLS
+//   --tls_cert FILE    PEM client certificate, for a server asking for mutual TLS
+//   --tls_key FILE     its PEM private key
+//   --token_file FILE  a file holding the bearer token sent with every call
+// read into ClientOptions::security. INVALID_ARGUMENT naming the flag (see
+// LoadClientSecurity).
+absl::StatusOr<ClientSecurity> ClientSecurityFromFlags();
+
+// TerrainMapClient::Connect(address) with the connection flags.
+// INVALID_ARGUMENT starting with the flag's name ("--server: ", "--tls_ca: ",
+// ...) when they are bad.
+absl::StatusOr<std::unique_ptr<TerrainMapClient>> ConnectWithFlags(const std::string& address);
+
+// " [--tls_ca FILE] [--tls_cert FILE --tls_key FILE] [--token_file FILE]",
+// for the programs' usage lines.
+inline constexpr char kClientSecurityUsage[] =
+    " [--tls_ca FILE] [--tls_cert FILE --tls_key FILE] [--token_file FILE]";
 
 }  // namespace locus::client
 

@@ -26,6 +26,9 @@
 // draws, for the newest N frames that see the world-frame region, the whole
 // image with the rectangle the Image Queue Manager sends for it.
 //
+// Every command takes the connection flags [--tls_ca FILE] [--tls_cert FILE
+// --tls_key FILE] [--token_file FILE] (the token needs role read).
+//
 // Exit codes: 0 done, 1 the call or a write failed, 2 bad usage.
 
 #include <cmath>
@@ -103,18 +106,23 @@ ABSL_FLAG(int32_t, count, 0,
 namespace locus::client {
 namespace {
 
-constexpr char kUsage[] =
-    "locus-console map|watch --server ADDR --frame world|body|body_at|custom [--pose "
-    "x,y,z,yaw_deg] "
-    "--polygon \"x1,y1;x2,y2;...\" --resolution M (--png FILE | --geotiff FILE) [--json FILE] "
-    "[--epsg N --world-origin E,N,H] [--zmin Z --zmax Z] [--policy newest|fused] "
-    "[--max-images N] [--source-id ID] [map: --deadline-s S] [watch: --count N --terminal]\n"
-    "       locus-console stats --server ADDR [--interval-s S]\n"
-    "       locus-console subimages --server ADDR --polygon ... [--band MIN,MAX] [--max-images N] "
-    "--png FILE";
+const std::string& Usage() {
+  static const std::string usage = absl::StrCat(
+      "locus-console map|watch --server ADDR --frame world|body|body_at|custom [--pose "
+      "x,y,z,yaw_deg] "
+      "--polygon \"x1,y1;x2,y2;...\" --resolution M (--png FILE | --geotiff FILE) [--json FILE] "
+      "[--epsg N --world-origin E,N,H] [--zmin Z --zmax Z] [--policy newest|fused] "
+      "[--max-images N] [--source-id ID] [map: --deadline-s S] [watch: --count N --terminal]\n"
+      "       locus-console stats --server ADDR [--interval-s S]\n"
+      "       locus-console subimages --server ADDR --polygon ... [--band MIN,MAX] [--max-images "
+      "N] "
+      "--png FILE\n       connection flags of every command:",
+      kClientSecurityUsage);
+  return usage;
+}
 
 int UsageError(const std::string& message) {
-  std::cerr << "locus-console: " << message << "\nusage: " << kUsage
+  std::cerr << "locus-console: " << message << "\nusage: " << Usage()
             << "\n(flag names take '-' or '_'; --help lists them)\n";
   return kExitUsage;
 }
@@ -218,10 +226,8 @@ int RunMap() {
   absl::StatusOr<MapOutputs> outputs = OutputsFromFlags(*request, /*terminal=*/false);
   if (!outputs.ok()) return UsageError(std::string(outputs.status().message()));
 
-  absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = TerrainMapClient::Connect(server);
-  if (!client.ok()) {
-    return UsageError(absl::StrCat("--server: ", client.status().message()));
-  }
+  absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = ConnectWithFlags(server);
+  if (!client.ok()) return UsageError(std::string(client.status().message()));
   absl::StatusOr<ElevationMapReply> reply =
       (*client)->GetElevationMap(*request, absl::Seconds(deadline_s));
   if (!reply.ok()) return Failure(absl::StrCat("map request to ", server), reply.status());
@@ -245,10 +251,8 @@ int RunWatch() {
   absl::StatusOr<MapOutputs> outputs = OutputsFromFlags(*request, terminal);
   if (!outputs.ok()) return UsageError(std::string(outputs.status().message()));
 
-  absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = TerrainMapClient::Connect(server);
-  if (!client.ok()) {
-    return UsageError(absl::StrCat("--server: ", client.status().message()));
-  }
+  absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = ConnectWithFlags(server);
+  if (!client.ok()) return UsageError(std::string(client.status().message()));
   std::unique_ptr<ElevationMapWatch> watch = (*client)->WatchElevationMap(*request);
   if (absl::Status subscribed = watch->WaitUntilSubscribed(absl::InfiniteDuration());
       !subscribed.ok()) {
@@ -284,8 +288,8 @@ int RunStats() {
   if (!std::isfinite(interval_s) || interval_s < 0.0 || interval_s > 3600.0) {
     return UsageError(absl::StrCat("--interval-s: must be in [0, 3600], got ", interval_s));
   }
-  absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = TerrainMapClient::Connect(server);
-  if (!client.ok()) return UsageError(absl::StrCat("--server: ", client.status().message()));
+  absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = ConnectWithFlags(server);
+  if (!client.ok()) return UsageError(std::string(client.status().message()));
   absl::StatusOr<v1::Stats> before = (*client)->GetStats(absl::Seconds(10));
   if (!before.ok()) return Failure(absl::StrCat("stats from ", server), before.status());
   absl::StatusOr<v1::Stats> after = before;
@@ -334,8 +338,8 @@ int RunSubimages() {
   request.set_max_images(static_cast<uint32_t>(panels));
   request.set_source_id(absl::GetFlag(FLAGS_source_id));
 
-  absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = TerrainMapClient::Connect(server);
-  if (!client.ok()) return UsageError(absl::StrCat("--server: ", client.status().message()));
+  absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = ConnectWithFlags(server);
+  if (!client.ok()) return UsageError(std::string(client.status().message()));
   absl::StatusOr<std::vector<core::Subimage>> subimages =
       (*client)->GetSubimages(request, absl::Seconds(absl::GetFlag(FLAGS_deadline_s)));
   if (!subimages.ok()) return Failure(absl::StrCat("subimages from ", server), subimages.status());
@@ -356,10 +360,11 @@ int RunSubimages() {
 }
 
 int Main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(kUsage);
+  absl::SetProgramUsageMessage(Usage());
   absl::FlagsUsageConfig usage_config;
   usage_config.contains_help_flags = [](absl::string_view path) {
-    return absl::EndsWith(path, "client/main_console.cc");
+    return absl::EndsWith(path, "client/main_console.cc") ||
+           absl::EndsWith(path, "client/command_line.cc");
   };
   usage_config.contains_helpshort_flags = usage_config.contains_help_flags;
   absl::SetFlagsUsageConfig(usage_config);

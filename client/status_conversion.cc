@@ -4,6 +4,7 @@
 #include <string>
 
 #include "absl/strings/cord.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "core/field_error.h"
 #include "proto/status_details.h"
@@ -35,6 +36,11 @@ absl::Status FromGrpcStatus(const grpc::Status& status) {
 absl::Status FromGrpcStatus(const grpc::Status& status, std::string_view context) {
   absl::Status converted = FromGrpcStatus(status);
   if (converted.ok() || context.empty()) return converted;
+  // The server's message may name the method already.
+  if (absl::StartsWith(converted.message(),
+                       absl::StrCat(absl::string_view(context.data(), context.size()), ": "))) {
+    return converted;
+  }
   absl::Status with_context(
       converted.code(),
       absl::StrCat(absl::string_view(context.data(), context.size()), ": ", converted.message()));

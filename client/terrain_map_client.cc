@@ -31,6 +31,9 @@ absl::StatusOr<std::unique_ptr<TerrainMapClient>> TerrainMapClient::Connect(std:
   if (options.max_receive_message_bytes <= 0 || options.max_send_message_bytes <= 0) {
     return absl::InvalidArgumentError("max_receive/send_message_bytes: must be > 0");
   }
+  if (absl::Status security = CheckClientSecurity(options.security); !security.ok()) {
+    return security;
+  }
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(options.max_receive_message_bytes);
   args.SetMaxSendMessageSize(options.max_send_message_bytes);
@@ -40,8 +43,9 @@ absl::StatusOr<std::unique_ptr<TerrainMapClient>> TerrainMapClient::Connect(std:
               static_cast<int>(absl::ToInt64Milliseconds(options.initial_reconnect_backoff)));
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS,
               static_cast<int>(absl::ToInt64Milliseconds(options.max_reconnect_backoff)));
-  std::shared_ptr<grpc::Channel> channel =
-      grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  std::shared_ptr<grpc::Channel> channel = grpc::experimental::CreateCustomChannelWithInterceptors(
+      address, MakeChannelCredentials(options.security), args,
+      MakeClientInterceptors(options.security));
   if (channel == nullptr) {
     return absl::InvalidArgumentError(
         absl::StrCat("address: cannot create a channel to ", address));
@@ -106,9 +110,10 @@ absl::StatusOr<std::vector<core::Subimage>> TerrainMapClient::GetSubimages(
   }
   const grpc::Status status = reader->Finish();
   if (!decode_error.ok()) {
-    return absl::InternalError(absl::StrCat("GetSubimages: a subimage from the server does not "
-                                            "decode: ",
-                                            decode_error.message()));
+    return absl::InternalError(
+        absl::StrCat("GetSubimages: a subimage from the server does not "
+                     "decode: ",
+                     decode_error.message()));
   }
   if (!status.ok()) return FromGrpcStatus(status, "GetSubimages");
   return subimages;

@@ -12,6 +12,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "client/client_credentials.h"
 #include "client/elevation_map_reply.h"
 #include "client/elevation_map_watch.h"
 #include "core/elevation_map.h"
@@ -39,6 +40,9 @@ struct ClientOptions {
   // restarts is found again within about max_reconnect_backoff.
   absl::Duration initial_reconnect_backoff = absl::Milliseconds(200);
   absl::Duration max_reconnect_backoff = absl::Seconds(2);
+  // TLS and the bearer token of a Connect()ed channel; plaintext and no
+  // token by default.
+  ClientSecurity security;
 };
 
 class TerrainMapClient {
@@ -47,10 +51,13 @@ class TerrainMapClient {
   // message size limits are the channel's. `channel` must not be null.
   explicit TerrainMapClient(std::shared_ptr<grpc::Channel> channel, ClientOptions options = {});
 
-  // Creates an insecure channel to `address` ("host:port", "unix:/path")
-  // with the options' message size limits. Does not wait for the server:
-  // call WaitForReady. INVALID_ARGUMENT naming `address` when it is empty
-  // or the limits are not positive.
+  // Creates a channel to `address` ("host:port", "unix:/path") with the
+  // options' message size limits, TLS when options.security has a CA, and
+  // its bearer token on every call. Does not wait for the server: call
+  // WaitForReady. INVALID_ARGUMENT naming `address` when it is empty, the
+  // limits are not positive, or the security options are inconsistent
+  // (CheckClientSecurity). A server that refuses the TLS handshake shows as
+  // UNAVAILABLE on the calls.
   static absl::StatusOr<std::unique_ptr<TerrainMapClient>> Connect(std::string address,
                                                                    ClientOptions options = {});
 

@@ -1,6 +1,13 @@
 # locus-server: the gRPC layer around the core (Image Queue Manager, Local
 # Terrain Mapper), the frame store, health and reflection.
+find_package(OpenSSL REQUIRED)  # SHA-256 of tokens, PEM checks
+
 add_library(locus_server_lib STATIC
+  auth/auth_interceptor.cc
+  auth/call_authorizer.cc
+  auth/listen_security.cc
+  auth/method_policy.cc
+  auth/token_table.cc
   footprint_index.cc
   frame_cache.cc
   frame_listeners.cc
@@ -27,7 +34,7 @@ target_link_libraries(locus_server_lib PUBLIC
   gRPC::grpc++ gRPC::grpc++_reflection
   absl::status absl::statusor absl::strings absl::synchronization absl::time
   absl::flat_hash_map absl::flat_hash_set
-  Threads::Threads)
+  OpenSSL::Crypto Threads::Threads)
 
 add_executable(locus-server main.cc)
 target_link_libraries(locus-server PRIVATE

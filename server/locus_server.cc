@@ -9,6 +9,8 @@
 #include "core/status_macros.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
+#include "server/auth/auth_interceptor.h"
+#include "server/auth/listen_security.h"
 
 namespace locus::server {
 namespace {
@@ -57,8 +59,8 @@ absl::Status ValidateOptions(const ServerOptions& options) {
     return absl::InvalidArgumentError("--map_frame_budget_mb: must be >= 1");
   }
   if (options.map_budget.max_frames < 1) {
-    return absl::InvalidArgumentError(absl::StrCat("map_budget.max_frames: must be >= 1, got ",
-                                                   options.map_budget.max_frames));
+    return absl::InvalidArgumentError(
+        absl::StrCat("map_budget.max_frames: must be >= 1, got ", options.map_budget.max_frames));
   }
   if (options.max_message_bytes < 4 * 1024 * 1024) {
     return absl::InvalidArgumentError(
@@ -68,7 +70,7 @@ absl::Status ValidateOptions(const ServerOptions& options) {
     return absl::InvalidArgumentError(absl::StrCat(
         "--listen: expected HOST:PORT (e.g. 127.0.0.1:50051), got '", options.listen_address, "'"));
   }
-  return absl::OkStatus();
+  return auth::CheckListenSecurity(options);
 }
 
 }  // namespace
@@ -90,11 +92,16 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(const ServerOpti
 absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
     const ServerOptions& options, std::unique_ptr<storage::FrameStore> store) {
   LOCUS_RETURN_IF_ERROR(ValidateOptions(options));
+  LOCUS_ASSIGN_OR_RETURN(std::shared_ptr<grpc::ServerCredentials> credentials,
+                         auth::MakeServerCredentials(options.tls));
   std::unique_ptr<LocusServer> server(new LocusServer(options));
-  LOCUS_ASSIGN_OR_RETURN(server->image_queue_,
-                         ImageQueue::Create(std::move(store), options.preprocess,
-                                            options.cache_bytes,
-                                            options.max_clock_ahead_s * 1'000'000'000));
+  if (!options.token_file.empty()) {
+    LOCUS_ASSIGN_OR_RETURN(server->authorizer_, auth::CallAuthorizer::Create(options.token_file));
+  }
+  LOCUS_ASSIGN_OR_RETURN(
+      server->image_queue_,
+      ImageQueue::Create(std::move(store), options.preprocess, options.cache_bytes,
+                         options.max_clock_ahead_s * 1'000'000'000));
   server->ingest_pool_ =
       std::make_unique<WorkerPool>("ingest", options.ingest_workers, options.ingest_queue_capacity);
   server->map_pool_ = std::make_unique<WorkerPool>("map", ResolveWorkerThreads(options.map_workers),
@@ -108,6 +115,7 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
           .watch_min_interval = absl::Milliseconds(options.watch_min_interval_ms),
           .max_watches = options.max_watches,
           .max_reply_bytes = options.max_message_bytes,
+          .authorizer = server->authorizer_.get(),
       });
 
   // Both are process-wide switches read when a builder is created.
@@ -121,10 +129,14 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
   // gRPC sets SO_REUSEPORT by default: a second server on a port in use
   // would start and take part of its connections instead of failing.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  if (server->authorizer_ != nullptr) {
+    std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> factories;
+    factories.push_back(auth::NewAuthInterceptorFactory(server->authorizer_.get()));
+    builder.experimental().SetInterceptorCreators(std::move(factories));
+  }
   int selected_port = 0;
   if (!options.listen_address.empty()) {
-    builder.AddListeningPort(options.listen_address, grpc::InsecureServerCredentials(),
-                             &selected_port);
+    builder.AddListeningPort(options.listen_address, credentials, &selected_port);
   }
   server->grpc_server_ = builder.BuildAndStart();
   if (server->grpc_server_ == nullptr || (!options.listen_address.empty() && selected_port == 0)) {
@@ -194,6 +206,13 @@ void LocusServer::Shutdown(absl::Duration grace) {
   if (ingest_pool_ != nullptr) ingest_pool_->Shutdown();
   absl::MutexLock lock(&shutdown_mutex_);
   shut_down_ = true;
+}
+
+absl::StatusOr<std::size_t> LocusServer::ReloadTokens() {
+  if (authorizer_ == nullptr) {
+    return absl::FailedPreconditionError("no --token_file: there are no tokens to reload");
+  }
+  return authorizer_->Reload();
 }
 
 void LocusServer::Wait() {

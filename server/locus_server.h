@@ -8,6 +8,7 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "grpcpp/grpcpp.h"
+#include "server/auth/call_authorizer.h"
 #include "server/image_queue.h"
 #include "server/server_options.h"
 #include "server/store_health.h"
@@ -32,12 +33,18 @@ namespace locus::server {
 //   auto stub = locus::v1::TerrainMapService::NewStub(server->InProcessChannel());
 //   // or grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials())
 //
+// With options.token_file every call but health and reflection needs a
+// bearer token with the method's role (server/auth/); with options.tls the
+// port speaks TLS.
+//
 // Destroying it shuts it down.
 class LocusServer {
  public:
   // Opens options.store_spec, loads and preprocesses the stored frames, and
   // starts serving. INVALID_ARGUMENT naming the option (`--store`,
-  // `--listen`, ...) for a bad option; UNAVAILABLE when the address cannot
+  // `--listen`, `--tls_cert`, `--token_file`, ...) for a bad option or
+  // file, and for a non-loopback --listen without TLS and authentication
+  // (auth::CheckListenSecurity); UNAVAILABLE when the address cannot
   // be bound; the store's status when it cannot be opened or listed.
   static absl::StatusOr<std::unique_ptr<LocusServer>> Start(const ServerOptions& options);
   // As above with a store the caller opened (options.store_spec is unused).
@@ -69,6 +76,11 @@ class LocusServer {
   // Blocks until Shutdown() has completed (from another thread).
   void Wait();
 
+  // Rereads options.token_file (on SIGHUP): the number of tokens now
+  // accepted. A file that cannot be read or parsed keeps the tokens as they
+  // were, and the status says why; FAILED_PRECONDITION without a token file.
+  absl::StatusOr<std::size_t> ReloadTokens();
+
   const ServerOptions& options() const { return options_; }
   ImageQueue& image_queue() { return *image_queue_; }
   WorkerPool& map_pool() { return *map_pool_; }
@@ -80,6 +92,9 @@ class LocusServer {
   explicit LocusServer(const ServerOptions& options) : options_(options) {}
 
   const ServerOptions options_;
+  // Null without a token file. Outlives grpc_server_, whose interceptors
+  // point to it.
+  std::unique_ptr<auth::CallAuthorizer> authorizer_;
   std::unique_ptr<ImageQueue> image_queue_;
   std::unique_ptr<WorkerPool> ingest_pool_;
   std::unique_ptr<WorkerPool> map_pool_;

@@ -4,10 +4,17 @@
 //
 // Prints "locus-server listening on HOST:PORT" once serving; --port_file
 // receives the selected port (useful with --listen HOST:0). SIGINT or
-// SIGTERM shut it down cleanly. Exit codes: 0 after a clean shutdown, 2 for
-// bad flags, 1 when the server cannot start (e.g. a store whose write-ahead
-// log or tables are damaged where they hold acknowledged frames: DATA_LOSS,
-// with the `locus-store` commands that salvage it).
+// SIGTERM shut it down cleanly; SIGHUP rereads --token_file.
+//
+//   locus-server --hash_token < token.txt
+//
+// prints the hash field of a token file line for the token read from
+// stdin (server/README.md) and exits.
+//
+// Exit codes: 0 after a clean shutdown, 2 for bad flags (a non-loopback
+// --listen without TLS and authentication among them), 1 when the server cannot start (e.g. a store
+// whose write-ahead log or tables are damaged where they hold acknowledged frames: DATA_LOSS, with
+// the `locus-store` commands that salvage it).
 
 #include <signal.h>
 #include <unistd.h>
@@ -25,16 +32,33 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/reflection.h"
 #include "absl/status/status.h"
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
+#include "server/auth/token_table.h"
 #include "server/locus_server.h"
 #include "server/preprocess_config.h"
 #include "server/server_options.h"
 
-ABSL_FLAG(std::string, listen, "127.0.0.1:50051",
-          "HOST:PORT to listen on (insecure); port 0 picks a free port");
+ABSL_FLAG(std::string, listen, locus::server::ServerOptions{}.listen_address,
+          "HOST:PORT to listen on; port 0 picks a free port. Beyond loopback (127.0.0.0/8, ::1, "
+          "localhost, unix:) it needs --tls_cert/--tls_key and --token_file or --tls_client_ca, "
+          "or --insecure_listen_anywhere");
+ABSL_FLAG(std::string, tls_cert, "", "PEM certificate chain of the server: the port speaks TLS");
+ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls_cert (unencrypted)");
+ABSL_FLAG(std::string, tls_client_ca, "",
+          "PEM CA certificate(s): mutual TLS, every client must present a certificate one of "
+          "them signed");
+ABSL_FLAG(bool, insecure_listen_anywhere, false,
+          "allow a non-loopback --listen without TLS or peer authentication (a trusted network "
+          "only)");
+ABSL_FLAG(std::string, token_file, "",
+          "bearer tokens and their roles (LOCUS-TOKENS 1, hashed; see server/README.md), "
+          "reread on SIGHUP; empty = no tokens asked for");
+ABSL_FLAG(bool, hash_token, false,
+          "read a token from stdin, print its sha256: hash for --token_file, and exit");
 ABSL_FLAG(std::string, store, "rocksdb:./locus-store",
           "frame store: rocksdb:DIR (created when absent) or memory");
 ABSL_FLAG(int32_t, map_workers, 0, "map computation threads; 0 = one per core (at least 2)");
@@ -82,11 +106,30 @@ constexpr int kExitBadFlags = 2;
 constexpr int kExitCannotStart = 1;
 
 const std::vector<absl::string_view>& FlagNames() {
-  static const std::vector<absl::string_view> names = {
-      "listen",        "store",         "map_workers",  "map_queue",
-      "ingest_workers", "ingest_queue", "cache_mb",     "map_frame_budget_mb", "retain_mb",
-      "retain_frames", "retain_hours",  "max_clock_ahead_s", "range_correction_file", "leg_geometry",
-      "watch_min_interval_ms", "max_watches", "port_file", "shutdown_grace_s"};
+  static const std::vector<absl::string_view> names = {"listen",
+                                                       "tls_cert",
+                                                       "tls_key",
+                                                       "tls_client_ca",
+                                                       "insecure_listen_anywhere",
+                                                       "token_file",
+                                                       "hash_token",
+                                                       "store",
+                                                       "map_workers",
+                                                       "map_queue",
+                                                       "ingest_workers",
+                                                       "ingest_queue",
+                                                       "cache_mb",
+                                                       "map_frame_budget_mb",
+                                                       "retain_mb",
+                                                       "retain_frames",
+                                                       "retain_hours",
+                                                       "max_clock_ahead_s",
+                                                       "range_correction_file",
+                                                       "leg_geometry",
+                                                       "watch_min_interval_ms",
+                                                       "max_watches",
+                                                       "port_file",
+                                                       "shutdown_grace_s"};
   return names;
 }
 
@@ -133,7 +176,9 @@ void ParseFlags(int argc, char** argv) {
       DieBadFlags(absl::StrCat("unknown flag --", name, "; known flags: --",
                                absl::StrJoin(FlagNames(), ", --")));
     }
-    if (!has_value) {
+    if (!has_value && flag->IsOfType<bool>()) {
+      value = "true";  // "--insecure_listen_anywhere" alone; "=false" to unset
+    } else if (!has_value) {
       if (i + 1 >= argc) DieBadFlags(absl::StrCat("--", name, ": missing value"));
       value = argv[++i];
     }
@@ -190,13 +235,43 @@ absl::Status WritePortFile(const std::string& path, int port) {
   return absl::OkStatus();
 }
 
+// --hash_token: the token on stdin (one line; surrounding whitespace is not
+// part of it) to its token-file hash on stdout.
+int PrintTokenHash() {
+  std::string token;
+  std::getline(std::cin, token);
+  token = std::string(absl::StripAsciiWhitespace(token));
+  if (absl::Status syntax = locus::server::auth::CheckTokenSyntax(token); !syntax.ok()) {
+    std::cerr << "locus-server: --hash_token: " << syntax.message() << "\n";
+    return kExitBadFlags;
+  }
+  std::cout << locus::server::auth::HashToken(token) << std::endl;
+  return 0;
+}
+
+void ReloadTokens(locus::server::LocusServer& server) {
+  absl::StatusOr<std::size_t> reloaded = server.ReloadTokens();
+  if (reloaded.ok()) {
+    std::cerr << "locus-server: SIGHUP: --token_file reread, " << *reloaded << " tokens\n";
+  } else {
+    std::cerr << "locus-server: SIGHUP: --token_file not reloaded, the tokens before stay: "
+              << reloaded.status().message() << "\n";
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   ParseFlags(argc, argv);
+  if (absl::GetFlag(FLAGS_hash_token)) return PrintTokenHash();
 
   locus::server::ServerOptions options;
   options.listen_address = absl::GetFlag(FLAGS_listen);
+  options.tls.cert_file = absl::GetFlag(FLAGS_tls_cert);
+  options.tls.key_file = absl::GetFlag(FLAGS_tls_key);
+  options.tls.client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);
+  options.insecure_listen_anywhere = absl::GetFlag(FLAGS_insecure_listen_anywhere);
+  options.token_file = absl::GetFlag(FLAGS_token_file);
   options.store_spec = absl::GetFlag(FLAGS_store);
   options.map_workers = absl::GetFlag(FLAGS_map_workers);
   options.map_queue_capacity = absl::GetFlag(FLAGS_map_queue);
@@ -225,6 +300,7 @@ int main(int argc, char** argv) {
   sigemptyset(&stop_signals);
   sigaddset(&stop_signals, SIGINT);
   sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
   absl::StatusOr<std::unique_ptr<locus::server::LocusServer>> server =
@@ -246,10 +322,22 @@ int main(int argc, char** argv) {
       return kExitCannotStart;
     }
   }
+  std::cerr << "locus-server: "
+            << (options.tls.cert_file.empty()        ? "plaintext"
+                : options.tls.client_ca_file.empty() ? "TLS"
+                                                     : "mutual TLS (client certificates required)")
+            << (options.token_file.empty()
+                    ? ", no bearer tokens asked for (every caller may do everything)"
+                    : absl::StrCat(", bearer tokens from ", options.token_file))
+            << "\n";
   std::cout << "locus-server listening on " << (*server)->address() << std::endl;
 
   int signal_number = 0;
-  while (sigwait(&stop_signals, &signal_number) != 0) {
+  while (sigwait(&stop_signals, &signal_number) != 0 || signal_number == SIGHUP) {
+    if (signal_number == SIGHUP) {
+      ReloadTokens(**server);
+      signal_number = 0;
+    }
   }
   std::cerr << "locus-server: signal " << signal_number << ", shutting down\n";
   (*server)->Shutdown(absl::Seconds(grace_s));

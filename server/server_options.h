@@ -17,11 +17,31 @@ namespace locus::server {
 // room to spare. A frame beyond it is refused.
 inline constexpr int64_t kDefaultMaxClockAheadS = 60;
 
+// TLS of the listening port, from PEM files (server/auth/listen_security.h).
+// No cert_file: plaintext.
+struct TlsOptions {
+  std::string cert_file;  // --tls_cert: the server's certificate chain
+  std::string key_file;   // --tls_key: its private key (unencrypted)
+  // --tls_client_ca: mutual TLS; every client must present a certificate
+  // this CA signed (any such client has every role unless tokens are
+  // required too).
+  std::string client_ca_file;
+};
+
 // How a locus-server is put together. The defaults are the program's.
 struct ServerOptions {
-  // host:port to listen on, insecure; port 0 picks a free port (see
+  // host:port to listen on; port 0 picks a free port (see
   // LocusServer::port()). Empty: no network port, only InProcessChannel().
+  // Beyond loopback it needs TLS and tokens or mutual TLS, unless
+  // insecure_listen_anywhere (auth::CheckListenSecurity).
   std::string listen_address = "127.0.0.1:50051";
+  TlsOptions tls;
+  // Serve a non-loopback listen_address without TLS or peer authentication.
+  bool insecure_listen_anywhere = false;
+  // Bearer tokens and their roles (server/auth/token_table.h), reread by
+  // LocusServer::ReloadTokens. Empty: no token is asked for, every caller
+  // may do everything.
+  std::string token_file;
   // Frame store: "memory" or "rocksdb:DIR" (storage::OpenFrameStore).
   std::string store_spec = "rocksdb:./locus-store";
   // What the store keeps (--retain_mb, --retain_frames, --retain_hours);

@@ -21,6 +21,14 @@
 namespace locus::server {
 namespace {
 
+// A bidirectional call answered with a status, reading nothing.
+class StatusOnlyBidiReactor final
+    : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer> {
+ public:
+  explicit StatusOnlyBidiReactor(grpc::Status status) { Finish(std::move(status)); }
+  void OnDone() override { delete this; }
+};
+
 // A server-streaming call answered with a status and no messages.
 template <typename Response>
 class StatusOnlyWriteReactor final : public grpc::ServerWriteReactor<Response> {
@@ -59,17 +67,25 @@ TerrainMapService::TerrainMapService(ImageQueue* image_queue, WorkerPool* ingest
       options_(options),
       watches_(options.max_watches) {}
 
+auth::CallAccess TerrainMapService::AccessOf(const grpc::CallbackServerContext* context) const {
+  return options_.authorizer == nullptr ? auth::CallAccess()
+                                        : options_.authorizer->AccessOf(context);
+}
+
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* TerrainMapService::StreamFrames(
-    grpc::CallbackServerContext* /*context*/) {
+    grpc::CallbackServerContext* context) {
+  auth::CallAccess access = AccessOf(context);
+  if (!access.status().ok()) return new StatusOnlyBidiReactor(ToGrpcStatus(access.status()));
   return new internal::FrameStreamReactor(image_queue_, ingest_pool_, &work_,
-                                          options_.max_frames_in_flight_per_stream);
+                                          options_.max_frames_in_flight_per_stream,
+                                          std::move(access));
 }
 
 grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServerContext* context,
                                                              const grpc::ByteBuffer* request_bytes,
                                                              grpc::ByteBuffer* response_bytes) {
   auto* call = new internal::ParsedUnaryCall<v1::MapRequest, v1::ElevationMap>(
-      "GetElevationMap", *request_bytes, response_bytes);
+      "GetElevationMap", AccessOf(context).status(), *request_bytes, response_bytes);
   if (!call->parsed()) return call;
   absl::StatusOr<proto::ParsedMapRequest> parsed = proto::MapRequestFromProto(call->request());
   if (!parsed.ok()) return Reply(call, parsed.status());
@@ -78,9 +94,8 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
       !fits.ok()) {
     return Reply(call, fits);
   }
-  absl::StatusOr<internal::MapJob> job =
-      internal::SelectMapJob(*parsed, *image_queue_, options_.solver.band_margin_m,
-                             options_.map_budget);
+  absl::StatusOr<internal::MapJob> job = internal::SelectMapJob(
+      *parsed, *image_queue_, options_.solver.band_margin_m, options_.map_budget);
   if (!job.ok()) return Reply(call, job.status());
   if (!work_.TryBegin()) {
     return Reply(call,
@@ -128,11 +143,11 @@ void TerrainMapService::StartDraining() {
 
 bool TerrainMapService::AwaitIdle(absl::Duration timeout) { return work_.AwaitIdle(timeout); }
 
-grpc::ServerUnaryReactor* TerrainMapService::GetStats(grpc::CallbackServerContext* /*context*/,
+grpc::ServerUnaryReactor* TerrainMapService::GetStats(grpc::CallbackServerContext* context,
                                                       const grpc::ByteBuffer* request_bytes,
                                                       grpc::ByteBuffer* response_bytes) {
   auto* call = new internal::ParsedUnaryCall<v1::StatsRequest, v1::Stats>(
-      "GetStats", *request_bytes, response_bytes);
+      "GetStats", AccessOf(context).status(), *request_bytes, response_bytes);
   if (!call->parsed()) return call;
   v1::Stats* response = call->response();
   const ImageQueueCounters counters = image_queue_->counters();
@@ -149,6 +164,9 @@ grpc::ServerUnaryReactor* TerrainMapService::GetStats(grpc::CallbackServerContex
 grpc::ServerWriteReactor<grpc::ByteBuffer>* TerrainMapService::GetSubimages(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes) {
   using StatusOnly = StatusOnlyWriteReactor<grpc::ByteBuffer>;
+  if (const auth::CallAccess access = AccessOf(context); !access.status().ok()) {
+    return new StatusOnly(ToGrpcStatus(access.status()));
+  }
   v1::SubimageRequest request;
   if (absl::Status read = ParseStreamRequest("GetSubimages", *request_bytes, &request);
       !read.ok()) {
@@ -189,6 +207,9 @@ grpc::ServerWriteReactor<grpc::ByteBuffer>* TerrainMapService::GetSubimages(
 grpc::ServerWriteReactor<grpc::ByteBuffer>* TerrainMapService::WatchElevationMap(
     grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes) {
   using StatusOnly = StatusOnlyWriteReactor<grpc::ByteBuffer>;
+  if (const auth::CallAccess access = AccessOf(context); !access.status().ok()) {
+    return new StatusOnly(ToGrpcStatus(access.status()));
+  }
   v1::MapRequest request;
   if (absl::Status read = ParseStreamRequest("WatchElevationMap", *request_bytes, &request);
       !read.ok()) {
@@ -213,47 +234,53 @@ grpc::ServerWriteReactor<grpc::ByteBuffer>* TerrainMapService::WatchElevationMap
 }
 
 grpc::ServerUnaryReactor* TerrainMapService::ReportFootContacts(
-    grpc::CallbackServerContext* /*context*/, const grpc::ByteBuffer* request_bytes,
+    grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
+  const auth::CallAccess access = AccessOf(context);
   auto* call =
       new internal::ParsedUnaryCall<v1::ReportFootContactsRequest, v1::ReportFootContactsResponse>(
-          "ReportFootContacts", *request_bytes, response_bytes);
+          "ReportFootContacts", access.status(), *request_bytes, response_bytes);
   if (!call->parsed()) return call;
+  // Contacts correct one source's maps: only a writer of that source may report them.
+  if (absl::Status source = access.CheckSource("source_id", call->request().source_id());
+      !source.ok()) {
+    return Reply(call, source);
+  }
   return Reply(call, NotYet("ReportFootContacts", "elevation-error controller"));
 }
 
-grpc::ServerUnaryReactor* TerrainMapService::GetCompensation(
-    grpc::CallbackServerContext* /*context*/, const grpc::ByteBuffer* request_bytes,
-    grpc::ByteBuffer* response_bytes) {
+grpc::ServerUnaryReactor* TerrainMapService::GetCompensation(grpc::CallbackServerContext* context,
+                                                             const grpc::ByteBuffer* request_bytes,
+                                                             grpc::ByteBuffer* response_bytes) {
   auto* call = new internal::ParsedUnaryCall<v1::CompensationRequest, v1::Compensation>(
-      "GetCompensation", *request_bytes, response_bytes);
+      "GetCompensation", AccessOf(context).status(), *request_bytes, response_bytes);
   if (!call->parsed()) return call;
   return Reply(call, NotYet("GetCompensation", "elevation-error controller"));
 }
 
 grpc::ServerUnaryReactor* TerrainMapService::ConfigureCompensation(
-    grpc::CallbackServerContext* /*context*/, const grpc::ByteBuffer* request_bytes,
+    grpc::CallbackServerContext* context, const grpc::ByteBuffer* request_bytes,
     grpc::ByteBuffer* response_bytes) {
   auto* call = new internal::ParsedUnaryCall<v1::ConfigureCompensationRequest, v1::Compensation>(
-      "ConfigureCompensation", *request_bytes, response_bytes);
+      "ConfigureCompensation", AccessOf(context).status(), *request_bytes, response_bytes);
   if (!call->parsed()) return call;
   return Reply(call, NotYet("ConfigureCompensation", "elevation-error controller"));
 }
 
-grpc::ServerUnaryReactor* TerrainMapService::GetCalibration(
-    grpc::CallbackServerContext* /*context*/, const grpc::ByteBuffer* request_bytes,
-    grpc::ByteBuffer* response_bytes) {
+grpc::ServerUnaryReactor* TerrainMapService::GetCalibration(grpc::CallbackServerContext* context,
+                                                            const grpc::ByteBuffer* request_bytes,
+                                                            grpc::ByteBuffer* response_bytes) {
   auto* call = new internal::ParsedUnaryCall<v1::CalibrationRequest, v1::Calibration>(
-      "GetCalibration", *request_bytes, response_bytes);
+      "GetCalibration", AccessOf(context).status(), *request_bytes, response_bytes);
   if (!call->parsed()) return call;
   return Reply(call, NotYet("GetCalibration", "calibration"));
 }
 
-grpc::ServerUnaryReactor* TerrainMapService::SetCalibration(
-    grpc::CallbackServerContext* /*context*/, const grpc::ByteBuffer* request_bytes,
-    grpc::ByteBuffer* response_bytes) {
+grpc::ServerUnaryReactor* TerrainMapService::SetCalibration(grpc::CallbackServerContext* context,
+                                                            const grpc::ByteBuffer* request_bytes,
+                                                            grpc::ByteBuffer* response_bytes) {
   auto* call = new internal::ParsedUnaryCall<v1::SetCalibrationRequest, v1::Calibration>(
-      "SetCalibration", *request_bytes, response_bytes);
+      "SetCalibration", AccessOf(context).status(), *request_bytes, response_bytes);
   if (!call->parsed()) return call;
   return Reply(call, NotYet("SetCalibration", "calibration"));
 }

@@ -7,6 +7,7 @@
 #include "core/locus_solver.h"
 #include "grpcpp/grpcpp.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
+#include "server/auth/call_authorizer.h"
 #include "server/image_queue.h"
 #include "server/internal/map_watch_reactor.h"
 #include "server/internal/task_timer.h"
@@ -31,6 +32,9 @@ struct TerrainMapServiceOptions {
   // Largest reply the server sends (its gRPC send limit): a map whose reply
   // would be larger is refused before any work.
   int64_t max_reply_bytes = ServerOptions{}.max_message_bytes;
+  // Who may call what (its interceptor decides each call); null: everyone
+  // may call everything.
+  const auth::CallAuthorizer* authorizer = nullptr;
 };
 
 // Every method of locus.v1.TerrainMapService over the callback API, taking
@@ -55,7 +59,9 @@ using RawTerrainMapService = v1::TerrainMapService::WithRawCallbackMethod_Stream
 // storage, map computation) to worker pools, and answer from the worker.
 // A full pool answers RESOURCE_EXHAUSTED rather than queueing without bound.
 // Each method's request and response are the locus.v1 messages the proto
-// names, as bytes; a request that does not parse is INVALID_ARGUMENT.
+// names, as bytes; a request that does not parse is INVALID_ARGUMENT. With
+// an authorizer every handler first refuses a call its token may not make
+// (UNAUTHENTICATED or PERMISSION_DENIED, before the request is parsed).
 //
 // The pointed-to queue and pools must outlive the grpc::Server that runs
 // this service, and the pools must keep running until Server::Shutdown has
@@ -80,7 +86,9 @@ class TerrainMapService final : public RawTerrainMapService {
   // stored; INVALID_ARGUMENT naming the field for a frame that does not
   // decode or validate; RESOURCE_EXHAUSTED when the ingest queue is full
   // (resend later); UNAVAILABLE while shutting down; the store's status when
-  // it fails. A refused frame is not stored and the stream goes on. The
+  // it fails; PERMISSION_DENIED naming frame.source_id for a source the
+  // call's token may not write (UNAUTHENTICATED once a token reload removed
+  // the token). A refused frame is not stored and the stream goes on. The
   // call finishes OK once the client has half-closed and every ack is
   // written. A message that does not parse as a locus.v1.Frame ends the
   // stream: the frames before it are acked, then the call finishes
@@ -151,6 +159,9 @@ class TerrainMapService final : public RawTerrainMapService {
                                            grpc::ByteBuffer* response) override;
 
  private:
+  // The authorizer's decision for the call (everything allowed without one).
+  auth::CallAccess AccessOf(const grpc::CallbackServerContext* context) const;
+
   ImageQueue* const image_queue_;
   WorkerPool* const ingest_pool_;
   WorkerPool* const map_pool_;

@@ -4,6 +4,7 @@
 //       [--rate R] [--warmup_s S] [--mix foothold|site|body|custom]
 //       [--policy newest|fused] [--seed N] [--region "x,y;..."] [--json FILE]
 //       [custom: --frame world|body --polygon "x,y;..." --resolution M]
+//       [--tls_ca FILE] [--tls_cert FILE --tls_key FILE] [--token_file FILE]
 //
 // Closed loop by default (C callers, each sending its next request when its
 // last completes); with --rate, open loop at R requests a second, latency
@@ -66,14 +67,18 @@ using client::kExitFailure;
 using client::kExitOk;
 using client::kExitUsage;
 
-constexpr char kUsage[] =
-    "locus-load --server ADDR --concurrency C (--requests N | --duration_s S) [--rate R] "
-    "[--warmup_s S] [--mix foothold|site|body|custom] [--policy newest|fused] [--seed N] "
-    "[--region \"x,y;...\"] [--json FILE] [custom: --frame F --polygon P --resolution M]";
+const std::string& Usage() {
+  static const std::string usage = absl::StrCat(
+      "locus-load --server ADDR --concurrency C (--requests N | --duration_s S) [--rate R] "
+      "[--warmup_s S] [--mix foothold|site|body|custom] [--policy newest|fused] [--seed N] "
+      "[--region \"x,y;...\"] [--json FILE] [custom: --frame F --polygon P --resolution M]",
+      client::kClientSecurityUsage);
+  return usage;
+}
 constexpr double kDiscoveryResolutionM = 0.25;
 
 int UsageError(const absl::Status& status) {
-  std::cerr << "locus-load: " << status.message() << "\nusage: " << kUsage
+  std::cerr << "locus-load: " << status.message() << "\nusage: " << Usage()
             << "\n(flag names take '-' or '_'; --help lists them)\n";
   return kExitUsage;
 }
@@ -122,8 +127,7 @@ absl::StatusOr<v1::MapRequest> CustomRequestFromFlags() {
   flags.polygon = absl::GetFlag(FLAGS_polygon);
   flags.resolution_m = absl::GetFlag(FLAGS_resolution);
   if (flags.frame.empty() || flags.polygon.empty() || flags.resolution_m == 0.0) {
-    return absl::InvalidArgumentError(
-        "--mix custom: needs --frame, --polygon and --resolution");
+    return absl::InvalidArgumentError("--mix custom: needs --frame, --polygon and --resolution");
   }
   return client::BuildMapRequest(flags);
 }
@@ -146,7 +150,7 @@ int RunFromFlags() {
   }
 
   absl::StatusOr<std::unique_ptr<client::TerrainMapClient>> client =
-      client::TerrainMapClient::Connect(server);
+      client::ConnectWithFlags(server);
   if (!client.ok()) return UsageError(client.status());
   if (absl::Status ready = (*client)->WaitForReady(absl::Seconds(absl::GetFlag(FLAGS_wait_s)));
       !ready.ok()) {
@@ -185,10 +189,11 @@ int RunFromFlags() {
 }
 
 int Main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(kUsage);
+  absl::SetProgramUsageMessage(Usage());
   absl::FlagsUsageConfig usage_config;
   usage_config.contains_help_flags = [](absl::string_view path) {
-    return absl::EndsWith(path, "client/load/main_load.cc");
+    return absl::EndsWith(path, "client/load/main_load.cc") ||
+           absl::EndsWith(path, "client/command_line.cc");
   };
   usage_config.contains_helpshort_flags = usage_config.contains_help_flags;
   absl::SetFlagsUsageConfig(usage_config);
@@ -197,8 +202,8 @@ int Main(int argc, char** argv) {
   const std::vector<char*> positional =
       absl::ParseCommandLine(command_line->argc(), command_line->argv());
   if (positional.size() > 1) {
-    return UsageError(absl::InvalidArgumentError(
-        absl::StrCat("unexpected argument \"", positional[1], "\"")));
+    return UsageError(
+        absl::InvalidArgumentError(absl::StrCat("unexpected argument \"", positional[1], "\"")));
   }
   return RunFromFlags();
 }

@@ -6,7 +6,8 @@
 //
 // For each leg it asks the server for the map of the leg's reach in the next
 // body frame (BODY_AT) and chooses where the foot goes (README.md).
-// Exit codes: 0 planned (a leg may still have found no foothold: see its
+// The connection flags are the client programs' (client/command_line.h; the
+// token needs role read). Exit codes: 0 planned (a leg may still have found no foothold: see its
 // outcome), 1 a map request or a write failed, 2 bad usage.
 
 #include <cmath>
@@ -77,7 +78,8 @@ constexpr char kUsage[] =
     "locus-planner --server ADDR [--body_pose x,y,z,yaw_deg] (--next_body_pose x,y,z,yaw_deg | "
     "--advance_m D [--turn_deg T]) [--feet \"x,y,z;...\"] [--legs_file FILE] [--json] [--png FILE] [--resolution M] "
     "[--foot_diameter_m M] [--max_slope_deg D] [--max_roughness_m M] [--max_residual_m M] [--clearance_m M] "
-    "[--policy newest|fused] [--source_id ID]";
+    "[--policy newest|fused] [--source_id ID] [--tls_ca FILE] [--tls_cert FILE --tls_key FILE] "
+    "[--token_file FILE]";
 
 int UsageError(const absl::Status& status) {
   std::cerr << "locus-planner: " << status.message() << "\nusage: " << kUsage
@@ -209,7 +211,7 @@ int RunFromFlags() {
   }
 
   absl::StatusOr<std::unique_ptr<client::TerrainMapClient>> client =
-      client::TerrainMapClient::Connect(server);
+      client::ConnectWithFlags(server);
   if (!client.ok()) return UsageError(client.status());
   if (absl::Status ready = (*client)->WaitForReady(absl::Seconds(absl::GetFlag(FLAGS_wait_s)));
       !ready.ok()) {
@@ -247,7 +249,8 @@ int Main(int argc, char** argv) {
   absl::SetProgramUsageMessage(kUsage);
   absl::FlagsUsageConfig usage_config;
   usage_config.contains_help_flags = [](absl::string_view path) {
-    return absl::EndsWith(path, "client/planner/main_planner.cc");
+    return absl::EndsWith(path, "client/planner/main_planner.cc") ||
+           absl::EndsWith(path, "client/command_line.cc");
   };
   usage_config.contains_helpshort_flags = usage_config.contains_help_flags;
   absl::SetFlagsUsageConfig(usage_config);

@@ -3,6 +3,9 @@
 //
 //   locus-bridge --server ADDR --source sim --scenario obstacle-course|field
 //       --steps N [--noise-m S] [--seed K] [--source-id ID]
+//       [--tls_ca FILE] [--tls_cert FILE --tls_key FILE] [--token_file FILE]
+//
+// The token needs role ingest for the source id (server/README.md).
 //
 // Exit codes: 0 every frame acked OK, 1 a frame was not (refused, or the
 // server unreachable), 2 bad usage.
@@ -47,12 +50,16 @@ ABSL_FLAG(double, rate_hz, 0.0, "Send at most this many frames a second; 0: as f
 namespace locus::bridge {
 namespace {
 
-constexpr char kUsage[] =
-    "locus-bridge --server ADDR --source sim --scenario obstacle-course|field --steps N "
-    "[--noise-m S] [--seed K] [--source-id ID]";
+const std::string& Usage() {
+  static const std::string usage = absl::StrCat(
+      "locus-bridge --server ADDR --source sim --scenario obstacle-course|field --steps N "
+      "[--noise-m S] [--seed K] [--source-id ID]",
+      client::kClientSecurityUsage);
+  return usage;
+}
 
 int UsageError(const std::string& message) {
-  std::cerr << "locus-bridge: " << message << "\nusage: " << kUsage
+  std::cerr << "locus-bridge: " << message << "\nusage: " << Usage()
             << "\n(flag names take '-' or '_'; --help lists them)\n";
   return client::kExitUsage;
 }
@@ -133,8 +140,8 @@ int Run() {
   if (!source.ok()) return UsageError(std::string(source.status().message()));
 
   absl::StatusOr<std::unique_ptr<client::TerrainMapClient>> client =
-      client::TerrainMapClient::Connect(server);
-  if (!client.ok()) return UsageError(absl::StrCat("--server: ", client.status().message()));
+      client::ConnectWithFlags(server);
+  if (!client.ok()) return UsageError(std::string(client.status().message()));
   if (absl::Status ready = (*client)->WaitForReady(*connect_timeout); !ready.ok()) {
     return Failure(StatusText(ready));
   }
@@ -168,10 +175,11 @@ int Run() {
 }
 
 int Main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(kUsage);
+  absl::SetProgramUsageMessage(Usage());
   absl::FlagsUsageConfig usage_config;
   usage_config.contains_help_flags = [](absl::string_view path) {
-    return absl::EndsWith(path, "sensor_bridge/bridge/main.cc");
+    return absl::EndsWith(path, "sensor_bridge/bridge/main.cc") ||
+           absl::EndsWith(path, "client/command_line.cc");
   };
   usage_config.contains_helpshort_flags = usage_config.contains_help_flags;
   absl::SetFlagsUsageConfig(usage_config);

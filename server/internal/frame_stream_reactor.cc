@@ -10,11 +10,13 @@
 namespace locus::server::internal {
 
 FrameStreamReactor::FrameStreamReactor(ImageQueue* image_queue, WorkerPool* ingest_pool,
-                                       WorkTracker* work, int max_in_flight)
+                                       WorkTracker* work, int max_in_flight,
+                                       auth::CallAccess access)
     : image_queue_(image_queue),
       ingest_pool_(ingest_pool),
       work_(work),
-      max_in_flight_(max_in_flight > 0 ? max_in_flight : 1) {
+      max_in_flight_(max_in_flight > 0 ? max_in_flight : 1),
+      access_(std::move(access)) {
   {
     absl::MutexLock lock(&mutex_);
     read_in_flight_ = true;
@@ -46,7 +48,11 @@ void FrameStreamReactor::OnReadDone(bool ok) {
   v1::FrameAck ack;
   ack.set_source_id(message.source_id());
   ack.set_frame_id(message.frame_id());
-  absl::StatusOr<core::RangeFrame> frame = proto::FrameFromProto(message);
+  // Before decoding: a caller that may not write the source learns nothing
+  // about the rest of its frame.
+  absl::Status allowed = access_.CheckSource("frame.source_id", message.source_id());
+  absl::StatusOr<core::RangeFrame> frame =
+      allowed.ok() ? proto::FrameFromProto(message) : absl::StatusOr<core::RangeFrame>(allowed);
 
   uint64_t sequence = 0;
   bool accepted = false;  // to be stored: valid, and the server is not draining

@@ -10,6 +10,7 @@
 #include "core/range_frame.h"
 #include "grpcpp/grpcpp.h"
 #include "locus/v1/frame.pb.h"
+#include "server/auth/call_authorizer.h"
 #include "server/image_queue.h"
 #include "server/internal/work_tracker.h"
 #include "server/worker_pool.h"
@@ -27,6 +28,10 @@ namespace locus::server::internal {
 // INVALID_ARGUMENT naming the message's place in the stream (gRPC's own
 // parsing could not tell it from the client half-closing).
 //
+// Each frame's source_id is checked against `access` (the call's token)
+// before anything else: a source it may not write is acked with the
+// refusal (PERMISSION_DENIED naming frame.source_id) and not stored.
+//
 // While it has frames in flight the call holds one unit of `work` (see
 // WorkTracker); once draining, new frames are refused with UNAVAILABLE.
 //
@@ -38,7 +43,7 @@ class FrameStreamReactor final
     : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer> {
  public:
   FrameStreamReactor(ImageQueue* image_queue, WorkerPool* ingest_pool, WorkTracker* work,
-                     int max_in_flight);
+                     int max_in_flight, auth::CallAccess access = {});
 
   void OnReadDone(bool ok) override;
   void OnWriteDone(bool ok) override;
@@ -72,6 +77,7 @@ class FrameStreamReactor final
   WorkerPool* const ingest_pool_;
   WorkTracker* const work_;
   const int max_in_flight_;
+  const auth::CallAccess access_;
 
   // Written by gRPC during a read; touched only between reads.
   grpc::ByteBuffer incoming_;

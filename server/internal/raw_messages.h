@@ -35,16 +35,21 @@ absl::Status UnparsableRequest(absl::string_view method, absl::string_view type_
 template <typename Request, typename Response>
 class ParsedUnaryCall final : public grpc::ServerUnaryReactor {
  public:
-  // When `request_bytes` do not parse as a Request the call is finished at
-  // once with UnparsableRequest and parsed() is false: return it as is.
-  // `response_bytes` is gRPC's, valid until OnDone.
-  ParsedUnaryCall(absl::string_view method, const grpc::ByteBuffer& request_bytes,
-                  grpc::ByteBuffer* response_bytes)
+  // When `access` is not OK (the caller may not make the call) the call is
+  // finished at once with it, unparsed; when `request_bytes` do not parse
+  // as a Request, with UnparsableRequest. Either way parsed() is false:
+  // return it as is. `response_bytes` is gRPC's, valid until OnDone.
+  ParsedUnaryCall(absl::string_view method, const absl::Status& access,
+                  const grpc::ByteBuffer& request_bytes, grpc::ByteBuffer* response_bytes)
       : method_(method), response_bytes_(response_bytes) {
+    if (!access.ok()) {
+      Finish(ToGrpcStatus(access));
+      return;
+    }
     parsed_ = ParseRawMessage(request_bytes, &request_);
     if (!parsed_) {
-      Finish(ToGrpcStatus(
-          UnparsableRequest(method_, request_.GetTypeName(), request_bytes.Length())));
+      Finish(
+          ToGrpcStatus(UnparsableRequest(method_, request_.GetTypeName(), request_bytes.Length())));
     }
   }
 

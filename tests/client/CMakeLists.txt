@@ -24,13 +24,17 @@ locus_add_test(client_sim_frame_source_test SOURCES sim_frame_source_test.cc
 locus_add_test(client_elevation_map_watch_test SOURCES elevation_map_watch_test.cc
   LIBS locus_client locus_server_lib locus_server_test_util)
 # The Python client (client/python) against the real locus-server process, with Debian's
-# /usr/bin/python3 (numpy, grpcio, protobuf from deploy/install_deps.sh).
-add_test(NAME client_python_client_test
-  COMMAND /usr/bin/python3 -m unittest -v test_python_client
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
-set_tests_properties(client_python_client_test PROPERTIES
-  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/client/python;LOCUS_SERVER=$<TARGET_FILE:locus-server>;PYTHONDONTWRITEBYTECODE=1"
-  TIMEOUT 120)
+# /usr/bin/python3 (numpy, grpcio, protobuf from deploy/install_deps.sh): its calls, and
+# its TLS and token hooks against a server with TLS and a token file.
+foreach(module test_python_client test_python_client_auth)
+  string(REPLACE "test_" "" name ${module})
+  add_test(NAME client_${name}_test
+    COMMAND /usr/bin/python3 -m unittest -v ${module}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(client_${name}_test PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/client/python;LOCUS_SERVER=$<TARGET_FILE:locus-server>;PYTHONDONTWRITEBYTECODE=1"
+    TIMEOUT 120)
+endforeach()
 # locus-load's figures (the program itself runs against a real server in
 # tests/integration/locus_load_test.cc).
 locus_add_test(client_load_latency_recorder_test SOURCES load_latency_recorder_test.cc

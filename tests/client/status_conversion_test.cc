@@ -42,6 +42,12 @@ TEST(StatusConversion, ContextPrefixesTheMessageAndKeepsTheCode) {
   EXPECT_THAT(FromGrpcStatus(grpc::Status::OK, "GetElevationMap"), IsOk());
 }
 
+TEST(StatusConversion, ContextIsNotRepeatedWhenTheMessageStartsWithIt) {
+  const grpc::Status status(grpc::StatusCode::PERMISSION_DENIED, "GetStats: needs role read");
+  EXPECT_THAT(FromGrpcStatus(status, "GetStats"),
+              StatusIs(absl::StatusCode::kPermissionDenied, "GetStats: needs role read"));
+}
+
 TEST(StatusConversion, NonCanonicalCodeBecomesUnknownNamingIt) {
   EXPECT_THAT(FromGrpcStatus(grpc::Status(static_cast<grpc::StatusCode>(42), "odd")),
               StatusIs(absl::StatusCode::kUnknown,

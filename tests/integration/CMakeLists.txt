@@ -99,3 +99,14 @@ locus_add_test(integration_soak_test
   LIBS locus_child_process)
 target_compile_definitions(integration_soak_test PRIVATE LOCUS_SOAK_PATH="$<TARGET_FILE:locus_soak>")
 add_dependencies(integration_soak_test locus_soak)
+
+# Who may do what through the real programs: TLS, tokens, SIGHUP.
+locus_add_test(integration_auth_programs_test
+  SOURCES auth_programs_test.cc
+  LIBS locus_child_process locus_auth_test_support)
+target_compile_definitions(integration_auth_programs_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
+  LOCUS_CONSOLE_PATH="$<TARGET_FILE:locus-console>"
+  LOCUS_LOAD_PATH="$<TARGET_FILE:locus-load>")
+add_dependencies(integration_auth_programs_test locus-server locus-bridge locus-console locus-load)

@@ -90,3 +90,22 @@ locus_add_test(server_field_violation_details_test
 locus_add_test(server_map_budget_test
   SOURCES map_budget_test.cc
   LIBS locus_server_lib locus_server_test_util)
+
+# Who may do what: token files, roles, sources, TLS (certificates made by
+# openssl at test time).
+add_library(locus_auth_test_support STATIC auth_test_support.cc)
+target_link_libraries(locus_auth_test_support PUBLIC locus_server_lib locus_client GTest::gtest
+                                                     absl::strings
+                                                     absl::str_format)
+locus_add_test(server_auth_token_file_test
+  SOURCES auth_token_file_test.cc
+  LIBS locus_server_lib)
+locus_add_test(server_auth_roles_test
+  SOURCES auth_roles_test.cc
+  LIBS locus_server_lib locus_server_test_util locus_auth_test_support locus_client)
+locus_add_test(server_auth_ingest_sources_test
+  SOURCES auth_ingest_sources_test.cc
+  LIBS locus_server_lib locus_server_test_util locus_auth_test_support locus_client)
+locus_add_test(server_tls_listener_test
+  SOURCES tls_listener_test.cc
+  LIBS locus_server_lib locus_auth_test_support locus_client)

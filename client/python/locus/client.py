@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import pathlib
 from typing import Iterable, List, Optional
 
 import grpc
@@ -53,6 +54,17 @@ class FrameAck:
     @property
     def stored(self) -> bool:
         return self.code == 0
+
+
+def _tls_credentials(tls_ca: str, tls_cert: Optional[str],
+                     tls_key: Optional[str]) -> grpc.ChannelCredentials:
+    if (tls_cert is None) != (tls_key is None):
+        raise ValueError("tls_cert, tls_key: give both (the client certificate and its key) "
+                         "or neither")
+    read = lambda path: pathlib.Path(path).read_bytes() if path is not None else None
+    return grpc.ssl_channel_credentials(root_certificates=read(tls_ca),
+                                        private_key=read(tls_key),
+                                        certificate_chain=read(tls_cert))
 
 
 def _error(e: grpc.RpcError) -> LocusError:
@@ -105,15 +117,35 @@ class Client:
     Every call has a deadline (`timeout_s`, overridable per call). With `wait_for_ready`,
     calls wait for the server to become reachable (within their deadline) instead of
     failing at once with UNAVAILABLE. Errors raise LocusError.
+
+    Security, as the C++ programs' flags: `tls_ca` (a PEM file: the server's CA; TLS),
+    `tls_cert` and `tls_key` (PEM files: a client certificate for mutual TLS), or
+    `credentials` (any grpc.ChannelCredentials) instead; `token` (the bearer token itself,
+    sent as `authorization: Bearer ...` with every call, over plaintext loopback too) or
+    `token_file` (a file holding it).
     """
 
     def __init__(self, address: str, timeout_s: float = 30.0, wait_for_ready: bool = False,
                  credentials: Optional[grpc.ChannelCredentials] = None,
-                 token: Optional[str] = None):
+                 token: Optional[str] = None, tls_ca: Optional[str] = None,
+                 tls_cert: Optional[str] = None, tls_key: Optional[str] = None,
+                 token_file: Optional[str] = None):
         options = [("grpc.max_receive_message_length", _MAX_RECEIVE_BYTES),
                    ("grpc.max_send_message_length", _MAX_SEND_BYTES),
                    ("grpc.enable_retries", 1), ("grpc.service_config", _SERVICE_CONFIG),
                    ("grpc.keepalive_time_ms", _KEEPALIVE_MS)]
+        if tls_ca is not None:
+            if credentials is not None:
+                raise ValueError("tls_ca: give it or credentials, not both")
+            credentials = _tls_credentials(tls_ca, tls_cert, tls_key)
+        elif tls_cert is not None or tls_key is not None:
+            raise ValueError("tls_cert, tls_key: a client certificate is for TLS: give tls_ca too")
+        if token_file is not None:
+            if token is not None:
+                raise ValueError("token_file: give it or token, not both")
+            token = pathlib.Path(token_file).read_text().strip()
+            if not token:
+                raise ValueError(f"token_file: {token_file!r} holds no token")
         if credentials is not None:
             self._channel = grpc.secure_channel(address, credentials, options)
         else:

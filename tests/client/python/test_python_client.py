@@ -23,13 +23,15 @@ RESOLUTION_M = 0.05
 
 
 class LocusServerProcess:
-    """locus-server on a free loopback port, its store in a temp dir; stopped with SIGTERM."""
+    """locus-server on a free loopback port, its store in a temp dir, with `extra_args`;
+    stopped with SIGTERM."""
 
-    def __init__(self, scratch: pathlib.Path):
+    def __init__(self, scratch: pathlib.Path, extra_args=()):
         port_file = scratch / "port"
         self.process = subprocess.Popen(
             [os.environ["LOCUS_SERVER"], "--listen", "127.0.0.1:0",
-             "--store", f"rocksdb:{scratch / 'store'}", "--port_file", str(port_file)],
+             "--store", f"rocksdb:{scratch / 'store'}", "--port_file", str(port_file),
+             *extra_args],
             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         deadline = time.monotonic() + 30
         while not port_file.exists():
