@@ -9,6 +9,7 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libabsl-dev librocksdb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libgdal-dev
+  libssl-dev openssl
   python3-numpy python3-grpcio python3-protobuf python3-setuptools
   # The sanitizer and fuzzing builds (deploy/sanitize.sh, deploy/fuzz.sh):
   # clang++ and its runtimes (ASan, UBSan, TSan, libFuzzer).
