@@ -84,8 +84,10 @@ std::string AddressWithPort(const std::string& listen_address, int port) {
 
 absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(const ServerOptions& options) {
   LOCUS_RETURN_IF_ERROR(ValidateOptions(options));
+  storage::FrameStoreOptions store_options;
+  store_options.retention = options.retention;
   LOCUS_ASSIGN_OR_RETURN(std::unique_ptr<storage::FrameStore> store,
-                         storage::OpenFrameStore(options.store_spec, {options.retention}));
+                         storage::OpenFrameStore(options.store_spec, store_options));
   return Start(options, std::move(store));
 }
 
