@@ -49,9 +49,11 @@ TEST(StatusConversion, ContextIsNotRepeatedWhenTheMessageStartsWithIt) {
 }
 
 TEST(StatusConversion, NonCanonicalCodeBecomesUnknownNamingIt) {
-  EXPECT_THAT(FromGrpcStatus(grpc::Status(static_cast<grpc::StatusCode>(42), "odd")),
+  // 20: no canonical code, yet inside grpc::StatusCode's range of values (-32..31),
+  // so the cast is defined (42 was not: UBSan, invalid enum load).
+  EXPECT_THAT(FromGrpcStatus(grpc::Status(static_cast<grpc::StatusCode>(20), "odd")),
               StatusIs(absl::StatusCode::kUnknown,
-                       ::testing::AllOf(::testing::HasSubstr("42"), ::testing::HasSubstr("odd"))));
+                       ::testing::AllOf(::testing::HasSubstr("20"), ::testing::HasSubstr("odd"))));
 }
 
 // What locus-server sends for a refused field (server/status_conversion.cc).
