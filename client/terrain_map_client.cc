@@ -18,6 +18,27 @@ void SetDeadline(grpc::ClientContext& context, absl::Duration deadline) {
   context.set_deadline(absl::ToChronoTime(absl::Now() + deadline));
 }
 
+// A call of this client: its deadline, and waiting for the channel if asked.
+void PrepareCall(grpc::ClientContext& context, absl::Duration deadline,
+                 const ClientOptions& options) {
+  SetDeadline(context, deadline);
+  context.set_wait_for_ready(options.wait_for_ready);
+}
+
+}  // namespace
+
+const char kReadRetryServiceConfig[] = R"json({"methodConfig": [{
+  "name": [
+    {"service": "locus.v1.TerrainMapService", "method": "GetElevationMap"},
+    {"service": "locus.v1.TerrainMapService", "method": "GetSubimages"},
+    {"service": "locus.v1.TerrainMapService", "method": "GetStats"},
+    {"service": "locus.v1.TerrainMapService", "method": "GetCompensation"},
+    {"service": "locus.v1.TerrainMapService", "method": "GetCalibration"}],
+  "retryPolicy": {"maxAttempts": 4, "initialBackoff": "0.1s", "maxBackoff": "1s",
+                  "backoffMultiplier": 2, "retryableStatusCodes": ["UNAVAILABLE"]}}]})json";
+
+namespace {
+
 }  // namespace
 
 TerrainMapClient::TerrainMapClient(std::shared_ptr<grpc::Channel> channel, ClientOptions options)
@@ -43,6 +64,12 @@ absl::StatusOr<std::unique_ptr<TerrainMapClient>> TerrainMapClient::Connect(std:
               static_cast<int>(absl::ToInt64Milliseconds(options.initial_reconnect_backoff)));
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS,
               static_cast<int>(absl::ToInt64Milliseconds(options.max_reconnect_backoff)));
+  if (options.retry_reads) {
+    args.SetInt(GRPC_ARG_ENABLE_RETRIES, 1);
+    args.SetServiceConfigJSON(kReadRetryServiceConfig);
+  } else {
+    args.SetInt(GRPC_ARG_ENABLE_RETRIES, 0);
+  }
   std::shared_ptr<grpc::Channel> channel = grpc::experimental::CreateCustomChannelWithInterceptors(
       address, MakeChannelCredentials(options.security), args,
       MakeClientInterceptors(options.security));
@@ -78,7 +105,7 @@ absl::Status TerrainMapClient::WaitForReady(absl::Duration timeout) {
 absl::StatusOr<ElevationMapReply> TerrainMapClient::GetElevationMap(const v1::MapRequest& request,
                                                                     absl::Duration deadline) {
   grpc::ClientContext context;
-  SetDeadline(context, deadline);
+  PrepareCall(context, deadline, options_);
   v1::ElevationMap reply;
   const grpc::Status status = stub_->GetElevationMap(&context, request, &reply);
   if (!status.ok()) return FromGrpcStatus(status, "GetElevationMap");
@@ -93,7 +120,7 @@ std::unique_ptr<ElevationMapWatch> TerrainMapClient::WatchElevationMap(
 absl::StatusOr<std::vector<core::Subimage>> TerrainMapClient::GetSubimages(
     const v1::SubimageRequest& request, absl::Duration deadline) {
   grpc::ClientContext context;
-  SetDeadline(context, deadline);
+  PrepareCall(context, deadline, options_);
   std::unique_ptr<grpc::ClientReader<v1::Subimage>> reader = stub_->GetSubimages(&context, request);
   std::vector<core::Subimage> subimages;
   v1::Subimage message;
@@ -125,7 +152,7 @@ absl::StatusOr<v1::Stats> TerrainMapClient::GetStats() {
 
 absl::StatusOr<v1::Stats> TerrainMapClient::GetStats(absl::Duration deadline) {
   grpc::ClientContext context;
-  SetDeadline(context, deadline);
+  PrepareCall(context, deadline, options_);
   v1::Stats reply;
   const grpc::Status status = stub_->GetStats(&context, v1::StatsRequest(), &reply);
   if (!status.ok()) return FromGrpcStatus(status, "GetStats");

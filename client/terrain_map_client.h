@@ -43,7 +43,19 @@ struct ClientOptions {
   // TLS and the bearer token of a Connect()ed channel; plaintext and no
   // token by default.
   ClientSecurity security;
+  // A Connect()ed channel retries the reads (GetElevationMap, GetSubimages,
+  // GetStats, GetCompensation, GetCalibration: idempotent) that fail
+  // UNAVAILABLE, up to 4 attempts 0.1-1 s apart within their deadline,
+  // through gRPC's retry policy (kReadRetryServiceConfig), so a server
+  // restarting or a link dropping for a moment is ridden out.
+  bool retry_reads = true;
+  // Unary calls wait for the channel to connect (up to their deadline)
+  // instead of failing UNAVAILABLE at once while it is down.
+  bool wait_for_ready = false;
 };
+
+// The service config a Connect()ed channel with retry_reads uses.
+extern const char kReadRetryServiceConfig[];
 
 class TerrainMapClient {
  public:

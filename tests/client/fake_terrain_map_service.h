@@ -48,6 +48,16 @@ class FakeTerrainMapService final : public v1::TerrainMapService::Service {
     std::lock_guard<std::mutex> lock(mutex_);
     map_error_ = std::move(status);
   }
+  // The next `count` map calls fail with `status`, then SetMapError's answer.
+  void FailNextMaps(int count, grpc::Status status) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    transient_map_failures_ = count;
+    transient_map_error_ = std::move(status);
+  }
+  int map_calls() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return map_calls_;
+  }
 
   // Every frame received, in order, re-sends included.
   std::vector<uint64_t> received() const {
@@ -122,6 +132,11 @@ class FakeTerrainMapService final : public v1::TerrainMapService::Service {
                                v1::ElevationMap* reply) override {
     std::lock_guard<std::mutex> lock(mutex_);
     last_map_request_ = *request;
+    ++map_calls_;
+    if (transient_map_failures_ > 0) {
+      --transient_map_failures_;
+      return transient_map_error_;
+    }
     if (!map_error_.ok()) return map_error_;
     *reply = map_reply_;
     return grpc::Status::OK;
@@ -142,6 +157,9 @@ class FakeTerrainMapService final : public v1::TerrainMapService::Service {
   int streams_ = 0;
   v1::ElevationMap map_reply_;
   grpc::Status map_error_ = grpc::Status::OK;
+  int transient_map_failures_ = 0;
+  grpc::Status transient_map_error_ = grpc::Status::OK;
+  int map_calls_ = 0;
   v1::MapRequest last_map_request_;
 };
 
@@ -150,12 +168,16 @@ class FakeServer {
  public:
   FakeServer() {
     grpc::ServerBuilder builder;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port_);
     builder.RegisterService(&service_);
     server_ = builder.BuildAndStart();
   }
   ~FakeServer() { server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2)); }
 
   FakeTerrainMapService& service() { return service_; }
+  // Its loopback TCP address, for clients that Connect() (retry policy,
+  // channel arguments).
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
   std::shared_ptr<grpc::Channel> channel() {
     grpc::ChannelArguments args;
     return server_->InProcessChannel(args);
@@ -164,6 +186,7 @@ class FakeServer {
  private:
   FakeTerrainMapService service_;
   std::unique_ptr<grpc::Server> server_;
+  int port_ = 0;
 };
 
 // A 2 x 2 frame that passes validation, for upload tests where the

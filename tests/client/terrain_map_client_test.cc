@@ -103,6 +103,51 @@ TEST_F(ClientTest, GetElevationMapReturnsTheServersStatus) {
                        HasSubstr("GetElevationMap: polygon: 2 vertices")));
 }
 
+TEST_F(ClientTest, AConnectedClientRidesOutATransientUnavailableOnAMap) {
+  v1::ElevationMap wire;
+  proto::ElevationMapToProto(SmallMap(), v1::REFERENCE_FRAME_WORLD, &wire);
+  service().SetMapReply(wire);
+  service().FailNextMaps(2, grpc::Status(grpc::StatusCode::UNAVAILABLE, "restarting"));
+  auto client = TerrainMapClient::Connect(server_.address());
+  ASSERT_THAT(client, IsOk());
+  auto reply = (*client)->GetElevationMap(v1::MapRequest(), absl::Seconds(10));
+  ASSERT_THAT(reply, IsOk());
+  EXPECT_EQ(reply->map.stats.cells_known, 1);
+  EXPECT_EQ(service().map_calls(), 3);  // two refused, then answered
+}
+
+TEST_F(ClientTest, OnlyUnavailableIsRetriedAndRetryingCanBeTurnedOff) {
+  service().FailNextMaps(1, grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "polygon: 2"));
+  auto client = TerrainMapClient::Connect(server_.address());
+  ASSERT_THAT(client, IsOk());
+  EXPECT_THAT((*client)->GetElevationMap(v1::MapRequest(), absl::Seconds(10)),
+              StatusIs(absl::StatusCode::kInvalidArgument));
+  EXPECT_EQ(service().map_calls(), 1);
+
+  ClientOptions no_retries;
+  no_retries.retry_reads = false;
+  auto plain = TerrainMapClient::Connect(server_.address(), no_retries);
+  ASSERT_THAT(plain, IsOk());
+  service().FailNextMaps(1, grpc::Status(grpc::StatusCode::UNAVAILABLE, "restarting"));
+  EXPECT_THAT((*plain)->GetElevationMap(v1::MapRequest(), absl::Seconds(10)),
+              StatusIs(absl::StatusCode::kUnavailable));
+  EXPECT_EQ(service().map_calls(), 2);
+}
+
+TEST_F(ClientTest, WaitForReadyCallsWaitForAServerThatIsNotUpYet) {
+  ClientOptions options;
+  options.wait_for_ready = true;
+  auto client = TerrainMapClient::Connect("127.0.0.1:1", options);
+  ASSERT_THAT(client, IsOk());
+  // Nothing listens: without wait-for-ready this is UNAVAILABLE at once.
+  EXPECT_THAT((*client)->GetStats(absl::Milliseconds(600)),
+              StatusIs(absl::StatusCode::kDeadlineExceeded));
+  ClientOptions at_once;
+  auto impatient = TerrainMapClient::Connect("127.0.0.1:1", at_once);
+  ASSERT_THAT(impatient, IsOk());
+  EXPECT_THAT((*impatient)->GetStats(absl::Seconds(5)), StatusIs(absl::StatusCode::kUnavailable));
+}
+
 TEST_F(ClientTest, GetElevationMapReportsAnUndecodableReplyAsInternal) {
   v1::ElevationMap wire;
   proto::ElevationMapToProto(SmallMap(), v1::REFERENCE_FRAME_WORLD, &wire);
