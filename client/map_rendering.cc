@@ -17,6 +17,7 @@ using internal::kAxisBandPx;
 using internal::kAxisLabelPx;
 using internal::kTextLinePx;
 using internal::PutText;
+using internal::ToScalar;
 using internal::TextWidth;
 
 constexpr int kMarginPx = 10;
@@ -31,8 +32,6 @@ constexpr int kHatchWidthPx = 2;
 const cv::Scalar kFrameColor(96, 96, 96);
 // Light from the north-west (up-left in the picture), 45 degrees high.
 const Eigen::Vector3d kLightDirection = Eigen::Vector3d(-1.0, 1.0, std::sqrt(2.0)).normalized();
-
-cv::Scalar ToScalar(const cv::Vec3b& bgr) { return cv::Scalar(bgr[0], bgr[1], bgr[2]); }
 
 bool IsHatchPixel(int x, int y) { return (x + y) % kHatchPeriodPx < kHatchWidthPx; }
 

@@ -13,13 +13,13 @@
 namespace locus::client {
 namespace {
 
+using internal::ToScalar;
+
 constexpr int kMarginPx = 10;
 constexpr int kPanelTargetPx = 384;  // a 256-pixel image is drawn at 2x, a 1024 one at 1x
 constexpr int kCaptionPx = 2 * internal::kTextLinePx;
 constexpr uint8_t kNearGrey = 230;
 constexpr uint8_t kFarGrey = 90;
-
-cv::Scalar ToScalar(const cv::Vec3b& bgr) { return cv::Scalar(bgr[0], bgr[1], bgr[2]); }
 
 void RangeExtremes(const core::Subimage& subimage, SubimagePanel& panel) {
   float lo = std::numeric_limits<float>::infinity();

@@ -18,8 +18,6 @@ constexpr int kScaleBarHeightPx = 6;
 constexpr int kRobotNosePx = 13;
 constexpr int kRobotTailPx = 9;
 
-cv::Scalar ToScalar(const cv::Vec3b& bgr) { return cv::Scalar(bgr[0], bgr[1], bgr[2]); }
-
 // The smallest of 1, 2, 5 times a power of ten that is at least `least`.
 double NiceStepAtLeast(double least) {
   const double decade = std::pow(10.0, std::floor(std::log10(least)));

@@ -19,6 +19,9 @@ inline constexpr int kTickLengthPx = 5;
 inline constexpr int kAxisBandPx = 24;   // below the map: ticks and their labels
 inline constexpr int kAxisLabelPx = 56;  // left of the map: y labels
 
+// A BGR pixel colour as the Scalar OpenCV's drawing takes.
+inline cv::Scalar ToScalar(const cv::Vec3b& bgr) { return cv::Scalar(bgr[0], bgr[1], bgr[2]); }
+
 void PutText(cv::Mat& image, const std::string& text, cv::Point baseline_left);
 int TextWidth(const std::string& text);
 
