@@ -52,6 +52,13 @@ struct ClientOptions {
   // Unary calls wait for the channel to connect (up to their deadline)
   // instead of failing UNAVAILABLE at once while it is down.
   bool wait_for_ready = false;
+  // While a call is open (a watch, a frame upload, a subimage stream), the
+  // channel pings the server after this long without data and gives up the
+  // connection, failing the call UNAVAILABLE, when no answer comes within
+  // keepalive_timeout: a link that drops silently is noticed instead of a
+  // watch waiting forever. At least locus-server's 5 s between pings.
+  absl::Duration keepalive_time = absl::Seconds(30);
+  absl::Duration keepalive_timeout = absl::Seconds(10);
 };
 
 // The service config a Connect()ed channel with retry_reads uses.

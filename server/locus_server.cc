@@ -131,6 +131,8 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
   // gRPC sets SO_REUSEPORT by default: a second server on a port in use
   // would start and take part of its connections instead of failing.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
+                             kMinClientPingIntervalMs);
   if (server->authorizer_ != nullptr) {
     std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> factories;
     factories.push_back(auth::NewAuthInterceptorFactory(server->authorizer_.get()));

@@ -110,3 +110,11 @@ target_compile_definitions(integration_auth_programs_test PRIVATE
   LOCUS_CONSOLE_PATH="$<TARGET_FILE:locus-console>"
   LOCUS_LOAD_PATH="$<TARGET_FILE:locus-load>")
 add_dependencies(integration_auth_programs_test locus-server locus-bridge locus-console locus-load)
+
+# Keepalive on a watch: the real locus-server process, the real client.
+locus_add_test(integration_watch_keepalive_test
+  SOURCES watch_keepalive_test.cc
+  LIBS locus_child_process locus_client locus_server_test_util absl::time)
+target_compile_definitions(integration_watch_keepalive_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
+add_dependencies(integration_watch_keepalive_test locus-server)
