@@ -57,7 +57,10 @@ struct ClientOptions {
   // connection, failing the call UNAVAILABLE, when no answer comes within
   // keepalive_timeout: a link that drops silently is noticed instead of a
   // watch waiting forever. At least locus-server's 5 s between pings.
-  absl::Duration keepalive_time = absl::Seconds(30);
+  // Off (infinite) by default: with Debian's gRPC 1.51 a client whose
+  // keepalive timed out on a stopped server once aborted in
+  // ref_counted.h ("prior > 0"); turn it on where a hang is worse.
+  absl::Duration keepalive_time = absl::InfiniteDuration();
   absl::Duration keepalive_timeout = absl::Seconds(10);
 };
 
