@@ -11,6 +11,16 @@ add_library(locus_server_lib STATIC
   footprint_index.cc
   frame_cache.cc
   frame_listeners.cc
+  handlers/configure_compensation.cc
+  handlers/get_calibration.cc
+  handlers/get_compensation.cc
+  handlers/get_elevation_map.cc
+  handlers/get_stats.cc
+  handlers/get_subimages.cc
+  handlers/report_foot_contacts.cc
+  handlers/set_calibration.cc
+  handlers/stream_frames.cc
+  handlers/watch_elevation_map.cc
   image_queue.cc
   internal/call_cancellation.cc
   internal/frame_stream_reactor.cc

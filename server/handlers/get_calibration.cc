@@ -1,0 +1,17 @@
+// GetCalibration: the scanner calibration in use.
+#include "server/internal/call_replies.h"
+#include "server/internal/raw_messages.h"
+#include "server/terrain_map_service.h"
+
+namespace locus::server {
+
+grpc::ServerUnaryReactor* TerrainMapService::GetCalibration(grpc::CallbackServerContext* context,
+                                                            const grpc::ByteBuffer* request_bytes,
+                                                            grpc::ByteBuffer* response_bytes) {
+  auto* call = new internal::ParsedUnaryCall<v1::CalibrationRequest, v1::Calibration>(
+      "GetCalibration", AccessOf(context).status(), *request_bytes, response_bytes);
+  if (!call->parsed()) return call;
+  return internal::Reply(call, internal::NotYet("GetCalibration", "calibration"));
+}
+
+}  // namespace locus::server

@@ -1,0 +1,17 @@
+// GetCompensation: the elevation-error controller's compensation.
+#include "server/internal/call_replies.h"
+#include "server/internal/raw_messages.h"
+#include "server/terrain_map_service.h"
+
+namespace locus::server {
+
+grpc::ServerUnaryReactor* TerrainMapService::GetCompensation(grpc::CallbackServerContext* context,
+                                                             const grpc::ByteBuffer* request_bytes,
+                                                             grpc::ByteBuffer* response_bytes) {
+  auto* call = new internal::ParsedUnaryCall<v1::CompensationRequest, v1::Compensation>(
+      "GetCompensation", AccessOf(context).status(), *request_bytes, response_bytes);
+  if (!call->parsed()) return call;
+  return internal::Reply(call, internal::NotYet("GetCompensation", "elevation-error controller"));
+}
+
+}  // namespace locus::server
