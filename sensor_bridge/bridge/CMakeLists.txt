@@ -1,14 +1,20 @@
 # The Perception Imaging Manager program: frames from a source, streamed to
 # the server with acks and retries.
 add_library(locus_bridge_lib STATIC
+  device_frame_source.cc
   frame_delivery.cc
+  frame_log.cc
+  frame_source.cc
+  log_frame_source.cc
+  recording_frame_source.cc
   sim_frame_source.cc)
 target_include_directories(locus_bridge_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_bridge_lib PUBLIC
-  locus_client locus_sim locus_proto locus_core gRPC::grpc++
+  locus_client locus_device locus_sim locus_proto locus_core gRPC::grpc++
   absl::status absl::statusor absl::strings absl::time)
 
-add_executable(locus-bridge main.cc)
+# The source flags are the program's (source_flags.h), not the library's.
+add_executable(locus-bridge main.cc source_flags.cc)
 target_link_libraries(locus-bridge PRIVATE locus_bridge_lib locus_program_flags absl::flags
                                            absl::flags_parse
                                            absl::flags_usage)

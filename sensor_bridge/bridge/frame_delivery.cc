@@ -126,21 +126,21 @@ DeliverySummary DeliverAll(FrameSource& source, FrameDeliverer& deliverer,
   const int64_t retries_before = deliverer.retries();
   const absl::Time start = absl::Now();
   while (true) {
-    absl::StatusOr<std::optional<core::RangeFrame>> next = source.Next();
+    absl::StatusOr<std::optional<v1::Frame>> next = source.NextToSend();
     if (!next.ok()) {
       summary.stopped = absl::Status(next.status().code(),
                                      absl::StrCat("frame source: ", next.status().message()));
       break;
     }
     if (!next->has_value()) break;
-    const core::RangeFrame& frame = **next;
+    const v1::Frame& frame = **next;
     if (const double rate = deliverer.frames_per_s(); rate > 0.0) {
       absl::SleepFor(start + absl::Seconds(summary.frames / rate) - absl::Now());
     }
     ++summary.frames;
     FrameOutcome outcome;
-    outcome.source_id = frame.source_id;
-    outcome.frame_id = frame.frame_id;
+    outcome.source_id = frame.source_id();
+    outcome.frame_id = frame.frame_id();
     outcome.result = deliverer.Deliver(frame);
     outcome.attempts = deliverer.last_attempts();
     if (outcome.result.ok()) {

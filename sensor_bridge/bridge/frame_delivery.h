@@ -122,7 +122,7 @@ struct DeliverySummary {
   bool all_delivered() const { return stopped.ok() && acked == frames; }
 };
 
-// Takes every frame of `source` and delivers it (paced by
+// Takes every frame of `source` (its NextToSend()) and delivers it (paced by
 // options.frames_per_s), calling `on_frame` (may be empty) after each one. A
 // frame refused for good is counted and the next follows; a stream that
 // cannot be restored, push-back that outlasts the retries, or a source

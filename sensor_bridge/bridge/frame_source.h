@@ -5,9 +5,12 @@
 // recorded log ("virtual images") or the simulator ("synthetic images").
 
 #include <optional>
+#include <string_view>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "core/range_frame.h"
+#include "locus/v1/frame.pb.h"
 
 namespace locus::bridge {
 
@@ -18,7 +21,26 @@ class FrameSource {
   // The next tagged frame, nullopt after the last one, or an error (the
   // source cannot go on).
   virtual absl::StatusOr<std::optional<core::RangeFrame>> Next() = 0;
+
+  // The next frame as it is sent (what the bridge delivers and records):
+  // Next() converted by proto::FrameToProto. A source that reads wire frames
+  // (a recorded log) returns them untouched: the pose conversion does not
+  // round-trip bit for bit (quaternion -> matrix -> quaternion), and a
+  // replay must send the very frames recorded.
+  virtual absl::StatusOr<std::optional<v1::Frame>> NextToSend();
 };
+
+// A wire frame (NextToSend's answer) as a core frame, for the sources whose
+// Next() reads wire frames: proto::FrameFromProto's errors, prefixed with
+// the frame's key.
+absl::StatusOr<std::optional<core::RangeFrame>> FrameFromWire(
+    absl::StatusOr<std::optional<v1::Frame>> wire);
+
+// Puts a source's leg list into `robot`: INVALID_ARGUMENT naming `field`
+// when core::RobotState cannot hold that many legs (it holds
+// core::kLegCount).
+absl::Status AssignLegs(std::vector<core::LegState> legs, core::RobotState& robot,
+                        std::string_view field);
 
 }  // namespace locus::bridge
 

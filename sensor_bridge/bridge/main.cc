@@ -1,9 +1,10 @@
 // locus-bridge: the Perception Imaging Manager. Takes tagged frames from a
 // source and streams them to the server, waiting for each frame's ack.
 //
-//   locus-bridge --server ADDR --source sim --scenario obstacle-course|field
-//       --steps N [--noise-m S] [--seed K] [--source-id ID]
+//   locus-bridge --server ADDR SOURCE [--record FILE]
 //       [--tls_ca FILE] [--tls_cert FILE --tls_key FILE] [--token_file FILE]
+//
+// SOURCE and --record: source_flags.h (sensor_bridge/bridge/README.md).
 //
 // The token needs role ingest for the source id (server/README.md).
 //
@@ -30,17 +31,9 @@
 #include "client/terrain_map_client.h"
 #include "sensor_bridge/bridge/frame_delivery.h"
 #include "sensor_bridge/bridge/frame_source.h"
-#include "sensor_bridge/bridge/sim_frame_source.h"
-#include "sensor_bridge/sim/terrains.h"
+#include "sensor_bridge/bridge/source_flags.h"
 
 ABSL_FLAG(std::string, server, "", "Server address, host:port (required)");
-ABSL_FLAG(std::string, source, "sim", "Frame source: sim (log: not yet supported)");
-ABSL_FLAG(std::string, scenario, "",
-          "Simulated terrain: obstacle-course | field (required for sim)");
-ABSL_FLAG(int32_t, steps, 0, "Frames to send, one per body move, >= 1 (required for sim)");
-ABSL_FLAG(double, noise_m, 0.0, "Simulated range noise, one sigma, metres, >= 0");
-ABSL_FLAG(uint64_t, seed, 1, "Seed of the simulated terrain and noise");
-ABSL_FLAG(std::string, source_id, "", "Tag frames with this source id; empty: the source's own");
 ABSL_FLAG(double, connect_timeout_s, 10.0, "Wait at most this long for the server, seconds");
 ABSL_FLAG(double, ack_timeout_s, 30.0, "Wait at most this long for one frame's ack, seconds");
 ABSL_FLAG(int32_t, max_attempts, 5,
@@ -51,10 +44,8 @@ namespace locus::bridge {
 namespace {
 
 const std::string& Usage() {
-  static const std::string usage = absl::StrCat(
-      "locus-bridge --server ADDR --source sim --scenario obstacle-course|field --steps N "
-      "[--noise-m S] [--seed K] [--source-id ID]",
-      client::kClientSecurityUsage);
+  static const std::string usage =
+      absl::StrCat("locus-bridge --server ADDR ", kSourceUsage, client::kClientSecurityUsage);
   return usage;
 }
 
@@ -78,36 +69,6 @@ absl::StatusOr<absl::Duration> Seconds(double seconds, const char* flag) {
     return absl::InvalidArgumentError(absl::StrCat("--", flag, ": must be > 0, got ", seconds));
   }
   return absl::Seconds(seconds);
-}
-
-// The source the flags name; INVALID_ARGUMENT naming the flag otherwise.
-absl::StatusOr<std::unique_ptr<FrameSource>> MakeSource() {
-  const std::string source = absl::GetFlag(FLAGS_source);
-  if (source == "log") {
-    return absl::UnimplementedError("--source log: not yet supported (use --source sim)");
-  }
-  if (source != "sim") {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--source: \"", source, "\" is not one of sim, log"));
-  }
-  const std::string scenario_name = absl::GetFlag(FLAGS_scenario);
-  if (scenario_name.empty()) {
-    return absl::InvalidArgumentError("--scenario: required (obstacle-course or field)");
-  }
-  absl::StatusOr<sim::Scenario> scenario = sim::ParseScenario(scenario_name);
-  if (!scenario.ok()) return scenario.status();
-  SimSourceOptions options;
-  options.scenario = *scenario;
-  options.steps = absl::GetFlag(FLAGS_steps);
-  if (options.steps < 1) {
-    return absl::InvalidArgumentError(absl::StrCat("--steps: required, >= 1, got ", options.steps));
-  }
-  options.noise_sigma_m = absl::GetFlag(FLAGS_noise_m);
-  options.seed = absl::GetFlag(FLAGS_seed);
-  options.source_id = absl::GetFlag(FLAGS_source_id);
-  absl::StatusOr<std::unique_ptr<SimFrameSource>> sim_source = SimFrameSource::Create(options);
-  if (!sim_source.ok()) return sim_source.status();
-  return std::unique_ptr<FrameSource>(*std::move(sim_source));
 }
 
 int Run() {
@@ -136,8 +97,13 @@ int Run() {
     std::cout.flush();
   };
 
-  absl::StatusOr<std::unique_ptr<FrameSource>> source = MakeSource();
-  if (!source.ok()) return UsageError(std::string(source.status().message()));
+  absl::StatusOr<std::unique_ptr<FrameSource>> source = MakeSourceFromFlags();
+  if (!source.ok()) {
+    if (absl::IsInvalidArgument(source.status())) {
+      return UsageError(std::string(source.status().message()));
+    }
+    return Failure(StatusText(source.status()));
+  }
 
   absl::StatusOr<std::unique_ptr<client::TerrainMapClient>> client =
       client::ConnectWithFlags(server);
@@ -179,6 +145,7 @@ int Main(int argc, char** argv) {
   absl::FlagsUsageConfig usage_config;
   usage_config.contains_help_flags = [](absl::string_view path) {
     return absl::EndsWith(path, "sensor_bridge/bridge/main.cc") ||
+           absl::EndsWith(path, "sensor_bridge/bridge/source_flags.cc") ||
            absl::EndsWith(path, "client/command_line.cc");
   };
   usage_config.contains_helpshort_flags = usage_config.contains_help_flags;

@@ -4,11 +4,11 @@
 
 add_executable(locus_fuzz_seeds seed_writer.cc)
 target_include_directories(locus_fuzz_seeds PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(locus_fuzz_seeds PRIVATE locus_server_test_util locus_storage)
+target_link_libraries(locus_fuzz_seeds PRIVATE locus_server_test_util locus_storage locus_device)
 add_test(NAME fuzz_write_seeds COMMAND locus_fuzz_seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 set_tests_properties(fuzz_write_seeds PROPERTIES FIXTURES_SETUP fuzz_seeds)
 
-foreach(corpus frame map record)
+foreach(corpus frame map record raw_scan)
   set(target locus_${corpus}_fuzzer)
   add_executable(${target} ${corpus}_fuzzer.cc)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
@@ -22,3 +22,4 @@ endforeach()
 target_link_libraries(locus_frame_fuzzer PRIVATE locus_server_lib)
 target_link_libraries(locus_map_fuzzer PRIVATE locus_server_lib locus_sim)
 target_link_libraries(locus_record_fuzzer PRIVATE locus_storage)
+target_link_libraries(locus_raw_scan_fuzzer PRIVATE locus_device)

@@ -1,6 +1,6 @@
 // locus_fuzz_seeds DIR: writes the seed corpora of the fuzz targets into
-// DIR/frame, DIR/map and DIR/record (made when absent), one file a seed,
-// from the project's own encoders, so a seed is always in the current wire
+// DIR/frame, DIR/map, DIR/record and DIR/raw_scan (made when absent), one
+// file a seed, from the project's own encoders, so a seed is always in the current wire
 // and record formats. deploy/fuzz.sh runs it before each fuzz run.
 
 #include <cstdint>
@@ -16,6 +16,8 @@
 #include "locus/v1/elevation_map.pb.h"
 #include "locus/v1/frame.pb.h"
 #include "proto/conversions.h"
+#include "sensor_bridge/device/raw_scan.h"
+#include "sensor_bridge/device/raw_scan_format.h"
 #include "storage/frame_info.h"
 #include "storage/internal/record_format.h"
 #include "tests/proto/test_frames.h"
@@ -113,7 +115,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path root = argv[1];
-  for (const char* target : {"frame", "map", "record"}) fs::create_directories(root / target);
+  for (const char* target : {"frame", "map", "record", "raw_scan"}) {
+    fs::create_directories(root / target);
+  }
 
   const auto frames = SeedFrames();
   bool ok = true;
@@ -131,5 +135,12 @@ int main(int argc, char** argv) {
     ok &= Write(root / "map" / name, request.SerializeAsString());
   }
   ok &= WriteRecordSeeds(root / "record", frames);
+  // Raw scanner frames as an acquisition unit sends them: six legs, and none.
+  for (const auto& [name, frame] : frames) {
+    locus::device::RawScan scan = locus::device::ScanFromFrame(frame);
+    ok &= Write(root / "raw_scan" / name, locus::device::EncodeRawScan(scan));
+    scan.legs.clear();
+    ok &= Write(root / "raw_scan" / (name + "_no_legs"), locus::device::EncodeRawScan(scan));
+  }
   return ok ? 0 : 1;
 }

@@ -118,3 +118,15 @@ locus_add_test(integration_watch_keepalive_test
 target_compile_definitions(integration_watch_keepalive_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
 add_dependencies(integration_watch_keepalive_test locus-server)
+
+# The bridge's sources through the real programs (bridge_sources_fixture.h):
+# record and replay, the scanner driver against locus-scanner-emulator, PNG
+# directory import, dem: scenarios.
+locus_add_test(integration_bridge_sources_test
+  SOURCES bridge_sources_fixture.cc bridge_replay_test.cc bridge_device_test.cc
+  LIBS locus_child_process locus_client locus_storage locus_device locus_sim locus_core)
+target_compile_definitions(integration_bridge_sources_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
+  LOCUS_EMULATOR_PATH="$<TARGET_FILE:locus-scanner-emulator>")
+add_dependencies(integration_bridge_sources_test locus-server locus-bridge locus-scanner-emulator)

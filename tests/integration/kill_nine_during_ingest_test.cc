@@ -9,7 +9,6 @@
 
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -68,11 +67,6 @@ int NewAcks(const std::map<uint64_t, bool>& acked) {
 
 // The exit code, or -1 when the program could not be waited for.
 int ExitCode(const absl::StatusOr<int>& code) { return code.ok() ? *code : -1; }
-
-template <typename T>
-bool SameBits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
 
 class KillNineDuringIngest : public ::testing::Test {
  protected:
@@ -188,10 +182,7 @@ TEST_F(KillNineDuringIngest, EveryAckedFrameSurvivesWholeAndTheMapIsBitIdentical
       static_cast<long>(map->map.stats.cells_known), map->map.stats.images_examined);
   EXPECT_GT(map->map.stats.cells_known, 0);
   EXPECT_EQ(map->map.stats.images_examined, expected->map.stats.images_examined);
-  EXPECT_TRUE(SameBits(map->map.label, expected->map.label));
-  EXPECT_TRUE(SameBits(map->map.elevation_m, expected->map.elevation_m));
-  EXPECT_TRUE(SameBits(map->map.stddev_m, expected->map.stddev_m));
-  EXPECT_TRUE(SameBits(map->map.upper_bound_m, expected->map.upper_bound_m));
+  EXPECT_TRUE(testing::SameMapBitForBit(map->map, expected->map));
   EXPECT_EQ(ExitCode(server->Stop()), 0);
   EXPECT_EQ(ExitCode(reference->Stop()), 0);
 }

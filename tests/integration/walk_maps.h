@@ -4,13 +4,17 @@
 // Maps over the ground the bridge's simulated obstacle-course walks see,
 // asked of a server process through the real client library.
 
+#include <cstring>
 #include <memory>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "client/terrain_map_client.h"
+#include "core/elevation_map.h"
+#include "gtest/gtest.h"
 #include "locus/v1/terrain_map_service.pb.h"
 
 namespace locus::testing {
@@ -37,6 +41,26 @@ inline absl::StatusOr<client::ElevationMapReply> RequestMap(const std::string& a
   if (!client.ok()) return client.status();
   if (absl::Status ready = (*client)->WaitForReady(absl::Seconds(10)); !ready.ok()) return ready;
   return (*client)->GetElevationMap(request, absl::Seconds(60));
+}
+
+// The same grid and every layer (label, elevation, upper bound, stddev)
+// equal bit for bit, NaN included; the first difference otherwise.
+inline ::testing::AssertionResult SameMapBitForBit(const core::ElevationMap& a,
+                                                   const core::ElevationMap& b) {
+  if (a.grid.rows != b.grid.rows || a.grid.cols != b.grid.cols) {
+    return ::testing::AssertionFailure() << "grids differ";
+  }
+  if (a.label != b.label) return ::testing::AssertionFailure() << "labels differ";
+  const auto same = [](const std::vector<float>& x, const std::vector<float>& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;
+  };
+  if (!same(a.elevation_m, b.elevation_m))
+    return ::testing::AssertionFailure() << "elevations differ";
+  if (!same(a.upper_bound_m, b.upper_bound_m)) {
+    return ::testing::AssertionFailure() << "upper bounds differ";
+  }
+  if (!same(a.stddev_m, b.stddev_m)) return ::testing::AssertionFailure() << "stddevs differ";
+  return ::testing::AssertionSuccess();
 }
 
 }  // namespace locus::testing

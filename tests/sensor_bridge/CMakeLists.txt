@@ -19,3 +19,8 @@ foreach(test_name IN LISTS LOCUS_SIM_TESTS)
 endforeach()
 # The preprocessing stages against the simulator's artefacts (locus_sim + core).
 locus_add_test(sim_artefact_detection_test SOURCES artefact_detection_test.cc LIBS locus_sim locus_core)
+# The bridge program's library (gRPC, protobuf): not in LOCUS_CORE_ONLY builds.
+if(NOT LOCUS_CORE_ONLY)
+  add_subdirectory(device)
+  add_subdirectory(bridge)
+endif()

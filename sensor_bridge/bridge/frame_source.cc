@@ -1,0 +1,44 @@
+#include "sensor_bridge/bridge/frame_source.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "proto/conversions.h"
+
+namespace locus::bridge {
+
+absl::StatusOr<std::optional<v1::Frame>> FrameSource::NextToSend() {
+  absl::StatusOr<std::optional<core::RangeFrame>> next = Next();
+  if (!next.ok()) return next.status();
+  if (!next->has_value()) return std::optional<v1::Frame>();
+  v1::Frame wire;
+  proto::FrameToProto(**next, &wire);
+  return std::optional<v1::Frame>(std::move(wire));
+}
+
+absl::StatusOr<std::optional<core::RangeFrame>> FrameFromWire(
+    absl::StatusOr<std::optional<v1::Frame>> wire) {
+  if (!wire.ok()) return wire.status();
+  if (!wire->has_value()) return std::optional<core::RangeFrame>();
+  absl::StatusOr<core::RangeFrame> frame = proto::FrameFromProto(**wire);
+  if (!frame.ok()) {
+    return absl::Status(frame.status().code(),
+                        absl::StrCat("frame ", (*wire)->source_id(), "/", (*wire)->frame_id(), ": ",
+                                     frame.status().message()));
+  }
+  return std::optional<core::RangeFrame>(*std::move(frame));
+}
+
+absl::Status AssignLegs(std::vector<core::LegState> legs, core::RobotState& robot,
+                        std::string_view field) {
+  if (legs.size() != robot.legs.size()) {
+    return absl::InvalidArgumentError(absl::StrCat(absl::string_view(field.data(), field.size()),
+                                                   ": ", legs.size(), " legs, a frame holds ",
+                                                   robot.legs.size()));
+  }
+  std::copy(legs.begin(), legs.end(), robot.legs.begin());
+  return absl::OkStatus();
+}
+
+}  // namespace locus::bridge

@@ -1,0 +1,168 @@
+#include "sensor_bridge/bridge/source_flags.h"
+
+#include <cmath>
+#include <cstdint>
+#include <iostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/status/status.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "absl/time/time.h"
+#include "core/pose.h"
+#include "sensor_bridge/bridge/device_frame_source.h"
+#include "sensor_bridge/bridge/frame_log.h"
+#include "sensor_bridge/bridge/log_frame_source.h"
+#include "sensor_bridge/bridge/recording_frame_source.h"
+#include "sensor_bridge/bridge/sim_frame_source.h"
+#include "sensor_bridge/device/tcp_scanner_driver.h"
+#include "sensor_bridge/sim/scanner_simulator.h"
+#include "sensor_bridge/sim/terrains.h"
+
+ABSL_FLAG(std::string, source, "sim", "Frame source: sim | log | device");
+ABSL_FLAG(std::string, scenario, "", "sim: simulated terrain, obstacle-course | field (required)");
+ABSL_FLAG(int32_t, steps, 0, "sim: frames to send, one per body move, >= 1 (required)");
+ABSL_FLAG(double, noise_m, 0.0, "sim: simulated range noise, one sigma, metres, >= 0");
+ABSL_FLAG(uint64_t, seed, 1, "sim: seed of the simulated terrain and noise");
+ABSL_FLAG(std::string, source_id, "",
+          "sim, device: tag frames with this source id; empty: sim-<scenario>-s<seed>, scanner");
+ABSL_FLAG(std::string, log, "", "log: the frame log to replay (written by --record)");
+ABSL_FLAG(
+    std::string, rate, "recorded",
+    "log: recorded (frames as far apart as their acquisition times) | max (as fast as acked)");
+ABSL_FLAG(std::string, device, "",
+          "device: HOST:PORT of the scanner's acquisition unit (raw frames over TCP)");
+ABSL_FLAG(int64_t, max_frames, 0, "device: stop after this many frames; 0: until stopped");
+ABSL_FLAG(std::string, sensor_in_body, "",
+          "device: the scanner's mount, x,y,z,roll,pitch,yaw (metres, radians); empty: the "
+          "default mount (0.5,0,1.5 pitched down 55 degrees)");
+ABSL_FLAG(double, device_timeout_s, 30.0,
+          "device: give up after this long without a whole frame, seconds");
+ABSL_FLAG(std::string, record, "",
+          "Also write every frame sent to this frame log (replay it with --source log --log FILE)");
+
+namespace locus::bridge {
+
+const char kSourceUsage[] =
+    "--source sim --scenario obstacle-course|field --steps N [--noise-m S] [--seed K] "
+    "[--source-id ID] | --source log --log FILE [--rate recorded|max] | --source device "
+    "--device HOST:PORT [--max-frames N] [--sensor-in-body X,Y,Z,R,P,Y] [--source-id ID]; "
+    "[--record FILE]";
+
+namespace {
+
+absl::StatusOr<std::unique_ptr<FrameSource>> MakeSimSource() {
+  const std::string scenario_name = absl::GetFlag(FLAGS_scenario);
+  if (scenario_name.empty()) {
+    return absl::InvalidArgumentError("--scenario: required (obstacle-course or field)");
+  }
+  absl::StatusOr<sim::Scenario> scenario = sim::ParseScenario(scenario_name);
+  if (!scenario.ok()) return scenario.status();
+  SimSourceOptions options;
+  options.scenario = *scenario;
+  options.steps = absl::GetFlag(FLAGS_steps);
+  if (options.steps < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("--steps: required, >= 1, got ", options.steps));
+  }
+  options.noise_sigma_m = absl::GetFlag(FLAGS_noise_m);
+  options.seed = absl::GetFlag(FLAGS_seed);
+  options.source_id = absl::GetFlag(FLAGS_source_id);
+  absl::StatusOr<std::unique_ptr<SimFrameSource>> source = SimFrameSource::Create(options);
+  if (!source.ok()) return source.status();
+  return std::unique_ptr<FrameSource>(*std::move(source));
+}
+
+absl::StatusOr<std::unique_ptr<FrameSource>> MakeLogSource() {
+  const std::string path = absl::GetFlag(FLAGS_log);
+  if (path.empty()) return absl::InvalidArgumentError("--log: required with --source log");
+  absl::StatusOr<ReplayRate> rate = ParseReplayRate(absl::GetFlag(FLAGS_rate));
+  if (!rate.ok()) return rate.status();
+  absl::StatusOr<std::unique_ptr<LogFrameSource>> source = LogFrameSource::Open(path, *rate);
+  if (!source.ok()) return source.status();
+  return std::unique_ptr<FrameSource>(*std::move(source));
+}
+
+// "x,y,z,roll,pitch,yaw" (metres, radians); empty: the simulator's mount.
+absl::StatusOr<core::Pose3> ParseSensorInBody(const std::string& text) {
+  if (text.empty()) return sim::DefaultSensorInBody();
+  const std::vector<std::string> parts = absl::StrSplit(text, ',');
+  double v[6];
+  if (parts.size() != 6) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--sensor-in-body: \"", text, "\" is not x,y,z,roll,pitch,yaw"));
+  }
+  for (int i = 0; i < 6; ++i) {
+    if (!absl::SimpleAtod(parts[i], &v[i]) || !std::isfinite(v[i])) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--sensor-in-body: \"", parts[i], "\" is not a finite number"));
+    }
+  }
+  return core::PoseFromTranslationRpy(Eigen::Vector3d(v[0], v[1], v[2]), v[3], v[4], v[5]);
+}
+
+absl::StatusOr<std::unique_ptr<FrameSource>> MakeDeviceSource() {
+  device::TcpScannerOptions driver_options;
+  driver_options.address = absl::GetFlag(FLAGS_device);
+  if (driver_options.address.empty()) {
+    return absl::InvalidArgumentError("--device: required with --source device (HOST:PORT)");
+  }
+  const double timeout_s = absl::GetFlag(FLAGS_device_timeout_s);
+  if (!(timeout_s > 0.0) || !std::isfinite(timeout_s)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--device-timeout-s: must be > 0, got ", timeout_s));
+  }
+  driver_options.give_up_after = absl::Seconds(timeout_s);
+  driver_options.on_problem = [](const absl::Status& problem, absl::Duration wait) {
+    std::cout << "device: " << problem.message() << "; reconnecting in "
+              << absl::FormatDuration(wait) << "\n";
+    std::cout.flush();
+  };
+  absl::StatusOr<std::unique_ptr<device::TcpScannerDriver>> driver =
+      device::TcpScannerDriver::Create(driver_options);
+  if (!driver.ok()) return driver.status();
+  DeviceSourceOptions options;
+  if (const std::string id = absl::GetFlag(FLAGS_source_id); !id.empty()) options.source_id = id;
+  absl::StatusOr<core::Pose3> mount = ParseSensorInBody(absl::GetFlag(FLAGS_sensor_in_body));
+  if (!mount.ok()) return mount.status();
+  options.sensor_in_body = *mount;
+  options.max_frames = absl::GetFlag(FLAGS_max_frames);
+  options.on_invalid_frame = [](const absl::Status& problem) {
+    std::cout << "device: " << problem.message() << "\n";
+    std::cout.flush();
+  };
+  absl::StatusOr<std::unique_ptr<DeviceFrameSource>> source =
+      DeviceFrameSource::Create(*std::move(driver), std::move(options));
+  if (!source.ok()) return source.status();
+  return std::unique_ptr<FrameSource>(*std::move(source));
+}
+
+absl::StatusOr<std::unique_ptr<FrameSource>> MakeNamedSource() {
+  const std::string source = absl::GetFlag(FLAGS_source);
+  if (source == "sim") return MakeSimSource();
+  if (source == "log") return MakeLogSource();
+  if (source == "device") return MakeDeviceSource();
+  return absl::InvalidArgumentError(
+      absl::StrCat("--source: \"", source, "\" is not one of sim, log, device"));
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<FrameSource>> MakeSourceFromFlags() {
+  absl::StatusOr<std::unique_ptr<FrameSource>> source = MakeNamedSource();
+  if (!source.ok()) return source.status();
+  const std::string record = absl::GetFlag(FLAGS_record);
+  if (record.empty()) return source;
+  if (record == absl::GetFlag(FLAGS_log) && absl::GetFlag(FLAGS_source) == "log") {
+    return absl::InvalidArgumentError("--record: must not be the --log being replayed");
+  }
+  absl::StatusOr<std::unique_ptr<FrameLogWriter>> log = FrameLogWriter::Create(record);
+  if (!log.ok()) return log.status();
+  return std::unique_ptr<FrameSource>(
+      new RecordingFrameSource(*std::move(source), *std::move(log)));
+}
+
+}  // namespace locus::bridge
