@@ -10,7 +10,7 @@ add_library(locus_bridge_lib STATIC
   sim_frame_source.cc)
 target_include_directories(locus_bridge_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_bridge_lib PUBLIC
-  locus_client locus_device locus_sim locus_proto locus_core gRPC::grpc++
+  locus_client locus_device locus_sim locus_sim_dem locus_proto locus_core gRPC::grpc++
   absl::status absl::statusor absl::strings absl::time)
 
 # The source flags are the program's (source_flags.h), not the library's.

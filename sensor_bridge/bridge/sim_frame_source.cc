@@ -1,8 +1,10 @@
 #include "sensor_bridge/bridge/sim_frame_source.h"
 
 #include <cmath>
+#include <filesystem>
 #include <utility>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 
 namespace locus::bridge {
@@ -24,12 +26,35 @@ std::string DefaultSimSourceId(sim::Scenario scenario, uint64_t seed) {
   return absl::StrCat("sim-", absl::string_view(name.data(), name.size()), "-s", seed);
 }
 
+std::string DefaultDemSourceId(std::string_view path, uint64_t seed) {
+  std::string stem = std::filesystem::path(path).stem().string();
+  for (char& c : stem) {
+    if (!absl::ascii_isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') {
+      c = '_';
+    }
+  }
+  return absl::StrCat("sim-dem-", stem.substr(0, 96), "-s", seed);
+}
+
+namespace {
+
+sim::SimulatedWalk MakeWalk(const SimSourceOptions& options) {
+  if (options.dem.has_value()) {
+    return sim::MakeDemWalk(*options.dem, options.noise_sigma_m, options.seed,
+                            options.source_id.empty()
+                                ? DefaultDemSourceId(options.dem_name, options.seed)
+                                : options.source_id);
+  }
+  return sim::MakeScenarioWalk(options.scenario, options.noise_sigma_m, options.seed,
+                               options.source_id.empty()
+                                   ? DefaultSimSourceId(options.scenario, options.seed)
+                                   : options.source_id);
+}
+
+}  // namespace
+
 SimFrameSource::SimFrameSource(const SimSourceOptions& options)
-    : options_(options),
-      walk_(sim::MakeScenarioWalk(options.scenario, options.noise_sigma_m, options.seed,
-                                  options.source_id.empty()
-                                      ? DefaultSimSourceId(options.scenario, options.seed)
-                                      : options.source_id)) {}
+    : options_(options), walk_(MakeWalk(options)) {}
 
 absl::StatusOr<std::optional<core::RangeFrame>> SimFrameSource::Next() {
   if (produced_ >= options_.steps) return std::nullopt;

@@ -7,10 +7,12 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "absl/status/statusor.h"
 #include "core/range_frame.h"
 #include "sensor_bridge/bridge/frame_source.h"
+#include "sensor_bridge/sim/dem_scenario.h"
 #include "sensor_bridge/sim/terrains.h"
 #include "sensor_bridge/sim/walk.h"
 
@@ -18,16 +20,24 @@ namespace locus::bridge {
 
 struct SimSourceOptions {
   sim::Scenario scenario = sim::Scenario::kObstacleCourse;
+  // When set (--scenario dem:FILE), the walk is over this model instead of
+  // `scenario` (sim::MakeDemWalk).
+  std::optional<sim::DemScenario> dem;
+  std::string dem_name;  // the model's file name, for the default source id
   int steps = 10;              // frames to produce, one per body move
   double noise_sigma_m = 0.0;  // range noise, one sigma, metres
   uint64_t seed = 1;           // terrain and noise; the run is a function of it
-  // Empty: DefaultSimSourceId(scenario, seed), so that runs over different
-  // terrains never share (source_id, frame_id) keys.
+  // Empty: DefaultSimSourceId(scenario, seed) (for a DEM,
+  // DefaultDemSourceId(dem_name, seed)), so that runs over different terrains
+  // never share (source_id, frame_id) keys.
   std::string source_id;
 };
 
 // "sim-<scenario>-s<seed>", e.g. "sim-obstacle-course-s1".
 std::string DefaultSimSourceId(sim::Scenario scenario, uint64_t seed);
+// "sim-dem-<file name without folders and extension>-s<seed>", characters a
+// source id cannot hold replaced by '_' (e.g. "sim-dem-swiss_hinwil_2m-s1").
+std::string DefaultDemSourceId(std::string_view path, uint64_t seed);
 
 class SimFrameSource : public FrameSource {
  public:

@@ -9,6 +9,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/status/status.h"
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
@@ -20,11 +21,20 @@
 #include "sensor_bridge/bridge/recording_frame_source.h"
 #include "sensor_bridge/bridge/sim_frame_source.h"
 #include "sensor_bridge/device/tcp_scanner_driver.h"
+#include "sensor_bridge/sim/dem_scenario.h"
 #include "sensor_bridge/sim/scanner_simulator.h"
 #include "sensor_bridge/sim/terrains.h"
 
 ABSL_FLAG(std::string, source, "sim", "Frame source: sim | log | device");
-ABSL_FLAG(std::string, scenario, "", "sim: simulated terrain, obstacle-course | field (required)");
+ABSL_FLAG(std::string, scenario, "",
+          "sim: simulated terrain, obstacle-course | field | dem:FILE (a GeoTIFF or .npy "
+          "elevation model; required)");
+ABSL_FLAG(std::string, dem_scale, "1",
+          "sim, dem: H[,V]: simulated metres per metre of the model, horizontally (of the "
+          "GeoTIFF's pixel size; a .npy counts 1 m a sample) and vertically (default: H)");
+ABSL_FLAG(std::string, dem_reflectance, "1",
+          "sim, dem: the ground's albedo in [0, 1], or a raster of the DEM's size holding each "
+          "sample's (a terrain-type map)");
 ABSL_FLAG(int32_t, steps, 0, "sim: frames to send, one per body move, >= 1 (required)");
 ABSL_FLAG(double, noise_m, 0.0, "sim: simulated range noise, one sigma, metres, >= 0");
 ABSL_FLAG(uint64_t, seed, 1, "sim: seed of the simulated terrain and noise");
@@ -48,22 +58,46 @@ ABSL_FLAG(std::string, record, "",
 namespace locus::bridge {
 
 const char kSourceUsage[] =
-    "--source sim --scenario obstacle-course|field --steps N [--noise-m S] [--seed K] "
+    "--source sim --scenario obstacle-course|field|dem:FILE [--dem-scale H[,V]] "
+    "[--dem-reflectance A|FILE] --steps N [--noise-m S] [--seed K] "
     "[--source-id ID] | --source log --log FILE [--rate recorded|max] | --source device "
     "--device HOST:PORT [--max-frames N] [--sensor-in-body X,Y,Z,R,P,Y] [--source-id ID]; "
     "[--record FILE]";
 
 namespace {
 
+// --scenario dem:FILE with --dem-scale and --dem-reflectance.
+absl::StatusOr<sim::DemScenario> LoadDemFromFlags(const std::string& path) {
+  sim::DemScenarioOptions options;
+  options.path = path;
+  const std::string scale = absl::GetFlag(FLAGS_dem_scale);
+  const std::vector<std::string> parts = absl::StrSplit(scale, ',');
+  if (parts.size() > 2 || !absl::SimpleAtod(parts[0], &options.horizontal_scale) ||
+      !absl::SimpleAtod(parts.back(), &options.vertical_scale)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--dem-scale: \"", scale, "\" is not H or H,V (two numbers)"));
+  }
+  const std::string reflectance = absl::GetFlag(FLAGS_dem_reflectance);
+  if (!absl::SimpleAtod(reflectance, &options.albedo)) options.albedo_path = reflectance;
+  return sim::LoadDemScenario(options);
+}
+
 absl::StatusOr<std::unique_ptr<FrameSource>> MakeSimSource() {
   const std::string scenario_name = absl::GetFlag(FLAGS_scenario);
   if (scenario_name.empty()) {
-    return absl::InvalidArgumentError("--scenario: required (obstacle-course or field)");
+    return absl::InvalidArgumentError("--scenario: required (obstacle-course, field or dem:FILE)");
   }
-  absl::StatusOr<sim::Scenario> scenario = sim::ParseScenario(scenario_name);
-  if (!scenario.ok()) return scenario.status();
   SimSourceOptions options;
-  options.scenario = *scenario;
+  if (absl::StartsWith(scenario_name, "dem:")) {
+    options.dem_name = scenario_name.substr(4);
+    absl::StatusOr<sim::DemScenario> dem = LoadDemFromFlags(options.dem_name);
+    if (!dem.ok()) return dem.status();
+    options.dem = *std::move(dem);
+  } else {
+    absl::StatusOr<sim::Scenario> scenario = sim::ParseScenario(scenario_name);
+    if (!scenario.ok()) return scenario.status();
+    options.scenario = *scenario;
+  }
   options.steps = absl::GetFlag(FLAGS_steps);
   if (options.steps < 1) {
     return absl::InvalidArgumentError(absl::StrCat("--steps: required, >= 1, got ", options.steps));

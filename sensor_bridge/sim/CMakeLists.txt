@@ -17,9 +17,12 @@ target_link_libraries(locus_sim PUBLIC
 # Ground-truth visibility (which cells a frame truly sees): part of locus_sim.
 target_sources(locus_sim PRIVATE visibility.cc)
 
-# Real elevation models as terrain: a separate library so locus_sim stays on
-# OpenCV core + imgproc; this one adds imgcodecs to read GeoTIFFs.
-add_library(locus_sim_dem STATIC dem_terrain.cc)
+# Real elevation models as terrain (GeoTIFF through GDAL, NumPy .npy) and
+# the dem: scenario: a separate library so locus_sim stays on core; GDAL
+# (Debian libgdal-dev, installed by deploy/install_deps.sh) is no transport
+# or storage, so LOCUS_CORE_ONLY builds it too.
+find_package(GDAL CONFIG REQUIRED)
+add_library(locus_sim_dem STATIC dem_scenario.cc dem_terrain.cc npy_grid.cc)
 target_include_directories(locus_sim_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_sim_dem PUBLIC
-  locus_sim opencv_core opencv_imgcodecs absl::status absl::statusor absl::strings)
+  locus_sim GDAL::GDAL absl::status absl::statusor absl::strings)

@@ -1,11 +1,16 @@
 #include "sensor_bridge/sim/dem_terrain.h"
 
 #include <cmath>
+#include <memory>
+#include <mutex>
+#include <utility>
 #include <vector>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-#include "opencv2/core.hpp"
-#include "opencv2/imgcodecs.hpp"
+#include "cpl_error.h"
+#include "gdal_priv.h"
+#include "sensor_bridge/sim/npy_grid.h"
 
 namespace locus::sim {
 namespace {
@@ -26,35 +31,106 @@ absl::Status ValidateOptions(const DemTerrainOptions& options, const std::string
   return absl::OkStatus();
 }
 
+struct DatasetCloser {
+  void operator()(GDALDataset* dataset) const { GDALClose(GDALDataset::ToHandle(dataset)); }
+};
+
+// GDAL's messages go to the status, not to stderr.
+class QuietGdalErrors {
+ public:
+  QuietGdalErrors() {
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    CPLErrorReset();
+  }
+  ~QuietGdalErrors() { CPLPopErrorHandler(); }
+  QuietGdalErrors(const QuietGdalErrors&) = delete;
+  QuietGdalErrors& operator=(const QuietGdalErrors&) = delete;
+};
+
+absl::StatusOr<DemGrid> ReadGdalGrid(const std::string& path) {
+  static std::once_flag registered;
+  std::call_once(registered, [] { GDALAllRegister(); });
+  QuietGdalErrors quiet;
+  std::unique_ptr<GDALDataset, DatasetCloser> dataset(
+      GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
+  if (dataset == nullptr || dataset->GetRasterCount() < 1) {
+    return absl::NotFoundError(
+        absl::StrCat(path, ": cannot be read as a raster: ", CPLGetLastErrorMsg()));
+  }
+  GDALRasterBand* band = dataset->GetRasterBand(1);
+  if (GDALGetDataTypeSizeBits(band->GetRasterDataType()) <= 8) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": 8-bit samples (", GDALGetDataTypeName(band->GetRasterDataType()),
+                     ") are a picture, not an elevation model"));
+  }
+  DemGrid grid;
+  grid.rows = dataset->GetRasterYSize();
+  grid.cols = dataset->GetRasterXSize();
+  double transform[6];
+  if (dataset->GetGeoTransform(transform) == CE_None) {
+    if (transform[2] != 0.0 || transform[4] != 0.0 ||
+        std::abs(std::abs(transform[1]) - std::abs(transform[5])) > 1e-9 * std::abs(transform[1])) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          path, ": the georeference is rotated or its pixels are not square (", transform[1],
+          " x ", transform[5], "); reproject it first"));
+    }
+    grid.pixel_size_m = std::abs(transform[1]);
+  }
+  grid.values.resize(static_cast<std::size_t>(grid.rows) * grid.cols);
+  if (band->RasterIO(GF_Read, 0, 0, grid.cols, grid.rows, grid.values.data(), grid.cols,
+                     grid.rows, GDT_Float64, 0, 0) != CE_None) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": cannot read its samples: ", CPLGetLastErrorMsg()));
+  }
+  int has_no_data = 0;
+  const double no_data = band->GetNoDataValue(&has_no_data);
+  if (has_no_data) {
+    for (std::size_t i = 0; i < grid.values.size(); ++i) {
+      if (grid.values[i] == no_data) grid.values[i] = std::nan("");
+    }
+  }
+  return grid;
+}
+
 }  // namespace
 
-absl::StatusOr<HeightField> LoadDemTerrain(const std::string& path,
-                                           const DemTerrainOptions& options) {
-  if (absl::Status status = ValidateOptions(options, path); !status.ok()) return status;
-  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (raw.empty()) return absl::NotFoundError(absl::StrCat(path, ": cannot be read as an image"));
-  if (raw.channels() != 1 || (raw.depth() != CV_32F && raw.depth() != CV_64F)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(path, ": expected one Float32 (or Float64) band, got ", raw.channels(),
-                     " channel(s) of OpenCV depth ", raw.depth()));
+absl::StatusOr<DemGrid> ReadDemGrid(const std::string& path) {
+  DemGrid grid;
+  if (absl::EndsWithIgnoreCase(path, ".npy")) {
+    absl::StatusOr<NpyGrid> npy = ReadNpyGrid(path);
+    if (!npy.ok()) return npy.status();
+    grid.rows = npy->rows;
+    grid.cols = npy->cols;
+    grid.values = std::move(npy->values);
+  } else {
+    absl::StatusOr<DemGrid> read = ReadGdalGrid(path);
+    if (!read.ok()) return read.status();
+    grid = *std::move(read);
   }
-  if (raw.rows < 2 || raw.cols < 2) {
+  if (grid.rows < 2 || grid.cols < 2) {
     return absl::InvalidArgumentError(
-        absl::StrCat(path, ": raster is ", raw.rows, " x ", raw.cols, ", need at least 2 x 2"));
+        absl::StrCat(path, ": raster is ", grid.rows, " x ", grid.cols, ", need at least 2 x 2"));
   }
-  cv::Mat1d heights;
-  raw.convertTo(heights, CV_64F);
-  const int rows = heights.rows, cols = heights.cols;
+  for (std::size_t i = 0; i < grid.values.size(); ++i) {
+    if (!std::isfinite(grid.values[i])) {
+      return absl::InvalidArgumentError(absl::StrCat(path, ": sample at image row ",
+                                                     i / grid.cols, ", col ", i % grid.cols,
+                                                     " is not finite (no-data)"));
+    }
+  }
+  return grid;
+}
+
+absl::StatusOr<HeightField> DemTerrainFromGrid(const DemGrid& grid,
+                                               const DemTerrainOptions& options,
+                                               const std::string& name) {
+  if (absl::Status status = ValidateOptions(options, name); !status.ok()) return status;
+  const int rows = grid.rows, cols = grid.cols;
   std::vector<float> samples(static_cast<std::size_t>(rows) * cols);
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
-      const double z = heights(rows - 1 - r, c);
-      if (!std::isfinite(z)) {
-        return absl::InvalidArgumentError(absl::StrCat(path, ": sample at image row ", rows - 1 - r,
-                                                       ", col ", c, " is not finite (no-data)"));
-      }
-      samples[static_cast<std::size_t>(r) * cols + c] =
-          static_cast<float>(z * options.vertical_scale);
+      samples[static_cast<std::size_t>(r) * cols + c] = static_cast<float>(
+          grid.values[static_cast<std::size_t>(rows - 1 - r) * cols + c] * options.vertical_scale);
     }
   }
   const double res = options.pixel_size_m;
@@ -62,12 +138,20 @@ absl::StatusOr<HeightField> LoadDemTerrain(const std::string& path,
   const Eigen::Vector2d origin = options.start_xy_m + options.centre_offset_m - half_extent;
   absl::StatusOr<HeightField> unshifted = HeightField::Create(origin, res, rows, cols, samples);
   if (!unshifted.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": ", unshifted.status().message()));
+    return absl::InvalidArgumentError(absl::StrCat(name, ": ", unshifted.status().message()));
   }
   const float start_z =
       static_cast<float>(unshifted->HeightAt(options.start_xy_m.x(), options.start_xy_m.y()));
   for (float& z : samples) z -= start_z;
   return HeightField::Create(origin, res, rows, cols, std::move(samples));
+}
+
+absl::StatusOr<HeightField> LoadDemTerrain(const std::string& path,
+                                           const DemTerrainOptions& options) {
+  if (absl::Status status = ValidateOptions(options, path); !status.ok()) return status;
+  absl::StatusOr<DemGrid> grid = ReadDemGrid(path);
+  if (!grid.ok()) return grid.status();
+  return DemTerrainFromGrid(*grid, options, path);
 }
 
 }  // namespace locus::sim

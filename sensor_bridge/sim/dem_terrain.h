@@ -1,7 +1,9 @@
 #ifndef LOCUS_SENSOR_BRIDGE_SIM_DEM_TERRAIN_H_
 #define LOCUS_SENSOR_BRIDGE_SIM_DEM_TERRAIN_H_
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "Eigen/Core"
 #include "absl/status/statusor.h"
@@ -30,13 +32,36 @@ struct DemTerrainOptions {
   Eigen::Vector2d start_xy_m = Eigen::Vector2d::Zero();
 };
 
-// Reads a single-band Float32 GeoTIFF (or any raster cv::imread reads with
-// IMREAD_UNCHANGED as one float channel; the georeference is ignored) into
-// terrain. Errors name the file:
-//  * NOT_FOUND when the file cannot be read as an image;
-//  * INVALID_ARGUMENT when it is not one 32- or 64-bit float channel, is
-//    smaller than 2 x 2, holds a non-finite sample (no-data), or the options
-//    are not finite with pixel_size_m > 0 and vertical_scale > 0.
+// A raster of elevations (or of any per-sample value) as a file holds it.
+struct DemGrid {
+  int rows = 0;
+  int cols = 0;
+  // Row-major, image rows: row 0 is the north edge.
+  std::vector<double> values;
+  // The sample spacing its georeference declares (metres, square pixels);
+  // nullopt without one (a .npy, a TIFF without a geotransform).
+  std::optional<double> pixel_size_m;
+};
+
+// Reads band 1 of a raster: a file named *.npy as a NumPy array
+// (npy_grid.h), anything else through GDAL (a GeoTIFF, or any raster GDAL
+// reads) with its geotransform's pixel size. Errors name the file:
+//  * NOT_FOUND when it cannot be opened as a raster;
+//  * INVALID_ARGUMENT for 8-bit samples (a picture, not a model), a
+//    rotated or non-square georeference, a raster smaller than 2 x 2, or a
+//    no-data sample (GDAL's no-data value, or not finite), naming its row
+//    and column.
+absl::StatusOr<DemGrid> ReadDemGrid(const std::string& path);
+
+// The terrain a grid makes under `options` (above; the grid's own pixel
+// size is not used: options.pixel_size_m is the simulated spacing).
+// INVALID_ARGUMENT naming `name` (the file) when the options are not finite
+// with pixel_size_m > 0 and vertical_scale > 0.
+absl::StatusOr<HeightField> DemTerrainFromGrid(const DemGrid& grid,
+                                               const DemTerrainOptions& options,
+                                               const std::string& name);
+
+// ReadDemGrid then DemTerrainFromGrid: a real elevation model as terrain.
 absl::StatusOr<HeightField> LoadDemTerrain(const std::string& path,
                                            const DemTerrainOptions& options = {});
 

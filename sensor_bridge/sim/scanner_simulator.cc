@@ -208,6 +208,9 @@ std::vector<ScannerSimulator::PixelHit> ScannerSimulator::CastFrame(
       hit.range_m = static_cast<float>(*range);
       hit.cos_incidence = static_cast<float>(std::abs(terrain_->NormalAt(p.x(), p.y()).dot(dir)));
       hit.dark = artefacts.dark_patches.enabled && InDarkPatch(p.x(), p.y());
+      if (options_.albedo) {
+        hit.albedo = static_cast<float>(std::clamp(options_.albedo(p.x(), p.y()), 0.0, 1.0));
+      }
     }
   }
   return hits;
@@ -215,8 +218,9 @@ std::vector<ScannerSimulator::PixelHit> ScannerSimulator::CastFrame(
 
 uint16_t ScannerSimulator::ReflectanceCounts(const PixelHit& hit) const {
   const double falloff = hit.range_m / kReflectanceFalloffRangeM;
-  const double counts = kReflectanceFloorCounts +
-                        kReflectanceSpanCounts * hit.cos_incidence / (1.0 + falloff * falloff);
+  const double lambertian = kReflectanceFloorCounts +
+                            kReflectanceSpanCounts * hit.cos_incidence / (1.0 + falloff * falloff);
+  const double counts = hit.albedo * lambertian;
   return static_cast<uint16_t>(
       std::clamp(std::round(counts), 1.0, static_cast<double>(core::kMaxCounts12Bit)));
 }

@@ -2,6 +2,7 @@
 #define LOCUS_SENSOR_BRIDGE_SIM_SCANNER_SIMULATOR_H_
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -100,6 +101,10 @@ struct ScannerSimOptions {
   double max_range_m = 40.0;
   double sensor_temperature_c = 20.0;
   ArtefactOptions artefacts;
+  // The ground's albedo at world (x, y), in [0, 1] (clamped): it scales the
+  // reflectance of a terrain hit (a terrain-type map, dem_scenario.h).
+  // Empty: 1 everywhere.
+  std::function<double(double x_m, double y_m)> albedo;
 
   // OK when the scanner and conversion are valid, the sigma is finite and
   // >= 0, the bias finite, max_range_m finite and > 0 and the temperature
@@ -174,6 +179,7 @@ class ScannerSimulator {
     float cos_incidence;
     bool on_leg = false;
     bool dark = false;
+    float albedo = 1.0f;  // options_.albedo at the hit
   };
   // `robot` non-null: the legs are cast too (when that artefact is on).
   std::vector<PixelHit> CastFrame(const core::Pose3& sensor_in_world,

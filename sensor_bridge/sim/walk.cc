@@ -106,10 +106,15 @@ FrameWithTruth SimulatedWalk::NextFrameWithTruth() {
 
 SimulatedWalk MakeScenarioWalk(Scenario scenario, double noise_sigma_m, uint64_t seed,
                                std::string source_id) {
-  auto terrain = std::make_shared<const HeightField>(MakeScenarioTerrain(scenario, seed));
   ScannerSimOptions scanner;
   scanner.range_noise_sigma_m = noise_sigma_m;
-  return SimulatedWalk(std::move(terrain), WalkOptions{}, scanner,
+  return MakeScenarioWalk(std::make_shared<const HeightField>(MakeScenarioTerrain(scenario, seed)),
+                          std::move(scanner), seed, std::move(source_id));
+}
+
+SimulatedWalk MakeScenarioWalk(std::shared_ptr<const HeightField> terrain, ScannerSimOptions scanner,
+                               uint64_t seed, std::string source_id) {
+  return SimulatedWalk(std::move(terrain), WalkOptions{}, std::move(scanner),
                        internal::DeriveSeed(seed, kScenarioNoiseStream), std::move(source_id));
 }
 

@@ -17,7 +17,7 @@ set(LOCUS_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
 cmake_path(NORMAL_PATH LOCUS_SHARED_DATA_DIR)
 
 locus_add_test(eval_visibility_test SOURCES visibility_test.cc LIBS locus_sim)
-locus_add_test(eval_dem_terrain_test SOURCES dem_terrain_test.cc LIBS locus_sim_dem)
+locus_add_test(eval_dem_terrain_test SOURCES dem_terrain_test.cc LIBS locus_sim_dem opencv_imgcodecs)
 locus_add_test(eval_height_map_fusion_test SOURCES height_map_fusion_test.cc
   LIBS locus_baseline locus_sim)
 # The issue-4 targets, at the issue's thresholds.

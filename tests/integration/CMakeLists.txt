@@ -124,7 +124,17 @@ add_dependencies(integration_watch_keepalive_test locus-server)
 # directory import, dem: scenarios.
 locus_add_test(integration_bridge_sources_test
   SOURCES bridge_sources_fixture.cc bridge_replay_test.cc bridge_device_test.cc
-  LIBS locus_child_process locus_client locus_storage locus_device locus_sim locus_core)
+          bridge_dem_scenario_test.cc
+  LIBS locus_child_process locus_client locus_storage locus_device locus_sim locus_sim_dem
+       locus_core)
+# The dem: test reads ../shared/data's Hinwil DEM when that folder exists (a
+# generated GeoTIFF otherwise).
+set(LOCUS_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
+cmake_path(NORMAL_PATH LOCUS_SHARED_DATA_DIR)
+if(EXISTS "${LOCUS_SHARED_DATA_DIR}/dem/swiss_hinwil_2m.tif")
+  target_compile_definitions(integration_bridge_sources_test PRIVATE
+    LOCUS_SHARED_DATA_DIR="${LOCUS_SHARED_DATA_DIR}")
+endif()
 target_compile_definitions(integration_bridge_sources_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
   LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"

@@ -21,7 +21,7 @@
 namespace locus::testing {
 
 class BridgeSourcesTest : public ::testing::Test {
- protected:
+ public:
   void SetUp() override {
     dir_ = MakeTempDir();
     log_ = dir_ + "/programs.log";

@@ -24,3 +24,6 @@ if(NOT LOCUS_CORE_ONLY)
   add_subdirectory(device)
   add_subdirectory(bridge)
 endif()
+# Elevation models for the dem: scenario (locus_sim_dem; GDAL writes the
+# test rasters).
+locus_add_test(sim_dem_scenario_test SOURCES dem_scenario_test.cc LIBS locus_sim_dem)

@@ -3,6 +3,7 @@
 
 // Scoring an elevation map against a terrain whose truth is known.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -18,6 +19,7 @@ struct KnownCellScore {
   int64_t excluded = 0;  // KNOWN cells within one cell of a discontinuity
   double rms_m = 0.0;    // over the scored cells
   double rms_all_m = 0.0;  // over every KNOWN cell
+  double max_abs_all_m = 0.0;  // the largest |error| of any KNOWN cell
 };
 
 // Cells next to a jump of more than `jump_m` between neighbouring cell
@@ -72,6 +74,7 @@ inline KnownCellScore ScoreKnownCells(const core::ElevationMap& map,
     if (map.LabelAt(i) != core::CellLabel::kKnown) continue;
     const double error = map.elevation_m[i] - truth[i];
     sum_sq_all += error * error;
+    score.max_abs_all_m = std::max(score.max_abs_all_m, std::abs(error));
     if (excluded[i]) {
       ++score.excluded;
       continue;
