@@ -6,12 +6,15 @@ add_library(locus_bridge_lib STATIC
   frame_log.cc
   frame_source.cc
   log_frame_source.cc
+  png_dataset.cc
+  png_frame_source.cc
   recording_frame_source.cc
   sim_frame_source.cc)
 target_include_directories(locus_bridge_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_bridge_lib PUBLIC
   locus_client locus_device locus_sim locus_sim_dem locus_proto locus_core gRPC::grpc++
-  absl::status absl::statusor absl::strings absl::time)
+  opencv_core opencv_imgcodecs absl::status absl::statusor absl::strings absl::str_format
+  absl::time)
 
 # The source flags are the program's (source_flags.h), not the library's.
 add_executable(locus-bridge main.cc source_flags.cc)

@@ -18,6 +18,7 @@
 #include "sensor_bridge/bridge/device_frame_source.h"
 #include "sensor_bridge/bridge/frame_log.h"
 #include "sensor_bridge/bridge/log_frame_source.h"
+#include "sensor_bridge/bridge/png_frame_source.h"
 #include "sensor_bridge/bridge/recording_frame_source.h"
 #include "sensor_bridge/bridge/sim_frame_source.h"
 #include "sensor_bridge/device/tcp_scanner_driver.h"
@@ -25,7 +26,7 @@
 #include "sensor_bridge/sim/scanner_simulator.h"
 #include "sensor_bridge/sim/terrains.h"
 
-ABSL_FLAG(std::string, source, "sim", "Frame source: sim | log | device");
+ABSL_FLAG(std::string, source, "sim", "Frame source: sim | log | device | png");
 ABSL_FLAG(std::string, scenario, "",
           "sim: simulated terrain, obstacle-course | field | dem:FILE (a GeoTIFF or .npy "
           "elevation model; required)");
@@ -39,7 +40,8 @@ ABSL_FLAG(int32_t, steps, 0, "sim: frames to send, one per body move, >= 1 (requ
 ABSL_FLAG(double, noise_m, 0.0, "sim: simulated range noise, one sigma, metres, >= 0");
 ABSL_FLAG(uint64_t, seed, 1, "sim: seed of the simulated terrain and noise");
 ABSL_FLAG(std::string, source_id, "",
-          "sim, device: tag frames with this source id; empty: sim-<scenario>-s<seed>, scanner");
+          "sim, device, png: tag frames with this source id; empty: sim-<scenario>-s<seed>, "
+          "scanner, png-<dir name>");
 ABSL_FLAG(std::string, log, "", "log: the frame log to replay (written by --record)");
 ABSL_FLAG(
     std::string, rate, "recorded",
@@ -52,6 +54,8 @@ ABSL_FLAG(std::string, sensor_in_body, "",
           "default mount (0.5,0,1.5 pitched down 55 degrees)");
 ABSL_FLAG(double, device_timeout_s, 30.0,
           "device: give up after this long without a whole frame, seconds");
+ABSL_FLAG(std::string, dir, "",
+          "png: the data set's directory (16-bit PNG range and reflectance images, frames.csv)");
 ABSL_FLAG(std::string, record, "",
           "Also write every frame sent to this frame log (replay it with --source log --log FILE)");
 
@@ -61,7 +65,8 @@ const char kSourceUsage[] =
     "--source sim --scenario obstacle-course|field|dem:FILE [--dem-scale H[,V]] "
     "[--dem-reflectance A|FILE] --steps N [--noise-m S] [--seed K] "
     "[--source-id ID] | --source log --log FILE [--rate recorded|max] | --source device "
-    "--device HOST:PORT [--max-frames N] [--sensor-in-body X,Y,Z,R,P,Y] [--source-id ID]; "
+    "--device HOST:PORT [--max-frames N] [--sensor-in-body X,Y,Z,R,P,Y] [--source-id ID] | "
+    "--source png --dir DIR [--source-id ID]; "
     "[--record FILE]";
 
 namespace {
@@ -174,13 +179,23 @@ absl::StatusOr<std::unique_ptr<FrameSource>> MakeDeviceSource() {
   return std::unique_ptr<FrameSource>(*std::move(source));
 }
 
+absl::StatusOr<std::unique_ptr<FrameSource>> MakePngSource() {
+  const std::string dir = absl::GetFlag(FLAGS_dir);
+  if (dir.empty()) return absl::InvalidArgumentError("--dir: required with --source png");
+  absl::StatusOr<std::unique_ptr<PngFrameSource>> source =
+      PngFrameSource::Open(dir, absl::GetFlag(FLAGS_source_id));
+  if (!source.ok()) return source.status();
+  return std::unique_ptr<FrameSource>(*std::move(source));
+}
+
 absl::StatusOr<std::unique_ptr<FrameSource>> MakeNamedSource() {
   const std::string source = absl::GetFlag(FLAGS_source);
   if (source == "sim") return MakeSimSource();
   if (source == "log") return MakeLogSource();
   if (source == "device") return MakeDeviceSource();
+  if (source == "png") return MakePngSource();
   return absl::InvalidArgumentError(
-      absl::StrCat("--source: \"", source, "\" is not one of sim, log, device"));
+      absl::StrCat("--source: \"", source, "\" is not one of sim, log, device, png"));
 }
 
 }  // namespace

@@ -124,9 +124,9 @@ add_dependencies(integration_watch_keepalive_test locus-server)
 # directory import, dem: scenarios.
 locus_add_test(integration_bridge_sources_test
   SOURCES bridge_sources_fixture.cc bridge_replay_test.cc bridge_device_test.cc
-          bridge_dem_scenario_test.cc
-  LIBS locus_child_process locus_client locus_storage locus_device locus_sim locus_sim_dem
-       locus_core)
+          bridge_dem_scenario_test.cc bridge_png_import_test.cc
+  LIBS locus_child_process locus_bridge_lib locus_client locus_storage locus_device locus_sim
+       locus_sim_dem locus_core)
 # The dem: test reads ../shared/data's Hinwil DEM when that folder exists (a
 # generated GeoTIFF otherwise).
 set(LOCUS_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data")
