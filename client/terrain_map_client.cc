@@ -37,10 +37,6 @@ const char kReadRetryServiceConfig[] = R"json({"methodConfig": [{
   "retryPolicy": {"maxAttempts": 4, "initialBackoff": "0.1s", "maxBackoff": "1s",
                   "backoffMultiplier": 2, "retryableStatusCodes": ["UNAVAILABLE"]}}]})json";
 
-namespace {
-
-}  // namespace
-
 TerrainMapClient::TerrainMapClient(std::shared_ptr<grpc::Channel> channel, ClientOptions options)
     : channel_(std::move(channel)),
       stub_(v1::TerrainMapService::NewStub(channel_)),
@@ -54,6 +50,18 @@ absl::StatusOr<std::unique_ptr<TerrainMapClient>> TerrainMapClient::Connect(std:
   }
   if (absl::Status security = CheckClientSecurity(options.security); !security.ok()) {
     return security;
+  }
+  // Pings closer than locus-server accepts get the connection closed
+  // ("too many pings"), which would end the very calls keepalive protects.
+  if (options.keepalive_time < kMinKeepaliveTime) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("keepalive_time: must be at least ", absl::FormatDuration(kMinKeepaliveTime),
+                     " (locus-server's least interval between pings), got ",
+                     absl::FormatDuration(options.keepalive_time)));
+  }
+  if (options.keepalive_timeout <= absl::ZeroDuration()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "keepalive_timeout: must be > 0, got ", absl::FormatDuration(options.keepalive_timeout)));
   }
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(options.max_receive_message_bytes);

@@ -21,6 +21,7 @@
 #include "locus/v1/elevation_map.pb.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
 #include "locus/v1/terrain_map_service.pb.h"
+#include "proto/keepalive_policy.h"
 
 namespace locus::client {
 
@@ -56,13 +57,16 @@ struct ClientOptions {
   // channel pings the server after this long without data and gives up the
   // connection, failing the call UNAVAILABLE, when no answer comes within
   // keepalive_timeout: a link that drops silently is noticed instead of a
-  // watch waiting forever. At least locus-server's 5 s between pings.
-  // Off (infinite) by default: with Debian's gRPC 1.51 a client whose
-  // keepalive timed out on a stopped server once aborted in
-  // ref_counted.h ("prior > 0"); turn it on where a hang is worse.
-  absl::Duration keepalive_time = absl::InfiniteDuration();
+  // watch waiting forever. At least locus-server's 5 s between pings;
+  // infinite turns keepalive off.
+  absl::Duration keepalive_time = absl::Seconds(30);
   absl::Duration keepalive_timeout = absl::Seconds(10);
 };
+
+// The least ClientOptions::keepalive_time Connect accepts: the interval
+// between pings locus-server allows.
+inline constexpr absl::Duration kMinKeepaliveTime =
+    absl::Milliseconds(proto::kMinClientPingIntervalMs);
 
 // The service config a Connect()ed channel with retry_reads uses.
 extern const char kReadRetryServiceConfig[];

@@ -9,6 +9,7 @@
 #include "core/status_macros.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
+#include "proto/keepalive_policy.h"
 #include "server/auth/auth_interceptor.h"
 #include "server/auth/listen_security.h"
 
@@ -132,7 +133,7 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
   // would start and take part of its connections instead of failing.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
-                             kMinClientPingIntervalMs);
+                             proto::kMinClientPingIntervalMs);
   if (server->authorizer_ != nullptr) {
     std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> factories;
     factories.push_back(auth::NewAuthInterceptorFactory(server->authorizer_.get()));

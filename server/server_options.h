@@ -16,10 +16,6 @@ namespace locus::server {
 // (--max_clock_ahead_s): clock skew between the bridge and the server, with
 // room to spare. A frame beyond it is refused.
 inline constexpr int64_t kDefaultMaxClockAheadS = 60;
-// Clients may ping an open call this often (keepalive on a watch or a frame
-// stream that carries no data for a while); gRPC's own default, 5 min,
-// would close their connection after two pings.
-inline constexpr int kMinClientPingIntervalMs = 5000;
 
 // TLS of the listening port, from PEM files (server/auth/listen_security.h).
 // No cert_file: plaintext.

@@ -55,6 +55,25 @@ TEST_F(ClientTest, ConnectRefusesAnEmptyAddress) {
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("address")));
 }
 
+TEST_F(ClientTest, KeepaliveIsOnByDefaultAndNeverFasterThanTheServerAllows) {
+  const ClientOptions defaults;
+  EXPECT_LT(defaults.keepalive_time, absl::InfiniteDuration());
+  EXPECT_GE(defaults.keepalive_time, kMinKeepaliveTime);
+  EXPECT_THAT(TerrainMapClient::Connect("127.0.0.1:1"), IsOk());
+
+  ClientOptions too_fast;
+  too_fast.keepalive_time = absl::Seconds(2);
+  EXPECT_THAT(TerrainMapClient::Connect("127.0.0.1:1", too_fast),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("keepalive_time")));
+  ClientOptions no_timeout;
+  no_timeout.keepalive_timeout = absl::ZeroDuration();
+  EXPECT_THAT(TerrainMapClient::Connect("127.0.0.1:1", no_timeout),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("keepalive_timeout")));
+  ClientOptions off;
+  off.keepalive_time = absl::InfiniteDuration();
+  EXPECT_THAT(TerrainMapClient::Connect("127.0.0.1:1", off), IsOk());
+}
+
 TEST_F(ClientTest, ConnectDoesNotWaitAndWaitForReadyTimesOutOnNoServer) {
   // Port 1 on loopback: nothing listens there.
   auto client = TerrainMapClient::Connect("127.0.0.1:1");

@@ -1,8 +1,10 @@
 // Keepalive on a long-lived call, through the real locus-server process and
 // the real client library: a watch that carries no map for a while keeps
-// its connection (the server accepts the client's pings). (A stopped
-// server's keepalive timeout is not tested: Debian's gRPC 1.51 once aborted
-// the client there, see ClientOptions::keepalive_time.)
+// its connection (the server accepts the client's pings), and a server that
+// stops answering is noticed (the watch fails UNAVAILABLE instead of
+// waiting forever).
+
+#include <signal.h>
 
 #include <filesystem>
 #include <memory>
@@ -76,6 +78,19 @@ TEST_F(WatchKeepalive, AnIdleWatchKeepsItsConnectionAcrossPings) {
   // ... and the next frame's map still arrives on it.
   StoreFrame(2);
   EXPECT_THAT(watch->Next(absl::Seconds(10)), IsOk());
+}
+
+TEST_F(WatchKeepalive, AServerThatStopsAnsweringEndsTheWatchUnavailable) {
+  StoreFrame(1);
+  client::ClientOptions options;
+  options.keepalive_time = absl::Seconds(5);
+  options.keepalive_timeout = absl::Seconds(2);
+  auto client = client::TerrainMapClient::Connect(server_->address(), options);
+  ASSERT_THAT(client, IsOk());
+  auto watch = Watch(**client);
+  ::kill(server_->pid(), SIGSTOP);  // a link that drops silently looks like this
+  EXPECT_THAT(watch->Next(absl::Seconds(30)), StatusIs(absl::StatusCode::kUnavailable));
+  ::kill(server_->pid(), SIGCONT);
 }
 
 }  // namespace
