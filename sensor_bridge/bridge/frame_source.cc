@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "proto/conversions.h"
 
@@ -15,6 +16,18 @@ absl::StatusOr<std::optional<v1::Frame>> FrameSource::NextToSend() {
   v1::Frame wire;
   proto::FrameToProto(**next, &wire);
   return std::optional<v1::Frame>(std::move(wire));
+}
+
+std::string SourceIdFromName(std::string_view prefix, std::string_view name) {
+  std::string id = absl::StrCat(absl::string_view(prefix.data(), prefix.size()),
+                                absl::string_view(name.data(), name.size()));
+  for (char& c : id) {
+    const bool allowed = absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '-' ||
+                         c == '_' || c == '.' || c == ':';
+    if (!allowed) c = '_';
+  }
+  id.resize(std::min(id.size(), core::kMaxSourceIdLength));
+  return id;
 }
 
 absl::StatusOr<std::optional<core::RangeFrame>> FrameFromWire(

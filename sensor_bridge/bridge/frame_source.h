@@ -5,6 +5,7 @@
 // recorded log ("virtual images") or the simulator ("synthetic images").
 
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -29,6 +30,11 @@ class FrameSource {
   // replay must send the very frames recorded.
   virtual absl::StatusOr<std::optional<v1::Frame>> NextToSend();
 };
+
+// `prefix` + `name`, each character a source id cannot hold (see
+// core::ValidateSourceId) replaced by '_', cut to a valid length: a default
+// source id made from a file or folder name.
+std::string SourceIdFromName(std::string_view prefix, std::string_view name);
 
 // A wire frame (NextToSend's answer) as a core frame, for the sources whose
 // Next() reads wire frames: proto::FrameFromProto's errors, prefixed with

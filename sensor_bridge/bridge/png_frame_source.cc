@@ -13,14 +13,9 @@
 namespace locus::bridge {
 
 std::string DefaultPngSourceId(const std::string& dir) {
-  std::string name = std::filesystem::path(dir).lexically_normal().filename().string();
-  if (name.empty()) name = std::filesystem::path(dir).lexically_normal().parent_path().filename();
-  for (char& c : name) {
-    if (!absl::ascii_isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') {
-      c = '_';
-    }
-  }
-  return absl::StrCat("png-", name.substr(0, 100));
+  std::filesystem::path folder = std::filesystem::path(dir).lexically_normal();
+  if (folder.filename().empty()) folder = folder.parent_path();  // "DIR/"
+  return SourceIdFromName("png-", folder.filename().string());
 }
 
 absl::StatusOr<std::unique_ptr<PngFrameSource>> PngFrameSource::Open(const std::string& dir,

@@ -1,10 +1,10 @@
 #include "sensor_bridge/bridge/sim_frame_source.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <utility>
 
-#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 
 namespace locus::bridge {
@@ -27,13 +27,11 @@ std::string DefaultSimSourceId(sim::Scenario scenario, uint64_t seed) {
 }
 
 std::string DefaultDemSourceId(std::string_view path, uint64_t seed) {
-  std::string stem = std::filesystem::path(path).stem().string();
-  for (char& c : stem) {
-    if (!absl::ascii_isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') {
-      c = '_';
-    }
-  }
-  return absl::StrCat("sim-dem-", stem.substr(0, 96), "-s", seed);
+  // The seed's suffix stays whole however long the file's name.
+  const std::string suffix = absl::StrCat("-s", seed);
+  std::string id = SourceIdFromName("sim-dem-", std::filesystem::path(path).stem().string());
+  id.resize(std::min(id.size(), core::kMaxSourceIdLength - suffix.size()));
+  return id + suffix;
 }
 
 namespace {

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "absl/cleanup/cleanup.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "cpl_error.h"
@@ -35,22 +36,13 @@ struct DatasetCloser {
   void operator()(GDALDataset* dataset) const { GDALClose(GDALDataset::ToHandle(dataset)); }
 };
 
-// GDAL's messages go to the status, not to stderr.
-class QuietGdalErrors {
- public:
-  QuietGdalErrors() {
-    CPLPushErrorHandler(CPLQuietErrorHandler);
-    CPLErrorReset();
-  }
-  ~QuietGdalErrors() { CPLPopErrorHandler(); }
-  QuietGdalErrors(const QuietGdalErrors&) = delete;
-  QuietGdalErrors& operator=(const QuietGdalErrors&) = delete;
-};
-
 absl::StatusOr<DemGrid> ReadGdalGrid(const std::string& path) {
   static std::once_flag registered;
   std::call_once(registered, [] { GDALAllRegister(); });
-  QuietGdalErrors quiet;
+  // GDAL's messages go to the status (CPLGetLastErrorMsg), not to stderr.
+  CPLPushErrorHandler(CPLQuietErrorHandler);
+  const absl::Cleanup pop_handler = [] { CPLPopErrorHandler(); };
+  CPLErrorReset();
   std::unique_ptr<GDALDataset, DatasetCloser> dataset(
       GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
   if (dataset == nullptr || dataset->GetRasterCount() < 1) {

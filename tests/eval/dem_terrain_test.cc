@@ -14,18 +14,15 @@
 #include "opencv2/core.hpp"
 #include "opencv2/imgcodecs.hpp"
 #include "tests/support/status_matchers.h"
+#include "tests/support/temp_path.h"
 
 namespace locus::sim {
 namespace {
 
 using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;
+using ::locus::testing::TempPath;
 using ::testing::HasSubstr;
-
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + name))
-      .string();
-}
 
 TEST(DemTerrain, RescalesFlipsNorthUpAndRecentresOnTheStart) {
   // 3 rows x 4 cols; image row 0 is north. Heights 100 + 10 * row + col.

@@ -20,19 +20,16 @@
 #include "sensor_bridge/sim/dem_terrain.h"
 #include "sensor_bridge/sim/npy_grid.h"
 #include "tests/support/status_matchers.h"
+#include "tests/support/temp_path.h"
 
 namespace locus::sim {
 namespace {
 
 using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;
+using ::locus::testing::TempPath;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
-
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + name))
-      .string();
-}
 
 // A .npy file (format 1.0) with `descr`, `shape` and raw little-endian data.
 std::string WriteNpy(const std::string& name, const std::string& dict_body,

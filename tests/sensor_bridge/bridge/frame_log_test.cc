@@ -18,18 +18,15 @@
 #include "sensor_bridge/bridge/sim_frame_source.h"
 #include "tests/proto/test_frames.h"
 #include "tests/support/status_matchers.h"
+#include "tests/support/temp_path.h"
 
 namespace locus::bridge {
 namespace {
 
 using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;
+using ::locus::testing::TempPath;
 using ::testing::HasSubstr;
-
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + name))
-      .string();
-}
 
 v1::Frame SmallFrame(uint64_t id, int64_t acquired_ns) {
   v1::Frame frame;

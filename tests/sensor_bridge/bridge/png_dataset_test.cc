@@ -19,6 +19,7 @@
 #include "sensor_bridge/bridge/png_frame_source.h"
 #include "tests/proto/test_frames.h"
 #include "tests/support/status_matchers.h"
+#include "tests/support/temp_path.h"
 
 namespace locus::bridge {
 namespace {
@@ -27,11 +28,11 @@ using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;
 using ::testing::HasSubstr;
 
+// An empty scratch folder.
 std::string TempDir(const std::string& name) {
-  const auto dir =
-      std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + name);
+  const std::string dir = locus::testing::TempPath(name);
   std::filesystem::remove_all(dir);
-  return dir.string();
+  return dir;
 }
 
 TEST(PngDataset, AWrittenSetReadsBackAsTheSameFrames) {
