@@ -12,6 +12,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "opencv2/imgproc.hpp"
+#include "tests/client/pixel_checks.h"
 #include "tests/client/synthetic_map.h"
 #include "tests/support/status_matchers.h"
 
@@ -19,17 +20,11 @@ namespace locus::client {
 namespace {
 
 using ::locus::client::testing::SyntheticMap;
+using ::locus::client::testing::At;
+using ::locus::client::testing::Turbo;
 using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;
 
-cv::Vec3b Turbo(int index) {
-  cv::Mat one(1, 1, CV_8UC1, cv::Scalar(index));
-  cv::Mat colour;
-  cv::applyColorMap(one, colour, cv::COLORMAP_TURBO);
-  return colour.at<cv::Vec3b>(0, 0);
-}
-
-cv::Vec3b At(const cv::Mat& image, cv::Point p) { return image.at<cv::Vec3b>(p); }
 bool IsDark(const cv::Vec3b& p) { return p[0] + p[1] + p[2] < 3 * 100; }
 int Brightness(const cv::Vec3b& p) { return p[0] + p[1] + p[2]; }
 

@@ -13,6 +13,7 @@
 #include "gtest/gtest.h"
 #include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
+#include "tests/client/pixel_checks.h"
 #include "tests/client/synthetic_map.h"
 #include "tests/support/status_matchers.h"
 
@@ -22,16 +23,11 @@ namespace {
 using ::locus::client::testing::kCols;
 using ::locus::client::testing::kRows;
 using ::locus::client::testing::SyntheticMap;
+using ::locus::client::testing::At;
+using ::locus::client::testing::Turbo;
 using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;
 using ::testing::HasSubstr;
-
-cv::Vec3b Turbo(int index) {
-  cv::Mat one(1, 1, CV_8UC1, cv::Scalar(index));
-  cv::Mat colour;
-  cv::applyColorMap(one, colour, cv::COLORMAP_TURBO);
-  return colour.at<cv::Vec3b>(0, 0);
-}
 
 bool IsOccludedGrey(const cv::Vec3b& pixel) {
   return pixel[0] == pixel[1] && pixel[1] == pixel[2] && pixel[0] >= kOccludedLowBgr[0] &&
@@ -48,8 +44,6 @@ RenderOptions Unshaded() {
   options.hill_shading = false;
   return options;
 }
-
-cv::Vec3b At(const cv::Mat& image, cv::Point p) { return image.at<cv::Vec3b>(p); }
 
 TEST(MapRendering, FlatColoursAreDistinctAndOutsideTheColourMap) {
   std::set<std::tuple<int, int, int>> colour_map;
