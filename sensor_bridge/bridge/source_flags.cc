@@ -73,18 +73,10 @@ namespace {
 
 // --scenario dem:FILE with --dem-scale and --dem-reflectance.
 absl::StatusOr<sim::DemScenario> LoadDemFromFlags(const std::string& path) {
-  sim::DemScenarioOptions options;
-  options.path = path;
-  const std::string scale = absl::GetFlag(FLAGS_dem_scale);
-  const std::vector<std::string> parts = absl::StrSplit(scale, ',');
-  if (parts.size() > 2 || !absl::SimpleAtod(parts[0], &options.horizontal_scale) ||
-      !absl::SimpleAtod(parts.back(), &options.vertical_scale)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--dem-scale: \"", scale, "\" is not H or H,V (two numbers)"));
-  }
-  const std::string reflectance = absl::GetFlag(FLAGS_dem_reflectance);
-  if (!absl::SimpleAtod(reflectance, &options.albedo)) options.albedo_path = reflectance;
-  return sim::LoadDemScenario(options);
+  absl::StatusOr<sim::DemScenarioOptions> options = sim::DemScenarioOptionsFromFlags(
+      path, absl::GetFlag(FLAGS_dem_scale), absl::GetFlag(FLAGS_dem_reflectance));
+  if (!options.ok()) return options.status();
+  return sim::LoadDemScenario(*options);
 }
 
 absl::StatusOr<std::unique_ptr<FrameSource>> MakeSimSource() {

@@ -4,7 +4,8 @@
 // against another process over a real socket.
 //
 //   locus-scanner-emulator --listen 127.0.0.1:0 --port_file F
-//       --scenario obstacle-course|field [--seed K] [--noise_m S]
+//       --scenario obstacle-course|field|dem:FILE [--dem_scale H[,V]]
+//       [--dem_reflectance A|FILE] [--seed K] [--noise_m S]
 //       [--frames N] [--rate_hz 2] [--cut_after_bytes B]
 //
 // Each connection gets the walk's next frames; a frame the client does not
@@ -30,18 +31,24 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/status/status.h"
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "sensor_bridge/device/raw_scan.h"
 #include "sensor_bridge/device/raw_scan_format.h"
+#include "sensor_bridge/sim/dem_scenario.h"
 #include "sensor_bridge/sim/terrains.h"
 #include "sensor_bridge/sim/walk.h"
 
 ABSL_FLAG(std::string, listen, "127.0.0.1:0", "Listen on IPv4 HOST:PORT (port 0: any free one)");
 ABSL_FLAG(std::string, port_file, "", "When set, the port is written here once listening");
-ABSL_FLAG(std::string, scenario, "obstacle-course", "Simulated terrain: obstacle-course | field");
+ABSL_FLAG(std::string, scenario, "obstacle-course",
+          "Simulated terrain: obstacle-course | field | dem:FILE (GeoTIFF or .npy)");
+ABSL_FLAG(std::string, dem_scale, "1", "dem: H[,V], as locus-bridge's --dem-scale");
+ABSL_FLAG(std::string, dem_reflectance, "1", "dem: albedo or raster, as locus-bridge's");
 ABSL_FLAG(uint64_t, seed, 1, "Seed of the simulated terrain and noise");
 ABSL_FLAG(double, noise_m, 0.0, "Simulated range noise, one sigma, metres, >= 0");
 ABSL_FLAG(int64_t, frames, 0, "Acquire this many frames, then exit; 0: serve forever");
@@ -112,9 +119,24 @@ bool SendAll(int fd, const std::string& bytes, std::size_t limit) {
   return true;
 }
 
+// The walk --scenario names (and the dem flags, for dem:FILE).
+absl::StatusOr<sim::SimulatedWalk> MakeWalk(double noise_m) {
+  const std::string name = absl::GetFlag(FLAGS_scenario);
+  const uint64_t seed = absl::GetFlag(FLAGS_seed);
+  if (absl::StartsWith(name, "dem:")) {
+    absl::StatusOr<sim::DemScenarioOptions> options = sim::DemScenarioOptionsFromFlags(
+        name.substr(4), absl::GetFlag(FLAGS_dem_scale), absl::GetFlag(FLAGS_dem_reflectance));
+    if (!options.ok()) return options.status();
+    absl::StatusOr<sim::DemScenario> dem = sim::LoadDemScenario(*options);
+    if (!dem.ok()) return dem.status();
+    return sim::MakeDemWalk(*dem, noise_m, seed, "emulator");
+  }
+  absl::StatusOr<sim::Scenario> scenario = sim::ParseScenario(name);
+  if (!scenario.ok()) return scenario.status();
+  return sim::MakeScenarioWalk(*scenario, noise_m, seed, "emulator");
+}
+
 int Run() {
-  absl::StatusOr<sim::Scenario> scenario = sim::ParseScenario(absl::GetFlag(FLAGS_scenario));
-  if (!scenario.ok()) return Fail(kExitUsage, std::string(scenario.status().message()));
   const double noise_m = absl::GetFlag(FLAGS_noise_m);
   const double rate_hz = absl::GetFlag(FLAGS_rate_hz);
   const int64_t frames = absl::GetFlag(FLAGS_frames);
@@ -132,8 +154,11 @@ int Run() {
   std::printf("locus-scanner-emulator listening on port %d\n", port);
   std::fflush(stdout);
 
-  sim::SimulatedWalk walk =
-      sim::MakeScenarioWalk(*scenario, noise_m, absl::GetFlag(FLAGS_seed), "emulator");
+  absl::StatusOr<sim::SimulatedWalk> walk = MakeWalk(noise_m);
+  if (!walk.ok()) {
+    return Fail(absl::IsInvalidArgument(walk.status()) ? kExitUsage : kExitFailure,
+                std::string(walk.status().message()));
+  }
   int64_t cut_after = absl::GetFlag(FLAGS_cut_after_bytes);
   int64_t acquired = 0;
   absl::Time next_due = absl::Now();
@@ -152,7 +177,7 @@ int Run() {
         next_due = std::max(next_due, absl::Now() - absl::Seconds(1.0 / rate_hz)) +
                    absl::Seconds(1.0 / rate_hz);
       }
-      const core::RangeFrame frame = walk.NextFrame();
+      const core::RangeFrame frame = walk->NextFrame();
       ++acquired;
       const std::string bytes = EncodeRawScan(ScanFromFrame(frame));
       std::size_t limit = bytes.size();
@@ -188,8 +213,9 @@ int Run() {
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
-      "locus-scanner-emulator --listen HOST:PORT [--port_file F] --scenario obstacle-course|field "
-      "[--seed K] [--noise_m S] [--frames N] [--rate_hz 2] [--cut_after_bytes B]");
+      "locus-scanner-emulator --listen HOST:PORT [--port_file F] --scenario "
+      "obstacle-course|field|dem:FILE [--dem_scale H[,V]] [--dem_reflectance A|FILE] [--seed K] "
+      "[--noise_m S] [--frames N] [--rate_hz 2] [--cut_after_bytes B]");
   const std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
   if (positional.size() > 1) return locus::device::Fail(2, "unexpected positional argument");
   return locus::device::Run();

@@ -4,7 +4,9 @@
 #include <utility>
 #include <vector>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 
 namespace locus::sim {
 namespace {
@@ -55,6 +57,26 @@ absl::StatusOr<std::shared_ptr<const HeightField>> AlbedoField(const std::string
 }
 
 }  // namespace
+
+absl::StatusOr<DemScenarioOptions> DemScenarioOptionsFromFlags(std::string path,
+                                                               std::string_view scale,
+                                                               std::string_view reflectance) {
+  DemScenarioOptions options;
+  options.path = std::move(path);
+  const std::vector<absl::string_view> parts =
+      absl::StrSplit(absl::string_view(scale.data(), scale.size()), ',');
+  if (parts.size() > 2 || !absl::SimpleAtod(parts.front(), &options.horizontal_scale) ||
+      !absl::SimpleAtod(parts.back(), &options.vertical_scale)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--dem-scale: \"", absl::string_view(scale.data(), scale.size()),
+                     "\" is not H or H,V (two numbers)"));
+  }
+  if (!absl::SimpleAtod(absl::string_view(reflectance.data(), reflectance.size()),
+                        &options.albedo)) {
+    options.albedo_path = std::string(reflectance);
+  }
+  return options;
+}
 
 absl::StatusOr<DemScenario> LoadDemScenario(const DemScenarioOptions& options) {
   if (absl::Status valid = ValidateScales(options); !valid.ok()) return valid;

@@ -11,6 +11,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "absl/status/statusor.h"
 #include "sensor_bridge/sim/dem_terrain.h"
@@ -41,6 +42,14 @@ struct DemScenario {
   // Empty for an albedo of 1 everywhere.
   std::function<double(double x_m, double y_m)> albedo;
 };
+
+// The options the flags give as text: `scale` "H" or "H,V" (--dem-scale;
+// V defaults to H) and `reflectance` a number (a constant albedo) or a
+// raster's path (--dem-reflectance). INVALID_ARGUMENT naming --dem-scale
+// when it is not one or two numbers.
+absl::StatusOr<DemScenarioOptions> DemScenarioOptionsFromFlags(std::string path,
+                                                               std::string_view scale,
+                                                               std::string_view reflectance);
 
 // ReadDemGrid's errors; INVALID_ARGUMENT naming --dem-scale for scales that
 // are not finite and > 0, --dem-reflectance for an albedo outside [0, 1]
