@@ -67,9 +67,9 @@ absl::StatusOr<DemScenarioOptions> DemScenarioOptionsFromFlags(std::string path,
       absl::StrSplit(absl::string_view(scale.data(), scale.size()), ',');
   if (parts.size() > 2 || !absl::SimpleAtod(parts.front(), &options.horizontal_scale) ||
       !absl::SimpleAtod(parts.back(), &options.vertical_scale)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--dem-scale: \"", absl::string_view(scale.data(), scale.size()),
-                     "\" is not H or H,V (two numbers)"));
+    return absl::InvalidArgumentError(absl::StrCat("--dem-scale: \"",
+                                                   absl::string_view(scale.data(), scale.size()),
+                                                   "\" is not H or H,V (two numbers)"));
   }
   if (!absl::SimpleAtod(absl::string_view(reflectance.data(), reflectance.size()),
                         &options.albedo)) {
