@@ -58,3 +58,9 @@ target_compile_definitions(locus_soak PRIVATE
   LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
   LOCUS_LOAD_PATH="$<TARGET_FILE:locus-load>")
 add_dependencies(locus_soak locus-server locus-bridge locus-load)
+
+# A digest of Locus maps over simulated walks (both policies, noise 0-10 cm):
+# two builds printing the same lines make the same maps bit for bit.
+add_executable(locus_map_digest map_digest.cc)
+target_link_libraries(locus_map_digest PRIVATE locus_sim locus_core)
+target_include_directories(locus_map_digest PRIVATE ${PROJECT_SOURCE_DIR})
