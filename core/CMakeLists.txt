@@ -6,6 +6,10 @@ add_library(locus_core STATIC
   grid_geometry.cc
   ground_footprint.cc
   locus_solver.cc
+  locus_solver/frame_view.cc
+  locus_solver/line_bounds.cc
+  locus_solver/line_search.cc
+  locus_solver/tile_solver.cc
   polygon.cc
   pose.cc
   preprocessed_frame.cc

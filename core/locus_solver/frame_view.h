@@ -1,0 +1,214 @@
+#ifndef LOCUS_CORE_LOCUS_SOLVER_FRAME_VIEW_H_
+#define LOCUS_CORE_LOCUS_SOLVER_FRAME_VIEW_H_
+
+// One frame seen from a map: where a point of the map lands in the image,
+// the samples of f along a cell's vertical line, and the bounds that spare
+// the search samples (line_bounds.cc), the line search (line_search.cc)
+// and the crossing fit (crossing_fit.h) that build on them.
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <limits>
+#include <optional>
+
+#include "Eigen/Core"
+#include "absl/types/span.h"
+#include "core/elevation_map.h"
+#include "core/locus_solver.h"
+#include "core/pose.h"
+#include "core/preprocessed_frame.h"
+#include "core/scanner_model.h"
+
+namespace locus::core::solver {
+
+// One sample of f(z) = measured range - range of the point on the line.
+// No member initializers, so that the search's buffer of recent samples
+// costs nothing to set up; LineSample{} is an outside sample.
+struct LineSample {
+  enum class Kind { kOutside, kInvalid, kValid } kind;
+  double f_m;
+  double measured_m;  // the interpolated range f_m was taken from
+  double row, col;    // where a valid sample lies in the image
+};
+
+// What one image says about one cell.
+// A KNOWN estimate's error has two parts: the range noise (stddev_m),
+// independent from image to image, and the crossing fit's model error
+// (systematic_m, a stddev: the surface is not a plane over the fit's
+// window), which images seeing the same ground from nearly the same side
+// share, so that it does not average away when they are fused.
+struct CellEvidence {
+  CellLabel label = CellLabel::kUnknown;
+  double elevation_m = 0.0;    // KNOWN
+  double stddev_m = 0.0;       // KNOWN: the range noise's part
+  double upper_bound_m = 0.0;  // OCCLUDED
+  double systematic_m = 0.0;   // KNOWN: the fit's model error
+};
+
+// Map-frame heights spanned by the corners of a frame's world bounding box
+// of valid points; empty (min_m = +infinity, max_m = -infinity) for a
+// frame without one.
+ElevationBand HeightsOfValidPoints(const PreprocessedFrame& frame, const Pose3& world_in_map);
+
+// Whether the world-frame footprint of a vertical line can meet a frame's
+// valid points at all (cheap rejection before sampling; line_bounds.cc).
+bool LineMayMeetFrame(const PreprocessedFrame& frame, const Pose3& map_in_world,
+                      const Eigen::Vector2d& xy, const ElevationBand& band, double slack_m);
+
+class FrameView {
+ public:
+  FrameView(const PreprocessedFrame& frame, const Pose3& map_in_world,
+            const LocusSolverOptions& options);
+
+  // ScannerModel::Project with the image scales worked out once per frame
+  // (the solver's innermost call).
+  std::optional<PixelProjection> Project(const Eigen::Vector3d& p) const {
+    if (!(p.x() > 0.0)) return std::nullopt;
+    const double horizontal_sq = p.x() * p.x() + p.y() * p.y();
+    PixelProjection out;
+    out.col = col_at_zero_azimuth_ - AtanOfRatio(p.y(), p.x()) * cols_per_rad_;
+    out.row = row_at_zero_elevation_ - AtanOfRatio(p.z(), std::sqrt(horizontal_sq)) * rows_per_rad_;
+    out.range_m = std::sqrt(horizontal_sq + p.z() * p.z());
+    return out;
+  }
+
+  // Samples f at height z on the vertical line through (x, y) of the map.
+  LineSample Sample(const Eigen::Vector3d& base_sensor, double z_m) const {
+    LineSample sample;
+    SampleInto(base_sensor, z_m, &sample);
+    return sample;
+  }
+
+  // Sample, written in place (into the search's buffer of recent samples).
+  void SampleInto(const Eigen::Vector3d& base_sensor, double z_m, LineSample* out) const {
+    const Eigen::Vector3d p = base_sensor + z_m * map_in_sensor_.linear().col(2);
+    const std::optional<PixelProjection> pixel = Project(p);
+    // ScannerModel::Contains, with the limits as doubles.
+    if (!pixel || !(pixel->row >= 0.0 && pixel->col >= 0.0 && pixel->row <= last_row_ &&
+                    pixel->col <= last_col_)) {
+      *out = {};
+      return;
+    }
+    const int r = std::min(static_cast<int>(pixel->row), last_quad_row_);
+    const int c = std::min(static_cast<int>(pixel->col), last_quad_col_);
+    if (!frame_.quad_ok(r, c)) {
+      *out = {LineSample::Kind::kInvalid, 0.0, 0.0, 0.0, 0.0};
+      return;
+    }
+    const double u = pixel->col - c, v = pixel->row - r;
+    const float* upper = frame_.range_m[r] + c;
+    const float* lower = upper + range_row_floats_;
+    const double measured = (1 - v) * ((1 - u) * upper[0] + u * upper[1]) +
+                            v * ((1 - u) * lower[0] + u * lower[1]);
+    out->kind = LineSample::Kind::kValid;
+    out->f_m = measured - pixel->range_m;
+    out->measured_m = measured;
+    out->row = pixel->row;
+    out->col = pixel->col;
+  }
+
+  // The cell's vertical line, from band top to bottom, newest-first logic
+  // of the Locus method for one image.
+  // `in_image`: the caller knows the whole line (over the band) lands in
+  // the image (HullInImage), so where it enters and leaves need not be
+  // worked out.
+  CellEvidence SearchLine(const Eigen::Vector2d& xy, const ElevationBand& band,
+                          double step_pixels, bool in_image = false) const;
+
+  // What can be said of the whole stretch of line between two samples
+  // without sampling it.
+  // kOutsideToTheEnd: the stretch and the rest of the line below it down
+  // to `line_bottom` (the last sample searched) are outside the image.
+  // kCrossesBorder: an end outside the image, the other in it (or behind
+  // the sensor), so halving the stretch finds where the line enters.
+  enum class Stretch { kMustSample, kCrossesBorder, kOutside, kOutsideToTheEnd, kFreeSpace };
+  Stretch ClassifyStretch(const std::optional<PixelProjection>& top,
+                          const std::optional<PixelProjection>& bottom,
+                          const std::optional<PixelProjection>& line_bottom) const;
+
+  const PreprocessedFrame& frame() const { return frame_; }
+
+  // The samples i in [0, steps] of a line (sensor frame: base + z * up at
+  // z = z_top_m - i * dz_m) that may land in the image: a superset, from the
+  // field of view widened by a tenth of a pixel. first > last when none may.
+  struct SampleSpan {
+    int first, last;
+  };
+  SampleSpan SamplesMayLandInImage(const Eigen::Vector3d& base, double z_top_m, double dz_m,
+                                   int steps) const;
+
+  // False when no point of the convex hull of `corners_map` (map frame)
+  // can land inside the image: all of them lie behind the sensor, or
+  // beyond one side of the field of view (each of those regions is
+  // convex, so holding the corners it holds the hull).
+  bool MaySeeHull(absl::Span<const Eigen::Vector3d> corners_map) const;
+
+  // True when every point of the convex hull of `corners_map` (map frame)
+  // lands in the image a pixel clear of its border: the corners lie in the
+  // convex cone x > 0, |y| <= x tan(a), |z| <= x tan(e) (a, e: the
+  // outermost pixel centres' angles less a pixel), inside the field of view.
+  bool HullInImage(absl::Span<const Eigen::Vector3d> corners_map) const;
+
+ private:
+  // `sample_at(i)`: the sample at z = z_top_m - i * dz_m of the line.
+  template <typename SampleAt>
+  CellEvidence FitCrossing(double z_top_m, double dz_m, int crossing,
+                           int half_window, SampleAt&& sample_at) const;
+  // FitCrossing's model error (metres, a stddev) over the window's samples
+  // j in [lowest, highest] above the crossing.
+  template <typename SampleAt>
+  static double CurvatureBiasM(int lowest, int highest, double mean_t, double zero_t,
+                               double slope_per_step, double dz, int crossing,
+                               SampleAt&& sample_at);
+  // The search's state where a valid sample first has f <= 0 (below
+  // the top of the band, above the crossing: see SearchLine).
+  struct Crossing {
+    double z_m, f_m;  // the sample with f <= 0, at index `index` of the line
+    int index;
+    double dz_m, z_top_m;
+    double z_free_m, f_free_m;  // the valid sample above the surface before it
+    bool gap_since_free;        // invalid quads between the two
+    double z_below_gap_m, z_above_gap_m;  // the latest gap above the surface
+  };
+  // What the image says of the cell given its first crossing.
+  template <typename SampleAt>
+  CellEvidence EvidenceAtCrossing(const Eigen::Vector3d& base, const Crossing& crossing,
+                                  SampleAt&& sample_at) const;
+  CellEvidence RefineBelowGap(const Eigen::Vector3d& base, double z_invalid, double z_valid,
+                              double f_valid) const;
+  // Refine's model error (metres of range) at a sensor-frame point.
+  double InterpolationErrorM(const Eigen::Vector3d& p_sensor) const;
+  CellEvidence Refine(const Eigen::Vector3d& base, double z_below, double f_below, double z_above,
+                      double f_above) const;
+
+  const PreprocessedFrame& frame_;
+  Pose3 map_in_sensor_;
+  double noise_fit_min_stddev_m_;
+  int noise_fit_half_window_;
+  double noise_fit_half_window_px_;  // noise_fit_half_window_rad in pixels
+  double occlusion_margin_sigmas_;
+  // Map-frame height above which every valid sample has f > 0.
+  double free_above_m_ = std::numeric_limits<double>::infinity();
+  double cols_per_rad_ = 0.0, rows_per_rad_ = 0.0;
+  double col_at_zero_azimuth_ = 0.0, row_at_zero_elevation_ = 0.0;
+  double last_row_ = 0.0, last_col_ = 0.0;  // pixel centres span [0, last]
+  int last_quad_row_ = 0, last_quad_col_ = 0;
+  std::ptrdiff_t range_row_floats_ = 0;  // range_m's row stride
+  // The field of view for SamplesMayLandInImage: the outermost pixel
+  // centres' angles a tenth of a pixel further out (as MaySeeHull), far
+  // beyond the rounding of Project and of the bounds worked out from them.
+  struct WidenedView {
+    double cos_half_azimuth = 0.0, sin_half_azimuth = 0.0;
+    double tan_sq_half_elevation = 0.0;
+    Eigen::Vector3d up = Eigen::Vector3d::Zero();  // the map's z in the sensor frame
+    std::array<double, 3> plane_dot_up = {};       // the planes' normals . up
+    double cone_a = 0.0;                           // the cone's quadratic in z: z^2 term
+  } view_;
+  // HullInImage's cone: the tangents of the half angles a pixel inside.
+  double tan_inner_half_azimuth_ = 0.0, tan_inner_half_elevation_ = 0.0;
+};
+
+}  // namespace locus::core::solver
+
+#endif  // LOCUS_CORE_LOCUS_SOLVER_FRAME_VIEW_H_
