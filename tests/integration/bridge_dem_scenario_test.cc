@@ -88,7 +88,12 @@ TEST_F(BridgeSourcesTest, DemScenarioOnTheHinwilModelMatchesItsBilinearTruthWith
   const std::string server = StartServer("store");
   ASSERT_FALSE(server.empty());
   ExpectMapWithinACentimetreOfTheModel(*this, server, dem, "0.1");
-  EXPECT_THAT(ReadFile(log_), HasSubstr("frame sim-dem-swiss_hinwil_2m-s1/4 acked"));
+  // The frames carry the default source id, named after the model.
+  v1::MapRequest of_this_source = GroundAheadOfTheWalk(8.0);
+  of_this_source.set_source_id("sim-dem-swiss_hinwil_2m-s1");
+  absl::StatusOr<core::ElevationMap> map = MapOf(server, of_this_source);
+  ASSERT_THAT(map, IsOk());
+  EXPECT_EQ(map->stats.images_examined, 4);
 }
 
 TEST_F(BridgeSourcesTest, DemScenarioOnAGeneratedGeoTiffMatchesItsBilinearTruthWithinACentimetre) {

@@ -69,7 +69,7 @@ TEST_F(BridgeSourcesTest, ScannerFramesOverTcpArriveBitIdenticalAndACutConnectio
   EXPECT_THAT(printed, HasSubstr("cut the connection after"));
   EXPECT_THAT(printed, HasSubstr("after 1000 bytes of a frame; the partial frame is dropped; "
                                  "reconnecting in"));
-  EXPECT_THAT(printed, HasSubstr("20 frames, 20 acked"));
+  EXPECT_EQ(FramesStored(server), 20);
   StopServer("store");
 
   // The emulator's frames, made again: the walk is a function of its seed.

@@ -98,7 +98,7 @@ TEST_F(BridgeSourcesTest, APngDataSetWithABadLineOrImageIsRefusedNamingTheLineAn
   std::ofstream(csv, std::ios::app) << "x" << line.substr(1);
   EXPECT_EQ(RunBridge(server, {"--source", "png", "--dir", set}), 1);
   EXPECT_THAT(ReadFile(log_), HasSubstr(csv + ":3: column frame_id: \"x\" is not an integer"));
-  EXPECT_THAT(ReadFile(log_), HasSubstr("frame png-bad-set/1 acked"));
+  EXPECT_EQ(FramesStored(server), 1);  // the line before the bad one
   // Line 2: frame 2 naming a range image that is not there.
   const std::size_t image = line.find("range/");
   std::ofstream(csv) << header << "2" << line.substr(1, image - 1) << "nowhere/"

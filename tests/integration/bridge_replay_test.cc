@@ -49,12 +49,11 @@ TEST_F(BridgeSourcesTest, ReplayingARecordedWalkIntoAFreshServerGivesTheSameMaps
     EXPECT_TRUE(SameMapBitForBit(*map_a, *map_b));
   }
 
-  // The replayed frames are the recorded ones bit for bit: into server A
-  // they are all duplicates.
-  const std::string before = ReadFile(log_);
+  // The replayed frames are the recorded ones bit for bit: server A, which
+  // refuses another frame under a stored key (ALREADY_EXISTS, exit 1), acks
+  // them all and stores nothing new.
   ASSERT_EQ(RunBridge(a, {"--source", "log", "--log", walk, "--rate", "max"}), 0);
-  EXPECT_THAT(ReadFile(log_).substr(before.size()),
-              HasSubstr(absl::StrCat(kSteps, " acked (", kSteps, " duplicates)")));
+  EXPECT_EQ(FramesStored(a), kSteps);
 }
 
 TEST_F(BridgeSourcesTest, ReplayAtRecordedSpeedKeepsTheWalksTwoSecondSteps) {
