@@ -33,9 +33,11 @@ add_library(locus_server_lib STATIC
   internal/work_tracker.cc
   locus_server.cc
   preprocess_config.cc
+  service_stats.cc
   status_conversion.cc
   store_health.cc
   subimage_query.cc
+  subimage_selector.cc
   terrain_map_service.cc
   worker_pool.cc)
 target_include_directories(locus_server_lib PUBLIC ${PROJECT_SOURCE_DIR})

@@ -18,6 +18,13 @@ std::size_t DecodedFrameBytes(const core::PreprocessedFrame& frame);
 // The same for a frame of `scanner`, known before its pixels are read.
 std::size_t DecodedFrameBytes(const core::ScannerModel& scanner);
 
+// What the decoded-frame cache holds.
+struct FrameCacheUsage {
+  std::size_t frames = 0;
+  std::size_t bytes = 0;
+  std::size_t budget_bytes = 0;
+};
+
 // The decoded frames the Image Queue Manager keeps in RAM: at most
 // `budget_bytes` of them (DecodedFrameBytes), the least recently used
 // evicted first. Frames are shared: one evicted while a map uses it lives
@@ -41,6 +48,7 @@ class FrameCache {
   std::size_t bytes() const { return bytes_; }
   std::size_t size() const { return entries_.size(); }
   std::size_t budget_bytes() const { return budget_bytes_; }
+  FrameCacheUsage usage() const { return {size(), bytes(), budget_bytes()}; }
 
  private:
   using Id = std::pair<std::string, uint64_t>;

@@ -13,7 +13,7 @@ namespace locus::server {
 
 // Who wants to hear of each newly stored frame (WatchElevationMap). The
 // Image Queue Manager notifies after a frame is stored and visible to
-// Snapshot. Thread-safe.
+// Infos and Load. Thread-safe.
 class FrameListenerRegistry {
  public:
   // Called on the thread that stored the frame (an ingest worker), once per

@@ -41,19 +41,21 @@ absl::StatusOr<std::unique_ptr<ImageQueue>> ImageQueue::Create(
     std::size_t cache_bytes, int64_t max_clock_ahead_ns) {
   if (store == nullptr) return absl::InvalidArgumentError("store: null FrameStore");
   if (max_clock_ahead_ns <= 0) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--max_clock_ahead_s: must be > 0, got ", max_clock_ahead_ns, " ns"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--max_clock_ahead_s: must be > 0, got ", max_clock_ahead_ns, " ns"));
   }
   std::unique_ptr<ImageQueue> queue(
       new ImageQueue(std::move(store), std::move(options), cache_bytes, max_clock_ahead_ns));
   LOCUS_ASSIGN_OR_RETURN(std::vector<FrameInfo> infos, queue->store_->List());
   absl::MutexLock lock(&queue->mutex_);
-  for (const FrameInfo& info : infos) queue->stored_.insert({info.key.source_id, info.key.frame_id});
+  for (const FrameInfo& info : infos)
+    queue->stored_.insert({info.key.source_id, info.key.frame_id});
   // List is newest first already.
-  queue->infos_.assign(std::make_move_iterator(infos.begin()), std::make_move_iterator(infos.end()));
+  queue->infos_.assign(std::make_move_iterator(infos.begin()),
+                       std::make_move_iterator(infos.end()));
   // No pixels at start-up: footprints from the metadata (coarser, as safe).
   for (const FrameInfo& info : queue->infos_) {
-    queue->footprint_index_.Insert(std::make_shared<const FrameGeometry>(GeometryOf(info)));
+    queue->selector_.Add(std::make_shared<const FrameGeometry>(GeometryOf(info)));
   }
   return queue;
 }
@@ -68,25 +70,25 @@ absl::Status ImageQueue::CheckNotAheadOfClock(const core::RangeFrame& frame) con
   return core::FieldError(
       "acquired_ns",
       absl::StrCat(frame.acquired_ns, " is ", (frame.acquired_ns - now_ns) / kSecondNs,
-                   " s ahead of the server's clock (", now_ns, " ns since the Unix epoch); at most ",
-                   max_clock_ahead_ns_ / kSecondNs,
+                   " s ahead of the server's clock (", now_ns,
+                   " ns since the Unix epoch); at most ", max_clock_ahead_ns_ / kSecondNs,
                    " s ahead is accepted (--max_clock_ahead_s): check the bridge's clock"));
 }
 
 absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
   if (absl::Status in_time = CheckNotAheadOfClock(frame); !in_time.ok()) {
-    CountRefused();
+    stats_.CountRefused();
     return in_time;
   }
   absl::StatusOr<core::PreprocessedFrame> preprocessed =
       core::PreprocessFrame(std::move(frame), options_);
   if (!preprocessed.ok()) {
-    CountRefused();
+    stats_.CountRefused();
     return preprocessed.status();
   }
   absl::StatusOr<storage::PutResult> put = store_->Put(*preprocessed);
   if (!put.ok()) {
-    CountRefused();
+    stats_.CountRefused();
     return put.status();
   }
   // A duplicate is already in the list (loaded at start-up or stored
@@ -97,7 +99,7 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
   bool kept = false;
   {
     absl::MutexLock lock(&mutex_);
-    footprint_index_.Insert(std::move(geometry));
+    selector_.Add(std::move(geometry));
     FrameInfo info = storage::InfoOf(*shared);
     info.stored_bytes = put->record_bytes;
     info.received_ns = put->received_ns;
@@ -105,11 +107,11 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
     // The newest frames are the likeliest to be mapped next.
     cache_.Insert({shared->frame.source_id, shared->frame.frame_id}, shared);
     DropLocked(put->evicted);
-    ++counters_.frames_stored;
     // A concurrent Put may have reclaimed it already.
     kept = stored_.contains({shared->frame.source_id, shared->frame.frame_id});
   }
-  // Outside the lock: a listener may take a Snapshot.
+  stats_.CountStored();
+  // Outside the lock: a listener may read the queue.
   if (kept) frame_listeners_.Notify(*shared);
   return true;
 }
@@ -128,20 +130,11 @@ void ImageQueue::DropLocked(const std::vector<storage::FrameKey>& keys) {
     dropped.insert({key.source_id, key.frame_id});
     stored_.erase({key.source_id, key.frame_id});
     cache_.Erase(key);
-    footprint_index_.Remove(key);
+    selector_.Remove(key);
   }
   std::erase_if(infos_, [&](const FrameInfo& info) {
     return dropped.contains({info.key.source_id, info.key.frame_id});
   });
-}
-
-std::vector<std::shared_ptr<const core::PreprocessedFrame>> ImageQueue::Snapshot(
-    std::string_view source_id, int max_images) const {
-  std::vector<std::shared_ptr<const core::PreprocessedFrame>> snapshot;
-  for (const FrameInfo& info : Infos(source_id, max_images)) {
-    if (auto frame = LoadOrWarn(info.key)) snapshot.push_back(std::move(frame));
-  }
-  return snapshot;
 }
 
 std::shared_ptr<const core::PreprocessedFrame> ImageQueue::LoadOrWarn(
@@ -185,37 +178,6 @@ absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> ImageQueue::Load(
   return shared;
 }
 
-SubimageSelection ImageQueue::SelectSubimages(const SubimageQuery& query) const {
-  SubimageSelection out;
-  out.band = query.band;
-  std::vector<std::shared_ptr<const FrameGeometry>> candidates;
-  {
-    absl::MutexLock lock(&mutex_);
-    candidates = footprint_index_.FramesOver(
-        RegionShadowWorld(query.polygon, query.region_in_world, query.band), query.source_id);
-    if (!out.band) {
-      out.band = BandOverFrames(candidates, query.region_in_world, query.band_margin_m);
-      if (!out.band) return out;
-      // A tilted region's shadow depends on the band.
-      candidates = footprint_index_.FramesOver(
-          RegionShadowWorld(query.polygon, query.region_in_world, out.band), query.source_id);
-    }
-  }
-  // Rectangles from geometry alone, outside the lock.
-  const core::RegionPrism prism{query.polygon, *out.band, query.region_in_world};
-  for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (query.max_images > 0 && out.frames.size() >= static_cast<std::size_t>(query.max_images)) {
-      out.frames_beyond_cap = static_cast<int>(candidates.size() - i);
-      break;
-    }
-    const core::PixelRect rect = core::SubimageRect(
-        candidates[i]->scanner, candidates[i]->sensor_in_world, prism, query.subimage);
-    if (rect.empty()) continue;
-    out.frames.push_back(FrameSubimage{std::move(candidates[i]), rect, nullptr});
-  }
-  return out;
-}
-
 std::vector<FrameSubimage> ImageQueue::LoadSubimages(std::vector<FrameSubimage> subimages) const {
   std::vector<FrameSubimage> loaded;
   loaded.reserve(subimages.size());
@@ -229,57 +191,6 @@ std::vector<FrameSubimage> ImageQueue::LoadSubimages(std::vector<FrameSubimage> 
   return loaded;
 }
 
-SubimageSelection ImageQueue::FramesSeeing(const SubimageQuery& query) const {
-  SubimageSelection selection = SelectSubimages(query);
-  selection.frames = LoadSubimages(std::move(selection.frames));
-  return selection;
-}
-
-std::vector<FrameSubimage> ImageQueue::FramesSeeing(const core::Polygon2& polygon_world,
-                                                    const core::ElevationBand& band,
-                                                    std::string_view source_id,
-                                                    int max_images) const {
-  SubimageQuery query;
-  query.polygon = polygon_world;
-  query.band = band;
-  query.source_id = std::string(source_id);
-  query.max_images = max_images;
-  return FramesSeeing(query).frames;
-}
-
-std::size_t ImageQueue::indexed_frames() const {
-  absl::MutexLock lock(&mutex_);
-  return footprint_index_.size();
-}
-
-void ImageQueue::CountSubimages(uint64_t subimages, uint64_t bytes_saved) {
-  absl::MutexLock lock(&mutex_);
-  counters_.subimages_transferred += subimages;
-  counters_.bytes_saved_by_subimaging += bytes_saved;
-}
-
-void ImageQueue::CountAcquired() {
-  absl::MutexLock lock(&mutex_);
-  ++counters_.images_acquired;
-}
-
-void ImageQueue::CountRefused() {
-  absl::MutexLock lock(&mutex_);
-  ++counters_.frames_refused;
-}
-
-void ImageQueue::CountMapServed(const core::ElevationMap& map) {
-  absl::MutexLock lock(&mutex_);
-  ++counters_.maps_built;
-  counters_.points_computed +=
-      static_cast<uint64_t>(map.stats.cells_known + map.stats.cells_occluded);
-}
-
-ImageQueueCounters ImageQueue::counters() const {
-  absl::MutexLock lock(&mutex_);
-  return counters_;
-}
-
 std::size_t ImageQueue::size() const {
   absl::MutexLock lock(&mutex_);
   return infos_.size();
@@ -287,7 +198,7 @@ std::size_t ImageQueue::size() const {
 
 FrameCacheUsage ImageQueue::cache_usage() const {
   absl::MutexLock lock(&mutex_);
-  return {cache_.size(), cache_.bytes(), cache_.budget_bytes()};
+  return cache_.usage();
 }
 
 }  // namespace locus::server

@@ -14,14 +14,14 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
-#include "core/elevation_map.h"
 #include "core/preprocessed_frame.h"
 #include "core/range_frame.h"
-#include "server/footprint_index.h"
 #include "server/frame_cache.h"
 #include "server/frame_listeners.h"
 #include "server/server_options.h"
+#include "server/service_stats.h"
 #include "server/subimage_query.h"
+#include "server/subimage_selector.h"
 #include "storage/frame_info.h"
 #include "storage/frame_store.h"
 
@@ -30,28 +30,6 @@ namespace locus::server {
 // A stored frame's metadata, pixels aside (key, acquisition time, poses,
 // scanner, world bounding box): see storage/frame_info.h.
 using FrameInfo = storage::FrameInfo;
-
-// Counters behind GetStats (the paper's Table 1). Monotonic since start-up.
-struct ImageQueueCounters {
-  uint64_t images_acquired = 0;  // frames received on StreamFrames (good, bad, duplicate)
-  uint64_t frames_stored = 0;    // frames newly stored by this process
-  uint64_t frames_refused = 0;   // frames refused (not stored): invalid or not storable
-  uint64_t maps_built = 0;       // elevation maps served
-  uint64_t points_computed = 0;  // KNOWN + OCCLUDED cells over every map served
-  // Subimages handed out: streamed by GetSubimages, or given to a map built
-  // in-process (the paper's LTM asks the IQM for them too).
-  uint64_t subimages_transferred = 0;
-  // For each of those, the whole image's bytes minus the subimage's
-  // (kSubimageBytesPerPixel per pixel).
-  uint64_t bytes_saved_by_subimaging = 0;
-};
-
-// What the decoded-frame cache holds.
-struct FrameCacheUsage {
-  std::size_t frames = 0;
-  std::size_t bytes = 0;
-  std::size_t budget_bytes = 0;
-};
 
 // The Image Queue Manager: preprocesses frames, stores them durably in a
 // FrameStore (preprocessed, so a restart does not redo it), keeps every
@@ -62,7 +40,7 @@ struct FrameCacheUsage {
 //
 // Thread-safe. Preprocessing, storage and store reads run on the caller's
 // thread (a worker, never a gRPC callback thread); the lock is held only to
-// update or copy the lists, so a map request's Snapshot never waits for a
+// update or copy the lists, so a map request's Load never waits for a
 // frame being preprocessed or stored.
 class ImageQueue {
  public:
@@ -87,7 +65,7 @@ class ImageQueue {
   // Preprocesses `frame` (INVALID_ARGUMENT naming the field when it is
   // inconsistent, or acquired_ns when it lies more than the clock
   // tolerance ahead of the server's clock), stores it durably and makes it
-  // visible to Snapshot; drops the frames the store reclaimed to make room.
+  // visible to Infos, Load and SelectSubimages; drops the frames the store reclaimed to make room.
   // Returns true when newly stored, false when the same frame was already
   // stored (nothing changes). The store's status when it is not stored:
   // ALREADY_EXISTS for another frame under its (source_id, frame_id),
@@ -99,14 +77,6 @@ class ImageQueue {
   // OK while the store can write; otherwise why not (see
   // FrameStore::CheckWritable, which also tries to recover).
   absl::Status CheckStoreWritable() const { return store_->CheckWritable(); }
-
-  // Frames of `source_id` (every source when empty), newest acquisition
-  // first (ties: larger frame_id first), at most `max_images` of them (0: no
-  // cap), from the cache or read from the store. The frames are immutable
-  // and shared; the snapshot stays valid whatever arrives or is reclaimed
-  // afterwards. A frame that cannot be read is left out (warning on stderr).
-  std::vector<std::shared_ptr<const core::PreprocessedFrame>> Snapshot(std::string_view source_id,
-                                                                       int max_images) const;
 
   // The metadata of the stored frames of `source_id` (every source when
   // empty), newest acquisition first (ties: larger frame_id first), at most
@@ -120,41 +90,27 @@ class ImageQueue {
       const storage::FrameKey& key) const;
 
   // Registers `listener`, called after each newly stored frame is visible
-  // to Snapshot (see FrameListenerRegistry for the thread and the rules).
+  // to Infos (see FrameListenerRegistry for the thread and the rules).
   // Unregistered when the handle is destroyed; the queue must outlive it.
   FrameListenerRegistry::Handle AddFrameListener(FrameListenerRegistry::Listener listener) {
     return frame_listeners_.Add(std::move(listener));
   }
 
-  // The subimage query, geometry only (no pixel is read): the frames that
-  // see the region's prism, newest first, each with the rectangle of its
-  // image that does (not empty), at most query.max_images of them. A frame
-  // is examined when its ground footprint meets the prism's shadow
-  // (FootprintIndex) and kept when its rectangle (core::SubimageRect) is
-  // not empty; selection.frames_beyond_cap counts those left past the cap.
-  // The frames' pixels are left null. The query must be valid
-  // (core::ValidateRegionPrism when it has a band).
-  SubimageSelection SelectSubimages(const SubimageQuery& query) const;
+  // The subimage query, geometry only (SubimageSelector::Select): the
+  // frames that see the region's prism, newest first, with their
+  // rectangles, pixels left null.
+  SubimageSelection SelectSubimages(const SubimageQuery& query) const {
+    return selector_.Select(query);
+  }
   // Loads the pixels of selected subimages (Load); one reclaimed since it
   // was selected, or unreadable (warned on stderr), is dropped.
   std::vector<FrameSubimage> LoadSubimages(std::vector<FrameSubimage> subimages) const;
-  // Both: SelectSubimages then LoadSubimages.
-  SubimageSelection FramesSeeing(const SubimageQuery& query) const;
-  // The same for a prism in the world frame.
-  std::vector<FrameSubimage> FramesSeeing(const core::Polygon2& polygon_world,
-                                          const core::ElevationBand& band,
-                                          std::string_view source_id, int max_images) const;
-  // Frames in the footprint index (every frame held).
-  std::size_t indexed_frames() const;
 
-  // Counter updates for what the service sees outside Ingest.
-  // `subimages` handed out that saved `bytes_saved` in all.
-  void CountSubimages(uint64_t subimages, uint64_t bytes_saved);
-  void CountAcquired();
-  void CountRefused();
-  void CountMapServed(const core::ElevationMap& map);
+  // The service's counters (GetStats); Ingest counts frames stored and
+  // refused, the handlers the rest.
+  ServiceStats& stats() { return stats_; }
+  const ServiceStats& stats() const { return stats_; }
 
-  ImageQueueCounters counters() const;
   // Frames stored (their metadata held; pixels cached or on disk).
   std::size_t size() const;
   FrameCacheUsage cache_usage() const;
@@ -169,7 +125,7 @@ class ImageQueue {
   // more than max_clock_ahead_ns_ after the server's clock.
   absl::Status CheckNotAheadOfClock(const core::RangeFrame& frame) const;
 
-  // Load() for a map or a subimage: null when the frame cannot be used, a
+  // Load() for a subimage: null when the frame cannot be used, a
   // warning on stderr unless it was merely reclaimed (NOT_FOUND) meanwhile.
   std::shared_ptr<const core::PreprocessedFrame> LoadOrWarn(const storage::FrameKey& key) const;
 
@@ -189,9 +145,10 @@ class ImageQueue {
   std::set<Id> stored_ ABSL_GUARDED_BY(mutex_);
   // Load() fills it on a miss, hence mutable.
   mutable FrameCache cache_ ABSL_GUARDED_BY(mutex_);
-  ImageQueueCounters counters_ ABSL_GUARDED_BY(mutex_);
-  // Every held frame's footprint, for FramesSeeing.
-  FootprintIndex footprint_index_ ABSL_GUARDED_BY(mutex_);
+  // Every held frame's footprint (its own lock, taken after mutex_ when
+  // both are).
+  SubimageSelector selector_;
+  ServiceStats stats_;
 };
 
 }  // namespace locus::server

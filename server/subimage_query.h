@@ -3,7 +3,8 @@
 
 // The Image Queue Manager's subimage query (paper section 4.2): which
 // stored frames see a region's prism, and which rectangle of each. The
-// query itself is ImageQueue::FramesSeeing; these are its types and the
+// selection is SubimageSelector::Select (ImageQueue::SelectSubimages), the
+// pixels ImageQueue::LoadSubimages; these are its types and the
 // geometry around it.
 
 #include <cstdint>

@@ -132,7 +132,7 @@ class TerrainMapService final : public RawTerrainMapService {
                                      const grpc::ByteBuffer* request,
                                      grpc::ByteBuffer* response) override;
 
-  // The Image Queue Manager's subimage query (ImageQueue::FramesSeeing):
+  // The Image Queue Manager's subimage query (ImageQueue::SelectSubimages, then LoadSubimages):
   // for each stored frame that sees the world-frame prism polygon_world x
   // band, newest first (at most max_images; of source_id when set), the
   // smallest rectangle of its image containing the prism's projection,

@@ -54,8 +54,8 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
           return;
         }
         proto::ElevationMapToProto(built->map, job.reference_frame, call->response());
-        image_queue_->CountMapServed(built->map);
-        image_queue_->CountSubimages(built->subimages, built->bytes_saved_by_subimaging);
+        image_queue_->stats().CountMapServed(built->map);
+        image_queue_->stats().CountSubimages(built->subimages, built->bytes_saved_by_subimaging);
         // Serialized here, on the worker, not on a gRPC thread.
         call->Reply(absl::OkStatus());
       });

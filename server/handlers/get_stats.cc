@@ -12,7 +12,7 @@ grpc::ServerUnaryReactor* TerrainMapService::GetStats(grpc::CallbackServerContex
       "GetStats", AccessOf(context).status(), *request_bytes, response_bytes);
   if (!call->parsed()) return call;
   v1::Stats* response = call->response();
-  const ImageQueueCounters counters = image_queue_->counters();
+  const ServiceCounters counters = image_queue_->stats().counters();
   response->set_images_acquired(counters.images_acquired);
   response->set_frames_stored(counters.frames_stored);
   response->set_frames_refused(counters.frames_refused);

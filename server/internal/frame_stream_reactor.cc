@@ -44,7 +44,7 @@ void FrameStreamReactor::OnReadDone(bool ok) {
     return;
   }
   incoming_.Clear();  // decoded below into a frame of its own
-  image_queue_->CountAcquired();
+  image_queue_->stats().CountAcquired();
   v1::FrameAck ack;
   ack.set_source_id(message.source_id());
   ack.set_frame_id(message.frame_id());
@@ -67,10 +67,10 @@ void FrameStreamReactor::OnReadDone(bool ok) {
   }
 
   if (!frame.ok()) {
-    image_queue_->CountRefused();
+    image_queue_->stats().CountRefused();
     proto::StatusToProto(frame.status(), ack.mutable_status());
   } else if (!accepted) {
-    image_queue_->CountRefused();
+    image_queue_->stats().CountRefused();
     proto::StatusToProto(absl::UnavailableError("frame: locus-server is shutting down; the frame "
                                                 "was not stored, resend it when it is back"),
                          ack.mutable_status());
@@ -80,7 +80,7 @@ void FrameStreamReactor::OnReadDone(bool ok) {
     // The worker completes it.
   } else {
     accepted = false;
-    image_queue_->CountRefused();
+    image_queue_->stats().CountRefused();
     proto::StatusToProto(
         absl::ResourceExhaustedError(absl::StrCat(
             "frame: the server's ingest queue is full (", ingest_pool_->queue_capacity(),

@@ -139,12 +139,12 @@ void MapWatchReactor::Build() {
     // Frames stored from here on mark the watch dirty for the next build.
     dirty_ = false;
   }
-  absl::StatusOr<MapJob> job = SelectMapJob(request_, *image_queue_,
-                                            options_.solver.band_margin_m, options_.map_budget);
+  absl::StatusOr<MapJob> job =
+      SelectMapJob(request_, *image_queue_, options_.solver.band_margin_m, options_.map_budget);
   core::LocusSolverOptions solver = options_.solver;
   solver.cancellation = CallCancellation(context_, "WatchElevationMap");
-  absl::StatusOr<BuiltMap> map = job.ok() ? BuildMap(*job, *image_queue_, solver)
-                                          : absl::StatusOr<BuiltMap>(job.status());
+  absl::StatusOr<BuiltMap> map =
+      job.ok() ? BuildMap(*job, *image_queue_, solver) : absl::StatusOr<BuiltMap>(job.status());
   if (map.ok()) {
     v1::ElevationMap message;
     proto::ElevationMapToProto(map->map, request_.reference_frame, &message);
@@ -170,8 +170,8 @@ void MapWatchReactor::Build() {
     actions.finish_status = std::move(next.finish_status);
   }
   if (sent) {
-    image_queue_->CountMapServed(map->map);
-    image_queue_->CountSubimages(map->subimages, map->bytes_saved_by_subimaging);
+    image_queue_->stats().CountMapServed(map->map);
+    image_queue_->stats().CountSubimages(map->subimages, map->bytes_saved_by_subimaging);
     registry_->CountMapSent();
   }
   Perform(std::move(actions));

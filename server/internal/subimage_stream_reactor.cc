@@ -41,7 +41,8 @@ void SubimageStreamReactor::OnWriteDone(bool ok) {
     return;
   }
   FrameSubimage& written = subimages_[next_];
-  image_queue_->CountSubimages(1, BytesSavedBySubimage(written.frame->frame.scanner, written.rect));
+  image_queue_->stats().CountSubimages(
+      1, BytesSavedBySubimage(written.frame->frame.scanner, written.rect));
   written.frame.reset();  // its pixels are no longer needed here
   ++next_;
   WriteNext();

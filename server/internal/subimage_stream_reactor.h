@@ -16,7 +16,7 @@ namespace locus::server::internal {
 // they are then written one at a time, newest first, each encoded and
 // serialized (the method is raw: see raw_messages.h) just before its write,
 // so one message is in memory at a time. Each subimage
-// written is counted (ImageQueue::CountSubimages, with the bytes it saved).
+// written is counted (ServiceStats::CountSubimages, with the bytes it saved).
 //
 // Holds one unit of `work` (begun by the caller) until OnDone. Lifetime:
 // gRPC owns the reactor until OnDone deletes it; exactly one of Start and

@@ -70,11 +70,13 @@ void BM_SelectSubimages(benchmark::State& state) {
 }
 BENCHMARK(BM_SelectSubimages);
 
-void BM_FramesSeeingWithCachedPixels(benchmark::State& state) {
+void BM_SelectAndLoadSubimagesWithCachedPixels(benchmark::State& state) {
   const server::SubimageQuery query = FootholdQuery();
-  for (auto _ : state) benchmark::DoNotOptimize(Queue().FramesSeeing(query));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(Queue().LoadSubimages(Queue().SelectSubimages(query).frames));
+  }
 }
-BENCHMARK(BM_FramesSeeingWithCachedPixels);
+BENCHMARK(BM_SelectAndLoadSubimagesWithCachedPixels);
 
 }  // namespace
 }  // namespace locus

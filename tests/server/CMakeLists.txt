@@ -28,6 +28,9 @@ locus_add_test(server_work_tracker_test
 locus_add_test(server_status_conversion_test
   SOURCES status_conversion_test.cc
   LIBS locus_server_lib)
+locus_add_test(server_service_stats_test
+  SOURCES service_stats_test.cc
+  LIBS locus_server_lib)
 locus_add_test(server_image_queue_test
   SOURCES image_queue_test.cc
   LIBS locus_server_lib locus_server_test_util)

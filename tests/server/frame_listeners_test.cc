@@ -13,6 +13,7 @@
 #include "gtest/gtest.h"
 #include "server/image_queue.h"
 #include "storage/frame_store.h"
+#include "tests/server/image_queue_reads.h"
 #include "tests/server/test_frames.h"
 #include "tests/support/status_matchers.h"
 
@@ -21,6 +22,7 @@ namespace {
 
 using ::locus::testing::IsOk;
 using ::testing::ElementsAre;
+using testing::LoadedFrames;
 using testing::MakePlaneFrame;
 using testing::PlaneFrameOptions;
 
@@ -36,14 +38,14 @@ core::RangeFrame Frame(uint64_t frame_id) {
                                           .acquired_ns = static_cast<int64_t>(frame_id) * 1000});
 }
 
-TEST(FrameListenersTest, ListenerHearsEachNewlyStoredFrameAfterSnapshotHoldsIt) {
+TEST(FrameListenersTest, ListenerHearsEachNewlyStoredFrameOnceTheQueueHoldsIt) {
   std::unique_ptr<ImageQueue> queue = MemoryQueue();
   std::vector<uint64_t> heard;
   std::vector<std::size_t> snapshot_sizes;
   FrameListenerRegistry::Handle handle =
       queue->AddFrameListener([&](const core::PreprocessedFrame& frame) {
         heard.push_back(frame.frame.frame_id);
-        snapshot_sizes.push_back(queue->Snapshot("", 0).size());
+        snapshot_sizes.push_back(LoadedFrames(*queue, "", 0).size());
       });
 
   ASSERT_THAT(queue->Ingest(Frame(1)), IsOk());

@@ -1,4 +1,4 @@
-// ImageQueue's subimage query (FramesSeeing): on plane frames taken along
+// ImageQueue's subimage query (SelectSubimages, LoadSubimages): on plane frames taken along
 // a line, the frames whose view holds a region's prism, newest first, each
 // with core::SubimageRect's rectangle; capped, filtered by source; the
 // same answer for the same prism in another region frame; the default band
@@ -15,6 +15,7 @@
 #include "gtest/gtest.h"
 #include "server/image_queue.h"
 #include "storage/frame_store.h"
+#include "tests/server/image_queue_reads.h"
 #include "tests/server/test_frames.h"
 #include "tests/storage/temp_dir.h"
 #include "tests/support/status_matchers.h"
@@ -24,6 +25,7 @@ namespace {
 
 using ::locus::testing::IsOk;
 using ::testing::ElementsAre;
+using testing::FramesSeeing;
 using testing::MakePlaneFrame;
 using testing::PlaneFrameOptions;
 
@@ -64,7 +66,7 @@ class ImageQueueSubimageTest : public ::testing::Test {
 
 TEST_F(ImageQueueSubimageTest, FramesThatSeeTheRegionNewestFirstWithTheirRectangles) {
   const core::ElevationBand band{-0.3, 0.3};
-  const std::vector<FrameSubimage> seen = queue_->FramesSeeing(Region(), band, "", 0);
+  const std::vector<FrameSubimage> seen = FramesSeeing(*queue_, Region(), band, "", 0);
   ASSERT_THAT(Ids(seen), ElementsAre(2, 3));
   for (const FrameSubimage& subimage : seen) {
     const core::RangeFrame& frame = subimage.frame->frame;
@@ -80,31 +82,31 @@ TEST_F(ImageQueueSubimageTest, FramesThatSeeTheRegionNewestFirstWithTheirRectang
 
 TEST_F(ImageQueueSubimageTest, CapsTheCountAndFiltersBySource) {
   const core::ElevationBand band{-0.3, 0.3};
-  EXPECT_THAT(Ids(queue_->FramesSeeing(Region(), band, "", 1)), ElementsAre(2));
-  EXPECT_THAT(Ids(queue_->FramesSeeing(Region(), band, "test-scanner", 0)), ElementsAre(2, 3));
-  EXPECT_THAT(Ids(queue_->FramesSeeing(Region(), band, "another", 0)), ElementsAre());
+  EXPECT_THAT(Ids(FramesSeeing(*queue_, Region(), band, "", 1)), ElementsAre(2));
+  EXPECT_THAT(Ids(FramesSeeing(*queue_, Region(), band, "test-scanner", 0)), ElementsAre(2, 3));
+  EXPECT_THAT(Ids(FramesSeeing(*queue_, Region(), band, "another", 0)), ElementsAre());
   ASSERT_THAT(queue_->Ingest(FrameAt(3, "another")), IsOk());
-  EXPECT_THAT(Ids(queue_->FramesSeeing(Region(), band, "another", 0)), ElementsAre(3));
-  EXPECT_EQ(queue_->FramesSeeing(Region(), band, "", 0).size(), 3u);
+  EXPECT_THAT(Ids(FramesSeeing(*queue_, Region(), band, "another", 0)), ElementsAre(3));
+  EXPECT_EQ(FramesSeeing(*queue_, Region(), band, "", 0).size(), 3u);
 }
 
 TEST_F(ImageQueueSubimageTest, NothingSeesARegionOutOfEveryView) {
   const core::Polygon2 beside{{{11.5, 20.0}, {12.5, 20.0}, {12.5, 21.0}, {11.5, 21.0}}};
-  EXPECT_THAT(Ids(queue_->FramesSeeing(beside, {-0.3, 0.3}, "", 0)), ElementsAre());
+  EXPECT_THAT(Ids(FramesSeeing(*queue_, beside, {-0.3, 0.3}, "", 0)), ElementsAre());
   // Over the region, but far above what any frame looks at.
-  EXPECT_THAT(Ids(queue_->FramesSeeing(Region(), {30.0, 31.0}, "", 0)), ElementsAre());
+  EXPECT_THAT(Ids(FramesSeeing(*queue_, Region(), {30.0, 31.0}, "", 0)), ElementsAre());
 }
 
 TEST_F(ImageQueueSubimageTest, TheSamePrismInAnotherRegionFrameGivesTheSameAnswer) {
   const core::ElevationBand band{-0.3, 0.3};
-  const std::vector<FrameSubimage> world = queue_->FramesSeeing(Region(), band, "", 0);
+  const std::vector<FrameSubimage> world = FramesSeeing(*queue_, Region(), band, "", 0);
   SubimageQuery query;
   // A frame turned 90 degrees about z, 1 m up, at the region's centre.
   query.region_in_world =
       core::PoseFromTranslationRpy(Eigen::Vector3d(12.0, 0.0, 1.0), 0.0, 0.0, M_PI / 2);
   query.polygon = core::Polygon2{{{-0.5, -0.5}, {0.5, -0.5}, {0.5, 0.5}, {-0.5, 0.5}}};
   query.band = core::ElevationBand{-1.3, -0.7};
-  const SubimageSelection turned = queue_->FramesSeeing(query);
+  const SubimageSelection turned = FramesSeeing(*queue_, query);
   ASSERT_EQ(Ids(turned.frames), Ids(world));
   for (std::size_t i = 0; i < world.size(); ++i) {
     EXPECT_EQ(turned.frames[i].rect, world[i].rect) << i;
@@ -115,7 +117,7 @@ TEST_F(ImageQueueSubimageTest, WithoutABandTheQuerySpansTheFramesOverTheRegion) 
   SubimageQuery query;
   query.polygon = Region();
   query.band_margin_m = 0.5;
-  const SubimageSelection selection = queue_->FramesSeeing(query);
+  const SubimageSelection selection = FramesSeeing(*queue_, query);
   ASSERT_TRUE(selection.band.has_value());
   // The ground is z = 0 (ranges quantised to 1 cm).
   EXPECT_NEAR(selection.band->min_m, -0.5, 0.02);
@@ -123,7 +125,7 @@ TEST_F(ImageQueueSubimageTest, WithoutABandTheQuerySpansTheFramesOverTheRegion) 
   EXPECT_THAT(Ids(selection.frames), ElementsAre(2, 3));
 
   query.polygon = core::Polygon2{{{500, 0}, {501, 0}, {501, 1}}};
-  const SubimageSelection nowhere = queue_->FramesSeeing(query);
+  const SubimageSelection nowhere = FramesSeeing(*queue_, query);
   EXPECT_FALSE(nowhere.band.has_value());
   EXPECT_TRUE(nowhere.frames.empty());
 }
@@ -149,12 +151,11 @@ TEST(ImageQueueSubimage, FramesReloadedFromTheStoreAreIndexed) {
   }
   auto queue = ImageQueue::Create(storage::OpenFrameStore(spec).value());
   ASSERT_THAT(queue, IsOk());
-  EXPECT_EQ((*queue)->indexed_frames(), 5u);
   const core::Polygon2 region{{{11.5, -0.5}, {12.5, -0.5}, {12.5, 0.5}, {11.5, 0.5}}};
-  EXPECT_EQ((*queue)->FramesSeeing(region, {-0.3, 0.3}, "", 0).size(), 2u);
+  EXPECT_EQ(FramesSeeing(**queue, region, {-0.3, 0.3}, "", 0).size(), 2u);
   // A duplicate is not indexed twice.
   ASSERT_THAT((*queue)->Ingest(FrameAt(2)), IsOk());
-  EXPECT_EQ((*queue)->indexed_frames(), 5u);
+  EXPECT_EQ(FramesSeeing(**queue, region, {-0.3, 0.3}, "", 0).size(), 2u);
 }
 
 TEST(ImageQueueSubimage, FramesTheStoreReclaimsLeaveTheIndex) {
@@ -165,16 +166,15 @@ TEST(ImageQueueSubimage, FramesTheStoreReclaimsLeaveTheIndex) {
   ASSERT_THAT(queue, IsOk());
   for (int id = 5; id >= 1; --id) ASSERT_THAT((*queue)->Ingest(FrameAt(id)), IsOk());
   EXPECT_EQ((*queue)->size(), 3u);
-  EXPECT_EQ((*queue)->indexed_frames(), 3u);
   const core::Polygon2 region{{{11.5, -0.5}, {12.5, -0.5}, {12.5, 0.5}, {11.5, 0.5}}};
   std::vector<uint64_t> ids;
-  for (const FrameSubimage& s : (*queue)->FramesSeeing(region, {-0.3, 0.3}, "", 0)) {
+  for (const FrameSubimage& s : FramesSeeing(**queue, region, {-0.3, 0.3}, "", 0)) {
     ids.push_back(s.frame->frame.frame_id);
   }
   // Frames 4 and 5 (the oldest) are gone; 3 and 2 still see the region.
   EXPECT_THAT(ids, ElementsAre(2, 3));
   const core::Polygon2 far{{{21.5, -0.5}, {22.5, -0.5}, {22.5, 0.5}, {21.5, 0.5}}};
-  EXPECT_TRUE((*queue)->FramesSeeing(far, {-0.3, 0.3}, "", 0).empty())
+  EXPECT_TRUE(FramesSeeing(**queue, far, {-0.3, 0.3}, "", 0).empty())
       << "only frames 4 and 5 saw x = 22";
 }
 

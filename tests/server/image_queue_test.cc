@@ -10,6 +10,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "storage/frame_store.h"
+#include "tests/server/image_queue_reads.h"
 #include "tests/server/test_frames.h"
 #include "tests/storage/temp_dir.h"
 #include "tests/support/status_matchers.h"
@@ -21,6 +22,7 @@ using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
+using testing::LoadedFrames;
 using testing::MakePlaneFrame;
 using testing::PlaneFrameOptions;
 
@@ -77,7 +79,7 @@ TEST(ImageQueueTest, SnapshotIsNewestAcquisitionFirstWhateverTheArrivalOrder) {
   ASSERT_THAT(queue->Ingest(Frame("a", 1, 100)), IsOk());
   ASSERT_THAT(queue->Ingest(Frame("a", 4, 400)), IsOk());
   ASSERT_THAT(queue->Ingest(Frame("a", 3, 400)), IsOk());  // tie: larger frame_id first
-  EXPECT_THAT(FrameIds(queue->Snapshot("", 0)), ElementsAre(4, 3, 2, 1));
+  EXPECT_THAT(FrameIds(LoadedFrames(*queue, "", 0)), ElementsAre(4, 3, 2, 1));
   EXPECT_EQ(queue->size(), 4u);
 }
 
@@ -87,25 +89,25 @@ TEST(ImageQueueTest, SnapshotFiltersBySourceAndCapsTheCount) {
   ASSERT_THAT(queue->Ingest(Frame("b", 2, 200)), IsOk());
   ASSERT_THAT(queue->Ingest(Frame("a", 3, 300)), IsOk());
   ASSERT_THAT(queue->Ingest(Frame("b", 4, 400)), IsOk());
-  EXPECT_THAT(FrameIds(queue->Snapshot("a", 0)), ElementsAre(3, 1));
-  EXPECT_THAT(FrameIds(queue->Snapshot("b", 1)), ElementsAre(4));
-  EXPECT_THAT(FrameIds(queue->Snapshot("", 3)), ElementsAre(4, 3, 2));
-  EXPECT_THAT(FrameIds(queue->Snapshot("c", 0)), ElementsAre());
+  EXPECT_THAT(FrameIds(LoadedFrames(*queue, "a", 0)), ElementsAre(3, 1));
+  EXPECT_THAT(FrameIds(LoadedFrames(*queue, "b", 1)), ElementsAre(4));
+  EXPECT_THAT(FrameIds(LoadedFrames(*queue, "", 3)), ElementsAre(4, 3, 2));
+  EXPECT_THAT(FrameIds(LoadedFrames(*queue, "c", 0)), ElementsAre());
 }
 
 TEST(ImageQueueTest, ASnapshotIsUnchangedByLaterFrames) {
   std::unique_ptr<ImageQueue> queue = MemoryQueue();
   ASSERT_THAT(queue->Ingest(Frame("a", 1, 100)), IsOk());
-  auto snapshot = queue->Snapshot("", 0);
+  auto snapshot = LoadedFrames(*queue, "", 0);
   ASSERT_THAT(queue->Ingest(Frame("a", 2, 200)), IsOk());
   EXPECT_THAT(FrameIds(snapshot), ElementsAre(1));
-  EXPECT_THAT(FrameIds(queue->Snapshot("", 0)), ElementsAre(2, 1));
+  EXPECT_THAT(FrameIds(LoadedFrames(*queue, "", 0)), ElementsAre(2, 1));
 }
 
 TEST(ImageQueueTest, IngestPreprocessesTheFrame) {
   std::unique_ptr<ImageQueue> queue = MemoryQueue();
   ASSERT_THAT(queue->Ingest(Frame("a", 1, 100)), IsOk());
-  const auto snapshot = queue->Snapshot("", 0);
+  const auto snapshot = LoadedFrames(*queue, "", 0);
   ASSERT_EQ(snapshot.size(), 1u);
   EXPECT_EQ(snapshot[0]->range_m.rows, 64);
   EXPECT_EQ(snapshot[0]->range_m.cols, 64);
@@ -122,8 +124,8 @@ TEST(ImageQueueTest, DuplicateIsNotStoredTwice) {
   EXPECT_THAT(queue->Ingest(Frame("a", 1, 100)), HoldsValue(true));
   EXPECT_THAT(queue->Ingest(Frame("a", 1, 100)), HoldsValue(false));
   EXPECT_EQ(queue->size(), 1u);
-  EXPECT_EQ(queue->counters().frames_stored, 1u);
-  EXPECT_EQ(queue->counters().frames_refused, 0u);
+  EXPECT_EQ(queue->stats().counters().frames_stored, 1u);
+  EXPECT_EQ(queue->stats().counters().frames_refused, 0u);
 }
 
 TEST(ImageQueueTest, InconsistentFrameIsRefusedNamingTheField) {
@@ -133,7 +135,7 @@ TEST(ImageQueueTest, InconsistentFrameIsRefusedNamingTheField) {
   EXPECT_THAT(queue->Ingest(frame),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("reflectance")));
   EXPECT_EQ(queue->size(), 0u);
-  EXPECT_EQ(queue->counters().frames_refused, 1u);
+  EXPECT_EQ(queue->stats().counters().frames_refused, 1u);
 }
 
 TEST(ImageQueueTest, CreateLoadsEveryStoredFrame) {
@@ -152,11 +154,11 @@ TEST(ImageQueueTest, CreateLoadsEveryStoredFrame) {
   // Nothing was read back (no re-preprocessing): only metadata was listed.
   EXPECT_EQ(reopened_store->gets, 0);
   EXPECT_EQ((*reopened)->Infos().size(), 3u);
-  EXPECT_THAT(FrameIds((*reopened)->Snapshot("", 0)), ElementsAre(2, 3, 1));
+  EXPECT_THAT(FrameIds(LoadedFrames(**reopened, "", 0)), ElementsAre(2, 3, 1));
   EXPECT_EQ(reopened_store->gets, 3);  // read on first use...
-  EXPECT_THAT(FrameIds((*reopened)->Snapshot("", 0)), ElementsAre(2, 3, 1));
+  EXPECT_THAT(FrameIds(LoadedFrames(**reopened, "", 0)), ElementsAre(2, 3, 1));
   EXPECT_EQ(reopened_store->gets, 3);  // ...then cached
-  EXPECT_EQ((*reopened)->counters().frames_stored, 0u);
+  EXPECT_EQ((*reopened)->stats().counters().frames_stored, 0u);
   // A frame loaded at start-up is a duplicate when re-sent.
   EXPECT_THAT((*reopened)->Ingest(Frame("a", 1, 100)), HoldsValue(false));
   EXPECT_EQ((*reopened)->size(), 3u);
@@ -226,7 +228,7 @@ TEST(ImageQueueTest, CacheStaysWithinItsBudgetAndMissesReadTheStore) {
   EXPECT_EQ(counting->gets, 2);
   EXPECT_EQ((*queue)->cache_usage().frames, 2u);
   // Every frame is still served.
-  EXPECT_THAT(FrameIds((*queue)->Snapshot("", 0)), ElementsAre(5, 4, 3, 2, 1));
+  EXPECT_THAT(FrameIds(LoadedFrames(**queue, "", 0)), ElementsAre(5, 4, 3, 2, 1));
   EXPECT_LE((*queue)->cache_usage().bytes, (*queue)->cache_usage().budget_bytes);
 }
 
@@ -235,7 +237,7 @@ TEST(ImageQueueTest, FramesInUseOutliveTheirEvictionFromTheCache) {
   ASSERT_THAT(queue, IsOk());
   ASSERT_THAT((*queue)->Ingest(Frame("a", 1, 100)), IsOk());
   EXPECT_EQ((*queue)->cache_usage().frames, 0u);
-  const auto snapshot = (*queue)->Snapshot("", 0);
+  const auto snapshot = LoadedFrames(**queue, "", 0);
   ASSERT_EQ(snapshot.size(), 1u);
   for (uint64_t id = 2; id <= 4; ++id) {
     ASSERT_THAT((*queue)->Ingest(Frame("a", id, static_cast<int64_t>(id) * 100)), IsOk());
@@ -253,11 +255,11 @@ TEST(ImageQueueTest, FramesTheStoreReclaimsAreDropped) {
     ASSERT_THAT((*queue)->Ingest(Frame("a", id, static_cast<int64_t>(id) * 100)), IsOk());
   }
   EXPECT_EQ((*queue)->size(), 3u);
-  EXPECT_THAT(FrameIds((*queue)->Snapshot("", 0)), ElementsAre(6, 5, 4));
+  EXPECT_THAT(FrameIds(LoadedFrames(**queue, "", 0)), ElementsAre(6, 5, 4));
   EXPECT_EQ((*queue)->Infos().back().key.frame_id, 4u);
   EXPECT_THAT((*queue)->Load({"a", 3}), StatusIs(absl::StatusCode::kNotFound));
   EXPECT_LE((*queue)->cache_usage().frames, 3u);
-  EXPECT_EQ((*queue)->counters().frames_stored, 6u);
+  EXPECT_EQ((*queue)->stats().counters().frames_stored, 6u);
 }
 
 TEST(ImageQueueTest, ALateFrameOutsideRetentionIsRefusedAndNotAnnounced) {
@@ -273,8 +275,8 @@ TEST(ImageQueueTest, ALateFrameOutsideRetentionIsRefusedAndNotAnnounced) {
   EXPECT_THAT((*queue)->Ingest(Frame("a", 1, 100)),
               StatusIs(absl::StatusCode::kOutOfRange, HasSubstr("frame.acquired_ns")));
   EXPECT_THAT(announced, ElementsAre(5, 6, 7));
-  EXPECT_THAT(FrameIds((*queue)->Snapshot("", 0)), ElementsAre(7, 6));
-  EXPECT_EQ((*queue)->counters().frames_refused, 1u);
+  EXPECT_THAT(FrameIds(LoadedFrames(**queue, "", 0)), ElementsAre(7, 6));
+  EXPECT_EQ((*queue)->stats().counters().frames_refused, 1u);
 }
 
 TEST(ImageQueueTest, SnapshotsDuringIngestAndReclaimingStaySortedAndWhole) {
@@ -291,7 +293,7 @@ TEST(ImageQueueTest, SnapshotsDuringIngestAndReclaimingStaySortedAndWhole) {
   std::atomic<int> bad_snapshots{0}, snapshots{0};
   std::thread reader([&] {
     while (!done) {
-      const auto snapshot = (*queue)->Snapshot("", 0);
+      const auto snapshot = LoadedFrames(**queue, "", 0);
       for (std::size_t k = 0; k + 1 < snapshot.size(); ++k) {
         if (snapshot[k]->frame.acquired_ns < snapshot[k + 1]->frame.acquired_ns) ++bad_snapshots;
       }
@@ -321,21 +323,7 @@ TEST(ImageQueueTest, SnapshotsDuringIngestAndReclaimingStaySortedAndWhole) {
   EXPECT_LE((*queue)->size(), 20u);
   EXPECT_EQ((*queue)->Infos().front().key.frame_id, 60u);
   EXPECT_LE((*queue)->cache_usage().bytes, 3 * frame_bytes);
-  EXPECT_THAT(FrameIds((*queue)->Snapshot("", 3)), ElementsAre(60, 59, 58));
-}
-
-TEST(ImageQueueTest, CountsMapsAndTheirKnownAndOccludedCells) {
-  std::unique_ptr<ImageQueue> queue = MemoryQueue();
-  core::ElevationMap map;
-  map.stats.cells_known = 10;
-  map.stats.cells_occluded = 3;
-  map.stats.cells_unknown = 100;
-  queue->CountMapServed(map);
-  queue->CountMapServed(map);
-  queue->CountAcquired();
-  EXPECT_EQ(queue->counters().maps_built, 2u);
-  EXPECT_EQ(queue->counters().points_computed, 26u);
-  EXPECT_EQ(queue->counters().images_acquired, 1u);
+  EXPECT_THAT(FrameIds(LoadedFrames(**queue, "", 3)), ElementsAre(60, 59, 58));
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include "server/internal/map_job.h"
 #include "server/locus_server.h"
 #include "tests/server/server_test_util.h"
+#include "tests/server/image_queue_reads.h"
 #include "tests/server/test_frames.h"
 #include "tests/support/status_matchers.h"
 
@@ -26,6 +27,7 @@ namespace locus::server {
 namespace {
 
 using ::locus::testing::IsOk;
+using testing::LoadedFrames;
 using testing::MakePlaneFrame;
 using testing::ParseText;
 
@@ -141,7 +143,7 @@ TEST_F(MapBudgetTest, AMapHoldsAtMostItsFrameBudgetAndEqualsTheMapBuiltAllAtOnce
     }
 
     // All at once: the frames the map examined, newest first.
-    const auto frames = image_queue().Snapshot("", stats.images_examined);
+    const auto frames = LoadedFrames(image_queue(), "", stats.images_examined);
     std::vector<const core::PreprocessedFrame*> newest_first;
     for (const auto& frame : frames) newest_first.push_back(frame.get());
     absl::StatusOr<core::ElevationMap> at_once = core::LocusSolver().Solve(job->spec, newest_first);

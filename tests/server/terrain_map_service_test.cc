@@ -548,7 +548,7 @@ TEST_F(TerrainMapServiceTest, AStreamKeepsOnlyAFewFramesInFlight) {
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_EQ(ingest.queued() + ingest.running(), 3);
-  EXPECT_EQ((*server)->image_queue().counters().images_acquired, 3u);
+  EXPECT_EQ((*server)->image_queue().stats().counters().images_acquired, 3u);
 
   release.Notify();
   client.join();
