@@ -8,7 +8,7 @@ add_library(locus_client STATIC
   status_conversion.cc
   terrain_map_client.cc)
 target_link_libraries(locus_client
-  PUBLIC locus_proto locus_core gRPC::grpc++
+  PUBLIC locus_proto locus_proto_grpc locus_core gRPC::grpc++
          absl::status absl::statusor absl::strings absl::str_format absl::time Threads::Threads)
 
 # What the programs (console, bridge, load, planner) share on their command

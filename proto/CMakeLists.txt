@@ -1,4 +1,8 @@
 # Wire types (locus.v1) and the one place that converts them to core types.
+# Three targets, so that a user of the messages alone does not link gRPC:
+#   locus_proto_messages  the generated messages (protobuf only)
+#   locus_proto_grpc      the generated service stubs (+ gRPC)
+#   locus_proto           wire <-> core conversions (messages + core; no gRPC)
 set(LOCUS_PROTOS
   google/rpc/status.proto
   google/rpc/error_details.proto
@@ -6,20 +10,28 @@ set(LOCUS_PROTOS
   locus/v1/frame.proto
   locus/v1/elevation_map.proto
   locus/v1/terrain_map_service.proto)
+# The files that declare a service (the others give empty stubs).
+set(LOCUS_SERVICE_PROTOS locus/v1/terrain_map_service.proto)
 
-add_library(locus_proto_gen STATIC ${LOCUS_PROTOS})
-target_link_libraries(locus_proto_gen PUBLIC protobuf::libprotobuf gRPC::grpc++)
-target_include_directories(locus_proto_gen PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
-protobuf_generate(TARGET locus_proto_gen LANGUAGE cpp
+add_library(locus_proto_messages STATIC ${LOCUS_PROTOS})
+target_link_libraries(locus_proto_messages PUBLIC protobuf::libprotobuf)
+target_include_directories(locus_proto_messages PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>)
+protobuf_generate(TARGET locus_proto_messages LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
-protobuf_generate(TARGET locus_proto_gen LANGUAGE grpc
+# Generated code is not ours to warn about.
+target_compile_options(locus_proto_messages PRIVATE -w)
+
+add_library(locus_proto_grpc STATIC)
+target_link_libraries(locus_proto_grpc PUBLIC locus_proto_messages gRPC::grpc++)
+protobuf_generate(TARGET locus_proto_grpc LANGUAGE grpc
+  PROTOS ${LOCUS_SERVICE_PROTOS}
   GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
   PLUGIN "protoc-gen-grpc=\$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
-# Generated code is not ours to warn about.
-target_compile_options(locus_proto_gen PRIVATE -w)
+target_compile_options(locus_proto_grpc PRIVATE -w)
 
 add_library(locus_proto STATIC conversions.cc status_details.cc)
-target_link_libraries(locus_proto PUBLIC locus_proto_gen locus_core)
+target_link_libraries(locus_proto PUBLIC locus_proto_messages locus_core)

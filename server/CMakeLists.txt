@@ -42,7 +42,7 @@ add_library(locus_server_lib STATIC
   worker_pool.cc)
 target_include_directories(locus_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_server_lib PUBLIC
-  locus_proto locus_storage locus_core
+  locus_proto locus_proto_grpc locus_storage locus_core
   gRPC::grpc++ gRPC::grpc++_reflection
   absl::status absl::statusor absl::strings absl::synchronization absl::time
   absl::flat_hash_map absl::flat_hash_set

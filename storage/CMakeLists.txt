@@ -1,4 +1,5 @@
 # FrameStore back ends: in-memory (tests) and embedded RocksDB (the default).
+# Core and RocksDB only: the store has its own record format, no proto.
 add_library(locus_storage STATIC
   frame_info.cc
   frame_store.cc
@@ -16,7 +17,7 @@ add_library(locus_storage STATIC
   internal/wal_scan.cc)
 target_include_directories(locus_storage PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_storage
-  PUBLIC locus_core locus_proto absl::status absl::statusor
+  PUBLIC locus_core absl::status absl::statusor
   PRIVATE RocksDB::rocksdb absl::strings absl::time Threads::Threads)
 
 # locus-store verify|repair DIR: checks and salvages a RocksDB store.

@@ -16,7 +16,7 @@ target_compile_options(locus_server_test_protos PRIVATE -w)
 add_library(locus_server_test_util STATIC server_test_util.cc test_frames.cc)
 target_include_directories(locus_server_test_util PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_server_test_util PUBLIC
-  locus_server_test_protos locus_proto locus_core gRPC::grpc++
+  locus_server_test_protos locus_proto locus_proto_grpc locus_core gRPC::grpc++
   absl::status absl::statusor absl::synchronization Threads::Threads)
 
 locus_add_test(server_worker_pool_test
