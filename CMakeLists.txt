@@ -18,14 +18,17 @@ option(LOCUS_CORE_ONLY "Build only core/, the simulator and their tests" OFF)
 # LOCUS_SANITIZE (address,undefined | thread) and LOCUS_FUZZ: cmake/LocusSanitizers.cmake.
 include(cmake/LocusSanitizers.cmake)
 
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
-find_package(absl REQUIRED)
-find_package(Threads REQUIRED)
+# locus_find_package: find_package(... REQUIRED), and the same call recorded
+# for the installed LocusConfig.cmake (cmake/LocusInstall.cmake).
+include(cmake/LocusFindPackage.cmake)
+locus_find_package(Eigen3 3.4 NO_MODULE)
+locus_find_package(OpenCV 4 COMPONENTS core imgproc imgcodecs)
+locus_find_package(absl)
+locus_find_package(Threads)
 if(NOT LOCUS_CORE_ONLY)
-  find_package(Protobuf REQUIRED)
-  find_package(gRPC CONFIG REQUIRED)
-  find_package(RocksDB CONFIG REQUIRED)
+  locus_find_package(Protobuf)
+  locus_find_package(gRPC CONFIG)
+  locus_find_package(RocksDB CONFIG)
 endif()
 
 add_subdirectory(core)
@@ -36,6 +39,11 @@ if(NOT LOCUS_CORE_ONLY)
   add_subdirectory(storage)
   add_subdirectory(client)
   add_subdirectory(server)
+endif()
+
+if(NOT LOCUS_CORE_ONLY)
+  include(cmake/LocusInstall.cmake)
+  include(cmake/LocusPackaging.cmake)
 endif()
 
 if(LOCUS_BUILD_TESTS)

@@ -38,7 +38,7 @@ target_link_libraries(locus_console
 
 # GIS export, apart so that only the programs that write GeoTIFFs link GDAL
 # (public: its readers, the tests, use GDAL too).
-find_package(GDAL CONFIG REQUIRED)
+locus_find_package(GDAL CONFIG)
 add_library(locus_client_geotiff STATIC geotiff_export.cc)
 target_link_libraries(locus_client_geotiff PUBLIC locus_core absl::status Eigen3::Eigen GDAL::GDAL
                                            PRIVATE absl::strings absl::str_format)
@@ -46,7 +46,6 @@ target_link_libraries(locus_client_geotiff PUBLIC locus_core absl::status Eigen3
 add_executable(locus-console main_console.cc)
 target_link_libraries(locus-console PRIVATE locus_console absl::flags absl::flags_parse
                                             absl::flags_usage)
-install(TARGETS locus-console RUNTIME DESTINATION bin)
 add_subdirectory(load)
 add_subdirectory(planner)
 add_subdirectory(python)

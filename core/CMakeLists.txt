@@ -23,7 +23,7 @@ add_library(locus_core STATIC
   range_pyramid.cc
   scanner_model.cc
   subimage.cc)
-target_include_directories(locus_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(locus_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locus_core PUBLIC
   Eigen3::Eigen opencv_core opencv_imgproc
   absl::status absl::statusor absl::strings absl::cord absl::span)

@@ -14,6 +14,10 @@ PACKAGES=(
   # The sanitizer and fuzzing builds (deploy/sanitize.sh, deploy/fuzz.sh):
   # clang++ and its runtimes (ASan, UBSan, TSan, libFuzzer).
   clang-14 libclang-rt-14-dev
+  # Packaging and the tree checks (tests/deploy, tests/tree, .ci/run): CPack's
+  # dpkg-shlibdeps, systemd-analyze for the units, YAML for compose and
+  # Kubernetes files, clang-format and clang-tidy.
+  dpkg-dev systemd python3-yaml clang-format-14 clang-tidy-14
 )
 
 missing=()

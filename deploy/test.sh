@@ -3,6 +3,7 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD_DIR=${LOCUS_BUILD_DIR:-$ROOT/build}
+"$ROOT/deploy/install_buf.sh"  # buf, found by the configure step (CTest deploy_buf_lint)
 "$ROOT/deploy/build.sh"
 cd "$BUILD_DIR"
 # Every test's scratch files go to one directory removed afterwards

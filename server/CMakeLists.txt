@@ -1,6 +1,6 @@
 # locus-server: the gRPC layer around the core (Image Queue Manager, Local
 # Terrain Mapper), the frame store, health and reflection.
-find_package(OpenSSL REQUIRED)  # SHA-256 of tokens, PEM checks
+locus_find_package(OpenSSL)  # SHA-256 of tokens, PEM checks
 
 add_library(locus_server_lib STATIC
   auth/auth_interceptor.cc
@@ -40,7 +40,7 @@ add_library(locus_server_lib STATIC
   subimage_selector.cc
   terrain_map_service.cc
   worker_pool.cc)
-target_include_directories(locus_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(locus_server_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locus_server_lib PUBLIC
   locus_proto locus_proto_grpc locus_storage locus_core
   gRPC::grpc++ gRPC::grpc++_reflection

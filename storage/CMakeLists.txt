@@ -15,7 +15,7 @@ add_library(locus_storage STATIC
   internal/store_contents.cc
   internal/table_scan.cc
   internal/wal_scan.cc)
-target_include_directories(locus_storage PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(locus_storage PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locus_storage
   PUBLIC locus_core absl::status absl::statusor
   PRIVATE RocksDB::rocksdb absl::strings absl::time Threads::Threads)
@@ -23,4 +23,3 @@ target_link_libraries(locus_storage
 # locus-store verify|repair DIR: checks and salvages a RocksDB store.
 add_executable(locus-store locus_store_main.cc)
 target_link_libraries(locus-store PRIVATE locus_storage)
-install(TARGETS locus-store RUNTIME DESTINATION bin)

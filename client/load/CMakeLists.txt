@@ -9,4 +9,3 @@ add_executable(locus-load main_load.cc)
 target_link_libraries(locus-load PRIVATE locus_load_lib locus_program_flags absl::flags
                                          absl::flags_parse
                                          absl::flags_usage)
-install(TARGETS locus-load RUNTIME DESTINATION bin)

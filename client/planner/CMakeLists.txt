@@ -13,4 +13,3 @@ add_executable(locus-planner main_planner.cc)
 target_link_libraries(locus-planner PRIVATE locus_step_planner locus_program_flags absl::flags
                                             absl::flags_parse
                                             absl::flags_usage)
-install(TARGETS locus-planner RUNTIME DESTINATION bin)

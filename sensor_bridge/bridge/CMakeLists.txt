@@ -10,7 +10,7 @@ add_library(locus_bridge_lib STATIC
   png_frame_source.cc
   recording_frame_source.cc
   sim_frame_source.cc)
-target_include_directories(locus_bridge_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(locus_bridge_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locus_bridge_lib PUBLIC
   locus_client locus_device locus_sim locus_sim_dem locus_proto locus_core gRPC::grpc++
   opencv_core opencv_imgcodecs absl::status absl::statusor absl::strings absl::str_format
@@ -21,4 +21,3 @@ add_executable(locus-bridge main.cc source_flags.cc)
 target_link_libraries(locus-bridge PRIVATE locus_bridge_lib locus_program_flags absl::flags
                                            absl::flags_parse
                                            absl::flags_usage)
-install(TARGETS locus-bridge RUNTIME DESTINATION bin)

@@ -10,7 +10,7 @@ add_library(locus_sim STATIC
   slope_breaks.cc
   terrains.cc
   walk.cc)
-target_include_directories(locus_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(locus_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locus_sim PUBLIC
   locus_core Eigen3::Eigen absl::status absl::statusor absl::strings)
 
@@ -21,8 +21,8 @@ target_sources(locus_sim PRIVATE visibility.cc)
 # the dem: scenario: a separate library so locus_sim stays on core; GDAL
 # (Debian libgdal-dev, installed by deploy/install_deps.sh) is no transport
 # or storage, so LOCUS_CORE_ONLY builds it too.
-find_package(GDAL CONFIG REQUIRED)
+locus_find_package(GDAL CONFIG)
 add_library(locus_sim_dem STATIC dem_scenario.cc dem_terrain.cc npy_grid.cc)
-target_include_directories(locus_sim_dem PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(locus_sim_dem PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locus_sim_dem PUBLIC
   locus_sim GDAL::GDAL absl::status absl::statusor absl::strings)
