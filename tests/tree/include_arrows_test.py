@@ -5,11 +5,12 @@ folders:
 
     core           -> (nothing of Locus; Eigen, OpenCV, Abseil)
     sensor_bridge/sim -> core                (the simulator: core only)
+    sensor_bridge/device -> core, sim        (scanner drivers, the emulator: no gRPC)
     proto          -> core, the generated messages, protobuf   (no gRPC)
     storage        -> core, RocksDB          (no proto, no gRPC)
     server         -> core, proto (messages and stubs), storage, gRPC
     client         -> core, proto (messages and stubs), gRPC
-    sensor_bridge/bridge -> core, sensor_bridge/sim, client, proto, gRPC
+    sensor_bridge/bridge -> core, sim, device, client, proto, gRPC
 
   include_arrows_test.py SOURCE_DIR
 """
@@ -33,6 +34,7 @@ KINDS = [
     ("client/", "client"),
     ("sensor_bridge/sim/", "sim"),
     ("sensor_bridge/bridge/", "bridge"),
+    ("sensor_bridge/device/", "device"),
     ("tests/", "tests"),
 ]
 KIND_NAMES = {kind for _, kind in KINDS}
@@ -42,12 +44,13 @@ KIND_NAMES = {kind for _, kind in KINDS}
 ALLOWED = {
     "core": {"core"},
     "sensor_bridge/sim": {"core", "sim"},
+    "sensor_bridge/device": {"core", "sim", "device"},
     "proto": {"core", "proto", "proto_gen", "protobuf"},
     "storage": {"core", "storage", "rocksdb"},
     "server": {"core", "proto", "proto_gen", "protobuf", "storage", "server", "grpc"},
     "client": {"core", "proto", "proto_gen", "protobuf", "client", "grpc"},
-    "sensor_bridge/bridge": {"core", "sim", "client", "proto", "proto_gen", "protobuf", "bridge",
-                             "grpc"},
+    "sensor_bridge/bridge": {"core", "sim", "device", "client", "proto", "proto_gen", "protobuf",
+                             "bridge", "grpc"},
 }
 # proto/ converts messages; only client and server see the gRPC stubs.
 STUBS = re.compile(r"\.grpc\.pb\.h$")
