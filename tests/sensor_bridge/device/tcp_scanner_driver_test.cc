@@ -6,18 +6,14 @@
 
 #include "sensor_bridge/device/tcp_scanner_driver.h"
 
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "absl/time/clock.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/sensor_bridge/device/raw_scan_test_util.h"
+#include "tests/sensor_bridge/device/scripted_unit.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus::device {
@@ -25,66 +21,11 @@ namespace {
 
 using ::locus::device::testing::MakeRawScan;
 using ::locus::device::testing::Overwrite;
+using ::locus::device::testing::ScriptedUnit;
 using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
-
-// Serves one scripted byte string per connection on 127.0.0.1:0, then
-// closes it, or for a stall holds it open (until the unit is destroyed)
-// while it takes the next connection.
-class ScriptedUnit {
- public:
-  struct Connection {
-    std::string bytes;
-    bool stall = false;
-  };
-  explicit ScriptedUnit(std::vector<Connection> script) : script_(std::move(script)) {
-    listener_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t length = sizeof(addr);
-    EXPECT_EQ(::bind(listener_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0);
-    EXPECT_EQ(::listen(listener_, 4), 0);
-    ::getsockname(listener_, reinterpret_cast<sockaddr*>(&addr), &length);
-    port_ = ntohs(addr.sin_port);
-    thread_ = std::thread([this] { Serve(); });
-  }
-  ~ScriptedUnit() {
-    ::shutdown(listener_, SHUT_RDWR);
-    thread_.join();
-    for (const int fd : held_) ::close(fd);
-    ::close(listener_);
-  }
-  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
-
- private:
-  void Serve() {
-    for (const Connection& connection : script_) {
-      const int client = ::accept(listener_, nullptr, nullptr);
-      if (client < 0) return;
-      std::size_t sent = 0;
-      while (sent < connection.bytes.size()) {
-        const ssize_t n = ::send(client, connection.bytes.data() + sent,
-                                 connection.bytes.size() - sent, MSG_NOSIGNAL);
-        if (n <= 0) break;
-        sent += static_cast<std::size_t>(n);
-      }
-      if (connection.stall) {
-        held_.push_back(client);
-      } else {
-        ::close(client);
-      }
-    }
-  }
-
-  std::vector<Connection> script_;
-  int listener_ = -1;
-  int port_ = 0;
-  std::vector<int> held_;  // the serving thread's until it is joined
-  std::thread thread_;
-};
 
 struct Reported {
   std::vector<std::string> problems;
