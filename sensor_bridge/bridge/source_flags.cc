@@ -52,8 +52,8 @@ ABSL_FLAG(int64_t, max_frames, 0, "device: stop after this many frames; 0: until
 ABSL_FLAG(std::string, sensor_in_body, "",
           "device: the scanner's mount, x,y,z,roll,pitch,yaw (metres, radians); empty: the "
           "default mount (0.5,0,1.5 pitched down 55 degrees)");
-ABSL_FLAG(double, device_timeout_s, 30.0,
-          "device: give up after this long without a whole frame, seconds");
+ABSL_FLAG(double, device_timeout_s, 0.0,
+          "device: give up after this long without a whole frame, seconds; 0: never (reconnect on)");
 ABSL_FLAG(std::string, dir, "",
           "png: the data set's directory (16-bit PNG range and reflectance images, frames.csv)");
 ABSL_FLAG(std::string, record, "",
@@ -142,11 +142,11 @@ absl::StatusOr<std::unique_ptr<FrameSource>> MakeDeviceSource() {
     return absl::InvalidArgumentError("--device: required with --source device (HOST:PORT)");
   }
   const double timeout_s = absl::GetFlag(FLAGS_device_timeout_s);
-  if (!(timeout_s > 0.0) || !std::isfinite(timeout_s)) {
+  if (!(timeout_s >= 0.0) || !std::isfinite(timeout_s)) {
     return absl::InvalidArgumentError(
-        absl::StrCat("--device-timeout-s: must be > 0, got ", timeout_s));
+        absl::StrCat("--device-timeout-s: must be >= 0 (0: never give up), got ", timeout_s));
   }
-  driver_options.give_up_after = absl::Seconds(timeout_s);
+  if (timeout_s > 0.0) driver_options.give_up_after = absl::Seconds(timeout_s);
   driver_options.on_problem = [](const absl::Status& problem, absl::Duration wait) {
     std::cout << "device: " << problem.message() << "; reconnecting in "
               << absl::FormatDuration(wait) << "\n";

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <limits>
 #include <utility>
 
 #include "absl/strings/numbers.h"
@@ -46,11 +47,14 @@ absl::Status TcpScannerOptions::Validate() const {
   }
   for (const auto& [value, name] :
        {std::pair{io_timeout, "io_timeout"}, std::pair{initial_backoff, "initial_backoff"},
-        std::pair{max_backoff, "max_backoff"}, std::pair{give_up_after, "give_up_after"}}) {
+        std::pair{max_backoff, "max_backoff"}}) {
     if (value <= absl::ZeroDuration() || value == absl::InfiniteDuration()) {
       return absl::InvalidArgumentError(
           absl::StrCat("TcpScannerOptions.", name, ": must be finite and > 0"));
     }
+  }
+  if (give_up_after <= absl::ZeroDuration()) {
+    return absl::InvalidArgumentError("TcpScannerOptions.give_up_after: must be > 0");
   }
   return absl::OkStatus();
 }
@@ -110,6 +114,8 @@ absl::Status TcpScannerDriver::Connect() {
     ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
     const timeval timeout = absl::ToTimeval(options_.io_timeout);
     ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
+    const int on = 1;
+    ::setsockopt(fd, SOL_SOCKET, SO_KEEPALIVE, &on, sizeof(on));
     fd_ = fd;
   }
   ::freeaddrinfo(found);
@@ -143,7 +149,26 @@ absl::Status TcpScannerDriver::ReadExactly(std::size_t size, std::string& out,
   return absl::OkStatus();
 }
 
-absl::StatusOr<RawScan> TcpScannerDriver::ReadScan() {
+absl::Status TcpScannerDriver::AwaitFrame(absl::Time give_up) {
+  pollfd p{fd_, POLLIN, 0};
+  while (true) {
+    int wait_ms = -1;
+    if (give_up != absl::InfiniteFuture()) {
+      wait_ms = static_cast<int>(std::clamp<int64_t>(
+          absl::ToInt64Milliseconds(give_up - absl::Now()), 0, std::numeric_limits<int>::max()));
+    }
+    const int ready = ::poll(&p, 1, wait_ms);
+    if (ready > 0) return absl::OkStatus();  // a byte, or the peer's end: recv says which
+    if (ready == 0) return absl::DeadlineExceededError("no frame came");
+    if (errno != EINTR) return Errno("waiting for a frame");
+  }
+}
+
+absl::StatusOr<RawScan> TcpScannerDriver::ReadScan(absl::Time give_up) {
+  if (absl::Status waited = AwaitFrame(give_up); !waited.ok()) {
+    return absl::Status(waited.code(),
+                        absl::StrCat("scanner ", options_.address, ": ", waited.message()));
+  }
   std::size_t so_far = 0;
   const auto dropped = [&](const absl::Status& cause) {
     if (so_far > 0) ++partial_frames_dropped_;
@@ -175,13 +200,15 @@ absl::StatusOr<RawScan> TcpScannerDriver::ReadScan() {
 }
 
 absl::StatusOr<RawScan> TcpScannerDriver::NextScan() {
-  const absl::Time give_up = absl::Now() + options_.give_up_after;
+  const absl::Time give_up = options_.give_up_after == absl::InfiniteDuration()
+                                 ? absl::InfiniteFuture()
+                                 : absl::Now() + options_.give_up_after;
   absl::Duration backoff = options_.initial_backoff;
   while (true) {
     absl::Status problem;
     if (fd_ < 0) problem = Connect();
     if (problem.ok()) {
-      absl::StatusOr<RawScan> scan = ReadScan();
+      absl::StatusOr<RawScan> scan = ReadScan(give_up);
       if (scan.ok()) return scan;
       problem = scan.status();
       // The stream's position is unknown after any problem: only a new

@@ -20,23 +20,25 @@ namespace locus::device {
 
 struct TcpScannerOptions {
   std::string address;  // host:port of the acquisition unit
-  // A connection attempt, and a frame's bytes once it has started (or the
-  // next frame's first byte), must come within this; otherwise the link is
-  // taken for dead and reconnected.
+  // A connection attempt, and each of a frame's bytes once it has started,
+  // must come within this; otherwise the link is taken for dead and
+  // reconnected. Between frames the link may be silent for any time (a
+  // scanner triggered at the end of each body move); TCP keepalive notices
+  // a peer that is gone meanwhile.
   absl::Duration io_timeout = absl::Seconds(5);
   // Waits between reconnection attempts: initial_backoff doubling to
   // max_backoff.
   absl::Duration initial_backoff = absl::Milliseconds(100);
   absl::Duration max_backoff = absl::Seconds(2);
   // NextScan gives up (UNAVAILABLE with the last problem) after this long
-  // without a whole frame.
-  absl::Duration give_up_after = absl::Seconds(30);
+  // without a whole frame; InfiniteDuration(): never, it reconnects on.
+  absl::Duration give_up_after = absl::InfiniteDuration();
   // Told of every problem before the reconnect (may be empty): the cause and
   // the wait before the next attempt.
   std::function<void(const absl::Status& problem, absl::Duration wait)> on_problem;
 
-  // OK when the address is host:port and the durations > 0;
-  // INVALID_ARGUMENT naming the field otherwise.
+  // OK when the address is host:port and the durations > 0 (finite but
+  // give_up_after); INVALID_ARGUMENT naming the field otherwise.
   absl::Status Validate() const;
 };
 
@@ -57,8 +59,11 @@ class TcpScannerDriver : public ScannerDriver {
   explicit TcpScannerDriver(TcpScannerOptions options);
   absl::Status Connect();
   void Disconnect();
+  // Waits until the next frame's first byte (or the peer's end) can be
+  // read: DEADLINE_EXCEEDED at `give_up`.
+  absl::Status AwaitFrame(absl::Time give_up);
   // Reads one whole frame from the open connection.
-  absl::StatusOr<RawScan> ReadScan();
+  absl::StatusOr<RawScan> ReadScan(absl::Time give_up);
   // Reads exactly `size` bytes into `out`; `so_far` counts the frame's
   // bytes read (the messages say where in the frame the link failed).
   absl::Status ReadExactly(std::size_t size, std::string& out, std::size_t& so_far);

@@ -13,18 +13,21 @@
 #include <utility>
 #include <vector>
 
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "gtest/gtest.h"
 
 namespace locus::device::testing {
 
-// Serves one scripted byte string per connection on 127.0.0.1:0, then
-// closes it, or for a stall holds it open (until the unit is destroyed)
-// while it takes the next connection.
+// Serves one scripted byte string per connection on 127.0.0.1:0 (after
+// `delay`), then closes it, or for a stall holds it open (until the unit is
+// destroyed) while it takes the next connection.
 class ScriptedUnit {
  public:
   struct Connection {
     std::string bytes;
     bool stall = false;
+    absl::Duration delay = absl::ZeroDuration();  // silence before the bytes
   };
   explicit ScriptedUnit(std::vector<Connection> script) : script_(std::move(script)) {
     listener_ = ::socket(AF_INET, SOCK_STREAM, 0);
@@ -51,6 +54,7 @@ class ScriptedUnit {
     for (const Connection& connection : script_) {
       const int client = ::accept(listener_, nullptr, nullptr);
       if (client < 0) return;
+      absl::SleepFor(connection.delay);
       std::size_t sent = 0;
       while (sent < connection.bytes.size()) {
         const ssize_t n = ::send(client, connection.bytes.data() + sent,

@@ -87,6 +87,20 @@ TEST(TcpScannerDriver, AStalledLinkIsDroppedAfterTheIoTimeout) {
               ElementsAre(HasSubstr("no data for 300ms after 50 bytes of a frame")));
 }
 
+TEST(TcpScannerDriver, ALinkSilentBetweenFramesIsNoProblem) {
+  // A triggered scanner says nothing until the next body move ends: longer
+  // than the 300 ms io_timeout here.
+  ScriptedUnit unit({{EncodeRawScan(MakeRawScan(1)), false, absl::Milliseconds(800)}});
+  Reported reported;
+  auto driver = TcpScannerDriver::Create(QuickOptions(unit.address(), reported));
+  ASSERT_THAT(driver, IsOk());
+  auto scan = (*driver)->NextScan();
+  ASSERT_THAT(scan, IsOk());
+  EXPECT_EQ(scan->sequence, 1u);
+  EXPECT_THAT(reported.problems, ::testing::IsEmpty());
+  EXPECT_EQ((*driver)->connections(), 1);
+}
+
 TEST(TcpScannerDriver, GivesUpUnavailableWhenNoScannerAnswers) {
   int port = 0;
   {
