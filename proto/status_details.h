@@ -7,7 +7,10 @@
 // details naming it, so a program can tell which field without parsing the
 // message; decoding records it again (core::ViolatedField).
 
+#include <optional>
+
 #include "absl/status/status.h"
+#include "absl/time/time.h"
 #include "google/rpc/status.pb.h"
 #include "locus/v1/geometry.pb.h"
 
@@ -18,9 +21,18 @@ namespace locus::proto {
 google::rpc::Status StatusToRpcStatus(const absl::Status& status);
 void StatusToProto(const absl::Status& status, v1::Status* out);
 
+// `status` recording when its caller should try again (a server that sheds
+// load says so): it travels as a google.rpc.RetryInfo in details, and the
+// server also sends it as gRPC's grpc-retry-pushback-ms trailer
+// (kRetryPushbackMetadataKey), which gRPC's own retry policy honours.
+absl::Status WithRetryDelay(absl::Status status, absl::Duration delay);
+// The retry delay a status records, if any.
+std::optional<absl::Duration> RetryDelayOf(const absl::Status& status);
+inline constexpr char kRetryPushbackMetadataKey[] = "grpc-retry-pushback-ms";
+
 // The inverse. A code outside the canonical 0-16 becomes UNKNOWN, the code
 // named in the message; the first field violation of a BadRequest in
-// details is recorded on the status.
+// details is recorded on the status, and so is a RetryInfo's delay.
 absl::Status StatusFromRpcStatus(const google::rpc::Status& status);
 absl::Status StatusFromProto(const v1::Status& status);
 

@@ -32,6 +32,7 @@ add_library(locus_server_lib STATIC
   internal/subimage_stream_reactor.cc
   internal/work_tracker.cc
   locus_server.cc
+  map_admission.cc
   preprocess_config.cc
   service_stats.cc
   status_conversion.cc

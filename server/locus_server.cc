@@ -26,6 +26,10 @@ absl::Status ValidateOptions(const ServerOptions& options) {
     return absl::InvalidArgumentError(
         absl::StrCat("--map_workers: must be >= 0 (0 = one per core), got ", options.map_workers));
   }
+  if (options.max_map_queue_ms < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--max_map_queue_ms: must be >= 1, got ", options.max_map_queue_ms));
+  }
   if (options.map_queue_capacity < 1) {
     return absl::InvalidArgumentError(
         absl::StrCat("--map_queue: must be >= 1, got ", options.map_queue_capacity));
@@ -118,6 +122,7 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
           .watch_min_interval = absl::Milliseconds(options.watch_min_interval_ms),
           .max_watches = options.max_watches,
           .max_reply_bytes = options.max_message_bytes,
+          .max_map_queue_delay = absl::Milliseconds(options.max_map_queue_ms),
           .authorizer = server->authorizer_.get(),
       });
 

@@ -62,8 +62,13 @@ ABSL_FLAG(bool, hash_token, false,
 ABSL_FLAG(std::string, store, "rocksdb:./locus-store",
           "frame store: rocksdb:DIR (created when absent) or memory");
 ABSL_FLAG(int32_t, map_workers, 0, "map computation threads; 0 = one per core (at least 2)");
-ABSL_FLAG(int32_t, map_queue, 16,
-          "map requests that may wait for a thread; beyond this RESOURCE_EXHAUSTED");
+ABSL_FLAG(int32_t, map_queue, locus::server::ServerOptions{}.map_queue_capacity,
+          "most map requests that may wait for a thread, however small; beyond this "
+          "RESOURCE_EXHAUSTED");
+ABSL_FLAG(int32_t, max_map_queue_ms, locus::server::ServerOptions{}.max_map_queue_ms,
+          "a map is admitted while the estimated work queued ahead of it (cells x frames, at "
+          "the rate of recent maps) would delay it at most this long; beyond, "
+          "RESOURCE_EXHAUSTED with the time to come back");
 ABSL_FLAG(int32_t, ingest_workers, 2,
           "threads that preprocess and store incoming frames (two overlap one frame's "
           "preprocessing with another's synced write)");
@@ -116,6 +121,7 @@ const std::vector<absl::string_view>& FlagNames() {
                                                        "store",
                                                        "map_workers",
                                                        "map_queue",
+                                                       "max_map_queue_ms",
                                                        "ingest_workers",
                                                        "ingest_queue",
                                                        "cache_mb",
@@ -275,6 +281,7 @@ int main(int argc, char** argv) {
   options.store_spec = absl::GetFlag(FLAGS_store);
   options.map_workers = absl::GetFlag(FLAGS_map_workers);
   options.map_queue_capacity = absl::GetFlag(FLAGS_map_queue);
+  options.max_map_queue_ms = absl::GetFlag(FLAGS_max_map_queue_ms);
   options.ingest_workers = absl::GetFlag(FLAGS_ingest_workers);
   options.ingest_queue_capacity = absl::GetFlag(FLAGS_ingest_queue);
   options.watch_min_interval_ms = absl::GetFlag(FLAGS_watch_min_interval_ms);

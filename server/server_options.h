@@ -61,8 +61,12 @@ struct ServerOptions {
   MapBudget map_budget;
   // Map computation threads; 0: the machine's hardware threads, at least 2.
   int map_workers = 0;
-  // Map requests waiting for a thread; beyond this RESOURCE_EXHAUSTED.
-  int map_queue_capacity = 16;
+  // Map requests are admitted by the work they queue (MapAdmission): while
+  // the estimated wait of the work ahead stays within max_map_queue_ms. The
+  // count of requests waiting for a thread is capped besides, at
+  // map_queue_capacity. Beyond either, RESOURCE_EXHAUSTED.
+  int max_map_queue_ms = 250;
+  int map_queue_capacity = 1024;
   // Threads that preprocess and store incoming frames, and the frames that
   // may wait for them; beyond this a frame is acked RESOURCE_EXHAUSTED.
   int ingest_workers = 1;

@@ -19,7 +19,9 @@ grpc::Status ToGrpcStatus(const absl::Status& status) {
   if (status.ok()) return grpc::Status::OK;
   const auto code = static_cast<grpc::StatusCode>(status.code());
   std::string message(status.message());
-  if (!core::ViolatedField(status)) return grpc::Status(code, std::move(message));
+  if (!core::ViolatedField(status) && !proto::RetryDelayOf(status)) {
+    return grpc::Status(code, std::move(message));
+  }
   return grpc::Status(code, std::move(message),
                       proto::StatusToRpcStatus(status).SerializeAsString());
 }

@@ -6,7 +6,8 @@
 // and the message (which names the offending field) passes through; a
 // status that records its refused field (core::FieldError) also carries the
 // binary details: a serialised google.rpc.Status with a google.rpc.BadRequest
-// naming the field (proto/status_details.h).
+// naming the field, and one that records a retry delay a google.rpc.RetryInfo
+// (proto/status_details.h).
 
 #include "absl/status/status.h"
 #include "grpcpp/support/status.h"

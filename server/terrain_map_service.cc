@@ -2,6 +2,11 @@
 // server/handlers/<method>.cc.
 #include "server/terrain_map_service.h"
 
+#include <optional>
+
+#include "absl/strings/str_cat.h"
+#include "proto/status_details.h"
+
 namespace locus::server {
 
 TerrainMapService::TerrainMapService(ImageQueue* image_queue, WorkerPool* ingest_pool,
@@ -10,11 +15,21 @@ TerrainMapService::TerrainMapService(ImageQueue* image_queue, WorkerPool* ingest
       ingest_pool_(ingest_pool),
       map_pool_(map_pool),
       options_(options),
+      map_admission_(map_pool->threads(), options.max_map_queue_delay),
       watches_(options.max_watches) {}
 
 auth::CallAccess TerrainMapService::AccessOf(const grpc::CallbackServerContext* context) const {
   return options_.authorizer == nullptr ? auth::CallAccess()
                                         : options_.authorizer->AccessOf(context);
+}
+
+absl::Status TerrainMapService::SheddingRefusal(grpc::CallbackServerContext* context,
+                                                absl::Status refusal) {
+  if (const std::optional<absl::Duration> delay = proto::RetryDelayOf(refusal)) {
+    context->AddTrailingMetadata(proto::kRetryPushbackMetadataKey,
+                                 absl::StrCat(absl::ToInt64Milliseconds(*delay)));
+  }
+  return refusal;
 }
 
 void TerrainMapService::StartDraining() {

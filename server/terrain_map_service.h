@@ -12,6 +12,7 @@
 #include "server/internal/map_watch_reactor.h"
 #include "server/internal/task_timer.h"
 #include "server/internal/work_tracker.h"
+#include "server/map_admission.h"
 #include "server/map_budget.h"
 #include "server/server_options.h"
 #include "server/worker_pool.h"
@@ -32,6 +33,9 @@ struct TerrainMapServiceOptions {
   // Largest reply the server sends (its gRPC send limit): a map whose reply
   // would be larger is refused before any work.
   int64_t max_reply_bytes = ServerOptions{}.max_message_bytes;
+  // GetElevationMap admits a map while the work queued ahead of it would
+  // delay it at most this long (MapAdmission).
+  absl::Duration max_map_queue_delay = absl::Milliseconds(ServerOptions{}.max_map_queue_ms);
   // Who may call what (its interceptor decides each call); null: everyone
   // may call everything.
   const auth::CallAuthorizer* authorizer = nullptr;
@@ -103,8 +107,12 @@ class TerrainMapService final : public RawTerrainMapService {
   // INVALID_ARGUMENT naming the field for a bad request, and naming the
   // limit for a grid beyond the solver's max_cells or a reply beyond
   // max_reply_bytes (checked before any work); FAILED_PRECONDITION for
-  // BODY_CURRENT with no stored frame of the source; RESOURCE_EXHAUSTED
-  // when the map queue is full; UNAVAILABLE while shutting down;
+  // BODY_CURRENT with no stored frame of the source; RESOURCE_EXHAUSTED,
+  // with a google.rpc.RetryInfo and the grpc-retry-pushback-ms trailer
+  // saying when to come back, when the work queued ahead would delay the
+  // map beyond max_map_queue_delay (MapAdmission; refused before parsing
+  // when the queue alone is past it) or the map queue is full; UNAVAILABLE
+  // while shutting down;
   // DEADLINE_EXCEEDED or CANCELLED when the client stops waiting (the map
   // stops within a tile and frees its worker).
   grpc::ServerUnaryReactor* GetElevationMap(grpc::CallbackServerContext* context,
@@ -161,12 +169,18 @@ class TerrainMapService final : public RawTerrainMapService {
  private:
   // The authorizer's decision for the call (everything allowed without one).
   auth::CallAccess AccessOf(const grpc::CallbackServerContext* context) const;
+  // `refusal` as it is, after putting its retry delay (if it records one) in
+  // the call's grpc-retry-pushback-ms trailer, which gRPC's retry policy
+  // honours. OK passes through.
+  static absl::Status SheddingRefusal(grpc::CallbackServerContext* context,
+                                      absl::Status refusal);
 
   ImageQueue* const image_queue_;
   WorkerPool* const ingest_pool_;
   WorkerPool* const map_pool_;
   const TerrainMapServiceOptions options_;
   internal::WorkTracker work_;
+  MapAdmission map_admission_;
   // For WatchElevationMap. Every watch is done before the service goes (the
   // grpc::Server's shutdown ends them).
   internal::TaskTimer watch_timer_;
