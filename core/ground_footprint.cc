@@ -107,26 +107,15 @@ GroundFootprint ComputeGroundFootprint(const PreprocessedFrame& frame) {
   if (frame.valid_pixels == 0) return {};
   const Eigen::Vector3d origin = frame.frame.sensor_in_world.translation();
   support.Add(origin.x(), origin.y(), axes);
-  // Only the world x-y of each point is needed: x_w = R.row(0) . p_s + t_x,
-  // and the ray separates into per-row and per-column factors.
+  // Only the world x-y of each point is needed: x_w = R.row(0) . p_s + t_x.
   const Eigen::Matrix3d rotation = frame.frame.sensor_in_world.linear();
-  std::vector<double> cos_a(scanner.cols), sin_a(scanner.cols);
-  for (int c = 0; c < scanner.cols; ++c) {
-    const double a =
-        0.5 * scanner.azimuth_fov_rad - (c + 0.5) * scanner.azimuth_fov_rad / scanner.cols;
-    cos_a[c] = std::cos(a);
-    sin_a[c] = std::sin(a);
-  }
+  const ScannerRays rays = scanner.Rays();
   for (int r = 0; r < frame.range_m.rows; ++r) {
-    const double e =
-        0.5 * scanner.elevation_fov_rad - (r + 0.5) * scanner.elevation_fov_rad / scanner.rows;
-    const double cos_e = std::cos(e), sin_e = std::sin(e);
     const float* row = frame.range_m[r];
     for (int c = 0; c < frame.range_m.cols; ++c) {
       const double range = row[c];
       if (std::isnan(range)) continue;
-      const Eigen::Vector3d p_sensor(range * cos_e * cos_a[c], range * cos_e * sin_a[c],
-                                     range * sin_e);
+      const Eigen::Vector3d p_sensor = rays.PointAt(r, c, range);
       support.Add(rotation.row(0).dot(p_sensor) + origin.x(),
                   rotation.row(1).dot(p_sensor) + origin.y(), axes);
     }

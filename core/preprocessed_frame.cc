@@ -76,21 +76,7 @@ void MarkQuads(const RangeFrame& frame, const PreprocessOptions& options, Prepro
 void BoundValidPoints(PreprocessedFrame* out) {
   const ScannerModel& scanner = out->frame.scanner;
   const Pose3& sensor_in_world = out->frame.sensor_in_world;
-  // The ray (cos e cos a, cos e sin a, sin e) separates into per-column and
-  // per-row factors.
-  std::vector<double> cos_a(scanner.cols), sin_a(scanner.cols), cos_e(scanner.rows),
-      sin_e(scanner.rows);
-  for (int c = 0; c < scanner.cols; ++c) {
-    const double a = 0.5 * scanner.azimuth_fov_rad - (c + 0.5) * scanner.azimuth_fov_rad / scanner.cols;
-    cos_a[c] = std::cos(a);
-    sin_a[c] = std::sin(a);
-  }
-  for (int r = 0; r < scanner.rows; ++r) {
-    const double e =
-        0.5 * scanner.elevation_fov_rad - (r + 0.5) * scanner.elevation_fov_rad / scanner.rows;
-    cos_e[r] = std::cos(e);
-    sin_e[r] = std::sin(e);
-  }
+  const ScannerRays rays = scanner.Rays();
   const Eigen::Matrix3d rotation = sensor_in_world.linear();
   const Eigen::Vector3d origin = sensor_in_world.translation();
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -101,8 +87,7 @@ void BoundValidPoints(PreprocessedFrame* out) {
     for (int c = 0; c < out->range_m.cols; ++c) {
       const float range = row[c];
       if (std::isnan(range)) continue;
-      const Eigen::Vector3d p_sensor(range * cos_e[r] * cos_a[c], range * cos_e[r] * sin_a[c],
-                                     range * sin_e[r]);
+      const Eigen::Vector3d p_sensor = rays.PointAt(r, c, range);
       const Eigen::Vector3d p_world = rotation * p_sensor + origin;
       // Scalars in registers: Eigen's cwiseMin/Max kept the bounds on the
       // stack, a store-load chain through every pixel. Same values.

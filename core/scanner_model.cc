@@ -9,25 +9,43 @@
 
 namespace locus::core {
 Eigen::Vector3d ScannerModel::RayThrough(double row, double col) const {
-  const double azimuth = 0.5 * azimuth_fov_rad - (col + 0.5) * azimuth_fov_rad / cols;
-  const double elevation = 0.5 * elevation_fov_rad - (row + 0.5) * elevation_fov_rad / rows;
+  const double azimuth = AzimuthOfCol(col);
+  const double elevation = ElevationOfRow(row);
   const double cos_e = std::cos(elevation);
   return Eigen::Vector3d(cos_e * std::cos(azimuth), cos_e * std::sin(azimuth),
                          std::sin(elevation));
 }
 
-std::optional<PixelProjection> ScannerModel::Project(const Eigen::Vector3d& p_sensor) const {
-  if (!(p_sensor.x() > 0.0)) return std::nullopt;
-  // sqrt, not hypot: no overflow is possible at terrain scales, and this is
-  // the solver's innermost call.
-  const double horizontal = std::sqrt(p_sensor.x() * p_sensor.x() + p_sensor.y() * p_sensor.y());
-  const double azimuth = AtanOfRatio(p_sensor.y(), p_sensor.x());
-  const double elevation = AtanOfRatio(p_sensor.z(), horizontal);
-  PixelProjection out;
-  out.col = (0.5 * azimuth_fov_rad - azimuth) * cols / azimuth_fov_rad - 0.5;
-  out.row = (0.5 * elevation_fov_rad - elevation) * rows / elevation_fov_rad - 0.5;
-  out.range_m = p_sensor.norm();
-  return out;
+ScannerRays ScannerModel::Rays() const {
+  ScannerRays rays;
+  rays.cos_azimuth.resize(cols);
+  rays.sin_azimuth.resize(cols);
+  rays.cos_elevation.resize(rows);
+  rays.sin_elevation.resize(rows);
+  for (int c = 0; c < cols; ++c) {
+    const double a = AzimuthOfCol(c);
+    rays.cos_azimuth[c] = std::cos(a);
+    rays.sin_azimuth[c] = std::sin(a);
+  }
+  for (int r = 0; r < rows; ++r) {
+    const double e = ElevationOfRow(r);
+    rays.cos_elevation[r] = std::cos(e);
+    rays.sin_elevation[r] = std::sin(e);
+  }
+  return rays;
+}
+
+ViewCone ScannerModel::Cone(double margin_px) const {
+  constexpr double kLimitRad = 0.5 * scanner_model_internal::kPi - 1e-3;
+  ViewCone view;
+  // The angles of the column and row margin_px beyond the first.
+  view.half_azimuth_rad = std::min(AzimuthOfCol(-margin_px), kLimitRad);
+  view.half_elevation_rad = std::min(ElevationOfRow(-margin_px), kLimitRad);
+  view.cos_half_azimuth = std::cos(view.half_azimuth_rad);
+  view.sin_half_azimuth = std::sin(view.half_azimuth_rad);
+  view.tan_half_azimuth = std::tan(view.half_azimuth_rad);
+  view.tan_half_elevation = std::tan(view.half_elevation_rad);
+  return view;
 }
 
 double ScannerModel::PixelAngleRad() const {

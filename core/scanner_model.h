@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "Eigen/Core"
 #include "absl/status/status.h"
@@ -105,6 +106,74 @@ struct PixelProjection {
   double range_m = 0.0;
 };
 
+// ScannerModel's projection with its image scales worked out once
+// (ScannerModel::Scales): the solver's innermost call, inline.
+struct PixelScales {
+  double cols_per_rad = 0.0, rows_per_rad = 0.0;
+  double col_at_zero_azimuth = 0.0, row_at_zero_elevation = 0.0;
+
+  // ScannerModel::Project.
+  std::optional<PixelProjection> Project(const Eigen::Vector3d& p) const {
+    if (!(p.x() > 0.0)) return std::nullopt;
+    // sqrt, not hypot: no overflow is possible at terrain scales.
+    const double horizontal_sq = p.x() * p.x() + p.y() * p.y();
+    PixelProjection out;
+    out.col = col_at_zero_azimuth - AtanOfRatio(p.y(), p.x()) * cols_per_rad;
+    out.row = row_at_zero_elevation - AtanOfRatio(p.z(), std::sqrt(horizontal_sq)) * rows_per_rad;
+    out.range_m = std::sqrt(horizontal_sq + p.z() * p.z());
+    return out;
+  }
+};
+
+// The field of view as a cone of sensor-frame directions: x > 0, azimuth
+// within +-half_azimuth_rad and elevation within +-half_elevation_rad
+// (ScannerModel::Cone gives it for a margin of pixels around the
+// outermost pixel centres). Every test of whether something may land in
+// the image, or surely does, is one of these with its margin.
+struct ViewCone {
+  double half_azimuth_rad = 0.0, half_elevation_rad = 0.0;
+  double cos_half_azimuth = 0.0, sin_half_azimuth = 0.0;
+  double tan_half_azimuth = 0.0, tan_half_elevation = 0.0;
+
+  // Inside the pyramid x > 0, |y| <= x tan(a), |z| <= x tan(e), which holds
+  // only directions of the cone (the pyramid's elevation limit is the
+  // tighter, |z| / x <= tan(e) where |z| / horizontal is the cone's).
+  bool PyramidHolds(const Eigen::Vector3d& p) const {
+    return p.x() > 0.0 && std::abs(p.y()) <= p.x() * tan_half_azimuth &&
+           std::abs(p.z()) <= p.x() * tan_half_elevation;
+  }
+  // Beyond one side of the cone, as half-spaces (each convex, so a convex
+  // hull lies beyond it when its corners do).
+  bool Behind(const Eigen::Vector3d& p) const { return p.x() <= 0.0; }
+  bool LeftOf(const Eigen::Vector3d& p) const {
+    return p.y() * cos_half_azimuth - p.x() * sin_half_azimuth > 0.0;
+  }
+  bool RightOf(const Eigen::Vector3d& p) const {
+    return p.y() * cos_half_azimuth + p.x() * sin_half_azimuth < 0.0;
+  }
+  bool Above(const Eigen::Vector3d& p) const {
+    return p.z() > tan_half_elevation * std::sqrt(p.x() * p.x() + p.y() * p.y());
+  }
+  bool Below(const Eigen::Vector3d& p) const {
+    return p.z() < -tan_half_elevation * std::sqrt(p.x() * p.x() + p.y() * p.y());
+  }
+};
+
+// The pixels' rays as per-column and per-row factors (the ray separates:
+// (cos e cos a, cos e sin a, sin e)), for a pass over every pixel of a
+// frame without a sine or cosine per pixel (ScannerModel::Rays).
+struct ScannerRays {
+  std::vector<double> cos_azimuth, sin_azimuth;      // per column
+  std::vector<double> cos_elevation, sin_elevation;  // per row
+
+  // The sensor-frame point at `range_m` along pixel (row, col)'s ray.
+  Eigen::Vector3d PointAt(int row, int col, double range_m) const {
+    return Eigen::Vector3d(range_m * cos_elevation[row] * cos_azimuth[col],
+                           range_m * cos_elevation[row] * sin_azimuth[col],
+                           range_m * sin_elevation[row]);
+  }
+};
+
 // Geometry of the scanning rangefinder (the paper's Perceptron scanner).
 //
 // Sensor frame: x along the boresight, y left, z up. Pixel (row 0, col 0) is
@@ -119,8 +188,18 @@ struct ScannerModel {
   double azimuth_fov_rad = 1.0471975511965976;    // 60 degrees
   double elevation_fov_rad = 1.0471975511965976;  // 60 degrees
 
+  // The angles of continuous image coordinates: the one place of the
+  // pixel-to-ray formula above.
+  double AzimuthOfCol(double col) const {
+    return 0.5 * azimuth_fov_rad - (col + 0.5) * azimuth_fov_rad / cols;
+  }
+  double ElevationOfRow(double row) const {
+    return 0.5 * elevation_fov_rad - (row + 0.5) * elevation_fov_rad / rows;
+  }
   // Unit ray through continuous image coordinates (row, col).
   Eigen::Vector3d RayThrough(double row, double col) const;
+  // Every pixel's ray, as per-column and per-row factors.
+  ScannerRays Rays() const;
 
   // Unit ray through the centre of pixel (row, col).
   Eigen::Vector3d RayForPixel(int row, int col) const { return RayThrough(row, col); }
@@ -128,7 +207,17 @@ struct ScannerModel {
   // Projects a sensor-frame point. Returns nullopt for the origin or a point
   // behind the sensor (x <= 0). The result may lie outside the image: check
   // with Contains().
-  std::optional<PixelProjection> Project(const Eigen::Vector3d& p_sensor) const;
+  std::optional<PixelProjection> Project(const Eigen::Vector3d& p_sensor) const {
+    return Scales().Project(p_sensor);
+  }
+  // The image scales Project works with, for a loop of projections.
+  PixelScales Scales() const {
+    return {cols / azimuth_fov_rad, rows / elevation_fov_rad, 0.5 * cols - 0.5, 0.5 * rows - 0.5};
+  }
+  // The cone of directions within `margin_px` pixels beyond the outermost
+  // pixel centres (a negative margin: inside them), each half angle at most
+  // just under pi/2 (a cone of half angle pi/2 has no tangent).
+  ViewCone Cone(double margin_px) const;
 
   // True when continuous coordinates lie within the image, pixel centres
   // spanning [0, rows-1] x [0, cols-1].

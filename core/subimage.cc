@@ -11,7 +11,6 @@
 namespace locus::core {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Points closer to the sensor's y-z plane than this are dropped before
 // projecting (the projection is singular at the origin).
 constexpr double kMinDepthM = 1e-6;
@@ -25,23 +24,23 @@ struct HalfSpace {
 };
 
 // A convex polyhedral cone that contains every direction of the image with
-// two pixels to spare (so chords leaving the image cross its border before
-// they are cut), and nothing behind the sensor. Azimuth limits are planes
-// through the sensor's z axis, exactly. Elevation limits are cones; inside
-// the azimuth wedge |a| <= A the horizontal distance is at most x / cos A,
-// so |z| <= tan(E) x / cos(A) contains |elevation| <= E.
-std::array<HalfSpace, 5> ViewCone(const ScannerModel& scanner) {
-  const double widen_rad = 2.0 * scanner.PixelAngleRad();
-  const double limit_rad = 0.5 * kPi - 1e-3;
-  const double a = std::min(0.5 * scanner.azimuth_fov_rad + widen_rad, limit_rad);
-  const double e = std::min(0.5 * scanner.elevation_fov_rad + widen_rad, limit_rad);
-  const double k = std::tan(e) / std::cos(a);
+// two pixels to spare beyond its border (ScannerModel::Cone, 2.5 pixels
+// beyond the outermost pixel centres), so chords leaving the image cross
+// its border before they are cut, and nothing behind the sensor. Azimuth
+// limits are planes through the sensor's z axis, exactly. Elevation limits
+// are cones; inside the azimuth wedge |a| <= A the horizontal distance is
+// at most x / cos A, so |z| <= tan(E) x / cos(A) contains |elevation| <= E.
+std::array<HalfSpace, 5> ClipCone(const ScannerModel& scanner) {
+  constexpr double kMarginPx = 2.5;
+  const ViewCone view = scanner.Cone(kMarginPx);
+  const double sin_a = view.sin_half_azimuth, cos_a = view.cos_half_azimuth;
+  const double k = view.tan_half_elevation / cos_a;
   return {{
-      {Eigen::Vector3d(std::sin(a), -std::cos(a), 0.0), 0.0},  // azimuth <= a
-      {Eigen::Vector3d(std::sin(a), std::cos(a), 0.0), 0.0},   // azimuth >= -a
-      {Eigen::Vector3d(k, 0.0, -1.0), 0.0},                     // z <= k x
-      {Eigen::Vector3d(k, 0.0, 1.0), 0.0},                      // z >= -k x
-      {Eigen::Vector3d(1.0, 0.0, 0.0), kMinDepthM},             // in front
+      {Eigen::Vector3d(sin_a, -cos_a, 0.0), 0.0},       // azimuth <= a
+      {Eigen::Vector3d(sin_a, cos_a, 0.0), 0.0},        // azimuth >= -a
+      {Eigen::Vector3d(k, 0.0, -1.0), 0.0},             // z <= k x
+      {Eigen::Vector3d(k, 0.0, 1.0), 0.0},              // z >= -k x
+      {Eigen::Vector3d(1.0, 0.0, 0.0), kMinDepthM},     // in front
   }};
 }
 
@@ -202,7 +201,7 @@ absl::Status ValidateRegionPrism(const RegionPrism& prism, absl::string_view pol
 PixelRect SubimageRect(const ScannerModel& scanner, const Pose3& sensor_in_world,
                        const RegionPrism& prism, const SubimageOptions& options) {
   const Pose3 region_in_sensor = sensor_in_world.inverse() * prism.region_in_world;
-  const std::array<HalfSpace, 5> cone = ViewCone(scanner);
+  const std::array<HalfSpace, 5> cone = ClipCone(scanner);
   Extent extent;
   EdgeTracer tracer(scanner, options, &extent);
 

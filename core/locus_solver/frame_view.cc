@@ -10,6 +10,10 @@ namespace {
 // A bilinear sample's point lies within far less than this of the hull of
 // its four pixels' points (metres).
 constexpr double kAboveValidPointsMarginM = 0.01;
+// The field of view's margins, in pixels beyond the outermost pixel
+// centres: what may land in the image, and what surely does.
+constexpr double kViewMarginPx = 0.1;
+constexpr double kInnerViewMarginPx = -1.0;
 
 }  // namespace
 
@@ -47,27 +51,21 @@ FrameView::FrameView(const PreprocessedFrame& frame, const Pose3& map_in_world,
       HeightsOfValidPoints(frame, map_in_world.inverse()).max_m + kAboveValidPointsMarginM;
   if (sensor_z_m > top_m) free_above_m_ = top_m;
   const ScannerModel& scanner = frame.frame.scanner;
-  cols_per_rad_ = scanner.cols / scanner.azimuth_fov_rad;
-  rows_per_rad_ = scanner.rows / scanner.elevation_fov_rad;
-  col_at_zero_azimuth_ = 0.5 * scanner.cols - 0.5;
+  scales_ = scanner.Scales();
   last_row_ = scanner.rows - 1;
   last_col_ = scanner.cols - 1;
   last_quad_row_ = frame.quad_ok.rows - 1;
   last_quad_col_ = frame.quad_ok.cols - 1;
   range_row_floats_ = static_cast<std::ptrdiff_t>(frame.range_m.step1());
-  row_at_zero_elevation_ = 0.5 * scanner.rows - 0.5;
-  const double half_azimuth_rad = 0.5 * scanner.azimuth_fov_rad * (1.0 - 0.8 / scanner.cols);
-  const double half_elevation_rad = 0.5 * scanner.elevation_fov_rad * (1.0 - 0.8 / scanner.rows);
-  view_.cos_half_azimuth = std::cos(half_azimuth_rad);
-  view_.sin_half_azimuth = std::sin(half_azimuth_rad);
-  view_.tan_sq_half_elevation = std::tan(half_elevation_rad) * std::tan(half_elevation_rad);
+  view_ = scanner.Cone(kViewMarginPx);
+  inner_view_ = scanner.Cone(kInnerViewMarginPx);
   const Eigen::Vector3d up = map_in_sensor_.linear().col(2);
-  view_.up = up;
-  view_.plane_dot_up = {up.x(), view_.sin_half_azimuth * up.x() - view_.cos_half_azimuth * up.y(),
-                        view_.sin_half_azimuth * up.x() + view_.cos_half_azimuth * up.y()};
-  view_.cone_a = view_.tan_sq_half_elevation * (up.x() * up.x() + up.y() * up.y()) - up.z() * up.z();
-  tan_inner_half_azimuth_ = std::tan(0.5 * scanner.azimuth_fov_rad * (1.0 - 3.0 / scanner.cols));
-  tan_inner_half_elevation_ = std::tan(0.5 * scanner.elevation_fov_rad * (1.0 - 3.0 / scanner.rows));
+  line_view_.tan_sq_half_elevation = view_.tan_half_elevation * view_.tan_half_elevation;
+  line_view_.up = up;
+  line_view_.plane_dot_up = {up.x(), view_.sin_half_azimuth * up.x() - view_.cos_half_azimuth * up.y(),
+                             view_.sin_half_azimuth * up.x() + view_.cos_half_azimuth * up.y()};
+  line_view_.cone_a =
+      line_view_.tan_sq_half_elevation * (up.x() * up.x() + up.y() * up.y()) - up.z() * up.z();
 }
 
 }  // namespace locus::core::solver

@@ -64,13 +64,7 @@ class FrameView {
   // ScannerModel::Project with the image scales worked out once per frame
   // (the solver's innermost call).
   std::optional<PixelProjection> Project(const Eigen::Vector3d& p) const {
-    if (!(p.x() > 0.0)) return std::nullopt;
-    const double horizontal_sq = p.x() * p.x() + p.y() * p.y();
-    PixelProjection out;
-    out.col = col_at_zero_azimuth_ - AtanOfRatio(p.y(), p.x()) * cols_per_rad_;
-    out.row = row_at_zero_elevation_ - AtanOfRatio(p.z(), std::sqrt(horizontal_sq)) * rows_per_rad_;
-    out.range_m = std::sqrt(horizontal_sq + p.z() * p.z());
-    return out;
+    return scales_.Project(p);
   }
 
   // Samples f at height z on the vertical line through (x, y) of the map.
@@ -190,23 +184,23 @@ class FrameView {
   double occlusion_margin_sigmas_;
   // Map-frame height above which every valid sample has f > 0.
   double free_above_m_ = std::numeric_limits<double>::infinity();
-  double cols_per_rad_ = 0.0, rows_per_rad_ = 0.0;
-  double col_at_zero_azimuth_ = 0.0, row_at_zero_elevation_ = 0.0;
+  PixelScales scales_;
   double last_row_ = 0.0, last_col_ = 0.0;  // pixel centres span [0, last]
   int last_quad_row_ = 0, last_quad_col_ = 0;
   std::ptrdiff_t range_row_floats_ = 0;  // range_m's row stride
-  // The field of view for SamplesMayLandInImage: the outermost pixel
-  // centres' angles a tenth of a pixel further out (as MaySeeHull), far
+  // The field of view for MaySeeHull and SamplesMayLandInImage: the
+  // outermost pixel centres' angles a tenth of a pixel further out, far
   // beyond the rounding of Project and of the bounds worked out from them.
-  struct WidenedView {
-    double cos_half_azimuth = 0.0, sin_half_azimuth = 0.0;
+  ViewCone view_;
+  // ...and SamplesMayLandInImage's line against it, worked out per frame.
+  struct LineAgainstView {
     double tan_sq_half_elevation = 0.0;
     Eigen::Vector3d up = Eigen::Vector3d::Zero();  // the map's z in the sensor frame
     std::array<double, 3> plane_dot_up = {};       // the planes' normals . up
     double cone_a = 0.0;                           // the cone's quadratic in z: z^2 term
-  } view_;
-  // HullInImage's cone: the tangents of the half angles a pixel inside.
-  double tan_inner_half_azimuth_ = 0.0, tan_inner_half_elevation_ = 0.0;
+  } line_view_;
+  // HullInImage's: a pixel inside the outermost pixel centres.
+  ViewCone inner_view_;
 };
 
 }  // namespace locus::core::solver

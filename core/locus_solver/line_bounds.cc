@@ -58,21 +58,14 @@ FrameView::Stretch FrameView::ClassifyStretch(
 }
 
 bool FrameView::MaySeeHull(absl::Span<const Eigen::Vector3d> corners_map) const {
-  const ScannerModel& scanner = frame_.frame.scanner;
-  // The outermost pixel centres' angles, a tenth of a pixel further out.
-  const double half_azimuth_rad = 0.5 * scanner.azimuth_fov_rad * (1.0 - 0.8 / scanner.cols);
-  const double half_elevation_rad = 0.5 * scanner.elevation_fov_rad * (1.0 - 0.8 / scanner.rows);
-  const double cos_a = std::cos(half_azimuth_rad), sin_a = std::sin(half_azimuth_rad);
-  const double tan_e = std::tan(half_elevation_rad);
   bool all_behind = true, all_left = true, all_right = true, all_above = true, all_below = true;
   for (const Eigen::Vector3d& corner : corners_map) {
     const Eigen::Vector3d p = map_in_sensor_ * corner;
-    const double horizontal = std::sqrt(p.x() * p.x() + p.y() * p.y());
-    all_behind = all_behind && p.x() <= 0.0;
-    all_left = all_left && p.y() * cos_a - p.x() * sin_a > 0.0;
-    all_right = all_right && p.y() * cos_a + p.x() * sin_a < 0.0;
-    all_above = all_above && p.z() > tan_e * horizontal;
-    all_below = all_below && p.z() < -tan_e * horizontal;
+    all_behind = all_behind && view_.Behind(p);
+    all_left = all_left && view_.LeftOf(p);
+    all_right = all_right && view_.RightOf(p);
+    all_above = all_above && view_.Above(p);
+    all_below = all_below && view_.Below(p);
   }
   return !(all_behind || all_left || all_right || all_above || all_below);
 }
@@ -80,10 +73,7 @@ bool FrameView::MaySeeHull(absl::Span<const Eigen::Vector3d> corners_map) const 
 bool FrameView::HullInImage(absl::Span<const Eigen::Vector3d> corners_map) const {
   for (const Eigen::Vector3d& corner : corners_map) {
     const Eigen::Vector3d p = map_in_sensor_ * corner;
-    if (!(p.x() > 0.0 && std::abs(p.y()) <= p.x() * tan_inner_half_azimuth_ &&
-          std::abs(p.z()) <= p.x() * tan_inner_half_elevation_)) {
-      return false;
-    }
+    if (!inner_view_.PyramidHolds(p)) return false;
   }
   return true;
 }
@@ -100,7 +90,7 @@ FrameView::SampleSpan FrameView::SamplesMayLandInImage(const Eigen::Vector3d& ba
       base.x(), view_.sin_half_azimuth * base.x() - view_.cos_half_azimuth * base.y(),
       view_.sin_half_azimuth * base.x() + view_.cos_half_azimuth * base.y()};
   for (int k = 0; k < 3; ++k) {
-    const double per_m = view_.plane_dot_up[k];
+    const double per_m = line_view_.plane_dot_up[k];
     if (per_m > 0.0) {
       z_lo = std::max(z_lo, -at_zero[k] / per_m);
     } else if (per_m < 0.0) {
@@ -113,10 +103,10 @@ FrameView::SampleSpan FrameView::SamplesMayLandInImage(const Eigen::Vector3d& ba
   // (t: the tangent of the half elevation). A line steeper than the cone
   // (a < 0) is inside it only between the roots; a shallower one may be on
   // both sides of them, which the bound leaves alone.
-  const double a = view_.cone_a;
+  const double a = line_view_.cone_a;
   if (a < 0.0) {
-    const Eigen::Vector3d& up = view_.up;
-    const double t_sq = view_.tan_sq_half_elevation;
+    const Eigen::Vector3d& up = line_view_.up;
+    const double t_sq = line_view_.tan_sq_half_elevation;
     const double b = 2.0 * (t_sq * (base.x() * up.x() + base.y() * up.y()) - base.z() * up.z());
     const double c = t_sq * (base.x() * base.x() + base.y() * base.y()) - base.z() * base.z();
     const double discriminant = b * b - 4.0 * a * c;
