@@ -3,6 +3,10 @@ add_executable(locus_foothold_bench foothold_bench.cc)
 target_link_libraries(locus_foothold_bench PRIVATE
   locus_server_lib locus_client locus_sim locus_core benchmark::benchmark)
 target_include_directories(locus_foothold_bench PRIVATE ${PROJECT_SOURCE_DIR})
+# The foothold solver alone, in-process (core + sim only: builds without the server).
+add_executable(locus_foothold_solver_bench foothold_solver_bench.cc)
+target_link_libraries(locus_foothold_solver_bench PRIVATE locus_sim locus_core benchmark::benchmark)
+target_include_directories(locus_foothold_solver_bench PRIVATE ${PROJECT_SOURCE_DIR})
 # The Image Queue Manager's preprocessing, all stages, one frame (core + sim only).
 add_executable(locus_preprocess_bench preprocess_bench.cc)
 target_link_libraries(locus_preprocess_bench PRIVATE locus_sim locus_core benchmark::benchmark)
