@@ -8,6 +8,9 @@
 #   thread   build-tsan/: ThreadSanitizer, only the concurrency tests
 #            (LOCUS_TSAN_TARGETS below) and the TSan self-test (tests/tsan).
 #
+# LOCUS_SANITIZE_TARGETS="t1 t2 ..." builds and runs only those targets
+# instead (deploy/ci_sanitizers.sh: the subset CI can afford).
+#
 # A sanitizer report anywhere fails the step: in a test, and in a program a
 # test starts (locus-server, locus-bridge, ...), whose output the test may
 # not read: ASan/UBSan reports go to files in $BUILD/sanitizer-reports,
@@ -51,6 +54,9 @@ case "$KIND" in
     exit 2
     ;;
 esac
+if [ -n "${LOCUS_SANITIZE_TARGETS:-}" ]; then
+  read -r -a TARGETS <<< "$LOCUS_SANITIZE_TARGETS"
+fi
 
 cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_COMPILER="$CXX" "${CONFIG[@]}" > "$BUILD_DIR.configure.log" 2>&1 ||
