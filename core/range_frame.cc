@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "absl/strings/str_cat.h"
 #include "core/field_error.h"
@@ -71,9 +72,16 @@ absl::Status ValidateRangeFrame(const RangeFrame& frame) {
   LOCUS_RETURN_IF_ERROR(ValidatePose(frame.robot.body_in_world, "robot.body_in_world"));
   LOCUS_RETURN_IF_ERROR(ValidatePose(frame.sensor_in_body, "sensor_in_body"));
   LOCUS_RETURN_IF_ERROR(ValidatePose(frame.sensor_in_world, "sensor_in_world"));
-  for (int i = 0; i < kLegCount; ++i) {
-    if (!frame.robot.legs[i].foot_in_body_m.allFinite()) {
+  for (std::size_t i = 0; i < frame.robot.legs.size(); ++i) {
+    const LegState& leg = frame.robot.legs[i];
+    if (!leg.foot_in_body_m.allFinite()) {
       return FieldError(absl::StrCat("robot.legs[", i, "].foot_in_body_m"), "not finite");
+    }
+    if (!leg.hip_in_body_m.allFinite()) {
+      return FieldError(absl::StrCat("robot.legs[", i, "].hip_in_body_m"), "not finite");
+    }
+    if (!std::isfinite(leg.radius_m)) {
+      return FieldError(absl::StrCat("robot.legs[", i, "].radius_m"), "not finite");
     }
   }
   if (!std::isfinite(frame.sensor_temperature_c)) {
@@ -96,9 +104,19 @@ absl::Status ValidateNewFrame(const RangeFrame& frame) {
   // the poses disagree, and the field to name is sensor_in_body.
   LOCUS_RETURN_IF_ERROR(
       CheckWithin(frame.sensor_in_body.translation(), kMaxOnBodyM, "sensor_in_body.translation_m"));
-  for (int i = 0; i < kLegCount; ++i) {
-    LOCUS_RETURN_IF_ERROR(CheckWithin(frame.robot.legs[i].foot_in_body_m, kMaxOnBodyM,
-                                      absl::StrCat("robot.legs[", i, "].foot_in_body_m")));
+  if (frame.robot.legs.size() > static_cast<std::size_t>(kMaxLegCount)) {
+    return FieldError("robot.legs", absl::StrCat("at most ", kMaxLegCount, " legs, got ",
+                                                 frame.robot.legs.size()));
+  }
+  for (std::size_t i = 0; i < frame.robot.legs.size(); ++i) {
+    const LegState& leg = frame.robot.legs[i];
+    const std::string field = absl::StrCat("robot.legs[", i, "]");
+    LOCUS_RETURN_IF_ERROR(
+        CheckWithin(leg.foot_in_body_m, kMaxOnBodyM, absl::StrCat(field, ".foot_in_body_m")));
+    LOCUS_RETURN_IF_ERROR(
+        CheckWithin(leg.hip_in_body_m, kMaxOnBodyM, absl::StrCat(field, ".hip_in_body_m")));
+    LOCUS_RETURN_IF_ERROR(
+        CheckFieldInRange(leg.radius_m, 0.0, kMaxLegRadiusM, "m", absl::StrCat(field, ".radius_m")));
   }
   LOCUS_RETURN_IF_ERROR(CheckFieldInRange(frame.sensor_temperature_c, kMinSensorTemperatureC,
                                           kMaxSensorTemperatureC, "degrees C",

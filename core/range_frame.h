@@ -1,7 +1,6 @@
 #ifndef LOCUS_CORE_RANGE_FRAME_H_
 #define LOCUS_CORE_RANGE_FRAME_H_
 
-#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -14,17 +13,29 @@
 
 namespace locus::core {
 
-inline constexpr int kLegCount = 6;
+// Legs a frame may carry: any robot, from a wheeled one (none) to a
+// hexapod (6, the simulator's) and beyond, up to this many.
+inline constexpr int kMaxLegCount = 16;
+// A leg capsule thicker than this is no leg (the geometry is garbage).
+inline constexpr double kMaxLegRadiusM = 1.0;
 
 struct LegState {
   Eigen::Vector3d foot_in_body_m = Eigen::Vector3d::Zero();
   bool in_contact = false;
+  // The leg's geometry for leg masking: the capsule of radius_m from the hip
+  // to the foot. radius_m 0: the frame does not give it (the server's
+  // configured geometry for this leg's index applies, if any).
+  Eigen::Vector3d hip_in_body_m = Eigen::Vector3d::Zero();
+  double radius_m = 0.0;
+
+  bool has_geometry() const { return radius_m > 0.0; }
 };
 
 // The robot state the Perception Imaging Manager tags each frame with.
 struct RobotState {
   Pose3 body_in_world = Pose3::Identity();
-  std::array<LegState, kLegCount> legs;
+  // Any number of legs, 0 to kMaxLegCount, in the robot's own order.
+  std::vector<LegState> legs;
 };
 
 // One acquisition from the scanner, tagged: the unit the bridge sends and the
@@ -68,7 +79,7 @@ inline constexpr double kPoseAgreementRotationRad = 1e-4;
 // Checks what any frame must meet to be used: source_id present, scanner and
 // conversion valid (their physical ranges included), sample counts equal
 // rows * cols, 12-bit samples, poses valid (ValidatePose), feet and
-// temperature finite, and sensor_in_world agreeing with the composition.
+// temperature finite (every leg's foot, hip and radius), and sensor_in_world agreeing with the composition.
 // INVALID_ARGUMENT naming the wire field (core::FieldError) otherwise.
 // Preprocessing and storage check this.
 absl::Status ValidateRangeFrame(const RangeFrame& frame);
@@ -76,7 +87,8 @@ absl::Status ValidateRangeFrame(const RangeFrame& frame);
 // ValidateRangeFrame, and the physical ranges of the tags a newly acquired
 // frame carries: a valid source_id (ValidateSourceId), acquired_ns > 0,
 // sensor_in_body and every foot within kMaxOnBodyM of the body, and the
-// temperature in [kMinSensorTemperatureC, kMaxSensorTemperatureC]. The
+// temperature in [kMinSensorTemperatureC, kMaxSensorTemperatureC], at most
+// kMaxLegCount legs, each hip within kMaxOnBodyM and radius in [0, kMaxLegRadiusM]. The
 // server checks this on ingest (proto::FrameFromProto); frames already
 // stored are read back under ValidateRangeFrame alone.
 absl::Status ValidateNewFrame(const RangeFrame& frame);

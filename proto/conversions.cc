@@ -209,17 +209,22 @@ absl::StatusOr<core::RangeFrame> FrameFromProto(const v1::Frame& frame) {
   LOCUS_ASSIGN_OR_RETURN(out.robot.body_in_world,
                          RequiredPose(frame.robot().has_body_in_world(),
                                       frame.robot().body_in_world(), "robot.body_in_world"));
-  if (frame.robot().legs_size() != core::kLegCount) {
-    return core::FieldError(
-        "robot.legs",
-        absl::StrCat("expected ", core::kLegCount, " entries, got ", frame.robot().legs_size()));
+  if (frame.robot().legs_size() > core::kMaxLegCount) {
+    return core::FieldError("robot.legs", absl::StrCat("at most ", core::kMaxLegCount,
+                                                       " entries, got ", frame.robot().legs_size()));
   }
-  for (int i = 0; i < core::kLegCount; ++i) {
+  out.robot.legs.resize(static_cast<std::size_t>(frame.robot().legs_size()));
+  for (int i = 0; i < frame.robot().legs_size(); ++i) {
     const v1::LegState& leg = frame.robot().legs(i);
+    core::LegState& decoded = out.robot.legs[static_cast<std::size_t>(i)];
     LOCUS_ASSIGN_OR_RETURN(
-        out.robot.legs[i].foot_in_body_m,
+        decoded.foot_in_body_m,
         Vector3FromProto(leg.foot_in_body_m(), absl::StrCat("robot.legs[", i, "].foot_in_body_m")));
-    out.robot.legs[i].in_contact = leg.in_contact();
+    decoded.in_contact = leg.in_contact();
+    LOCUS_ASSIGN_OR_RETURN(
+        decoded.hip_in_body_m,
+        Vector3FromProto(leg.hip_in_body_m(), absl::StrCat("robot.legs[", i, "].hip_in_body_m")));
+    decoded.radius_m = leg.radius_m();
   }
 
   LOCUS_ASSIGN_OR_RETURN(
@@ -261,6 +266,12 @@ void FrameToProto(const core::RangeFrame& frame, v1::Frame* out) {
     v1::LegState* wire = robot->add_legs();
     Vector3ToProto(leg.foot_in_body_m, wire->mutable_foot_in_body_m());
     wire->set_in_contact(leg.in_contact);
+    // The hip whenever the tags hold one, so that a frame read back re-sends
+    // as the very same frame.
+    if (leg.has_geometry() || !leg.hip_in_body_m.isZero()) {
+      Vector3ToProto(leg.hip_in_body_m, wire->mutable_hip_in_body_m());
+      wire->set_radius_m(leg.radius_m);
+    }
   }
   PoseToProto(frame.sensor_in_body, out->mutable_sensor_in_body());
   PoseToProto(frame.sensor_in_world, out->mutable_sensor_in_world());

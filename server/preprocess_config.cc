@@ -28,7 +28,8 @@ absl::StatusOr<core::LegMaskOptions> LoadLegGeometryFile(const std::string& path
   if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
   core::LegMaskOptions options;
   options.enabled = true;
-  std::array<bool, core::kLegCount> have_hip{};
+  std::array<bool, core::kMaxLegCount> have_hip{};
+  options.geometry.hip_in_body_m.clear();
   bool have_magic = false, have_radius = false;
   std::string line;
   for (int line_number = 1; std::getline(in, line); ++line_number) {
@@ -68,13 +69,17 @@ absl::StatusOr<core::LegMaskOptions> LoadLegGeometryFile(const std::string& path
       int leg = -1;
       Eigen::Vector3d hip;
       if (words.size() != 5 || !absl::SimpleAtoi(words[1], &leg) || leg < 0 ||
-          leg >= core::kLegCount || !ParseNumber(words[2], -100.0, 100.0, &hip.x()) ||
+          leg >= core::kMaxLegCount || !ParseNumber(words[2], -100.0, 100.0, &hip.x()) ||
           !ParseNumber(words[3], -100.0, 100.0, &hip.y()) ||
           !ParseNumber(words[4], -100.0, 100.0, &hip.z())) {
-        return bad("hip: expected \"hip I X Y Z\", I in 0..5, X Y Z metres within 100 m");
+        return bad(absl::StrCat("hip: expected \"hip I X Y Z\", I in 0..", core::kMaxLegCount - 1,
+                                ", X Y Z metres within 100 m"));
       }
       if (have_hip[leg]) return bad(absl::StrCat("hip ", leg, " given twice"));
       have_hip[leg] = true;
+      if (options.geometry.hip_in_body_m.size() <= static_cast<std::size_t>(leg)) {
+        options.geometry.hip_in_body_m.resize(leg + 1, Eigen::Vector3d::Zero());
+      }
       options.geometry.hip_in_body_m[leg] = hip;
     } else {
       return bad(absl::StrCat("unknown field \"", field,
@@ -87,7 +92,11 @@ absl::StatusOr<core::LegMaskOptions> LoadLegGeometryFile(const std::string& path
         absl::StrCat(path, ": empty; expected the header \"", kLegGeometryMagic, "\""));
   }
   if (!have_radius) return absl::InvalidArgumentError(absl::StrCat(path, ": radius_m missing"));
-  for (int leg = 0; leg < core::kLegCount; ++leg) {
+  // Hips 0..n-1, none skipped: leg i of a frame is hip i's.
+  if (options.geometry.hip_in_body_m.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": no hip line (hip 0 missing)"));
+  }
+  for (std::size_t leg = 0; leg < options.geometry.hip_in_body_m.size(); ++leg) {
     if (!have_hip[leg]) {
       return absl::InvalidArgumentError(absl::StrCat(path, ": hip ", leg, " missing"));
     }

@@ -20,9 +20,10 @@ namespace locus::server {
 //   radius_m R            leg capsule radius, metres (0, 1]
 //   margin_m M            optional, default 0.015, metres [0, 1]
 //   margin_px P           optional, default 1, pixels [0, 100]
-//   hip I X Y Z           six lines, I = 0..5 in the order of
-//                         RobotState::legs (front, middle, rear pairs, left
-//                         then right): the hip in the body frame, metres
+//   hip I X Y Z           one line per leg, I = 0..n-1 (n <= kMaxLegCount, none
+//                         skipped) in the order of RobotState::legs: the hip
+//                         in the body frame, metres. It applies to the legs
+//                         of a frame that carry no geometry of their own.
 inline constexpr char kLegGeometryMagic[] = "LOCUS-LEG-GEOMETRY 1";
 
 // Parses a leg geometry file into leg-mask options with masking enabled.

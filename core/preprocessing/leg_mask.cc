@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <utility>
 
 #include "core/preprocessing/pixel_rejection.h"
 
@@ -31,15 +32,34 @@ void RaySegmentDistance(const Eigen::Vector3d& u, const Eigen::Vector3d& a, cons
   *t_ray = t;
 }
 
+// Leg `index`'s capsule (hip, radius) under `options`; nullopt when its
+// geometry is unknown.
+std::optional<std::pair<Eigen::Vector3d, double>> LegCapsule(const LegMaskOptions& options,
+                                                             const LegState& leg,
+                                                             std::size_t index) {
+  if (leg.has_geometry()) return std::make_pair(leg.hip_in_body_m, leg.radius_m);
+  if (options.enabled && index < options.geometry.hip_in_body_m.size()) {
+    return std::make_pair(options.geometry.hip_in_body_m[index], options.geometry.radius_m);
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 LegGeometry HexapodLegGeometry() {
   LegGeometry geometry;
   constexpr double kHipX[3] = {1.0, 0.0, -1.0};
-  for (int i = 0; i < kLegCount; ++i) {
-    geometry.hip_in_body_m[i] = Eigen::Vector3d(kHipX[i / 2], (i % 2 == 0) ? 0.5 : -0.5, 0.0);
+  for (int i = 0; i < 6; ++i) {
+    geometry.hip_in_body_m.emplace_back(kHipX[i / 2], (i % 2 == 0) ? 0.5 : -0.5, 0.0);
   }
   return geometry;
+}
+
+bool MasksAnyLeg(const LegMaskOptions& options, const RangeFrame& frame) {
+  for (std::size_t i = 0; i < frame.robot.legs.size(); ++i) {
+    if (LegCapsule(options, frame.robot.legs[i], i)) return true;
+  }
+  return false;
 }
 
 cv::Mat1b LegMask(const LegMaskOptions& options, const RangeFrame& frame) {
@@ -47,9 +67,12 @@ cv::Mat1b LegMask(const LegMaskOptions& options, const RangeFrame& frame) {
   cv::Mat1b mask = cv::Mat1b::zeros(scanner.rows, scanner.cols);
   const Pose3 body_in_sensor = frame.sensor_in_body.inverse();
   const double pixel_rad = scanner.PixelAngleRad();
-  const double radius = options.geometry.radius_m + options.margin_m;
-  for (int leg = 0; leg < kLegCount; ++leg) {
-    const Eigen::Vector3d a = body_in_sensor * options.geometry.hip_in_body_m[leg];
+  for (std::size_t leg = 0; leg < frame.robot.legs.size(); ++leg) {
+    const std::optional<std::pair<Eigen::Vector3d, double>> capsule =
+        LegCapsule(options, frame.robot.legs[leg], leg);
+    if (!capsule) continue;
+    const double radius = capsule->second + options.margin_m;
+    const Eigen::Vector3d a = body_in_sensor * capsule->first;
     const Eigen::Vector3d b = body_in_sensor * frame.robot.legs[leg].foot_in_body_m;
     // Image bounding box of the capsule: project samples along the axis that
     // lie in front of the sensor, each widened by its angular radius.
@@ -103,7 +126,7 @@ cv::Mat1b LegMask(const LegMaskOptions& options, const RangeFrame& frame) {
 
 int RejectLegs(const LegMaskOptions& options, const RangeFrame& frame, cv::Mat1f* range_m,
                cv::Mat1b* invalid_reason) {
-  if (!options.enabled) return 0;
+  if (!MasksAnyLeg(options, frame)) return 0;
   const cv::Mat1b mask = LegMask(options, frame);
   int rejected = 0;
   for (int r = 0; r < mask.rows; ++r) {

@@ -1,6 +1,5 @@
 #include "sensor_bridge/bridge/frame_source.h"
 
-#include <algorithm>
 #include <utility>
 
 #include "absl/strings/ascii.h"
@@ -45,12 +44,12 @@ absl::StatusOr<std::optional<core::RangeFrame>> FrameFromWire(
 
 absl::Status AssignLegs(std::vector<core::LegState> legs, core::RobotState& robot,
                         std::string_view field) {
-  if (legs.size() != robot.legs.size()) {
+  if (legs.size() > static_cast<std::size_t>(core::kMaxLegCount)) {
     return absl::InvalidArgumentError(absl::StrCat(absl::string_view(field.data(), field.size()),
-                                                   ": ", legs.size(), " legs, a frame holds ",
-                                                   robot.legs.size()));
+                                                   ": ", legs.size(), " legs, a frame holds at most ",
+                                                   core::kMaxLegCount));
   }
-  std::copy(legs.begin(), legs.end(), robot.legs.begin());
+  robot.legs = std::move(legs);
   return absl::OkStatus();
 }
 

@@ -43,8 +43,7 @@ absl::StatusOr<std::optional<core::RangeFrame>> FrameFromWire(
     absl::StatusOr<std::optional<v1::Frame>> wire);
 
 // Puts a source's leg list into `robot`: INVALID_ARGUMENT naming `field`
-// when core::RobotState cannot hold that many legs (it holds
-// core::kLegCount).
+// when a frame cannot hold that many legs (core::kMaxLegCount).
 absl::Status AssignLegs(std::vector<core::LegState> legs, core::RobotState& robot,
                         std::string_view field);
 

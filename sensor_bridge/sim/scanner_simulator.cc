@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "core/preprocessing/known_region_defects.h"
@@ -169,12 +170,15 @@ std::vector<ScannerSimulator::PixelHit> ScannerSimulator::CastFrame(
     const core::Pose3* sensor_in_body) const {
   const ArtefactOptions& artefacts = options_.artefacts;
   const bool legs = artefacts.legs.enabled && robot != nullptr && sensor_in_body != nullptr;
-  std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, core::kLegCount> legs_in_sensor;
+  // The legs the geometry and the robot state both name.
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> legs_in_sensor;
   if (legs) {
     const core::Pose3 body_in_sensor = sensor_in_body->inverse();
-    for (int i = 0; i < core::kLegCount; ++i) {
-      legs_in_sensor[i] = {body_in_sensor * artefacts.legs.geometry.hip_in_body_m[i],
-                           body_in_sensor * robot->legs[i].foot_in_body_m};
+    const std::size_t count =
+        std::min(robot->legs.size(), artefacts.legs.geometry.hip_in_body_m.size());
+    for (std::size_t i = 0; i < count; ++i) {
+      legs_in_sensor.emplace_back(body_in_sensor * artefacts.legs.geometry.hip_in_body_m[i],
+                                  body_in_sensor * robot->legs[i].foot_in_body_m);
     }
   }
   const core::ScannerModel& scanner = options_.scanner;

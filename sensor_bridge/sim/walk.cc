@@ -79,7 +79,8 @@ void SimulatedWalk::UpdateRobotState() {
   const double body_z = terrain.HeightAt(xy_m_.x(), xy_m_.y()) + options_.body_height_m;
   robot_.body_in_world = core::PoseFromTranslationRpy(Eigen::Vector3d(xy_m_.x(), xy_m_.y(), body_z),
                                                       0.0, 0.0, yaw_rad_);
-  for (int i = 0; i < core::kLegCount; ++i) {
+  robot_.legs.resize(kHexapodLegCount);
+  for (int i = 0; i < kHexapodLegCount; ++i) {
     const Eigen::Vector2d foot_xy_body(kHexapodFeetXyBodyM[i][0], kHexapodFeetXyBodyM[i][1]);
     const Eigen::Vector3d foot_world =
         robot_.body_in_world * Eigen::Vector3d(foot_xy_body.x(), foot_xy_body.y(), 0.0);
@@ -91,6 +92,16 @@ void SimulatedWalk::UpdateRobotState() {
 }
 
 core::RangeFrame SimulatedWalk::NextFrame() { return NextFrameWithTruth().frame; }
+
+void SimulatedWalk::Skip(uint64_t frames) {
+  for (uint64_t i = 0; i < frames; ++i) {
+    if (frames_acquired_ > 0) {
+      Step();
+      UpdateRobotState();
+    }
+    ++frames_acquired_;
+  }
+}
 
 FrameWithTruth SimulatedWalk::NextFrameWithTruth() {
   if (frames_acquired_ > 0) {

@@ -21,7 +21,8 @@ inline constexpr int64_t kDefaultWalkEpochNs = 1'704'067'200'000'000'000;
 
 // Nominal foot positions (x, y) in the body frame, metres: front, middle and
 // rear pairs, left (+y) then right. Leg i of the RobotState is entry i.
-inline constexpr std::array<std::array<double, 2>, core::kLegCount> kHexapodFeetXyBodyM = {{
+inline constexpr int kHexapodLegCount = 6;
+inline constexpr std::array<std::array<double, 2>, kHexapodLegCount> kHexapodFeetXyBodyM = {{
     {{1.2, 1.0}},
     {{1.2, -1.0}},
     {{0.0, 1.0}},
@@ -74,6 +75,10 @@ class SimulatedWalk {
   // As NextFrame, with the artefact masks and true ranges
   // (ScannerSimulator::AcquireWithTruth).
   FrameWithTruth NextFrameWithTruth();
+  // Moves on `frames` frames without acquiring them (no ray casting): the
+  // next NextFrame() is the one that would have followed them, the same
+  // frame (ids, times, poses and noise are functions of the frame id).
+  void Skip(uint64_t frames);
 
   // The robot state of the latest frame (the start state before the first).
   const core::RobotState& robot() const { return robot_; }

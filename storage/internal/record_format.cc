@@ -313,9 +313,13 @@ std::string EncodeFrameInfo(const FrameInfo& info) {
   w.Put<double>(info.conversion.ambiguity_interval_m);
   w.Put<double>(info.conversion.range_stddev_m);
   w.PutPose(info.robot.body_in_world);
+  // Frames are validated before they are stored: at most kMaxLegCount legs.
+  w.Put<uint8_t>(static_cast<uint8_t>(info.robot.legs.size()));
   for (const core::LegState& leg : info.robot.legs) {
     w.PutVector(leg.foot_in_body_m);
     w.Put<uint8_t>(leg.in_contact ? 1 : 0);
+    w.PutVector(leg.hip_in_body_m);
+    w.Put<double>(leg.radius_m);
   }
   w.PutPose(info.sensor_in_body);
   w.PutPose(info.sensor_in_world);
@@ -329,7 +333,7 @@ std::string EncodeFrameInfo(const FrameInfo& info) {
   return out;
 }
 
-absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes, bool with_received_ns) {
+absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes, InfoLayout layout) {
   Reader r(bytes);
   FrameInfo info;
   info.key.source_id = r.GetString();
@@ -344,9 +348,19 @@ absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes, bool with_rece
   info.conversion.ambiguity_interval_m = r.Get<double>();
   info.conversion.range_stddev_m = r.Get<double>();
   info.robot.body_in_world = r.GetPose();
+  const int legs = layout.leg_list ? r.Get<uint8_t>() : kLegsBeforeLegLists;
+  if (legs > core::kMaxLegCount) {
+    return absl::DataLossError(absl::StrCat("frame info holds ", legs, " legs, more than ",
+                                            core::kMaxLegCount));
+  }
+  info.robot.legs.resize(static_cast<std::size_t>(legs));
   for (core::LegState& leg : info.robot.legs) {
     leg.foot_in_body_m = r.GetVector();
     leg.in_contact = r.Get<uint8_t>() != 0;
+    if (layout.leg_list) {
+      leg.hip_in_body_m = r.GetVector();
+      leg.radius_m = r.Get<double>();
+    }
   }
   info.sensor_in_body = r.GetPose();
   info.sensor_in_world = r.GetPose();
@@ -356,7 +370,7 @@ absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes, bool with_rece
   info.points_min_world_m = r.GetVector();
   info.points_max_world_m = r.GetVector();
   info.stats = GetStats(&r);
-  info.received_ns = with_received_ns ? r.Get<int64_t>() : info.acquired_ns;
+  info.received_ns = layout.received_ns ? r.Get<int64_t>() : info.acquired_ns;
   if (!r.ok() || r.remaining() != 0) {
     return absl::DataLossError(absl::StrCat("frame info of ", bytes.size(), " bytes is malformed"));
   }
@@ -438,7 +452,8 @@ absl::StatusOr<core::PreprocessedFrame> DecodeFrameRecord(std::string_view bytes
   if (magic != kRecordMagic) {
     return absl::DataLossError(absl::StrCat(where, ": bad magic (not an LCF1 record)"));
   }
-  if (version != kRecordFormatVersion && version != kRecordFormatVersionBeforeReceiveTimes) {
+  if (version != kRecordFormatVersion && version != kRecordFormatVersionBeforeLegLists &&
+      version != kRecordFormatVersionBeforeReceiveTimes) {
     return absl::DataLossError(absl::StrCat(where, ": unknown format version ", version));
   }
   const std::string_view payload = bytes.substr(kRecordHeaderBytes);
@@ -450,8 +465,10 @@ absl::StatusOr<core::PreprocessedFrame> DecodeFrameRecord(std::string_view bytes
   if (!r.ok() || r.remaining() < info_bytes) {
     return absl::DataLossError(absl::StrCat(where, ": truncated frame info"));
   }
-  absl::StatusOr<FrameInfo> info = DecodeFrameInfo(
-      payload.substr(4, info_bytes), version != kRecordFormatVersionBeforeReceiveTimes);
+  absl::StatusOr<FrameInfo> info =
+      DecodeFrameInfo(payload.substr(4, info_bytes),
+                      {.received_ns = version != kRecordFormatVersionBeforeReceiveTimes,
+                       .leg_list = version == kRecordFormatVersion});
   if (!info.ok()) return absl::DataLossError(absl::StrCat(where, ": ", info.status().message()));
   if (info->key != expected) {
     return absl::DataLossError(absl::StrCat(where, ": holds frame ", KeyForMessage(info->key)));
@@ -513,14 +530,16 @@ absl::StatusOr<FrameInfo> DecodeIndexValue(std::string_view bytes) {
     return absl::DataLossError(absl::StrCat("index entry of ", bytes.size(), " bytes is too short"));
   }
   const uint32_t version = static_cast<uint32_t>(ReadLe(bytes, 0, 4));
-  if (version != kIndexFormatVersion && version != kIndexFormatVersionBeforeReceiveTimes) {
+  if (version != kIndexFormatVersion && version != kIndexFormatVersionBeforeLegLists &&
+      version != kIndexFormatVersionBeforeReceiveTimes) {
     return absl::DataLossError(absl::StrCat("index entry of unknown version ", version));
   }
   if (Crc32c(bytes.substr(8)) != static_cast<uint32_t>(ReadLe(bytes, 4, 4))) {
     return absl::DataLossError("index entry checksum mismatch");
   }
   absl::StatusOr<FrameInfo> info =
-      DecodeFrameInfo(bytes.substr(16), version != kIndexFormatVersionBeforeReceiveTimes);
+      DecodeFrameInfo(bytes.substr(16), {.received_ns = version != kIndexFormatVersionBeforeReceiveTimes,
+                                         .leg_list = version == kIndexFormatVersion});
   if (!info.ok()) return info.status();
   info->stored_bytes = ReadLe(bytes, 8, 8);
   return info;

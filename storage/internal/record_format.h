@@ -38,14 +38,22 @@ namespace locus::storage::internal {
 inline constexpr uint32_t kRecordMagic = 0x3146434C;
 // 1: a serialized locus.v1.Frame (raw counts); 2: the preprocessed frame;
 // 3: the same with 12-bit samples and 4-bit rejection reasons; 4: the info
-// ends with the receive time. Versions 3 and 4 are read (a version-3 record
-// reads back with its acquisition time as its receive time).
-inline constexpr uint32_t kRecordFormatVersion = 4;
+// ends with the receive time; 5: the info holds any number of legs (a u8
+// count, then each leg's foot, contact, hip and radius) where 4 and 3 hold
+// exactly six feet and contacts. Versions 3 to 5 are read (a version-3
+// record reads back with its acquisition time as its receive time; a 3 or 4
+// with six legs of no geometry).
+inline constexpr uint32_t kRecordFormatVersion = 5;
+inline constexpr uint32_t kRecordFormatVersionBeforeLegLists = 4;
 inline constexpr uint32_t kRecordFormatVersionBeforeReceiveTimes = 3;
 inline constexpr std::size_t kRecordHeaderBytes = 12;
-// 3: the info ends with the receive time; 2 (read too): without it.
-inline constexpr uint32_t kIndexFormatVersion = 3;
+// 4: the info holds any number of legs; 3 (read too): six legs, the receive
+// time last; 2 (read too): six legs, without the receive time.
+inline constexpr uint32_t kIndexFormatVersion = 4;
+inline constexpr uint32_t kIndexFormatVersionBeforeLegLists = 3;
 inline constexpr uint32_t kIndexFormatVersionBeforeReceiveTimes = 2;
+// The legs of a record or index entry written before leg lists.
+inline constexpr int kLegsBeforeLegLists = 6;
 
 inline constexpr char kRecordTag = 'r';
 inline constexpr char kIndexTag = 'i';
@@ -84,9 +92,14 @@ absl::StatusOr<FrameInfo> DecodeIndexValue(std::string_view bytes);
 
 // The metadata part of a record (and of an index entry), received_ns last.
 std::string EncodeFrameInfo(const FrameInfo& info);
-// `with_received_ns` false: the layout before receive times were kept
-// (received_ns := acquired_ns).
-absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes, bool with_received_ns = true);
+// The layout of an info written by an older version.
+struct InfoLayout {
+  // false: before receive times were kept (received_ns := acquired_ns).
+  bool received_ns = true;
+  // false: before leg lists (exactly kLegsBeforeLegLists feet and contacts).
+  bool leg_list = true;
+};
+absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes, InfoLayout layout = {});
 
 // "source_id/frame_id", for messages.
 std::string KeyForMessage(const FrameKey& key);

@@ -24,10 +24,12 @@ constexpr uint64_t kMaxTotalWalBytes = uint64_t{32} << 20;
 constexpr std::string_view kBucketPrefix = "bucket-";
 // The default column family holds only this marker.
 constexpr std::string_view kFormatKey = "locus-store-format";
-// 4: records of kRecordFormatVersion 4 or 3 (and index entries of version 3
-// or 2). A store of format 3 is read, and marked 4 when opened: from then on
-// it may hold records a reader of format 3 would take for damage.
-constexpr std::string_view kFormatValue = "4";
+// 5: records of kRecordFormatVersion 5, 4 or 3 (and index entries of version
+// 4, 3 or 2). A store of format 4 or 3 is read, and marked 5 when opened: from
+// then on it may hold records (any number of legs) a reader of format 4 would
+// take for damage.
+constexpr std::string_view kFormatValue = "5";
+constexpr std::string_view kFormatValueBeforeLegLists = "4";
 constexpr std::string_view kFormatValueBeforeReceiveTimes = "3";
 
 std::optional<int64_t> ParseBucketName(const std::string& name) {
@@ -103,7 +105,9 @@ absl::Status CheckFormat(rocksdb::DB& db, rocksdb::ColumnFamilyHandle* default_h
   const rocksdb::Status status = db.Get(rocksdb::ReadOptions(), default_handle, key, &value);
   if (status.ok()) {
     if (value == kFormatValue) return absl::OkStatus();
-    if (value == kFormatValueBeforeReceiveTimes) return mark();
+    if (value == kFormatValueBeforeReceiveTimes || value == kFormatValueBeforeLegLists) {
+      return mark();
+    }
     return absl::FailedPreconditionError(
         absl::StrCat("rocksdb:", dir, ": store format ", value, ", this server reads format ",
                      absl::string_view(kFormatValue.data(), kFormatValue.size())));

@@ -11,9 +11,12 @@ bool SamePose(const core::Pose3& a, const core::Pose3& b) { return a.matrix() ==
 
 bool SameRobot(const core::RobotState& a, const core::RobotState& b) {
   if (!SamePose(a.body_in_world, b.body_in_world)) return false;
-  for (int leg = 0; leg < core::kLegCount; ++leg) {
-    if (a.legs[leg].foot_in_body_m != b.legs[leg].foot_in_body_m ||
-        a.legs[leg].in_contact != b.legs[leg].in_contact) {
+  if (a.legs.size() != b.legs.size()) return false;
+  for (std::size_t leg = 0; leg < a.legs.size(); ++leg) {
+    const core::LegState& x = a.legs[leg];
+    const core::LegState& y = b.legs[leg];
+    if (x.foot_in_body_m != y.foot_in_body_m || x.in_contact != y.in_contact ||
+        x.hip_in_body_m != y.hip_in_body_m || x.radius_m != y.radius_m) {
       return false;
     }
   }

@@ -140,3 +140,12 @@ target_compile_definitions(integration_bridge_sources_test PRIVATE
   LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
   LOCUS_EMULATOR_PATH="$<TARGET_FILE:locus-scanner-emulator>")
 add_dependencies(integration_bridge_sources_test locus-server locus-bridge locus-scanner-emulator)
+
+# Any robot: frames with no legs and with four legs (each with its geometry)
+# stored and mapped by the real locus-server process.
+locus_add_test(integration_any_robot_test
+  SOURCES any_robot_test.cc
+  LIBS locus_child_process locus_client locus_sim locus_core)
+target_compile_definitions(integration_any_robot_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
+add_dependencies(integration_any_robot_test locus-server)

@@ -91,9 +91,11 @@ class PlannerServerTest : public ::testing::Test {
                     const std::vector<Eigen::Vector3d>& feet) {
     core::RobotState robot;
     robot.body_in_world = body;
-    for (int i = 0; i < core::kLegCount; ++i) {
-      robot.legs[i].foot_in_body_m = body.inverse() * feet[i];
-      robot.legs[i].in_contact = true;
+    for (const Eigen::Vector3d& foot : feet) {
+      core::LegState leg;
+      leg.foot_in_body_m = body.inverse() * foot;
+      leg.in_contact = true;
+      robot.legs.push_back(leg);
     }
     ++frames_;
     const core::RangeFrame frame =

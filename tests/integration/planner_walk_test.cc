@@ -108,8 +108,8 @@ TEST_P(PlannerWalk, FiftyStepsOverTheObstacleCourseStandOnlyOnGroundTheTruthAgre
   StepRequest request;
   request.source_id = kSourceId;
   // The planner's default legs are the simulator's hexapod.
-  ASSERT_EQ(request.legs.size(), static_cast<std::size_t>(core::kLegCount));
-  for (int i = 0; i < core::kLegCount; ++i) {
+  ASSERT_EQ(request.legs.size(), static_cast<std::size_t>(sim::kHexapodLegCount));
+  for (int i = 0; i < sim::kHexapodLegCount; ++i) {
     EXPECT_EQ(request.legs[i].nominal_xy_m,
               Eigen::Vector2d(sim::kHexapodFeetXyBodyM[i][0], sim::kHexapodFeetXyBodyM[i][1]));
   }

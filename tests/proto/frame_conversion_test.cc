@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -51,7 +52,8 @@ TEST(FrameConversionTest, RoundTripPreservesEveryField) {
   EXPECT_EQ(decoded->range_counts, frame.range_counts);
   EXPECT_EQ(decoded->reflectance, frame.reflectance);
   ExpectPosesEqual(decoded->robot.body_in_world, frame.robot.body_in_world);
-  for (int leg = 0; leg < core::kLegCount; ++leg) {
+  ASSERT_EQ(decoded->robot.legs.size(), frame.robot.legs.size());
+  for (std::size_t leg = 0; leg < frame.robot.legs.size(); ++leg) {
     EXPECT_EQ(decoded->robot.legs[leg].foot_in_body_m, frame.robot.legs[leg].foot_in_body_m);
     EXPECT_EQ(decoded->robot.legs[leg].in_contact, frame.robot.legs[leg].in_contact);
   }
@@ -125,15 +127,58 @@ TEST(FrameConversionTest, MissingMessagesAreInvalidArgumentNamingThem) {
   }
 }
 
-TEST(FrameConversionTest, LegCountOtherThanSixIsInvalidArgument) {
+TEST(FrameConversionTest, AnyNumberOfLegsUpToTheMaximumDecodes) {
+  for (const int legs : {0, 1, 4, 6, core::kMaxLegCount}) {
+    v1::Frame wire = WireFrame();
+    wire.mutable_robot()->clear_legs();
+    for (int i = 0; i < legs; ++i) {
+      v1::LegState* leg = wire.mutable_robot()->add_legs();
+      leg->mutable_foot_in_body_m()->set_x(0.1 * i);
+      leg->mutable_foot_in_body_m()->set_z(-1.0);
+      leg->set_in_contact(i % 2 == 0);
+      if (i > 0) leg->mutable_hip_in_body_m()->set_x(0.1 * i);
+      leg->set_radius_m(i == 1 ? 0.05 : 0.0);
+    }
+    const absl::StatusOr<core::RangeFrame> decoded = FrameFromProto(wire);
+    ASSERT_THAT(decoded, IsOk()) << legs;
+    ASSERT_EQ(decoded->robot.legs.size(), static_cast<std::size_t>(legs));
+    if (legs > 1) {
+      EXPECT_EQ(decoded->robot.legs[1].radius_m, 0.05);
+      EXPECT_TRUE(decoded->robot.legs[1].has_geometry());
+      EXPECT_FALSE(decoded->robot.legs[0].has_geometry());
+      EXPECT_EQ(decoded->robot.legs[1].foot_in_body_m, Eigen::Vector3d(0.1, 0.0, -1.0));
+    }
+    v1::Frame again;
+    FrameToProto(*decoded, &again);
+    ASSERT_EQ(again.robot().legs_size(), legs);
+    for (int i = 0; i < legs; ++i) {
+      EXPECT_EQ(again.robot().legs(i).SerializeAsString(),
+                wire.robot().legs(i).SerializeAsString())
+          << legs << " legs, leg " << i;
+    }
+  }
+}
+
+TEST(FrameConversionTest, MoreLegsThanTheMaximumIsInvalidArgument) {
   v1::Frame wire = WireFrame();
-  wire.mutable_robot()->mutable_legs()->RemoveLast();
-  EXPECT_THAT(FrameFromProto(wire), StatusIs(absl::StatusCode::kInvalidArgument,
-                                             "robot.legs: expected 6 entries, got 5"));
-  wire.mutable_robot()->add_legs();
-  wire.mutable_robot()->add_legs();
+  while (wire.robot().legs_size() <= core::kMaxLegCount) wire.mutable_robot()->add_legs();
   EXPECT_THAT(FrameFromProto(wire),
-              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("robot.legs")));
+              StatusIs(absl::StatusCode::kInvalidArgument, StartsWith("robot.legs: at most 16")));
+}
+
+TEST(FrameConversionTest, LegWhoseFootOrGeometryIsNotFiniteIsRefusedNamingTheField) {
+  v1::Frame wire = WireFrame();
+  wire.mutable_robot()->mutable_legs(2)->mutable_foot_in_body_m()->set_y(NAN);
+  EXPECT_THAT(FrameFromProto(wire), StatusIs(absl::StatusCode::kInvalidArgument,
+                                             StartsWith("robot.legs[2].foot_in_body_m")));
+  wire = WireFrame();
+  wire.mutable_robot()->mutable_legs(1)->mutable_hip_in_body_m()->set_z(INFINITY);
+  EXPECT_THAT(FrameFromProto(wire), StatusIs(absl::StatusCode::kInvalidArgument,
+                                             StartsWith("robot.legs[1].hip_in_body_m")));
+  wire = WireFrame();
+  wire.mutable_robot()->mutable_legs(0)->set_radius_m(2.0);
+  EXPECT_THAT(FrameFromProto(wire), StatusIs(absl::StatusCode::kInvalidArgument,
+                                             StartsWith("robot.legs[0].radius_m")));
 }
 
 TEST(FrameConversionTest, EmptySourceIdIsInvalidArgument) {

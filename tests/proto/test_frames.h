@@ -43,7 +43,9 @@ inline core::RangeFrame MakeTestFrame(std::string source_id, uint64_t frame_id, 
   frame.robot.body_in_world =
       core::PoseFromTranslationRpy({3.0 + unit(rng), -2.0 + unit(rng), 0.5 + 0.1 * unit(rng)},
                                    0.05 * unit(rng), 0.05 * unit(rng), 3.0 * unit(rng));
-  for (int leg = 0; leg < core::kLegCount; ++leg) {
+  // A hexapod's six legs, without geometry of their own.
+  frame.robot.legs.resize(6);
+  for (std::size_t leg = 0; leg < frame.robot.legs.size(); ++leg) {
     frame.robot.legs[leg].foot_in_body_m = {unit(rng), unit(rng), -1.0 + 0.1 * unit(rng)};
     frame.robot.legs[leg].in_contact = leg % 2 == 0;
   }

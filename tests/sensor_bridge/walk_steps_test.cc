@@ -14,7 +14,8 @@ namespace locus::sim {
 namespace {
 
 void ExpectFeetOnTheGround(const HeightField& terrain, const core::RobotState& robot) {
-  for (int i = 0; i < core::kLegCount; ++i) {
+  ASSERT_EQ(robot.legs.size(), static_cast<std::size_t>(kHexapodLegCount));
+  for (int i = 0; i < kHexapodLegCount; ++i) {
     const core::LegState& leg = robot.legs[i];
     EXPECT_TRUE(leg.in_contact) << i;
     EXPECT_DOUBLE_EQ(leg.foot_in_body_m.x(), kHexapodFeetXyBodyM[i][0]) << i;

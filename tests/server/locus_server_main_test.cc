@@ -256,7 +256,7 @@ TEST(LocusServerMainTest, MalformedConfigFilesExitWithCode2NamingFlagFileAndLine
   const fs::path dir = fs::path(::testing::TempDir()) / ("config_" + std::to_string(getpid()));
   fs::create_directories(dir);
   const fs::path legs = dir / "legs.txt";
-  std::ofstream(legs) << "LOCUS-LEG-GEOMETRY 1\nradius_m 0.08\nhip 9 0 0 0\n";
+  std::ofstream(legs) << "LOCUS-LEG-GEOMETRY 1\nradius_m 0.08\nhip 99 0 0 0\n";
   const fs::path table = dir / "coating.bin";
   std::ofstream(table) << "LOCUS-RANGE-CORRECTION 1\nrows 2 cols 2\nshort";
   {

@@ -59,6 +59,16 @@ TEST_F(PreprocessConfigTest, OptionalMarginsKeepTheirDefaults) {
   EXPECT_EQ(legs->margin_m, core::LegMaskOptions().margin_m);
 }
 
+TEST_F(PreprocessConfigTest, LegGeometryHoldsAnyNumberOfLegs) {
+  const std::string quadruped =
+      "LOCUS-LEG-GEOMETRY 1\nradius_m 0.05\n"
+      "hip 0 0.4 0.2 0\nhip 1 0.4 -0.2 0\nhip 2 -0.4 0.2 0\nhip 3 -0.4 -0.2 0\n";
+  const absl::StatusOr<core::LegMaskOptions> legs = LoadLegGeometryFile(Write("legs", quadruped));
+  ASSERT_THAT(legs, IsOk());
+  ASSERT_EQ(legs->geometry.hip_in_body_m.size(), 4u);
+  EXPECT_EQ(legs->geometry.hip_in_body_m[3], Eigen::Vector3d(-0.4, -0.2, 0.0));
+}
+
 TEST_F(PreprocessConfigTest, MalformedLegGeometryNamesTheFileAndLine) {
   const std::string header = "LOCUS-LEG-GEOMETRY 1\n";
   const std::string path = dir_.path() + "/legs";
@@ -68,13 +78,14 @@ TEST_F(PreprocessConfigTest, MalformedLegGeometryNamesTheFileAndLine) {
       {header + "radius_m -1\n", ":2: radius_m"},
       {header + "radius_m 0.1 0.2\n", ":2: radius_m"},
       {header + "margin_px lots\n", ":2: margin_px"},
-      {header + "hip 6 0 0 0\n", ":2: hip"},
+      {header + "hip 16 0 0 0\n", ":2: hip"},
       {header + "hip 0 0 0\n", ":2: hip"},
       {header + "hip 0 0 0 inf\n", ":2: hip"},
       {header + "hip 0 0 0 0\nhip 0 1 1 1\n", ":3: hip 0 given twice"},
       {header + "knee 0 0 0 0\n", ":2: unknown field \"knee\""},
       {header + "hip 0 0 0 0\n", ": radius_m missing"},
-      {header + "radius_m 0.1\nhip 0 0 0 0\n", ": hip 1 missing"},
+      {header + "radius_m 0.1\nhip 1 0 0 0\n", ": hip 0 missing"},
+      {header + "radius_m 0.1\n", ": no hip line"},
   };
   for (const auto& [text, expected] : cases) {
     EXPECT_THAT(LoadLegGeometryFile(Write("legs", text)),

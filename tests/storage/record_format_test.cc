@@ -27,7 +27,7 @@ TEST(RecordFormatTest, HeaderIsMagicVersionChecksum) {
   const std::string record = EncodeFrameRecord(MakeStoredFrame("s", 1, 2));
   ASSERT_GT(record.size(), kRecordHeaderBytes);
   EXPECT_EQ(record.substr(0, 4), "LCF1");
-  EXPECT_EQ(record.substr(4, 4), std::string("\x04\x00\x00\x00", 4));
+  EXPECT_EQ(record.substr(4, 4), std::string("\x05\x00\x00\x00", 4));
   const uint32_t crc = Crc32c(std::string_view(record).substr(kRecordHeaderBytes));
   for (int i = 0; i < 4; ++i) {
     EXPECT_EQ(static_cast<uint8_t>(record[8 + i]), (crc >> (8 * i)) & 0xFF);
@@ -40,6 +40,29 @@ TEST(RecordFormatTest, RecordRoundTrips) {
       DecodeFrameRecord(EncodeFrameRecord(frame), {"s", 1});
   ASSERT_THAT(decoded, IsOk());
   ExpectSameFrame(*decoded, frame);
+}
+
+TEST(RecordFormatTest, AnyNumberOfLegsRoundTripsWithTheirGeometry) {
+  for (const int legs : {0, 1, 4, core::kMaxLegCount}) {
+    core::RangeFrame tags = ::locus::testing::MakeTestFrame("s", 1, 2, 6, 5);
+    tags.robot.legs.resize(static_cast<std::size_t>(legs));
+    for (int i = 0; i < legs; ++i) {
+      core::LegState& leg = tags.robot.legs[static_cast<std::size_t>(i)];
+      leg.foot_in_body_m = {0.4 * i, -0.2, -1.0};
+      leg.in_contact = i % 3 == 0;
+      leg.hip_in_body_m = {0.4 * i, -0.1, 0.0};
+      leg.radius_m = 0.01 * (i + 1);
+    }
+    absl::StatusOr<core::PreprocessedFrame> frame = core::PreprocessFrame(tags);
+    ASSERT_THAT(frame, IsOk());
+    const absl::StatusOr<core::PreprocessedFrame> decoded =
+        DecodeFrameRecord(EncodeFrameRecord(*frame), {"s", 1});
+    ASSERT_THAT(decoded, IsOk()) << legs;
+    ExpectSameFrame(*decoded, *frame);
+    const absl::StatusOr<FrameInfo> index = DecodeIndexValue(EncodeIndexValue(InfoOf(*frame), 1));
+    ASSERT_THAT(index, IsOk());
+    ASSERT_EQ(index->robot.legs.size(), static_cast<std::size_t>(legs));
+  }
 }
 
 TEST(RecordFormatTest, OddSizedImagesRoundTrip) {
@@ -164,35 +187,79 @@ void PutLe32(uint32_t value, std::string* bytes, std::size_t at) {
   for (int i = 0; i < 4; ++i) (*bytes)[at + i] = static_cast<char>((value >> (8 * i)) & 0xFF);
 }
 
-// The record as format 3 wrote it: the same, without the receive time that
-// ends the info, under version 3.
-std::string WithoutReceiveTime(const std::string& record) {
+// Where the legs start in an info: after the source id, key, time, scanner,
+// conversion and body pose.
+std::size_t LegsOffset(std::string_view info) {
+  return 4 + Le32(info, 0) + 8 + 8 + 2 * 4 + 2 * 8 + 4 * 8 + 12 * 8;
+}
+
+// The info as formats before leg lists wrote it: six feet and contacts, no
+// count, no geometry (the frame must have six legs without geometry).
+std::string WithSixFixedLegs(std::string_view info) {
+  constexpr std::size_t kFootAndContact = 3 * 8 + 1;
+  constexpr std::size_t kLeg = kFootAndContact + 3 * 8 + 8;
+  const std::size_t at = LegsOffset(info);
+  EXPECT_EQ(static_cast<uint8_t>(info[at]), 6);
+  std::string old(info.substr(0, at));
+  for (std::size_t leg = 0; leg < 6; ++leg) old += info.substr(at + 1 + leg * kLeg, kFootAndContact);
+  old += info.substr(at + 1 + 6 * kLeg);
+  return old;
+}
+
+// The record as format `version` (4 or 3) wrote it: six fixed legs, and for
+// 3 without the receive time that ends the info.
+std::string AsOldRecord(const std::string& record, uint32_t version) {
   const std::string_view payload = std::string_view(record).substr(kRecordHeaderBytes);
   const uint32_t info_bytes = Le32(payload, 0);
+  std::string info = WithSixFixedLegs(payload.substr(4, info_bytes));
+  if (version == 3) info.resize(info.size() - 8);
   std::string old_payload(4, '\0');
-  PutLe32(info_bytes - 8, &old_payload, 0);
-  old_payload += payload.substr(4, info_bytes - 8);
+  PutLe32(static_cast<uint32_t>(info.size()), &old_payload, 0);
+  old_payload += info;
   old_payload += payload.substr(4 + info_bytes);
   std::string old = record.substr(0, kRecordHeaderBytes) + old_payload;
-  PutLe32(3, &old, 4);
+  PutLe32(version, &old, 4);
   PutLe32(Crc32c(old_payload), &old, 8);
   return old;
+}
+
+// The index entry as version `version` (3 or 2) wrote it.
+std::string AsOldIndexValue(const std::string& value, uint32_t version) {
+  std::string old = value.substr(0, 16) + WithSixFixedLegs(std::string_view(value).substr(16));
+  if (version == 2) old.resize(old.size() - 8);
+  PutLe32(version, &old, 0);
+  PutLe32(Crc32c(std::string_view(old).substr(8)), &old, 4);
+  return old;
+}
+
+TEST(RecordFormatTest, RecordsAndIndexEntriesWrittenBeforeLegListsReadWithSixLegs) {
+  const core::PreprocessedFrame frame = MakeStoredFrame("s", 1, 2'000'000'000, 6, 5);
+  const std::string record = EncodeFrameRecord(frame, 9'000'000'000);
+  const absl::StatusOr<core::PreprocessedFrame> decoded =
+      DecodeFrameRecord(AsOldRecord(record, 4), {"s", 1});
+  ASSERT_THAT(decoded, IsOk());
+  ExpectSameFrame(*decoded, frame);
+  FrameInfo info = InfoOf(frame);
+  info.received_ns = 9'000'000'000;
+  const absl::StatusOr<FrameInfo> old_info =
+      DecodeIndexValue(AsOldIndexValue(EncodeIndexValue(info, 77), 3));
+  ASSERT_THAT(old_info, IsOk());
+  EXPECT_EQ(old_info->received_ns, 9'000'000'000);
+  ASSERT_EQ(old_info->robot.legs.size(), 6u);
+  EXPECT_EQ(old_info->robot.legs[5].foot_in_body_m, info.robot.legs[5].foot_in_body_m);
 }
 
 TEST(RecordFormatTest, RecordsAndIndexEntriesWrittenBeforeReceiveTimesReadWithTheirAcquisitionTime) {
   const core::PreprocessedFrame frame = MakeStoredFrame("s", 1, 2'000'000'000, 6, 5);
   const std::string record = EncodeFrameRecord(frame, 9'000'000'000);
   const absl::StatusOr<core::PreprocessedFrame> decoded =
-      DecodeFrameRecord(WithoutReceiveTime(record), {"s", 1});
+      DecodeFrameRecord(AsOldRecord(record, 3), {"s", 1});
   ASSERT_THAT(decoded, IsOk());
   ExpectSameFrame(*decoded, frame);
 
   FrameInfo info = InfoOf(frame);
   info.received_ns = 9'000'000'000;
-  std::string index = EncodeIndexValue(info, 77);
-  index.resize(index.size() - 8);
-  PutLe32(2, &index, 0);
-  PutLe32(Crc32c(std::string_view(index).substr(8)), &index, 4);
+  std::string index = AsOldIndexValue(EncodeIndexValue(info, 77), 2);
   const absl::StatusOr<FrameInfo> old_info = DecodeIndexValue(index);
   ASSERT_THAT(old_info, IsOk());
   EXPECT_EQ(old_info->received_ns, 2'000'000'000);

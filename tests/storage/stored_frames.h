@@ -50,9 +50,12 @@ inline void ExpectSameTags(const core::RangeFrame& a, const core::RangeFrame& b)
   EXPECT_EQ(a.sensor_in_world.matrix(), b.sensor_in_world.matrix());
   EXPECT_EQ(a.sensor_in_body.matrix(), b.sensor_in_body.matrix());
   EXPECT_EQ(a.robot.body_in_world.matrix(), b.robot.body_in_world.matrix());
-  for (int leg = 0; leg < core::kLegCount; ++leg) {
+  ASSERT_EQ(a.robot.legs.size(), b.robot.legs.size());
+  for (std::size_t leg = 0; leg < a.robot.legs.size(); ++leg) {
     EXPECT_EQ(a.robot.legs[leg].foot_in_body_m, b.robot.legs[leg].foot_in_body_m);
     EXPECT_EQ(a.robot.legs[leg].in_contact, b.robot.legs[leg].in_contact);
+    EXPECT_EQ(a.robot.legs[leg].hip_in_body_m, b.robot.legs[leg].hip_in_body_m);
+    EXPECT_EQ(a.robot.legs[leg].radius_m, b.robot.legs[leg].radius_m);
   }
   EXPECT_EQ(a.sensor_temperature_c, b.sensor_temperature_c);
 }

@@ -24,10 +24,15 @@ class RangeConversion:
 
 @dataclasses.dataclass(frozen=True)
 class Leg:
-    """A foot in the body frame (m) and whether it bears on the ground."""
+    """A foot in the body frame (m) and whether it bears on the ground; for leg masking,
+    optionally the leg's geometry: the capsule of radius_m (m, 0 = not given) from the hip
+    (body frame, m) to the foot. A frame holds any number of legs, none for a wheeled
+    robot."""
 
     foot_in_body_m: Tuple[float, float, float]
     in_contact: bool = True
+    hip_in_body_m: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+    radius_m: float = 0.0
 
 
 def make_frame(source_id: str, frame_id: int, acquired_ns: int, range_counts: np.ndarray,
@@ -63,7 +68,11 @@ def make_frame(source_id: str, frame_id: int, acquired_ns: int, range_counts: np
                 foot_in_body_m=geometry_pb2.Vector3(x=leg.foot_in_body_m[0],
                                                     y=leg.foot_in_body_m[1],
                                                     z=leg.foot_in_body_m[2]),
-                in_contact=leg.in_contact) for leg in legs]),
+                in_contact=leg.in_contact,
+                hip_in_body_m=geometry_pb2.Vector3(x=leg.hip_in_body_m[0],
+                                                   y=leg.hip_in_body_m[1],
+                                                   z=leg.hip_in_body_m[2]),
+                radius_m=leg.radius_m) for leg in legs]),
         sensor_in_body=sensor_in_body.to_proto(),
         sensor_in_world=(body_in_world * sensor_in_body).to_proto(),
         sensor_temperature_c=sensor_temperature_c)

@@ -9,11 +9,21 @@
 namespace locus::core {
 namespace {
 
+LegState Leg(const Eigen::Vector3d& foot, const Eigen::Vector3d& hip = Eigen::Vector3d::Zero(),
+             double radius_m = 0.0) {
+  LegState leg;
+  leg.foot_in_body_m = foot;
+  leg.hip_in_body_m = hip;
+  leg.radius_m = radius_m;
+  return leg;
+}
+
 // Sensor = body (identity mount): a leg across the boresight 3 m ahead.
 RangeFrame FrameWithLegAhead() {
   RangeFrame frame;
-  for (int i = 0; i < kLegCount; ++i) {
-    frame.robot.legs[i].foot_in_body_m = Eigen::Vector3d(-1.0, 0.0, 0.0);  // behind
+  frame.robot.legs.resize(6);
+  for (LegState& leg : frame.robot.legs) {
+    leg.foot_in_body_m = Eigen::Vector3d(-1.0, 0.0, 0.0);  // behind
   }
   frame.robot.legs[0].foot_in_body_m = Eigen::Vector3d(3.0, 0.0, -1.0);
   return frame;
@@ -22,7 +32,7 @@ RangeFrame FrameWithLegAhead() {
 LegMaskOptions Options() {
   LegMaskOptions options;
   options.enabled = true;
-  for (int i = 0; i < kLegCount; ++i) options.geometry.hip_in_body_m[i] = Eigen::Vector3d(-1.0, 0.0, 0.0);
+  options.geometry.hip_in_body_m.assign(6, Eigen::Vector3d(-1.0, 0.0, 0.0));
   options.geometry.hip_in_body_m[0] = Eigen::Vector3d(3.0, 0.0, 1.0);
   options.geometry.radius_m = 0.1;
   options.margin_m = 0.0;
@@ -70,10 +80,53 @@ TEST(LegMask, RejectsOnlyWhenEnabled) {
 
 TEST(LegMask, LegBehindTheSensorIsNotMasked) {
   RangeFrame frame;
-  for (int i = 0; i < kLegCount; ++i) frame.robot.legs[i].foot_in_body_m = Eigen::Vector3d(-3, 0, -1);
+  frame.robot.legs.assign(6, Leg(Eigen::Vector3d(-3, 0, -1)));
   LegMaskOptions options = Options();
   options.geometry.hip_in_body_m[0] = Eigen::Vector3d(-3.0, 0.0, 1.0);
   EXPECT_EQ(cv::countNonZero(LegMask(options, frame)), 0);
+}
+
+TEST(LegMask, AFrameWithNoLegsMasksNothing) {
+  RangeFrame frame;
+  EXPECT_EQ(cv::countNonZero(LegMask(Options(), frame)), 0);
+  cv::Mat1f range(256, 256, 4.0f);
+  EXPECT_EQ(RejectLegs(Options(), frame, &range, nullptr), 0);
+}
+
+TEST(LegMask, LegsBeyondTheConfiguredOnesAreNotMaskedWithoutTheirOwnGeometry) {
+  // A leg ahead as leg 6: the configuration names legs 0..5 only.
+  RangeFrame frame = FrameWithLegAhead();
+  frame.robot.legs[0].foot_in_body_m = Eigen::Vector3d(-1.0, 0.0, 0.0);
+  frame.robot.legs.push_back(Leg(Eigen::Vector3d(3.0, 0.0, -1.0)));
+  LegMaskOptions options = Options();
+  options.geometry.hip_in_body_m[0] = Eigen::Vector3d(-1.0, 0.0, 0.0);  // behind, as its foot
+  EXPECT_EQ(cv::countNonZero(LegMask(options, frame)), 0);
+  // With its own geometry it is masked, the configuration on or off.
+  frame.robot.legs[6].hip_in_body_m = Eigen::Vector3d(3.0, 0.0, 1.0);
+  frame.robot.legs[6].radius_m = 0.1;
+  const cv::Mat1b mask = LegMask(options, frame);
+  EXPECT_EQ(mask(128, 128), 255);
+  options.enabled = false;
+  cv::Mat1f range(256, 256, 4.0f);
+  EXPECT_GT(RejectLegs(options, frame, &range, nullptr), 1000);
+}
+
+TEST(LegMask, AQuadrupedsFourLegsAreMaskedWithTheirOwnGeometry) {
+  // Four legs 3 m ahead, 0.6 m apart sideways, each a 5 cm capsule: four
+  // bars across the image, none between them.
+  RangeFrame frame;
+  for (const double y : {-0.9, -0.3, 0.3, 0.9}) {
+    frame.robot.legs.push_back(
+        Leg(Eigen::Vector3d(3.0, y, -1.0), Eigen::Vector3d(3.0, y, 1.0), 0.05));
+  }
+  LegMaskOptions options;  // off: the frame's own geometry applies
+  options.margin_m = 0.0;
+  options.margin_px = 0.0;
+  const cv::Mat1b mask = LegMask(options, frame);
+  int bars = 0;
+  for (int c = 1; c < 256; ++c) bars += mask(128, c) != 0 && mask(128, c - 1) == 0;
+  EXPECT_EQ(bars, 4);
+  EXPECT_EQ(mask(128, 128), 0);  // between the two inner legs
 }
 
 }  // namespace
