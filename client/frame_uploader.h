@@ -67,6 +67,12 @@ class FrameUploader {
   // True until the stream fails or is closed.
   bool is_open() const { return open_; }
 
+  // Cancels the call; the one thread-safe method: a SendAndWait in progress
+  // on another thread returns CANCELLED soon (the frame's fate unknown) and
+  // the uploader is closed. For a program that stops while the server is
+  // slow or unreachable.
+  void Cancel() { context_.TryCancel(); }
+
   // Half-closes the stream and returns the call's final status (OK for a
   // clean end, or the failure that closed the stream earlier).
   absl::Status Close();

@@ -5,7 +5,6 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "absl/time/clock.h"
 #include "proto/conversions.h"
 
 namespace locus::bridge {
@@ -40,9 +39,13 @@ bool IsRetryableRefusal(const absl::Status& status) {
 absl::StatusOr<std::unique_ptr<FrameDeliverer>> FrameDeliverer::Create(
     std::shared_ptr<grpc::Channel> channel, DeliveryOptions options) {
   if (channel == nullptr) return absl::InvalidArgumentError("channel: null");
-  if (options.max_attempts < 1) {
+  if (options.max_attempts < 0) {
     return absl::InvalidArgumentError(
-        absl::StrCat("max_attempts: must be >= 1, got ", options.max_attempts));
+        absl::StrCat("max_attempts: must be >= 0 (0: no limit), got ", options.max_attempts));
+  }
+  if (!(options.jitter >= 0.0 && options.jitter <= 1.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("jitter: must be in [0, 1], got ", options.jitter));
   }
   if (options.initial_backoff < absl::ZeroDuration() ||
       options.max_backoff < options.initial_backoff) {
@@ -51,21 +54,32 @@ absl::StatusOr<std::unique_ptr<FrameDeliverer>> FrameDeliverer::Create(
   if (options.uploader.ack_timeout <= absl::ZeroDuration()) {
     return absl::InvalidArgumentError("ack_timeout: must be > 0");
   }
-  if (!(options.frames_per_s >= 0.0) || !std::isfinite(options.frames_per_s)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("frames_per_s: must be finite and >= 0 (0: no limit), got ",
-                     options.frames_per_s));
-  }
   return std::unique_ptr<FrameDeliverer>(new FrameDeliverer(std::move(channel), options));
 }
 
 FrameDeliverer::FrameDeliverer(std::shared_ptr<grpc::Channel> channel, DeliveryOptions options)
-    : channel_(std::move(channel)), options_(options) {}
+    : channel_(std::move(channel)), options_(options), random_(std::random_device{}()) {}
 
-absl::Duration FrameDeliverer::Backoff(int retry) const {
+absl::Duration FrameDeliverer::Backoff(int retry) {
   absl::Duration wait = options_.initial_backoff;
   for (int i = 1; i < retry && wait < options_.max_backoff; ++i) wait *= 2;
-  return std::min(wait, options_.max_backoff);
+  wait = std::min(wait, options_.max_backoff);
+  if (options_.jitter > 0.0) {
+    wait *= std::uniform_real_distribution<double>(1.0 - options_.jitter,
+                                                   1.0 + options_.jitter)(random_);
+  }
+  return wait;
+}
+
+void FrameDeliverer::Cancel() {
+  std::lock_guard<std::mutex> lock(uploader_mutex_);
+  if (!cancelled_.HasBeenNotified()) cancelled_.Notify();
+  if (uploader_ != nullptr) uploader_->Cancel();
+}
+
+absl::StatusOr<v1::FrameAck> FrameDeliverer::Cancelled(const v1::Frame& frame) const {
+  return absl::CancelledError(
+      absl::StrCat("frame ", frame.source_id(), "/", frame.frame_id(), ": delivery cancelled"));
 }
 
 absl::StatusOr<v1::FrameAck> FrameDeliverer::Deliver(const core::RangeFrame& frame) {
@@ -77,7 +91,10 @@ absl::StatusOr<v1::FrameAck> FrameDeliverer::Deliver(const core::RangeFrame& fra
 absl::StatusOr<v1::FrameAck> FrameDeliverer::Deliver(const v1::Frame& frame) {
   absl::Status last;
   last_refused_ = false;
-  for (int attempt = 1; attempt <= options_.max_attempts; ++attempt) {
+  last_attempts_ = 0;
+  for (int attempt = 1; options_.max_attempts == 0 || attempt <= options_.max_attempts;
+       ++attempt) {
+    if (cancelled_.HasBeenNotified()) return Cancelled(frame);
     last_attempts_ = attempt;
     if (attempt > 1) {
       ++retries_;
@@ -85,17 +102,21 @@ absl::StatusOr<v1::FrameAck> FrameDeliverer::Deliver(const v1::Frame& frame) {
       if (options_.on_retry) {
         options_.on_retry({frame.source_id(), frame.frame_id(), attempt, wait, last});
       }
-      absl::SleepFor(wait);
+      if (cancelled_.WaitForNotificationWithTimeout(wait)) return Cancelled(frame);
     }
     if (uploader_ == nullptr || !uploader_->is_open()) {
       absl::StatusOr<std::unique_ptr<client::FrameUploader>> uploader =
           client::FrameUploader::Open(channel_, options_.uploader);
       if (!uploader.ok()) return uploader.status();
+      std::lock_guard<std::mutex> lock(uploader_mutex_);
       uploader_ = *std::move(uploader);
       ++streams_opened_;
+      // A Cancel() between the check above and here must not be missed.
+      if (cancelled_.HasBeenNotified()) uploader_->Cancel();
     }
     absl::StatusOr<v1::FrameAck> ack = uploader_->SendAndWait(frame);
     if (ack.ok()) return ack;
+    if (cancelled_.HasBeenNotified()) return Cancelled(frame);
     last = ack.status();
     if (uploader_->is_open()) {
       // The server answered: a refusal. Final unless it is push-back.
@@ -104,7 +125,10 @@ absl::StatusOr<v1::FrameAck> FrameDeliverer::Deliver(const v1::Frame& frame) {
         return last;
       }
     } else {
-      uploader_.reset();
+      {
+        std::lock_guard<std::mutex> lock(uploader_mutex_);
+        uploader_.reset();
+      }
       if (!IsRetryableStreamError(last)) return last;
     }
   }
@@ -116,50 +140,9 @@ absl::StatusOr<v1::FrameAck> FrameDeliverer::Deliver(const v1::Frame& frame) {
 absl::Status FrameDeliverer::Close() {
   if (uploader_ == nullptr) return absl::OkStatus();
   absl::Status status = uploader_->Close();
+  std::lock_guard<std::mutex> lock(uploader_mutex_);
   uploader_.reset();
   return status;
-}
-
-DeliverySummary DeliverAll(FrameSource& source, FrameDeliverer& deliverer,
-                           const std::function<void(const FrameOutcome&)>& on_frame) {
-  DeliverySummary summary;
-  const int64_t retries_before = deliverer.retries();
-  const absl::Time start = absl::Now();
-  while (true) {
-    absl::StatusOr<std::optional<v1::Frame>> next = source.NextToSend();
-    if (!next.ok()) {
-      summary.stopped = absl::Status(next.status().code(),
-                                     absl::StrCat("frame source: ", next.status().message()));
-      break;
-    }
-    if (!next->has_value()) break;
-    const v1::Frame& frame = **next;
-    if (const double rate = deliverer.frames_per_s(); rate > 0.0) {
-      absl::SleepFor(start + absl::Seconds(summary.frames / rate) - absl::Now());
-    }
-    ++summary.frames;
-    FrameOutcome outcome;
-    outcome.source_id = frame.source_id();
-    outcome.frame_id = frame.frame_id();
-    outcome.result = deliverer.Deliver(frame);
-    outcome.attempts = deliverer.last_attempts();
-    if (outcome.result.ok()) {
-      ++summary.acked;
-      if (outcome.result->duplicate()) ++summary.duplicates;
-    }
-    // A final refusal concerns this frame alone; anything else (a stream
-    // that cannot be restored, push-back that outlasted the retries) stops
-    // the run: no later frame would fare better.
-    const bool refused = !outcome.result.ok() && deliverer.last_refused();
-    if (refused) ++summary.refused;
-    if (on_frame) on_frame(outcome);
-    if (!outcome.result.ok() && !refused) {
-      summary.stopped = outcome.result.status();
-      break;
-    }
-  }
-  summary.retries = deliverer.retries() - retries_before;
-  return summary;
 }
 
 }  // namespace locus::bridge

@@ -10,16 +10,18 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
+#include <random>
 #include <string>
 
 #include "absl/status/status.h"
+#include "absl/synchronization/notification.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "client/frame_uploader.h"
 #include "core/range_frame.h"
 #include "grpcpp/channel.h"
 #include "locus/v1/frame.pb.h"
-#include "sensor_bridge/bridge/frame_source.h"
 
 namespace locus::bridge {
 
@@ -34,18 +36,18 @@ struct RetryNotice {
 
 struct DeliveryOptions {
   // Tries per frame, the first included, for stream failures and transient
-  // refusals. >= 1.
+  // refusals. >= 1; 0: no limit (until Cancel()).
   int max_attempts = 5;
-  // Wait before the n-th retry: initial_backoff * 2^(n-1), at most max_backoff.
+  // Wait before the n-th retry: initial_backoff * 2^(n-1), at most
+  // max_backoff, times a random factor in [1 - jitter, 1 + jitter] (jitter in
+  // [0, 1]) so that robots that lost the same server do not all come back at
+  // the same instant.
   absl::Duration initial_backoff = absl::Milliseconds(250);
   absl::Duration max_backoff = absl::Seconds(4);
+  double jitter = 0.0;
   // Called before each retry (may be empty): the cause reaches the operator
   // while the bridge waits for the server or its store to recover.
   std::function<void(const RetryNotice&)> on_retry;
-  // DeliverAll takes frames at most this many a second (0: as fast as the
-  // source makes them and the server acks them): frame i is sent no earlier
-  // than the run's start + i / rate.
-  double frames_per_s = 0.0;
   client::UploaderOptions uploader;
 };
 
@@ -59,7 +61,7 @@ bool IsRetryableStreamError(const absl::Status& status);
 // refusal (INVALID_ARGUMENT naming the field, ...) is final.
 bool IsRetryableRefusal(const absl::Status& status);
 
-// Not thread-safe.
+// Not thread-safe, but for Cancel().
 class FrameDeliverer {
  public:
   // INVALID_ARGUMENT for a null channel or bad options.
@@ -75,8 +77,11 @@ class FrameDeliverer {
   // Closes the current stream, if any, and returns its final status.
   absl::Status Close();
 
+  // Thread-safe: a Deliver in progress stops soon (its wait cut short, its
+  // stream cancelled) and returns CANCELLED, as does every later one.
+  void Cancel();
+
   int64_t retries() const { return retries_; }  // every extra try
-  double frames_per_s() const { return options_.frames_per_s; }
   int64_t streams_opened() const { return streams_opened_; }
   // Tries spent on the last Deliver (1 when it went through at once).
   int last_attempts() const { return last_attempts_; }
@@ -89,10 +94,14 @@ class FrameDeliverer {
 
  private:
   FrameDeliverer(std::shared_ptr<grpc::Channel> channel, DeliveryOptions options);
-  absl::Duration Backoff(int retry) const;
+  absl::Duration Backoff(int retry);
+  absl::StatusOr<v1::FrameAck> Cancelled(const v1::Frame& frame) const;
 
   std::shared_ptr<grpc::Channel> channel_;
   DeliveryOptions options_;
+  std::mt19937_64 random_;
+  absl::Notification cancelled_;
+  std::mutex uploader_mutex_;  // guards the pointer for Cancel(), not the stream
   std::unique_ptr<client::FrameUploader> uploader_;
   int64_t retries_ = 0;
   int64_t streams_opened_ = 0;
@@ -107,29 +116,6 @@ struct FrameOutcome {
   absl::StatusOr<v1::FrameAck> result;
   int attempts = 0;
 };
-
-struct DeliverySummary {
-  int64_t frames = 0;      // taken from the source
-  int64_t acked = 0;       // acked OK, duplicates included
-  int64_t duplicates = 0;  // acked OK with duplicate = true
-  int64_t refused = 0;     // refused for good by the server
-  int64_t retries = 0;
-  // Why delivery stopped early: the source failed, or a frame could not be
-  // delivered after its retries. OK when every frame was tried.
-  absl::Status stopped;
-
-  // Every frame taken from the source was acked OK.
-  bool all_delivered() const { return stopped.ok() && acked == frames; }
-};
-
-// Takes every frame of `source` (its NextToSend()) and delivers it (paced by
-// options.frames_per_s), calling `on_frame` (may be empty) after each one. A
-// frame refused for good is counted and the next follows; a stream that
-// cannot be restored, push-back that outlasts the retries, or a source
-// error stops the run, so no frame is skipped while the server cannot take
-// it.
-DeliverySummary DeliverAll(FrameSource& source, FrameDeliverer& deliverer,
-                           const std::function<void(const FrameOutcome&)>& on_frame);
 
 }  // namespace locus::bridge
 

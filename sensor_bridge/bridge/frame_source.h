@@ -4,11 +4,13 @@
 // Where the Perception Imaging Manager's frames come from: the scanner, a
 // recorded log ("virtual images") or the simulator ("synthetic images").
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/range_frame.h"
 #include "locus/v1/frame.pb.h"
@@ -29,6 +31,14 @@ class FrameSource {
   // round-trip bit for bit (quaternion -> matrix -> quaternion), and a
   // replay must send the very frames recorded.
   virtual absl::StatusOr<std::optional<v1::Frame>> NextToSend();
+
+  // Resuming a spool: an earlier run took the first `frames` frames; the
+  // next Next() is the one after them. UNIMPLEMENTED for a source that
+  // cannot be replayed (a live scanner): it goes on from now.
+  virtual absl::Status SkipFrames(int64_t frames) {
+    if (frames == 0) return absl::OkStatus();
+    return absl::UnimplementedError("this source cannot skip frames");
+  }
 };
 
 // `prefix` + `name`, each character a source id cannot hold (see

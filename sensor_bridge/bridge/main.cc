@@ -2,18 +2,28 @@
 // source and streams them to the server, waiting for each frame's ack.
 //
 //   locus-bridge --server ADDR SOURCE [--record FILE]
+//       [--spool DIR] [--spool-mb N] [--trigger-socket PATH] [--period-s S]
+//       [--rate-hz R] [--quiet]
 //       [--tls_ca FILE] [--tls_cert FILE --tls_key FILE] [--token_file FILE]
 //
 // SOURCE and --record: source_flags.h (sensor_bridge/bridge/README.md).
 //
 // The token needs role ingest for the source id (server/README.md).
 //
-// Exit codes: 0 every frame acked OK, 1 a frame was not (refused, or the
-// server unreachable), 2 bad usage.
+// Exit codes: 0 every frame acked OK (or SIGTERM with the rest kept in the
+// spool on disk), 1 a frame was refused, dropped or not delivered, 2 bad
+// usage.
 
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <iostream>
+#include <optional>
+#include <thread>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,23 +39,45 @@
 #include "absl/time/time.h"
 #include "client/command_line.h"
 #include "client/terrain_map_client.h"
+#include "sensor_bridge/bridge/acquisition_trigger.h"
+#include "sensor_bridge/bridge/bridge_run.h"
+#include "sensor_bridge/bridge/delivery_progress.h"
 #include "sensor_bridge/bridge/frame_delivery.h"
 #include "sensor_bridge/bridge/frame_source.h"
+#include "sensor_bridge/bridge/frame_spool.h"
 #include "sensor_bridge/bridge/source_flags.h"
+#include "sensor_bridge/bridge/trigger_socket.h"
 
 ABSL_FLAG(std::string, server, "", "Server address, host:port (required)");
 ABSL_FLAG(double, connect_timeout_s, 10.0, "Wait at most this long for the server, seconds");
 ABSL_FLAG(double, ack_timeout_s, 30.0, "Wait at most this long for one frame's ack, seconds");
-ABSL_FLAG(int32_t, max_attempts, 5,
-          "Tries per frame when the stream fails or the server pushes back, >= 1");
-ABSL_FLAG(double, rate_hz, 0.0, "Send at most this many frames a second; 0: as fast as acked");
+ABSL_FLAG(int32_t, max_attempts, 0,
+          "Tries per frame when the stream fails or the server pushes back, then the bridge "
+          "stops; 0: no limit (until SIGTERM)");
+ABSL_FLAG(double, rate_hz, 0.0,
+          "The simulated walk's body moves (frames) a second; 0: as fast as frames are made");
+ABSL_FLAG(std::string, spool, "",
+          "Directory of the on-disk spool (frames wait there until acked, across restarts "
+          "and crashes); empty: in memory, lost when the bridge stops");
+ABSL_FLAG(int32_t, spool_mb, 256,
+          "Bound of the spool, MiB; when full the oldest unsent frames are dropped");
+ABSL_FLAG(std::string, trigger_socket, "",
+          "Unix socket where the walking system writes \"move-complete\" after each body move "
+          "to trigger one acquisition (sensor_bridge/README.md)");
+ABSL_FLAG(double, period_s, 0.0, "Also acquire every this many seconds; 0: off");
+ABSL_FLAG(bool, quiet, false, "No progress display and no line per frame");
+ABSL_FLAG(double, progress_interval_s, 10.0,
+          "Seconds between progress log lines when stderr is not a terminal");
 
 namespace locus::bridge {
 namespace {
 
 const std::string& Usage() {
-  static const std::string usage =
-      absl::StrCat("locus-bridge --server ADDR ", kSourceUsage, client::kClientSecurityUsage);
+  static const std::string usage = absl::StrCat(
+      "locus-bridge --server ADDR ", kSourceUsage,
+      " [--spool DIR] [--spool-mb N] [--trigger-socket PATH] [--period-s S] [--rate-hz R] "
+      "[--quiet]",
+      client::kClientSecurityUsage);
   return usage;
 }
 
@@ -71,7 +103,63 @@ absl::StatusOr<absl::Duration> Seconds(double seconds, const char* flag) {
   return absl::Seconds(seconds);
 }
 
+// SIGTERM and SIGINT stop the run (the rest stays in the spool); they are
+// blocked in every thread and taken by this one.
+class StopOnSignals {
+ public:
+  StopOnSignals() {
+    sigemptyset(&signals_);
+    sigaddset(&signals_, SIGTERM);
+    sigaddset(&signals_, SIGINT);
+    pthread_sigmask(SIG_BLOCK, &signals_, nullptr);
+  }
+  void Watch(BridgeRun& run) {
+    thread_ = std::thread([this, &run] {
+      const timespec tick{0, 100'000'000};
+      while (!done_) {
+        const int signal = sigtimedwait(&signals_, nullptr, &tick);
+        if (signal <= 0) continue;
+        std::fprintf(stderr, "locus-bridge: %s: stopping; frames not acked stay in the spool\n",
+                     signal == SIGTERM ? "SIGTERM" : "SIGINT");
+        run.Stop();
+      }
+    });
+  }
+  ~StopOnSignals() {
+    done_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  sigset_t signals_;
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
+void PrintOutcome(const FrameOutcome& outcome) {
+  if (outcome.result.ok()) {
+    std::cout << absl::StrFormat("frame %s/%d acked duplicate=%s attempts=%d\n", outcome.source_id,
+                                 outcome.frame_id, outcome.result->duplicate() ? "true" : "false",
+                                 outcome.attempts);
+  } else {
+    std::cout << absl::StrFormat("frame %s/%d NOT acked: %s\n", outcome.source_id,
+                                 outcome.frame_id, StatusText(outcome.result.status()));
+  }
+  std::cout.flush();
+}
+
+void PrintDropped(const std::vector<std::string>& dropped, const BridgeCounters& counters) {
+  for (const std::string& key : dropped) {
+    std::fprintf(stderr,
+                 "locus-bridge: SPOOL FULL (--spool-mb %d): dropped frame %s, the oldest not "
+                 "sent (%ld dropped so far, %ld waiting)\n",
+                 absl::GetFlag(FLAGS_spool_mb), key.c_str(), static_cast<long>(counters.dropped),
+                 static_cast<long>(counters.spooled));
+  }
+}
+
 int Run() {
+  StopOnSignals signals;  // before any thread starts
   const std::string server = absl::GetFlag(FLAGS_server);
   if (server.empty()) return UsageError("--server: required");
   absl::StatusOr<absl::Duration> connect_timeout =
@@ -80,16 +168,30 @@ int Run() {
   absl::StatusOr<absl::Duration> ack_timeout =
       Seconds(absl::GetFlag(FLAGS_ack_timeout_s), "ack-timeout-s");
   if (!ack_timeout.ok()) return UsageError(std::string(ack_timeout.status().message()));
+  absl::StatusOr<absl::Duration> progress_interval =
+      Seconds(absl::GetFlag(FLAGS_progress_interval_s), "progress-interval-s");
+  if (!progress_interval.ok()) {
+    return UsageError(std::string(progress_interval.status().message()));
+  }
   DeliveryOptions delivery;
   delivery.max_attempts = absl::GetFlag(FLAGS_max_attempts);
   delivery.uploader.ack_timeout = *ack_timeout;
-  if (delivery.max_attempts < 1) {
-    return UsageError(absl::StrCat("--max-attempts: must be >= 1, got ", delivery.max_attempts));
+  delivery.jitter = 0.2;
+  if (delivery.max_attempts < 0) {
+    return UsageError(absl::StrCat("--max-attempts: must be >= 0 (0: no limit), got ",
+                                   delivery.max_attempts));
   }
-  delivery.frames_per_s = absl::GetFlag(FLAGS_rate_hz);
-  if (!(delivery.frames_per_s >= 0.0) || !std::isfinite(delivery.frames_per_s)) {
-    return UsageError(absl::StrCat("--rate-hz: must be >= 0, got ", delivery.frames_per_s));
+  const double rate_hz = absl::GetFlag(FLAGS_rate_hz);
+  if (!(rate_hz >= 0.0) || !std::isfinite(rate_hz)) {
+    return UsageError(absl::StrCat("--rate-hz: must be >= 0, got ", rate_hz));
   }
+  const double period_s = absl::GetFlag(FLAGS_period_s);
+  if (!(period_s >= 0.0) || !std::isfinite(period_s)) {
+    return UsageError(absl::StrCat("--period-s: must be >= 0 (0: off), got ", period_s));
+  }
+  const int32_t spool_mb = absl::GetFlag(FLAGS_spool_mb);
+  if (spool_mb < 1) return UsageError(absl::StrCat("--spool-mb: must be >= 1, got ", spool_mb));
+  const bool quiet = absl::GetFlag(FLAGS_quiet);
   delivery.on_retry = [](const RetryNotice& retry) {
     std::cout << absl::StrFormat("frame %s/%d not acked: %s; attempt %d in %s\n",
                                  retry.source_id, retry.frame_id, StatusText(retry.cause),
@@ -104,37 +206,84 @@ int Run() {
     }
     return Failure(StatusText(source.status()));
   }
+  absl::StatusOr<std::unique_ptr<FrameSpool>> spool =
+      FrameSpool::Open({.dir = absl::GetFlag(FLAGS_spool),
+                        .max_bytes = int64_t{spool_mb} << 20,
+                        .source_key = SourceKeyFromFlags()});
+  if (!spool.ok()) return UsageError(std::string(spool.status().message()));
 
   absl::StatusOr<std::unique_ptr<client::TerrainMapClient>> client =
       client::ConnectWithFlags(server);
   if (!client.ok()) return UsageError(std::string(client.status().message()));
   if (absl::Status ready = (*client)->WaitForReady(*connect_timeout); !ready.ok()) {
-    return Failure(StatusText(ready));
+    // Without a spool on disk there is nowhere for the frames to wait.
+    if (!(*spool)->on_disk()) return Failure(StatusText(ready));
+    std::fprintf(stderr, "locus-bridge: %s; acquiring into the spool meanwhile\n",
+                 StatusText(ready).c_str());
   }
   absl::StatusOr<std::unique_ptr<FrameDeliverer>> deliverer =
       FrameDeliverer::Create((*client)->channel(), delivery);
   if (!deliverer.ok()) return Failure(StatusText(deliverer.status()));
 
-  const DeliverySummary summary =
-      DeliverAll(**source, **deliverer, [](const FrameOutcome& outcome) {
-        if (outcome.result.ok()) {
-          std::cout << absl::StrFormat(
-              "frame %s/%d acked duplicate=%s attempts=%d\n", outcome.source_id, outcome.frame_id,
-              outcome.result->duplicate() ? "true" : "false", outcome.attempts);
-        } else {
-          std::cout << absl::StrFormat("frame %s/%d NOT acked: %s\n", outcome.source_id,
-                                       outcome.frame_id, StatusText(outcome.result.status()));
-        }
-        std::cout.flush();
-      });
+  AcquisitionTrigger trigger;
+  const std::string socket_path = absl::GetFlag(FLAGS_trigger_socket);
+  const bool external_trigger = !socket_path.empty() || period_s > 0.0;
+  BridgeRun run(**source, **spool, **deliverer, trigger,
+                {.free_running = !external_trigger && !SourceIsSimulatedWalk(),
+                 .on_frame = quiet ? std::function<void(const FrameOutcome&)>() : PrintOutcome,
+                 .on_dropped = PrintDropped});
+  std::unique_ptr<TriggerSocket> socket;
+  if (!socket_path.empty()) {
+    absl::StatusOr<std::unique_ptr<TriggerSocket>> listening =
+        TriggerSocket::Listen(socket_path, trigger);
+    if (!listening.ok()) return UsageError(std::string(listening.status().message()));
+    socket = *std::move(listening);
+    std::fprintf(stderr, "locus-bridge: trigger socket %s\n", socket_path.c_str());
+  }
+  if ((*spool)->counters().resumed > 0 || (*spool)->resume_position() > 0) {
+    std::fprintf(stderr, "locus-bridge: spool %s: %ld frame(s) waiting; the source resumes "
+                 "after frame %ld\n", absl::GetFlag(FLAGS_spool).c_str(),
+                 static_cast<long>((*spool)->counters().resumed),
+                 static_cast<long>((*spool)->resume_position()));
+  }
+  run.Start();
+  signals.Watch(run);
+  std::optional<PeriodicTrigger> periodic;
+  if (period_s > 0.0) periodic.emplace(trigger, absl::Seconds(period_s));
+  // The simulator's walking system triggers each acquisition unless another does.
+  std::optional<SimulatedWalkingSystem> walker;
+  if (!external_trigger && SourceIsSimulatedWalk()) walker.emplace(trigger, rate_hz);
+  std::optional<ProgressReporter> progress;
+  if (!quiet) {
+    const bool terminal = isatty(STDERR_FILENO) == 1;
+    progress.emplace([&run] { return run.counters(); }, stderr, terminal,
+                     terminal ? absl::Milliseconds(500) : *progress_interval);
+  }
+
+  const absl::Status stopped = run.Wait();
+  trigger.Close(absl::FailedPreconditionError("the bridge has stopped"));
+  walker.reset();
+  periodic.reset();
+  socket.reset();
+  if (progress.has_value()) progress->Stop();
   const absl::Status closed = (*deliverer)->Close();
-  std::cout << absl::StrFormat(
-      "summary: %d frames, %d acked (%d duplicates), %d refused, %d retries, %d streams\n",
-      summary.frames, summary.acked, summary.duplicates, summary.refused, summary.retries,
-      (*deliverer)->streams_opened());
-  if (!summary.stopped.ok()) return Failure(absl::StrCat("stopped: ", StatusText(summary.stopped)));
-  if (!summary.all_delivered()) {
-    return Failure(absl::StrCat(summary.frames - summary.acked, " frame(s) not acked OK"));
+  const absl::Status saved = (*spool)->SaveState();
+  BridgeCounters counters = run.counters();
+  counters.streams = (*deliverer)->streams_opened();
+  if (!(*spool)->on_disk()) {
+    // Frames left in memory die with the bridge.
+    counters.dropped += counters.spooled;
+  }
+  std::cout << SummaryText(counters);
+  std::cout.flush();
+  if (!saved.ok()) return Failure(absl::StrCat("saving the spool state: ", StatusText(saved)));
+  if (!stopped.ok()) return Failure(absl::StrCat("stopped: ", StatusText(stopped)));
+  if (counters.lost() > 0) {
+    return Failure(absl::StrCat(counters.lost(), " frame(s) refused, dropped or damaged"));
+  }
+  if (run.stopped_by_request()) return client::kExitOk;  // the rest waits in the spool
+  if (counters.spooled > 0) {
+    return Failure(absl::StrCat(counters.spooled, " frame(s) not acked OK"));
   }
   if (!closed.ok()) return Failure(absl::StrCat("closing the stream: ", StatusText(closed)));
   return client::kExitOk;

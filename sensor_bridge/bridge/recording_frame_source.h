@@ -23,6 +23,8 @@ class RecordingFrameSource : public FrameSource {
   // The source's NextToSend(), appended to the log before it is returned; a
   // failed write is an error (a recording with holes would mislead).
   absl::StatusOr<std::optional<v1::Frame>> NextToSend() override;
+  // The source's: frames skipped are not recorded (an earlier run did).
+  absl::Status SkipFrames(int64_t frames) override { return source_->SkipFrames(frames); }
 
  private:
   std::unique_ptr<FrameSource> source_;

@@ -54,6 +54,14 @@ sim::SimulatedWalk MakeWalk(const SimSourceOptions& options) {
 SimFrameSource::SimFrameSource(const SimSourceOptions& options)
     : options_(options), walk_(MakeWalk(options)) {}
 
+absl::Status SimFrameSource::SkipFrames(int64_t frames) {
+  if (frames < 0) return absl::InvalidArgumentError(absl::StrCat("frames: ", frames, " < 0"));
+  const int64_t skip = std::min<int64_t>(frames, options_.steps - produced_);
+  walk_.Skip(static_cast<uint64_t>(skip));
+  produced_ += static_cast<int>(skip);
+  return absl::OkStatus();
+}
+
 absl::StatusOr<std::optional<core::RangeFrame>> SimFrameSource::Next() {
   if (produced_ >= options_.steps) return std::nullopt;
   core::RangeFrame frame = walk_.NextFrame();

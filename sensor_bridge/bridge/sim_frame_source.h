@@ -47,6 +47,9 @@ class SimFrameSource : public FrameSource {
 
   // One frame per step (frame_id 1, 2, ...), then nullopt.
   absl::StatusOr<std::optional<core::RangeFrame>> Next() override;
+  // Moves the walk on without acquiring (cheap: no ray casting); the frames
+  // after are those an unbroken run makes.
+  absl::Status SkipFrames(int64_t frames) override;
 
  private:
   explicit SimFrameSource(const SimSourceOptions& options);

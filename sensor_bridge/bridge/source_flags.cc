@@ -192,6 +192,22 @@ absl::StatusOr<std::unique_ptr<FrameSource>> MakeNamedSource() {
 
 }  // namespace
 
+std::string SourceKeyFromFlags() {
+  const std::string source = absl::GetFlag(FLAGS_source);
+  std::string key = absl::StrCat("source=", source, " source_id=", absl::GetFlag(FLAGS_source_id));
+  if (source == "sim") {
+    absl::StrAppend(&key, " scenario=", absl::GetFlag(FLAGS_scenario),
+                    " seed=", absl::GetFlag(FLAGS_seed), " noise_m=", absl::GetFlag(FLAGS_noise_m));
+  } else if (source == "log") {
+    absl::StrAppend(&key, " log=", absl::GetFlag(FLAGS_log));
+  } else if (source == "device") {
+    absl::StrAppend(&key, " device=", absl::GetFlag(FLAGS_device));
+  }
+  return key;
+}
+
+bool SourceIsSimulatedWalk() { return absl::GetFlag(FLAGS_source) == "sim"; }
+
 absl::StatusOr<std::unique_ptr<FrameSource>> MakeSourceFromFlags() {
   absl::StatusOr<std::unique_ptr<FrameSource>> source = MakeNamedSource();
   if (!source.ok()) return source.status();

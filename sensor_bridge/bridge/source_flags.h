@@ -7,6 +7,7 @@
 // program's.
 
 #include <memory>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "sensor_bridge/bridge/frame_source.h"
@@ -20,6 +21,14 @@ extern const char kSourceUsage[];
 // INVALID_ARGUMENT naming the flag for bad usage; the sources' own errors
 // (a log that cannot be read: NOT_FOUND, DATA_LOSS) otherwise.
 absl::StatusOr<std::unique_ptr<FrameSource>> MakeSourceFromFlags();
+
+// The source and the settings its frames depend on, for the spool: a spool
+// reopened with the same key resumes where the last run stopped.
+std::string SourceKeyFromFlags();
+
+// --source sim: the simulator's walk, whose walking system triggers each
+// acquisition (other sources give frames as they come).
+bool SourceIsSimulatedWalk();
 
 }  // namespace locus::bridge
 

@@ -20,6 +20,10 @@ locus_add_test(client_bridge_delivery_test SOURCES bridge_delivery_test.cc
   LIBS locus_bridge_lib)
 locus_add_test(client_sim_frame_source_test SOURCES sim_frame_source_test.cc
   LIBS locus_bridge_lib)
+locus_add_test(client_frame_spool_test SOURCES frame_spool_test.cc LIBS locus_bridge_lib)
+locus_add_test(client_trigger_socket_test SOURCES trigger_socket_test.cc LIBS locus_bridge_lib)
+locus_add_test(client_delivery_progress_test SOURCES delivery_progress_test.cc
+  LIBS locus_bridge_lib)
 # Against the real server in-process (tests/server/server_test_util.h).
 locus_add_test(client_elevation_map_watch_test SOURCES elevation_map_watch_test.cc
   LIBS locus_client locus_server_lib locus_server_test_util)

@@ -1,7 +1,12 @@
-// The bridge's delivery loop (locus_bridge_lib) against a scripted
+// The bridge's delivery (locus_bridge_lib: FrameDeliverer, and BridgeRun
+// taking a source's frames through a memory spool) against a scripted
 // in-process service: retries without losing frames.
 
+#include <atomic>
 #include <deque>
+#include <functional>
+#include <memory>
+#include <thread>
 #include <optional>
 #include <vector>
 
@@ -9,8 +14,11 @@
 #include "core/range_frame.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "sensor_bridge/bridge/acquisition_trigger.h"
+#include "sensor_bridge/bridge/bridge_run.h"
 #include "sensor_bridge/bridge/frame_delivery.h"
 #include "sensor_bridge/bridge/frame_source.h"
+#include "sensor_bridge/bridge/frame_spool.h"
 #include "tests/client/fake_terrain_map_service.h"
 #include "tests/support/status_matchers.h"
 
@@ -56,6 +64,29 @@ DeliveryOptions FastOptions() {
   return options;
 }
 
+// What a run of a source's frames through a memory spool came to.
+struct RunSummary {
+  absl::Status stopped;
+  BridgeCounters counters;
+};
+
+// Takes every frame of `source` (free-running) and delivers it.
+RunSummary RunAll(FrameSource& source, FrameDeliverer& deliverer,
+                  std::function<void(const FrameOutcome&)> on_frame) {
+  absl::StatusOr<std::unique_ptr<FrameSpool>> spool = FrameSpool::Open({});
+  EXPECT_THAT(spool, IsOk());
+  AcquisitionTrigger trigger;
+  BridgeRunOptions options;
+  options.free_running = true;
+  options.on_frame = std::move(on_frame);
+  BridgeRun run(source, **spool, deliverer, trigger, options);
+  run.Start();
+  RunSummary summary;
+  summary.stopped = run.Wait();
+  summary.counters = run.counters();
+  return summary;
+}
+
 class DeliveryTest : public ::testing::Test {
  protected:
   std::unique_ptr<FrameDeliverer> Deliverer(DeliveryOptions options = FastOptions()) {
@@ -71,17 +102,19 @@ TEST_F(DeliveryTest, DeliversEveryFrameOnOneStream) {
   VectorSource source(5);
   auto deliverer = Deliverer();
   std::vector<uint64_t> acked;
-  const DeliverySummary summary = DeliverAll(source, *deliverer, [&](const FrameOutcome& o) {
+  const RunSummary summary = RunAll(source, *deliverer, [&](const FrameOutcome& o) {
     EXPECT_THAT(o.result, IsOk());
     EXPECT_EQ(o.attempts, 1);
     acked.push_back(o.frame_id);
   });
   EXPECT_THAT(deliverer->Close(), IsOk());
-  EXPECT_TRUE(summary.all_delivered());
-  EXPECT_EQ(summary.frames, 5);
-  EXPECT_EQ(summary.acked, 5);
-  EXPECT_EQ(summary.duplicates, 0);
-  EXPECT_EQ(summary.retries, 0);
+  EXPECT_THAT(summary.stopped, IsOk());
+  EXPECT_EQ(summary.counters.acquired, 5);
+  EXPECT_EQ(summary.counters.acked, 5);
+  EXPECT_EQ(summary.counters.sent, 5);
+  EXPECT_EQ(summary.counters.duplicates, 0);
+  EXPECT_EQ(summary.counters.retries, 0);
+  EXPECT_EQ(summary.counters.spooled, 0);
   EXPECT_THAT(acked, ElementsAre(1, 2, 3, 4, 5));
   EXPECT_EQ(service().streams(), 1);
 }
@@ -92,16 +125,17 @@ TEST_F(DeliveryTest, BrokenStreamIsReopenedAndTheUnackedFrameResent) {
   VectorSource source(5);
   auto deliverer = Deliverer();
   std::vector<bool> duplicate(6, false);
-  const DeliverySummary summary = DeliverAll(source, *deliverer, [&](const FrameOutcome& o) {
+  const RunSummary summary = RunAll(source, *deliverer, [&](const FrameOutcome& o) {
     ASSERT_THAT(o.result, IsOk());
     duplicate[o.frame_id] = o.result->duplicate();
     EXPECT_EQ(o.attempts, o.frame_id == 3 ? 2 : 1);
   });
-  EXPECT_TRUE(summary.all_delivered()) << summary.stopped;
-  EXPECT_EQ(summary.acked, 5);
-  EXPECT_EQ(summary.duplicates, 1);
+  EXPECT_THAT(summary.stopped, IsOk());
+  EXPECT_EQ(summary.counters.acked, 5);
+  EXPECT_EQ(summary.counters.duplicates, 1);
   EXPECT_TRUE(duplicate[3]);  // stored before the drop: the re-send changed nothing
-  EXPECT_EQ(summary.retries, 1);
+  EXPECT_EQ(summary.counters.retries, 1);
+  EXPECT_EQ(summary.counters.sent, 6);
   EXPECT_EQ(deliverer->streams_opened(), 2);
   EXPECT_EQ(service().stored().size(), 5u);
   EXPECT_THAT(service().received(), ElementsAre(1, 2, 3, 3, 4, 5));
@@ -113,9 +147,10 @@ TEST_F(DeliveryTest, MissingAckIsRetriedOnANewStream) {
   options.uploader.ack_timeout = absl::Milliseconds(200);
   VectorSource source(3);
   auto deliverer = Deliverer(options);
-  const DeliverySummary summary = DeliverAll(source, *deliverer, nullptr);
-  EXPECT_TRUE(summary.all_delivered()) << summary.stopped;
-  EXPECT_EQ(summary.retries, 1);
+  const RunSummary summary = RunAll(source, *deliverer, nullptr);
+  EXPECT_THAT(summary.stopped, IsOk());
+  EXPECT_EQ(summary.counters.acked, 3);
+  EXPECT_EQ(summary.counters.retries, 1);
   EXPECT_EQ(service().stored().size(), 3u);
 }
 
@@ -123,9 +158,10 @@ TEST_F(DeliveryTest, PushBackIsRetriedOnTheSameStream) {
   service().SetScript(2, FakeTerrainMapService::Script::kPushBackOnce);
   VectorSource source(3);
   auto deliverer = Deliverer();
-  const DeliverySummary summary = DeliverAll(source, *deliverer, nullptr);
-  EXPECT_TRUE(summary.all_delivered()) << summary.stopped;
-  EXPECT_EQ(summary.retries, 1);
+  const RunSummary summary = RunAll(source, *deliverer, nullptr);
+  EXPECT_THAT(summary.stopped, IsOk());
+  EXPECT_EQ(summary.counters.acked, 3);
+  EXPECT_EQ(summary.counters.retries, 1);
   EXPECT_EQ(deliverer->streams_opened(), 1);
   EXPECT_THAT(service().received(), ElementsAre(1, 2, 2, 3));
 }
@@ -135,15 +171,15 @@ TEST_F(DeliveryTest, RefusedFrameIsCountedNotRetriedAndTheRunGoesOn) {
   VectorSource source(4);
   auto deliverer = Deliverer();
   std::vector<absl::StatusCode> codes;
-  const DeliverySummary summary = DeliverAll(source, *deliverer, [&](const FrameOutcome& o) {
+  const RunSummary summary = RunAll(source, *deliverer, [&](const FrameOutcome& o) {
     codes.push_back(o.result.status().code());
   });
-  EXPECT_FALSE(summary.all_delivered());
   EXPECT_THAT(summary.stopped, IsOk());
-  EXPECT_EQ(summary.frames, 4);
-  EXPECT_EQ(summary.acked, 3);
-  EXPECT_EQ(summary.refused, 1);
-  EXPECT_EQ(summary.retries, 0);
+  EXPECT_EQ(summary.counters.acquired, 4);
+  EXPECT_EQ(summary.counters.acked, 3);
+  EXPECT_EQ(summary.counters.refused, 1);
+  EXPECT_EQ(summary.counters.lost(), 1);
+  EXPECT_EQ(summary.counters.retries, 0);
   EXPECT_THAT(codes, ElementsAre(absl::StatusCode::kOk, absl::StatusCode::kInvalidArgument,
                                  absl::StatusCode::kOk, absl::StatusCode::kOk));
   EXPECT_THAT(service().received(), ElementsAre(1, 2, 3, 4));
@@ -156,15 +192,16 @@ TEST_F(DeliveryTest, PushBackOutlastingTheTriesStopsTheRunNamingTheCauseOfEachRe
   options.on_retry = [&](const RetryNotice& notice) { notices.push_back(notice); };
   VectorSource source(4);
   auto deliverer = Deliverer(options);
-  const DeliverySummary summary = DeliverAll(source, *deliverer, nullptr);
-  // Frame 3 is never taken: the store that refused 2 would refuse it too.
+  const RunSummary summary = RunAll(source, *deliverer, nullptr);
+  // Frame 3 is never sent: the store that refused 2 would refuse it too.
+  // Frame 2 and any taken after it wait in the spool.
   EXPECT_THAT(summary.stopped,
               StatusIs(absl::StatusCode::kUnavailable,
                        HasSubstr("frame test/2 not delivered after 4 attempts: the store cannot "
                                  "write: File too large")));
-  EXPECT_EQ(summary.frames, 2);
-  EXPECT_EQ(summary.acked, 1);
-  EXPECT_EQ(summary.refused, 0);
+  EXPECT_EQ(summary.counters.acked, 1);
+  EXPECT_EQ(summary.counters.refused, 0);
+  EXPECT_EQ(summary.counters.spooled, summary.counters.acquired - 1);
   EXPECT_THAT(service().received(), ElementsAre(1, 2, 2, 2, 2));
   ASSERT_EQ(notices.size(), 3u);
   for (int i = 0; i < 3; ++i) {
@@ -177,16 +214,66 @@ TEST_F(DeliveryTest, PushBackOutlastingTheTriesStopsTheRunNamingTheCauseOfEachRe
   EXPECT_EQ(notices[2].wait, absl::Milliseconds(20));
 }
 
-TEST_F(DeliveryTest, RateLimitSpacesTheFrames) {
-  DeliveryOptions options = FastOptions();
-  options.frames_per_s = 20.0;
+TEST_F(DeliveryTest, TheSimulatedWalkingSystemTriggersEachFrameAtItsRate) {
   VectorSource source(5);
-  auto deliverer = Deliverer(options);
+  auto deliverer = Deliverer();
+  absl::StatusOr<std::unique_ptr<FrameSpool>> spool = FrameSpool::Open({});
+  ASSERT_THAT(spool, IsOk());
+  AcquisitionTrigger trigger;
+  BridgeRun run(source, **spool, *deliverer, trigger, {});
   const absl::Time start = absl::Now();
-  const DeliverySummary summary = DeliverAll(source, *deliverer, nullptr);
-  EXPECT_TRUE(summary.all_delivered()) << summary.stopped;
-  // Frame i is sent no earlier than start + i / 20 s: the fifth at 200 ms.
+  run.Start();
+  {
+    SimulatedWalkingSystem walker(trigger, 20.0);
+    EXPECT_THAT(run.Wait(), IsOk());
+  }
+  // Move i completes no earlier than start + i / 20 s: the fifth at 200 ms.
   EXPECT_GE(absl::Now() - start, absl::Milliseconds(200));
+  EXPECT_EQ(run.counters().acked, 5);
+  EXPECT_EQ(trigger.requests(), 6);  // the sixth was answered "no more frames"
+}
+
+TEST_F(DeliveryTest, StopCancelsTheDeliveryInProgressAndTheFramesStaySpooled) {
+  auto channel = grpc::CreateChannel("127.0.0.1:1", grpc::InsecureChannelCredentials());
+  DeliveryOptions options = FastOptions();
+  options.max_attempts = 0;  // no limit
+  options.uploader.wait_for_ready = false;
+  std::atomic<int> retries{0};
+  options.on_retry = [&retries](const RetryNotice&) { ++retries; };
+  auto deliverer = FrameDeliverer::Create(channel, options);
+  ASSERT_THAT(deliverer, IsOk());
+  VectorSource source(3);
+  absl::StatusOr<std::unique_ptr<FrameSpool>> spool = FrameSpool::Open({});
+  ASSERT_THAT(spool, IsOk());
+  AcquisitionTrigger trigger;
+  BridgeRunOptions run_options;
+  run_options.free_running = true;
+  BridgeRun run(source, **spool, **deliverer, trigger, run_options);
+  run.Start();
+  while (retries < 2) absl::SleepFor(absl::Milliseconds(5));
+  const absl::Time stop = absl::Now();
+  run.Stop();
+  EXPECT_THAT(run.Wait(), IsOk());
+  EXPECT_LT(absl::Now() - stop, absl::Seconds(2));
+  EXPECT_TRUE(run.stopped_by_request());
+  EXPECT_EQ(run.counters().acked, 0);
+  EXPECT_EQ(run.counters().spooled, run.counters().acquired);
+}
+
+TEST(FrameDelivererCancel, ACancelledDeliveryReturnsCancelledSoon) {
+  auto channel = grpc::CreateChannel("127.0.0.1:1", grpc::InsecureChannelCredentials());
+  DeliveryOptions options = FastOptions();
+  options.max_attempts = 0;
+  options.jitter = 0.5;
+  auto deliverer = FrameDeliverer::Create(channel, options);
+  ASSERT_THAT(deliverer, IsOk());
+  std::thread canceller([&] {
+    absl::SleepFor(absl::Milliseconds(300));
+    (*deliverer)->Cancel();
+  });
+  EXPECT_THAT((*deliverer)->Deliver(SmallFrame(1)), StatusIs(absl::StatusCode::kCancelled));
+  canceller.join();
+  EXPECT_THAT((*deliverer)->Deliver(SmallFrame(2)), StatusIs(absl::StatusCode::kCancelled));
 }
 
 TEST_F(DeliveryTest, UnreachableServerStopsAfterMaxAttempts) {
@@ -198,21 +285,18 @@ TEST_F(DeliveryTest, UnreachableServerStopsAfterMaxAttempts) {
   auto deliverer = FrameDeliverer::Create(channel, options);
   ASSERT_THAT(deliverer, IsOk());
   VectorSource source(3);
-  const DeliverySummary summary = DeliverAll(source, **deliverer, nullptr);
-  EXPECT_FALSE(summary.all_delivered());
+  const RunSummary summary = RunAll(source, **deliverer, nullptr);
   EXPECT_THAT(summary.stopped,
               StatusIs(absl::StatusCode::kUnavailable, HasSubstr("after 3 attempts")));
-  EXPECT_EQ(summary.frames, 1);  // the run stops at the first undeliverable frame
-  EXPECT_EQ(summary.acked, 0);
-  EXPECT_EQ(summary.retries, 2);
+  EXPECT_EQ(summary.counters.acked, 0);
+  EXPECT_EQ(summary.counters.retries, 2);  // the run stops at the first undeliverable frame
 }
 
 TEST_F(DeliveryTest, SourceErrorStopsTheRunAfterTheFramesBeforeIt) {
   VectorSource source(2, absl::DataLossError("log truncated"));
   auto deliverer = Deliverer();
-  const DeliverySummary summary = DeliverAll(source, *deliverer, nullptr);
-  EXPECT_EQ(summary.acked, 2);
-  EXPECT_FALSE(summary.all_delivered());
+  const RunSummary summary = RunAll(source, *deliverer, nullptr);
+  EXPECT_EQ(summary.counters.acked, 2);
   EXPECT_THAT(summary.stopped,
               StatusIs(absl::StatusCode::kDataLoss, HasSubstr("frame source: log truncated")));
 }
@@ -220,9 +304,14 @@ TEST_F(DeliveryTest, SourceErrorStopsTheRunAfterTheFramesBeforeIt) {
 TEST(FrameDelivererCreate, RefusesBadOptions) {
   auto channel = grpc::CreateChannel("127.0.0.1:1", grpc::InsecureChannelCredentials());
   DeliveryOptions options;
-  options.max_attempts = 0;
+  options.max_attempts = -1;
   EXPECT_THAT(FrameDeliverer::Create(channel, options),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("max_attempts")));
+  options.max_attempts = 0;  // no limit
+  EXPECT_THAT(FrameDeliverer::Create(channel, options), IsOk());
+  options.jitter = 1.5;
+  EXPECT_THAT(FrameDeliverer::Create(channel, options),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("jitter")));
   EXPECT_THAT(FrameDeliverer::Create(nullptr, DeliveryOptions()),
               StatusIs(absl::StatusCode::kInvalidArgument));
 }

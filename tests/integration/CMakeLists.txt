@@ -149,3 +149,15 @@ locus_add_test(integration_any_robot_test
 target_compile_definitions(integration_any_robot_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
 add_dependencies(integration_any_robot_test locus-server)
+
+# Delivery that loses nothing: the real locus-bridge with an on-disk spool
+# and the real locus-server, either killed with kill -9; SIGTERM and a
+# restart; a full spool; the walking system's trigger socket.
+locus_add_test(integration_bridge_spool_test
+  SOURCES bridge_spool_test.cc
+  LIBS locus_child_process locus_bridge_lib)
+target_compile_definitions(integration_bridge_spool_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
+  LOCUS_STORE_PATH="$<TARGET_FILE:locus-store>")
+add_dependencies(integration_bridge_spool_test locus-server locus-bridge locus-store)

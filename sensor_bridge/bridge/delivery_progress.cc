@@ -1,0 +1,76 @@
+#include "sensor_bridge/bridge/delivery_progress.h"
+
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/time/clock.h"
+
+namespace locus::bridge {
+
+std::string ProgressLine(const BridgeCounters& c, double send_rate) {
+  std::string line = absl::StrFormat("acquired %d | sent %d | acked %d | spooled %d | dropped %d",
+                                     c.acquired, c.sent, c.acked, c.spooled, c.dropped);
+  if (c.refused > 0) absl::StrAppend(&line, " | refused ", c.refused);
+  if (c.damaged > 0) absl::StrAppend(&line, " | damaged ", c.damaged);
+  absl::StrAppend(&line, absl::StrFormat(" | %.1f frames/s", send_rate));
+  return line;
+}
+
+std::string SummaryText(const BridgeCounters& c) {
+  std::string text = absl::StrFormat(
+      "summary: %d frames, %d acked (%d duplicates), %d refused, %d retries, %d streams; "
+      "acquired %d, resumed %d from the spool, dropped %d, left in the spool %d\n",
+      c.acquired + c.resumed, c.acked, c.duplicates, c.refused, c.retries, c.streams, c.acquired,
+      c.resumed, c.dropped, c.spooled);
+  if (c.lost() > 0) {
+    absl::StrAppend(&text, absl::StrFormat("LOST: %d frame(s): %d refused by the server, %d dropped "
+                                           "from the spool, %d damaged in the spool\n",
+                                           c.lost(), c.refused, c.dropped, c.damaged));
+  }
+  return text;
+}
+
+ProgressReporter::ProgressReporter(std::function<BridgeCounters()> counters, std::FILE* out,
+                                   bool terminal, absl::Duration interval)
+    : counters_(std::move(counters)),
+      out_(out),
+      terminal_(terminal),
+      interval_(interval),
+      thread_([this](StoppableThread::Sleeper& sleeper) { Loop(sleeper); }) {}
+
+ProgressReporter::~ProgressReporter() { Stop(); }
+
+void ProgressReporter::Stop() {
+  if (stopped_) return;
+  stopped_ = true;
+  thread_.Stop();
+  if (terminal_) {
+    std::fputs("\n", out_);
+    std::fflush(out_);
+  }
+}
+
+void ProgressReporter::Loop(StoppableThread::Sleeper& sleeper) {
+  int64_t sent_before = counters_().sent;
+  absl::Time before = absl::Now();
+  while (true) {
+    const bool stopping = sleeper.SleepFor(interval_);
+    const BridgeCounters now = counters_();
+    const absl::Time at = absl::Now();
+    const double seconds = absl::ToDoubleSeconds(at - before);
+    const double rate = seconds > 0.0 ? (now.sent - sent_before) / seconds : 0.0;
+    sent_before = now.sent;
+    before = at;
+    // A terminal's line shows the end state too; a log has the summary.
+    if (terminal_) {
+      std::fprintf(out_, "\r\x1b[K%s", ProgressLine(now, rate).c_str());
+    } else if (!stopping) {
+      std::fprintf(out_, "locus-bridge: progress: %s\n", ProgressLine(now, rate).c_str());
+    }
+    std::fflush(out_);
+    if (stopping) return;
+  }
+}
+
+}  // namespace locus::bridge

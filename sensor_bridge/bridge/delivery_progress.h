@@ -1,0 +1,72 @@
+#ifndef LOCUS_SENSOR_BRIDGE_BRIDGE_DELIVERY_PROGRESS_H_
+#define LOCUS_SENSOR_BRIDGE_BRIDGE_DELIVERY_PROGRESS_H_
+
+// What the operator sees of a bridge run: frames acquired / sent / acked /
+// spooled / dropped and the send rate, on one line redrawn in place when
+// stderr is a terminal, as a periodic log line otherwise; and the summary
+// at the end.
+
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <string>
+
+#include "absl/time/time.h"
+#include "sensor_bridge/bridge/stoppable_thread.h"
+
+namespace locus::bridge {
+
+// Counts of one run (resumed: frames found in the spool at the start).
+struct BridgeCounters {
+  int64_t acquired = 0;    // taken from the source
+  int64_t resumed = 0;     // waiting in the spool from an earlier run
+  int64_t sent = 0;        // sends, re-sends included
+  int64_t acked = 0;       // acked OK
+  int64_t duplicates = 0;  // of which stored before
+  int64_t refused = 0;     // refused for good
+  int64_t dropped = 0;     // dropped from a full spool (or lost from memory at the end)
+  int64_t spooled = 0;     // waiting in the spool now
+  int64_t damaged = 0;     // spool files found unreadable
+  int64_t retries = 0;
+  int64_t streams = 0;
+
+  int64_t lost() const { return refused + dropped + damaged; }
+};
+
+// "acquired 12 | sent 13 | acked 12 | spooled 1 | dropped 0 | 4.1 frames/s"
+// (refused and damaged appear once non-zero); `send_rate` in frames/s.
+std::string ProgressLine(const BridgeCounters& counters, double send_rate);
+
+// The last lines of a run:
+//   summary: F frames, A acked (D duplicates), R refused, T retries, S streams;
+//     acquired Q, resumed P from the spool, dropped X, left in the spool L
+// on one line (F = Q + P). Then, when something was lost, a second line
+// naming it ("LOST: ...").
+std::string SummaryText(const BridgeCounters& counters);
+
+// Shows ProgressLine every `interval` on `out` until Stop(): redrawn in place
+// ("\r", erase line) when `terminal`, else one "locus-bridge: progress: ..."
+// line each time. The rate is the sends of the last interval.
+class ProgressReporter {
+ public:
+  ProgressReporter(std::function<BridgeCounters()> counters, std::FILE* out, bool terminal,
+                   absl::Duration interval);
+  ~ProgressReporter();  // Stop()
+  // Ends the display (a terminal's line is finished with a newline). Not
+  // thread-safe.
+  void Stop();
+
+ private:
+  void Loop(StoppableThread::Sleeper& sleeper);
+
+  const std::function<BridgeCounters()> counters_;
+  std::FILE* const out_;
+  const bool terminal_;
+  const absl::Duration interval_;
+  bool stopped_ = false;
+  StoppableThread thread_;  // last: it runs Loop on the members above
+};
+
+}  // namespace locus::bridge
+
+#endif  // LOCUS_SENSOR_BRIDGE_BRIDGE_DELIVERY_PROGRESS_H_
