@@ -32,6 +32,8 @@ if(NOT LOCUS_CORE_ONLY)
 endif()
 
 add_subdirectory(core)
+# program/: the command line, version and logging that every program shares.
+add_subdirectory(program)
 # sensor_bridge/ holds the simulator (core only) as well as the bridge program.
 add_subdirectory(sensor_bridge)
 if(NOT LOCUS_CORE_ONLY)

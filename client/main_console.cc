@@ -42,9 +42,6 @@
 #include <vector>
 
 #include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
-#include "absl/flags/usage_config.h"
 #include "absl/status/status.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
@@ -61,6 +58,7 @@
 #include "client/subimage_rendering.h"
 #include "client/terminal_map_view.h"
 #include "client/terrain_map_client.h"
+#include "program/command_line.h"
 
 ABSL_FLAG(std::string, server, "", "Server address, host:port (required)");
 ABSL_FLAG(std::string, frame, "",
@@ -121,11 +119,13 @@ const std::string& Usage() {
   return usage;
 }
 
-int UsageError(const std::string& message) {
-  std::cerr << "locus-console: " << message << "\nusage: " << Usage()
-            << "\n(flag names take '-' or '_'; --help lists them)\n";
-  return kExitUsage;
+const program::ProgramInfo& Info() {
+  static const program::ProgramInfo info{
+      .name = "locus-console", .usage = Usage(), .flag_sources = {"client/main_console.cc", "client/command_line.cc"}};
+  return info;
 }
+
+int UsageError(const std::string& message) { return program::PrintUsageError(Info(), message); }
 
 int Failure(const std::string& what, const absl::Status& status) {
   std::cerr << "locus-console: " << what << " failed: " << absl::StatusCodeToString(status.code())
@@ -360,23 +360,13 @@ int RunSubimages() {
 }
 
 int Main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(Usage());
-  absl::FlagsUsageConfig usage_config;
-  usage_config.contains_help_flags = [](absl::string_view path) {
-    return absl::EndsWith(path, "client/main_console.cc") ||
-           absl::EndsWith(path, "client/command_line.cc");
-  };
-  usage_config.contains_helpshort_flags = usage_config.contains_help_flags;
-  absl::SetFlagsUsageConfig(usage_config);
-  absl::StatusOr<CommandLine> command_line = CommandLine::Prepare(argc, argv);
-  if (!command_line.ok()) return UsageError(std::string(command_line.status().message()));
-  const std::vector<char*> positional =
-      absl::ParseCommandLine(command_line->argc(), command_line->argv());
+  const std::vector<std::string> positional =
+      program::ParseProgramCommandLine(argc, argv, Info());
   constexpr char kCommands[] = "(expected: map, watch, stats or subimages)";
-  if (positional.size() < 2) return UsageError(absl::StrCat("missing command ", kCommands));
-  const std::string command = positional[1];
-  if (positional.size() > 2) {
-    return UsageError(absl::StrCat("unexpected argument \"", positional[2], "\""));
+  if (positional.empty()) return UsageError(absl::StrCat("missing command ", kCommands));
+  const std::string command = positional[0];
+  if (positional.size() > 1) {
+    return UsageError(absl::StrCat("unexpected argument \"", positional[1], "\""));
   }
   if (command == "map") return RunMap();
   if (command == "watch") return RunWatch();

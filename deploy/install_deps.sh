@@ -10,6 +10,10 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libgdal-dev
   libssl-dev openssl
+  # Logging (program/logging.h) and the /metrics HTTP port (server/observability/).
+  libspdlog-dev libcpp-httplib-dev
+  # promtool, which checks the /metrics text in the tests.
+  prometheus
   python3-numpy python3-grpcio python3-protobuf python3-setuptools
   # The sanitizer and fuzzing builds (deploy/sanitize.sh, deploy/fuzz.sh):
   # clang++ and its runtimes (ASan, UBSan, TSan, libFuzzer).

@@ -35,3 +35,15 @@ target_compile_options(locus_proto_grpc PRIVATE -w)
 
 add_library(locus_proto STATIC conversions.cc status_details.cc)
 target_link_libraries(locus_proto PUBLIC locus_proto_messages locus_core)
+
+# The health service's messages and service (grpc/health/v1/health.proto, no
+# stubs): linked into locus-server so that reflection resolves
+# grpc.health.v1.Health, which gRPC's own health service has no protobuf
+# descriptor for.
+add_library(locus_health_proto STATIC grpc/health/v1/health.proto)
+target_link_libraries(locus_health_proto PUBLIC protobuf::libprotobuf)
+target_include_directories(locus_health_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+protobuf_generate(TARGET locus_health_proto LANGUAGE cpp
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+target_compile_options(locus_health_proto PRIVATE -w)

@@ -33,6 +33,11 @@ add_library(locus_server_lib STATIC
   internal/work_tracker.cc
   locus_server.cc
   map_admission.cc
+  observability/call_observer.cc
+  observability/metrics_http_server.cc
+  observability/prometheus_text.cc
+  observability/rpc_metrics.cc
+  observability/server_metrics.cc
   preprocess_config.cc
   service_stats.cc
   status_conversion.cc
@@ -48,7 +53,13 @@ target_link_libraries(locus_server_lib PUBLIC
   absl::status absl::statusor absl::strings absl::synchronization absl::time
   absl::flat_hash_map absl::flat_hash_set
   OpenSSL::Crypto Threads::Threads)
+# Logging (program/logging.h); the health descriptor for reflection; the
+# /metrics HTTP server (Debian's cpp-httplib, through pkg-config).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(locus_server_lib PUBLIC locus_program
+                                       PRIVATE locus_health_proto PkgConfig::CPP_HTTPLIB)
 
 add_executable(locus-server main.cc)
 target_link_libraries(locus-server PRIVATE
-  locus_server_lib absl::flags absl::flags_reflection absl::strings)
+  locus_server_lib locus_program absl::flags absl::strings)

@@ -25,7 +25,11 @@ std::size_t DecodedFrameBytes(const core::ScannerModel& scanner) {
 
 std::shared_ptr<const core::PreprocessedFrame> FrameCache::Find(const storage::FrameKey& key) {
   const auto it = entries_.find(IdOf(key));
-  if (it == entries_.end()) return nullptr;
+  if (it == entries_.end()) {
+    ++misses_;
+    return nullptr;
+  }
+  ++hits_;
   recency_.splice(recency_.begin(), recency_, it->second.recency);
   return it->second.frame;
 }

@@ -2,6 +2,7 @@
 #define LOCUS_SERVER_FRAME_CACHE_H_
 
 #include <cstddef>
+#include <cstdint>
 #include <list>
 #include <map>
 #include <memory>
@@ -23,6 +24,8 @@ struct FrameCacheUsage {
   std::size_t frames = 0;
   std::size_t bytes = 0;
   std::size_t budget_bytes = 0;
+  uint64_t hits = 0;    // lookups served from the cache
+  uint64_t misses = 0;  // lookups read from the store
 };
 
 // The decoded frames the Image Queue Manager keeps in RAM: at most
@@ -35,7 +38,8 @@ class FrameCache {
  public:
   explicit FrameCache(std::size_t budget_bytes) : budget_bytes_(budget_bytes) {}
 
-  // The frame cached under `key` (now the most recently used), or null.
+  // The frame cached under `key` (now the most recently used), or null;
+  // counted as a hit or a miss.
   std::shared_ptr<const core::PreprocessedFrame> Find(const storage::FrameKey& key);
 
   // Caches `frame` as the most recently used, evicting the least recently
@@ -48,7 +52,10 @@ class FrameCache {
   std::size_t bytes() const { return bytes_; }
   std::size_t size() const { return entries_.size(); }
   std::size_t budget_bytes() const { return budget_bytes_; }
-  FrameCacheUsage usage() const { return {size(), bytes(), budget_bytes()}; }
+  // Find calls that found their frame, and those that did not.
+  uint64_t hits() const { return hits_; }
+  uint64_t misses() const { return misses_; }
+  FrameCacheUsage usage() const { return {size(), bytes(), budget_bytes(), hits_, misses_}; }
 
  private:
   using Id = std::pair<std::string, uint64_t>;
@@ -61,6 +68,8 @@ class FrameCache {
 
   const std::size_t budget_bytes_;
   std::size_t bytes_ = 0;
+  uint64_t hits_ = 0;
+  uint64_t misses_ = 0;
   std::list<Id> recency_;  // most recently used first
   std::map<Id, Entry> entries_;
 };

@@ -1,17 +1,23 @@
 #include "server/locus_server.h"
 
 #include <chrono>
-#include <iostream>
+#include <cstring>
 #include <utility>
 
 #include "absl/status/status.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
+#include "grpc/health/v1/health.pb.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
+#include "program/logging.h"
+#include "program/phase_log.h"
 #include "proto/keepalive_policy.h"
 #include "server/auth/auth_interceptor.h"
 #include "server/auth/listen_security.h"
+#include "server/observability/call_observer.h"
+#include "server/observability/server_metrics.h"
 
 namespace locus::server {
 namespace {
@@ -91,9 +97,13 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(const ServerOpti
   LOCUS_RETURN_IF_ERROR(ValidateOptions(options));
   storage::FrameStoreOptions store_options;
   store_options.retention = options.retention;
-  LOCUS_ASSIGN_OR_RETURN(std::unique_ptr<storage::FrameStore> store,
-                         storage::OpenFrameStore(options.store_spec, store_options));
-  return Start(options, std::move(store));
+  absl::StatusOr<std::unique_ptr<storage::FrameStore>> store;
+  {
+    program::PhaseLog phase("store_open");
+    store = storage::OpenFrameStore(options.store_spec, store_options);
+  }
+  LOCUS_RETURN_IF_ERROR(store.status());
+  return Start(options, *std::move(store));
 }
 
 absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
@@ -105,10 +115,14 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
   if (!options.token_file.empty()) {
     LOCUS_ASSIGN_OR_RETURN(server->authorizer_, auth::CallAuthorizer::Create(options.token_file));
   }
-  LOCUS_ASSIGN_OR_RETURN(
-      server->image_queue_,
-      ImageQueue::Create(std::move(store), options.preprocess, options.cache_bytes,
-                         options.max_clock_ahead_s * 1'000'000'000));
+  {
+    // Lists every stored frame's metadata and indexes its footprint.
+    program::PhaseLog phase("frames_list");
+    LOCUS_ASSIGN_OR_RETURN(
+        server->image_queue_,
+        ImageQueue::Create(std::move(store), options.preprocess, options.cache_bytes,
+                           options.max_clock_ahead_s * 1'000'000'000));
+  }
   server->ingest_pool_ =
       std::make_unique<WorkerPool>("ingest", options.ingest_workers, options.ingest_queue_capacity);
   server->map_pool_ = std::make_unique<WorkerPool>("map", ResolveWorkerThreads(options.map_workers),
@@ -126,6 +140,9 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
           .authorizer = server->authorizer_.get(),
       });
 
+  // Reflection finds services in protobuf's generated pool; naming the health
+  // messages links their file (and the Health service) into it.
+  grpc::health::v1::HealthCheckRequest::descriptor();
   // Both are process-wide switches read when a builder is created.
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -139,9 +156,13 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
                              proto::kMinClientPingIntervalMs);
-  if (server->authorizer_ != nullptr) {
+  {
+    // The observer first, so that it sees the calls auth refuses too.
     std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> factories;
-    factories.push_back(auth::NewAuthInterceptorFactory(server->authorizer_.get()));
+    factories.push_back(observability::NewCallObserverFactory(server->rpc_metrics_.get()));
+    if (server->authorizer_ != nullptr) {
+      factories.push_back(auth::NewAuthInterceptorFactory(server->authorizer_.get()));
+    }
     builder.experimental().SetInterceptorCreators(std::move(factories));
   }
   int selected_port = 0;
@@ -158,6 +179,23 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
   if (!options.listen_address.empty()) {
     server->address_ = AddressWithPort(options.listen_address, selected_port);
   }
+  server->started_ = absl::Now();
+  if (!options.metrics_listen.empty()) {
+    observability::MetricsSources sources{
+        .rpcs = server->rpc_metrics_.get(),
+        .image_queue = server->image_queue_.get(),
+        .map_pool = server->map_pool_.get(),
+        .ingest_pool = server->ingest_pool_.get(),
+        .store_dir = absl::StartsWith(options.store_spec, "rocksdb:")
+                         ? options.store_spec.substr(std::strlen("rocksdb:"))
+                         : "",
+        .started = server->started_};
+    LOCUS_ASSIGN_OR_RETURN(server->metrics_http_,
+                           observability::MetricsHttpServer::Start(
+                               options.metrics_listen, [sources] {
+                                 return observability::RenderServerMetrics(sources);
+                               }));
+  }
   grpc::HealthCheckServiceInterface* health = server->grpc_server_->GetHealthCheckService();
   if (health != nullptr) {
     health->SetServingStatus(v1::TerrainMapService::service_full_name(), true);
@@ -166,10 +204,13 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
         [queue] { return queue->CheckStoreWritable(); },
         [health](const absl::Status& writable) {
           if (writable.ok()) {
-            std::cerr << "locus-server: the store writes again: SERVING\n";
+            program::Log(program::LogLevel::kInfo, "store_writable",
+                         {{"message", "the store writes again: SERVING"}});
           } else {
-            std::cerr << "locus-server: the store cannot write (" << writable
-                      << "): NOT_SERVING until it can\n";
+            program::Log(program::LogLevel::kError, "store_not_writable",
+                         {{"message", "the store cannot write: NOT_SERVING until it can"},
+                          {"code", absl::StatusCodeToString(writable.code())},
+                          {"reason", writable.message()}});
           }
           health->SetServingStatus(writable.ok());
         },
@@ -196,6 +237,7 @@ void LocusServer::Shutdown(absl::Duration grace) {
     }
     shutdown_started_ = true;
   }
+  metrics_http_.reset();
   if (grpc_server_ != nullptr) {
     // Stopped first, so that it cannot turn health back to SERVING.
     if (store_health_ != nullptr) store_health_->Stop();

@@ -10,6 +10,8 @@
 #include "grpcpp/grpcpp.h"
 #include "server/auth/call_authorizer.h"
 #include "server/image_queue.h"
+#include "server/observability/metrics_http_server.h"
+#include "server/observability/rpc_metrics.h"
 #include "server/server_options.h"
 #include "server/store_health.h"
 #include "server/terrain_map_service.h"
@@ -81,6 +83,13 @@ class LocusServer {
   // were, and the status says why; FAILED_PRECONDITION without a token file.
   absl::StatusOr<std::size_t> ReloadTokens();
 
+  // The port serving /metrics; 0 without options.metrics_listen.
+  int metrics_port() const { return metrics_http_ == nullptr ? 0 : metrics_http_->port(); }
+  // When Start returned.
+  absl::Time started() const { return started_; }
+  // Every call's count, duration and status (the call observer's).
+  const observability::RpcMetrics& rpc_metrics() const { return *rpc_metrics_; }
+
   const ServerOptions& options() const { return options_; }
   ImageQueue& image_queue() { return *image_queue_; }
   WorkerPool& map_pool() { return *map_pool_; }
@@ -92,6 +101,10 @@ class LocusServer {
   explicit LocusServer(const ServerOptions& options) : options_(options) {}
 
   const ServerOptions options_;
+  absl::Time started_;
+  // Outlives grpc_server_, whose call observer counts into it.
+  std::unique_ptr<observability::RpcMetrics> rpc_metrics_ =
+      std::make_unique<observability::RpcMetrics>();
   // Null without a token file. Outlives grpc_server_, whose interceptors
   // point to it.
   std::unique_ptr<auth::CallAuthorizer> authorizer_;
@@ -101,6 +114,8 @@ class LocusServer {
   std::unique_ptr<TerrainMapService> service_;
   std::unique_ptr<grpc::Server> grpc_server_;
   std::unique_ptr<StoreHealthWatcher> store_health_;
+  // Stopped before the rest goes: a scrape reads the queue and the pools.
+  std::unique_ptr<observability::MetricsHttpServer> metrics_http_;
   int port_ = 0;
   std::string address_;
 

@@ -28,15 +28,16 @@
 #include <string>
 #include <vector>
 
-#include "absl/flags/commandlineflag.h"
 #include "absl/flags/flag.h"
-#include "absl/flags/reflection.h"
 #include "absl/status/status.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
+#include "grpc/support/log.h"
+#include "program/command_line.h"
+#include "program/logging.h"
+#include "program/version.h"
 #include "server/auth/token_table.h"
 #include "server/locus_server.h"
 #include "server/preprocess_config.h"
@@ -59,9 +60,10 @@ ABSL_FLAG(std::string, token_file, "",
           "reread on SIGHUP; empty = no tokens asked for");
 ABSL_FLAG(bool, hash_token, false,
           "read a token from stdin, print its sha256: hash for --token_file, and exit");
-ABSL_FLAG(std::string, store, "rocksdb:./locus-store",
+ABSL_FLAG(std::string, store, locus::server::ServerOptions{}.store_spec,
           "frame store: rocksdb:DIR (created when absent) or memory");
-ABSL_FLAG(int32_t, map_workers, 0, "map computation threads; 0 = one per core (at least 2)");
+ABSL_FLAG(int32_t, map_workers, locus::server::ServerOptions{}.map_workers,
+          "map computation threads; 0 = one per core (at least 2)");
 ABSL_FLAG(int32_t, map_queue, locus::server::ServerOptions{}.map_queue_capacity,
           "most map requests that may wait for a thread, however small; beyond this "
           "RESOURCE_EXHAUSTED");
@@ -69,130 +71,66 @@ ABSL_FLAG(int32_t, max_map_queue_ms, locus::server::ServerOptions{}.max_map_queu
           "a map is admitted while the estimated work queued ahead of it (cells x frames, at "
           "the rate of recent maps) would delay it at most this long; beyond, "
           "RESOURCE_EXHAUSTED with the time to come back");
-ABSL_FLAG(int32_t, ingest_workers, 2,
+ABSL_FLAG(int32_t, ingest_workers, locus::server::ServerOptions{}.ingest_workers,
           "threads that preprocess and store incoming frames (two overlap one frame's "
           "preprocessing with another's synced write)");
-ABSL_FLAG(int32_t, ingest_queue, 64,
+ABSL_FLAG(int32_t, ingest_queue, locus::server::ServerOptions{}.ingest_queue_capacity,
           "frames that may wait for an ingest thread; beyond this a frame is refused");
-ABSL_FLAG(int64_t, cache_mb, 256,
+ABSL_FLAG(int64_t, cache_mb, static_cast<int64_t>(locus::server::ServerOptions{}.cache_bytes >> 20),
           "RAM budget (MiB) for decoded frames, least recently used evicted first; the metadata "
           "of every stored frame is kept besides; 0 = no cache");
 ABSL_FLAG(int64_t, map_frame_budget_mb,
-          static_cast<int64_t>(locus::server::MapBudget{}.frame_bytes >> 20),
+          static_cast<int64_t>(locus::server::ServerOptions{}.map_budget.frame_bytes >> 20),
           "RAM (MiB) of decoded frames one map holds at once: it loads its frames newest first "
           "in batches within this (at least one frame a batch); >= 1");
-ABSL_FLAG(int64_t, retain_mb, 0,
+ABSL_FLAG(int64_t, retain_mb, static_cast<int64_t>(locus::server::ServerOptions{}.retention.max_bytes >> 20),
           "disk budget (MiB of frame records); beyond it the oldest frames are reclaimed; "
           "0 = unlimited");
-ABSL_FLAG(int64_t, retain_frames, 0,
+ABSL_FLAG(int64_t, retain_frames, static_cast<int64_t>(locus::server::ServerOptions{}.retention.max_frames),
           "frames kept; beyond it the oldest are reclaimed; 0 = unlimited");
-ABSL_FLAG(double, retain_hours, 0.0,
+ABSL_FLAG(double, retain_hours, locus::server::ServerOptions{}.retention.max_age_ns / 3600e9,
           "frames acquired more than this many hours before the newest one are reclaimed; "
           "0 = unlimited");
-ABSL_FLAG(int64_t, max_clock_ahead_s, locus::server::kDefaultMaxClockAheadS,
+ABSL_FLAG(int64_t, max_clock_ahead_s, locus::server::ServerOptions{}.max_clock_ahead_s,
           "a frame acquired more than this many seconds ahead of the server's clock is refused "
           "(bridge clock skew allowed for); in [1, 315360000]");
 ABSL_FLAG(std::string, range_correction_file, "",
           "exit-window coating table (LOCUS-RANGE-CORRECTION 1 format); empty = no correction");
 ABSL_FLAG(std::string, leg_geometry, "",
           "leg geometry file (LOCUS-LEG-GEOMETRY 1, see server/README.md); enables leg masking");
-ABSL_FLAG(int32_t, watch_min_interval_ms, 200,
+ABSL_FLAG(int32_t, watch_min_interval_ms, locus::server::ServerOptions{}.watch_min_interval_ms,
           "WatchElevationMap: least milliseconds between two maps of one watch");
-ABSL_FLAG(int32_t, max_watches, 64,
+ABSL_FLAG(int32_t, max_watches, locus::server::ServerOptions{}.max_watches,
           "WatchElevationMap: most watches open at once; beyond this RESOURCE_EXHAUSTED");
 ABSL_FLAG(std::string, port_file, "",
           "when set, the selected port is written here (atomically) once listening");
-ABSL_FLAG(double, shutdown_grace_s, 5.0,
+ABSL_FLAG(std::string, metrics_listen, locus::server::ServerOptions{}.metrics_listen,
+          "HOST:PORT of an HTTP port serving /metrics in the Prometheus text format (port 0 "
+          "picks a free one); empty = none. Anyone who reaches it reads the counters (no "
+          "secrets): keep it on loopback or a trusted network");
+ABSL_FLAG(std::string, metrics_port_file, "",
+          "when set, the port serving /metrics is written here (atomically) once listening");
+ABSL_FLAG(double, shutdown_grace_s, locus::server::ServerOptions{}.shutdown_grace_s,
           "seconds calls in progress may take to finish on shutdown before they are cancelled");
 
 namespace {
 
-constexpr int kExitBadFlags = 2;
-constexpr int kExitCannotStart = 1;
+using locus::program::kExitFailure;
+using locus::program::Log;
+using locus::program::LogLevel;
+using locus::program::kExitUsage;
 
-const std::vector<absl::string_view>& FlagNames() {
-  static const std::vector<absl::string_view> names = {"listen",
-                                                       "tls_cert",
-                                                       "tls_key",
-                                                       "tls_client_ca",
-                                                       "insecure_listen_anywhere",
-                                                       "token_file",
-                                                       "hash_token",
-                                                       "store",
-                                                       "map_workers",
-                                                       "map_queue",
-                                                       "max_map_queue_ms",
-                                                       "ingest_workers",
-                                                       "ingest_queue",
-                                                       "cache_mb",
-                                                       "map_frame_budget_mb",
-                                                       "retain_mb",
-                                                       "retain_frames",
-                                                       "retain_hours",
-                                                       "max_clock_ahead_s",
-                                                       "range_correction_file",
-                                                       "leg_geometry",
-                                                       "watch_min_interval_ms",
-                                                       "max_watches",
-                                                       "port_file",
-                                                       "shutdown_grace_s"};
-  return names;
-}
-
-void PrintUsage(std::ostream& out) {
-  out << "Usage: locus-server [--flag=value | --flag value]...\n"
-         "Serves locus.v1.TerrainMapService (plus grpc.health.v1 and reflection).\n\n";
-  for (absl::string_view name : FlagNames()) {
-    const absl::CommandLineFlag* flag = absl::FindCommandLineFlag(name);
-    out << "  --" << name << "  " << flag->Help() << " (default: " << flag->DefaultValue() << ")\n";
-  }
+const locus::program::ProgramInfo& Info() {
+  static const locus::program::ProgramInfo info{
+      .name = "locus-server",
+      .usage = "locus-server [--listen HOST:PORT] [--store rocksdb:DIR|memory] [--flag=value]...\n"
+               "Serves locus.v1.TerrainMapService (plus grpc.health.v1 and reflection).",
+      .flag_sources = {"server/main.cc"}};
+  return info;
 }
 
 [[noreturn]] void DieBadFlags(absl::string_view message) {
-  std::cerr << "locus-server: " << message << "\n"
-            << "Run 'locus-server --help' for the flags.\n";
-  std::exit(kExitBadFlags);
-}
-
-// Parses --name=value and --name value for the flags above. Anything else
-// (unknown flags, positional arguments, bad values) exits with code 2.
-void ParseFlags(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    absl::string_view arg = argv[i];
-    if (arg == "--help" || arg == "-help" || arg == "-h" || arg == "--helpfull") {
-      PrintUsage(std::cout);
-      std::exit(0);
-    }
-    if (arg.size() < 2 || arg[0] != '-') {
-      DieBadFlags(absl::StrCat("unexpected argument '", arg, "' (flags only)"));
-    }
-    arg.remove_prefix(arg[1] == '-' ? 2 : 1);
-    absl::string_view name = arg;
-    std::string value;
-    bool has_value = false;
-    if (const std::size_t eq = arg.find('='); eq != absl::string_view::npos) {
-      name = arg.substr(0, eq);
-      value = std::string(arg.substr(eq + 1));
-      has_value = true;
-    }
-    bool known = false;
-    for (absl::string_view known_name : FlagNames()) known = known || known_name == name;
-    absl::CommandLineFlag* flag = known ? absl::FindCommandLineFlag(name) : nullptr;
-    if (flag == nullptr) {
-      DieBadFlags(absl::StrCat("unknown flag --", name, "; known flags: --",
-                               absl::StrJoin(FlagNames(), ", --")));
-    }
-    if (!has_value && flag->IsOfType<bool>()) {
-      value = "true";  // "--insecure_listen_anywhere" alone; "=false" to unset
-    } else if (!has_value) {
-      if (i + 1 >= argc) DieBadFlags(absl::StrCat("--", name, ": missing value"));
-      value = argv[++i];
-    }
-    std::string error;
-    if (!flag->ParseFrom(value, &error)) {
-      DieBadFlags(absl::StrCat("--", name, ": bad value '", value, "': ", error));
-    }
-  }
+  std::exit(locus::program::PrintUsageError(Info(), message));
 }
 
 // The cache and retention flags, checked: a negative or absurd value exits 2
@@ -249,7 +187,7 @@ int PrintTokenHash() {
   token = std::string(absl::StripAsciiWhitespace(token));
   if (absl::Status syntax = locus::server::auth::CheckTokenSyntax(token); !syntax.ok()) {
     std::cerr << "locus-server: --hash_token: " << syntax.message() << "\n";
-    return kExitBadFlags;
+    return kExitUsage;
   }
   std::cout << locus::server::auth::HashToken(token) << std::endl;
   return 0;
@@ -258,18 +196,35 @@ int PrintTokenHash() {
 void ReloadTokens(locus::server::LocusServer& server) {
   absl::StatusOr<std::size_t> reloaded = server.ReloadTokens();
   if (reloaded.ok()) {
-    std::cerr << "locus-server: SIGHUP: --token_file reread, " << *reloaded << " tokens\n";
+    Log(LogLevel::kInfo, "tokens_reloaded",
+        {{"message", absl::StrCat("SIGHUP: --token_file reread, ", *reloaded, " tokens")},
+         {"tokens", *reloaded}});
   } else {
-    std::cerr << "locus-server: SIGHUP: --token_file not reloaded, the tokens before stay: "
-              << reloaded.status().message() << "\n";
+    Log(LogLevel::kWarning, "tokens_not_reloaded",
+        {{"message", absl::StrCat("SIGHUP: --token_file not reloaded, the tokens before stay: ",
+                                  reloaded.status().message())}});
   }
+}
+
+// gRPC's own messages (errors by default, GRPC_VERBOSITY for more) as
+// events of the log, so that with --log_format=json every line is JSON.
+void LogFromGrpc(gpr_log_func_args* args) {
+  const LogLevel level = args->severity == GPR_LOG_SEVERITY_ERROR  ? LogLevel::kError
+                         : args->severity == GPR_LOG_SEVERITY_INFO ? LogLevel::kInfo
+                                                                   : LogLevel::kDebug;
+  Log(level, "grpc", {{"file", args->file}, {"line", args->line}, {"message", args->message}});
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  ParseFlags(argc, argv);
+  const std::vector<std::string> positional =
+      locus::program::ParseProgramCommandLine(argc, argv, Info());
+  if (!positional.empty()) {
+    DieBadFlags(absl::StrCat("unexpected argument '", positional[0], "' (flags only)"));
+  }
   if (absl::GetFlag(FLAGS_hash_token)) return PrintTokenHash();
+  gpr_set_log_function(LogFromGrpc);
 
   locus::server::ServerOptions options;
   options.listen_address = absl::GetFlag(FLAGS_listen);
@@ -287,7 +242,10 @@ int main(int argc, char** argv) {
   options.watch_min_interval_ms = absl::GetFlag(FLAGS_watch_min_interval_ms);
   options.max_watches = absl::GetFlag(FLAGS_max_watches);
   options.max_clock_ahead_s = absl::GetFlag(FLAGS_max_clock_ahead_s);
-  const double grace_s = absl::GetFlag(FLAGS_shutdown_grace_s);
+  options.metrics_listen = absl::GetFlag(FLAGS_metrics_listen);
+  const std::string metrics_port_file = absl::GetFlag(FLAGS_metrics_port_file);
+  options.shutdown_grace_s = absl::GetFlag(FLAGS_shutdown_grace_s);
+  const double grace_s = options.shutdown_grace_s;
   const std::string port_file = absl::GetFlag(FLAGS_port_file);
   if (options.listen_address.empty()) DieBadFlags("--listen: must not be empty");
   if (!(grace_s >= 0.0 && grace_s <= 3600.0)) {
@@ -315,28 +273,34 @@ int main(int argc, char** argv) {
   if (!server.ok()) {
     // The code tells an operator a damaged store (DATA_LOSS) from a busy one
     // (UNAVAILABLE) at a glance.
-    std::cerr << "locus-server: " << absl::StatusCodeToString(server.status().code()) << ": "
-              << server.status().message() << "\n";
-    return server.status().code() == absl::StatusCode::kInvalidArgument ? kExitBadFlags
-                                                                        : kExitCannotStart;
+    Log(LogLevel::kError, "start_failed",
+        {{"code", absl::StatusCodeToString(server.status().code())},
+         {"message", server.status().message()}});
+    return server.status().code() == absl::StatusCode::kInvalidArgument ? kExitUsage
+                                                                        : kExitFailure;
   }
-  std::cerr << "locus-server: " << (*server)->image_queue().size() << " stored frames listed from "
-            << options.store_spec << " (cache " << (options.cache_bytes >> 20) << " MiB)\n";
-  if (!port_file.empty()) {
-    if (absl::Status written = WritePortFile(port_file, (*server)->port()); !written.ok()) {
-      std::cerr << "locus-server: " << written.message() << "\n";
+  Log(LogLevel::kInfo, "store_ready",
+      {{"message", absl::StrCat((*server)->image_queue().size(), " stored frames listed")},
+       {"frames", (*server)->image_queue().size()}, {"store", options.store_spec},
+       {"cache_mib", options.cache_bytes >> 20}});
+  for (const auto& [file, port] : {std::pair{port_file, (*server)->port()},
+                                   std::pair{metrics_port_file, (*server)->metrics_port()}}) {
+    if (file.empty()) continue;
+    if (absl::Status written = WritePortFile(file, port); !written.ok()) {
+      Log(LogLevel::kError, "start_failed", {{"message", written.message()}});
       (*server)->Shutdown(absl::ZeroDuration());
-      return kExitCannotStart;
+      return kExitFailure;
     }
   }
-  std::cerr << "locus-server: "
-            << (options.tls.cert_file.empty()        ? "plaintext"
-                : options.tls.client_ca_file.empty() ? "TLS"
-                                                     : "mutual TLS (client certificates required)")
-            << (options.token_file.empty()
-                    ? ", no bearer tokens asked for (every caller may do everything)"
-                    : absl::StrCat(", bearer tokens from ", options.token_file))
-            << "\n";
+  Log(LogLevel::kInfo, "listening",
+      {{"address", (*server)->address()},
+       {"version", locus::program::VersionLine("locus-server")},
+       {"transport", options.tls.cert_file.empty()        ? "plaintext"
+                     : options.tls.client_ca_file.empty() ? "TLS"
+                                                          : "mutual TLS"},
+       {"tokens", options.token_file.empty()
+                      ? "none asked for (every caller may do everything)"
+                      : absl::StrCat("from ", options.token_file)}});
   std::cout << "locus-server listening on " << (*server)->address() << std::endl;
 
   int signal_number = 0;
@@ -346,9 +310,10 @@ int main(int argc, char** argv) {
       signal_number = 0;
     }
   }
-  std::cerr << "locus-server: signal " << signal_number << ", shutting down\n";
+  Log(LogLevel::kInfo, "shutting_down",
+      {{"signal", signal_number}, {"grace_s", grace_s}});
   (*server)->Shutdown(absl::Seconds(grace_s));
   server->reset();
-  std::cerr << "locus-server: stopped\n";
+  Log(LogLevel::kInfo, "stopped");
   return 0;
 }

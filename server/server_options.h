@@ -28,7 +28,8 @@ struct TlsOptions {
   std::string client_ca_file;
 };
 
-// How a locus-server is put together. The defaults are the program's.
+// How a locus-server is put together. The defaults are the program's: its
+// flags take theirs from here (server/main.cc).
 struct ServerOptions {
   // host:port to listen on; port 0 picks a free port (see
   // LocusServer::port()). Empty: no network port, only InProcessChannel().
@@ -67,9 +68,10 @@ struct ServerOptions {
   // map_queue_capacity. Beyond either, RESOURCE_EXHAUSTED.
   int max_map_queue_ms = 250;
   int map_queue_capacity = 1024;
-  // Threads that preprocess and store incoming frames, and the frames that
+  // Threads that preprocess and store incoming frames (two overlap one
+  // frame's preprocessing with another's synced write), and the frames that
   // may wait for them; beyond this a frame is acked RESOURCE_EXHAUSTED.
-  int ingest_workers = 1;
+  int ingest_workers = 2;
   int ingest_queue_capacity = 64;
   // A StreamFrames call reads on only while fewer of its frames are unacked.
   int max_frames_in_flight_per_stream = 4;
@@ -78,9 +80,15 @@ struct ServerOptions {
   // at once (beyond: RESOURCE_EXHAUSTED).
   int watch_min_interval_ms = 200;
   int max_watches = 64;
+  // HOST:PORT of the HTTP port serving /metrics (Prometheus text format);
+  // port 0 picks a free one (LocusServer::metrics_port()). Empty: none.
+  std::string metrics_listen;
   // Largest gRPC message either way (a 256 x 256 frame is ~256 KiB, a
   // 1000 x 1000 map ~13 MiB).
   int max_message_bytes = 64 * 1024 * 1024;
+  // Seconds calls in progress may take to finish on shutdown (SIGTERM)
+  // before they are cancelled.
+  double shutdown_grace_s = 5.0;
   core::PreprocessOptions preprocess;
   core::LocusSolverOptions solver;
 };

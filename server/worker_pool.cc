@@ -22,7 +22,10 @@ WorkerPool::~WorkerPool() { Shutdown(); }
 
 bool WorkerPool::TrySubmit(std::function<void()> task) {
   absl::MutexLock lock(&mutex_);
-  if (stopping_ || static_cast<int>(queue_.size()) >= queue_capacity_) return false;
+  if (stopping_ || static_cast<int>(queue_.size()) >= queue_capacity_) {
+    ++refused_;
+    return false;
+  }
   queue_.push_back(std::move(task));
   return true;
 }

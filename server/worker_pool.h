@@ -2,6 +2,7 @@
 #define LOCUS_SERVER_WORKER_POOL_H_
 
 #include <cstddef>
+#include <cstdint>
 #include <deque>
 #include <functional>
 #include <string>
@@ -47,6 +48,11 @@ class WorkerPool {
   int queued() const;
   // Tasks running now.
   int running() const;
+  // Tasks TrySubmit refused since the start (queue full or shut down).
+  uint64_t refused() const {
+    absl::MutexLock lock(&mutex_);
+    return refused_;
+  }
 
  private:
   void Run();
@@ -57,6 +63,7 @@ class WorkerPool {
   mutable absl::Mutex mutex_;
   std::deque<std::function<void()>> queue_ ABSL_GUARDED_BY(mutex_);
   int running_ ABSL_GUARDED_BY(mutex_) = 0;
+  uint64_t refused_ ABSL_GUARDED_BY(mutex_) = 0;
   bool stopping_ ABSL_GUARDED_BY(mutex_) = false;
   absl::Mutex join_mutex_;  // serialises Shutdown()
   std::vector<std::thread> threads_;

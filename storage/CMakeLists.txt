@@ -22,4 +22,4 @@ target_link_libraries(locus_storage
 
 # locus-store verify|repair DIR: checks and salvages a RocksDB store.
 add_executable(locus-store locus_store_main.cc)
-target_link_libraries(locus-store PRIVATE locus_storage)
+target_link_libraries(locus-store PRIVATE locus_storage locus_program)

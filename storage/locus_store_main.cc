@@ -12,29 +12,38 @@
 #include <string>
 #include <string_view>
 
+#include <vector>
+
+#include "program/command_line.h"
 #include "storage/store_salvage.h"
 
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitDamagedOrFailed = 1;
-constexpr int kExitUsage = 2;
+using locus::program::kExitOk;
+constexpr int kExitDamagedOrFailed = locus::program::kExitFailure;
 
-int Usage() {
-  std::cerr << "usage: locus-store verify DIR | locus-store repair DIR\n"
+const locus::program::ProgramInfo& Info() {
+  static const locus::program::ProgramInfo info{
+      .name = "locus-store",
+      .usage = "locus-store verify DIR | locus-store repair DIR\n"
                "  verify: checks every index entry and record of the RocksDB store in DIR and\n"
                "          whether it opens; exit 0 only when all is well\n"
                "  repair: rebuilds DIR from every readable frame, listing the frames lost; the\n"
-               "          damaged files are moved to DIR.damaged-<UTC time>\n";
-  return kExitUsage;
+               "          damaged files are moved to DIR.damaged-<UTC time>",
+      .flag_sources = {"storage/locus_store_main.cc"}};
+  return info;
 }
+
+int Usage() { return locus::program::PrintUsageError(Info(), "expected a command and a DIR"); }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) return Usage();
-  const std::string_view command = argv[1];
-  const std::string dir = argv[2];
+  const std::vector<std::string> args =
+      locus::program::ParseProgramCommandLine(argc, argv, Info());
+  if (args.size() != 2) return Usage();
+  const std::string_view command = args[0];
+  const std::string dir = args[1];
   if (command == "verify") {
     const absl::StatusOr<locus::storage::StoreCheck> check = locus::storage::VerifyRocksDbStore(dir);
     if (!check.ok()) {

@@ -25,6 +25,7 @@ set(LOCUS_TSAN_PRELOAD ${LOCUS_TSAN_PRELOAD_DIR}/liblocus_tsan_absl_sync.so)
 
 include(GoogleTest)
 add_subdirectory(core)
+add_subdirectory(program)
 add_subdirectory(sensor_bridge)
 add_subdirectory(eval)
 add_subdirectory(tree)

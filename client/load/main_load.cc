@@ -23,9 +23,6 @@
 #include <vector>
 
 #include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
-#include "absl/flags/usage_config.h"
 #include "absl/status/status.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -36,6 +33,7 @@
 #include "client/load/map_request_mix.h"
 #include "client/map_request_builder.h"
 #include "client/terrain_map_client.h"
+#include "program/command_line.h"
 
 ABSL_FLAG(std::string, server, "", "Server address, host:port (required)");
 ABSL_FLAG(int32_t, concurrency, 1, "Requests in flight at most");
@@ -77,11 +75,13 @@ const std::string& Usage() {
 }
 constexpr double kDiscoveryResolutionM = 0.25;
 
-int UsageError(const absl::Status& status) {
-  std::cerr << "locus-load: " << status.message() << "\nusage: " << Usage()
-            << "\n(flag names take '-' or '_'; --help lists them)\n";
-  return kExitUsage;
+const program::ProgramInfo& Info() {
+  static const program::ProgramInfo info{
+      .name = "locus-load", .usage = Usage(), .flag_sources = {"client/load/main_load.cc", "client/command_line.cc"}};
+  return info;
 }
+
+int UsageError(const absl::Status& status) { return program::PrintUsageError(Info(), status.message()); }
 
 int Failure(const std::string& what, const absl::Status& status) {
   std::cerr << "locus-load: " << what << " failed: " << absl::StatusCodeToString(status.code())
@@ -189,21 +189,11 @@ int RunFromFlags() {
 }
 
 int Main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(Usage());
-  absl::FlagsUsageConfig usage_config;
-  usage_config.contains_help_flags = [](absl::string_view path) {
-    return absl::EndsWith(path, "client/load/main_load.cc") ||
-           absl::EndsWith(path, "client/command_line.cc");
-  };
-  usage_config.contains_helpshort_flags = usage_config.contains_help_flags;
-  absl::SetFlagsUsageConfig(usage_config);
-  absl::StatusOr<client::CommandLine> command_line = client::CommandLine::Prepare(argc, argv);
-  if (!command_line.ok()) return UsageError(command_line.status());
-  const std::vector<char*> positional =
-      absl::ParseCommandLine(command_line->argc(), command_line->argv());
-  if (positional.size() > 1) {
+  const std::vector<std::string> positional =
+      program::ParseProgramCommandLine(argc, argv, Info());
+  if (!positional.empty()) {
     return UsageError(
-        absl::InvalidArgumentError(absl::StrCat("unexpected argument \"", positional[1], "\"")));
+        absl::InvalidArgumentError(absl::StrCat("unexpected argument \"", positional[0], "\"")));
   }
   return RunFromFlags();
 }

@@ -19,9 +19,6 @@
 #include <vector>
 
 #include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
-#include "absl/flags/usage_config.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -32,6 +29,7 @@
 #include "client/planner/step_plan_output.h"
 #include "client/planner/step_planner.h"
 #include "client/terrain_map_client.h"
+#include "program/command_line.h"
 #include "proto/conversions.h"
 
 ABSL_FLAG(std::string, server, "", "Server address, host:port (required)");
@@ -81,11 +79,13 @@ constexpr char kUsage[] =
     "[--policy newest|fused] [--source_id ID] [--tls_ca FILE] [--tls_cert FILE --tls_key FILE] "
     "[--token_file FILE]";
 
-int UsageError(const absl::Status& status) {
-  std::cerr << "locus-planner: " << status.message() << "\nusage: " << kUsage
-            << "\n(flag names take '-' or '_'; --help lists them)\n";
-  return kExitUsage;
+const program::ProgramInfo& Info() {
+  static const program::ProgramInfo info{
+      .name = "locus-planner", .usage = kUsage, .flag_sources = {"client/planner/main_planner.cc", "client/command_line.cc"}};
+  return info;
 }
+
+int UsageError(const absl::Status& status) { return program::PrintUsageError(Info(), status.message()); }
 
 int Failure(const std::string& what, const absl::Status& status) {
   std::cerr << "locus-planner: " << what << " failed: " << absl::StatusCodeToString(status.code())
@@ -246,21 +246,11 @@ int RunFromFlags() {
 }
 
 int Main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(kUsage);
-  absl::FlagsUsageConfig usage_config;
-  usage_config.contains_help_flags = [](absl::string_view path) {
-    return absl::EndsWith(path, "client/planner/main_planner.cc") ||
-           absl::EndsWith(path, "client/command_line.cc");
-  };
-  usage_config.contains_helpshort_flags = usage_config.contains_help_flags;
-  absl::SetFlagsUsageConfig(usage_config);
-  absl::StatusOr<client::CommandLine> command_line = client::CommandLine::Prepare(argc, argv);
-  if (!command_line.ok()) return UsageError(command_line.status());
-  const std::vector<char*> positional =
-      absl::ParseCommandLine(command_line->argc(), command_line->argv());
-  if (positional.size() > 1) {
+  const std::vector<std::string> positional =
+      program::ParseProgramCommandLine(argc, argv, Info());
+  if (!positional.empty()) {
     return UsageError(absl::InvalidArgumentError(
-        absl::StrCat("unexpected argument \"", positional[1], "\"")));
+        absl::StrCat("unexpected argument \"", positional[0], "\"")));
   }
   return RunFromFlags();
 }

@@ -29,9 +29,6 @@
 #include <vector>
 
 #include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
-#include "absl/flags/usage_config.h"
 #include "absl/status/status.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -39,6 +36,7 @@
 #include "absl/time/time.h"
 #include "client/command_line.h"
 #include "client/terrain_map_client.h"
+#include "program/command_line.h"
 #include "sensor_bridge/bridge/acquisition_trigger.h"
 #include "sensor_bridge/bridge/bridge_run.h"
 #include "sensor_bridge/bridge/delivery_progress.h"
@@ -81,11 +79,16 @@ const std::string& Usage() {
   return usage;
 }
 
-int UsageError(const std::string& message) {
-  std::cerr << "locus-bridge: " << message << "\nusage: " << Usage()
-            << "\n(flag names take '-' or '_'; --help lists them)\n";
-  return client::kExitUsage;
+const program::ProgramInfo& Info() {
+  static const program::ProgramInfo info{
+      .name = "locus-bridge",
+      .usage = Usage(),
+      .flag_sources = {"sensor_bridge/bridge/main.cc", "sensor_bridge/bridge/source_flags.cc",
+                       "client/command_line.cc"}};
+  return info;
 }
+
+int UsageError(const std::string& message) { return program::PrintUsageError(Info(), message); }
 
 int Failure(const std::string& message) {
   std::cerr << "locus-bridge: " << message << "\n";
@@ -290,21 +293,10 @@ int Run() {
 }
 
 int Main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(Usage());
-  absl::FlagsUsageConfig usage_config;
-  usage_config.contains_help_flags = [](absl::string_view path) {
-    return absl::EndsWith(path, "sensor_bridge/bridge/main.cc") ||
-           absl::EndsWith(path, "sensor_bridge/bridge/source_flags.cc") ||
-           absl::EndsWith(path, "client/command_line.cc");
-  };
-  usage_config.contains_helpshort_flags = usage_config.contains_help_flags;
-  absl::SetFlagsUsageConfig(usage_config);
-  absl::StatusOr<client::CommandLine> command_line = client::CommandLine::Prepare(argc, argv);
-  if (!command_line.ok()) return UsageError(std::string(command_line.status().message()));
-  const std::vector<char*> positional =
-      absl::ParseCommandLine(command_line->argc(), command_line->argv());
-  if (positional.size() > 1) {
-    return UsageError(absl::StrCat("unexpected argument \"", positional[1], "\""));
+  const std::vector<std::string> positional =
+      program::ParseProgramCommandLine(argc, argv, Info());
+  if (!positional.empty()) {
+    return UsageError(absl::StrCat("unexpected argument \"", positional[0], "\""));
   }
   return Run();
 }

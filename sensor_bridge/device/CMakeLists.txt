@@ -7,5 +7,5 @@ target_link_libraries(locus_device PUBLIC
   locus_core Eigen3::Eigen absl::status absl::statusor absl::strings absl::time)
 
 add_executable(locus-scanner-emulator emulator_main.cc)
-target_link_libraries(locus-scanner-emulator PRIVATE locus_device locus_sim locus_sim_dem absl::flags
-                                                     absl::flags_parse absl::flags_usage)
+target_link_libraries(locus-scanner-emulator PRIVATE locus_device locus_sim locus_sim_dem locus_program
+                                                     absl::flags)

@@ -29,14 +29,13 @@
 #include <vector>
 
 #include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
 #include "absl/status/status.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "program/command_line.h"
 #include "sensor_bridge/device/raw_scan.h"
 #include "sensor_bridge/device/raw_scan_format.h"
 #include "sensor_bridge/sim/dem_scenario.h"
@@ -60,8 +59,8 @@ ABSL_FLAG(int64_t, cut_after_bytes, 0,
 namespace locus::device {
 namespace {
 
-constexpr int kExitFailure = 1;
-constexpr int kExitUsage = 2;
+using program::kExitFailure;
+using program::kExitUsage;
 
 int Fail(int code, const std::string& message) {
   std::fprintf(stderr, "locus-scanner-emulator: %s\n", message.c_str());
@@ -212,11 +211,16 @@ int Run() {
 }  // namespace locus::device
 
 int main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(
-      "locus-scanner-emulator --listen HOST:PORT [--port_file F] --scenario "
-      "obstacle-course|field|dem:FILE [--dem_scale H[,V]] [--dem_reflectance A|FILE] [--seed K] "
-      "[--noise_m S] [--frames N] [--rate_hz 2] [--cut_after_bytes B]");
-  const std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
-  if (positional.size() > 1) return locus::device::Fail(2, "unexpected positional argument");
+  const locus::program::ProgramInfo info{
+      .name = "locus-scanner-emulator",
+      .usage = "locus-scanner-emulator --listen HOST:PORT [--port_file F] --scenario "
+               "obstacle-course|field|dem:FILE [--dem_scale H[,V]] [--dem_reflectance A|FILE] "
+               "[--seed K] [--noise_m S] [--frames N] [--rate_hz 2] [--cut_after_bytes B]",
+      .flag_sources = {"sensor_bridge/device/emulator_main.cc"}};
+  const std::vector<std::string> positional =
+      locus::program::ParseProgramCommandLine(argc, argv, info);
+  if (!positional.empty()) {
+    return locus::program::PrintUsageError(info, "unexpected positional argument");
+  }
   return locus::device::Run();
 }

@@ -1,7 +1,6 @@
 #include "server/auth/call_authorizer.h"
 
 #include <algorithm>
-#include <iostream>
 #include <utility>
 
 #include "absl/strings/ascii.h"
@@ -9,6 +8,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "program/logging.h"
 #include "server/auth/method_policy.h"
 
 namespace locus::server::auth {
@@ -128,9 +128,12 @@ void CallAuthorizer::Decide(const grpc::ServerContextBase* call, absl::string_vi
                             const std::vector<absl::string_view>& authorization) {
   CallAccess access = Authorize(full_method, authorization);
   if (!access.status().ok()) {
-    std::cerr << "locus-server: refused a call from " << peer << ": "
-              << absl::StatusCodeToString(access.status().code()) << ": "
-              << access.status().message() << "\n";
+    // The reason names the token's name at most, never the token.
+    program::Log(program::LogLevel::kWarning, "call_refused",
+                 {{"message", absl::StrCat("refused a call from ", peer)},
+                  {"method", full_method},
+                  {"code", absl::StatusCodeToString(access.status().code())},
+                  {"reason", access.status().message()}});
   }
   absl::MutexLock lock(&calls_mutex_);
   calls_.insert_or_assign(call, std::move(access));

@@ -11,8 +11,6 @@ locus_add_test(client_map_rendering_test SOURCES map_rendering_test.cc
 locus_add_test(client_map_rendering_annotations_test SOURCES map_rendering_annotations_test.cc
   LIBS locus_console)
 locus_add_test(client_map_json_test SOURCES map_json_test.cc LIBS locus_console)
-locus_add_test(client_command_line_test SOURCES command_line_test.cc
-  LIBS locus_program_flags absl::flags)
 # Against a scripted in-process service (fake_terrain_map_service.h).
 locus_add_test(client_terrain_map_client_test SOURCES terrain_map_client_test.cc
   LIBS locus_client)

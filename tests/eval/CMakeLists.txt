@@ -9,7 +9,7 @@ target_link_libraries(locus_ltm_evaluation PUBLIC
   absl::status absl::statusor absl::strings absl::str_format)
 
 add_executable(locus_ltm_eval ltm_eval_main.cc)
-target_link_libraries(locus_ltm_eval PRIVATE locus_ltm_evaluation absl::strings)
+target_link_libraries(locus_ltm_eval PRIVATE locus_ltm_evaluation locus_program absl::flags absl::strings)
 
 # Real DEMs are read from ../shared/data (never copied into the repository);
 # the tests that need them exist only when that folder does.

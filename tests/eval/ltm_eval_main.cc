@@ -13,6 +13,7 @@
 // failed target exits 1. Usage errors exit 2.
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -20,29 +21,36 @@
 #include <tuple>
 #include <vector>
 
+#include "absl/flags/flag.h"
 #include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "program/command_line.h"
 #include "tests/eval/ltm_evaluation.h"
+
+ABSL_FLAG(int32_t, frames, locus::eval::EvalOptions{}.frames,
+          "frames of the walk (at least the first map round's)");
+ABSL_FLAG(uint64_t, seed, locus::eval::EvalOptions{}.seed, "seed of the terrain and the noise");
+ABSL_FLAG(std::string, data_dir, "../shared/data", "folder holding dem/ with the real DEMs");
+ABSL_FLAG(std::string, scenarios,
+          "obstacle-course,field,creases,terraces,dem-hinwil,dem-leonhard,dem-hinwil-steep",
+          "scenarios to run, comma-separated");
+ABSL_FLAG(std::string, noises_m, "0,0.02,0.1",
+          "range noise (one sigma, metres in [0, 1]) of each run, comma-separated");
+ABSL_FLAG(bool, strict, false, "exit 1 when a target fails");
 
 namespace {
 
-bool ParseFlag(const std::string& arg, const std::string& name, std::string& value) {
-  const std::string prefix = "--" + name + "=";
-  if (arg.rfind(prefix, 0) != 0) return false;
-  value = arg.substr(prefix.size());
-  return true;
+const locus::program::ProgramInfo& Info() {
+  static const locus::program::ProgramInfo info{
+      .name = "locus_ltm_eval",
+      .usage = "locus_ltm_eval [--frames=N] [--seed=S] [--data_dir=DIR] [--noises_m=0,0.02,0.1] "
+               "[--scenarios=a,b] [--strict]",
+      .flag_sources = {"tests/eval/ltm_eval_main.cc"}};
+  return info;
 }
 
-int Usage(const char* message) {
-  std::fprintf(
-      stderr,
-      "locus_ltm_eval: %s\nusage: locus_ltm_eval [--frames=N] [--seed=S] "
-      "[--data_dir=DIR] [--noises_m=0,0.02,0.1]\n"
-      "       [--scenarios=obstacle-course,field,creases,terraces,dem-hinwil,dem-leonhard,"
-      "dem-hinwil-steep]\n       [--strict]\n",
-      message);
-  return 2;
-}
+int Usage(const std::string& message) { return locus::program::PrintUsageError(Info(), message); }
 
 }  // namespace
 
@@ -50,41 +58,30 @@ int main(int argc, char** argv) {
   using locus::eval::EvalOptions;
   using locus::eval::EvalRow;
   using locus::eval::EvalScenario;
-  EvalOptions options;
-  std::string data_dir = "../shared/data";
-  std::vector<std::string> wanted = {"obstacle-course", "field",        "creases",
-                                     "terraces",        "dem-hinwil",   "dem-leonhard",
-                                     "dem-hinwil-steep"};
-  std::vector<double> noises_m = {0.0, 0.02, 0.10};
-  bool strict = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    std::string value;
-    if (arg == "--strict") {
-      strict = true;
-    } else if (ParseFlag(arg, "frames", value)) {
-      if (!absl::SimpleAtoi(value, &options.frames) || options.frames < options.first_request) {
-        return Usage("--frames: want an integer >= 5");
-      }
-    } else if (ParseFlag(arg, "seed", value)) {
-      if (!absl::SimpleAtoi(value, &options.seed)) return Usage("--seed: want an integer");
-    } else if (ParseFlag(arg, "noises_m", value)) {
-      noises_m.clear();
-      for (const absl::string_view noise : absl::StrSplit(value, ',', absl::SkipEmpty())) {
-        double noise_m = 0.0;
-        if (!absl::SimpleAtod(noise, &noise_m) || !(noise_m >= 0.0 && noise_m <= 1.0)) {
-          return Usage("--noises_m: want metres in [0, 1], comma-separated");
-        }
-        noises_m.push_back(noise_m);
-      }
-    } else if (ParseFlag(arg, "data_dir", value)) {
-      data_dir = value;
-    } else if (ParseFlag(arg, "scenarios", value)) {
-      wanted = absl::StrSplit(value, ',', absl::SkipEmpty());
-    } else {
-      return Usage(("unknown argument " + arg).c_str());
-    }
+  if (const std::vector<std::string> args =
+          locus::program::ParseProgramCommandLine(argc, argv, Info());
+      !args.empty()) {
+    return Usage(absl::StrCat("unexpected argument ", args[0]));
   }
+  EvalOptions options;
+  options.frames = absl::GetFlag(FLAGS_frames);
+  if (options.frames < options.first_request) {
+    return Usage(absl::StrCat("--frames: want an integer >= ", options.first_request));
+  }
+  options.seed = absl::GetFlag(FLAGS_seed);
+  const std::string data_dir = absl::GetFlag(FLAGS_data_dir);
+  const std::vector<std::string> wanted =
+      absl::StrSplit(absl::GetFlag(FLAGS_scenarios), ',', absl::SkipEmpty());
+  std::vector<double> noises_m;
+  for (const absl::string_view noise : absl::StrSplit(absl::GetFlag(FLAGS_noises_m), ',',
+                                                      absl::SkipEmpty())) {
+    double noise_m = 0.0;
+    if (!absl::SimpleAtod(noise, &noise_m) || !(noise_m >= 0.0 && noise_m <= 1.0)) {
+      return Usage("--noises_m: want metres in [0, 1], comma-separated");
+    }
+    noises_m.push_back(noise_m);
+  }
+  const bool strict = absl::GetFlag(FLAGS_strict);
   const auto wants = [&wanted](const std::string& name) {
     for (const std::string& w : wanted) {
       if (w == name) return true;

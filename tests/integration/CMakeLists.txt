@@ -161,3 +161,32 @@ target_compile_definitions(integration_bridge_spool_test PRIVATE
   LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
   LOCUS_STORE_PATH="$<TARGET_FILE:locus-store>")
 add_dependencies(integration_bridge_spool_test locus-server locus-bridge locus-store)
+
+# Every program's command line: --help, --version, --flagfile.
+locus_add_test(integration_programs_command_line_test
+  SOURCES programs_command_line_test.cc
+  LIBS locus_child_process)
+target_compile_definitions(integration_programs_command_line_test PRIVATE
+  LOCUS_PROJECT_VERSION="${PROJECT_VERSION}"
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
+  LOCUS_CONSOLE_PATH="$<TARGET_FILE:locus-console>"
+  LOCUS_LOAD_PATH="$<TARGET_FILE:locus-load>"
+  LOCUS_PLANNER_PATH="$<TARGET_FILE:locus-planner>"
+  LOCUS_STORE_PATH="$<TARGET_FILE:locus-store>"
+  LOCUS_LTM_EVAL_PATH="$<TARGET_FILE:locus_ltm_eval>"
+  LOCUS_EMULATOR_PATH="$<TARGET_FILE:locus-scanner-emulator>")
+add_dependencies(integration_programs_command_line_test
+  locus-server locus-bridge locus-console locus-load locus-planner locus-store locus_ltm_eval
+  locus-scanner-emulator)
+
+# A real locus-server's log (--log_format=json: request ids, no token) and
+# /metrics (checked by promtool when it is installed).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+locus_add_test(integration_observability_test
+  SOURCES observability_test.cc
+  LIBS locus_child_process locus_server_test_util locus_auth_test_support PkgConfig::CPP_HTTPLIB)
+target_compile_definitions(integration_observability_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
+add_dependencies(integration_observability_test locus-server)

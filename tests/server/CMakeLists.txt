@@ -115,3 +115,9 @@ locus_add_test(server_auth_ingest_sources_test
 locus_add_test(server_tls_listener_test
   SOURCES tls_listener_test.cc
   LIBS locus_server_lib locus_auth_test_support locus_client)
+
+# Reflection resolves every service (health included) for a generic client;
+# health says NOT_SERVING while a shutdown drains.
+locus_add_test(server_reflection_and_health_test
+  SOURCES reflection_and_health_test.cc
+  LIBS locus_server_lib locus_server_test_util)

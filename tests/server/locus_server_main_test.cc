@@ -290,7 +290,7 @@ TEST(LocusServerMainTest, StorageAndPreprocessingFlagsAreAccepted) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_TRUE(fs::exists(port_file)) << server.Stderr();
-  EXPECT_THAT(server.Stderr(), HasSubstr("cache 32 MiB"));
+  EXPECT_THAT(server.Stderr(), HasSubstr("cache_mib=32"));
   server.Signal(SIGTERM);
   EXPECT_EQ(server.Wait(), 0) << server.Stderr();
   fs::remove_all(dir);

@@ -137,6 +137,27 @@ absl::StatusOr<std::vector<std::string>> ReflectionListServices(
   return names;
 }
 
+absl::StatusOr<std::vector<std::string>> ReflectionFilesContaining(
+    const std::shared_ptr<grpc::Channel>& channel, const std::string& symbol) {
+  grpc::TemplatedGenericStub<ServerReflectionRequest, ServerReflectionResponse> stub(channel);
+  ServerReflectionRequest request;
+  request.set_file_containing_symbol(symbol);
+  ReflectionCall call(stub, request);
+  absl::StatusOr<std::vector<ServerReflectionResponse>> responses = call.Await();
+  if (!responses.ok()) return responses.status();
+  std::vector<std::string> files;
+  for (const ServerReflectionResponse& response : *responses) {
+    if (response.has_error_response()) {
+      return absl::NotFoundError(absl::StrCat("reflection error for ", symbol, ": ",
+                                              response.error_response().error_message()));
+    }
+    for (const std::string& file : response.file_descriptor_response().file_descriptor_proto()) {
+      files.push_back(file);
+    }
+  }
+  return files;
+}
+
 void StreamPlaneWalk(v1::TerrainMapService::Stub& stub, int count) {
   std::vector<v1::Frame> frames;
   for (int i = 1; i <= count; ++i) {

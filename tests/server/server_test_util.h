@@ -59,6 +59,12 @@ std::string HealthCheck(const std::shared_ptr<grpc::Channel>& channel,
 absl::StatusOr<std::vector<std::string>> ReflectionListServices(
     const std::shared_ptr<grpc::Channel>& channel);
 
+// What reflection answers for file_containing_symbol: serialized
+// google.protobuf.FileDescriptorProto, the file defining `symbol` and the
+// files it imports. NOT_FOUND naming the symbol when reflection has none.
+absl::StatusOr<std::vector<std::string>> ReflectionFilesContaining(
+    const std::shared_ptr<grpc::Channel>& channel, const std::string& symbol);
+
 }  // namespace locus::server::testing
 
 #endif  // LOCUS_TESTS_SERVER_SERVER_TEST_UTIL_H_

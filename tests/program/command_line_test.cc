@@ -1,5 +1,6 @@
-#include "client/command_line.h"
+#include "program/command_line.h"
 
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -12,7 +13,7 @@ ABSL_FLAG(int32_t, test_max_images, 0, "an int flag");
 ABSL_FLAG(std::string, test_polygon, "", "a string flag");
 ABSL_FLAG(bool, test_verbose, false, "a bool flag");
 
-namespace locus::client {
+namespace locus::program {
 namespace {
 
 using ::locus::testing::IsOk;
@@ -63,5 +64,22 @@ TEST(CommandLine, NegatedBoolAndUsageFlagsPass) {
   EXPECT_THAT(Prepared({"prog", "--helpfull"}), IsOk());
 }
 
+TEST(CommandLine, FlagFilesAreCheckedNamingFileAndLine) {
+  const std::string path = ::testing::TempDir() + "/command_line_test.flags";
+  std::ofstream(path) << "# a comment\n\n--test_max_images=4\n--test_polygon=0,0;1,0;1,1\n"
+                         "--test_max_images=lots\n";
+  EXPECT_THAT(Prepared({"prog", "--flagfile=" + path}),
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       HasSubstr(path + ":5: --test_max_images: bad value")));
+  std::ofstream(path) << "--test_max_images=4\n--no_such_flag=1\n";
+  EXPECT_THAT(Prepared({"prog", "--flagfile", path}),
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       HasSubstr(path + ":2: --no_such_flag: unknown flag")));
+  std::ofstream(path) << "--test_max_images=4\n";
+  EXPECT_THAT(Prepared({"prog", "--flagfile=" + path}), IsOk());
+  EXPECT_THAT(Prepared({"prog", "--flagfile=/no/such/file"}),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("/no/such/file")));
+}
+
 }  // namespace
-}  // namespace locus::client
+}  // namespace locus::program
