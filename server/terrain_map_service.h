@@ -3,6 +3,7 @@
 
 #include <cstdint>
 
+#include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "core/locus_solver.h"
 #include "grpcpp/grpcpp.h"
@@ -175,6 +176,8 @@ class TerrainMapService final : public RawTerrainMapService {
   static absl::Status SheddingRefusal(grpc::CallbackServerContext* context,
                                       absl::Status refusal);
 
+  // For GetStats's uptime.
+  const absl::Time started_ = absl::Now();
   ImageQueue* const image_queue_;
   WorkerPool* const ingest_pool_;
   WorkerPool* const map_pool_;

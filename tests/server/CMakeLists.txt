@@ -121,3 +121,8 @@ locus_add_test(server_tls_listener_test
 locus_add_test(server_reflection_and_health_test
   SOURCES reflection_and_health_test.cc
   LIBS locus_server_lib locus_server_test_util)
+
+# GetStats: version, uptime, the cache and the queues.
+locus_add_test(server_stats_test
+  SOURCES server_stats_test.cc
+  LIBS locus_server_lib locus_server_test_util)
