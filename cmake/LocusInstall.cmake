@@ -27,7 +27,7 @@ set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
 
 set(LOCUS_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/locus)
 set(LOCUS_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/Locus)
-set(LOCUS_PRODUCT_DIRS core proto storage server client sensor_bridge)
+set(LOCUS_PRODUCT_DIRS core program proto storage server client sensor_bridge)
 
 # The targets defined in `dirs` and every folder below them.
 function(locus_targets_in out)

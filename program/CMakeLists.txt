@@ -20,7 +20,7 @@ configure_file(version_number.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/program
 add_library(locus_program STATIC command_line.cc logging.cc phase_log.cc version.cc)
 add_dependencies(locus_program locus_git_revision)
 target_include_directories(locus_program
-  PUBLIC ${PROJECT_SOURCE_DIR}
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(locus_program
   PUBLIC absl::status absl::statusor absl::strings absl::flags absl::synchronization absl::time

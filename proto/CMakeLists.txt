@@ -42,7 +42,7 @@ target_link_libraries(locus_proto PUBLIC locus_proto_messages locus_core)
 # descriptor for.
 add_library(locus_health_proto STATIC grpc/health/v1/health.proto)
 target_link_libraries(locus_health_proto PUBLIC protobuf::libprotobuf)
-target_include_directories(locus_health_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_include_directories(locus_health_proto PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>)
 protobuf_generate(TARGET locus_health_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})

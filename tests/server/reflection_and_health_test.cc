@@ -31,6 +31,7 @@ std::unique_ptr<LocusServer> StartOnLoopback() {
   ServerOptions options;
   options.listen_address = "127.0.0.1:0";
   options.store_spec = "memory";
+  options.map_workers = 2;  // fewer than the map queue holds, on any machine
   absl::StatusOr<std::unique_ptr<LocusServer>> server = LocusServer::Start(options);
   EXPECT_TRUE(server.ok()) << server.status();
   return server.ok() ? *std::move(server) : nullptr;
