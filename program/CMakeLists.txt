@@ -1,7 +1,7 @@
 # What every Locus program shares: the command line (Abseil flags, --help,
 # --version, --flagfile), the version and git revision, and logging. Abseil,
 # spdlog and fmt only, so it builds with LOCUS_CORE_ONLY too.
-find_package(spdlog CONFIG REQUIRED)
+locus_find_package(spdlog CONFIG)
 
 # The git revision, read at build time (not only at configure time) so a
 # rebuild after a commit reports the new one; "unknown" outside a git

@@ -10,6 +10,9 @@ lint:
     # wire-compatible (Debian 12 ships neither): their package name is
     # googleapis', not ours to version (PACKAGE_VERSION_SUFFIX).
     - google/rpc
+    # gRPC's own grpc.health.v1 as gRPC publishes it (the health service's
+    # descriptor, for reflection): its names are gRPC's, fixed on the wire.
+    - grpc/health
   ignore_only:
     # The service takes and returns the domain messages themselves (Frame,
     # FrameAck, MapRequest, ElevationMap, Subimage, ...), not one wrapper per

@@ -55,10 +55,13 @@ target_link_libraries(locus_server_lib PUBLIC
   OpenSSL::Crypto Threads::Threads)
 # Logging (program/logging.h); the health descriptor for reflection; the
 # /metrics HTTP server (Debian's cpp-httplib, through pkg-config).
+# By name, not as an imported target, so that the installed package
+# (cmake/LocusInstall.cmake) needs no pkg-config of its own to link it.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(CPP_HTTPLIB REQUIRED cpp-httplib)
+target_compile_options(locus_server_lib PRIVATE ${CPP_HTTPLIB_CFLAGS_OTHER})
 target_link_libraries(locus_server_lib PUBLIC locus_program
-                                       PRIVATE locus_health_proto PkgConfig::CPP_HTTPLIB)
+                                       PRIVATE locus_health_proto ${CPP_HTTPLIB_LIBRARIES})
 
 add_executable(locus-server main.cc)
 target_link_libraries(locus-server PRIVATE
