@@ -161,3 +161,22 @@ target_compile_definitions(integration_bridge_spool_test PRIVATE
   LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
   LOCUS_STORE_PATH="$<TARGET_FILE:locus-store>")
 add_dependencies(integration_bridge_spool_test locus-server locus-bridge locus-store)
+
+# Closed-loop elevation compensation and calibration through the real
+# programs: the controller and the calibration locus-calibrate applied
+# survive kill -9 (RocksDB store); the paper's Figure 8 over a 371-step
+# simulated walk, plotted by the real locus-console.
+locus_add_test(integration_compensation_restart_test
+  SOURCES compensation_restart_test.cc
+  LIBS locus_child_process locus_client locus_sim locus_proto)
+target_compile_definitions(integration_compensation_restart_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_CALIBRATE_PATH="$<TARGET_FILE:locus-calibrate>")
+add_dependencies(integration_compensation_restart_test locus-server locus-calibrate)
+locus_add_test(integration_figure8_compensation_test
+  SOURCES figure8_compensation_test.cc
+  LIBS locus_child_process locus_client locus_sim locus_proto opencv_imgcodecs)
+target_compile_definitions(integration_figure8_compensation_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_CONSOLE_PATH="$<TARGET_FILE:locus-console>")
+add_dependencies(integration_figure8_compensation_test locus-server locus-console)

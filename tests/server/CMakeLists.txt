@@ -115,3 +115,9 @@ locus_add_test(server_auth_ingest_sources_test
 locus_add_test(server_tls_listener_test
   SOURCES tls_listener_test.cc
   LIBS locus_server_lib locus_auth_test_support locus_client)
+locus_add_test(server_compensation_service_test
+  SOURCES compensation_service_test.cc
+  LIBS locus_server_lib locus_server_test_util locus_client)
+locus_add_test(server_calibration_service_test
+  SOURCES calibration_service_test.cc
+  LIBS locus_server_lib locus_server_test_util locus_client)
