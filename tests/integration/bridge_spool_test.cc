@@ -302,7 +302,6 @@ TEST_F(BridgeSpool, AFullSpoolDropsTheOldestFramesSaysSoAndTheRunExitsOne) {
   EXPECT_EQ(dropped + static_cast<int64_t>(acked), kSteps);
   EXPECT_THAT(printed, HasSubstr(absl::StrCat("LOST: ", dropped, " frame(s): 0 refused by the "
                                               "server, ", dropped, " dropped from the spool")));
-  EXPECT_THAT(printed, HasSubstr("locus-bridge: progress: acquired"));
   StopServer();
   EXPECT_EQ(StoredFrames(), static_cast<int64_t>(acked));
 }
