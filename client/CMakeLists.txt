@@ -23,6 +23,7 @@ target_link_libraries(locus_program_flags
 # map flags), apart from the library so that planners and the bridge do not
 # carry it.
 add_library(locus_console STATIC
+  compensation_plot.cc
   console_map_output.cc
   console_stats.cc
   file_output.cc
@@ -46,6 +47,7 @@ target_link_libraries(locus_client_geotiff PUBLIC locus_core absl::status Eigen3
 add_executable(locus-console main_console.cc)
 target_link_libraries(locus-console PRIVATE locus_console absl::flags absl::flags_parse
                                             absl::flags_usage)
+add_subdirectory(calibrate)
 add_subdirectory(load)
 add_subdirectory(planner)
 add_subdirectory(python)

@@ -26,11 +26,17 @@
 // draws, for the newest N frames that see the world-frame region, the whole
 // image with the rectangle the Image Queue Manager sends for it.
 //
+//   locus-console compensation --server ADDR --source-id ID [--png FILE]
+//
+// prints the source's elevation-error controller and plots its history
+// (error and delta_z per step, the paper's Figure 8).
+//
 // Every command takes the connection flags [--tls_ca FILE] [--tls_cert FILE
 // --tls_key FILE] [--token_file FILE] (the token needs role read).
 //
 // Exit codes: 0 done, 1 the call or a write failed, 2 bad usage.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -51,6 +57,7 @@
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "client/command_line.h"
+#include "client/compensation_plot.h"
 #include "client/console_map_output.h"
 #include "client/console_stats.h"
 #include "client/map_rendering.h"
@@ -58,6 +65,7 @@
 #include "client/subimage_rendering.h"
 #include "client/terminal_map_view.h"
 #include "client/terrain_map_client.h"
+#include "core/elevation_compensation.h"
 #include "program/command_line.h"
 
 ABSL_FLAG(std::string, server, "", "Server address, host:port (required)");
@@ -112,6 +120,7 @@ const std::string& Usage() {
       "[--epsg N --world-origin E,N,H] [--zmin Z --zmax Z] [--policy newest|fused] "
       "[--max-images N] [--source-id ID] [map: --deadline-s S] [watch: --count N --terminal]\n"
       "       locus-console stats --server ADDR [--interval-s S]\n"
+      "       locus-console compensation --server ADDR --source-id ID [--png FILE]\n"
       "       locus-console subimages --server ADDR --polygon ... [--band MIN,MAX] [--max-images "
       "N] "
       "--png FILE\n       connection flags of every command:",
@@ -359,10 +368,44 @@ int RunSubimages() {
   return kExitOk;
 }
 
+// The source's elevation-error controller: a summary, and with --png its
+// history plotted (the paper's Figure 8).
+int RunCompensation() {
+  const std::string server = absl::GetFlag(FLAGS_server);
+  const std::string source_id = absl::GetFlag(FLAGS_source_id);
+  if (server.empty()) return UsageError("--server: required");
+  if (source_id.empty()) return UsageError("--source-id: required");
+  absl::StatusOr<std::unique_ptr<TerrainMapClient>> client = ConnectWithFlags(server);
+  if (!client.ok()) return UsageError(std::string(client.status().message()));
+  v1::CompensationRequest request;
+  request.set_source_id(source_id);
+  absl::StatusOr<v1::Compensation> compensation = (*client)->GetCompensation(request);
+  if (!compensation.ok()) {
+    return Failure(absl::StrCat("compensation from ", server), compensation.status());
+  }
+  std::cout << absl::StrFormat(
+      "%s: %s loop, k_p %g, k_i %g, delta_z %+.4f m, %d steps (last %d), mean error of the last "
+      "%d %+.4f m\n",
+      compensation->source_id(), compensation->enabled() ? "closed" : "open",
+      compensation->gain_proportional(), compensation->gain_integral(), compensation->delta_z_m(),
+      compensation->steps(), compensation->last_step(),
+      std::min(compensation->history_size(), core::kMeanErrorWindowSteps),
+      compensation->mean_error_m());
+  const std::string png = absl::GetFlag(FLAGS_png);
+  if (!png.empty()) {
+    if (absl::Status written = WriteCompensationPng(*compensation, png); !written.ok()) {
+      return Failure(absl::StrCat("writing --png ", png), written);
+    }
+    std::cout << "-> " << png << "\n";
+  }
+  std::cout << std::flush;
+  return kExitOk;
+}
+
 int Main(int argc, char** argv) {
   const std::vector<std::string> positional =
       program::ParseProgramCommandLine(argc, argv, Info());
-  constexpr char kCommands[] = "(expected: map, watch, stats or subimages)";
+  constexpr char kCommands[] = "(expected: map, watch, stats, subimages or compensation)";
   if (positional.empty()) return UsageError(absl::StrCat("missing command ", kCommands));
   const std::string command = positional[0];
   if (positional.size() > 1) {
@@ -372,6 +415,7 @@ int Main(int argc, char** argv) {
   if (command == "watch") return RunWatch();
   if (command == "stats") return RunStats();
   if (command == "subimages") return RunSubimages();
+  if (command == "compensation") return RunCompensation();
   return UsageError(absl::StrCat("unknown command \"", command, "\" ", kCommands));
 }
 

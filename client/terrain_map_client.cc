@@ -1,5 +1,6 @@
 #include "client/terrain_map_client.h"
 
+#include <string_view>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -173,6 +174,55 @@ absl::StatusOr<v1::Stats> TerrainMapClient::GetStats(absl::Duration deadline) {
   const grpc::Status status = stub_->GetStats(&context, v1::StatsRequest(), &reply);
   if (!status.ok()) return FromGrpcStatus(status, "GetStats");
   return reply;
+}
+
+namespace {
+
+// A unary call of `method` with the client's default deadline.
+template <typename Request, typename Response>
+absl::StatusOr<Response> CallUnary(
+    grpc::Status (v1::TerrainMapService::Stub::*method)(grpc::ClientContext*, const Request&,
+                                                        Response*),
+    v1::TerrainMapService::Stub& stub, const ClientOptions& options, const Request& request,
+    std::string_view name) {
+  grpc::ClientContext context;
+  PrepareCall(context, options.default_deadline, options);
+  Response reply;
+  const grpc::Status status = (stub.*method)(&context, request, &reply);
+  if (!status.ok()) return FromGrpcStatus(status, name);
+  return reply;
+}
+
+}  // namespace
+
+absl::StatusOr<v1::ReportFootContactsResponse> TerrainMapClient::ReportFootContacts(
+    const v1::ReportFootContactsRequest& request) {
+  return CallUnary(&v1::TerrainMapService::Stub::ReportFootContacts, *stub_, options_, request,
+                   "ReportFootContacts");
+}
+
+absl::StatusOr<v1::Compensation> TerrainMapClient::GetCompensation(
+    const v1::CompensationRequest& request) {
+  return CallUnary(&v1::TerrainMapService::Stub::GetCompensation, *stub_, options_, request,
+                   "GetCompensation");
+}
+
+absl::StatusOr<v1::Compensation> TerrainMapClient::ConfigureCompensation(
+    const v1::ConfigureCompensationRequest& request) {
+  return CallUnary(&v1::TerrainMapService::Stub::ConfigureCompensation, *stub_, options_, request,
+                   "ConfigureCompensation");
+}
+
+absl::StatusOr<v1::Calibration> TerrainMapClient::GetCalibration(
+    const v1::CalibrationRequest& request) {
+  return CallUnary(&v1::TerrainMapService::Stub::GetCalibration, *stub_, options_, request,
+                   "GetCalibration");
+}
+
+absl::StatusOr<v1::Calibration> TerrainMapClient::SetCalibration(
+    const v1::SetCalibrationRequest& request) {
+  return CallUnary(&v1::TerrainMapService::Stub::SetCalibration, *stub_, options_, request,
+                   "SetCalibration");
 }
 
 }  // namespace locus::client

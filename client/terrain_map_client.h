@@ -125,6 +125,18 @@ class TerrainMapClient {
   absl::StatusOr<v1::Stats> GetStats();
   absl::StatusOr<v1::Stats> GetStats(absl::Duration deadline);
 
+  // Closed-loop elevation compensation (proto/locus/v1/terrain_map_service.proto):
+  // the feet of one step, the source's controller, its configuration
+  // (admin). The server's status on failure, with the method prefixed.
+  absl::StatusOr<v1::ReportFootContactsResponse> ReportFootContacts(
+      const v1::ReportFootContactsRequest& request);
+  absl::StatusOr<v1::Compensation> GetCompensation(const v1::CompensationRequest& request);
+  absl::StatusOr<v1::Compensation> ConfigureCompensation(
+      const v1::ConfigureCompensationRequest& request);
+  // Scanner-to-body calibration: the source's, and setting it (admin).
+  absl::StatusOr<v1::Calibration> GetCalibration(const v1::CalibrationRequest& request);
+  absl::StatusOr<v1::Calibration> SetCalibration(const v1::SetCalibrationRequest& request);
+
   // The channel and stub, for calls this class does not wrap (e.g.
   // StreamFrames, see FrameUploader).
   const std::shared_ptr<grpc::Channel>& channel() const { return channel_; }

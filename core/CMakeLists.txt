@@ -1,6 +1,9 @@
 # The science: geometry, the scanner model, frames, preprocessing, the Locus
 # method. Eigen, OpenCV (core, imgproc) and Abseil only.
 add_library(locus_core STATIC
+  calibration_fit.cc
+  elevation_compensation.cc
+  elevation_correction.cc
   elevation_map.cc
   field_error.cc
   grid_geometry.cc

@@ -33,7 +33,8 @@ protobuf_generate(TARGET locus_proto_grpc LANGUAGE grpc
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_options(locus_proto_grpc PRIVATE -w)
 
-add_library(locus_proto STATIC conversions.cc status_details.cc)
+add_library(locus_proto STATIC calibration_conversions.cc compensation_conversions.cc conversions.cc
+  status_details.cc)
 target_link_libraries(locus_proto PUBLIC locus_proto_messages locus_core)
 
 # The health service's messages and service (grpc/health/v1/health.proto, no

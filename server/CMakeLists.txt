@@ -3,6 +3,8 @@
 locus_find_package(OpenSSL)  # SHA-256 of tokens, PEM checks
 
 add_library(locus_server_lib STATIC
+  calibration_service.cc
+  compensation_service.cc
   auth/auth_interceptor.cc
   auth/call_authorizer.cc
   auth/listen_security.cc

@@ -103,11 +103,14 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(const ServerOpti
     store = storage::OpenFrameStore(options.store_spec, store_options);
   }
   LOCUS_RETURN_IF_ERROR(store.status());
-  return Start(options, *std::move(store));
+  LOCUS_ASSIGN_OR_RETURN(std::unique_ptr<storage::SourceStateStore> source_state_store,
+                         storage::OpenSourceStateStore(options.store_spec));
+  return Start(options, *std::move(store), std::move(source_state_store));
 }
 
 absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
-    const ServerOptions& options, std::unique_ptr<storage::FrameStore> store) {
+    const ServerOptions& options, std::unique_ptr<storage::FrameStore> store,
+    std::unique_ptr<storage::SourceStateStore> source_state_store) {
   LOCUS_RETURN_IF_ERROR(ValidateOptions(options));
   LOCUS_ASSIGN_OR_RETURN(std::shared_ptr<grpc::ServerCredentials> credentials,
                          auth::MakeServerCredentials(options.tls));
@@ -123,6 +126,12 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
         ImageQueue::Create(std::move(store), options.preprocess, options.cache_bytes,
                            options.max_clock_ahead_s * 1'000'000'000));
   }
+  server->source_state_ = source_state_store != nullptr ? std::move(source_state_store)
+                                                        : storage::NewMemorySourceStateStore();
+  LOCUS_ASSIGN_OR_RETURN(server->compensation_,
+                         CompensationRegistry::Open(server->source_state_.get()));
+  LOCUS_ASSIGN_OR_RETURN(server->calibration_,
+                         CalibrationRegistry::Open(server->source_state_.get()));
   server->ingest_pool_ =
       std::make_unique<WorkerPool>("ingest", options.ingest_workers, options.ingest_queue_capacity);
   server->map_pool_ = std::make_unique<WorkerPool>("map", ResolveWorkerThreads(options.map_workers),
@@ -138,6 +147,8 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
           .max_reply_bytes = options.max_message_bytes,
           .max_map_queue_delay = absl::Milliseconds(options.max_map_queue_ms),
           .authorizer = server->authorizer_.get(),
+          .compensation = server->compensation_.get(),
+          .calibration = server->calibration_.get(),
       });
 
   // Reflection finds services in protobuf's generated pool; naming the health

@@ -9,6 +9,8 @@
 #include "absl/time/time.h"
 #include "grpcpp/grpcpp.h"
 #include "server/auth/call_authorizer.h"
+#include "server/calibration_service.h"
+#include "server/compensation_service.h"
 #include "server/image_queue.h"
 #include "server/observability/metrics_http_server.h"
 #include "server/observability/rpc_metrics.h"
@@ -16,6 +18,7 @@
 #include "server/store_health.h"
 #include "server/terrain_map_service.h"
 #include "server/worker_pool.h"
+#include "storage/source_state_store.h"
 #include "storage/frame_store.h"
 
 namespace locus::server {
@@ -49,9 +52,11 @@ class LocusServer {
   // (auth::CheckListenSecurity); UNAVAILABLE when the address cannot
   // be bound; the store's status when it cannot be opened or listed.
   static absl::StatusOr<std::unique_ptr<LocusServer>> Start(const ServerOptions& options);
-  // As above with a store the caller opened (options.store_spec is unused).
+  // As above with a store the caller opened (options.store_spec is unused)
+  // and, unless given, the sources' controllers and calibrations in memory.
   static absl::StatusOr<std::unique_ptr<LocusServer>> Start(
-      const ServerOptions& options, std::unique_ptr<storage::FrameStore> store);
+      const ServerOptions& options, std::unique_ptr<storage::FrameStore> store,
+      std::unique_ptr<storage::SourceStateStore> source_state_store = nullptr);
 
   ~LocusServer();
   LocusServer(const LocusServer&) = delete;
@@ -109,6 +114,11 @@ class LocusServer {
   // point to it.
   std::unique_ptr<auth::CallAuthorizer> authorizer_;
   std::unique_ptr<ImageQueue> image_queue_;
+  // Each source's compensation controller and calibration; the registries
+  // use the store.
+  std::unique_ptr<storage::SourceStateStore> source_state_;
+  std::unique_ptr<CompensationRegistry> compensation_;
+  std::unique_ptr<CalibrationRegistry> calibration_;
   std::unique_ptr<WorkerPool> ingest_pool_;
   std::unique_ptr<WorkerPool> map_pool_;
   std::unique_ptr<TerrainMapService> service_;

@@ -18,6 +18,11 @@ TerrainMapService::TerrainMapService(ImageQueue* image_queue, WorkerPool* ingest
       map_admission_(map_pool->threads(), options.max_map_queue_delay),
       watches_(options.max_watches) {}
 
+internal::ElevationCorrections TerrainMapService::CorrectionsInForce() const {
+  if (options_.compensation == nullptr) return {};
+  return options_.compensation->CorrectionsInForce();
+}
+
 auth::CallAccess TerrainMapService::AccessOf(const grpc::CallbackServerContext* context) const {
   return options_.authorizer == nullptr ? auth::CallAccess()
                                         : options_.authorizer->AccessOf(context);

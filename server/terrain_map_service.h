@@ -9,8 +9,11 @@
 #include "grpcpp/grpcpp.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
 #include "server/auth/call_authorizer.h"
+#include "server/calibration_service.h"
+#include "server/compensation_service.h"
 #include "server/image_queue.h"
 #include "server/internal/map_watch_reactor.h"
+#include "server/internal/raw_messages.h"
 #include "server/internal/task_timer.h"
 #include "server/internal/work_tracker.h"
 #include "server/map_admission.h"
@@ -40,6 +43,12 @@ struct TerrainMapServiceOptions {
   // Who may call what (its interceptor decides each call); null: everyone
   // may call everything.
   const auth::CallAuthorizer* authorizer = nullptr;
+  // Each source's elevation-error controller: its corrections apply to
+  // every map; null: no compensation (its methods answer FAILED_PRECONDITION).
+  CompensationRegistry* compensation = nullptr;
+  // Each source's scanner-to-body calibration; null: its methods answer
+  // FAILED_PRECONDITION.
+  CalibrationRegistry* calibration = nullptr;
 };
 
 // Every method of locus.v1.TerrainMapService over the callback API, taking
@@ -151,18 +160,30 @@ class TerrainMapService final : public RawTerrainMapService {
   // OK with no message.
   grpc::ServerWriteReactor<grpc::ByteBuffer>* GetSubimages(
       grpc::CallbackServerContext* context, const grpc::ByteBuffer* request) override;
+  // Closed-loop elevation compensation (server/compensation_service.h).
+  // ReportFootContacts: the step's feet, their errors against the map
+  // (built on a map worker) and the controller's new correction; refusals
+  // as the proto says (INVALID_ARGUMENT naming the field, FAILED_PRECONDITION
+  // naming step for a step not after the last, RESOURCE_EXHAUSTED when the
+  // map queue is full, UNAVAILABLE while shutting down).
   grpc::ServerUnaryReactor* ReportFootContacts(grpc::CallbackServerContext* context,
                                                const grpc::ByteBuffer* request,
                                                grpc::ByteBuffer* response) override;
+  // The source's controller and history.
   grpc::ServerUnaryReactor* GetCompensation(grpc::CallbackServerContext* context,
                                             const grpc::ByteBuffer* request,
                                             grpc::ByteBuffer* response) override;
+  // Open or closed loop, gains, reset; the new state (no history).
   grpc::ServerUnaryReactor* ConfigureCompensation(grpc::CallbackServerContext* context,
                                                   const grpc::ByteBuffer* request,
                                                   grpc::ByteBuffer* response) override;
+  // The source's calibration as SetCalibration stored it: NOT_FOUND when
+  // none was; INVALID_ARGUMENT naming source_id.
   grpc::ServerUnaryReactor* GetCalibration(grpc::CallbackServerContext* context,
                                            const grpc::ByteBuffer* request,
                                            grpc::ByteBuffer* response) override;
+  // Stores the source's calibration (admin; written on an ingest worker)
+  // and answers it; INVALID_ARGUMENT naming the field (proto::CalibrationFromProto).
   grpc::ServerUnaryReactor* SetCalibration(grpc::CallbackServerContext* context,
                                            const grpc::ByteBuffer* request,
                                            grpc::ByteBuffer* response) override;
@@ -175,6 +196,12 @@ class TerrainMapService final : public RawTerrainMapService {
   // honours. OK passes through.
   static absl::Status SheddingRefusal(grpc::CallbackServerContext* context,
                                       absl::Status refusal);
+  // ReportFootContacts once its call is parsed and its source may report.
+  grpc::ServerUnaryReactor* StartFootContactReport(
+      internal::ParsedUnaryCall<v1::ReportFootContactsRequest, v1::ReportFootContactsResponse>*
+          call);
+  // The corrections in force for maps selected now (none without compensation).
+  internal::ElevationCorrections CorrectionsInForce() const;
 
   // For GetStats's uptime.
   const absl::Time started_ = absl::Now();

@@ -1,10 +1,12 @@
 # FrameStore back ends: in-memory (tests) and embedded RocksDB (the default).
 # Core and RocksDB only: the store has its own record format, no proto.
 add_library(locus_storage STATIC
+  source_state_store.cc
   frame_info.cc
   frame_store.cc
   memory_frame_store.cc
   retention_policy.cc
+  rocksdb_source_state_store.cc
   rocksdb_frame_store.cc
   store_salvage.cc
   internal/byte_reading.cc

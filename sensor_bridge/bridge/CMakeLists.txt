@@ -29,3 +29,11 @@ add_executable(locus-bridge main.cc source_flags.cc)
 target_link_libraries(locus-bridge PRIVATE locus_bridge_lib locus_program_flags absl::flags
                                            absl::flags_parse
                                            absl::flags_usage)
+
+# locus-calibrate: scanner-to-body calibration from the legs on the
+# simulator's robot (client/calibrate: the detector and the fit).
+add_executable(locus-calibrate calibrate_main.cc)
+target_link_libraries(locus-calibrate PRIVATE locus_leg_calibration locus_sim locus_client
+                                              locus_program_flags locus_proto absl::flags
+                                              absl::flags_parse absl::flags_usage absl::str_format
+                                              absl::time)

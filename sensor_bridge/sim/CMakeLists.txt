@@ -2,6 +2,7 @@
 # simulated walk (the paper's "synthetic images"). Core only: no gRPC, no
 # protobuf, so LOCUS_CORE_ONLY builds and tests it.
 add_library(locus_sim STATIC
+  calibration_rig.cc
   height_field.cc
   internal/random.cc
   obstacle_course.cc
@@ -9,7 +10,8 @@ add_library(locus_sim STATIC
   scanner_simulator.cc
   slope_breaks.cc
   terrains.cc
-  walk.cc)
+  walk.cc
+  drift_walk.cc)
 target_include_directories(locus_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locus_sim PUBLIC
   locus_core Eigen3::Eigen absl::status absl::statusor absl::strings)

@@ -73,6 +73,15 @@ double RayCapsule(const Eigen::Vector3d& dir, const Eigen::Vector3d& a, const Ei
   return best;
 }
 
+// First t > 0 at which the ray t * dir (|dir| = 1) from the origin enters
+// the sphere of `radius` about `centre`; negative for none.
+double RaySphere(const Eigen::Vector3d& dir, const Eigen::Vector3d& centre, double radius) {
+  const double along = dir.dot(centre);
+  const double h = along * along - (centre.squaredNorm() - radius * radius);
+  if (h < 0.0) return -1.0;
+  return along - std::sqrt(h);
+}
+
 absl::Status CheckArtefacts(const ArtefactOptions& a) {
   const auto bad = [](const char* field) {
     return absl::InvalidArgumentError(absl::StrCat("artefacts.", field, ": out of range"));
@@ -98,6 +107,9 @@ absl::Status CheckArtefacts(const ArtefactOptions& a) {
   }
   if (!(a.legs.geometry.radius_m > 0.0 && std::isfinite(a.legs.geometry.radius_m))) {
     return bad("legs.geometry.radius_m");
+  }
+  if (!(a.legs.foot_marker_radius_m >= 0.0 && a.legs.foot_marker_radius_m <= 1.0)) {
+    return bad("legs.foot_marker_radius_m");
   }
   return absl::OkStatus();
 }
@@ -125,6 +137,14 @@ absl::Status ScannerSimOptions::Validate() const {
   LOCUS_RETURN_IF_ERROR(CheckFinite(range_bias_m, "range_bias_m", false));
   LOCUS_RETURN_IF_ERROR(CheckFinite(sensor_temperature_c, "sensor_temperature_c", false));
   LOCUS_RETURN_IF_ERROR(CheckArtefacts(artefacts));
+  if (!(std::isfinite(scene_errors.dark_bias_m) && std::abs(scene_errors.dark_bias_m) <= 1.0)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "scene_errors.dark_bias_m: must be within +-1 m, got ", scene_errors.dark_bias_m));
+  }
+  if (!(scene_errors.min_cos_incidence > 0.0 && scene_errors.min_cos_incidence <= 1.0)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "scene_errors.min_cos_incidence: must be in (0, 1], got ", scene_errors.min_cos_incidence));
+  }
   if (!(std::isfinite(max_range_m) && max_range_m > 0.0)) {
     return absl::InvalidArgumentError(
         absl::StrCat("max_range_m: must be finite and > 0, got ", max_range_m));
@@ -194,11 +214,19 @@ std::vector<ScannerSimulator::PixelHit> ScannerSimulator::CastFrame(
       if (legs) {
         double nearest = range.value_or(std::numeric_limits<double>::infinity());
         const Eigen::Vector3d ray_sensor = scanner.RayForPixel(r, c);
+        const double marker_radius = artefacts.legs.foot_marker_radius_m;
         for (const auto& [hip, foot] : legs_in_sensor) {
           const double t = RayCapsule(ray_sensor, hip, foot, artefacts.legs.geometry.radius_m);
           if (t > 0.0 && t < nearest) {
             nearest = t;
             hit.on_leg = true;
+            hit.foot_marker = false;
+          }
+          const double marker = marker_radius > 0.0 ? RaySphere(ray_sensor, foot, marker_radius) : -1.0;
+          if (marker > 0.0 && marker < nearest) {
+            nearest = marker;
+            hit.on_leg = true;
+            hit.foot_marker = true;
           }
         }
         if (hit.on_leg) {
@@ -218,6 +246,13 @@ std::vector<ScannerSimulator::PixelHit> ScannerSimulator::CastFrame(
     }
   }
   return hits;
+}
+
+double ScannerSimulator::NoiseSigmaM(const PixelHit& hit) const {
+  const SceneRangeErrors& scene = options_.scene_errors;
+  if (!scene.incidence_noise) return options_.range_noise_sigma_m;
+  return options_.range_noise_sigma_m /
+         std::max(static_cast<double>(hit.cos_incidence), scene.min_cos_incidence);
 }
 
 uint16_t ScannerSimulator::ReflectanceCounts(const PixelHit& hit) const {
@@ -296,8 +331,9 @@ FrameWithTruth ScannerSimulator::AcquireWithTruth(const core::RobotState& robot,
     out.true_range_m(r, c) = hit.range_m;
     if (std::isnan(hit.range_m)) continue;
     reading[i] = hit.range_m;
-    reflectance[i] = ReflectanceCounts(hit);
+    reflectance[i] = hit.foot_marker ? artefacts.legs.foot_marker_counts : ReflectanceCounts(hit);
     if (hit.on_leg) masks.legs(r, c) = 255;
+    if (!hit.on_leg) reading[i] += (1.0 - hit.albedo) * options_.scene_errors.dark_bias_m;
     if (hit.dark) {
       reading[i] = std::max(0.05, reading[i] - artefacts.dark_patches.shortening_m);
       reflectance[i] *= artefacts.dark_patches.albedo;
@@ -330,8 +366,9 @@ FrameWithTruth ScannerSimulator::AcquireWithTruth(const core::RobotState& robot,
   for (std::size_t i = 0; i < hits.size(); ++i) {
     // One draw per pixel, hit or not, so a pixel's noise does not depend on
     // what the other pixels see.
-    const double error = options_.range_bias_m + options_.range_noise_sigma_m * noise.Gaussian();
+    const double draw = noise.Gaussian();
     if (std::isnan(hits[i].range_m)) continue;
+    const double error = options_.range_bias_m + NoiseSigmaM(hits[i]) * draw;
     const int r = static_cast<int>(i) / cols, c = static_cast<int>(i) % cols;
     double measured = reading[i];
     if (artefacts.bottom_corners.enabled &&

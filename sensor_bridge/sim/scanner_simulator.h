@@ -69,6 +69,11 @@ struct ArtefactOptions {
   struct Legs {
     bool enabled = false;
     core::LegGeometry geometry = core::HexapodLegGeometry();
+    // > 0: a sphere of this radius (metres) centred on each foot, of
+    // reflectance foot_marker_counts (a retro-reflective pad: the bright,
+    // compact blob scanner-to-body calibration finds, paper section 3).
+    double foot_marker_radius_m = 0.0;
+    uint16_t foot_marker_counts = 4095;
   } legs;
 };
 
@@ -82,6 +87,21 @@ struct ArtefactMasks {
   cv::Mat1b legs;
   // 255 where any artefact corrupted the pixel.
   cv::Mat1b Any() const;
+};
+
+// Range errors that change with the scene (paper, section 6; off by
+// default). With the temperature drift (ScannerSimOptions::range_bias_m,
+// set per frame: sensor_bridge/sim/drift_walk.h) they are the paper's three
+// causes of time-varying elevation error.
+struct SceneRangeErrors {
+  // Reflectance: a terrain return of albedo a (ScannerSimOptions::albedo)
+  // reads (1 - a) * dark_bias_m long: darker objects appear farther. 0: off.
+  double dark_bias_m = 0.0;
+  // Incidence: the range noise's sigma is divided by
+  // max(cos(incidence), min_cos_incidence) (a grazing return is weaker and
+  // noisier than a perpendicular one).
+  bool incidence_noise = false;
+  double min_cos_incidence = 0.2;
 };
 
 // The simulated scanner (DESIGN.md sensor model, the paper's Perceptron).
@@ -102,9 +122,10 @@ struct ScannerSimOptions {
   double sensor_temperature_c = 20.0;
   ArtefactOptions artefacts;
   // The ground's albedo at world (x, y), in [0, 1] (clamped): it scales the
-  // reflectance of a terrain hit (a terrain-type map, dem_scenario.h).
-  // Empty: 1 everywhere.
+  // reflectance of a terrain hit (a terrain-type map, dem_scenario.h), and
+  // with scene_errors.dark_bias_m its range. Empty: 1 everywhere.
   std::function<double(double x_m, double y_m)> albedo;
+  SceneRangeErrors scene_errors;
 
   // OK when the scanner and conversion are valid, the sigma is finite and
   // >= 0, the bias finite, max_range_m finite and > 0 and the temperature
@@ -141,7 +162,8 @@ class ScannerSimulator {
   ScannerSimulator(HeightField&& terrain, ScannerSimOptions options, uint64_t seed) = delete;
 
   // Acquires one frame with the sensor at body_in_world * sensor_in_body:
-  //  * range_counts = CountsFromMetres(true range + bias + N(0, sigma^2));
+  //  * range_counts = CountsFromMetres(true range + bias + N(0, sigma^2)),
+  //    with options().scene_errors' bias and sigma where they are on;
   //  * reflectance in [1, 4095] for a hit, falling with the incidence angle
   //    and with range; 0 (with counts 0) for no return: no surface within
   //    the effective maximum range or before the ray leaves the terrain;
@@ -180,6 +202,7 @@ class ScannerSimulator {
     bool on_leg = false;
     bool dark = false;
     float albedo = 1.0f;  // options_.albedo at the hit
+    bool foot_marker = false;
   };
   // `robot` non-null: the legs are cast too (when that artefact is on).
   std::vector<PixelHit> CastFrame(const core::Pose3& sensor_in_world,
@@ -187,6 +210,8 @@ class ScannerSimulator {
                                   const core::Pose3* sensor_in_body = nullptr) const;
   bool InDarkPatch(double x_m, double y_m) const;
   uint16_t ReflectanceCounts(const PixelHit& hit) const;
+  // The range noise's sigma for the hit (SceneRangeErrors::incidence_noise).
+  double NoiseSigmaM(const PixelHit& hit) const;
 
   const HeightField* terrain_;
   ScannerSimOptions options_;

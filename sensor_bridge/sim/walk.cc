@@ -60,6 +60,7 @@ SimulatedWalk::SimulatedWalk(std::shared_ptr<const HeightField> terrain, WalkOpt
     : terrain_(std::move(terrain)),
       options_(walk),
       scanner_(CheckedTerrain(terrain_), scanner, seed),
+      scanner_seed_(seed),
       source_id_(std::move(source_id)),
       sensor_in_body_(DefaultSensorInBody()),
       xy_m_(options_.start_xy_m),
@@ -89,6 +90,10 @@ void SimulatedWalk::UpdateRobotState() {
         Eigen::Vector3d(foot_xy_body.x(), foot_xy_body.y(), ground_z - body_z);
     robot_.legs[i].in_contact = true;
   }
+}
+
+void SimulatedWalk::SetScannerOptions(const ScannerSimOptions& options) {
+  scanner_ = ScannerSimulator(*terrain_, options, scanner_seed_);
 }
 
 core::RangeFrame SimulatedWalk::NextFrame() { return NextFrameWithTruth().frame; }

@@ -80,6 +80,10 @@ class SimulatedWalk {
   // frame (ids, times, poses and noise are functions of the frame id).
   void Skip(uint64_t frames);
 
+  // The scanner's options from the next frame on (a sensor whose range
+  // drifts with its temperature); must be valid (aborts otherwise).
+  void SetScannerOptions(const ScannerSimOptions& options);
+
   // The robot state of the latest frame (the start state before the first).
   const core::RobotState& robot() const { return robot_; }
   // Frames acquired so far.
@@ -96,6 +100,7 @@ class SimulatedWalk {
   std::shared_ptr<const HeightField> terrain_;
   WalkOptions options_;
   ScannerSimulator scanner_;
+  uint64_t scanner_seed_;
   std::string source_id_;
   core::Pose3 sensor_in_body_;
   Eigen::Vector2d xy_m_;

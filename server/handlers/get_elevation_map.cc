@@ -43,8 +43,9 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
       !fits.ok()) {
     return internal::Reply(call, fits);
   }
-  absl::StatusOr<internal::MapJob> job = internal::SelectMapJob(
-      *parsed, *image_queue_, options_.solver.band_margin_m, options_.map_budget);
+  absl::StatusOr<internal::MapJob> job =
+      internal::SelectMapJob(*parsed, *image_queue_, options_.solver.band_margin_m,
+                             options_.map_budget, CorrectionsInForce());
   if (!job.ok()) return internal::Reply(call, job.status());
   const uint64_t units = MapWorkUnits(MapCells(job->spec, options_.solver.max_cells),
                                       static_cast<int64_t>(job->selected.size()));
@@ -79,6 +80,7 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
           return;
         }
         proto::ElevationMapToProto(built->map, job.reference_frame, call->response());
+        internal::SetCorrectionStatistics(*built, call->response()->mutable_stats());
         image_queue_->stats().CountMapServed(built->map);
         image_queue_->stats().CountSubimages(built->subimages, built->bytes_saved_by_subimaging);
         // Serialized here, on the worker, not on a gRPC thread.

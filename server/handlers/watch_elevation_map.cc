@@ -39,7 +39,8 @@ grpc::ServerWriteReactor<grpc::ByteBuffer>* TerrainMapService::WatchElevationMap
       context, *std::move(parsed), image_queue_, map_pool_, &watch_timer_, &watches_, &work_,
       internal::MapWatchOptions{.min_interval = options_.watch_min_interval,
                                 .solver = options_.solver,
-                                .map_budget = options_.map_budget});
+                                .map_budget = options_.map_budget,
+                                .corrections = [this] { return CorrectionsInForce(); }});
 }
 
 }  // namespace locus::server

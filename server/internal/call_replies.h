@@ -45,9 +45,11 @@ absl::Status ParseStreamRequest(absl::string_view method, const grpc::ByteBuffer
   return UnparsableRequest(method, request->GetTypeName(), bytes.Length());
 }
 
-// UNIMPLEMENTED for a method whose work arrives with `feature`.
-inline absl::Status NotYet(absl::string_view method, absl::string_view feature) {
-  return absl::UnimplementedError(absl::StrCat(method, " arrives with the ", feature, " issue"));
+// FAILED_PRECONDITION for a method whose part of the server this one was
+// built without (a TerrainMapService given no registry for it).
+inline absl::Status NotServed(absl::string_view method, absl::string_view feature) {
+  return absl::FailedPreconditionError(
+      absl::StrCat(method, ": this server runs without ", feature));
 }
 
 }  // namespace locus::server::internal

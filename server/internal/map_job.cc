@@ -1,11 +1,13 @@
 #include "server/internal/map_job.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <utility>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/elevation_correction.h"
 #include "core/status_macros.h"
 #include "server/frame_cache.h"
 
@@ -76,11 +78,25 @@ std::vector<FrameSubimage> LoadBatch(const MapJob& job, const ImageQueue& image_
   return image_queue.LoadSubimages(std::move(batch));
 }
 
+double CorrectionOf(const ElevationCorrections& corrections, const std::string& source_id) {
+  const auto found = corrections.find(source_id);
+  return found == corrections.end() ? 0.0 : found->second;
+}
+
 }  // namespace
+
+void SetCorrectionStatistics(const BuiltMap& built, v1::MapStatistics* stats) {
+  for (const auto& [source_id, delta_z_m] : built.corrections) {
+    v1::ElevationCorrection* correction = stats->add_corrections();
+    correction->set_source_id(source_id);
+    correction->set_delta_z_m(delta_z_m);
+  }
+  stats->set_delta_z_m(built.newest_delta_z_m);
+}
 
 absl::StatusOr<MapJob> SelectMapJob(const proto::ParsedMapRequest& request,
                                     const ImageQueue& image_queue, double band_margin_m,
-                                    const MapBudget& budget) {
+                                    const MapBudget& budget, ElevationCorrections corrections) {
   MapJob job;
   job.reference_frame = request.reference_frame;
   job.spec = request.spec;
@@ -93,6 +109,15 @@ absl::StatusOr<MapJob> SelectMapJob(const proto::ParsedMapRequest& request,
   SubimageSelection selection =
       image_queue.SelectSubimages(MapQuery(job.spec, request.source_id, band_margin_m));
   job.spec.band = selection.band;
+  if (job.spec.band.has_value() && !request.spec.band.has_value()) {
+    double largest_m = 0.0;
+    for (const auto& [source, delta_z_m] : corrections) {
+      largest_m = std::max(largest_m, std::abs(delta_z_m));
+    }
+    job.spec.band->min_m -= largest_m;
+    job.spec.band->max_m += largest_m;
+  }
+  job.corrections = std::move(corrections);
   job.selected = std::move(selection.frames);
   job.frames_beyond_cap = selection.frames_beyond_cap;
   job.frame_budget_bytes = budget.frame_bytes;
@@ -128,9 +153,20 @@ absl::StatusOr<BuiltMap> BuildMap(const MapJob& job, const ImageQueue& image_que
   while (next < job.selected.size() && !accumulator.Settled()) {
     const std::vector<FrameSubimage> batch = LoadBatch(job, image_queue, &next);
     std::vector<const core::PreprocessedFrame*> frames;
+    // Corrected copies share the stored frames' pixels; they live for the batch.
+    std::vector<std::unique_ptr<core::PreprocessedFrame>> corrected;
     std::size_t held_bytes = 0;
     for (const FrameSubimage& subimage : batch) {
-      frames.push_back(subimage.frame.get());
+      const double delta_z_m = CorrectionOf(job.corrections, subimage.frame->frame.source_id);
+      built.corrections[subimage.frame->frame.source_id] = delta_z_m;
+      if (built.subimages == 0 && frames.empty()) built.newest_delta_z_m = delta_z_m;
+      if (delta_z_m != 0.0) {
+        corrected.push_back(std::make_unique<core::PreprocessedFrame>(
+            core::WithElevationCorrection(*subimage.frame, delta_z_m)));
+        frames.push_back(corrected.back().get());
+      } else {
+        frames.push_back(subimage.frame.get());
+      }
       held_bytes += DecodedFrameBytes(*subimage.frame);
       built.bytes_saved_by_subimaging +=
           BytesSavedBySubimage(subimage.geometry->scanner, subimage.rect);

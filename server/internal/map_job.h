@@ -3,7 +3,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -17,6 +19,11 @@
 #include "server/map_budget.h"
 
 namespace locus::server::internal {
+
+// The elevation corrections in force (closed-loop compensation): delta_z,
+// metres, added to t_z of sensor_in_body of each frame of a source when a
+// map is built (core/elevation_correction.h). Sources not named get none.
+using ElevationCorrections = std::map<std::string, double>;
 
 // Everything one map computation needs: the spec with its map frame
 // resolved, and the frames that see it. GetElevationMap and
@@ -33,6 +40,9 @@ struct MapJob {
   // map examines.
   int frames_beyond_cap = 0;
   std::size_t frame_budget_bytes = MapBudget{}.frame_bytes;
+  // Fixed when the job is selected: the map reflects the corrections in
+  // force when it was asked for.
+  ElevationCorrections corrections;
 };
 
 // Resolves the map frame of `request`: identity for WORLD, the body pose
@@ -46,10 +56,13 @@ struct MapJob {
 // polygon, widened by `band_margin_m`) and the job searches that band. The
 // frames are fixed now: later ones neither delay nor change the map.
 // `request` comes from proto::MapRequestFromProto, which names a bad field
-// (INVALID_ARGUMENT). Cheap enough for a gRPC thread.
+// (INVALID_ARGUMENT). `corrections` go with the job; a derived band is
+// widened by the largest of them, as the corrected points may lie that much
+// beyond the stored ones. Cheap enough for a gRPC thread.
 absl::StatusOr<MapJob> SelectMapJob(const proto::ParsedMapRequest& request,
                                     const ImageQueue& image_queue, double band_margin_m,
-                                    const MapBudget& budget);
+                                    const MapBudget& budget,
+                                    ElevationCorrections corrections = {});
 
 // Whether a map of `request` built now would use the stored frame `key`:
 // the frame is among those SelectMapJob's subimage query selects (same map
@@ -71,7 +84,14 @@ struct BuiltMap {
   // and the batches it loaded.
   std::size_t peak_frame_bytes = 0;
   int batches = 0;
+  // The correction applied to the examined frames of each source (0 for a
+  // source without one), and that of the newest examined frame's source.
+  ElevationCorrections corrections;
+  double newest_delta_z_m = 0.0;
 };
+
+// Puts the built map's corrections into its wire statistics.
+void SetCorrectionStatistics(const BuiltMap& built, v1::MapStatistics* stats);
 
 // Builds the job's map on the caller's thread (a map worker): loads the
 // selected frames newest first (cache or store, Image Queue Manager) in
@@ -80,7 +100,8 @@ struct BuiltMap {
 // batch the cells older frames may still change (core::LocusMapAccumulator:
 // the map is the one the solver builds from all of them at once), and lets
 // the batch go before loading the next. It stops early once no older frame
-// can change the map (NEWEST, every cell KNOWN). map.stats.images_skipped
+// can change the map (NEWEST, every cell KNOWN). Each frame is examined
+// with its source's correction in job.corrections applied. map.stats.images_skipped
 // counts the frames over the region left unexamined: beyond the cap, or
 // after that early stop. The solver's errors (too many cells) as they are,
 // and options.cancellation's status when it stops the map.

@@ -140,7 +140,8 @@ void MapWatchReactor::Build() {
     dirty_ = false;
   }
   absl::StatusOr<MapJob> job =
-      SelectMapJob(request_, *image_queue_, options_.solver.band_margin_m, options_.map_budget);
+      SelectMapJob(request_, *image_queue_, options_.solver.band_margin_m, options_.map_budget,
+                   options_.corrections ? options_.corrections() : ElevationCorrections{});
   core::LocusSolverOptions solver = options_.solver;
   solver.cancellation = CallCancellation(context_, "WatchElevationMap");
   absl::StatusOr<BuiltMap> map =
@@ -148,6 +149,7 @@ void MapWatchReactor::Build() {
   if (map.ok()) {
     v1::ElevationMap message;
     proto::ElevationMapToProto(map->map, request_.reference_frame, &message);
+    SetCorrectionStatistics(*map, message.mutable_stats());
     if (!SerializeRawMessage(message, &writing_)) {
       map = absl::InternalError("WatchElevationMap: the map could not be serialized");
     }

@@ -2,6 +2,7 @@
 #define LOCUS_SERVER_INTERNAL_MAP_WATCH_REACTOR_H_
 
 #include <cstdint>
+#include <functional>
 #include <set>
 #include <utility>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "proto/conversions.h"
 #include "server/frame_listeners.h"
 #include "server/image_queue.h"
+#include "server/internal/map_job.h"
 #include "server/internal/task_timer.h"
 #include "server/internal/work_tracker.h"
 #include "server/map_budget.h"
@@ -71,6 +73,8 @@ struct MapWatchOptions {
   absl::Duration retry_when_pool_full = absl::Milliseconds(50);
   core::LocusSolverOptions solver;
   MapBudget map_budget;
+  // The elevation corrections in force, asked at each map; unset: none.
+  std::function<ElevationCorrections()> corrections;
 };
 
 // One WatchElevationMap call. It listens to the Image Queue Manager; a

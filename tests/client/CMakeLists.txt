@@ -48,5 +48,8 @@ locus_add_test(client_geotiff_export_test SOURCES geotiff_export_test.cc
 locus_add_test(client_console_stats_test SOURCES console_stats_test.cc LIBS locus_console)
 locus_add_test(client_terminal_map_view_test SOURCES terminal_map_view_test.cc LIBS locus_console)
 locus_add_test(client_subimage_rendering_test SOURCES subimage_rendering_test.cc LIBS locus_console)
+locus_add_test(client_compensation_plot_test SOURCES compensation_plot_test.cc LIBS locus_console)
 # The foothold planner (client/planner).
 add_subdirectory(planner)
+# Scanner-to-body calibration (client/calibrate).
+add_subdirectory(calibrate)

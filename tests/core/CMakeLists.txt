@@ -31,3 +31,6 @@ target_link_options(core_subimage_rect_overflow_test PRIVATE
   -fsanitize=undefined,float-cast-overflow)
 locus_add_test(core_locus_solver_finite_cells_test
   SOURCES locus_solver_finite_cells_test.cc LIBS locus_core locus_sim)
+locus_add_test(core_elevation_compensation_test
+  SOURCES elevation_compensation_test.cc LIBS locus_core)
+locus_add_test(core_calibration_fit_test SOURCES calibration_fit_test.cc LIBS locus_core)

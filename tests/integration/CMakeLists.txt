@@ -190,3 +190,22 @@ locus_add_test(integration_observability_test
 target_compile_definitions(integration_observability_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
 add_dependencies(integration_observability_test locus-server)
+
+# Closed-loop elevation compensation and calibration through the real
+# programs: the controller and the calibration locus-calibrate applied
+# survive kill -9 (RocksDB store); the paper's Figure 8 over a 371-step
+# simulated walk, plotted by the real locus-console.
+locus_add_test(integration_compensation_restart_test
+  SOURCES compensation_restart_test.cc
+  LIBS locus_child_process locus_client locus_sim locus_proto)
+target_compile_definitions(integration_compensation_restart_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_CALIBRATE_PATH="$<TARGET_FILE:locus-calibrate>")
+add_dependencies(integration_compensation_restart_test locus-server locus-calibrate)
+locus_add_test(integration_figure8_compensation_test
+  SOURCES figure8_compensation_test.cc
+  LIBS locus_child_process locus_client locus_sim locus_proto opencv_imgcodecs)
+target_compile_definitions(integration_figure8_compensation_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_CONSOLE_PATH="$<TARGET_FILE:locus-console>")
+add_dependencies(integration_figure8_compensation_test locus-server locus-console)

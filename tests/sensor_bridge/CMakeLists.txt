@@ -13,7 +13,8 @@ set(LOCUS_SIM_TESTS
   rolling_field_test
   slope_breaks_test
   scenario_parsing_test
-  walk_steps_test)
+  walk_steps_test
+  drift_errors_test)
 foreach(test_name IN LISTS LOCUS_SIM_TESTS)
   locus_add_test(sim_${test_name} SOURCES ${test_name}.cc LIBS locus_sim)
 endforeach()

@@ -126,3 +126,10 @@ locus_add_test(server_reflection_and_health_test
 locus_add_test(server_stats_test
   SOURCES server_stats_test.cc
   LIBS locus_server_lib locus_server_test_util)
+
+locus_add_test(server_compensation_service_test
+  SOURCES compensation_service_test.cc
+  LIBS locus_server_lib locus_server_test_util locus_client)
+locus_add_test(server_calibration_service_test
+  SOURCES calibration_service_test.cc
+  LIBS locus_server_lib locus_server_test_util locus_client)

@@ -70,6 +70,21 @@ grpc::Status CallReportFootContacts(Stub& stub) {
   request.set_source_id("A");
   return CallUnary(&Stub::ReportFootContacts, stub, request);
 }
+grpc::Status CallGetCompensation(Stub& stub) {
+  v1::CompensationRequest request;
+  request.set_source_id("A");
+  return CallUnary(&Stub::GetCompensation, stub, request);
+}
+grpc::Status CallConfigureCompensation(Stub& stub) {
+  v1::ConfigureCompensationRequest request;
+  request.set_source_id("A");
+  return CallUnary(&Stub::ConfigureCompensation, stub, request);
+}
+grpc::Status CallGetCalibration(Stub& stub) {
+  v1::CalibrationRequest request;
+  request.set_source_id("A");
+  return CallUnary(&Stub::GetCalibration, stub, request);
+}
 
 // The promise, written out independently of the server's table.
 struct MethodCase {
@@ -83,7 +98,8 @@ const std::vector<MethodCase>& Methods() {
   using C = grpc::StatusCode;
   static const std::vector<MethodCase> methods = {
       {"StreamFrames", {"ingest"}, C::OK, CallStreamFrames},
-      {"ReportFootContacts", {"ingest"}, C::UNIMPLEMENTED, CallReportFootContacts},
+      // No contacts: an invalid request, refused only once access is granted.
+      {"ReportFootContacts", {"ingest"}, C::INVALID_ARGUMENT, CallReportFootContacts},
       // No polygon: an invalid request, refused only once access is granted.
       {"GetElevationMap",
        {"read"},
@@ -98,21 +114,14 @@ const std::vector<MethodCase>& Methods() {
        C::INVALID_ARGUMENT,
        [](Stub& stub) { return CallServerStream(&Stub::GetSubimages, stub); }},
       {"GetStats", {"read"}, C::OK, CallGetStats},
-      {"GetCompensation",
-       {"read"},
-       C::UNIMPLEMENTED,
-       [](Stub& stub) { return CallUnary(&Stub::GetCompensation, stub); }},
-      {"GetCalibration",
-       {"read"},
-       C::UNIMPLEMENTED,
-       [](Stub& stub) { return CallUnary(&Stub::GetCalibration, stub); }},
-      {"ConfigureCompensation",
-       {"admin"},
-       C::UNIMPLEMENTED,
-       [](Stub& stub) { return CallUnary(&Stub::ConfigureCompensation, stub); }},
+      {"GetCompensation", {"read"}, C::OK, CallGetCompensation},
+      // None was set for A.
+      {"GetCalibration", {"read"}, C::NOT_FOUND, CallGetCalibration},
+      {"ConfigureCompensation", {"admin"}, C::OK, CallConfigureCompensation},
+      // No source_id: an invalid request.
       {"SetCalibration",
        {"admin"},
-       C::UNIMPLEMENTED,
+       C::INVALID_ARGUMENT,
        [](Stub& stub) { return CallUnary(&Stub::SetCalibration, stub); }},
   };
   return methods;

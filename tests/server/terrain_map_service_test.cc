@@ -30,7 +30,6 @@ namespace locus::server {
 namespace {
 
 using ::locus::testing::IsOk;
-using ::testing::AllOf;
 using ::testing::AnyOf;
 using ::testing::Contains;
 using ::testing::HasSubstr;
@@ -244,45 +243,6 @@ TEST_F(TerrainMapServiceTest, BadPolygonOrResolutionIsInvalidArgumentAndHealthSt
   EXPECT_THAT(unspecified.error_message(), HasSubstr("reference_frame"));
 
   EXPECT_EQ(testing::HealthCheck(channel_), "SERVING");
-}
-
-TEST_F(TerrainMapServiceTest, UnimplementedMethodsNameTheIssueThatBringsThem) {
-  const auto expect_unimplemented = [](const grpc::Status& status, const std::string& method) {
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED) << method;
-    EXPECT_THAT(status.error_message(), AllOf(HasSubstr(method), HasSubstr("issue"))) << method;
-  };
-  {
-    grpc::ClientContext context;
-    v1::ReportFootContactsResponse response;
-    expect_unimplemented(
-        stub_->ReportFootContacts(&context, v1::ReportFootContactsRequest(), &response),
-        "ReportFootContacts");
-  }
-  {
-    grpc::ClientContext context;
-    v1::Compensation response;
-    expect_unimplemented(stub_->GetCompensation(&context, v1::CompensationRequest(), &response),
-                         "GetCompensation");
-  }
-  {
-    grpc::ClientContext context;
-    v1::Compensation response;
-    expect_unimplemented(
-        stub_->ConfigureCompensation(&context, v1::ConfigureCompensationRequest(), &response),
-        "ConfigureCompensation");
-  }
-  {
-    grpc::ClientContext context;
-    v1::Calibration response;
-    expect_unimplemented(stub_->GetCalibration(&context, v1::CalibrationRequest(), &response),
-                         "GetCalibration");
-  }
-  {
-    grpc::ClientContext context;
-    v1::Calibration response;
-    expect_unimplemented(stub_->SetCalibration(&context, v1::SetCalibrationRequest(), &response),
-                         "SetCalibration");
-  }
 }
 
 TEST_F(TerrainMapServiceTest, FusedPolicyServesAMapAtLeastAsSureAsTheNewest) {

@@ -20,3 +20,6 @@ add_dependencies(storage_rocksdb_recovery_test storage_frame_writer)
 locus_add_test(storage_store_salvage_test
   SOURCES store_salvage_test.cc
   LIBS locus_storage)
+locus_add_test(storage_source_state_store_test
+  SOURCES source_state_store_test.cc
+  LIBS locus_storage)
