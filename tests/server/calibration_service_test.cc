@@ -14,6 +14,7 @@
 #include "gtest/gtest.h"
 #include "proto/conversions.h"
 #include "server/locus_server.h"
+#include "tests/server/in_process_server.h"
 #include "tests/server/server_test_util.h"
 #include "tests/support/status_matchers.h"
 
@@ -37,26 +38,13 @@ constexpr char kCalibration[] = R"pb(
   }
 )pb";
 
-class CalibrationServiceTest : public ::testing::Test {
+class CalibrationServiceTest : public testing::InProcessServerTest {
  protected:
-  void SetUp() override {
-    ServerOptions options;
-    options.listen_address = "";
-    options.store_spec = "memory";
-    absl::StatusOr<std::unique_ptr<LocusServer>> server = LocusServer::Start(options);
-    ASSERT_THAT(server, IsOk());
-    server_ = *std::move(server);
-    client_ = std::make_unique<client::TerrainMapClient>(server_->InProcessChannel());
-  }
-
   absl::StatusOr<v1::Calibration> Get(const std::string& source) {
     v1::CalibrationRequest request;
     request.set_source_id(source);
     return client_->GetCalibration(request);
   }
-
-  std::unique_ptr<LocusServer> server_;
-  std::unique_ptr<client::TerrainMapClient> client_;
 };
 
 TEST_F(CalibrationServiceTest, ASetCalibrationIsKeptPerSource) {

@@ -14,6 +14,7 @@
 #include "gtest/gtest.h"
 #include "proto/conversions.h"
 #include "server/locus_server.h"
+#include "tests/server/in_process_server.h"
 #include "tests/server/server_test_util.h"
 #include "tests/server/test_frames.h"
 #include "tests/support/status_matchers.h"
@@ -31,16 +32,10 @@ constexpr char kSource[] = "test-scanner";
 // The feet stand this far above the ground plane the frames see.
 constexpr double kMapTooLowM = 0.08;
 
-class CompensationServiceTest : public ::testing::Test {
+class CompensationServiceTest : public testing::InProcessServerTest {
  protected:
   void SetUp() override {
-    ServerOptions options;
-    options.listen_address = "";
-    options.store_spec = "memory";
-    absl::StatusOr<std::unique_ptr<LocusServer>> server = LocusServer::Start(options);
-    ASSERT_THAT(server, IsOk());
-    server_ = *std::move(server);
-    client_ = std::make_unique<client::TerrainMapClient>(server_->InProcessChannel());
+    InProcessServerTest::SetUp();
     auto stub = v1::TerrainMapService::NewStub(server_->InProcessChannel());
     testing::StreamPlaneWalk(*stub, 3);
   }
@@ -89,9 +84,6 @@ class CompensationServiceTest : public ::testing::Test {
     }
     return known > 0 ? sum / known : NAN;
   }
-
-  std::unique_ptr<LocusServer> server_;
-  std::unique_ptr<client::TerrainMapClient> client_;
 };
 
 TEST_F(CompensationServiceTest, OpenLoopMeasuresTheErrorOfEveryFootAndCorrectsNothing) {
