@@ -23,6 +23,7 @@ core::RangeFrame CalibrationRig::FrameWithFootAt(const Eigen::Vector3d& foot_in_
   robot.body_in_world = core::PoseFromTranslationRpy(
       Eigen::Vector3d(0.0, 0.0, options_.body_height_m), 0.0, 0.0, 0.0);
   const core::LegGeometry& legs = scanner_->options().artefacts.legs.geometry;
+  robot.legs.resize(legs.hip_in_body_m.size());
   for (std::size_t i = 0; i < robot.legs.size(); ++i) {
     const Eigen::Vector3d& hip = legs.hip_in_body_m[i];
     // Standing 0.8 m behind its hip: out of the scanner's view.
