@@ -25,16 +25,13 @@
 
 #include "Eigen/Geometry"
 #include "absl/flags/flag.h"
-#include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
-#include "absl/flags/usage_config.h"
-#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
 #include "client/calibrate/leg_calibration.h"
 #include "client/command_line.h"
 #include "client/terrain_map_client.h"
+#include "program/command_line.h"
 #include "proto/calibration_conversions.h"
 #include "sensor_bridge/sim/calibration_rig.h"
 
@@ -57,11 +54,15 @@ constexpr char kUsage[] =
     "[--perturb_deg D] [--image_px N] [--server ADDR --source_id ID --apply] [--tls_ca FILE] "
     "[--tls_cert FILE --tls_key FILE] [--token_file FILE]";
 
-int UsageError(const std::string& message) {
-  std::cerr << "locus-calibrate: " << message << "\nusage: " << kUsage
-            << "\n(flag names take '-' or '_'; --help lists them)\n";
-  return client::kExitUsage;
+const program::ProgramInfo& Info() {
+  static const program::ProgramInfo info{
+      .name = "locus-calibrate",
+      .usage = kUsage,
+      .flag_sources = {"sensor_bridge/bridge/calibrate_main.cc", "client/command_line.cc"}};
+  return info;
 }
+
+int UsageError(const std::string& message) { return program::PrintUsageError(Info(), message); }
 
 int Failure(const std::string& what, const absl::Status& status) {
   std::cerr << "locus-calibrate: " << what << " failed: "
@@ -168,20 +169,10 @@ int Run() {
 }
 
 int Main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(kUsage);
-  absl::FlagsUsageConfig usage_config;
-  usage_config.contains_help_flags = [](absl::string_view path) {
-    return absl::EndsWith(path, "sensor_bridge/bridge/calibrate_main.cc") ||
-           absl::EndsWith(path, "client/command_line.cc");
-  };
-  usage_config.contains_helpshort_flags = usage_config.contains_help_flags;
-  absl::SetFlagsUsageConfig(usage_config);
-  absl::StatusOr<client::CommandLine> command_line = client::CommandLine::Prepare(argc, argv);
-  if (!command_line.ok()) return UsageError(std::string(command_line.status().message()));
-  const std::vector<char*> positional =
-      absl::ParseCommandLine(command_line->argc(), command_line->argv());
-  if (positional.size() > 1) {
-    return UsageError(absl::StrCat("unexpected argument \"", positional[1], "\""));
+  const std::vector<std::string> positional =
+      program::ParseProgramCommandLine(argc, argv, Info());
+  if (!positional.empty()) {
+    return UsageError(absl::StrCat("unexpected argument \"", positional[0], "\""));
   }
   return Run();
 }

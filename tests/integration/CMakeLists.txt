@@ -175,10 +175,11 @@ target_compile_definitions(integration_programs_command_line_test PRIVATE
   LOCUS_PLANNER_PATH="$<TARGET_FILE:locus-planner>"
   LOCUS_STORE_PATH="$<TARGET_FILE:locus-store>"
   LOCUS_LTM_EVAL_PATH="$<TARGET_FILE:locus_ltm_eval>"
-  LOCUS_EMULATOR_PATH="$<TARGET_FILE:locus-scanner-emulator>")
+  LOCUS_EMULATOR_PATH="$<TARGET_FILE:locus-scanner-emulator>"
+  LOCUS_CALIBRATE_PATH="$<TARGET_FILE:locus-calibrate>")
 add_dependencies(integration_programs_command_line_test
   locus-server locus-bridge locus-console locus-load locus-planner locus-store locus_ltm_eval
-  locus-scanner-emulator)
+  locus-scanner-emulator locus-calibrate)
 
 # A real locus-server's log (--log_format=json: request ids, no token) and
 # /metrics (checked by promtool when it is installed).

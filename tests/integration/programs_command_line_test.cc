@@ -44,7 +44,8 @@ std::vector<Program> Programs() {
           {"locus-planner", LOCUS_PLANNER_PATH, "advance_m"},
           {"locus-store", LOCUS_STORE_PATH, "log_level"},
           {"locus_ltm_eval", LOCUS_LTM_EVAL_PATH, "frames"},
-          {"locus-scanner-emulator", LOCUS_EMULATOR_PATH, "rate_hz"}};
+          {"locus-scanner-emulator", LOCUS_EMULATOR_PATH, "rate_hz"},
+          {"locus-calibrate", LOCUS_CALIBRATE_PATH, "positions"}};
 }
 
 class ProgramsCommandLine : public ::testing::Test {
