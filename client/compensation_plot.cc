@@ -55,8 +55,8 @@ void DrawAxes(const v1::Compensation& compensation, CompensationPlot* plot) {
   }
   const uint64_t span = plot->last_step - plot->first_step;
   const uint64_t step_tick = span > 400 ? 100 : span > 80 ? 50 : span > 20 ? 10 : 1;
-  for (uint64_t s = (plot->first_step + step_tick - 1) / step_tick * step_tick; s <= plot->last_step;
-       s += step_tick) {
+  for (uint64_t s = (plot->first_step + step_tick - 1) / step_tick * step_tick;
+       s <= plot->last_step; s += step_tick) {
     const int x = plot->PointAt(s, plot->min_m).x;
     cv::line(image, {x, area.br().y}, {x, area.br().y + 4}, kInk, 1);
     DrawText(image, absl::StrCat(s), {x - 10, area.br().y + 18});
@@ -67,8 +67,7 @@ void DrawAxes(const v1::Compensation& compensation, CompensationPlot* plot) {
            absl::StrCat("source ", compensation.source_id(),
                         ": elevation error z_leg - z_map (dots), delta_z (line); "
                         "closed loop shaded; k_p ",
-                        compensation.gain_proportional(), ", k_i ",
-                        compensation.gain_integral()),
+                        compensation.gain_proportional(), ", k_i ", compensation.gain_integral()),
            {kLeftMarginPx, 20});
 }
 
@@ -106,7 +105,8 @@ absl::StatusOr<CompensationPlot> RenderCompensationPlot(const v1::Compensation& 
   for (int i = 0; i < history.size(); ++i) {
     if (!history[i].closed_loop()) continue;
     const int x0 = i == 0 ? plot.plot_area.x : (x_of(i - 1) + x_of(i) + 1) / 2;
-    const int x1 = i + 1 == history.size() ? plot.plot_area.br().x - 1 : (x_of(i) + x_of(i + 1)) / 2;
+    const int x1 =
+        i + 1 == history.size() ? plot.plot_area.br().x - 1 : (x_of(i) + x_of(i + 1)) / 2;
     cv::rectangle(plot.image, cv::Point(x0, plot.plot_area.y),
                   cv::Point(x1, plot.plot_area.br().y - 1), ToScalar(kClosedLoopShadeBgr),
                   cv::FILLED);

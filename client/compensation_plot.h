@@ -23,11 +23,11 @@ inline const cv::Vec3b kDeltaZBgr(30, 30, 210);             // delta_z line (red
 inline const cv::Vec3b kZeroLineBgr(150, 150, 150);
 
 struct CompensationPlot {
-  cv::Mat image;         // CV_8UC3
-  cv::Rect plot_area;    // the axes' inside
+  cv::Mat image;       // CV_8UC3
+  cv::Rect plot_area;  // the axes' inside
   uint64_t first_step = 0;
   uint64_t last_step = 0;
-  double min_m = 0.0;    // the vertical axis
+  double min_m = 0.0;  // the vertical axis
   double max_m = 0.0;
 
   // The picture pixel of (step, z metres).

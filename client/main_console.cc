@@ -130,7 +130,9 @@ const std::string& Usage() {
 
 const program::ProgramInfo& Info() {
   static const program::ProgramInfo info{
-      .name = "locus-console", .usage = Usage(), .flag_sources = {"client/main_console.cc", "client/command_line.cc"}};
+      .name = "locus-console",
+      .usage = Usage(),
+      .flag_sources = {"client/main_console.cc", "client/command_line.cc"}};
   return info;
 }
 
@@ -403,8 +405,7 @@ int RunCompensation() {
 }
 
 int Main(int argc, char** argv) {
-  const std::vector<std::string> positional =
-      program::ParseProgramCommandLine(argc, argv, Info());
+  const std::vector<std::string> positional = program::ParseProgramCommandLine(argc, argv, Info());
   constexpr char kCommands[] = "(expected: map, watch, stats, subimages or compensation)";
   if (positional.empty()) return UsageError(absl::StrCat("missing command ", kCommands));
   const std::string command = positional[0];

@@ -8,8 +8,8 @@
 #include <string_view>
 
 #include "absl/status/status.h"
-#include "core/elevation_map.h"
 #include "client/json_string.h"
+#include "core/elevation_map.h"
 #include "locus/v1/elevation_map.pb.h"
 
 namespace locus::client {

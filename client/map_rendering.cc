@@ -17,8 +17,8 @@ using internal::kAxisBandPx;
 using internal::kAxisLabelPx;
 using internal::kTextLinePx;
 using internal::PutText;
-using internal::ToScalar;
 using internal::TextWidth;
+using internal::ToScalar;
 
 constexpr int kMarginPx = 10;
 constexpr int kLegendMinWidthPx = 480;

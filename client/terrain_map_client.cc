@@ -180,11 +180,10 @@ namespace {
 
 // A unary call of `method` with the client's default deadline.
 template <typename Request, typename Response>
-absl::StatusOr<Response> CallUnary(
-    grpc::Status (v1::TerrainMapService::Stub::*method)(grpc::ClientContext*, const Request&,
-                                                        Response*),
-    v1::TerrainMapService::Stub& stub, const ClientOptions& options, const Request& request,
-    std::string_view name) {
+absl::StatusOr<Response> CallUnary(grpc::Status (v1::TerrainMapService::Stub::*method)(
+                                       grpc::ClientContext*, const Request&, Response*),
+                                   v1::TerrainMapService::Stub& stub, const ClientOptions& options,
+                                   const Request& request, std::string_view name) {
   grpc::ClientContext context;
   PrepareCall(context, options.default_deadline, options);
   Response reply;

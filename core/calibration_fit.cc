@@ -16,7 +16,8 @@ constexpr int kMinPairs = 4;
 // points: below it they lie on a line, about which the rotation is free.
 constexpr double kMinSpreadRatio = 1e-3;
 
-Eigen::Matrix3Xd Columns(const std::vector<Eigen::Vector3d>& points, const std::vector<bool>& keep) {
+Eigen::Matrix3Xd Columns(const std::vector<Eigen::Vector3d>& points,
+                         const std::vector<bool>& keep) {
   Eigen::Matrix3Xd out(3, std::count(keep.begin(), keep.end(), true));
   int column = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -38,8 +39,9 @@ absl::StatusOr<CalibrationFit> FitSensorInBody(const std::vector<Eigen::Vector3d
                                                const CalibrationFitOptions& options) {
   const std::size_t n = points_in_sensor.size();
   if (n != points_in_body.size() || n < kMinPairs) {
-    return FieldError("points", absl::StrCat("need at least ", kMinPairs, " pairs of equal count, got ",
-                                             n, " and ", points_in_body.size()));
+    return FieldError("points",
+                      absl::StrCat("need at least ", kMinPairs, " pairs of equal count, got ", n,
+                                   " and ", points_in_body.size()));
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!points_in_sensor[i].allFinite() || !points_in_body[i].allFinite()) {
@@ -51,7 +53,8 @@ absl::StatusOr<CalibrationFit> FitSensorInBody(const std::vector<Eigen::Vector3d
   for (int round = 0; round < options.max_rounds; ++round) {
     const Eigen::Matrix3Xd sensor = Columns(points_in_sensor, fit.inlier);
     if (sensor.cols() < kMinPairs) {
-      return FieldError("points", absl::StrCat("only ", sensor.cols(), " pairs left after rejecting outliers"));
+      return FieldError(
+          "points", absl::StrCat("only ", sensor.cols(), " pairs left after rejecting outliers"));
     }
     if (Collinear(sensor)) {
       return FieldError("points", "the feet lie on a line: the rotation about it is undetermined");
@@ -85,7 +88,8 @@ absl::StatusOr<CalibrationFit> FitSensorInBody(const std::vector<Eigen::Vector3d
     ++fit.inliers;
   }
   if (fit.inliers < kMinPairs) {
-    return FieldError("points", absl::StrCat("only ", fit.inliers, " pairs left after rejecting outliers"));
+    return FieldError("points",
+                      absl::StrCat("only ", fit.inliers, " pairs left after rejecting outliers"));
   }
   fit.rms_residual_m = std::sqrt(sum_sq / fit.inliers);
   return fit;

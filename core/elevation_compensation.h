@@ -54,20 +54,20 @@ absl::Status ValidateCompensationGains(const CompensationGains& gains,
 // One step as the controller saw it.
 struct CompensationStep {
   uint64_t step = 0;
-  double error_m = 0.0;     // the step's mean error; NaN when no foot had a map
-  double delta_z_m = 0.0;   // the correction in force after the step
+  double error_m = 0.0;    // the step's mean error; NaN when no foot had a map
+  double delta_z_m = 0.0;  // the correction in force after the step
   bool closed_loop = false;
-  uint32_t contacts = 0;    // feet with a finite error
+  uint32_t contacts = 0;  // feet with a finite error
 };
 
 // A source's controller: configuration, state and history.
 struct CompensationState {
   bool closed_loop = false;
   CompensationGains gains;
-  double integral_error_m = 0.0;  // sum of the closed-loop steps' errors
-  double delta_z_m = 0.0;         // the controller's output (in force when closed loop)
-  uint64_t steps = 0;             // steps recorded since the last reset
-  uint64_t last_step = 0;         // 0: none yet
+  double integral_error_m = 0.0;         // sum of the closed-loop steps' errors
+  double delta_z_m = 0.0;                // the controller's output (in force when closed loop)
+  uint64_t steps = 0;                    // steps recorded since the last reset
+  uint64_t last_step = 0;                // 0: none yet
   std::deque<CompensationStep> history;  // oldest first, at most kMaxCompensationHistory
 
   // What maps get now: delta_z_m in closed loop, 0 in open loop.
@@ -87,8 +87,7 @@ CompensationStep AdvanceCompensation(CompensationState* state, uint64_t step,
 
 // OK when `step` > 0 comes after state.last_step; FAILED_PRECONDITION
 // naming `field` otherwise (a retried report must not count twice).
-absl::Status CheckStepIsNew(const CompensationState& state, uint64_t step,
-                            absl::string_view field);
+absl::Status CheckStepIsNew(const CompensationState& state, uint64_t step, absl::string_view field);
 
 // Applies a configuration: `reset` first clears the history, integral,
 // delta_z and counters; then the given fields (unset: kept).

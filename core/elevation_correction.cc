@@ -10,7 +10,8 @@ PreprocessedFrame WithElevationCorrection(const PreprocessedFrame& frame, double
   PreprocessedFrame corrected = frame;
   const Eigen::Vector3d shift = CorrectionShiftInWorld(frame.frame, delta_z_m);
   corrected.frame.sensor_in_body.translation().z() += delta_z_m;
-  corrected.frame.sensor_in_world = frame.frame.robot.body_in_world * corrected.frame.sensor_in_body;
+  corrected.frame.sensor_in_world =
+      frame.frame.robot.body_in_world * corrected.frame.sensor_in_body;
   corrected.world_in_sensor = corrected.frame.sensor_in_world.inverse();
   if (frame.valid_pixels > 0) {
     corrected.points_min_world_m += shift;

@@ -21,9 +21,15 @@ void ElevationMap::CountLabels() {
   stats.cells_unknown = stats.cells_occluded = stats.cells_known = 0;
   for (uint8_t l : label) {
     switch (static_cast<CellLabel>(l)) {
-      case CellLabel::kUnknown: ++stats.cells_unknown; break;
-      case CellLabel::kOccluded: ++stats.cells_occluded; break;
-      case CellLabel::kKnown: ++stats.cells_known; break;
+      case CellLabel::kUnknown:
+        ++stats.cells_unknown;
+        break;
+      case CellLabel::kOccluded:
+        ++stats.cells_occluded;
+        break;
+      case CellLabel::kKnown:
+        ++stats.cells_known;
+        break;
     }
   }
 }

@@ -21,7 +21,7 @@ struct MapStatistics {
   // Frames that see the map's region but were not examined (the server's
   // cap on the frames a map examines; frames older than every cell needed).
   int images_skipped = 0;
-  int subimages_used = 0;   // frames that labelled at least one cell
+  int subimages_used = 0;  // frames that labelled at least one cell
   int64_t cells_unknown = 0;
   int64_t cells_occluded = 0;
   int64_t cells_known = 0;

@@ -19,9 +19,9 @@ absl::StatusOr<GridGeometry> GridCoveringPolygon(const Polygon2& polygon, double
   const double cols = std::max(1.0, std::ceil(hi.x() / resolution_m) - first_x);
   const double rows = std::max(1.0, std::ceil(hi.y() / resolution_m) - first_y);
   if (rows * cols > static_cast<double>(max_cells)) {
-    return absl::ResourceExhaustedError(absl::StrCat(
-        "resolution_m: ", resolution_m, " m over this polygon makes ", rows, " x ", cols,
-        " cells, above the limit of ", max_cells));
+    return absl::ResourceExhaustedError(
+        absl::StrCat("resolution_m: ", resolution_m, " m over this polygon makes ", rows, " x ",
+                     cols, " cells, above the limit of ", max_cells));
   }
   GridGeometry grid;
   grid.origin_m = Eigen::Vector2d(first_x * resolution_m, first_y * resolution_m);

@@ -24,9 +24,7 @@ struct GridGeometry {
   int cols = 0;
 
   std::size_t size() const { return static_cast<std::size_t>(rows) * cols; }
-  std::size_t Index(int row, int col) const {
-    return static_cast<std::size_t>(row) * cols + col;
-  }
+  std::size_t Index(int row, int col) const { return static_cast<std::size_t>(row) * cols + col; }
   Eigen::Vector2d CellCenter(int row, int col) const {
     return origin_m + Eigen::Vector2d((col + 0.5) * resolution_m, (row + 0.5) * resolution_m);
   }

@@ -42,7 +42,7 @@ enum class MapPolicy {
 
 // What a map request asks for, already resolved to a pose in the world.
 struct MapSpec {
-  Polygon2 polygon;        // vertices in the map frame's x-y plane, metres
+  Polygon2 polygon;  // vertices in the map frame's x-y plane, metres
   double resolution_m = 0.0;
   Pose3 map_in_world = Pose3::Identity();
   // When absent, the band spans the frames' valid points (in the map frame)
@@ -73,9 +73,9 @@ struct LocusSolverOptions {
   // one whatever this says.
   int threads = 0;
   // Asked once the grid is laid out and before each tile of 16 x 16 cells,
-  // from the solving threads at once (so it must be thread-safe and cheap): OK while the map is still
-  // wanted; any other status (CANCELLED, DEADLINE_EXCEEDED) stops the solve
-  // within a tile per thread, and Solve returns it. Unset: runs to the end.
+  // from the solving threads at once (so it must be thread-safe and cheap): OK while the map is
+  // still wanted; any other status (CANCELLED, DEADLINE_EXCEEDED) stops the solve within a tile per
+  // thread, and Solve returns it. Unset: runs to the end.
   std::function<absl::Status()> cancellation;
 };
 

@@ -25,7 +25,8 @@ double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
 }
 
 // p, collinear with ab, lies within its bounding box.
-bool WithinSegmentBox(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
+bool WithinSegmentBox(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                      const Eigen::Vector2d& p) {
   return std::min(a.x(), b.x()) <= p.x() && p.x() <= std::max(a.x(), b.x()) &&
          std::min(a.y(), b.y()) <= p.y() && p.y() <= std::max(a.y(), b.y());
 }
@@ -48,8 +49,8 @@ bool PolygonContainsPoint(const Polygon2& polygon, const Eigen::Vector2d& point)
   if (v.empty()) return false;
   for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++) {
     if ((v[i].y() > point.y()) != (v[j].y() > point.y()) &&
-        point.x() < (v[j].x() - v[i].x()) * (point.y() - v[i].y()) / (v[j].y() - v[i].y()) +
-                        v[i].x()) {
+        point.x() <
+            (v[j].x() - v[i].x()) * (point.y() - v[i].y()) / (v[j].y() - v[i].y()) + v[i].x()) {
       inside = !inside;
     }
   }
@@ -117,7 +118,8 @@ std::vector<uint8_t> RasterizePolygon(const Polygon2& polygon, const GridGeometr
       const double c1 = std::ceil((crossings[k + 1] - grid.origin_m.x()) / grid.resolution_m - 0.5);
       const int first = static_cast<int>(std::clamp(c0, 0.0, static_cast<double>(grid.cols)));
       const int last = static_cast<int>(std::clamp(c1, 0.0, static_cast<double>(grid.cols)));
-      std::fill(inside.begin() + grid.Index(row, first), inside.begin() + grid.Index(row, first) + (last - first), 1);
+      std::fill(inside.begin() + grid.Index(row, first),
+                inside.begin() + grid.Index(row, first) + (last - first), 1);
     }
   }
   return inside;

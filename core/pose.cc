@@ -45,8 +45,7 @@ absl::Status ValidatePose(const Pose3& pose, absl::string_view field) {
   return absl::OkStatus();
 }
 
-bool PosesAgree(const Pose3& a, const Pose3& b, double translation_tol_m,
-                double rotation_tol_rad) {
+bool PosesAgree(const Pose3& a, const Pose3& b, double translation_tol_m, double rotation_tol_rad) {
   const Pose3 delta = a.inverse() * b;
   const double angle = Eigen::AngleAxisd(delta.linear()).angle();
   return delta.translation().norm() <= translation_tol_m && std::abs(angle) <= rotation_tol_rad;

@@ -1,10 +1,9 @@
 #ifndef LOCUS_CORE_POSE_H_
 #define LOCUS_CORE_POSE_H_
 
-#include "absl/strings/string_view.h"
-
 #include "Eigen/Geometry"
 #include "absl/status/status.h"
+#include "absl/strings/string_view.h"
 
 namespace locus::core {
 
@@ -35,8 +34,7 @@ absl::Status ValidatePose(const Pose3& pose, absl::string_view field);
 
 // True when the two poses differ by at most `translation_tol_m` in position
 // and `rotation_tol_rad` in orientation.
-bool PosesAgree(const Pose3& a, const Pose3& b, double translation_tol_m,
-                double rotation_tol_rad);
+bool PosesAgree(const Pose3& a, const Pose3& b, double translation_tol_m, double rotation_tol_rad);
 
 }  // namespace locus::core
 

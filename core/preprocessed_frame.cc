@@ -62,8 +62,8 @@ void MarkQuads(const RangeFrame& frame, const PreprocessOptions& options, Prepro
       const float hi = std::max({a, b, d, e});
       const double allowed = std::max(options.discontinuity_relative_jump * lo, jump_floor);
       if (hi - lo > allowed) {
-        out->edges(r, c) = out->edges(r, c + 1) = out->edges(r + 1, c) =
-            out->edges(r + 1, c + 1) = 255;
+        out->edges(r, c) = out->edges(r, c + 1) = out->edges(r + 1, c) = out->edges(r + 1, c + 1) =
+            255;
         spread_only += !on_edge;
       } else if (!on_edge) {
         ok[c] = 1;
@@ -118,9 +118,9 @@ absl::StatusOr<PreprocessedFrame> PreprocessFrame(RangeFrame frame,
   out.invalid_reason = cv::Mat1b::zeros(frame.scanner.rows, frame.scanner.cols);
   PreprocessStats& stats = out.stats;
   out.range_m = RangesInMetres(frame, options, &out.invalid_reason, &stats.no_return);
-  LOCUS_ASSIGN_OR_RETURN(stats.known_region_defects,
-                         CorrectKnownRegionDefects(options.known_region_defects, &out.range_m,
-                                                   &out.invalid_reason));
+  LOCUS_ASSIGN_OR_RETURN(
+      stats.known_region_defects,
+      CorrectKnownRegionDefects(options.known_region_defects, &out.range_m, &out.invalid_reason));
   stats.low_reflectance = RejectLowReflectance(options.low_reflectance, frame.reflectance,
                                                &out.range_m, &out.invalid_reason);
   stats.beyond_ambiguity =

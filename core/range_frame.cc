@@ -115,8 +115,8 @@ absl::Status ValidateNewFrame(const RangeFrame& frame) {
         CheckWithin(leg.foot_in_body_m, kMaxOnBodyM, absl::StrCat(field, ".foot_in_body_m")));
     LOCUS_RETURN_IF_ERROR(
         CheckWithin(leg.hip_in_body_m, kMaxOnBodyM, absl::StrCat(field, ".hip_in_body_m")));
-    LOCUS_RETURN_IF_ERROR(
-        CheckFieldInRange(leg.radius_m, 0.0, kMaxLegRadiusM, "m", absl::StrCat(field, ".radius_m")));
+    LOCUS_RETURN_IF_ERROR(CheckFieldInRange(leg.radius_m, 0.0, kMaxLegRadiusM, "m",
+                                            absl::StrCat(field, ".radius_m")));
   }
   LOCUS_RETURN_IF_ERROR(CheckFieldInRange(frame.sensor_temperature_c, kMinSensorTemperatureC,
                                           kMaxSensorTemperatureC, "degrees C",

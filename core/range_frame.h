@@ -79,9 +79,9 @@ inline constexpr double kPoseAgreementRotationRad = 1e-4;
 // Checks what any frame must meet to be used: source_id present, scanner and
 // conversion valid (their physical ranges included), sample counts equal
 // rows * cols, 12-bit samples, poses valid (ValidatePose), feet and
-// temperature finite (every leg's foot, hip and radius), and sensor_in_world agreeing with the composition.
-// INVALID_ARGUMENT naming the wire field (core::FieldError) otherwise.
-// Preprocessing and storage check this.
+// temperature finite (every leg's foot, hip and radius), and sensor_in_world agreeing with the
+// composition. INVALID_ARGUMENT naming the wire field (core::FieldError) otherwise. Preprocessing
+// and storage check this.
 absl::Status ValidateRangeFrame(const RangeFrame& frame);
 
 // ValidateRangeFrame, and the physical ranges of the tags a newly acquired

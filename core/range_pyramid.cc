@@ -28,7 +28,8 @@ RangePyramid::RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok) {
       for (int c = 0; c < coarse.cols; ++c) {
         float m = std::numeric_limits<float>::infinity();
         for (int rr = 2 * r; rr < std::min(2 * r + 2, fine.rows); ++rr) {
-          for (int cc = 2 * c; cc < std::min(2 * c + 2, fine.cols); ++cc) m = std::min(m, fine(rr, cc));
+          for (int cc = 2 * c; cc < std::min(2 * c + 2, fine.cols); ++cc)
+            m = std::min(m, fine(rr, cc));
         }
         coarse(r, c) = m;
       }
@@ -48,7 +49,8 @@ float RangePyramid::MinInterpolableRange(int row0, int col0, int row1, int col1)
   return m;
 }
 
-bool RangePyramid::InterpolableBeyond(double range_m, int row0, int col0, int row1, int col1) const {
+bool RangePyramid::InterpolableBeyond(double range_m, int row0, int col0, int row1,
+                                      int col1) const {
   if (levels_.empty()) return false;
   const BlockSpan span = BlocksCovering(row0, col0, row1, col1);
   for (int r = span.row0; r <= span.row1; ++r) {
@@ -71,8 +73,8 @@ RangePyramid::BlockSpan RangePyramid::BlocksCovering(int row0, int col0, int row
   // the region, which they overshoot by less than a quarter of it (larger
   // blocks overshoot by up to the extent, and a stretch of line just above
   // the surface then meets the nearer ground below it).
-  const int level = std::clamp<int>(std::bit_width(extent - 1) - 2, 0,
-                                    static_cast<int>(levels_.size()) - 1);
+  const int level =
+      std::clamp<int>(std::bit_width(extent - 1) - 2, 0, static_cast<int>(levels_.size()) - 1);
   return {&levels_[level], row0 >> level, col0 >> level, row1 >> level, col1 >> level};
 }
 

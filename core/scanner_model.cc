@@ -12,8 +12,7 @@ Eigen::Vector3d ScannerModel::RayThrough(double row, double col) const {
   const double azimuth = AzimuthOfCol(col);
   const double elevation = ElevationOfRow(row);
   const double cos_e = std::cos(elevation);
-  return Eigen::Vector3d(cos_e * std::cos(azimuth), cos_e * std::sin(azimuth),
-                         std::sin(elevation));
+  return Eigen::Vector3d(cos_e * std::cos(azimuth), cos_e * std::sin(azimuth), std::sin(elevation));
 }
 
 ScannerRays ScannerModel::Rays() const {

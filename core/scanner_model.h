@@ -23,8 +23,12 @@ inline constexpr double kInvSqrt3 = 0.57735026918962576;
 // u^17/17 < 2e-11 rad.
 constexpr double AtanSmall(double u) {
   const double u2 = u * u;
-  return u * (1.0 + u2 * (-1.0 / 3 + u2 * (1.0 / 5 + u2 * (-1.0 / 7 + u2 * (1.0 / 9 +
-         u2 * (-1.0 / 11 + u2 * (1.0 / 13 + u2 * (-1.0 / 15))))))));
+  return u *
+         (1.0 + u2 * (-1.0 / 3 +
+                      u2 * (1.0 / 5 +
+                            u2 * (-1.0 / 7 +
+                                  u2 * (1.0 / 9 +
+                                        u2 * (-1.0 / 11 + u2 * (1.0 / 13 + u2 * (-1.0 / 15))))))));
 }
 
 // atan(a) for a in [0, 1] by the series after one argument reduction

@@ -10,10 +10,10 @@
 #define LOCUS_STATUS_CONCAT_(a, b) LOCUS_STATUS_CONCAT_INNER_(a, b)
 
 // Returns the status of `expr` from the enclosing function when it is not OK.
-#define LOCUS_RETURN_IF_ERROR(expr)                 \
-  do {                                              \
-    const ::absl::Status locus_status_ = (expr);    \
-    if (!locus_status_.ok()) return locus_status_;  \
+#define LOCUS_RETURN_IF_ERROR(expr)                \
+  do {                                             \
+    const ::absl::Status locus_status_ = (expr);   \
+    if (!locus_status_.ok()) return locus_status_; \
   } while (false)
 
 // `LOCUS_ASSIGN_OR_RETURN(auto x, F());` declares x from an OK StatusOr, or
@@ -21,8 +21,8 @@
 #define LOCUS_ASSIGN_OR_RETURN(lhs, expr) \
   LOCUS_ASSIGN_OR_RETURN_IMPL_(LOCUS_STATUS_CONCAT_(locus_statusor_, __LINE__), lhs, expr)
 
-#define LOCUS_ASSIGN_OR_RETURN_IMPL_(statusor, lhs, expr) \
-  auto statusor = (expr);                                 \
+#define LOCUS_ASSIGN_OR_RETURN_IMPL_(statusor, lhs, expr)  \
+  auto statusor = (expr);                                  \
   if (!statusor.ok()) return std::move(statusor).status(); \
   lhs = std::move(statusor).value()
 

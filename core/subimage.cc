@@ -36,11 +36,11 @@ std::array<HalfSpace, 5> ClipCone(const ScannerModel& scanner) {
   const double sin_a = view.sin_half_azimuth, cos_a = view.cos_half_azimuth;
   const double k = view.tan_half_elevation / cos_a;
   return {{
-      {Eigen::Vector3d(sin_a, -cos_a, 0.0), 0.0},       // azimuth <= a
-      {Eigen::Vector3d(sin_a, cos_a, 0.0), 0.0},        // azimuth >= -a
-      {Eigen::Vector3d(k, 0.0, -1.0), 0.0},             // z <= k x
-      {Eigen::Vector3d(k, 0.0, 1.0), 0.0},              // z >= -k x
-      {Eigen::Vector3d(1.0, 0.0, 0.0), kMinDepthM},     // in front
+      {Eigen::Vector3d(sin_a, -cos_a, 0.0), 0.0},    // azimuth <= a
+      {Eigen::Vector3d(sin_a, cos_a, 0.0), 0.0},     // azimuth >= -a
+      {Eigen::Vector3d(k, 0.0, -1.0), 0.0},          // z <= k x
+      {Eigen::Vector3d(k, 0.0, 1.0), 0.0},           // z >= -k x
+      {Eigen::Vector3d(1.0, 0.0, 0.0), kMinDepthM},  // in front
   }};
 }
 
@@ -117,9 +117,8 @@ class EdgeTracer {
         const double length = std::hypot(dr, dc);
         // Distance of the curve's point from the chord's line.
         const double stray =
-            length > 0.0
-                ? std::abs(dr * (qm->col - q0.col) - dc * (qm->row - q0.row)) / length
-                : std::hypot(qm->row - q0.row, qm->col - q0.col);
+            length > 0.0 ? std::abs(dr * (qm->col - q0.col) - dc * (qm->row - q0.row)) / length
+                         : std::hypot(qm->row - q0.row, qm->col - q0.col);
         if (length > options_.max_chord_px || stray > options_.curve_tolerance_px) {
           Refine(p0, q0, pm, *qm, depth + 1);
           Refine(pm, *qm, p1, q1, depth + 1);
@@ -183,7 +182,8 @@ bool RayMeetsPrism(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
   if (!std::isfinite(t_hi)) {
     // A horizontal ray inside the band: far enough to leave the polygon.
     double reach = 1.0;
-    for (const Eigen::Vector2d& v : prism.polygon.vertices_m) reach = std::max(reach, (v - o).norm() + 1.0);
+    for (const Eigen::Vector2d& v : prism.polygon.vertices_m)
+      reach = std::max(reach, (v - o).norm() + 1.0);
     t_hi = t_lo + reach / std::max(d.norm(), 1e-12);
   }
   return SegmentMeetsPolygon(o + t_lo * d, o + t_hi * d, prism.polygon);

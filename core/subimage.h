@@ -18,8 +18,8 @@ namespace locus::core {
 // in a region frame placed in the world (identity: the world frame itself;
 // a map's frame for the Local Terrain Mapper).
 struct RegionPrism {
-  Polygon2 polygon;                            // region frame x-y, metres
-  ElevationBand band;                          // region frame z, metres
+  Polygon2 polygon;    // region frame x-y, metres
+  ElevationBand band;  // region frame z, metres
   Pose3 region_in_world = Pose3::Identity();
 };
 
@@ -44,8 +44,8 @@ struct PixelRect {
            col < col_offset + cols;
   }
   bool operator==(const PixelRect& other) const {
-    return row_offset == other.row_offset && col_offset == other.col_offset &&
-           rows == other.rows && cols == other.cols;
+    return row_offset == other.row_offset && col_offset == other.col_offset && rows == other.rows &&
+           cols == other.cols;
   }
 };
 

@@ -177,7 +177,9 @@ std::string FormatLogEvent(LogFormat format, absl::string_view event,
   return out;
 }
 
-bool LogEnabled(LogLevel level) { return spdlog::default_logger_raw()->should_log(SpdlogLevel(level)); }
+bool LogEnabled(LogLevel level) {
+  return spdlog::default_logger_raw()->should_log(SpdlogLevel(level));
+}
 
 void Log(LogLevel level, absl::string_view event, std::initializer_list<LogField> fields) {
   spdlog::logger* logger = spdlog::default_logger_raw();
@@ -187,13 +189,14 @@ void Log(LogLevel level, absl::string_view event, std::initializer_list<LogField
 }
 
 void InitLogging(absl::string_view program_name, LogFormat format, LogLevel level) {
-  auto logger = std::make_shared<spdlog::logger>(
-      std::string(program_name), std::make_shared<spdlog::sinks::stderr_sink_mt>());
+  auto logger = std::make_shared<spdlog::logger>(std::string(program_name),
+                                                 std::make_shared<spdlog::sinks::stderr_sink_mt>());
   // UTC with microseconds; the event's part (%v) is already text or JSON
   // members.
-  const std::string pattern = format == LogFormat::kJson
-                                  ? R"({"time":"%Y-%m-%dT%H:%M:%S.%fZ","level":"%l","program":"%n",%v})"
-                                  : "%Y-%m-%dT%H:%M:%S.%fZ %l %n: %v";
+  const std::string pattern =
+      format == LogFormat::kJson
+          ? R"({"time":"%Y-%m-%dT%H:%M:%S.%fZ","level":"%l","program":"%n",%v})"
+          : "%Y-%m-%dT%H:%M:%S.%fZ %l %n: %v";
   logger->set_formatter(
       std::make_unique<spdlog::pattern_formatter>(pattern, spdlog::pattern_time_type::utc));
   logger->set_level(SpdlogLevel(level));

@@ -33,10 +33,11 @@ enum class LogFormat { kText, kJson };
 class LogValue {
  public:
   using Variant = std::variant<absl::string_view, int64_t, uint64_t, double, bool>;
-  LogValue(absl::string_view text) : value_(text) {}  // NOLINT: implicit by design
+  LogValue(absl::string_view text) : value_(text) {}               // NOLINT: implicit by design
   LogValue(const char* text) : value_(absl::string_view(text)) {}  // NOLINT
   LogValue(const std::string& text) : value_(absl::string_view(text)) {}  // NOLINT
-  template <typename T, std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool>, int> = 0>
+  template <typename T,
+            std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool>, int> = 0>
   LogValue(T number)  // NOLINT
       : value_(std::is_signed_v<T> ? Variant(static_cast<int64_t>(number))
                                    : Variant(static_cast<uint64_t>(number))) {}

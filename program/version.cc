@@ -1,7 +1,7 @@
 #include "program/version.h"
 
 #include "absl/strings/str_cat.h"
-#include "program/git_revision.h"  // generated at build time
+#include "program/git_revision.h"    // generated at build time
 #include "program/version_number.h"  // configured from program/version_number.h.in
 
 namespace locus::program {

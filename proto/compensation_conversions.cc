@@ -24,9 +24,8 @@ absl::StatusOr<ParsedFootContacts> FootContactsFromProto(
     const v1::Vector3& foot = request.contacts(i).foot_in_world_m();
     const std::string field = absl::StrCat("contacts[", i, "].foot_in_world_m.");
     for (const auto& [value, axis] : {std::pair{foot.x(), "x"}, {foot.y(), "y"}, {foot.z(), "z"}}) {
-      LOCUS_RETURN_IF_ERROR(core::CheckFieldInRange(value, -core::kMaxCoordinateM,
-                                                    core::kMaxCoordinateM, "m",
-                                                    absl::StrCat(field, axis)));
+      LOCUS_RETURN_IF_ERROR(core::CheckFieldInRange(
+          value, -core::kMaxCoordinateM, core::kMaxCoordinateM, "m", absl::StrCat(field, axis)));
     }
     out.feet_in_world_m.emplace_back(foot.x(), foot.y(), foot.z());
   }

@@ -29,7 +29,8 @@ struct ParsedFootContacts {
 // (core::ValidateSourceId), no contact or more than kMaxFootContacts
 // (`contacts`), a position not finite or beyond +-kMaxCoordinateM
 // (`contacts[i].foot_in_world_m.z`), step 0 (`step`).
-absl::StatusOr<ParsedFootContacts> FootContactsFromProto(const v1::ReportFootContactsRequest& request);
+absl::StatusOr<ParsedFootContacts> FootContactsFromProto(
+    const v1::ReportFootContactsRequest& request);
 
 struct ParsedCompensationConfig {
   std::string source_id;

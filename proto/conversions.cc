@@ -210,8 +210,9 @@ absl::StatusOr<core::RangeFrame> FrameFromProto(const v1::Frame& frame) {
                          RequiredPose(frame.robot().has_body_in_world(),
                                       frame.robot().body_in_world(), "robot.body_in_world"));
   if (frame.robot().legs_size() > core::kMaxLegCount) {
-    return core::FieldError("robot.legs", absl::StrCat("at most ", core::kMaxLegCount,
-                                                       " entries, got ", frame.robot().legs_size()));
+    return core::FieldError(
+        "robot.legs",
+        absl::StrCat("at most ", core::kMaxLegCount, " entries, got ", frame.robot().legs_size()));
   }
   out.robot.legs.resize(static_cast<std::size_t>(frame.robot().legs_size()));
   for (int i = 0; i < frame.robot().legs_size(); ++i) {
@@ -408,8 +409,8 @@ absl::StatusOr<core::Subimage> SubimageFromProto(const v1::Subimage& subimage) {
   out.scanner.azimuth_fov_rad = subimage.azimuth_fov_rad();
   out.scanner.elevation_fov_rad = subimage.elevation_fov_rad();
   if (absl::Status valid = out.scanner.Validate(); !valid.ok()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("full_rows, full_cols, azimuth_fov_rad, elevation_fov_rad: ", valid.message()));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "full_rows, full_cols, azimuth_fov_rad, elevation_fov_rad: ", valid.message()));
   }
   const uint64_t row_end = uint64_t{subimage.row_offset()} + subimage.rows();
   const uint64_t col_end = uint64_t{subimage.col_offset()} + subimage.cols();
@@ -423,16 +424,16 @@ absl::StatusOr<core::Subimage> SubimageFromProto(const v1::Subimage& subimage) {
   out.rect = core::PixelRect{static_cast<int>(subimage.row_offset()),
                              static_cast<int>(subimage.col_offset()),
                              static_cast<int>(subimage.rows()), static_cast<int>(subimage.cols())};
-  LOCUS_RETURN_IF_ERROR(
-      CheckPackedLength(subimage.range_m(), sizeof(float), subimage.rows(), subimage.cols(), "range_m"));
-  LOCUS_RETURN_IF_ERROR(
-      CheckPackedLength(subimage.edges(), sizeof(uint8_t), subimage.rows(), subimage.cols(), "edges"));
-  LOCUS_ASSIGN_OR_RETURN(out.sensor_in_world,
-                         RequiredPose(subimage.has_sensor_in_world(), subimage.sensor_in_world(),
-                                      "sensor_in_world"));
+  LOCUS_RETURN_IF_ERROR(CheckPackedLength(subimage.range_m(), sizeof(float), subimage.rows(),
+                                          subimage.cols(), "range_m"));
+  LOCUS_RETURN_IF_ERROR(CheckPackedLength(subimage.edges(), sizeof(uint8_t), subimage.rows(),
+                                          subimage.cols(), "edges"));
+  LOCUS_ASSIGN_OR_RETURN(
+      out.sensor_in_world,
+      RequiredPose(subimage.has_sensor_in_world(), subimage.sensor_in_world(), "sensor_in_world"));
   if (!std::isfinite(subimage.range_stddev_m()) || subimage.range_stddev_m() < 0.0) {
-    return absl::InvalidArgumentError(absl::StrCat("range_stddev_m: must be finite and >= 0, got ",
-                                                   subimage.range_stddev_m()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("range_stddev_m: must be finite and >= 0, got ", subimage.range_stddev_m()));
   }
   out.range_stddev_m = subimage.range_stddev_m();
   const std::size_t pixels = static_cast<std::size_t>(out.rect.pixel_count());

@@ -66,15 +66,14 @@ absl::Status FromMessage(const StatusMessage& message) {
   for (const google::protobuf::Any& detail : message.details()) {
     google::rpc::BadRequest bad_request;
     google::rpc::RetryInfo retry;
-    if (!field_found && detail.UnpackTo(&bad_request) &&
-        !bad_request.field_violations().empty()) {
+    if (!field_found && detail.UnpackTo(&bad_request) && !bad_request.field_violations().empty()) {
       status.SetPayload(core::kFieldViolationPayloadUrl,
                         absl::Cord(bad_request.field_violations(0).field()));
       field_found = true;
     } else if (detail.UnpackTo(&retry)) {
-      status = WithRetryDelay(std::move(status),
-                              absl::Seconds(retry.retry_delay().seconds()) +
-                                  absl::Nanoseconds(retry.retry_delay().nanos()));
+      status =
+          WithRetryDelay(std::move(status), absl::Seconds(retry.retry_delay().seconds()) +
+                                                absl::Nanoseconds(retry.retry_delay().nanos()));
     }
   }
   return status;

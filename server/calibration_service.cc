@@ -15,7 +15,8 @@ absl::StatusOr<std::unique_ptr<CalibrationRegistry>> CalibrationRegistry::Open(
   return registry;
 }
 
-std::optional<core::SensorCalibration> CalibrationRegistry::Get(const std::string& source_id) const {
+std::optional<core::SensorCalibration> CalibrationRegistry::Get(
+    const std::string& source_id) const {
   absl::MutexLock lock(&mutex_);
   const auto found = calibrations_.find(source_id);
   if (found == calibrations_.end()) return std::nullopt;

@@ -24,7 +24,8 @@ class CalibrationRegistry {
  public:
   // `store` must outlive the registry. The store's status when it cannot
   // load.
-  static absl::StatusOr<std::unique_ptr<CalibrationRegistry>> Open(storage::SourceStateStore* store);
+  static absl::StatusOr<std::unique_ptr<CalibrationRegistry>> Open(
+      storage::SourceStateStore* store);
 
   std::optional<core::SensorCalibration> Get(const std::string& source_id) const;
   // The store's error when it cannot write (nothing changes then).

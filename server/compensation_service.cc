@@ -85,10 +85,9 @@ proto::ParsedMapRequest FootMapRequest(const std::string& source_id,
   request.source_id = source_id;
   const double half_m = 0.5 * core::kFootDiameterM + kFootMapResolutionM;
   const Eigen::Vector2d xy = foot_in_world_m.head<2>();
-  request.spec.polygon.vertices_m = {xy + Eigen::Vector2d(-half_m, -half_m),
-                                   xy + Eigen::Vector2d(half_m, -half_m),
-                                   xy + Eigen::Vector2d(half_m, half_m),
-                                   xy + Eigen::Vector2d(-half_m, half_m)};
+  request.spec.polygon.vertices_m = {
+      xy + Eigen::Vector2d(-half_m, -half_m), xy + Eigen::Vector2d(half_m, -half_m),
+      xy + Eigen::Vector2d(half_m, half_m), xy + Eigen::Vector2d(-half_m, half_m)};
   request.spec.resolution_m = kFootMapResolutionM;
   request.spec.policy = core::MapPolicy::kNewest;
   return request;

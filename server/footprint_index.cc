@@ -48,7 +48,9 @@ FrameGeometry GeometryOf(const storage::FrameInfo& info) {
   const Eigen::Vector3d& lo = info.points_min_world_m;
   const Eigen::Vector3d& hi = info.points_max_world_m;
   out.footprint = core::FootprintOfPoints({info.sensor_in_world.translation().head<2>(),
-                                           {lo.x(), lo.y()}, {hi.x(), lo.y()}, {hi.x(), hi.y()},
+                                           {lo.x(), lo.y()},
+                                           {hi.x(), lo.y()},
+                                           {hi.x(), hi.y()},
                                            {lo.x(), hi.y()}});
   return out;
 }

@@ -201,11 +201,11 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
                          ? options.store_spec.substr(std::strlen("rocksdb:"))
                          : "",
         .started = server->started_};
-    LOCUS_ASSIGN_OR_RETURN(server->metrics_http_,
-                           observability::MetricsHttpServer::Start(
-                               options.metrics_listen, [sources] {
-                                 return observability::RenderServerMetrics(sources);
-                               }));
+    LOCUS_ASSIGN_OR_RETURN(
+        server->metrics_http_,
+        observability::MetricsHttpServer::Start(options.metrics_listen, [sources] {
+          return observability::RenderServerMetrics(sources);
+        }));
   }
   grpc::HealthCheckServiceInterface* health = server->grpc_server_->GetHealthCheckService();
   if (health != nullptr) {

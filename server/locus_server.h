@@ -18,8 +18,8 @@
 #include "server/store_health.h"
 #include "server/terrain_map_service.h"
 #include "server/worker_pool.h"
-#include "storage/source_state_store.h"
 #include "storage/frame_store.h"
+#include "storage/source_state_store.h"
 
 namespace locus::server {
 

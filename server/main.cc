@@ -83,10 +83,12 @@ ABSL_FLAG(int64_t, map_frame_budget_mb,
           static_cast<int64_t>(locus::server::ServerOptions{}.map_budget.frame_bytes >> 20),
           "RAM (MiB) of decoded frames one map holds at once: it loads its frames newest first "
           "in batches within this (at least one frame a batch); >= 1");
-ABSL_FLAG(int64_t, retain_mb, static_cast<int64_t>(locus::server::ServerOptions{}.retention.max_bytes >> 20),
+ABSL_FLAG(int64_t, retain_mb,
+          static_cast<int64_t>(locus::server::ServerOptions{}.retention.max_bytes >> 20),
           "disk budget (MiB of frame records); beyond it the oldest frames are reclaimed; "
           "0 = unlimited");
-ABSL_FLAG(int64_t, retain_frames, static_cast<int64_t>(locus::server::ServerOptions{}.retention.max_frames),
+ABSL_FLAG(int64_t, retain_frames,
+          static_cast<int64_t>(locus::server::ServerOptions{}.retention.max_frames),
           "frames kept; beyond it the oldest are reclaimed; 0 = unlimited");
 ABSL_FLAG(double, retain_hours, locus::server::ServerOptions{}.retention.max_age_ns / 3600e9,
           "frames acquired more than this many hours before the newest one are reclaimed; "
@@ -116,15 +118,16 @@ ABSL_FLAG(double, shutdown_grace_s, locus::server::ServerOptions{}.shutdown_grac
 namespace {
 
 using locus::program::kExitFailure;
+using locus::program::kExitUsage;
 using locus::program::Log;
 using locus::program::LogLevel;
-using locus::program::kExitUsage;
 
 const locus::program::ProgramInfo& Info() {
   static const locus::program::ProgramInfo info{
       .name = "locus-server",
-      .usage = "locus-server [--listen HOST:PORT] [--store rocksdb:DIR|memory] [--flag=value]...\n"
-               "Serves locus.v1.TerrainMapService (plus grpc.health.v1 and reflection).",
+      .usage =
+          "locus-server [--listen HOST:PORT] [--store rocksdb:DIR|memory] [--flag=value]...\n"
+          "Serves locus.v1.TerrainMapService (plus grpc.health.v1 and reflection).",
       .flag_sources = {"server/main.cc"}};
   return info;
 }
@@ -276,12 +279,12 @@ int main(int argc, char** argv) {
     Log(LogLevel::kError, "start_failed",
         {{"code", absl::StatusCodeToString(server.status().code())},
          {"message", server.status().message()}});
-    return server.status().code() == absl::StatusCode::kInvalidArgument ? kExitUsage
-                                                                        : kExitFailure;
+    return server.status().code() == absl::StatusCode::kInvalidArgument ? kExitUsage : kExitFailure;
   }
   Log(LogLevel::kInfo, "store_ready",
       {{"message", absl::StrCat((*server)->image_queue().size(), " stored frames listed")},
-       {"frames", (*server)->image_queue().size()}, {"store", options.store_spec},
+       {"frames", (*server)->image_queue().size()},
+       {"store", options.store_spec},
        {"cache_mib", options.cache_bytes >> 20}});
   for (const auto& [file, port] : {std::pair{port_file, (*server)->port()},
                                    std::pair{metrics_port_file, (*server)->metrics_port()}}) {
@@ -298,9 +301,8 @@ int main(int argc, char** argv) {
        {"transport", options.tls.cert_file.empty()        ? "plaintext"
                      : options.tls.client_ca_file.empty() ? "TLS"
                                                           : "mutual TLS"},
-       {"tokens", options.token_file.empty()
-                      ? "none asked for (every caller may do everything)"
-                      : absl::StrCat("from ", options.token_file)}});
+       {"tokens", options.token_file.empty() ? "none asked for (every caller may do everything)"
+                                             : absl::StrCat("from ", options.token_file)}});
   std::cout << "locus-server listening on " << (*server)->address() << std::endl;
 
   int signal_number = 0;
@@ -310,8 +312,7 @@ int main(int argc, char** argv) {
       signal_number = 0;
     }
   }
-  Log(LogLevel::kInfo, "shutting_down",
-      {{"signal", signal_number}, {"grace_s", grace_s}});
+  Log(LogLevel::kInfo, "shutting_down", {{"signal", signal_number}, {"grace_s", grace_s}});
   (*server)->Shutdown(absl::Seconds(grace_s));
   server->reset();
   Log(LogLevel::kInfo, "stopped");

@@ -85,10 +85,10 @@ absl::Duration MapAdmission::WaitLocked(uint64_t units) const {
 absl::Status MapAdmission::Refusal(absl::string_view method, absl::Duration wait) const {
   const absl::Duration retry_delay = std::max(wait - max_queue_delay_, kLeastRetryDelay);
   return proto::WithRetryDelay(
-      absl::ResourceExhaustedError(absl::StrCat(
-          method, ": the map workers are busy (about ", absl::FormatDuration(wait),
-          " of queued work, beyond the ", absl::FormatDuration(max_queue_delay_),
-          " a map may wait); retry in ", absl::FormatDuration(retry_delay))),
+      absl::ResourceExhaustedError(
+          absl::StrCat(method, ": the map workers are busy (about ", absl::FormatDuration(wait),
+                       " of queued work, beyond the ", absl::FormatDuration(max_queue_delay_),
+                       " a map may wait); retry in ", absl::FormatDuration(retry_delay))),
       retry_delay);
 }
 

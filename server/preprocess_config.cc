@@ -110,8 +110,8 @@ absl::Status ApplyPreprocessConfigFiles(const std::string& range_correction_file
   if (!range_correction_file.empty()) {
     std::error_code error;
     if (!std::filesystem::is_regular_file(range_correction_file, error)) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "--range_correction_file: ", range_correction_file, ": no such file"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("--range_correction_file: ", range_correction_file, ": no such file"));
     }
     absl::StatusOr<core::RangeCorrectionTable> table =
         core::LoadRangeCorrectionTable(range_correction_file);

@@ -194,8 +194,7 @@ class TerrainMapService final : public RawTerrainMapService {
   // `refusal` as it is, after putting its retry delay (if it records one) in
   // the call's grpc-retry-pushback-ms trailer, which gRPC's retry policy
   // honours. OK passes through.
-  static absl::Status SheddingRefusal(grpc::CallbackServerContext* context,
-                                      absl::Status refusal);
+  static absl::Status SheddingRefusal(grpc::CallbackServerContext* context, absl::Status refusal);
   // ReportFootContacts once its call is parsed and its source may report.
   grpc::ServerUnaryReactor* StartFootContactReport(
       internal::ParsedUnaryCall<v1::ReportFootContactsRequest, v1::ReportFootContactsResponse>*

@@ -11,7 +11,6 @@
 #include <iostream>
 #include <string>
 #include <string_view>
-
 #include <vector>
 
 #include "program/command_line.h"
@@ -25,11 +24,12 @@ constexpr int kExitDamagedOrFailed = locus::program::kExitFailure;
 const locus::program::ProgramInfo& Info() {
   static const locus::program::ProgramInfo info{
       .name = "locus-store",
-      .usage = "locus-store verify DIR | locus-store repair DIR\n"
-               "  verify: checks every index entry and record of the RocksDB store in DIR and\n"
-               "          whether it opens; exit 0 only when all is well\n"
-               "  repair: rebuilds DIR from every readable frame, listing the frames lost; the\n"
-               "          damaged files are moved to DIR.damaged-<UTC time>",
+      .usage =
+          "locus-store verify DIR | locus-store repair DIR\n"
+          "  verify: checks every index entry and record of the RocksDB store in DIR and\n"
+          "          whether it opens; exit 0 only when all is well\n"
+          "  repair: rebuilds DIR from every readable frame, listing the frames lost; the\n"
+          "          damaged files are moved to DIR.damaged-<UTC time>",
       .flag_sources = {"storage/locus_store_main.cc"}};
   return info;
 }
@@ -39,13 +39,13 @@ int Usage() { return locus::program::PrintUsageError(Info(), "expected a command
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::vector<std::string> args =
-      locus::program::ParseProgramCommandLine(argc, argv, Info());
+  const std::vector<std::string> args = locus::program::ParseProgramCommandLine(argc, argv, Info());
   if (args.size() != 2) return Usage();
   const std::string_view command = args[0];
   const std::string dir = args[1];
   if (command == "verify") {
-    const absl::StatusOr<locus::storage::StoreCheck> check = locus::storage::VerifyRocksDbStore(dir);
+    const absl::StatusOr<locus::storage::StoreCheck> check =
+        locus::storage::VerifyRocksDbStore(dir);
     if (!check.ok()) {
       std::cerr << "locus-store: " << check.status() << "\n";
       return kExitDamagedOrFailed;

@@ -100,8 +100,7 @@ class MemoryFrameStore final : public FrameStore {
     const bool older_than_all =
         info.acquired_ns < oldest->acquired_ns ||
         (info.acquired_ns == oldest->acquired_ns && info.key.frame_id < oldest->key.frame_id);
-    return older_than_all &&
-           OutsideSizeRetention(retention_, index_.size(), index_.record_bytes());
+    return older_than_all && OutsideSizeRetention(retention_, index_.size(), index_.record_bytes());
   }
 
   // Reclaims, one by one, the frames received longer ago than the age limit

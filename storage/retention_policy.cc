@@ -20,8 +20,8 @@ constexpr uint64_t kBucketsPerBudget = 8;
 
 absl::Status ValidateRetentionPolicy(const RetentionPolicy& policy) {
   if (policy.max_age_ns < 0) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--retain_hours: must be >= 0 (0 = no limit), got ", policy.max_age_ns, " ns"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--retain_hours: must be >= 0 (0 = no limit), got ", policy.max_age_ns, " ns"));
   }
   return absl::OkStatus();
 }
@@ -52,9 +52,10 @@ absl::Status ReclaimedAtOnceError(std::string_view key, int64_t acquired_ns) {
 
 BucketLimits BucketLimitsFor(const RetentionPolicy& policy) {
   BucketLimits limits;
-  limits.max_bytes = policy.max_bytes > 0
-                         ? std::clamp<uint64_t>(policy.max_bytes / kBucketsPerBudget, 1, kMaxBucketBytes)
-                         : kMaxBucketBytes;
+  limits.max_bytes =
+      policy.max_bytes > 0
+          ? std::clamp<uint64_t>(policy.max_bytes / kBucketsPerBudget, 1, kMaxBucketBytes)
+          : kMaxBucketBytes;
   limits.max_frames = policy.max_frames > 0
                           ? std::max<uint64_t>(policy.max_frames / kBucketsPerBudget, 1)
                           : std::numeric_limits<uint64_t>::max();

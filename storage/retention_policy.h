@@ -21,7 +21,7 @@ namespace locus::storage {
 // retention is ever lost and a budget is exceeded by at most about one
 // group.
 struct RetentionPolicy {
-  uint64_t max_bytes = 0;   // record bytes (FrameInfo::stored_bytes)
+  uint64_t max_bytes = 0;  // record bytes (FrameInfo::stored_bytes)
   uint64_t max_frames = 0;
   int64_t max_age_ns = 0;
 

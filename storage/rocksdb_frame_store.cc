@@ -2,7 +2,6 @@
 
 #include <sys/statvfs.h>
 
-
 #include <algorithm>
 #include <condition_variable>
 #include <cstdio>
@@ -162,9 +161,8 @@ class RocksDbFrameStore final : public FrameStore {
     std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
     std::vector<FrameInfo> infos;
     for (const auto& [start, bucket] : buckets_) {
-      LOCUS_RETURN_IF_ERROR(internal::ReadBucketIndex(*db_, bucket.handle, dir_, [&](FrameInfo info) {
-        infos.push_back(std::move(info));
-      }));
+      LOCUS_RETURN_IF_ERROR(internal::ReadBucketIndex(
+          *db_, bucket.handle, dir_, [&](FrameInfo info) { infos.push_back(std::move(info)); }));
     }
     std::sort(infos.begin(), infos.end(), internal::NewerThan);
     return infos;
@@ -325,7 +323,7 @@ class RocksDbFrameStore final : public FrameStore {
     for (;;) {
       {
         std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
-            rocksdb::ColumnFamilyHandle* handle = nullptr;
+        rocksdb::ColumnFamilyHandle* handle = nullptr;
         bool closed_bucket = false;
         {
           std::lock_guard<std::mutex> lock(mu_);
@@ -372,7 +370,8 @@ class RocksDbFrameStore final : public FrameStore {
     rocksdb::ColumnFamilyHandle* closing = nullptr;
     {
       std::lock_guard<std::mutex> lock(mu_);
-      if (WritableBucketLocked(acquired_ns) != nullptr) return absl::OkStatus();  // opened meanwhile
+      if (WritableBucketLocked(acquired_ns) != nullptr)
+        return absl::OkStatus();  // opened meanwhile
       if (BucketOfLocked(acquired_ns) != buckets_.end()) closing = buckets_.rbegin()->second.handle;
     }
     if (closing != nullptr) FlushBucket(closing);
@@ -429,8 +428,8 @@ absl::StatusOr<std::unique_ptr<FrameStore>> OpenRocksDbFrameStore(const std::str
         absl::StrCat("rocksdb:", dir, ": cannot create the directory: ", error.message()));
   }
   LOCUS_ASSIGN_OR_RETURN(internal::StoreDatabase database, internal::OpenStoreDatabase(dir));
-  auto store = std::make_unique<RocksDbFrameStore>(dir, retention, std::move(clock),
-                                                   std::move(database));
+  auto store =
+      std::make_unique<RocksDbFrameStore>(dir, retention, std::move(clock), std::move(database));
   // A tighter policy than the last run's reclaims at once.
   std::vector<FrameKey> evicted;
   LOCUS_RETURN_IF_ERROR(store->Evict(&evicted));

@@ -16,8 +16,8 @@
 #include "rocksdb/db.h"
 #include "rocksdb/options.h"
 #include "rocksdb/write_batch.h"
-#include "storage/source_state_store.h"
 #include "storage/internal/rocksdb_database.h"
+#include "storage/source_state_store.h"
 
 namespace locus::storage {
 namespace {
@@ -152,8 +152,7 @@ class RocksDbSourceStateStore final : public SourceStateStore {
       : db_(std::move(db)), dir_(std::move(dir)) {}
   ~RocksDbSourceStateStore() override { db_->Close().PermitUncheckedError(); }
 
-  absl::StatusOr<std::map<std::string, core::CompensationState>> LoadCompensation()
-      const override {
+  absl::StatusOr<std::map<std::string, core::CompensationState>> LoadCompensation() const override {
     std::map<std::string, core::CompensationState> states;
     std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(rocksdb::ReadOptions()));
     for (it->SeekToFirst(); it->Valid(); it->Next()) {
@@ -185,14 +184,14 @@ class RocksDbSourceStateStore final : public SourceStateStore {
       batch.Put(HistoryKey(source_id, newest.step), EncodeStep(newest));
       // The step that just fell out of a full history, if any.
       if (state.history.size() == core::kMaxCompensationHistory) {
-        batch.DeleteRange(HistoryPrefix(source_id), HistoryKey(source_id, state.history.front().step));
+        batch.DeleteRange(HistoryPrefix(source_id),
+                          HistoryKey(source_id, state.history.front().step));
       }
     }
     return Write(&batch);
   }
 
-  absl::Status SaveConfiguration(const std::string& source_id,
-                                 const core::CompensationState& state,
+  absl::Status SaveConfiguration(const std::string& source_id, const core::CompensationState& state,
                                  bool history_cleared) override {
     rocksdb::WriteBatch batch;
     if (history_cleared) {
@@ -204,8 +203,7 @@ class RocksDbSourceStateStore final : public SourceStateStore {
     return Write(&batch);
   }
 
-  absl::StatusOr<std::map<std::string, core::SensorCalibration>> LoadCalibrations()
-      const override {
+  absl::StatusOr<std::map<std::string, core::SensorCalibration>> LoadCalibrations() const override {
     std::map<std::string, core::SensorCalibration> calibrations;
     std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(rocksdb::ReadOptions()));
     const std::string prefix(1, kCalibrationPrefix);

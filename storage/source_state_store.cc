@@ -23,13 +23,11 @@ void CopyAllButHistory(const core::CompensationState& from, core::CompensationSt
 // object would find (tests), nothing beyond the process.
 class MemorySourceStateStore final : public SourceStateStore {
  public:
-  absl::StatusOr<std::map<std::string, core::CompensationState>> LoadCompensation()
-      const override {
+  absl::StatusOr<std::map<std::string, core::CompensationState>> LoadCompensation() const override {
     std::lock_guard<std::mutex> lock(mu_);
     return states_;
   }
-  absl::StatusOr<std::map<std::string, core::SensorCalibration>> LoadCalibrations()
-      const override {
+  absl::StatusOr<std::map<std::string, core::SensorCalibration>> LoadCalibrations() const override {
     std::lock_guard<std::mutex> lock(mu_);
     return calibrations_;
   }
@@ -48,8 +46,7 @@ class MemorySourceStateStore final : public SourceStateStore {
     while (kept.history.size() > state.history.size()) kept.history.pop_front();
     return absl::OkStatus();
   }
-  absl::Status SaveConfiguration(const std::string& source_id,
-                                 const core::CompensationState& state,
+  absl::Status SaveConfiguration(const std::string& source_id, const core::CompensationState& state,
                                  bool history_cleared) override {
     std::lock_guard<std::mutex> lock(mu_);
     core::CompensationState& kept = states_[source_id];
@@ -75,7 +72,7 @@ absl::StatusOr<std::unique_ptr<SourceStateStore>> OpenSourceStateStore(std::stri
   constexpr std::string_view kRocksDbPrefix = "rocksdb:";
   if (spec.starts_with(kRocksDbPrefix) && spec.size() > kRocksDbPrefix.size()) {
     return OpenRocksDbSourceStateStore(std::string(spec.substr(kRocksDbPrefix.size())) +
-                                        "/source-state");
+                                       "/source-state");
   }
   return absl::InvalidArgumentError(
       absl::StrCat("--store: expected \"memory\" or \"rocksdb:DIR\", got \"",

@@ -35,7 +35,8 @@ class StoreLock {
     const std::string path = dir + "/LOCK";
     const int fd = ::open(path.c_str(), O_RDWR);
     if (fd < 0) {
-      return absl::UnavailableError(absl::StrCat(dir, ": cannot open LOCK: ", std::strerror(errno)));
+      return absl::UnavailableError(
+          absl::StrCat(dir, ": cannot open LOCK: ", std::strerror(errno)));
     }
     struct flock lock = {};
     lock.l_type = F_WRLCK;
@@ -74,7 +75,8 @@ absl::Status CheckOpens(const std::string& dir) {
   rocksdb::Status status = rocksdb::DB::ListColumnFamilies(options, dir, &names);
   if (!status.ok()) return absl::DataLossError(status.ToString());
   std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
-  for (const std::string& name : names) descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
+  for (const std::string& name : names)
+    descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
   std::vector<rocksdb::ColumnFamilyHandle*> handles;
   rocksdb::DB* raw_db = nullptr;
   status = rocksdb::DB::OpenForReadOnly(options, dir, descriptors, &handles, &raw_db);
@@ -147,7 +149,8 @@ std::string DamagedName(const std::string& dir) {
   char stamp[32];
   std::strftime(stamp, sizeof(stamp), "%Y%m%dT%H%M%SZ", &utc);
   std::string name = absl::StrCat(dir, ".damaged-", stamp);
-  for (int n = 2; std::filesystem::exists(name); ++n) name = absl::StrCat(dir, ".damaged-", stamp, "-", n);
+  for (int n = 2; std::filesystem::exists(name); ++n)
+    name = absl::StrCat(dir, ".damaged-", stamp, "-", n);
   return name;
 }
 
@@ -236,7 +239,8 @@ std::string SalvageAdvice(const std::string& dir) {
 
 namespace {
 
-void AppendProblems(const char* title, const std::vector<FrameProblem>& problems, std::string* out) {
+void AppendProblems(const char* title, const std::vector<FrameProblem>& problems,
+                    std::string* out) {
   if (problems.empty()) return;
   absl::StrAppend(out, title, " (", problems.size(), "):\n");
   for (const FrameProblem& problem : problems) {

@@ -66,10 +66,10 @@ absl::StatusOr<FootDetection> DetectFoot(const core::RangeFrame& frame,
   cv::Mat1b bright(scanner.rows, scanner.cols);
   for (int r = 0; r < scanner.rows; ++r) {
     for (int c = 0; c < scanner.cols; ++c) {
-      bright(r, c) =
-          frame.reflectance[static_cast<std::size_t>(r) * scanner.cols + c] >= options.min_reflectance_counts
-              ? 255
-              : 0;
+      bright(r, c) = frame.reflectance[static_cast<std::size_t>(r) * scanner.cols + c] >=
+                             options.min_reflectance_counts
+                         ? 255
+                         : 0;
     }
   }
   cv::Mat labels;

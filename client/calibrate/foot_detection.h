@@ -30,7 +30,7 @@ struct FootDetectorOptions {
 
 struct FootDetection {
   Eigen::Vector3d marker_in_sensor_m = Eigen::Vector3d::Zero();  // the marker's centre
-  cv::Point2d pixel;      // the centre of the blob's enclosing circle (col, row)
+  cv::Point2d pixel;  // the centre of the blob's enclosing circle (col, row)
   int blob_pixels = 0;
 };
 

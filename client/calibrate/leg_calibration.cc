@@ -6,7 +6,6 @@
 #include <random>
 
 #include "Eigen/Geometry"
-
 #include "core/status_macros.h"
 
 namespace locus::calibrate {
@@ -20,7 +19,8 @@ double Uniform(std::mt19937_64& engine, double lo, double hi) {
 
 double Gaussian(std::mt19937_64& engine) {
   const double u = std::max(Uniform(engine, 0.0, 1.0), 1e-300);
-  return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * std::numbers::pi * Uniform(engine, 0.0, 1.0));
+  return std::sqrt(-2.0 * std::log(u)) *
+         std::cos(2.0 * std::numbers::pi * Uniform(engine, 0.0, 1.0));
 }
 
 }  // namespace
@@ -40,7 +40,8 @@ absl::StatusOr<CalibrationRun> CalibrateWithLeg(const FootCommand& move_foot_and
   std::mt19937_64 encoders(options.seed ^ 0x5EED0E4C0DE5ull);
   CalibrationRun run;
   std::vector<Eigen::Vector3d> in_sensor, in_body;
-  const std::vector<Eigen::Vector3d> commanded = CalibrationFootPositions(options.positions, options.seed);
+  const std::vector<Eigen::Vector3d> commanded =
+      CalibrationFootPositions(options.positions, options.seed);
   for (std::size_t i = 0; i < commanded.size(); ++i) {
     ++run.commanded;
     absl::StatusOr<FootDetection> foot =
@@ -49,9 +50,9 @@ absl::StatusOr<CalibrationRun> CalibrateWithLeg(const FootCommand& move_foot_and
     ++run.detected;
     in_sensor.push_back(foot->marker_in_sensor_m);
     // Where the leg says its foot is: the command, as the encoders read it.
-    in_body.push_back(commanded[i] + options.encoder_noise_m *
-                                         Eigen::Vector3d(Gaussian(encoders), Gaussian(encoders),
-                                                         Gaussian(encoders)));
+    in_body.push_back(commanded[i] + options.encoder_noise_m * Eigen::Vector3d(Gaussian(encoders),
+                                                                               Gaussian(encoders),
+                                                                               Gaussian(encoders)));
   }
   LOCUS_ASSIGN_OR_RETURN(run.fit, core::FitSensorInBody(in_sensor, in_body, options.fit));
   return run;
@@ -65,14 +66,12 @@ core::Pose3 PerturbedMount(const core::Pose3& nominal, double max_offset_m, doub
                                          Uniform(engine, -max_offset_m, max_offset_m),
                                          Uniform(engine, -max_offset_m, max_offset_m));
   // Turned about the scanner's own axes.
-  mount.linear() = nominal.linear() *
-                   (Eigen::AngleAxisd(Uniform(engine, -max_angle_rad, max_angle_rad),
-                                      Eigen::Vector3d::UnitZ()) *
-                    Eigen::AngleAxisd(Uniform(engine, -max_angle_rad, max_angle_rad),
-                                      Eigen::Vector3d::UnitY()) *
-                    Eigen::AngleAxisd(Uniform(engine, -max_angle_rad, max_angle_rad),
-                                      Eigen::Vector3d::UnitX()))
-                       .toRotationMatrix();
+  mount.linear() =
+      nominal.linear() *
+      (Eigen::AngleAxisd(Uniform(engine, -max_angle_rad, max_angle_rad), Eigen::Vector3d::UnitZ()) *
+       Eigen::AngleAxisd(Uniform(engine, -max_angle_rad, max_angle_rad), Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(Uniform(engine, -max_angle_rad, max_angle_rad), Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   return mount;
 }
 

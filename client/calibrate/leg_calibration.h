@@ -21,9 +21,9 @@
 namespace locus::calibrate {
 
 struct CalibrationOptions {
-  int positions = 60;            // foot positions commanded
+  int positions = 60;              // foot positions commanded
   double encoder_noise_m = 0.005;  // one sigma per axis of the legs' reported positions
-  uint64_t seed = 1;             // positions' order and the encoders' noise
+  uint64_t seed = 1;               // positions' order and the encoders' noise
   FootDetectorOptions detector;
   core::CalibrationFitOptions fit;
 };

@@ -14,8 +14,7 @@ void LatencyRecorder::Record(const RequestOutcome& outcome) {
 }
 
 void LatencyRecorder::Merge(const LatencyRecorder& other) {
-  latencies_ms_.insert(latencies_ms_.end(), other.latencies_ms_.begin(),
-                       other.latencies_ms_.end());
+  latencies_ms_.insert(latencies_ms_.end(), other.latencies_ms_.begin(), other.latencies_ms_.end());
   for (const auto& [code, n] : other.codes_) codes_[code] += n;
   sorted_ = false;
 }

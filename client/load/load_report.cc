@@ -67,8 +67,9 @@ std::string FormatTextReport(const RunDescription& run, LoadResult& result) {
   out += "\nStatus code distribution:\n";
   for (const auto& [code, n] : l.codes()) absl::StrAppendFormat(&out, "  [%s] %d\n", code, n);
   if (!result.by_interval.empty()) {
-    out += "\nLatency by interval (requests by due time; errors: not OK):\n"
-           "    from s   count  errors    p50 ms    p99 ms    max ms\n";
+    out +=
+        "\nLatency by interval (requests by due time; errors: not OK):\n"
+        "    from s   count  errors    p50 ms    p99 ms    max ms\n";
     for (std::size_t k = 0; k < result.by_interval.size(); ++k) {
       LatencyRecorder& w = result.by_interval[k];
       absl::StrAppendFormat(&out, "  %8.1f %7d %7d %9.3f %9.3f %9.3f\n", IntervalStartS(result, k),
@@ -107,9 +108,9 @@ std::string FormatJsonReport(const RunDescription& run, LoadResult& result) {
       "\"count\": %d, \"warmup_requests\": %d, \"errors\": %d, \"total_s\": %.6g, "
       "\"qps\": %.6g, \"latency_ms\": {%s}, \"histogram\": [%s], \"status\": %s, "
       "\"interval_s\": %.6g, \"intervals\": [%s]}\n",
-      client::JsonString(run.server), client::JsonString(run.mix), run.concurrency, run.rate_per_s, l.count(),
-      result.warmup_requests, l.errors(), absl::ToDoubleSeconds(result.elapsed), Qps(result),
-      absl::StrJoin(latency, ", "), absl::StrJoin(histogram, ", "), JsonCodes(l),
+      client::JsonString(run.server), client::JsonString(run.mix), run.concurrency, run.rate_per_s,
+      l.count(), result.warmup_requests, l.errors(), absl::ToDoubleSeconds(result.elapsed),
+      Qps(result), absl::StrJoin(latency, ", "), absl::StrJoin(histogram, ", "), JsonCodes(l),
       absl::ToDoubleSeconds(result.interval), absl::StrJoin(intervals, ",\n  "));
 }
 

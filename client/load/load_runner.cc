@@ -32,8 +32,12 @@ struct Slot {
 class Run {
  public:
   Run(v1::TerrainMapService::Stub& stub, MapRequestMix& mix, const LoadOptions& options)
-      : stub_(stub), mix_(mix), options_(options), slots_(options.concurrency),
-        start_(absl::Now()), measure_start_(start_ + options.warmup) {
+      : stub_(stub),
+        mix_(mix),
+        options_(options),
+        slots_(options.concurrency),
+        start_(absl::Now()),
+        measure_start_(start_ + options.warmup) {
     for (Slot& slot : slots_) free_slots_.push_back(&slot);
   }
 
@@ -55,7 +59,8 @@ class Run {
       Start(slot, due, measured);
     }
     absl::MutexLock lock(&mutex_);
-    mutex_.Await(absl::Condition(+[](int* n) { return *n == 0; }, &in_flight_));
+    mutex_.Await(absl::Condition(
+        +[](int* n) { return *n == 0; }, &in_flight_));
     LoadResult result;
     result.interval = options_.interval;
     for (const Slot& slot : slots_) {

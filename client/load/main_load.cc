@@ -77,11 +77,15 @@ constexpr double kDiscoveryResolutionM = 0.25;
 
 const program::ProgramInfo& Info() {
   static const program::ProgramInfo info{
-      .name = "locus-load", .usage = Usage(), .flag_sources = {"client/load/main_load.cc", "client/command_line.cc"}};
+      .name = "locus-load",
+      .usage = Usage(),
+      .flag_sources = {"client/load/main_load.cc", "client/command_line.cc"}};
   return info;
 }
 
-int UsageError(const absl::Status& status) { return program::PrintUsageError(Info(), status.message()); }
+int UsageError(const absl::Status& status) {
+  return program::PrintUsageError(Info(), status.message());
+}
 
 int Failure(const std::string& what, const absl::Status& status) {
   std::cerr << "locus-load: " << what << " failed: " << absl::StatusCodeToString(status.code())
@@ -97,9 +101,10 @@ absl::StatusOr<LoadOptions> OptionsFromFlags() {
   const double warmup_s = absl::GetFlag(FLAGS_warmup_s);
   const double deadline_s = absl::GetFlag(FLAGS_deadline_s);
   const double interval_s = absl::GetFlag(FLAGS_interval_s);
-  for (const auto& [name, value] :
-       {std::pair{"--duration_s", duration_s}, {"--warmup_s", warmup_s},
-        {"--deadline_s", deadline_s}, {"--interval_s", interval_s}}) {
+  for (const auto& [name, value] : {std::pair{"--duration_s", duration_s},
+                                    {"--warmup_s", warmup_s},
+                                    {"--deadline_s", deadline_s},
+                                    {"--interval_s", interval_s}}) {
     if (!std::isfinite(value) || value < 0.0) {
       return absl::InvalidArgumentError(absl::StrCat(name, ": must be finite and >= 0"));
     }
@@ -189,8 +194,7 @@ int RunFromFlags() {
 }
 
 int Main(int argc, char** argv) {
-  const std::vector<std::string> positional =
-      program::ParseProgramCommandLine(argc, argv, Info());
+  const std::vector<std::string> positional = program::ParseProgramCommandLine(argc, argv, Info());
   if (!positional.empty()) {
     return UsageError(
         absl::InvalidArgumentError(absl::StrCat("unexpected argument \"", positional[0], "\"")));

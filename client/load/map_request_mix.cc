@@ -55,7 +55,8 @@ absl::StatusOr<SeenRegion> DiscoverSeenRegion(client::TerrainMapClient& client, 
   std::vector<Eigen::Vector2d> points;
   for (int r = 0; r < map.grid.rows; ++r) {
     for (int c = 0; c < map.grid.cols; ++c) {
-      if (map.label[map.grid.Index(r, c)] != static_cast<uint8_t>(core::CellLabel::kKnown)) continue;
+      if (map.label[map.grid.Index(r, c)] != static_cast<uint8_t>(core::CellLabel::kKnown))
+        continue;
       const Eigen::Vector2d centre = map.grid.CellCenter(r, c);
       points.push_back((map.map_in_world * Eigen::Vector3d(centre.x(), centre.y(), 0.0)).head<2>());
     }
@@ -88,9 +89,12 @@ absl::StatusOr<SeenRegion> RegionFromPolygon(const std::vector<v1::Point2>& poly
   return WithBounds(std::move(points));
 }
 
-MapRequestMix::MapRequestMix(Mix mix, SeenRegion seen, v1::MapRequest custom,
-                             v1::MapPolicy policy, uint64_t seed)
-    : mix_(mix), seen_(std::move(seen)), custom_(std::move(custom)), policy_(policy),
+MapRequestMix::MapRequestMix(Mix mix, SeenRegion seen, v1::MapRequest custom, v1::MapPolicy policy,
+                             uint64_t seed)
+    : mix_(mix),
+      seen_(std::move(seen)),
+      custom_(std::move(custom)),
+      policy_(policy),
       random_(seed) {}
 
 v1::MapRequest MapRequestMix::Next() {

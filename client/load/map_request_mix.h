@@ -3,12 +3,12 @@
 
 #include <cstdint>
 #include <random>
-#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "Eigen/Geometry"
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "client/terrain_map_client.h"

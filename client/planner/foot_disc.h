@@ -15,8 +15,8 @@ namespace locus::planner {
 // disc of radius_m + clearance_m. Cells beyond the map's edge count as
 // UNKNOWN: the map does not know them.
 struct FootDisc {
-  int cells = 0;          // cells under the foot (on or off the map)
-  int known_cells = 0;    // of those, KNOWN with a finite elevation
+  int cells = 0;        // cells under the foot (on or off the map)
+  int known_cells = 0;  // of those, KNOWN with a finite elevation
   // No OCCLUDED or UNKNOWN cell under the foot or within clearance_m of its
   // rim.
   bool clear = false;

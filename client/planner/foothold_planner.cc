@@ -11,7 +11,8 @@ namespace {
 
 absl::Status FieldError(absl::string_view prefix, absl::string_view field, absl::string_view rule,
                         double value) {
-  return absl::InvalidArgumentError(absl::StrCat(prefix, field, ": must be ", rule, ", got ", value));
+  return absl::InvalidArgumentError(
+      absl::StrCat(prefix, field, ": must be ", rule, ", got ", value));
 }
 
 Verdict Judge(const FootDisc& disc, const Eigen::Vector2d& xy_m, const FootholdLimits& limits,
@@ -44,7 +45,8 @@ absl::Status FootholdLimits::Validate(absl::string_view prefix) const {
   }
   if (!std::isfinite(max_slope_rad) || max_slope_rad <= 0.0 ||
       max_slope_rad >= 0.5 * std::numbers::pi) {
-    return FieldError(prefix, "max_slope_deg", "in (0, 90)", max_slope_rad * 180.0 / std::numbers::pi);
+    return FieldError(prefix, "max_slope_deg", "in (0, 90)",
+                      max_slope_rad * 180.0 / std::numbers::pi);
   }
   if (!std::isfinite(max_roughness_m) || max_roughness_m <= 0.0) {
     return FieldError(prefix, "max_roughness_m", "finite and > 0", max_roughness_m);

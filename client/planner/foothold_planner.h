@@ -7,11 +7,11 @@
 #include <array>
 #include <cstddef>
 #include <optional>
-#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "Eigen/Core"
 #include "absl/status/status.h"
+#include "absl/strings/string_view.h"
 #include "client/planner/foot_disc.h"
 #include "core/elevation_map.h"
 
@@ -48,7 +48,7 @@ enum class Verdict {
   kNotKnownUnderFoot,  // an OCCLUDED or UNKNOWN cell (or the map's edge) under the foot
   kNearUnknown,        // such a cell within the clearance of the foot's rim
   kTooSteep,
-  kTooRough,      // the RMS or the largest residual beyond its limit
+  kTooRough,       // the RMS or the largest residual beyond its limit
   kNearOtherFoot,  // good ground, but within min_foot_spacing_m of another foot
 };
 inline constexpr int kVerdictCount = 6;

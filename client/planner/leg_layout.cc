@@ -32,9 +32,12 @@ bool LegReach::Contains(const Eigen::Vector2d& xy_body_m) const {
 std::vector<LegReach> DefaultHexapodLegs() {
   const Eigen::Vector2d reach(kDefaultReachAlongXM, kDefaultReachAlongYM);
   std::vector<LegReach> legs;
-  for (const auto& [name, x, y] : {std::tuple{"front_left", 1.2, 1.0}, {"front_right", 1.2, -1.0},
-                                   {"middle_left", 0.0, 1.0}, {"middle_right", 0.0, -1.0},
-                                   {"rear_left", -1.2, 1.0}, {"rear_right", -1.2, -1.0}}) {
+  for (const auto& [name, x, y] : {std::tuple{"front_left", 1.2, 1.0},
+                                   {"front_right", 1.2, -1.0},
+                                   {"middle_left", 0.0, 1.0},
+                                   {"middle_right", 0.0, -1.0},
+                                   {"rear_left", -1.2, 1.0},
+                                   {"rear_right", -1.2, -1.0}}) {
     legs.push_back(LegReach{name, Eigen::Vector2d(x, y), reach});
   }
   return legs;

@@ -4,11 +4,11 @@
 // Where each leg of the robot can put its foot, relative to the body.
 
 #include <string>
-#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "Eigen/Core"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 
 namespace locus::planner {
 

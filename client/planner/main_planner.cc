@@ -74,18 +74,24 @@ using client::kExitUsage;
 
 constexpr char kUsage[] =
     "locus-planner --server ADDR [--body_pose x,y,z,yaw_deg] (--next_body_pose x,y,z,yaw_deg | "
-    "--advance_m D [--turn_deg T]) [--feet \"x,y,z;...\"] [--legs_file FILE] [--json] [--png FILE] [--resolution M] "
-    "[--foot_diameter_m M] [--max_slope_deg D] [--max_roughness_m M] [--max_residual_m M] [--clearance_m M] "
+    "--advance_m D [--turn_deg T]) [--feet \"x,y,z;...\"] [--legs_file FILE] [--json] [--png FILE] "
+    "[--resolution M] "
+    "[--foot_diameter_m M] [--max_slope_deg D] [--max_roughness_m M] [--max_residual_m M] "
+    "[--clearance_m M] "
     "[--policy newest|fused] [--source_id ID] [--tls_ca FILE] [--tls_cert FILE --tls_key FILE] "
     "[--token_file FILE]";
 
 const program::ProgramInfo& Info() {
   static const program::ProgramInfo info{
-      .name = "locus-planner", .usage = kUsage, .flag_sources = {"client/planner/main_planner.cc", "client/command_line.cc"}};
+      .name = "locus-planner",
+      .usage = kUsage,
+      .flag_sources = {"client/planner/main_planner.cc", "client/command_line.cc"}};
   return info;
 }
 
-int UsageError(const absl::Status& status) { return program::PrintUsageError(Info(), status.message()); }
+int UsageError(const absl::Status& status) {
+  return program::PrintUsageError(Info(), status.message());
+}
 
 int Failure(const std::string& what, const absl::Status& status) {
   std::cerr << "locus-planner: " << what << " failed: " << absl::StatusCodeToString(status.code())
@@ -246,11 +252,10 @@ int RunFromFlags() {
 }
 
 int Main(int argc, char** argv) {
-  const std::vector<std::string> positional =
-      program::ParseProgramCommandLine(argc, argv, Info());
+  const std::vector<std::string> positional = program::ParseProgramCommandLine(argc, argv, Info());
   if (!positional.empty()) {
-    return UsageError(absl::InvalidArgumentError(
-        absl::StrCat("unexpected argument \"", positional[0], "\"")));
+    return UsageError(
+        absl::InvalidArgumentError(absl::StrCat("unexpected argument \"", positional[0], "\"")));
   }
   return RunFromFlags();
 }

@@ -55,8 +55,10 @@ std::string LegJson(const LegPlan& plan) {
 // cell corners).
 void Paste(const core::ElevationMap& from, core::ElevationMap& to) {
   const double res = to.grid.resolution_m;
-  const int dc = static_cast<int>(std::lround((from.grid.origin_m.x() - to.grid.origin_m.x()) / res));
-  const int dr = static_cast<int>(std::lround((from.grid.origin_m.y() - to.grid.origin_m.y()) / res));
+  const int dc =
+      static_cast<int>(std::lround((from.grid.origin_m.x() - to.grid.origin_m.x()) / res));
+  const int dr =
+      static_cast<int>(std::lround((from.grid.origin_m.y() - to.grid.origin_m.y()) / res));
   for (int r = 0; r < from.grid.rows; ++r) {
     for (int c = 0; c < from.grid.cols; ++c) {
       const std::size_t i = from.grid.Index(r, c);
@@ -135,8 +137,8 @@ absl::StatusOr<client::RenderedMap> RenderStepPlan(const std::vector<LegPlan>& p
   cv::Mat& image = rendered->image;
   const core::GridGeometry& grid = merged->grid;
   const int dot_px = std::max(1, rendered->cell_px / 4);
-  const int foot_px = static_cast<int>(
-      std::lround(0.5 * foot_diameter_m / grid.resolution_m * rendered->cell_px));
+  const int foot_px =
+      static_cast<int>(std::lround(0.5 * foot_diameter_m / grid.resolution_m * rendered->cell_px));
   for (const LegPlan& plan : plans) {
     cv::rectangle(image, rendered->MapPointPixel(grid, plan.leg.min_xy_m()),
                   rendered->MapPointPixel(grid, plan.leg.max_xy_m()), cv::Scalar(255, 255, 255));

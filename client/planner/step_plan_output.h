@@ -16,10 +16,10 @@
 namespace locus::planner {
 
 // Candidate marks in the picture (BGR).
-inline const cv::Vec3b kAcceptedBgr(0, 200, 0);         // green dot
-inline const cv::Vec3b kRefusedBgr(0, 0, 220);          // red dot
-inline const cv::Vec3b kChosenBgr(255, 255, 255);       // white foot circle, dark rim
-inline const cv::Vec3b kCurrentFootBgr(255, 255, 0);    // cyan cross
+inline const cv::Vec3b kAcceptedBgr(0, 200, 0);       // green dot
+inline const cv::Vec3b kRefusedBgr(0, 0, 220);        // red dot
+inline const cv::Vec3b kChosenBgr(255, 255, 255);     // white foot circle, dark rim
+inline const cv::Vec3b kCurrentFootBgr(255, 255, 0);  // cyan cross
 
 // One line per leg: "front_left step x y z (world) dz 0.031 slope 3.2 deg ...".
 std::string StepPlanText(const std::vector<LegPlan>& plans);

@@ -92,8 +92,7 @@ absl::StatusOr<core::Pose3> NewestBodyPose(client::TerrainMapClient& client,
   body.set_reference_frame(v1::REFERENCE_FRAME_BODY_CURRENT);
   body.clear_pose_in_world();
   body.set_max_images(1);
-  absl::StatusOr<client::ElevationMapReply> reply =
-      client.GetElevationMap(body, request.deadline);
+  absl::StatusOr<client::ElevationMapReply> reply = client.GetElevationMap(body, request.deadline);
   if (!reply.ok()) return reply.status();
   return reply->map.map_in_world;
 }
@@ -107,15 +106,14 @@ absl::StatusOr<std::vector<Eigen::Vector3d>> NominalFeetOnMappedGround(
   for (const LegReach& leg : request.legs) {
     absl::StatusOr<core::ElevationMap> map = LegMap(client, leg, now);
     if (!map.ok()) return map.status();
-    const Eigen::Vector2d cell =
-        (leg.nominal_xy_m - map->grid.origin_m) / map->grid.resolution_m;
-    const FootDisc disc =
-        MeasureFootDisc(*map, static_cast<int>(std::floor(cell.y())),
-                        static_cast<int>(std::floor(cell.x())), 0.5 * request.limits.foot_diameter_m, 0.0);
+    const Eigen::Vector2d cell = (leg.nominal_xy_m - map->grid.origin_m) / map->grid.resolution_m;
+    const FootDisc disc = MeasureFootDisc(*map, static_cast<int>(std::floor(cell.y())),
+                                          static_cast<int>(std::floor(cell.x())),
+                                          0.5 * request.limits.foot_diameter_m, 0.0);
     if (!disc.all_known()) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          "leg ", leg.name, ": the ground under its nominal foot is not all KNOWN (",
-          disc.known_cells, " of ", disc.cells, " cells); give --feet"));
+      return absl::FailedPreconditionError(
+          absl::StrCat("leg ", leg.name, ": the ground under its nominal foot is not all KNOWN (",
+                       disc.known_cells, " of ", disc.cells, " cells); give --feet"));
     }
     feet.emplace_back(leg.nominal_xy_m.x(), leg.nominal_xy_m.y(), disc.height_m);
   }

@@ -27,7 +27,7 @@ struct StepRequest {
   FootholdLimits limits;
   double resolution_m = 0.05;
   v1::MapPolicy policy = v1::MAP_POLICY_NEWEST;
-  std::string source_id;  // empty: every source
+  std::string source_id;                        // empty: every source
   absl::Duration deadline = absl::Seconds(10);  // of each map request
 };
 
@@ -76,8 +76,7 @@ absl::StatusOr<core::Pose3> NewestBodyPose(client::TerrainMapClient& client,
 // ground under it: body frame. FAILED_PRECONDITION naming the leg when a
 // cell under a nominal foot is not KNOWN; map request failures as PlanStep.
 absl::StatusOr<std::vector<Eigen::Vector3d>> NominalFeetOnMappedGround(
-    client::TerrainMapClient& client, const core::Pose3& body_in_world,
-    const StepRequest& request);
+    client::TerrainMapClient& client, const core::Pose3& body_in_world, const StepRequest& request);
 
 // Plans one leg on a map already at hand (the map of LegMapRequest), its
 // foot kept request.limits.min_foot_spacing_m from `placed_feet_in_world_m`

@@ -23,8 +23,8 @@ namespace locus::core::solver {
 // 3-5 mm on the ground 5-8 m away, below the truth in every frame, which
 // fusing frames cannot average away (issue 12).
 template <typename SampleAt>
-CellEvidence FrameView::FitCrossing(double z_top_m, double dz,
-                                    int crossing, int half_window, SampleAt&& sample_at) const {
+CellEvidence FrameView::FitCrossing(double z_top_m, double dz, int crossing, int half_window,
+                                    SampleAt&& sample_at) const {
   const double z_below = z_top_m - crossing * dz;
   // Ground that bends bends g too, more the wider the view angle the
   // window spans (centimetres over +-8 pixels of a 64-pixel, 60 degree
@@ -68,7 +68,8 @@ CellEvidence FrameView::FitCrossing(double z_top_m, double dz,
   const double slope = slope_per_step / dz;
   // Residuals well above the sensor's noise mean the window straddles more
   // than one surface (an edge the preprocessing missed): say so in sigma.
-  const double residual_ss = std::max(0.0, sum_gg - sum_g * sum_g / n - slope_per_step * slope_per_step * s_tt);
+  const double residual_ss =
+      std::max(0.0, sum_gg - sum_g * sum_g / n - slope_per_step * slope_per_step * s_tt);
   const double residual_sigma = n > 2.0 ? std::sqrt(residual_ss / (n - 2.0)) : 0.0;
   // The range noise in g: measured ranges across the window differ by far
   // less than the noise scales with them.
@@ -78,8 +79,7 @@ CellEvidence FrameView::FitCrossing(double z_top_m, double dz,
       sigma_g * sigma_g / (slope * slope) *
       (1.0 / independent + (n / independent) * (zero_t - mean_t) * (zero_t - mean_t) / s_tt);
   return {CellLabel::kKnown, z_below + zero_t * dz, std::sqrt(variance), 0.0,
-          CurvatureBiasM(lowest, highest, mean_t, zero_t, slope_per_step, dz, crossing,
-                         sample_at)};
+          CurvatureBiasM(lowest, highest, mean_t, zero_t, slope_per_step, dz, crossing, sample_at)};
 }
 
 // The crossing fit's model error: a surface that curves over the window
@@ -112,7 +112,6 @@ double FrameView::CurvatureBiasM(int lowest, int highest, double mean_t, double 
   if (!(sum_pp > 0.0)) return 0.0;
   return std::abs(sum_pg / sum_pp * p2(zero_t - mean_t) / slope_per_step) * dz;
 }
-
 
 }  // namespace locus::core::solver
 

@@ -25,9 +25,10 @@ ElevationBand HeightsOfValidPoints(const PreprocessedFrame& frame, const Pose3& 
                         -std::numeric_limits<double>::infinity()};
   if (frame.valid_pixels == 0) return heights;
   for (int corner = 0; corner < 8; ++corner) {
-    const Eigen::Vector3d p((corner & 1) ? frame.points_max_world_m.x() : frame.points_min_world_m.x(),
-                            (corner & 2) ? frame.points_max_world_m.y() : frame.points_min_world_m.y(),
-                            (corner & 4) ? frame.points_max_world_m.z() : frame.points_min_world_m.z());
+    const Eigen::Vector3d p(
+        (corner & 1) ? frame.points_max_world_m.x() : frame.points_min_world_m.x(),
+        (corner & 2) ? frame.points_max_world_m.y() : frame.points_min_world_m.y(),
+        (corner & 4) ? frame.points_max_world_m.z() : frame.points_min_world_m.z());
     const double z = (world_in_map * p).z();
     heights.min_m = std::min(heights.min_m, z);
     heights.max_m = std::max(heights.max_m, z);
@@ -62,7 +63,8 @@ FrameView::FrameView(const PreprocessedFrame& frame, const Pose3& map_in_world,
   const Eigen::Vector3d up = map_in_sensor_.linear().col(2);
   line_view_.tan_sq_half_elevation = view_.tan_half_elevation * view_.tan_half_elevation;
   line_view_.up = up;
-  line_view_.plane_dot_up = {up.x(), view_.sin_half_azimuth * up.x() - view_.cos_half_azimuth * up.y(),
+  line_view_.plane_dot_up = {up.x(),
+                             view_.sin_half_azimuth * up.x() - view_.cos_half_azimuth * up.y(),
                              view_.sin_half_azimuth * up.x() + view_.cos_half_azimuth * up.y()};
   line_view_.cone_a =
       line_view_.tan_sq_half_elevation * (up.x() * up.x() + up.y() * up.y()) - up.z() * up.z();

@@ -93,8 +93,8 @@ class FrameView {
     const double u = pixel->col - c, v = pixel->row - r;
     const float* upper = frame_.range_m[r] + c;
     const float* lower = upper + range_row_floats_;
-    const double measured = (1 - v) * ((1 - u) * upper[0] + u * upper[1]) +
-                            v * ((1 - u) * lower[0] + u * lower[1]);
+    const double measured =
+        (1 - v) * ((1 - u) * upper[0] + u * upper[1]) + v * ((1 - u) * lower[0] + u * lower[1]);
     out->kind = LineSample::Kind::kValid;
     out->f_m = measured - pixel->range_m;
     out->measured_m = measured;
@@ -107,8 +107,8 @@ class FrameView {
   // `in_image`: the caller knows the whole line (over the band) lands in
   // the image (HullInImage), so where it enters and leaves need not be
   // worked out.
-  CellEvidence SearchLine(const Eigen::Vector2d& xy, const ElevationBand& band,
-                          double step_pixels, bool in_image = false) const;
+  CellEvidence SearchLine(const Eigen::Vector2d& xy, const ElevationBand& band, double step_pixels,
+                          bool in_image = false) const;
 
   // What can be said of the whole stretch of line between two samples
   // without sampling it.
@@ -147,8 +147,8 @@ class FrameView {
  private:
   // `sample_at(i)`: the sample at z = z_top_m - i * dz_m of the line.
   template <typename SampleAt>
-  CellEvidence FitCrossing(double z_top_m, double dz_m, int crossing,
-                           int half_window, SampleAt&& sample_at) const;
+  CellEvidence FitCrossing(double z_top_m, double dz_m, int crossing, int half_window,
+                           SampleAt&& sample_at) const;
   // FitCrossing's model error (metres, a stddev) over the window's samples
   // j in [lowest, highest] above the crossing.
   template <typename SampleAt>
@@ -161,8 +161,8 @@ class FrameView {
     double z_m, f_m;  // the sample with f <= 0, at index `index` of the line
     int index;
     double dz_m, z_top_m;
-    double z_free_m, f_free_m;  // the valid sample above the surface before it
-    bool gap_since_free;        // invalid quads between the two
+    double z_free_m, f_free_m;            // the valid sample above the surface before it
+    bool gap_since_free;                  // invalid quads between the two
     double z_below_gap_m, z_above_gap_m;  // the latest gap above the surface
   };
   // What the image says of the cell given its first crossing.

@@ -78,9 +78,8 @@ bool FrameView::HullInImage(absl::Span<const Eigen::Vector3d> corners_map) const
   return true;
 }
 
-FrameView::SampleSpan FrameView::SamplesMayLandInImage(const Eigen::Vector3d& base,
-                                                        double z_top_m, double dz_m,
-                                                        int steps) const {
+FrameView::SampleSpan FrameView::SamplesMayLandInImage(const Eigen::Vector3d& base, double z_top_m,
+                                                       double dz_m, int steps) const {
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
   double z_lo = -kInfinity, z_hi = kInfinity;
   // A point in the image lies in front of the sensor and inside the
@@ -124,7 +123,8 @@ FrameView::SampleSpan FrameView::SamplesMayLandInImage(const Eigen::Vector3d& ba
   // (floor), one sample more on each side.
   const double steps_d = steps;
   const int first = static_cast<int>(std::clamp((z_top_m - z_hi) / dz_m, 0.0, steps_d + 1.0)) - 1;
-  const int last = static_cast<int>(std::clamp((z_top_m - z_lo) / dz_m + 1.0, 0.0, steps_d + 1.0)) + 1;
+  const int last =
+      static_cast<int>(std::clamp((z_top_m - z_lo) / dz_m + 1.0, 0.0, steps_d + 1.0)) + 1;
   return {std::max(first, 0), std::min(last, steps)};
 }
 
@@ -136,9 +136,9 @@ bool LineMayMeetFrame(const PreprocessedFrame& frame, const Pose3& map_in_world,
   const Eigen::Vector3d bottom = map_in_world * Eigen::Vector3d(xy.x(), xy.y(), band.min_m);
   const Eigen::Vector2d lo = top.head<2>().cwiseMin(bottom.head<2>()).array() - slack_m;
   const Eigen::Vector2d hi = top.head<2>().cwiseMax(bottom.head<2>()).array() + slack_m;
-  return frame.valid_pixels > 0 && (lo.array() <= frame.points_max_world_m.head<2>().array()).all() &&
+  return frame.valid_pixels > 0 &&
+         (lo.array() <= frame.points_max_world_m.head<2>().array()).all() &&
          (hi.array() >= frame.points_min_world_m.head<2>().array()).all();
 }
-
 
 }  // namespace locus::core::solver

@@ -46,7 +46,9 @@ class LineStepping {
   // sensor frame.
   LineStepping(const Eigen::Vector3d& base, const Eigen::Vector3d& up, const ElevationBand& band,
                double step_rad)
-      : band_(band), step_rad_(step_rad), z_near_m_(-base.dot(up)),
+      : band_(band),
+        step_rad_(step_rad),
+        z_near_m_(-base.dot(up)),
         line_distance_m_((base + z_near_m_ * up).norm()) {}
 
   // A line (nearly) through the sensor, which no step suits.
@@ -62,7 +64,8 @@ class LineStepping {
 
   // Steps over the whole band at StepM(search_top_m) or finer.
   int StepsBelow(double search_top_m) const {
-    return std::max(1, static_cast<int>(std::ceil((band_.max_m - band_.min_m) / StepM(search_top_m))));
+    return std::max(1,
+                    static_cast<int>(std::ceil((band_.max_m - band_.min_m) / StepM(search_top_m))));
   }
 
  private:

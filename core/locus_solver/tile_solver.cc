@@ -63,8 +63,7 @@ void CellSolver::SolveTile(int tile_row, int tile_col, const TileCandidates& can
         if (!LineMayMeetFrame(views[k].frame(), spec.map_in_world, xy, band, grid.resolution_m)) {
           continue;
         }
-        const CellEvidence evidence =
-            views[k].SearchLine(xy, band, options.step_pixels, in_image);
+        const CellEvidence evidence = views[k].SearchLine(xy, band, options.step_pixels, in_image);
         if (evidence.label == CellLabel::kUnknown) continue;
         (*frame_used)[k] = 1;
         fusion.Add(evidence);
@@ -75,8 +74,9 @@ void CellSolver::SolveTile(int tile_row, int tile_col, const TileCandidates& can
 
 int ThreadsFor(int requested, std::size_t cells) {
   constexpr std::size_t kCellsPerThread = 20'000;
-  const int available = requested > 0 ? requested
-                                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int available = requested > 0
+                            ? requested
+                            : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   return static_cast<int>(std::clamp<std::size_t>(cells / kCellsPerThread, 1, available));
 }
 

@@ -18,7 +18,8 @@ int RejectBeyondAmbiguity(const AmbiguityIntervalOptions& options, const RangeFr
   const double far = options.far_fraction * interval;
   const double noise_jump = options.noise_sigmas * std::sqrt(2.0) * frame.conversion.range_stddev_m;
   auto tolerance = [&](double unfolded_m) {
-    return std::max({options.continuity_min_m, options.continuity_relative * unfolded_m, noise_jump});
+    return std::max(
+        {options.continuity_min_m, options.continuity_relative * unfolded_m, noise_jump});
   };
   auto may_be_folded = [&](int r, int c) {
     const float measured = range(r, c);
@@ -50,8 +51,8 @@ int RejectBeyondAmbiguity(const AmbiguityIntervalOptions& options, const RangeFr
       if (std::isnan(near) || near > near_limit) continue;
       // Up, down, left, right, as the growth below visits them.
       const float neighbours[4] = {above != nullptr ? above[c] : kNone,
-                                   below != nullptr ? below[c] : kNone,
-                                   c > 0 ? row[c - 1] : kNone, c + 1 < cols ? row[c + 1] : kNone};
+                                   below != nullptr ? below[c] : kNone, c > 0 ? row[c - 1] : kNone,
+                                   c + 1 < cols ? row[c + 1] : kNone};
       bool seed = false;
       for (int k = 0; k < 4 && !seed; ++k) {
         const float neighbour = neighbours[k];

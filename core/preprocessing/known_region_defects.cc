@@ -4,11 +4,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
 #include <system_error>
-#include <filesystem>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -39,18 +39,21 @@ absl::StatusOr<RangeCorrectionTable> LoadRangeCorrectionTable(const std::string&
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return RangeCorrectionTable{};
   std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("range correction file ", path, ": cannot open"));
+  if (!in)
+    return absl::NotFoundError(absl::StrCat("range correction file ", path, ": cannot open"));
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) return absl::DataLossError(absl::StrCat("range correction file ", path, ": read error"));
+  if (in.bad())
+    return absl::DataLossError(absl::StrCat("range correction file ", path, ": read error"));
 
   const std::size_t line1_end = bytes.find('\n');
   if (line1_end == std::string::npos || bytes.compare(0, line1_end, kRangeCorrectionMagic) != 0) {
     return Corrupt(path, absl::StrCat("header: expected \"", kRangeCorrectionMagic, "\""));
   }
   const std::size_t line2_end = bytes.find('\n', line1_end + 1);
-  if (line2_end == std::string::npos) return Corrupt(path, "dimensions: missing \"rows R cols C\" line");
-  const std::vector<std::string> words =
-      absl::StrSplit(bytes.substr(line1_end + 1, line2_end - line1_end - 1), ' ', absl::SkipEmpty());
+  if (line2_end == std::string::npos)
+    return Corrupt(path, "dimensions: missing \"rows R cols C\" line");
+  const std::vector<std::string> words = absl::StrSplit(
+      bytes.substr(line1_end + 1, line2_end - line1_end - 1), ' ', absl::SkipEmpty());
   int rows = 0, cols = 0;
   if (words.size() != 4 || words[0] != "rows" || words[2] != "cols" ||
       !absl::SimpleAtoi(words[1], &rows) || !absl::SimpleAtoi(words[3], &cols)) {
@@ -63,8 +66,8 @@ absl::StatusOr<RangeCorrectionTable> LoadRangeCorrectionTable(const std::string&
   const std::size_t expected = static_cast<std::size_t>(rows) * cols * sizeof(float);
   const std::size_t actual = bytes.size() - line2_end - 1;
   if (actual != expected) {
-    return Corrupt(path, absl::StrCat("offsets: expected ", expected, " bytes of float32 for ", rows,
-                                      " x ", cols, ", got ", actual));
+    return Corrupt(path, absl::StrCat("offsets: expected ", expected, " bytes of float32 for ",
+                                      rows, " x ", cols, ", got ", actual));
   }
   RangeCorrectionTable table;
   table.offset_m.create(rows, cols);
@@ -72,11 +75,13 @@ absl::StatusOr<RangeCorrectionTable> LoadRangeCorrectionTable(const std::string&
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
       uint32_t word;
-      std::memcpy(&word, data + (static_cast<std::size_t>(r) * cols + c) * sizeof(float), sizeof(word));
+      std::memcpy(&word, data + (static_cast<std::size_t>(r) * cols + c) * sizeof(float),
+                  sizeof(word));
       const float value = std::bit_cast<float>(SwapIfBigEndian(word));
       if (!std::isfinite(value) || std::abs(value) > kMaxAbsOffsetM) {
-        return Corrupt(path, absl::StrCat("offsets: pixel (", r, ", ", c, ") is ", value,
-                                          ", must be finite with |offset| <= ", kMaxAbsOffsetM, " m"));
+        return Corrupt(path,
+                       absl::StrCat("offsets: pixel (", r, ", ", c, ") is ", value,
+                                    ", must be finite with |offset| <= ", kMaxAbsOffsetM, " m"));
       }
       table.offset_m(r, c) = value;
     }
@@ -89,8 +94,8 @@ absl::Status WriteRangeCorrectionTable(const std::string& path, const cv::Mat1f&
   if (!cv::checkRange(offset_m, true, nullptr, -kMaxAbsOffsetM, kMaxAbsOffsetM)) {
     return absl::InvalidArgumentError("offset_m: values must be finite with |offset| <= 10 m");
   }
-  std::string bytes = absl::StrCat(kRangeCorrectionMagic, "\nrows ", offset_m.rows, " cols ",
-                                   offset_m.cols, "\n");
+  std::string bytes =
+      absl::StrCat(kRangeCorrectionMagic, "\nrows ", offset_m.rows, " cols ", offset_m.cols, "\n");
   for (int r = 0; r < offset_m.rows; ++r) {
     for (int c = 0; c < offset_m.cols; ++c) {
       const uint32_t word = SwapIfBigEndian(std::bit_cast<uint32_t>(offset_m(r, c)));
@@ -100,7 +105,8 @@ absl::Status WriteRangeCorrectionTable(const std::string& path, const cv::Mat1f&
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   out.close();
-  if (!out) return absl::InternalError(absl::StrCat("range correction file ", path, ": write failed"));
+  if (!out)
+    return absl::InternalError(absl::StrCat("range correction file ", path, ": write failed"));
   return absl::OkStatus();
 }
 
@@ -118,9 +124,9 @@ absl::StatusOr<int> CorrectKnownRegionDefects(const KnownRegionDefectOptions& op
   const cv::Mat1f& table = options.coating_correction.offset_m;
   if (!table.empty()) {
     if (table.rows != range_m->rows || table.cols != range_m->cols) {
-      return absl::FailedPreconditionError(
-          absl::StrCat("coating_correction: table is ", table.rows, " x ", table.cols,
-                       ", the image ", range_m->rows, " x ", range_m->cols));
+      return absl::FailedPreconditionError(absl::StrCat("coating_correction: table is ", table.rows,
+                                                        " x ", table.cols, ", the image ",
+                                                        range_m->rows, " x ", range_m->cols));
     }
     // NaN - offset stays NaN.
     *range_m -= table;

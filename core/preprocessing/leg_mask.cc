@@ -12,8 +12,8 @@ namespace {
 
 // Closest approach between the ray t * u (t >= 0, |u| = 1) and the segment
 // a + s (b - a), s in [0, 1]: returns the distance and the ray parameter.
-void RaySegmentDistance(const Eigen::Vector3d& u, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                        double* distance, double* t_ray) {
+void RaySegmentDistance(const Eigen::Vector3d& u, const Eigen::Vector3d& a,
+                        const Eigen::Vector3d& b, double* distance, double* t_ray) {
   const Eigen::Vector3d d = b - a;
   const double dd = d.squaredNorm();
   const double ud = u.dot(d);

@@ -13,12 +13,12 @@ namespace locus::core {
 // The first stage to reject a pixel owns it.
 enum class PixelRejection : uint8_t {
   kValid = 0,
-  kNoReturn = 1,            // reflectance 0: the scanner saw nothing
-  kKnownRegionDefect = 2,   // bottom-corner exit-aperture mask
-  kLowReflectance = 3,      // too dark for a trustworthy range
-  kBeyondAmbiguity = 4,     // range folded modulo the ambiguity interval
-  kRobotLeg = 5,            // the robot's own leg in view
-  kMixedPixel = 6,          // blend of foreground and background at an edge
+  kNoReturn = 1,           // reflectance 0: the scanner saw nothing
+  kKnownRegionDefect = 2,  // bottom-corner exit-aperture mask
+  kLowReflectance = 3,     // too dark for a trustworthy range
+  kBeyondAmbiguity = 4,    // range folded modulo the ambiguity interval
+  kRobotLeg = 5,           // the robot's own leg in view
+  kMixedPixel = 6,         // blend of foreground and background at an edge
 };
 
 namespace preprocessing_internal {

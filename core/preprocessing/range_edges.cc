@@ -32,8 +32,8 @@ double SampleAt(const cv::Mat1f& m, double row, double col) {
 // per pixel): a step in range is a peak of its gradient across the edge; a
 // break of slope (a crease, a riser's foot) only moves the gradient from
 // one value to another, and the peak test leaves it out.
-bool GradientPeaksAcross(const cv::Mat1f& gx, const cv::Mat1f& gy, int r, int c,
-                         double offset_px, double margin) {
+bool GradientPeaksAcross(const cv::Mat1f& gx, const cv::Mat1f& gy, int r, int c, double offset_px,
+                         double margin) {
   const double x = gx(r, c), y = gy(r, c);
   const double magnitude = std::hypot(x, y);
   if (!(magnitude > 0.0)) return false;

@@ -109,10 +109,10 @@ void BridgeRun::AcquisitionLoop() {
     }
     absl::StatusOr<std::string> acquired = AcquireOne(&position);
     if (ticket.has_value()) {
-      trigger_.Complete(*ticket, acquired.ok()
-                                     ? acquired
-                                     : absl::StatusOr<std::string>(absl::FailedPreconditionError(
-                                           acquired.status().message())));
+      trigger_.Complete(
+          *ticket, acquired.ok() ? acquired
+                                 : absl::StatusOr<std::string>(
+                                       absl::FailedPreconditionError(acquired.status().message())));
     }
     if (absl::IsOutOfRange(acquired.status())) {
       std::lock_guard<std::mutex> lock(mutex_);

@@ -80,7 +80,7 @@ class BridgeRun {
   mutable std::mutex mutex_;
   absl::Status failure_;              // guarded by mutex_; stops both threads
   absl::Status acquisition_failure_;  // guarded by mutex_; the spool still drains
-  bool source_ended_ = false;  // guarded by mutex_
+  bool source_ended_ = false;         // guarded by mutex_
   std::thread acquisition_;
   std::thread delivery_;
   bool joined_ = false;

@@ -65,8 +65,8 @@ const program::ProgramInfo& Info() {
 int UsageError(const std::string& message) { return program::PrintUsageError(Info(), message); }
 
 int Failure(const std::string& what, const absl::Status& status) {
-  std::cerr << "locus-calibrate: " << what << " failed: "
-            << absl::StatusCodeToString(status.code()) << ": " << status.message() << "\n";
+  std::cerr << "locus-calibrate: " << what << " failed: " << absl::StatusCodeToString(status.code())
+            << ": " << status.message() << "\n";
   return client::kExitFailure;
 }
 
@@ -156,7 +156,8 @@ int Run() {
   if (!absl::GetFlag(FLAGS_apply)) return client::kExitOk;
 
   const std::string server = absl::GetFlag(FLAGS_server);
-  absl::StatusOr<std::unique_ptr<client::TerrainMapClient>> client = client::ConnectWithFlags(server);
+  absl::StatusOr<std::unique_ptr<client::TerrainMapClient>> client =
+      client::ConnectWithFlags(server);
   if (!client.ok()) return UsageError(std::string(client.status().message()));
   v1::SetCalibrationRequest request;
   proto::CalibrationToProto(absl::GetFlag(FLAGS_source_id),
@@ -169,8 +170,7 @@ int Run() {
 }
 
 int Main(int argc, char** argv) {
-  const std::vector<std::string> positional =
-      program::ParseProgramCommandLine(argc, argv, Info());
+  const std::vector<std::string> positional = program::ParseProgramCommandLine(argc, argv, Info());
   if (!positional.empty()) {
     return UsageError(absl::StrCat("unexpected argument \"", positional[0], "\""));
   }

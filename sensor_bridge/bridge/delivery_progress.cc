@@ -24,9 +24,10 @@ std::string SummaryText(const BridgeCounters& c) {
       c.acquired + c.resumed, c.acked, c.duplicates, c.refused, c.retries, c.streams, c.acquired,
       c.resumed, c.dropped, c.spooled);
   if (c.lost() > 0) {
-    absl::StrAppend(&text, absl::StrFormat("LOST: %d frame(s): %d refused by the server, %d dropped "
-                                           "from the spool, %d damaged in the spool\n",
-                                           c.lost(), c.refused, c.dropped, c.damaged));
+    absl::StrAppend(&text,
+                    absl::StrFormat("LOST: %d frame(s): %d refused by the server, %d dropped "
+                                    "from the spool, %d damaged in the spool\n",
+                                    c.lost(), c.refused, c.dropped, c.damaged));
   }
   return text;
 }

@@ -92,8 +92,7 @@ absl::StatusOr<v1::FrameAck> FrameDeliverer::Deliver(const v1::Frame& frame) {
   absl::Status last;
   last_refused_ = false;
   last_attempts_ = 0;
-  for (int attempt = 1; options_.max_attempts == 0 || attempt <= options_.max_attempts;
-       ++attempt) {
+  for (int attempt = 1; options_.max_attempts == 0 || attempt <= options_.max_attempts; ++attempt) {
     if (cancelled_.HasBeenNotified()) return Cancelled(frame);
     last_attempts_ = attempt;
     if (attempt > 1) {

@@ -45,9 +45,9 @@ absl::StatusOr<std::optional<core::RangeFrame>> FrameFromWire(
 absl::Status AssignLegs(std::vector<core::LegState> legs, core::RobotState& robot,
                         std::string_view field) {
   if (legs.size() > static_cast<std::size_t>(core::kMaxLegCount)) {
-    return absl::InvalidArgumentError(absl::StrCat(absl::string_view(field.data(), field.size()),
-                                                   ": ", legs.size(), " legs, a frame holds at most ",
-                                                   core::kMaxLegCount));
+    return absl::InvalidArgumentError(
+        absl::StrCat(absl::string_view(field.data(), field.size()), ": ", legs.size(),
+                     " legs, a frame holds at most ", core::kMaxLegCount));
   }
   robot.legs = std::move(legs);
   return absl::OkStatus();

@@ -112,8 +112,8 @@ absl::StatusOr<std::pair<std::string, int64_t>> DecodeFile(std::string_view byte
   }
   const uint64_t length = GetLe(bytes, 16, 4);
   if (bytes.size() != kHeaderBytes + length) {
-    return absl::DataLossError(absl::StrCat(bytes.size(), " bytes, the header says ",
-                                            kHeaderBytes + length));
+    return absl::DataLossError(
+        absl::StrCat(bytes.size(), " bytes, the header says ", kHeaderBytes + length));
   }
   const std::string_view payload = bytes.substr(kHeaderBytes);
   if (Crc32(payload) != GetLe(bytes, 20, 4)) return absl::DataLossError("checksum mismatch");
@@ -173,9 +173,8 @@ absl::Status FrameSpool::Load() {
     std::istringstream in(ReadWhole(state_path));
     std::string line;
     if (!std::getline(in, line) || line != kStateMagic) {
-      return absl::FailedPreconditionError(
-          absl::StrCat("--spool: ", state_path, ": not a spool state (expected \"", kStateMagic,
-                       "\" first)"));
+      return absl::FailedPreconditionError(absl::StrCat(
+          "--spool: ", state_path, ": not a spool state (expected \"", kStateMagic, "\" first)"));
     }
     while (std::getline(in, line)) {
       const std::size_t space = line.find(' ');
@@ -256,10 +255,10 @@ absl::Status FrameSpool::SaveState() {
 
 absl::Status FrameSpool::SaveStateLocked() {
   if (!on_disk()) return absl::OkStatus();
-  const std::string state = absl::StrCat(
-      kStateMagic, "\nsource ", options_.source_key, "\nfirst_seq ", first_seq_,
-      "\nnext_position ", next_position_, "\nnext_seq ", next_seq_, "\ndropped ",
-      counters_.dropped_total, "\nrefused ", counters_.refused_total, "\n");
+  const std::string state =
+      absl::StrCat(kStateMagic, "\nsource ", options_.source_key, "\nfirst_seq ", first_seq_,
+                   "\nnext_position ", next_position_, "\nnext_seq ", next_seq_, "\ndropped ",
+                   counters_.dropped_total, "\nrefused ", counters_.refused_total, "\n");
   const std::string path = absl::StrCat(options_.dir, "/", kStateName);
   return ReplaceDurably(path + ".tmp", path, state);
 }
@@ -275,7 +274,8 @@ std::vector<std::string> FrameSpool::MakeRoomLocked(int64_t bytes) {
     dropped.push_back(slots_[i].key);
     ++counters_.dropped;
     ++counters_.dropped_total;
-    RemoveLocked(slots_.begin() + static_cast<std::ptrdiff_t>(i)).IgnoreError();  // a file left behind is only re-sent
+    RemoveLocked(slots_.begin() + static_cast<std::ptrdiff_t>(i))
+        .IgnoreError();  // a file left behind is only re-sent
   }
   return dropped;
 }
@@ -297,9 +297,9 @@ absl::StatusOr<std::vector<std::string>> FrameSpool::Append(const v1::Frame& fra
   std::string payload = frame.SerializeAsString();
   const int64_t bytes = static_cast<int64_t>(kHeaderBytes + payload.size());
   if (bytes > options_.max_bytes) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--spool-mb: the spool (", options_.max_bytes, " bytes) cannot hold frame ",
-                     FrameKey(frame), " of ", bytes, " bytes"));
+    return absl::InvalidArgumentError(absl::StrCat("--spool-mb: the spool (", options_.max_bytes,
+                                                   " bytes) cannot hold frame ", FrameKey(frame),
+                                                   " of ", bytes, " bytes"));
   }
   uint64_t seq = 0;
   std::vector<std::string> dropped;
@@ -310,8 +310,8 @@ absl::StatusOr<std::vector<std::string>> FrameSpool::Append(const v1::Frame& fra
   }
   // The file is written outside the lock: the sender goes on meanwhile.
   if (on_disk()) {
-    absl::Status written =
-        ReplaceDurably(FramePath(seq, "tmp"), FramePath(seq, "frame"), EncodeFile(payload, position));
+    absl::Status written = ReplaceDurably(FramePath(seq, "tmp"), FramePath(seq, "frame"),
+                                          EncodeFile(payload, position));
     if (!written.ok()) return written;
     payload.clear();
   }
@@ -373,7 +373,8 @@ std::optional<SpoolEntry> FrameSpool::TakeNext() {
 
 absl::Status FrameSpool::Ack(uint64_t seq, bool duplicate) {
   std::lock_guard<std::mutex> lock(mutex_);
-  auto it = std::find_if(slots_.begin(), slots_.end(), [seq](const Slot& s) { return s.seq == seq; });
+  auto it =
+      std::find_if(slots_.begin(), slots_.end(), [seq](const Slot& s) { return s.seq == seq; });
   if (it == slots_.end()) return absl::NotFoundError(absl::StrCat("spool entry ", seq));
   ++counters_.acked;
   if (duplicate) ++counters_.duplicates;
@@ -384,7 +385,8 @@ absl::Status FrameSpool::Ack(uint64_t seq, bool duplicate) {
 
 absl::Status FrameSpool::Refuse(uint64_t seq) {
   std::lock_guard<std::mutex> lock(mutex_);
-  auto it = std::find_if(slots_.begin(), slots_.end(), [seq](const Slot& s) { return s.seq == seq; });
+  auto it =
+      std::find_if(slots_.begin(), slots_.end(), [seq](const Slot& s) { return s.seq == seq; });
   if (it == slots_.end()) return absl::NotFoundError(absl::StrCat("spool entry ", seq));
   ++counters_.refused;
   ++counters_.refused_total;

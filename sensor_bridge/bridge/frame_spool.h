@@ -31,11 +31,11 @@
 // refusal; on Open, next_position is also taken past every entry of the
 // source, so a crash between the two never makes the source repeat a frame.
 
+#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <memory>
 #include <mutex>
-#include <condition_variable>
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,13 +64,13 @@ struct SpoolEntry {
 };
 
 struct SpoolCounters {
-  int64_t resumed = 0;     // frames found waiting when the spool was opened
-  int64_t damaged = 0;     // files found unreadable then (set aside)
-  int64_t appended = 0;    // frames added by this run
-  int64_t acked = 0;       // frames this run delivered (acked OK)
-  int64_t duplicates = 0;  // of which the server had stored before
-  int64_t refused = 0;     // this run
-  int64_t dropped = 0;     // this run, for room
+  int64_t resumed = 0;        // frames found waiting when the spool was opened
+  int64_t damaged = 0;        // files found unreadable then (set aside)
+  int64_t appended = 0;       // frames added by this run
+  int64_t acked = 0;          // frames this run delivered (acked OK)
+  int64_t duplicates = 0;     // of which the server had stored before
+  int64_t refused = 0;        // this run
+  int64_t dropped = 0;        // this run, for room
   int64_t dropped_total = 0;  // every run of this spool
   int64_t refused_total = 0;
   int64_t waiting = 0;  // frames now in the spool, the one being sent included

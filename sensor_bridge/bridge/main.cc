@@ -22,10 +22,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
-#include <optional>
-#include <thread>
 #include <memory>
+#include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/flags/flag.h"
@@ -145,8 +145,8 @@ void PrintOutcome(const FrameOutcome& outcome) {
                                  outcome.frame_id, outcome.result->duplicate() ? "true" : "false",
                                  outcome.attempts);
   } else {
-    std::cout << absl::StrFormat("frame %s/%d NOT acked: %s\n", outcome.source_id,
-                                 outcome.frame_id, StatusText(outcome.result.status()));
+    std::cout << absl::StrFormat("frame %s/%d NOT acked: %s\n", outcome.source_id, outcome.frame_id,
+                                 StatusText(outcome.result.status()));
   }
   std::cout.flush();
 }
@@ -181,8 +181,8 @@ int Run() {
   delivery.uploader.ack_timeout = *ack_timeout;
   delivery.jitter = 0.2;
   if (delivery.max_attempts < 0) {
-    return UsageError(absl::StrCat("--max-attempts: must be >= 0 (0: no limit), got ",
-                                   delivery.max_attempts));
+    return UsageError(
+        absl::StrCat("--max-attempts: must be >= 0 (0: no limit), got ", delivery.max_attempts));
   }
   const double rate_hz = absl::GetFlag(FLAGS_rate_hz);
   if (!(rate_hz >= 0.0) || !std::isfinite(rate_hz)) {
@@ -196,9 +196,9 @@ int Run() {
   if (spool_mb < 1) return UsageError(absl::StrCat("--spool-mb: must be >= 1, got ", spool_mb));
   const bool quiet = absl::GetFlag(FLAGS_quiet);
   delivery.on_retry = [](const RetryNotice& retry) {
-    std::cout << absl::StrFormat("frame %s/%d not acked: %s; attempt %d in %s\n",
-                                 retry.source_id, retry.frame_id, StatusText(retry.cause),
-                                 retry.next_attempt, absl::FormatDuration(retry.wait));
+    std::cout << absl::StrFormat("frame %s/%d not acked: %s; attempt %d in %s\n", retry.source_id,
+                                 retry.frame_id, StatusText(retry.cause), retry.next_attempt,
+                                 absl::FormatDuration(retry.wait));
     std::cout.flush();
   };
 
@@ -244,8 +244,10 @@ int Run() {
     std::fprintf(stderr, "locus-bridge: trigger socket %s\n", socket_path.c_str());
   }
   if ((*spool)->counters().resumed > 0 || (*spool)->resume_position() > 0) {
-    std::fprintf(stderr, "locus-bridge: spool %s: %ld frame(s) waiting; the source resumes "
-                 "after frame %ld\n", absl::GetFlag(FLAGS_spool).c_str(),
+    std::fprintf(stderr,
+                 "locus-bridge: spool %s: %ld frame(s) waiting; the source resumes "
+                 "after frame %ld\n",
+                 absl::GetFlag(FLAGS_spool).c_str(),
                  static_cast<long>((*spool)->counters().resumed),
                  static_cast<long>((*spool)->resume_position()));
   }
@@ -293,8 +295,7 @@ int Run() {
 }
 
 int Main(int argc, char** argv) {
-  const std::vector<std::string> positional =
-      program::ParseProgramCommandLine(argc, argv, Info());
+  const std::vector<std::string> positional = program::ParseProgramCommandLine(argc, argv, Info());
   if (!positional.empty()) {
     return UsageError(absl::StrCat("unexpected argument \"", positional[0], "\""));
   }

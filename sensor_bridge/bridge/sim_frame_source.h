@@ -23,7 +23,7 @@ struct SimSourceOptions {
   // When set (--scenario dem:FILE), the walk is over this model instead of
   // `scenario` (sim::MakeDemWalk).
   std::optional<sim::DemScenario> dem;
-  std::string dem_name;  // the model's file name, for the default source id
+  std::string dem_name;        // the model's file name, for the default source id
   int steps = 10;              // frames to produce, one per body move
   double noise_sigma_m = 0.0;  // range noise, one sigma, metres
   uint64_t seed = 1;           // terrain and noise; the run is a function of it

@@ -52,8 +52,9 @@ ABSL_FLAG(int64_t, max_frames, 0, "device: stop after this many frames; 0: until
 ABSL_FLAG(std::string, sensor_in_body, "",
           "device: the scanner's mount, x,y,z,roll,pitch,yaw (metres, radians); empty: the "
           "default mount (0.5,0,1.5 pitched down 55 degrees)");
-ABSL_FLAG(double, device_timeout_s, 0.0,
-          "device: give up after this long without a whole frame, seconds; 0: never (reconnect on)");
+ABSL_FLAG(
+    double, device_timeout_s, 0.0,
+    "device: give up after this long without a whole frame, seconds; 0: never (reconnect on)");
 ABSL_FLAG(std::string, dir, "",
           "png: the data set's directory (16-bit PNG range and reflectance images, frames.csv)");
 ABSL_FLAG(std::string, record, "",

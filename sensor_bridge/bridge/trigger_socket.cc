@@ -61,7 +61,7 @@ absl::StatusOr<std::unique_ptr<TriggerSocket>> TriggerSocket::Listen(const std::
                                                                      AcquisitionTrigger& trigger) {
   absl::StatusOr<sockaddr_un> address = Address(path);
   if (!address.ok()) return address.status();
-  struct stat existing{};
+  struct stat existing {};
   if (::lstat(path.c_str(), &existing) == 0) {
     if (!S_ISSOCK(existing.st_mode)) {
       return absl::FailedPreconditionError(
@@ -189,8 +189,8 @@ absl::StatusOr<std::string> SendMoveComplete(const std::string& path, absl::Dura
     const int ready = left_ms > 0 ? ::poll(&pfd, 1, static_cast<int>(left_ms)) : 0;
     if (ready < 0 && errno == EINTR) continue;
     if (ready <= 0) {
-      return fail(absl::DeadlineExceededError(absl::StrCat("no answer from ", path, " within ",
-                                                           absl::FormatDuration(timeout))));
+      return fail(absl::DeadlineExceededError(
+          absl::StrCat("no answer from ", path, " within ", absl::FormatDuration(timeout))));
     }
     const ssize_t n = ::recv(fd, &c, 1, 0);
     if (n <= 0) {

@@ -50,7 +50,7 @@ class TriggerSocket {
 
   const std::string path_;
   const int listen_fd_;
-  const int wake_read_fd_;   // readable once the socket stops
+  const int wake_read_fd_;  // readable once the socket stops
   const int wake_write_fd_;
   AcquisitionTrigger& trigger_;
   std::atomic<int> active_{0};  // connections being served

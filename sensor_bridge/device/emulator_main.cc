@@ -213,9 +213,10 @@ int Run() {
 int main(int argc, char** argv) {
   const locus::program::ProgramInfo info{
       .name = "locus-scanner-emulator",
-      .usage = "locus-scanner-emulator --listen HOST:PORT [--port_file F] --scenario "
-               "obstacle-course|field|dem:FILE [--dem_scale H[,V]] [--dem_reflectance A|FILE] "
-               "[--seed K] [--noise_m S] [--frames N] [--rate_hz 2] [--cut_after_bytes B]",
+      .usage =
+          "locus-scanner-emulator --listen HOST:PORT [--port_file F] --scenario "
+          "obstacle-course|field|dem:FILE [--dem_scale H[,V]] [--dem_reflectance A|FILE] "
+          "[--seed K] [--noise_m S] [--frames N] [--rate_hz 2] [--cut_after_bytes B]",
       .flag_sources = {"sensor_bridge/device/emulator_main.cc"}};
   const std::vector<std::string> positional =
       locus::program::ParseProgramCommandLine(argc, argv, info);

@@ -27,8 +27,7 @@ core::RangeFrame CalibrationRig::FrameWithFootAt(const Eigen::Vector3d& foot_in_
   for (std::size_t i = 0; i < robot.legs.size(); ++i) {
     const Eigen::Vector3d& hip = legs.hip_in_body_m[i];
     // Standing 0.8 m behind its hip: out of the scanner's view.
-    robot.legs[i].foot_in_body_m =
-        Eigen::Vector3d(hip.x() - 0.8, hip.y(), -options_.body_height_m);
+    robot.legs[i].foot_in_body_m = Eigen::Vector3d(hip.x() - 0.8, hip.y(), -options_.body_height_m);
     robot.legs[i].in_contact = true;
   }
   robot.legs[options_.leg].foot_in_body_m = foot_in_body_m;

@@ -51,9 +51,9 @@ absl::StatusOr<DemGrid> ReadGdalGrid(const std::string& path) {
   }
   GDALRasterBand* band = dataset->GetRasterBand(1);
   if (GDALGetDataTypeSizeBits(band->GetRasterDataType()) <= 8) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(path, ": 8-bit samples (", GDALGetDataTypeName(band->GetRasterDataType()),
-                     ") are a picture, not an elevation model"));
+    return absl::InvalidArgumentError(absl::StrCat(path, ": 8-bit samples (",
+                                                   GDALGetDataTypeName(band->GetRasterDataType()),
+                                                   ") are a picture, not an elevation model"));
   }
   DemGrid grid;
   grid.rows = dataset->GetRasterYSize();
@@ -62,15 +62,15 @@ absl::StatusOr<DemGrid> ReadGdalGrid(const std::string& path) {
   if (dataset->GetGeoTransform(transform) == CE_None) {
     if (transform[2] != 0.0 || transform[4] != 0.0 ||
         std::abs(std::abs(transform[1]) - std::abs(transform[5])) > 1e-9 * std::abs(transform[1])) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          path, ": the georeference is rotated or its pixels are not square (", transform[1],
-          " x ", transform[5], "); reproject it first"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ": the georeference is rotated or its pixels are not square (",
+                       transform[1], " x ", transform[5], "); reproject it first"));
     }
     grid.pixel_size_m = std::abs(transform[1]);
   }
   grid.values.resize(static_cast<std::size_t>(grid.rows) * grid.cols);
-  if (band->RasterIO(GF_Read, 0, 0, grid.cols, grid.rows, grid.values.data(), grid.cols,
-                     grid.rows, GDT_Float64, 0, 0) != CE_None) {
+  if (band->RasterIO(GF_Read, 0, 0, grid.cols, grid.rows, grid.values.data(), grid.cols, grid.rows,
+                     GDT_Float64, 0, 0) != CE_None) {
     return absl::InvalidArgumentError(
         absl::StrCat(path, ": cannot read its samples: ", CPLGetLastErrorMsg()));
   }
@@ -105,8 +105,8 @@ absl::StatusOr<DemGrid> ReadDemGrid(const std::string& path) {
   }
   for (std::size_t i = 0; i < grid.values.size(); ++i) {
     if (!std::isfinite(grid.values[i])) {
-      return absl::InvalidArgumentError(absl::StrCat(path, ": sample at image row ",
-                                                     i / grid.cols, ", col ", i % grid.cols,
+      return absl::InvalidArgumentError(absl::StrCat(path, ": sample at image row ", i / grid.cols,
+                                                     ", col ", i % grid.cols,
                                                      " is not finite (no-data)"));
     }
   }

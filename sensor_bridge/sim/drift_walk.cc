@@ -29,8 +29,8 @@ double WalkLengthM(const DriftWalkOptions& options) {
 // Two undulations along the walk and one across, scaled so their summed
 // slope stays within max_slope_rad.
 std::vector<PlaneWave> DriftWaves(const DriftWalkOptions& options) {
-  std::vector<PlaneWave> waves = {{0.8, 24.0, 0.1, 0.0}, {0.25, 13.0, -0.3, 1.0},
-                                  {0.1, 9.0, 1.3, 2.0}};
+  std::vector<PlaneWave> waves = {
+      {0.8, 24.0, 0.1, 0.0}, {0.25, 13.0, -0.3, 1.0}, {0.1, 9.0, 1.3, 2.0}};
   const double scale = std::tan(options.max_slope_rad) / MaxWaveSlope(waves);
   for (PlaneWave& wave : waves) wave.amplitude_m *= std::min(1.0, scale);
   return waves;
@@ -40,7 +40,8 @@ std::vector<PlaneWave> DriftWaves(const DriftWalkOptions& options) {
 
 HeightField MakeDriftTerrain(const DriftWalkOptions& options) {
   const Eigen::Vector2d origin(-5.0, -6.0);
-  const int cols = static_cast<int>(std::ceil((WalkLengthM(options) + 20.0) / kTerrainResolutionM)) + 1;
+  const int cols =
+      static_cast<int>(std::ceil((WalkLengthM(options) + 20.0) / kTerrainResolutionM)) + 1;
   const int rows = static_cast<int>(std::ceil(12.0 / kTerrainResolutionM)) + 1;
   return HeightField(origin, kTerrainResolutionM, rows, cols,
                      SampleWaves(DriftWaves(options), origin, kTerrainResolutionM, rows, cols));
@@ -49,22 +50,23 @@ HeightField MakeDriftTerrain(const DriftWalkOptions& options) {
 DriftWalk::DriftWalk(const DriftWalkOptions& options, std::string source_id) : options_(options) {
   internal::Random random(internal::DeriveSeed(options.seed, kPatchStream));
   int material = 0;
-  for (double x = -5.0; x < WalkLengthM(options) + 20.0; x += random.Uniform(kMinPatchM, kMaxPatchM)) {
+  for (double x = -5.0; x < WalkLengthM(options) + 20.0;
+       x += random.Uniform(kMinPatchM, kMaxPatchM)) {
     patch_start_x_m_.push_back(x);
     patch_material_.push_back(material);
     material = (material + 1 + static_cast<int>(random.Uniform() * 2.0)) % 3;
   }
   WalkOptions walk;
   walk.step_length_m = options.step_length_m;
-  walk_ = std::make_unique<SimulatedWalk>(std::make_shared<const HeightField>(MakeDriftTerrain(options)),
-                                          walk, ScannerAt(1),
-                                          internal::DeriveSeed(options.seed, kNoiseStream),
-                                          std::move(source_id));
+  walk_ = std::make_unique<SimulatedWalk>(
+      std::make_shared<const HeightField>(MakeDriftTerrain(options)), walk, ScannerAt(1),
+      internal::DeriveSeed(options.seed, kNoiseStream), std::move(source_id));
 }
 
 double DriftWalk::TemperatureF(int step) const {
   const double phase = 2.0 * std::numbers::pi * step / options_.steps;
-  return options_.start_temperature_f + 0.5 * options_.temperature_swing_f * (1.0 - std::cos(phase));
+  return options_.start_temperature_f +
+         0.5 * options_.temperature_swing_f * (1.0 - std::cos(phase));
 }
 
 double DriftWalk::TemperatureDriftM(int step) const {
@@ -73,7 +75,8 @@ double DriftWalk::TemperatureDriftM(int step) const {
 
 const GroundMaterial& DriftWalk::MaterialAt(double x_m, double /*y_m*/) const {
   const auto after = std::upper_bound(patch_start_x_m_.begin(), patch_start_x_m_.end(), x_m);
-  const std::size_t patch = after == patch_start_x_m_.begin() ? 0 : (after - patch_start_x_m_.begin()) - 1;
+  const std::size_t patch =
+      after == patch_start_x_m_.begin() ? 0 : (after - patch_start_x_m_.begin()) - 1;
   return kMaterials[patch_material_[patch]];
 }
 

@@ -37,7 +37,8 @@ constexpr float kLegCosIncidence = 0.8f;
 
 // Uniform in [0, 1) from a hash.
 double HashUniform(uint64_t seed, uint64_t a, uint64_t b, uint64_t k) {
-  const uint64_t h = internal::DeriveSeed(internal::DeriveSeed(internal::DeriveSeed(seed, a), b), k);
+  const uint64_t h =
+      internal::DeriveSeed(internal::DeriveSeed(internal::DeriveSeed(seed, a), b), k);
   return static_cast<double>(h >> 11) * 0x1.0p-53;
 }
 
@@ -178,10 +179,13 @@ bool ScannerSimulator::InDarkPatch(double x_m, double y_m) const {
   const uint64_t i = static_cast<uint64_t>(static_cast<int64_t>(fx));
   const uint64_t j = static_cast<uint64_t>(static_cast<int64_t>(fy));
   if (HashUniform(d.seed, i, j, 0) >= d.probability) return false;
-  const double radius = d.min_radius_m + (d.max_radius_m - d.min_radius_m) * HashUniform(d.seed, i, j, 1);
+  const double radius =
+      d.min_radius_m + (d.max_radius_m - d.min_radius_m) * HashUniform(d.seed, i, j, 1);
   // The centre keeps the disc inside its cell.
-  const double cx = (fx * d.cell_m) + radius + (d.cell_m - 2 * radius) * HashUniform(d.seed, i, j, 2);
-  const double cy = (fy * d.cell_m) + radius + (d.cell_m - 2 * radius) * HashUniform(d.seed, i, j, 3);
+  const double cx =
+      (fx * d.cell_m) + radius + (d.cell_m - 2 * radius) * HashUniform(d.seed, i, j, 2);
+  const double cy =
+      (fy * d.cell_m) + radius + (d.cell_m - 2 * radius) * HashUniform(d.seed, i, j, 3);
   return (x_m - cx) * (x_m - cx) + (y_m - cy) * (y_m - cy) < radius * radius;
 }
 
@@ -222,7 +226,8 @@ std::vector<ScannerSimulator::PixelHit> ScannerSimulator::CastFrame(
             hit.on_leg = true;
             hit.foot_marker = false;
           }
-          const double marker = marker_radius > 0.0 ? RaySphere(ray_sensor, foot, marker_radius) : -1.0;
+          const double marker =
+              marker_radius > 0.0 ? RaySphere(ray_sensor, foot, marker_radius) : -1.0;
           if (marker > 0.0 && marker < nearest) {
             nearest = marker;
             hit.on_leg = true;

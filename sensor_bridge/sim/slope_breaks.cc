@@ -64,8 +64,9 @@ HeightField MakeTerracedSlope() {
     const double steps = std::floor(s / period_m);
     const double within = s - steps * period_m;
     const double base = steps * (tread_rise_m + kRiserHeightM);
-    return within < kTreadM ? base + within / kTreadM * tread_rise_m
-                            : base + tread_rise_m + (within - kTreadM) / riser_run_m * kRiserHeightM;
+    return within < kTreadM
+               ? base + within / kTreadM * tread_rise_m
+               : base + tread_rise_m + (within - kTreadM) / riser_run_m * kRiserHeightM;
   });
 }
 

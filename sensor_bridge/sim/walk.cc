@@ -128,8 +128,8 @@ SimulatedWalk MakeScenarioWalk(Scenario scenario, double noise_sigma_m, uint64_t
                           std::move(scanner), seed, std::move(source_id));
 }
 
-SimulatedWalk MakeScenarioWalk(std::shared_ptr<const HeightField> terrain, ScannerSimOptions scanner,
-                               uint64_t seed, std::string source_id) {
+SimulatedWalk MakeScenarioWalk(std::shared_ptr<const HeightField> terrain,
+                               ScannerSimOptions scanner, uint64_t seed, std::string source_id) {
   return SimulatedWalk(std::move(terrain), WalkOptions{}, std::move(scanner),
                        internal::DeriveSeed(seed, kScenarioNoiseStream), std::move(source_id));
 }

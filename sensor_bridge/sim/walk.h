@@ -117,8 +117,8 @@ SimulatedWalk MakeScenarioWalk(Scenario scenario, double noise_sigma_m, uint64_t
 
 // The same walk (default options, the noise seed derived from `seed`) over
 // any terrain, with the scanner's options as given.
-SimulatedWalk MakeScenarioWalk(std::shared_ptr<const HeightField> terrain, ScannerSimOptions scanner,
-                               uint64_t seed, std::string source_id);
+SimulatedWalk MakeScenarioWalk(std::shared_ptr<const HeightField> terrain,
+                               ScannerSimOptions scanner, uint64_t seed, std::string source_id);
 
 }  // namespace locus::sim
 

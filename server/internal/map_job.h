@@ -61,8 +61,7 @@ struct MapJob {
 // beyond the stored ones. Cheap enough for a gRPC thread.
 absl::StatusOr<MapJob> SelectMapJob(const proto::ParsedMapRequest& request,
                                     const ImageQueue& image_queue, double band_margin_m,
-                                    const MapBudget& budget,
-                                    ElevationCorrections corrections = {});
+                                    const MapBudget& budget, ElevationCorrections corrections = {});
 
 // Whether a map of `request` built now would use the stored frame `key`:
 // the frame is among those SelectMapJob's subimage query selects (same map

@@ -26,9 +26,9 @@ absl::Status CheckMapFitsReply(const core::MapSpec& spec, int64_t max_cells,
   const double rows =
       std::max(1.0, std::ceil(hi.y() / resolution_m) - std::floor(lo.y() / resolution_m));
   const double cells = rows * cols;
-  const std::string grid = absl::StrFormat(
-      "resolution_m: %g m over this polygon makes %.0f x %.0f = %.0f cells", resolution_m, rows,
-      cols, cells);
+  const std::string grid =
+      absl::StrFormat("resolution_m: %g m over this polygon makes %.0f x %.0f = %.0f cells",
+                      resolution_m, rows, cols, cells);
   if (cells > static_cast<double>(max_cells)) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "%s, above the server's limit of %d cells per map; ask for a coarser resolution_m or a "

@@ -2,6 +2,7 @@
 
 #include <random>
 
+#include "absl/status/status.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
@@ -10,7 +11,6 @@
 #include "grpcpp/server_context.h"
 #include "grpcpp/support/interceptor.h"
 #include "program/logging.h"
-#include "absl/status/status.h"
 
 namespace locus::server::observability {
 namespace {
@@ -72,17 +72,21 @@ class CallObserver final : public grpc::experimental::Interceptor {
   void Finish(const grpc::Status& status) {
     finished_ = true;
     const double seconds = absl::ToDoubleSeconds(absl::Now() - start_);
-    const std::string code = absl::StatusCodeToString(static_cast<absl::StatusCode>(status.error_code()));
+    const std::string code =
+        absl::StatusCodeToString(static_cast<absl::StatusCode>(status.error_code()));
     metrics_->Finished(method_, code, seconds);
     const LogLevel level = absl::StartsWith(method_, "/grpc.health.v1.") ? LogLevel::kDebug
-                           : status.ok()                                  ? LogLevel::kInfo
-                                                                          : LogLevel::kWarning;
+                           : status.ok()                                 ? LogLevel::kInfo
+                                                                         : LogLevel::kWarning;
     if (!program::LogEnabled(level)) return;
     const std::string peer = info_->server_context()->peer();
     if (status.ok()) {
       program::Log(level, "rpc",
-                   {{"request_id", request_id_}, {"method", method_}, {"code", code},
-                    {"ms", seconds * 1e3}, {"peer", peer}});
+                   {{"request_id", request_id_},
+                    {"method", method_},
+                    {"code", code},
+                    {"ms", seconds * 1e3},
+                    {"peer", peer}});
     } else {
       program::Log(level, "rpc",
                    {{"request_id", request_id_},

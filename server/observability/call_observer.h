@@ -24,8 +24,8 @@ inline constexpr char kRequestIdKey[] = "x-request-id";
 // and the status message when not OK. Health checks log at debug level (load
 // balancers probe often), the rest at info; no metadata (tokens) and no
 // message (frames) is logged. `metrics` must outlive the server.
-std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>
-NewCallObserverFactory(RpcMetrics* metrics);
+std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> NewCallObserverFactory(
+    RpcMetrics* metrics);
 
 // The id a client's x-request-id names, when it is one (see kRequestIdKey);
 // otherwise a fresh random one (16 hex digits).

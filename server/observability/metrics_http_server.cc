@@ -41,8 +41,7 @@ absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
                             : (server->http_->bind_to_port(host, port) ? port : -1);
   if (server->port_ <= 0) {
     return absl::UnavailableError(absl::StrCat("--metrics_listen: cannot listen on '",
-                                               listen_address,
-                                               "' (address in use or not local?)"));
+                                               listen_address, "' (address in use or not local?)"));
   }
   httplib::Server* http = server->http_.get();
   server->thread_ = std::thread([http] { http->listen_after_bind(); });

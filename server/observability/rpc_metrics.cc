@@ -7,9 +7,8 @@ namespace locus::server::observability {
 const std::vector<double>& RpcMetrics::BucketBounds() {
   // A foothold map takes milliseconds, a site map up to a second; streams
   // and watches live for minutes.
-  static const std::vector<double> bounds = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05,
-                                             0.1,    0.25,  0.5,    1,     2.5,  5,     10,
-                                             30,     60,    300};
+  static const std::vector<double> bounds = {
+      0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10, 30, 60, 300};
   return bounds;
 }
 
@@ -72,8 +71,8 @@ void RpcMetrics::Write(PrometheusText* out) const {
   for (const auto& [key, series] : finished_) {
     Labels with_code = labels(key.first);
     with_code.emplace_back("grpc_code", key.second);
-    out->Histogram("locus_grpc_server_handling_seconds", with_code, BucketBounds(),
-                   series.buckets, series.sum_s);
+    out->Histogram("locus_grpc_server_handling_seconds", with_code, BucketBounds(), series.buckets,
+                   series.sum_s);
   }
 }
 

@@ -24,7 +24,8 @@ absl::StatusOr<std::string> ReadWholeFile(const std::string& path) {
 absl::StatusOr<std::string> ReadFileRegion(const std::string& path, uint64_t offset,
                                            uint64_t bytes) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::UnavailableError(absl::StrCat(path, ": cannot open: ", std::strerror(errno)));
+  if (!in)
+    return absl::UnavailableError(absl::StrCat(path, ": cannot open: ", std::strerror(errno)));
   in.seekg(static_cast<std::streamoff>(offset));
   std::string out(bytes, '\0');
   in.read(out.data(), static_cast<std::streamsize>(bytes));

@@ -37,7 +37,7 @@ uint32_t Crc32cTable(uint32_t crc, const char* data, std::size_t size) {
 // A record is ~600 KB: the CPU's crc32 instruction checks it in tens of
 // microseconds where the table takes over a millisecond.
 __attribute__((target("sse4.2"))) uint32_t Crc32cSse42(uint32_t crc, const char* data,
-                                                      std::size_t size) {
+                                                       std::size_t size) {
   uint64_t crc64 = crc;
   for (; size >= 8; size -= 8, data += 8) {
     uint64_t word;
@@ -45,7 +45,8 @@ __attribute__((target("sse4.2"))) uint32_t Crc32cSse42(uint32_t crc, const char*
     crc64 = __builtin_ia32_crc32di(crc64, word);
   }
   uint32_t crc32 = static_cast<uint32_t>(crc64);
-  for (; size > 0; --size, ++data) crc32 = __builtin_ia32_crc32qi(crc32, static_cast<uint8_t>(*data));
+  for (; size > 0; --size, ++data)
+    crc32 = __builtin_ia32_crc32qi(crc32, static_cast<uint8_t>(*data));
   return crc32;
 }
 #endif
@@ -106,7 +107,8 @@ class Writer {
     }
     if (i < count) {
       uint8_t byte = 0;
-      for (std::size_t b = 0; i + b < count; ++b) byte |= static_cast<uint8_t>((values[i + b] != 0) << b);
+      for (std::size_t b = 0; i + b < count; ++b)
+        byte |= static_cast<uint8_t>((values[i + b] != 0) << b);
       *out = byte;
     }
   }
@@ -232,9 +234,9 @@ std::string MakeKey(char tag, const FrameKey& key) {
 }
 
 void PutStats(const core::PreprocessStats& stats, Writer* w) {
-  for (int value : {stats.no_return, stats.known_region_defects, stats.low_reflectance,
-                    stats.beyond_ambiguity, stats.robot_legs, stats.mixed_pixels,
-                    stats.edge_pixels, stats.quads_rejected_by_spread}) {
+  for (int value :
+       {stats.no_return, stats.known_region_defects, stats.low_reflectance, stats.beyond_ambiguity,
+        stats.robot_legs, stats.mixed_pixels, stats.edge_pixels, stats.quads_rejected_by_spread}) {
     w->Put<int32_t>(value);
   }
 }
@@ -350,8 +352,8 @@ absl::StatusOr<FrameInfo> DecodeFrameInfo(std::string_view bytes, InfoLayout lay
   info.robot.body_in_world = r.GetPose();
   const int legs = layout.leg_list ? r.Get<uint8_t>() : kLegsBeforeLegLists;
   if (legs > core::kMaxLegCount) {
-    return absl::DataLossError(absl::StrCat("frame info holds ", legs, " legs, more than ",
-                                            core::kMaxLegCount));
+    return absl::DataLossError(
+        absl::StrCat("frame info holds ", legs, " legs, more than ", core::kMaxLegCount));
   }
   info.robot.legs.resize(static_cast<std::size_t>(legs));
   for (core::LegState& leg : info.robot.legs) {
@@ -479,7 +481,8 @@ absl::StatusOr<core::PreprocessedFrame> DecodeFrameRecord(std::string_view bytes
   frame.frame = TagsOf(*info);
   core::RangeFrame& tags = frame.frame;
   if (absl::Status valid = tags.scanner.Validate(); !valid.ok()) {
-    return absl::DataLossError(absl::StrCat(where, ": stored scanner is invalid: ", valid.message()));
+    return absl::DataLossError(
+        absl::StrCat(where, ": stored scanner is invalid: ", valid.message()));
   }
   const int rows = tags.scanner.rows;
   const int cols = tags.scanner.cols;
@@ -498,8 +501,8 @@ absl::StatusOr<core::PreprocessedFrame> DecodeFrameRecord(std::string_view bytes
   frame.quad_ok.create(rows - 1, cols - 1);
   pixels_reader.GetBits(1, frame.quad_ok.ptr<uint8_t>(), quads);
   if (!pixels_reader.ok() || pixels_reader.remaining() != 0) {
-    return absl::DataLossError(absl::StrCat(where, ": pixel data of the wrong size for ", rows,
-                                            " x ", cols));
+    return absl::DataLossError(
+        absl::StrCat(where, ": pixel data of the wrong size for ", rows, " x ", cols));
   }
   if (absl::Status valid = core::ValidateRangeFrame(tags); !valid.ok()) {
     return absl::DataLossError(absl::StrCat(where, ": stored frame is invalid: ", valid.message()));
@@ -527,7 +530,8 @@ std::string EncodeIndexValue(const FrameInfo& info, uint64_t record_bytes) {
 
 absl::StatusOr<FrameInfo> DecodeIndexValue(std::string_view bytes) {
   if (bytes.size() < 16) {
-    return absl::DataLossError(absl::StrCat("index entry of ", bytes.size(), " bytes is too short"));
+    return absl::DataLossError(
+        absl::StrCat("index entry of ", bytes.size(), " bytes is too short"));
   }
   const uint32_t version = static_cast<uint32_t>(ReadLe(bytes, 0, 4));
   if (version != kIndexFormatVersion && version != kIndexFormatVersionBeforeLegLists &&
@@ -537,9 +541,9 @@ absl::StatusOr<FrameInfo> DecodeIndexValue(std::string_view bytes) {
   if (Crc32c(bytes.substr(8)) != static_cast<uint32_t>(ReadLe(bytes, 4, 4))) {
     return absl::DataLossError("index entry checksum mismatch");
   }
-  absl::StatusOr<FrameInfo> info =
-      DecodeFrameInfo(bytes.substr(16), {.received_ns = version != kIndexFormatVersionBeforeReceiveTimes,
-                                         .leg_list = version == kIndexFormatVersion});
+  absl::StatusOr<FrameInfo> info = DecodeFrameInfo(
+      bytes.substr(16), {.received_ns = version != kIndexFormatVersionBeforeReceiveTimes,
+                         .leg_list = version == kIndexFormatVersion});
   if (!info.ok()) return info.status();
   info->stored_bytes = ReadLe(bytes, 8, 8);
   return info;

@@ -90,8 +90,8 @@ absl::Status CheckFormat(rocksdb::DB& db, rocksdb::ColumnFamilyHandle* default_h
   const auto mark = [&]() -> absl::Status {
     rocksdb::WriteOptions options;
     options.sync = true;
-    const rocksdb::Status put =
-        db.Put(options, default_handle, key, rocksdb::Slice(kFormatValue.data(), kFormatValue.size()));
+    const rocksdb::Status put = db.Put(options, default_handle, key,
+                                       rocksdb::Slice(kFormatValue.data(), kFormatValue.size()));
     if (!put.ok()) {
       return FromRocksDb(put, absl::StrCat("rocksdb:", dir, ": writing the format marker"));
     }

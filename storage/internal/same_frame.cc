@@ -51,11 +51,11 @@ std::string_view FirstDifference(const core::RangeFrame& a, const core::RangeFra
 absl::Status CheckSameFrame(const core::RangeFrame& stored, const core::RangeFrame& sent) {
   const std::string_view differs = FirstDifference(stored, sent);
   if (differs.empty()) return absl::OkStatus();
-  return absl::AlreadyExistsError(absl::StrCat(
-      "frame ", sent.source_id, "/", sent.frame_id,
-      ": another frame is already stored under this (source_id, frame_id) (frame.",
-      absl::string_view(differs.data(), differs.size()),
-      " differs); the stored frame is kept and this one is not stored"));
+  return absl::AlreadyExistsError(
+      absl::StrCat("frame ", sent.source_id, "/", sent.frame_id,
+                   ": another frame is already stored under this (source_id, frame_id) (frame.",
+                   absl::string_view(differs.data(), differs.size()),
+                   " differs); the stored frame is kept and this one is not stored"));
 }
 
 }  // namespace locus::storage::internal

@@ -88,16 +88,18 @@ std::string FileName(const std::filesystem::path& path) { return path.filename()
 absl::Status ReadLog(const std::filesystem::path& path, ContentsBuilder* builder,
                      StoreContents* contents) {
   LOCUS_ASSIGN_OR_RETURN(const WalScan scan, ScanWal(path.string(), [&](const WalWrite& write) {
-    builder->Add(write.key, write.sequence, !write.is_delete, write.value, "", 0);
-  }));
+                           builder->Add(write.key, write.sequence, !write.is_delete, write.value,
+                                        "", 0);
+                         }));
   for (const WalDamage& damage : scan.damage) {
-    contents->damaged_files.push_back(absl::StrCat(FileName(path), ": ", DescribeWalDamage(damage)));
+    contents->damaged_files.push_back(
+        absl::StrCat(FileName(path), ": ", DescribeWalDamage(damage)));
     for (const std::string& key : damage.keys) {
       absl::StatusOr<FrameKey> frame = ParseKey(key, kRecordTag);
       if (!frame.ok()) continue;
-      contents->damaged_writes.push_back(
-          {*frame, absl::StrCat(FileName(path), ": offset ", damage.offset),
-           damage.keys_unverified});
+      contents->damaged_writes.push_back({*frame,
+                                          absl::StrCat(FileName(path), ": offset ", damage.offset),
+                                          damage.keys_unverified});
     }
   }
   if (scan.torn_tail.has_value()) {
@@ -111,12 +113,12 @@ absl::Status ReadTable(const std::filesystem::path& path, ContentsBuilder* build
                        StoreContents* contents) {
   const std::string file = path.string();
   LOCUS_ASSIGN_OR_RETURN(const TableScan scan, ScanTable(file, [&](const TableEntry& entry) {
-    builder->Add(entry.user_key, entry.sequence, entry.is_value, entry.value, file,
-                 entry.value_offset);
-  }));
+                           builder->Add(entry.user_key, entry.sequence, entry.is_value, entry.value,
+                                        file, entry.value_offset);
+                         }));
   for (const TableDamage& damage : scan.damage) {
-    contents->damaged_files.push_back(absl::StrCat(FileName(path), ": offset ", damage.offset,
-                                                   ", ", damage.bytes, " bytes: ", damage.reason));
+    contents->damaged_files.push_back(absl::StrCat(FileName(path), ": offset ", damage.offset, ", ",
+                                                   damage.bytes, " bytes: ", damage.reason));
   }
   return absl::OkStatus();
 }

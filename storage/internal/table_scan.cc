@@ -37,8 +37,8 @@ std::optional<std::size_t> DataEnd(std::string_view table) {
   const std::string_view footer = table.substr(table.size() - kFooterBytes);
   if (LoadLe64(footer.data() + kFooterBytes - 8) != kTableMagic) return std::nullopt;
   ByteReader reader(footer.substr(1));  // after the checksum type
-  reader.Varint();                       // metaindex offset
-  reader.Varint();                       // metaindex size
+  reader.Varint();                      // metaindex offset
+  reader.Varint();                      // metaindex size
   const std::optional<uint64_t> index_offset = reader.Varint();
   if (!index_offset.has_value() || *index_offset > table.size() - kFooterBytes) return std::nullopt;
   return static_cast<std::size_t>(*index_offset);
@@ -48,7 +48,8 @@ std::optional<std::size_t> DataEnd(std::string_view table) {
 // are one: entries until a key too short to be an internal key (the first
 // restart offset, 0), then exactly the restart offsets the entries imply,
 // their count, and an uncompressed trailer.
-std::optional<ParsedBlock> ParseBlock(std::string_view table, std::size_t start, std::size_t limit) {
+std::optional<ParsedBlock> ParseBlock(std::string_view table, std::size_t start,
+                                      std::size_t limit) {
   const std::string_view block = table.substr(start, limit - start);
   ByteReader reader(block);
   ParsedBlock parsed;
@@ -81,7 +82,8 @@ std::optional<ParsedBlock> ParseBlock(std::string_view table, std::size_t start,
   const std::size_t block_end = restarts_at + 4 * restarts + 4;
   if (block_end + kBlockTrailerBytes > block.size()) return std::nullopt;
   for (std::size_t r = 0; r < restarts; ++r) {
-    if (LoadLe32(block.data() + restarts_at + 4 * r) != parsed.entries[r * kRestartInterval].offset) {
+    if (LoadLe32(block.data() + restarts_at + 4 * r) !=
+        parsed.entries[r * kRestartInterval].offset) {
       return std::nullopt;
     }
   }

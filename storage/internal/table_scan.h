@@ -31,8 +31,8 @@ namespace locus::storage::internal {
 struct TableEntry {
   std::string_view user_key;
   uint64_t sequence = 0;
-  bool is_value = false;  // a put; otherwise a deletion or another kind
-  std::string_view value;  // valid during the visit only
+  bool is_value = false;      // a put; otherwise a deletion or another kind
+  std::string_view value;     // valid during the visit only
   uint64_t value_offset = 0;  // in the file
 };
 

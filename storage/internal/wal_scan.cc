@@ -110,8 +110,9 @@ class WalScanner {
         pos = block_end;
         continue;
       }
-      const std::size_t header_bytes =
-          type >= kRecyclableFull && type <= kRecyclableLast ? kRecyclableHeaderBytes : kHeaderBytes;
+      const std::size_t header_bytes = type >= kRecyclableFull && type <= kRecyclableLast
+                                           ? kRecyclableHeaderBytes
+                                           : kHeaderBytes;
       const std::size_t end = pos + header_bytes + length;
       if (end > log_.size() && block_end >= log_.size()) {
         EndTorn(pos, "the file ends inside a fragment");
@@ -124,8 +125,8 @@ class WalScanner {
       }
       const std::string_view checked = log_.substr(pos + 6, end - pos - 6);
       if (UnmaskCrc(masked_crc) != Crc32c(checked)) {
-        const bool starts_write = type == kFull || type == kFirst || type == kRecyclableFull ||
-                                  type == kRecyclableFirst;
+        const bool starts_write =
+            type == kFull || type == kFirst || type == kRecyclableFull || type == kRecyclableFirst;
         Damage(pos, end - pos, "checksum mismatch",
                starts_write ? log_.substr(pos + header_bytes, length) : std::string_view());
         pos = end;
@@ -248,8 +249,8 @@ absl::StatusOr<WalScan> ScanWal(const std::string& path,
 }
 
 std::string DescribeWalDamage(const WalDamage& damage) {
-  std::string text = absl::StrCat("offset ", damage.offset, ", ", damage.bytes, " bytes: ",
-                                  damage.reason);
+  std::string text =
+      absl::StrCat("offset ", damage.offset, ", ", damage.bytes, " bytes: ", damage.reason);
   if (!damage.keys.empty()) {
     std::vector<std::string> names;
     for (const std::string& key : damage.keys) names.push_back(DescribeStoredKey(key));

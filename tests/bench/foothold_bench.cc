@@ -10,8 +10,8 @@
 #include "client/terrain_map_client.h"
 #include "proto/conversions.h"
 #include "sensor_bridge/sim/walk.h"
-#include "tests/bench/foothold_walk.h"
 #include "server/locus_server.h"
+#include "tests/bench/foothold_walk.h"
 
 namespace locus {
 namespace {

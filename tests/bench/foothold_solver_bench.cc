@@ -16,7 +16,8 @@ namespace {
 
 void BM_SolverFoothold(benchmark::State& state) {
   std::vector<core::PreprocessedFrame> frames;
-  for (const core::RangeFrame& frame : WalkFrames()) frames.push_back(*core::PreprocessFrame(frame));
+  for (const core::RangeFrame& frame : WalkFrames())
+    frames.push_back(*core::PreprocessFrame(frame));
   std::vector<const core::PreprocessedFrame*> newest_first;
   for (auto it = frames.rbegin(); it != frames.rend(); ++it) newest_first.push_back(&*it);
   core::MapSpec spec;
@@ -37,7 +38,11 @@ void BM_SolverFoothold(benchmark::State& state) {
   }
   ReportLabels(state, stats);
 }
-BENCHMARK(BM_SolverFoothold)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_SolverFoothold)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
 
 }  // namespace
 }  // namespace locus

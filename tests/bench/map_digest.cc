@@ -55,7 +55,8 @@ int Run() {
       for (const Case& c : cases) {
         for (const core::MapPolicy policy : {core::MapPolicy::kNewest, core::MapPolicy::kFused}) {
           core::MapSpec spec;
-          spec.polygon = core::Polygon2{{{0.0, 0.0}, {c.size, 0.0}, {c.size, c.size}, {0.0, c.size}}};
+          spec.polygon =
+              core::Polygon2{{{0.0, 0.0}, {c.size, 0.0}, {c.size, c.size}, {0.0, c.size}}};
           spec.resolution_m = c.resolution;
           spec.map_in_world = core::Pose3::Identity();
           spec.map_in_world.linear() =
@@ -71,8 +72,8 @@ int Run() {
             continue;
           }
           std::printf("%-15s noise %.2f %-8s %-6s known %6lld occluded %6lld digest %016llx\n",
-                      scenario == sim::Scenario::kField ? "field" : "obstacle-course", noise, c.name,
-                      policy == core::MapPolicy::kFused ? "fused" : "newest",
+                      scenario == sim::Scenario::kField ? "field" : "obstacle-course", noise,
+                      c.name, policy == core::MapPolicy::kFused ? "fused" : "newest",
                       static_cast<long long>(map->stats.cells_known),
                       static_cast<long long>(map->stats.cells_occluded),
                       static_cast<unsigned long long>(Digest(*map)));

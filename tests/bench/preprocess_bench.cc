@@ -35,7 +35,9 @@ void BM_PreprocessFrameAllStages(benchmark::State& state) {
     benchmark::DoNotOptimize(pre);
   }
 }
-BENCHMARK(BM_PreprocessFrameAllStages)->Unit(benchmark::kMillisecond)->Repetitions(9)
+BENCHMARK(BM_PreprocessFrameAllStages)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(9)
     ->ReportAggregatesOnly(true);
 
 }  // namespace

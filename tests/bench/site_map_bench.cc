@@ -87,8 +87,8 @@ const Site& TheSite() {
     const core::GridGeometry grid =
         *core::GridCoveringPolygon(SitePolygon(), kResolutionM, 16'000'000);
     const sim::VisibilityOracle oracle(*terrain, scanner.scanner, max_range_m);
-    out->truth = eval::ComputeRequestTruth(grid, SitePolygon(), oracle, frame_truth, max_range_m,
-                                           kJumpM, 2);
+    out->truth =
+        eval::ComputeRequestTruth(grid, SitePolygon(), oracle, frame_truth, max_range_m, kJumpM, 2);
     return out;
   }();
   return *site;
@@ -193,8 +193,8 @@ class TableReporter : public benchmark::ConsoleReporter {
  private:
   static std::string MethodLabel(const std::string& benchmark) {
     if (benchmark.find("KalmanBaseline") != std::string::npos) return "kalman-baseline (1 thread)";
-    const std::string name = benchmark.find("/fused/") != std::string::npos ? "locus-fused"
-                                                                            : "locus-newest";
+    const std::string name =
+        benchmark.find("/fused/") != std::string::npos ? "locus-fused" : "locus-newest";
     const std::size_t arg = benchmark.find('/', benchmark.find('/') + 1);
     if (arg == std::string::npos) return "";
     const std::string threads = benchmark.substr(arg + 1, benchmark.find('/', arg + 1) - arg - 1);

@@ -6,8 +6,8 @@
 #include <deque>
 #include <functional>
 #include <memory>
-#include <thread>
 #include <optional>
+#include <thread>
 #include <vector>
 
 #include "absl/time/time.h"
@@ -207,8 +207,8 @@ TEST_F(DeliveryTest, PushBackOutlastingTheTriesStopsTheRunNamingTheCauseOfEachRe
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(notices[i].frame_id, 2u);
     EXPECT_EQ(notices[i].next_attempt, i + 2);
-    EXPECT_THAT(notices[i].cause, StatusIs(absl::StatusCode::kUnavailable,
-                                           HasSubstr("the store cannot write")));
+    EXPECT_THAT(notices[i].cause,
+                StatusIs(absl::StatusCode::kUnavailable, HasSubstr("the store cannot write")));
   }
   EXPECT_EQ(notices[0].wait, absl::Milliseconds(5));
   EXPECT_EQ(notices[2].wait, absl::Milliseconds(20));

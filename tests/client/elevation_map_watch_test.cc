@@ -2,6 +2,8 @@
 // (in-memory store): maps as core types, bounded waits, errors, and how a
 // watch ends from either side.
 
+#include "client/elevation_map_watch.h"
+
 #include <cmath>
 #include <memory>
 #include <string>
@@ -9,7 +11,6 @@
 
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
-#include "client/elevation_map_watch.h"
 #include "client/terrain_map_client.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -30,8 +31,8 @@ constexpr absl::Duration kMustHappen = absl::Seconds(20);
 
 v1::MapRequest WorldSquare() {
   v1::MapRequest request;
-  for (const auto& [x, y] : std::vector<std::pair<double, double>>{
-           {2.0, -0.5}, {3.0, -0.5}, {3.0, 0.5}, {2.0, 0.5}}) {
+  for (const auto& [x, y] :
+       std::vector<std::pair<double, double>>{{2.0, -0.5}, {3.0, -0.5}, {3.0, 0.5}, {2.0, 0.5}}) {
     v1::Point2* point = request.add_polygon();
     point->set_x_m(x);
     point->set_y_m(y);
@@ -103,8 +104,7 @@ TEST_F(ElevationMapWatchTest, EachFrameThatSeesTheRegionBringsAFreshMap) {
 TEST_F(ElevationMapWatchTest, NextGivesDeadlineExceededWhenNoMapComesAndTheWatchGoesOn) {
   std::unique_ptr<ElevationMapWatch> watch = client_->WatchElevationMap(WorldSquare());
   ASSERT_THAT(watch->WaitUntilSubscribed(kMustHappen), IsOk());
-  EXPECT_THAT(watch->Next(absl::Milliseconds(100)),
-              StatusIs(absl::StatusCode::kDeadlineExceeded));
+  EXPECT_THAT(watch->Next(absl::Milliseconds(100)), StatusIs(absl::StatusCode::kDeadlineExceeded));
   StoreFrame(1, 0.1);
   absl::StatusOr<ElevationMapReply> map = watch->Next(kMustHappen);
   ASSERT_THAT(map, IsOk());

@@ -1,13 +1,12 @@
 // The load tester's latency figures: exact nearest-rank quantiles, merged
 // slots, the histogram and the status tally.
 
-#include "client/load/latency_recorder.h"
-
 #include <algorithm>
 #include <numeric>
 #include <random>
 #include <vector>
 
+#include "client/load/latency_recorder.h"
 #include "gtest/gtest.h"
 
 namespace locus::load {
@@ -32,8 +31,8 @@ TEST(LoadLatencyRecorder, QuantilesAreTheNearestRankOfEverySampleWhateverTheOrde
 TEST(LoadLatencyRecorder, MergedSlotsGiveTheFiguresOfAllTheirSamples) {
   LatencyRecorder a, b, whole;
   for (int i = 0; i < 300; ++i) {
-    const RequestOutcome outcome{0.5 * i, i % 10 == 0 ? absl::StatusCode::kResourceExhausted
-                                                      : absl::StatusCode::kOk};
+    const RequestOutcome outcome{
+        0.5 * i, i % 10 == 0 ? absl::StatusCode::kResourceExhausted : absl::StatusCode::kOk};
     (i % 3 == 0 ? a : b).Record(outcome);
     whole.Record(outcome);
   }

@@ -19,8 +19,8 @@
 namespace locus::client {
 namespace {
 
-using ::locus::client::testing::SyntheticMap;
 using ::locus::client::testing::At;
+using ::locus::client::testing::SyntheticMap;
 using ::locus::client::testing::Turbo;
 using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;

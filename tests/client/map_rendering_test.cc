@@ -20,10 +20,10 @@
 namespace locus::client {
 namespace {
 
+using ::locus::client::testing::At;
 using ::locus::client::testing::kCols;
 using ::locus::client::testing::kRows;
 using ::locus::client::testing::SyntheticMap;
-using ::locus::client::testing::At;
 using ::locus::client::testing::Turbo;
 using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;

@@ -148,7 +148,8 @@ TEST(AcquisitionTriggerTest, PostDoesNotPileRequestsUpAndFireIsBounded) {
   EXPECT_FALSE(trigger.Post()) << "one is waiting already";
   ASSERT_TRUE(trigger.Wait().has_value());
   std::vector<std::thread> waiters;
-  for (int i = 0; i < kMaxPendingTriggers; ++i) waiters.emplace_back([&] { trigger.Fire().IgnoreError(); });
+  for (int i = 0; i < kMaxPendingTriggers; ++i)
+    waiters.emplace_back([&] { trigger.Fire().IgnoreError(); });
   while (trigger.requests() < 1 + kMaxPendingTriggers) absl::SleepFor(absl::Milliseconds(1));
   EXPECT_THAT(trigger.Fire(), StatusIs(absl::StatusCode::kResourceExhausted));
   trigger.Close(absl::FailedPreconditionError("done"));

@@ -18,8 +18,8 @@ struct AnalyticPlane {
   double uphill_azimuth_rad = 0.0;
 
   double HeightAt(double x, double y) const {
-    return height_m + std::tan(slope_rad) * (x * std::cos(uphill_azimuth_rad) +
-                                              y * std::sin(uphill_azimuth_rad));
+    return height_m + std::tan(slope_rad) *
+                          (x * std::cos(uphill_azimuth_rad) + y * std::sin(uphill_azimuth_rad));
   }
 };
 

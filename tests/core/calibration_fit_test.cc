@@ -30,7 +30,8 @@ Pairs MakePairs(double noise_m, uint64_t seed) {
   std::normal_distribution<double> noise(0.0, noise_m);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int i = 0; i < 30; ++i) {
-    const Eigen::Vector3d body(1.3 + 1.2 * u(engine), -0.9 + 1.8 * u(engine), -1.5 + 0.8 * u(engine));
+    const Eigen::Vector3d body(1.3 + 1.2 * u(engine), -0.9 + 1.8 * u(engine),
+                               -1.5 + 0.8 * u(engine));
     pairs.in_body.push_back(body);
     pairs.in_sensor.push_back(pairs.truth.inverse() * body +
                               Eigen::Vector3d(noise(engine), noise(engine), noise(engine)));
@@ -50,7 +51,7 @@ TEST(CalibrationFit, RecoversTheTransformExactlyWithoutNoise) {
 
 TEST(CalibrationFit, RejectsGrossDetectionsAndReportsTheResidual) {
   Pairs pairs = MakePairs(0.01, 2);
-  pairs.in_sensor[3] += Eigen::Vector3d(0.5, 0.0, 0.0);   // the leg's shin, not its foot
+  pairs.in_sensor[3] += Eigen::Vector3d(0.5, 0.0, 0.0);  // the leg's shin, not its foot
   pairs.in_sensor[17] += Eigen::Vector3d(0.0, -0.3, 0.2);
   auto fit = FitSensorInBody(pairs.in_sensor, pairs.in_body);
   ASSERT_THAT(fit, IsOk());
@@ -65,9 +66,10 @@ TEST(CalibrationFit, RejectsGrossDetectionsAndReportsTheResidual) {
 TEST(CalibrationFit, TooFewOrCollinearFeetAreRefused) {
   const Pairs pairs = MakePairs(0.0, 3);
   const std::vector<Eigen::Vector3d> three(pairs.in_sensor.begin(), pairs.in_sensor.begin() + 3);
-  EXPECT_EQ(ViolatedField(FitSensorInBody(three, {pairs.in_body.begin(), pairs.in_body.begin() + 3})
-                              .status()),
-            "points");
+  EXPECT_EQ(
+      ViolatedField(
+          FitSensorInBody(three, {pairs.in_body.begin(), pairs.in_body.begin() + 3}).status()),
+      "points");
   std::vector<Eigen::Vector3d> line_sensor, line_body;
   for (int i = 0; i < 6; ++i) {
     line_body.emplace_back(1.5 + 0.1 * i, 0.0, -1.0);

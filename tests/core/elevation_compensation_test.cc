@@ -59,7 +59,8 @@ TEST(ElevationCompensation, ProportionalAloneLeavesASteadyErrorTheIntegralRemove
 
 TEST(ElevationCompensation, OpenLoopRecordsErrorsAndCorrectsNothing) {
   CompensationState state;
-  const std::vector<double> errors = RunPlant(&state, 10, [](uint64_t step) { return 0.01 * step; });
+  const std::vector<double> errors =
+      RunPlant(&state, 10, [](uint64_t step) { return 0.01 * step; });
   EXPECT_DOUBLE_EQ(errors.back(), 0.1);
   EXPECT_EQ(state.CorrectionInForceM(), 0.0);
   EXPECT_EQ(state.integral_error_m, 0.0);
@@ -154,7 +155,8 @@ TEST(ElevationCorrection, AMapOfTheCorrectedFrameIsRaisedByDeltaZ) {
   ASSERT_THAT(frame, IsOk());
   const PreprocessedFrame corrected = WithElevationCorrection(*frame, 0.12);
   EXPECT_NEAR(corrected.frame.sensor_in_body.translation().z() -
-                  frame->frame.sensor_in_body.translation().z(), 0.12, 1e-12);
+                  frame->frame.sensor_in_body.translation().z(),
+              0.12, 1e-12);
   EXPECT_NEAR(corrected.points_max_world_m.z() - frame->points_max_world_m.z(), 0.12, 1e-12);
   MapSpec spec;
   spec.polygon.vertices_m = {{2.5, -0.5}, {3.5, -0.5}, {3.5, 0.5}, {2.5, 0.5}};

@@ -3,12 +3,13 @@
 // convex hull of those points by little; the overlap test agrees with the
 // geometry of convex and concave polygons.
 
+#include "core/ground_footprint.h"
+
 #include <cmath>
 #include <cstdio>
 #include <random>
 #include <vector>
 
-#include "core/ground_footprint.h"
 #include "core/preprocessed_frame.h"
 #include "gtest/gtest.h"
 #include "sensor_bridge/sim/walk.h"
@@ -54,7 +55,8 @@ void ExpectFootprintHoldsEveryRay(const PreprocessedFrame& frame) {
     for (int c = 0; c < frame.range_m.cols; ++c) {
       const float range = frame.range_m(r, c);
       if (std::isnan(range)) continue;
-      const Eigen::Vector3d ray = frame.frame.sensor_in_world.linear() * frame.frame.scanner.RayForPixel(r, c);
+      const Eigen::Vector3d ray =
+          frame.frame.sensor_in_world.linear() * frame.frame.scanner.RayForPixel(r, c);
       for (double f : {0.25, 0.5, 0.75, 1.0}) {
         const Eigen::Vector3d p = origin + f * range * ray;
         outside += !InsideConvex(footprint.polygon_world, p.head<2>());

@@ -56,7 +56,8 @@ Scene WalkScene(std::string name, std::shared_ptr<const sim::HeightField> terrai
   scanner.range_noise_sigma_m = declared_stddev_m;
   sim::SimulatedWalk walk(std::move(terrain), walk_options, scanner, /*seed=*/5);
   const double x0 = start_xy_m.x();
-  Scene scene{std::move(name), {},
+  Scene scene{std::move(name),
+              {},
               Polygon2{{{x0 + 1.5, -3.0}, {x0 + 10.0, -3.0}, {x0 + 10.0, 3.0}, {x0 + 1.5, 3.0}}}};
   for (int i = 0; i < kFramesPerScene; ++i) {
     RangeFrame frame = walk.NextFrame();
@@ -79,13 +80,13 @@ std::shared_ptr<const sim::HeightField> TrenchTerrain() {
 std::vector<Scene> EveryScene(double declared_stddev_m) {
   std::vector<Scene> scenes;
   scenes.push_back(PlaneScene("plane", AnalyticPlane{}, declared_stddev_m));
-  scenes.push_back(PlaneScene("slope", AnalyticPlane{0.2, 15.0 * M_PI / 180.0, 0.3},
-                              declared_stddev_m));
+  scenes.push_back(
+      PlaneScene("slope", AnalyticPlane{0.2, 15.0 * M_PI / 180.0, 0.3}, declared_stddev_m));
   for (const sim::Scenario scenario : {sim::Scenario::kObstacleCourse, sim::Scenario::kField}) {
-    scenes.push_back(WalkScene(
-        std::string(sim::ScenarioName(scenario)),
-        std::make_shared<const sim::HeightField>(sim::MakeScenarioTerrain(scenario, 3)),
-        Eigen::Vector2d::Zero(), declared_stddev_m));
+    scenes.push_back(
+        WalkScene(std::string(sim::ScenarioName(scenario)),
+                  std::make_shared<const sim::HeightField>(sim::MakeScenarioTerrain(scenario, 3)),
+                  Eigen::Vector2d::Zero(), declared_stddev_m));
   }
   scenes.push_back(WalkScene("trench", TrenchTerrain(), {0.0, 0.0}, declared_stddev_m));
   return scenes;
@@ -102,7 +103,8 @@ TEST_P(LocusSolverFiniteCells, KnownAndOccludedCellsCarryFiniteValues) {
       preprocessed.push_back(*std::move(p));
     }
     std::vector<const PreprocessedFrame*> newest_first;
-    for (auto it = preprocessed.rbegin(); it != preprocessed.rend(); ++it) newest_first.push_back(&*it);
+    for (auto it = preprocessed.rbegin(); it != preprocessed.rend(); ++it)
+      newest_first.push_back(&*it);
     for (const MapPolicy policy : {MapPolicy::kNewest, MapPolicy::kFused}) {
       SCOPED_TRACE(scene.name + (policy == MapPolicy::kNewest ? ", newest" : ", fused"));
       MapSpec spec;

@@ -86,11 +86,12 @@ TEST(LocusSolverFusion, AtTenCentimetreNoiseFusedRmsIsAtLeast30PercentBelowNewes
   ASSERT_THAT(fused, IsOk());
   const auto newest_score = ::locus::testing::ScoreKnownCells(*newest, truth, 0.10);
   const auto fused_score = ::locus::testing::ScoreKnownCells(*fused, truth, 0.10);
-  std::printf("noise 0.10 m, 10 frames, 5 cm cells: newest RMS %.4f m over %ld cells, fused RMS "
-              "%.4f m over %ld cells (%.0f%% lower)\n",
-              newest_score.rms_m, static_cast<long>(newest_score.scored), fused_score.rms_m,
-              static_cast<long>(fused_score.scored),
-              100.0 * (1.0 - fused_score.rms_m / newest_score.rms_m));
+  std::printf(
+      "noise 0.10 m, 10 frames, 5 cm cells: newest RMS %.4f m over %ld cells, fused RMS "
+      "%.4f m over %ld cells (%.0f%% lower)\n",
+      newest_score.rms_m, static_cast<long>(newest_score.scored), fused_score.rms_m,
+      static_cast<long>(fused_score.scored),
+      100.0 * (1.0 - fused_score.rms_m / newest_score.rms_m));
   EXPECT_LE(newest_score.rms_m, 0.10);
   EXPECT_LE(fused_score.rms_m, 0.7 * newest_score.rms_m);
   EXPECT_GT(fused_score.scored, 0.5 * fused->grid.size());

@@ -65,8 +65,10 @@ TEST_P(LocusSolverImageBorder, CellsImagedAPixelInsideTheBorderAreKnown) {
       // ...in quads the preprocessing kept, with their neighbours (the
       // samples around the crossing may fall in those).
       bool interpolable = true;
-      for (int qr = static_cast<int>(pixel->row) - 1; qr <= static_cast<int>(pixel->row) + 1; ++qr) {
-        for (int qc = static_cast<int>(pixel->col) - 1; qc <= static_cast<int>(pixel->col) + 1; ++qc) {
+      for (int qr = static_cast<int>(pixel->row) - 1; qr <= static_cast<int>(pixel->row) + 1;
+           ++qr) {
+        for (int qc = static_cast<int>(pixel->col) - 1; qc <= static_cast<int>(pixel->col) + 1;
+             ++qc) {
           interpolable = interpolable && qr >= 0 && qc >= 0 && qr < frame->quad_ok.rows &&
                          qc < frame->quad_ok.cols && frame->quad_ok(qr, qc) != 0;
         }
@@ -93,9 +95,9 @@ TEST_P(LocusSolverImageBorder, CellsImagedAPixelInsideTheBorderAreKnown) {
 
 INSTANTIATE_TEST_SUITE_P(
     Frames, LocusSolverImageBorder,
-    ::testing::Values(
-        BorderCase{"world", Pose3::Identity()},
-        BorderCase{"tilted", PoseFromTranslationRpy(Eigen::Vector3d(0.5, 0.0, 0.3), 0.25, -0.2, 0.1)}),
+    ::testing::Values(BorderCase{"world", Pose3::Identity()},
+                      BorderCase{"tilted", PoseFromTranslationRpy(Eigen::Vector3d(0.5, 0.0, 0.3),
+                                                                  0.25, -0.2, 0.1)}),
     [](const ::testing::TestParamInfo<BorderCase>& info) { return std::string(info.param.name); });
 
 }  // namespace

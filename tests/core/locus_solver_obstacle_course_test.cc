@@ -35,12 +35,13 @@ TEST(LocusSolverObstacleCourse, KnownCellsRmsAtMost3cmAtNoiseZero) {
 
   const ::locus::testing::KnownCellScore score = ::locus::testing::ScoreKnownCells(
       *map, [&walk](double x, double y) { return walk.terrain().HeightAt(x, y); }, 0.10);
-  std::printf("obstacle course, noise 0, 5 cm cells: %ld KNOWN cells scored, RMS %.4f m; "
-              "%ld KNOWN cells within one cell of a discontinuity excluded (RMS with them %.4f m); "
-              "labels known/occluded/unknown %ld/%ld/%ld\n",
-              static_cast<long>(score.scored), score.rms_m, static_cast<long>(score.excluded),
-              score.rms_all_m, static_cast<long>(map->stats.cells_known),
-              static_cast<long>(map->stats.cells_occluded), static_cast<long>(map->stats.cells_unknown));
+  std::printf(
+      "obstacle course, noise 0, 5 cm cells: %ld KNOWN cells scored, RMS %.4f m; "
+      "%ld KNOWN cells within one cell of a discontinuity excluded (RMS with them %.4f m); "
+      "labels known/occluded/unknown %ld/%ld/%ld\n",
+      static_cast<long>(score.scored), score.rms_m, static_cast<long>(score.excluded),
+      score.rms_all_m, static_cast<long>(map->stats.cells_known),
+      static_cast<long>(map->stats.cells_occluded), static_cast<long>(map->stats.cells_unknown));
   EXPECT_LE(score.rms_m, 0.03);
   // The walk sees most of this region: a solver that labelled little would
   // pass the RMS test vacuously.

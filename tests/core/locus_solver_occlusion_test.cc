@@ -92,12 +92,13 @@ TEST_P(LocusSolverOcclusion, CellsBehindATrenchLipAreOccludedNotFalselyKnown) {
           bool in_view = false, seen = false;
           double max_abs_ray_z = 0.0;
           for (const auto& frame : frames->frames) {
-            const sim::PointVisibility v = oracle.Classify(frame->frame.sensor_in_world, xy.x(), xy.y());
+            const sim::PointVisibility v =
+                oracle.Classify(frame->frame.sensor_in_world, xy.x(), xy.y());
             if (v == sim::PointVisibility::kOutOfView) continue;
             in_view = true;
             seen = seen || v == sim::PointVisibility::kVisible;
-            const Eigen::Vector3d ray =
-                Eigen::Vector3d(xy.x(), xy.y(), truth_m) - frame->frame.sensor_in_world.translation();
+            const Eigen::Vector3d ray = Eigen::Vector3d(xy.x(), xy.y(), truth_m) -
+                                        frame->frame.sensor_in_world.translation();
             max_abs_ray_z = std::max(max_abs_ray_z, std::abs(ray.z()) / ray.norm());
           }
           const CellLabel label = map->LabelAt(i);
@@ -112,25 +113,24 @@ TEST_P(LocusSolverOcclusion, CellsBehindATrenchLipAreOccludedNotFalselyKnown) {
             ++score.truly_occluded;
             if (label == CellLabel::kKnown) {
               ++score.truly_occluded_known;
-              score.false_known +=
-                  std::abs(map->elevation_m[i] - truth_m) > 3.0 * map->stddev_m[i];
+              score.false_known += std::abs(map->elevation_m[i] - truth_m) > 3.0 * map->stddev_m[i];
             }
           }
           if (label == CellLabel::kOccluded) {
             ++score.occluded;
-            score.bounds_valid +=
-                truth_m <= map->upper_bound_m[i] + bound_slack_m(max_abs_ray_z);
+            score.bounds_valid += truth_m <= map->upper_bound_m[i] + bound_slack_m(max_abs_ray_z);
           }
         }
       }
     }
   }
-  std::printf("trench at %.0f cm noise: %d of %d truly occluded cells falsely KNOWN (%d KNOWN); "
-              "%d of %d truly seen KNOWN (%d of %d clear of the trench); %d of %d upper bounds "
-              "hold\n",
-              100.0 * noise_sigma_m, score.false_known, score.truly_occluded, score.truly_occluded_known,
-              score.truly_seen_known, score.truly_seen, score.clear_seen_known, score.clear_seen,
-              score.bounds_valid, score.occluded);
+  std::printf(
+      "trench at %.0f cm noise: %d of %d truly occluded cells falsely KNOWN (%d KNOWN); "
+      "%d of %d truly seen KNOWN (%d of %d clear of the trench); %d of %d upper bounds "
+      "hold\n",
+      100.0 * noise_sigma_m, score.false_known, score.truly_occluded, score.truly_occluded_known,
+      score.truly_seen_known, score.truly_seen, score.clear_seen_known, score.clear_seen,
+      score.bounds_valid, score.occluded);
   // The trench must hide enough ground to judge by.
   ASSERT_GT(score.truly_occluded, 2000);
   EXPECT_LE(score.false_known, 0.01 * score.truly_occluded);
@@ -143,7 +143,8 @@ TEST_P(LocusSolverOcclusion, CellsBehindATrenchLipAreOccludedNotFalselyKnown) {
 
 INSTANTIATE_TEST_SUITE_P(RangeNoise, LocusSolverOcclusion, ::testing::Values(0.0, 0.02, 0.05, 0.10),
                          [](const ::testing::TestParamInfo<double>& info) {
-                           return "noise_" + std::to_string(static_cast<int>(100.0 * info.param)) + "cm";
+                           return "noise_" + std::to_string(static_cast<int>(100.0 * info.param)) +
+                                  "cm";
                          });
 
 }  // namespace

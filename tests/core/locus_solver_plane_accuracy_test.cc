@@ -34,7 +34,7 @@ TEST_P(LocusSolverPlaneAccuracy, EveryKnownCellWithin1cmOfTruth) {
   MapSpec spec;
   const Eigen::Rotation2Dd yaw(param.body_yaw_rad);
   for (const Eigen::Vector2d& corner : {Eigen::Vector2d(2, -1.5), Eigen::Vector2d(5, -1.5),
-                                       Eigen::Vector2d(5, 1.5), Eigen::Vector2d(2, 1.5)}) {
+                                        Eigen::Vector2d(5, 1.5), Eigen::Vector2d(2, 1.5)}) {
     spec.polygon.vertices_m.push_back(yaw * corner);
   }
   spec.resolution_m = 0.025;
@@ -108,7 +108,8 @@ TEST(LocusSolverNoiseFit, FlatGroundMeanErrorUnder5mmOnCoarseAndFineImages) {
     }
     ASSERT_GT(known, 0.5 * map->grid.size()) << image_side_px;
     EXPECT_NEAR(sum_error / known, 0.0, 0.005) << image_side_px << " px";
-    RecordProperty("mean_error_m_" + std::to_string(image_side_px), std::to_string(sum_error / known));
+    RecordProperty("mean_error_m_" + std::to_string(image_side_px),
+                   std::to_string(sum_error / known));
   }
 }
 
@@ -147,7 +148,7 @@ TEST(LocusSolverLabels, ConcavePolygonMapsItsArmsAndLeavesItsNotchUnknown) {
   // A U open towards the robot, 2-5 m ahead: arms at |y| in [0.5, 1.5], the
   // notch between them from x = 2 to 4.
   MapSpec spec;
-  spec.polygon.vertices_m = {{2.0, -1.5}, {5.0, -1.5}, {5.0, 1.5}, {2.0, 1.5},
+  spec.polygon.vertices_m = {{2.0, -1.5}, {5.0, -1.5}, {5.0, 1.5},  {2.0, 1.5},
                              {2.0, 0.5},  {4.0, 0.5},  {4.0, -0.5}, {2.0, -0.5}};
   spec.resolution_m = 0.05;
   const PreprocessedFrame* frames[] = {&*frame};

@@ -37,7 +37,8 @@ Polygon2 RandomStar(std::mt19937_64& rng) {
   Polygon2 polygon;
   for (int i = 0; i < n; ++i) {
     const double angle = 2 * M_PI * i / n;
-    polygon.vertices_m.push_back(c + radius(rng) * Eigen::Vector2d(std::cos(angle), std::sin(angle)));
+    polygon.vertices_m.push_back(c +
+                                 radius(rng) * Eigen::Vector2d(std::cos(angle), std::sin(angle)));
   }
   return polygon;
 }
@@ -55,7 +56,8 @@ TEST(PolygonRasterizer, MatchesPointInPolygonOnRandomConcavePolygons) {
     for (int r = 0; r < grid->rows; ++r) {
       for (int c = 0; c < grid->cols; ++c) {
         const bool expected = Inside(polygon, grid->CellCenter(r, c));
-        ASSERT_EQ(mask[grid->Index(r, c)] != 0, expected) << "trial " << trial << " cell " << r << "," << c;
+        ASSERT_EQ(mask[grid->Index(r, c)] != 0, expected)
+            << "trial " << trial << " cell " << r << "," << c;
         inside_cells += expected;
       }
     }
@@ -89,7 +91,8 @@ TEST(GridCoveringPolygon, RejectsBadResolutionAndHugeGrids) {
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("resolution_m")));
   EXPECT_THAT(GridCoveringPolygon(square, -1.0, 1000),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("resolution_m")));
-  EXPECT_THAT(GridCoveringPolygon(square, 0.01, 1000), StatusIs(absl::StatusCode::kResourceExhausted));
+  EXPECT_THAT(GridCoveringPolygon(square, 0.01, 1000),
+              StatusIs(absl::StatusCode::kResourceExhausted));
 }
 
 TEST(ValidatePolygon, NamesTheFieldForTooFewOrBadVertices) {

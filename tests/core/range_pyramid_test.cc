@@ -2,11 +2,12 @@
 // MinInterpolableRange would, on random images with invalid quads, for
 // regions of every size and for thresholds at, above and below the minimum.
 
+#include "core/range_pyramid.h"
+
 #include <limits>
 #include <random>
 #include <utility>
 
-#include "core/range_pyramid.h"
 #include "gtest/gtest.h"
 
 namespace locus::core {
@@ -33,13 +34,13 @@ TEST(RangePyramid, InterpolableBeyondAgreesWithTheMinimumOverEveryRegion) {
     if (col0 > col1) std::swap(col0, col1);
     const float minimum = pyramid.MinInterpolableRange(row0, col0, row1, col1);
     not_interpolable += minimum == -std::numeric_limits<float>::infinity();
-    for (const double threshold_m : {static_cast<double>(minimum), minimum - 1e-3, minimum + 1e-3,
-                                     0.5, 25.0}) {
+    for (const double threshold_m :
+         {static_cast<double>(minimum), minimum - 1e-3, minimum + 1e-3, 0.5, 25.0}) {
       const bool expected = threshold_m < minimum;
       beyond += expected;
       ASSERT_EQ(pyramid.InterpolableBeyond(threshold_m, row0, col0, row1, col1), expected)
-          << "quads [" << row0 << ", " << row1 << "] x [" << col0 << ", " << col1
-          << "], threshold " << threshold_m << ", minimum " << minimum;
+          << "quads [" << row0 << ", " << row1 << "] x [" << col0 << ", " << col1 << "], threshold "
+          << threshold_m << ", minimum " << minimum;
       ++agreed;
     }
   }

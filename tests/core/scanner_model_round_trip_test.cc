@@ -28,7 +28,8 @@ TEST(ScannerModelRoundTrip, EveryPixelCentreProjectsBackWithin1e6Pixel) {
 }
 
 TEST(ScannerModelRoundTrip, SubpixelCoordinatesRoundTrip) {
-  const ScannerModel scanner{.rows = 200, .cols = 300, .azimuth_fov_rad = 0.9, .elevation_fov_rad = 0.7};
+  const ScannerModel scanner{
+      .rows = 200, .cols = 300, .azimuth_fov_rad = 0.9, .elevation_fov_rad = 0.7};
   for (double row = -0.4; row < scanner.rows; row += 7.3) {
     for (double col = -0.4; col < scanner.cols; col += 11.1) {
       const auto pixel = scanner.Project(scanner.RayThrough(row, col) * 3.0);

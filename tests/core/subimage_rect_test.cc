@@ -136,8 +136,8 @@ void ExpectEveryInPrismPixelInside(const PreprocessedFrame& frame, uint64_t seed
     ASSERT_THAT(ValidateRegionPrism(prism, "polygon", "band"), IsOk());
     SubimageOptions options;
     options.margin_px = 0;
-    const PixelRect rect = SubimageRect(frame.frame.scanner, frame.frame.sensor_in_world, prism,
-                                        options);
+    const PixelRect rect =
+        SubimageRect(frame.frame.scanner, frame.frame.sensor_in_world, prism, options);
     const InPrismPixels pixels = ScanPixels(frame, prism, rect);
     if (pixels.count > 0) ++*prisms_seen;
     EXPECT_EQ(pixels.outside_rect, 0)
@@ -202,17 +202,16 @@ TEST(SubimageRect, RectangleIsWithinTwoPixelsOfTheInPrismPixelsOnAPlane) {
     ++tested;
     // Where the polygon leaves the image the rectangle stops at the image
     // edge, as the pixels do.
-    const int slack[4] = {pixels.row_min - rect.row_offset,
-                          rect.row_offset + rect.rows - 1 - pixels.row_max,
-                          pixels.col_min - rect.col_offset,
-                          rect.col_offset + rect.cols - 1 - pixels.col_max};
+    const int slack[4] = {
+        pixels.row_min - rect.row_offset, rect.row_offset + rect.rows - 1 - pixels.row_max,
+        pixels.col_min - rect.col_offset, rect.col_offset + rect.cols - 1 - pixels.col_max};
     for (int s : slack) {
       worst_px = std::max(worst_px, s);
       EXPECT_LE(s, 2) << "prism " << i << ": rect rows [" << rect.row_offset << ", "
                       << rect.row_offset + rect.rows << ") cols [" << rect.col_offset << ", "
-                      << rect.col_offset + rect.cols << "), pixels rows [" << pixels.row_min
-                      << ", " << pixels.row_max << "] cols [" << pixels.col_min << ", "
-                      << pixels.col_max << "]";
+                      << rect.col_offset + rect.cols << "), pixels rows [" << pixels.row_min << ", "
+                      << pixels.row_max << "] cols [" << pixels.col_min << ", " << pixels.col_max
+                      << "]";
     }
   }
   std::printf("%d prisms on a level plane: rectangle at most %d px beyond the in-prism pixels\n",
@@ -278,7 +277,8 @@ TEST_F(SubimageRectGeometry, StripWhoseCornersAreOutOfViewStillShows) {
   const Pose3 world_in_sensor = frame_.frame.sensor_in_world.inverse();
   for (const Eigen::Vector2d& v : prism.polygon.vertices_m) {
     for (double z : {prism.band.min_m, prism.band.max_m}) {
-      const auto q = frame_.frame.scanner.Project(world_in_sensor * Eigen::Vector3d(v.x(), v.y(), z));
+      const auto q =
+          frame_.frame.scanner.Project(world_in_sensor * Eigen::Vector3d(v.x(), v.y(), z));
       EXPECT_TRUE(!q || !frame_.frame.scanner.Contains(q->row, q->col));
     }
   }

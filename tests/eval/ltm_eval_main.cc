@@ -6,8 +6,8 @@
 //
 // Scenarios: obstacle-course, field, creases, terraces, and the real DEMs
 // dem-hinwil, dem-leonhard and dem-hinwil-steep (only when
-// DIR/dem/swiss_hinwil_2m.tif, resp. swiss_leonhardstrasse_2m_dsm.tif exist; DIR defaults to ../shared/data,
-// the rescale is printed). Range noise (one sigma) 0, 0.02 and 0.10 m unless
+// DIR/dem/swiss_hinwil_2m.tif, resp. swiss_leonhardstrasse_2m_dsm.tif exist; DIR defaults to
+// ../shared/data, the rescale is printed). Range noise (one sigma) 0, 0.02 and 0.10 m unless
 // --noises_m says otherwise; methods locus-newest, locus-fused and the Kalman baseline.
 // Exits 0 whatever the figures (a measuring tool) unless --strict, when a
 // failed target exits 1. Usage errors exit 2.
@@ -44,8 +44,9 @@ namespace {
 const locus::program::ProgramInfo& Info() {
   static const locus::program::ProgramInfo info{
       .name = "locus_ltm_eval",
-      .usage = "locus_ltm_eval [--frames=N] [--seed=S] [--data_dir=DIR] [--noises_m=0,0.02,0.1] "
-               "[--scenarios=a,b] [--strict]",
+      .usage =
+          "locus_ltm_eval [--frames=N] [--seed=S] [--data_dir=DIR] [--noises_m=0,0.02,0.1] "
+          "[--scenarios=a,b] [--strict]",
       .flag_sources = {"tests/eval/ltm_eval_main.cc"}};
   return info;
 }
@@ -73,8 +74,8 @@ int main(int argc, char** argv) {
   const std::vector<std::string> wanted =
       absl::StrSplit(absl::GetFlag(FLAGS_scenarios), ',', absl::SkipEmpty());
   std::vector<double> noises_m;
-  for (const absl::string_view noise : absl::StrSplit(absl::GetFlag(FLAGS_noises_m), ',',
-                                                      absl::SkipEmpty())) {
+  for (const absl::string_view noise :
+       absl::StrSplit(absl::GetFlag(FLAGS_noises_m), ',', absl::SkipEmpty())) {
     double noise_m = 0.0;
     if (!absl::SimpleAtod(noise, &noise_m) || !(noise_m >= 0.0 && noise_m <= 1.0)) {
       return Usage("--noises_m: want metres in [0, 1], comma-separated");

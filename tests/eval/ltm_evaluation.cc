@@ -38,9 +38,9 @@ double Ratio(int64_t num, int64_t den) {
 }  // namespace
 
 RequestTruth ComputeRequestTruth(const core::GridGeometry& grid, const core::Polygon2& polygon,
-                          const sim::VisibilityOracle& oracle,
-                          const std::vector<FrameTruth>& frames_newest_first, double max_range_m,
-                          double jump_m, int threads) {
+                                 const sim::VisibilityOracle& oracle,
+                                 const std::vector<FrameTruth>& frames_newest_first,
+                                 double max_range_m, double jump_m, int threads) {
   RequestTruth truth;
   truth.grid = grid;
   truth.inside = core::RasterizePolygon(polygon, grid);
@@ -474,9 +474,8 @@ std::string FormatTable(const std::vector<EvalRow>& rows) {
   std::string out = absl::StrFormat(
       "%-16s %5s %-15s | %8s %7s %7s | %7s %8s | %7s %7s | %8s %7s %6s | %8s %7s | %8s %7s | %8s "
       "%8s\n",
-      "scenario", "noise", "method", "RMS_m", "scored", "excl", "cover%", "seen", "1sOCC%",
-      "1surf", "falseK%", "occl_K", "occl", "bounds%", "OCCL", "agree%", "points", "ms/foot",
-      "ms/region");
+      "scenario", "noise", "method", "RMS_m", "scored", "excl", "cover%", "seen", "1sOCC%", "1surf",
+      "falseK%", "occl_K", "occl", "bounds%", "OCCL", "agree%", "points", "ms/foot", "ms/region");
   for (const EvalRow& row : rows) {
     const Metrics& m = row.metrics;
     out += absl::StrFormat(
@@ -484,9 +483,9 @@ std::string FormatTable(const std::vector<EvalRow>& rows) {
         "%8.2f %7d | %8.2f %8.2f\n",
         row.scenario, row.noise_sigma_m, MethodName(row.method), m.RmsM(), m.known_scored,
         m.known_excluded, 100.0 * m.Coverage(), m.truly_seen, 100.0 * m.OneSurfaceOccludedShare(),
-        m.one_surface, 100.0 * m.FalseKnownShare(),
-        m.truly_occluded_known, m.truly_occluded, 100.0 * m.BoundValidShare(), m.occluded,
-        100.0 * m.AgreementShare(), m.agreement_points, m.MsPerFoothold(), m.MsPerRegion());
+        m.one_surface, 100.0 * m.FalseKnownShare(), m.truly_occluded_known, m.truly_occluded,
+        100.0 * m.BoundValidShare(), m.occluded, 100.0 * m.AgreementShare(), m.agreement_points,
+        m.MsPerFoothold(), m.MsPerRegion());
   }
   out += "\nTargets (issue 4; Locus rows only, the baseline is shown for comparison):\n";
   for (const EvalRow& row : rows) {

@@ -80,11 +80,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const Scene& scene = TheScene();
   locus::v1::MapRequest request;
   if (!request.ParseFromArray(data, static_cast<int>(size))) return 0;
-  absl::StatusOr<locus::proto::ParsedMapRequest> parsed = locus::proto::MapRequestFromProto(request);
+  absl::StatusOr<locus::proto::ParsedMapRequest> parsed =
+      locus::proto::MapRequestFromProto(request);
   if (!parsed.ok()) return 0;
   const locus::server::TerrainMapServiceOptions& options = scene.options;
-  if (!internal::CheckMapFitsReply(parsed->spec, options.solver.max_cells,
-                                   options.max_reply_bytes)
+  if (!internal::CheckMapFitsReply(parsed->spec, options.solver.max_cells, options.max_reply_bytes)
            .ok()) {
     return 0;
   }
@@ -100,8 +100,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
 
   locus::v1::ElevationMap reply;
   locus::proto::ElevationMapToProto(built->map, job->reference_frame, &reply);
-  absl::StatusOr<locus::core::ElevationMap> decoded =
-      locus::proto::ElevationMapFromProto(reply);
+  absl::StatusOr<locus::core::ElevationMap> decoded = locus::proto::ElevationMapFromProto(reply);
   if (!decoded.ok()) Fail("a served map does not decode", decoded.status());
   if (reply.ByteSizeLong() > static_cast<std::size_t>(options.max_reply_bytes)) {
     Fail("a served map is larger than the reply limit", absl::OkStatus());

@@ -46,7 +46,8 @@ std::string WithIndexHeader(std::string_view rest) {
 // The key a record says it holds (the decoder refuses any other), or a
 // made-up one when its info does not decode.
 FrameKey ClaimedKey(std::string_view record) {
-  const std::string_view payload = record.substr(std::min(record.size(), internal::kRecordHeaderBytes));
+  const std::string_view payload =
+      record.substr(std::min(record.size(), internal::kRecordHeaderBytes));
   if (payload.size() < 4) return {"fuzz", 1};
   uint32_t info_bytes = 0;
   for (int i = 3; i >= 0; --i) info_bytes = (info_bytes << 8) | static_cast<uint8_t>(payload[i]);

@@ -57,27 +57,47 @@ std::vector<std::pair<std::string, locus::core::RangeFrame>> SeedFrames() {
 // origin, seeing the ground 1-9 m ahead): every reference frame and policy,
 // with and without a band, cap and source.
 constexpr std::pair<const char*, const char*> kMapRequests[] = {
-    {"world_foothold", R"pb(polygon { x_m: 3.0 y_m: -0.5 } polygon { x_m: 4.0 y_m: -0.5 }
-                            polygon { x_m: 4.0 y_m: 0.5 } polygon { x_m: 3.0 y_m: 0.5 }
-                            resolution_m: 0.025 reference_frame: REFERENCE_FRAME_WORLD)pb"},
-    {"world_fused_band", R"pb(polygon { x_m: 2.0 y_m: -1.0 } polygon { x_m: 5.0 y_m: -1.0 }
-                              polygon { x_m: 5.0 y_m: 1.0 } polygon { x_m: 2.0 y_m: 1.0 }
-                              resolution_m: 0.05 reference_frame: REFERENCE_FRAME_WORLD
-                              band { min_m: -1.0 max_m: 1.0 } policy: MAP_POLICY_FUSED
-                              max_images: 2 source_id: "sim")pb"},
-    {"body_current", R"pb(polygon { x_m: 2.0 y_m: -1.0 } polygon { x_m: 4.0 y_m: -1.0 }
+    {"world_foothold", R"pb(polygon { x_m: 3.0 y_m: -0.5 }
+                            polygon { x_m: 4.0 y_m: -0.5 }
+                            polygon { x_m: 4.0 y_m: 0.5 }
+                            polygon { x_m: 3.0 y_m: 0.5 }
+                            resolution_m: 0.025
+                            reference_frame: REFERENCE_FRAME_WORLD)pb"},
+    {"world_fused_band", R"pb(polygon { x_m: 2.0 y_m: -1.0 }
+                              polygon { x_m: 5.0 y_m: -1.0 }
+                              polygon { x_m: 5.0 y_m: 1.0 }
+                              polygon { x_m: 2.0 y_m: 1.0 }
+                              resolution_m: 0.05
+                              reference_frame: REFERENCE_FRAME_WORLD
+                              band { min_m: -1.0 max_m: 1.0 }
+                              policy: MAP_POLICY_FUSED
+                              max_images: 2
+                              source_id: "sim")pb"},
+    {"body_current", R"pb(polygon { x_m: 2.0 y_m: -1.0 }
+                          polygon { x_m: 4.0 y_m: -1.0 }
                           polygon { x_m: 3.0 y_m: 1.0 }
-                          resolution_m: 0.05 reference_frame: REFERENCE_FRAME_BODY_CURRENT)pb"},
-    {"body_at", R"pb(polygon { x_m: 1.0 y_m: -0.5 } polygon { x_m: 2.0 y_m: -0.5 }
-                     polygon { x_m: 2.0 y_m: 0.5 } polygon { x_m: 1.0 y_m: 0.5 }
-                     resolution_m: 0.025 reference_frame: REFERENCE_FRAME_BODY_AT
-                     pose_in_world { translation_m { x: 2.0 y: 0.0 z: 2.0 }
-                                     rotation { w: 0.98 x: 0.0 y: 0.0 z: 0.2 } })pb"},
-    {"custom_tilted", R"pb(polygon { x_m: -1.0 y_m: -1.0 } polygon { x_m: 1.0 y_m: -1.0 }
-                           polygon { x_m: 1.0 y_m: 1.0 } polygon { x_m: -1.0 y_m: 1.0 }
-                           resolution_m: 0.1 reference_frame: REFERENCE_FRAME_CUSTOM
-                           pose_in_world { translation_m { x: 4.0 y: 0.0 z: 0.5 }
-                                           rotation { w: 0.99 x: 0.1 y: 0.05 z: 0.0 } })pb"},
+                          resolution_m: 0.05
+                          reference_frame: REFERENCE_FRAME_BODY_CURRENT)pb"},
+    {"body_at", R"pb(polygon { x_m: 1.0 y_m: -0.5 }
+                     polygon { x_m: 2.0 y_m: -0.5 }
+                     polygon { x_m: 2.0 y_m: 0.5 }
+                     polygon { x_m: 1.0 y_m: 0.5 }
+                     resolution_m: 0.025
+                     reference_frame: REFERENCE_FRAME_BODY_AT
+                     pose_in_world {
+                       translation_m { x: 2.0 y: 0.0 z: 2.0 }
+                       rotation { w: 0.98 x: 0.0 y: 0.0 z: 0.2 }
+                     })pb"},
+    {"custom_tilted", R"pb(polygon { x_m: -1.0 y_m: -1.0 }
+                           polygon { x_m: 1.0 y_m: -1.0 }
+                           polygon { x_m: 1.0 y_m: 1.0 }
+                           polygon { x_m: -1.0 y_m: 1.0 }
+                           resolution_m: 0.1
+                           reference_frame: REFERENCE_FRAME_CUSTOM
+                           pose_in_world {
+                             translation_m { x: 4.0 y: 0.0 z: 0.5 }
+                             rotation { w: 0.99 x: 0.1 y: 0.05 z: 0.0 }
+                           })pb"},
 };
 
 // Record inputs: the first byte is the record fuzzer's mode (see
@@ -87,7 +107,8 @@ bool WriteRecordSeeds(const fs::path& dir,
                       const std::vector<std::pair<std::string, locus::core::RangeFrame>>& frames) {
   bool ok = true;
   for (const auto& [name, frame] : frames) {
-    absl::StatusOr<locus::core::PreprocessedFrame> preprocessed = locus::core::PreprocessFrame(frame);
+    absl::StatusOr<locus::core::PreprocessedFrame> preprocessed =
+        locus::core::PreprocessFrame(frame);
     if (!preprocessed.ok()) {
       std::fprintf(stderr, "locus_fuzz_seeds: %s: %s\n", name.c_str(),
                    preprocessed.status().ToString().c_str());

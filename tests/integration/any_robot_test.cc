@@ -131,7 +131,7 @@ TEST_F(AnyRobot, FramesWithNoLegsAndWithFourLegsAreStoredAndMapped) {
 
   core::RobotState wheeled;  // no legs
   wheeled.body_in_world = body;
-  core::RobotState unmasked = quadruped;            // the same legs, no geometry
+  core::RobotState unmasked = quadruped;  // the same legs, no geometry
   for (core::LegState& leg : unmasked.legs) leg.radius_m = 0.0;
   const int64_t now_ns = absl::ToUnixNanos(absl::Now());
   const std::vector<std::pair<std::string, const core::RobotState*>> robots = {
@@ -154,8 +154,8 @@ TEST_F(AnyRobot, FramesWithNoLegsAndWithFourLegsAreStoredAndMapped) {
         (*client)->GetElevationMap(GroundAhead(source), absl::Seconds(60));
     ASSERT_THAT(map, IsOk()) << source;
     seen[source] = Compare(map->map, terrain);
-    std::printf("%s (%zu legs): %ld KNOWN cells, at most %.3f m above the ground\n",
-                source.c_str(), robot->legs.size(), static_cast<long>(seen[source].known),
+    std::printf("%s (%zu legs): %ld KNOWN cells, at most %.3f m above the ground\n", source.c_str(),
+                robot->legs.size(), static_cast<long>(seen[source].known),
                 seen[source].max_above_m);
     EXPECT_GT(seen[source].known, 1000) << source;
   }

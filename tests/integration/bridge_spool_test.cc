@@ -97,10 +97,24 @@ class BridgeSpool : public ::testing::Test {
   // output appended to `output`.
   absl::StatusOr<ChildProcess> StartBridge(int port, int steps, const std::string& output,
                                            std::vector<std::string> extra = {}) {
-    std::vector<std::string> args = {
-        "--server", absl::StrCat("127.0.0.1:", port), "--source", "sim", "--scenario",
-        "obstacle-course", "--steps", std::to_string(steps), "--seed", "4", "--source_id",
-        kSource, "--spool", spool_, "--connect_timeout_s", "0.5", "--progress_interval_s", "1"};
+    std::vector<std::string> args = {"--server",
+                                     absl::StrCat("127.0.0.1:", port),
+                                     "--source",
+                                     "sim",
+                                     "--scenario",
+                                     "obstacle-course",
+                                     "--steps",
+                                     std::to_string(steps),
+                                     "--seed",
+                                     "4",
+                                     "--source_id",
+                                     kSource,
+                                     "--spool",
+                                     spool_,
+                                     "--connect_timeout_s",
+                                     "0.5",
+                                     "--progress_interval_s",
+                                     "1"};
     args.insert(args.end(), extra.begin(), extra.end());
     return ChildProcess::Start(LOCUS_BRIDGE_PATH, args, output);
   }
@@ -156,9 +170,10 @@ TEST_F(BridgeSpool, ServerKilledTwiceDuringA200FrameWalkEveryFrameStoredOnceNone
     absl::SleepFor(absl::Milliseconds(700));  // the bridge acquires into its spool meanwhile
     const int waiting = SpooledFiles();
     ASSERT_NO_FATAL_FAILURE(StartServer(port));
-    std::printf("server killed after %zu acks, restarted 0.7 s later with %d frames waiting in "
-                "the bridge's spool\n",
-                acked_at_kill, waiting);
+    std::printf(
+        "server killed after %zu acks, restarted 0.7 s later with %d frames waiting in "
+        "the bridge's spool\n",
+        acked_at_kill, waiting);
   }
   ASSERT_EQ(ExitCode(bridge->Wait(absl::Seconds(120))), 0) << testing::ReadFile(output);
   const std::string printed = testing::ReadFile(output);
@@ -209,10 +224,10 @@ TEST_F(BridgeSpool, BridgeKilledMidWalkResumesFromItsSpoolNothingLostOrRepeated)
       << printed;
   const int64_t waiting = std::stoll(resumed[1]);
   const int64_t position = std::stoll(resumed[2]);
-  std::printf("bridge killed after %zu acks with %d frame files in its spool: %ld frames "
-              "resumed, the walk resumed after frame %ld\n",
-              acked_before, spooled_at_kill, static_cast<long>(waiting),
-              static_cast<long>(position));
+  std::printf(
+      "bridge killed after %zu acks with %d frame files in its spool: %ld frames "
+      "resumed, the walk resumed after frame %ld\n",
+      acked_before, spooled_at_kill, static_cast<long>(waiting), static_cast<long>(position));
   EXPECT_GT(waiting, 0);
   std::smatch summary;
   std::regex_search(printed, summary, std::regex("summary: [^\n]*"));
@@ -276,8 +291,7 @@ TEST_F(BridgeSpool, AFullSpoolDropsTheOldestFramesSaysSoAndTheRunExitsOne) {
   const int port = VacantPort();
   const std::string output = dir_ + "/bridge.log";
   // 1 MiB holds three 256 x 256 frames (256 KiB of samples each, and tags).
-  absl::StatusOr<ChildProcess> bridge =
-      StartBridge(port, kSteps, output, {"--spool_mb", "1"});
+  absl::StatusOr<ChildProcess> bridge = StartBridge(port, kSteps, output, {"--spool_mb", "1"});
   ASSERT_THAT(bridge, IsOk());
   // Three frames stay (one of them being sent); the other five are dropped.
   const auto drops = [&] {
@@ -300,8 +314,10 @@ TEST_F(BridgeSpool, AFullSpoolDropsTheOldestFramesSaysSoAndTheRunExitsOne) {
               static_cast<long>(dropped), kSteps, acked);
   EXPECT_GT(dropped, 0);
   EXPECT_EQ(dropped + static_cast<int64_t>(acked), kSteps);
-  EXPECT_THAT(printed, HasSubstr(absl::StrCat("LOST: ", dropped, " frame(s): 0 refused by the "
-                                              "server, ", dropped, " dropped from the spool")));
+  EXPECT_THAT(printed, HasSubstr(absl::StrCat("LOST: ", dropped,
+                                              " frame(s): 0 refused by the "
+                                              "server, ",
+                                              dropped, " dropped from the spool")));
   StopServer();
   EXPECT_EQ(StoredFrames(), static_cast<int64_t>(acked));
 }

@@ -81,7 +81,8 @@ absl::StatusOr<int> WaitForPortFile(const std::string& path, absl::Duration time
   const absl::Time deadline = absl::Now() + timeout;
   while (absl::Now() < deadline) {
     int port = 0;
-    if (absl::SimpleAtoi(absl::StripAsciiWhitespace(ReadFile(path)), &port) && port > 0) return port;
+    if (absl::SimpleAtoi(absl::StripAsciiWhitespace(ReadFile(path)), &port) && port > 0)
+      return port;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return absl::DeadlineExceededError(absl::StrCat("no port in ", path));

@@ -264,25 +264,26 @@ TEST_F(EndToEnd, ConsoleStatsSubimagesAndTerminalWatchShowTheServersState) {
               ::testing::ContainsRegex(absl::StrCat("frames stored +", kSteps, "\n")));
 
   const std::string png = dir_ + "/subimages.png";
-  auto subimages = RunProgram(LOCUS_CONSOLE_PATH,
-                              {"subimages", "--server", address, "--polygon",
-                               "3,-0.5;4,-0.5;4,0.5;3,0.5", "--band", "-1,1", "--max-images", "2",
-                               "--png", png},
-                              console_log, absl::Seconds(30));
+  auto subimages =
+      RunProgram(LOCUS_CONSOLE_PATH,
+                 {"subimages", "--server", address, "--polygon", "3,-0.5;4,-0.5;4,0.5;3,0.5",
+                  "--band", "-1,1", "--max-images", "2", "--png", png},
+                 console_log, absl::Seconds(30));
   ASSERT_THAT(subimages, IsOk());
   EXPECT_EQ(*subimages, 0);
   const cv::Mat picture = cv::imread(png, cv::IMREAD_COLOR);
   ASSERT_FALSE(picture.empty());
   EXPECT_GE(picture.cols, 2 * 256);  // two panels
-  EXPECT_THAT(testing::ReadFile(console_log),
-              ::testing::ContainsRegex("frame [0-9]+: rows [0-9]+\\+[0-9]+, cols [0-9]+\\+[0-9]+ of "
-                                       "256x256"));
+  EXPECT_THAT(
+      testing::ReadFile(console_log),
+      ::testing::ContainsRegex("frame [0-9]+: rows [0-9]+\\+[0-9]+, cols [0-9]+\\+[0-9]+ of "
+                               "256x256"));
 
-  auto watch = RunProgram(LOCUS_CONSOLE_PATH,
-                          {"watch", "--server", address, "--frame", "world", "--polygon",
-                           "1.5,-2;10,-2;10,2;1.5,2", "--resolution", "0.1", "--terminal",
-                           "--count", "1"},
-                          console_log, absl::Seconds(30));
+  auto watch =
+      RunProgram(LOCUS_CONSOLE_PATH,
+                 {"watch", "--server", address, "--frame", "world", "--polygon",
+                  "1.5,-2;10,-2;10,2;1.5,2", "--resolution", "0.1", "--terminal", "--count", "1"},
+                 console_log, absl::Seconds(30));
   ASSERT_THAT(watch, IsOk());
   EXPECT_EQ(*watch, 0);
   const std::string printed = testing::ReadFile(console_log);

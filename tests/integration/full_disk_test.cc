@@ -65,11 +65,11 @@ class FullDiskTest : public ::testing::Test {
   // Starts locus-server on 127.0.0.1:0 over the store on the tmpfs.
   std::shared_ptr<grpc::Channel> StartServer() {
     const std::string port_file = absl::StrCat(dir_, "/port", ++starts_);
-    auto server = ChildProcess::Start(
-        LOCUS_SERVER_PATH,
-        {"--listen", "127.0.0.1:0", "--store", "rocksdb:" + disk_ + "/store", "--port_file",
-         port_file, "--map_workers", "1"},
-        log_);
+    auto server =
+        ChildProcess::Start(LOCUS_SERVER_PATH,
+                            {"--listen", "127.0.0.1:0", "--store", "rocksdb:" + disk_ + "/store",
+                             "--port_file", port_file, "--map_workers", "1"},
+                            log_);
     EXPECT_THAT(server, IsOk());
     if (!server.ok()) return nullptr;
     server_.emplace(std::move(*server));
@@ -115,15 +115,14 @@ class FullDiskTest : public ::testing::Test {
   // A 256 x 256 frame (a ~500 KB record).
   static v1::Frame Frame(uint64_t frame_id) {
     const int64_t acquired_ns = 1'000'000'000LL * static_cast<int64_t>(frame_id);
-    return server::testing::MakePlaneFrameProto({.frame_id = frame_id,
-                                                 .acquired_ns = acquired_ns,
-                                                 .rows = 256,
-                                                 .cols = 256});
+    return server::testing::MakePlaneFrameProto(
+        {.frame_id = frame_id, .acquired_ns = acquired_ns, .rows = 256, .cols = 256});
   }
 
   static v1::FrameAck SendOne(const std::shared_ptr<grpc::Channel>& channel, uint64_t frame_id) {
     auto stub = v1::TerrainMapService::NewStub(channel);
-    const server::testing::StreamResult result = server::testing::StreamAll(*stub, {Frame(frame_id)});
+    const server::testing::StreamResult result =
+        server::testing::StreamAll(*stub, {Frame(frame_id)});
     EXPECT_TRUE(result.status.ok()) << result.status.error_message();
     EXPECT_EQ(result.acks.size(), 1u);
     return result.acks.empty() ? v1::FrameAck() : result.acks.front();
@@ -184,8 +183,9 @@ TEST_F(FullDiskTest, AFullStoreRefusesFramesSaysNotServingAndRecoversPromptly) {
   FreeDisk();
   const std::optional<absl::Duration> back = AwaitHealth(channel, "SERVING", absl::Seconds(10));
   ASSERT_NE(back, std::nullopt) << "health never came back; free: "
-                                 << std::filesystem::space(disk_).available << " bytes";
-  std::printf("full disk: SERVING %.0f ms after space was freed\n", absl::ToDoubleMilliseconds(*back));
+                                << std::filesystem::space(disk_).available << " bytes";
+  std::printf("full disk: SERVING %.0f ms after space was freed\n",
+              absl::ToDoubleMilliseconds(*back));
   EXPECT_LE(*back, absl::Milliseconds(1500));
   const absl::Time resumed = absl::Now();
   const v1::FrameAck after = SendOne(channel, ++next_id);

@@ -74,9 +74,7 @@ class KillNineDuringIngest : public ::testing::Test {
     dir_ = testing::MakeTempDir();
     log_ = dir_ + "/programs.log";
   }
-  void TearDown() override {
-    testing::KeepForALookIfFailed(dir_, log_, HasFailure());
-  }
+  void TearDown() override { testing::KeepForALookIfFailed(dir_, log_, HasFailure()); }
 
   std::optional<ServerProcess> StartServer(const std::string& store_spec) {
     absl::StatusOr<ServerProcess> server =

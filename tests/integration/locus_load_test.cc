@@ -25,8 +25,7 @@ using ::locus::testing::RunProgram;
 // A number of the report's JSON, by key ("count", "p50", ...); NaN when absent.
 double JsonNumber(const std::string& json, const std::string& key) {
   std::smatch match;
-  if (!std::regex_search(json, match,
-                         std::regex(absl::StrCat("\"", key, "\": ([-0-9.eE+]+)")))) {
+  if (!std::regex_search(json, match, std::regex(absl::StrCat("\"", key, "\": ([-0-9.eE+]+)")))) {
     return std::nan("");
   }
   return std::stod(match[1]);
@@ -37,20 +36,20 @@ class LocusLoad : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new std::string(testing::MakeTempDir());
     const std::string port_file = *dir_ + "/port";
-    auto server = ChildProcess::Start(
-        LOCUS_SERVER_PATH,
-        {"--listen", "127.0.0.1:0", "--store", "rocksdb:" + *dir_ + "/store", "--port_file",
-         port_file},
-        *dir_ + "/server.log");
+    auto server = ChildProcess::Start(LOCUS_SERVER_PATH,
+                                      {"--listen", "127.0.0.1:0", "--store",
+                                       "rocksdb:" + *dir_ + "/store", "--port_file", port_file},
+                                      *dir_ + "/server.log");
     ASSERT_THAT(server, IsOk());
     server_ = new std::optional<ChildProcess>(*std::move(server));
     auto port = testing::WaitForPortFile(port_file, absl::Seconds(30));
     ASSERT_THAT(port, IsOk());
     address_ = new std::string(absl::StrCat("127.0.0.1:", *port));
-    auto bridge = RunProgram(LOCUS_BRIDGE_PATH,
-                             {"--server", *address_, "--source", "sim", "--scenario",
-                              "obstacle-course", "--steps", "6", "--noise-m", "0.02", "--seed", "3"},
-                             *dir_ + "/bridge.log", absl::Seconds(120));
+    auto bridge =
+        RunProgram(LOCUS_BRIDGE_PATH,
+                   {"--server", *address_, "--source", "sim", "--scenario", "obstacle-course",
+                    "--steps", "6", "--noise-m", "0.02", "--seed", "3"},
+                   *dir_ + "/bridge.log", absl::Seconds(120));
     ASSERT_THAT(bridge, IsOk());
     ASSERT_EQ(*bridge, 0) << ReadFile(*dir_ + "/bridge.log");
   }
@@ -142,8 +141,7 @@ TEST_F(LocusLoad, FootholdRunOverAGivenRegionFarFromTheWalkCompletesEveryRequest
   std::string json;
   // A region given far from the walk: every request still completes, each map
   // all UNKNOWN (a valid answer), so the run counts them as OK.
-  ASSERT_EQ(Load({"--requests", "20", "--region", "500,500;510,500;510,510;500,510"}, &json,
-                 "far"),
+  ASSERT_EQ(Load({"--requests", "20", "--region", "500,500;510,500;510,510;500,510"}, &json, "far"),
             0)
       << log_;
   EXPECT_EQ(JsonNumber(json, "count"), 20) << json;

@@ -143,9 +143,9 @@ TEST_F(LocusPlannerProgram, BadUsageExitsTwoNamingTheFlag) {
   EXPECT_EQ(Run({"--body_pose", pose, "--next_body_pose", pose, "--max_slope_deg", "95"}, "slope"),
             2);
   EXPECT_NE(output_.find("--max_slope_deg"), std::string::npos) << output_;
-  EXPECT_EQ(Run({"--body_pose", pose, "--next_body_pose", pose, "--legs_file", "/nonexistent"},
-                "legs"),
-            2);
+  EXPECT_EQ(
+      Run({"--body_pose", pose, "--next_body_pose", pose, "--legs_file", "/nonexistent"}, "legs"),
+      2);
   EXPECT_NE(output_.find("--legs_file"), std::string::npos) << output_;
   EXPECT_EQ(Run({"--body_pose", pose, "--next_body_pose", pose, "--no_such_flag", "1"}, "flag"), 2);
   EXPECT_NE(output_.find("--no_such_flag"), std::string::npos) << output_;

@@ -209,20 +209,26 @@ TEST_F(Observability, MetricsAreValidPrometheusTextWithTheCallsAndCounters) {
   EXPECT_EQ(response->status, 200);
   EXPECT_THAT(response->get_header_value("Content-Type"), HasSubstr("text/plain; version=0.0.4"));
   const std::string& text = response->body;
-  for (const std::string& expected : {
-           std::string(R"(locus_grpc_server_handled_total{grpc_service="locus.v1.TerrainMapService",grpc_method="GetElevationMap",grpc_code="OK"} 1)"),
-           std::string(R"(locus_grpc_server_handled_total{grpc_service="locus.v1.TerrainMapService",grpc_method="GetElevationMap",grpc_code="INVALID_ARGUMENT"} 1)"),
-           std::string(R"(locus_grpc_server_handled_total{grpc_service="locus.v1.TerrainMapService",grpc_method="GetStats",grpc_code="UNAUTHENTICATED"} 1)"),
-           std::string(R"(locus_grpc_server_handling_seconds_count{grpc_service="locus.v1.TerrainMapService",grpc_method="StreamFrames",grpc_code="OK"} 1)"),
-           std::string(R"(locus_grpc_server_handling_seconds_bucket{grpc_service="locus.v1.TerrainMapService",grpc_method="GetStats",grpc_code="OK",le="+Inf"} 1)"),
-           absl::StrCat("locus_frames_stored_total ", kFrames),
-           absl::StrCat("locus_images_acquired_total ", kFrames),
-           std::string("locus_frames_refused_total 0"), std::string("locus_maps_built_total 1"),
-           std::string(R"(locus_worker_queue_depth{pool="map"} 0)"),
-           std::string(R"(locus_worker_shed_total{pool="ingest"} 0)"),
-           std::string("locus_frame_cache_hit_ratio "), std::string("locus_store_disk_bytes "),
-           std::string("locus_subimages_transferred_total "), std::string("locus_uptime_seconds "),
-           std::string("locus_build_info{version=\"")}) {
+  for (
+      const std::string& expected :
+      {std::string(
+           R"(locus_grpc_server_handled_total{grpc_service="locus.v1.TerrainMapService",grpc_method="GetElevationMap",grpc_code="OK"} 1)"),
+       std::string(
+           R"(locus_grpc_server_handled_total{grpc_service="locus.v1.TerrainMapService",grpc_method="GetElevationMap",grpc_code="INVALID_ARGUMENT"} 1)"),
+       std::string(
+           R"(locus_grpc_server_handled_total{grpc_service="locus.v1.TerrainMapService",grpc_method="GetStats",grpc_code="UNAUTHENTICATED"} 1)"),
+       std::string(
+           R"(locus_grpc_server_handling_seconds_count{grpc_service="locus.v1.TerrainMapService",grpc_method="StreamFrames",grpc_code="OK"} 1)"),
+       std::string(
+           R"(locus_grpc_server_handling_seconds_bucket{grpc_service="locus.v1.TerrainMapService",grpc_method="GetStats",grpc_code="OK",le="+Inf"} 1)"),
+       absl::StrCat("locus_frames_stored_total ", kFrames),
+       absl::StrCat("locus_images_acquired_total ", kFrames),
+       std::string("locus_frames_refused_total 0"), std::string("locus_maps_built_total 1"),
+       std::string(R"(locus_worker_queue_depth{pool="map"} 0)"),
+       std::string(R"(locus_worker_shed_total{pool="ingest"} 0)"),
+       std::string("locus_frame_cache_hit_ratio "), std::string("locus_store_disk_bytes "),
+       std::string("locus_subimages_transferred_total "), std::string("locus_uptime_seconds "),
+       std::string("locus_build_info{version=\"")}) {
     EXPECT_THAT(text, HasSubstr(expected + (absl::ascii_isdigit(expected.back()) ? "\n" : "")));
   }
   EXPECT_THAT(http.Get("/elsewhere")->status, 404);

@@ -44,8 +44,9 @@ inline core::Pose3 BodyPoseAt(const sim::HeightField& terrain, double x_m, doubl
 }
 
 // Feet at their nominal places under `body`, on the true ground.
-inline std::vector<Eigen::Vector3d> NominalFeet(const sim::HeightField& terrain, const core::Pose3& body,
-                                         const std::vector<LegReach>& legs) {
+inline std::vector<Eigen::Vector3d> NominalFeet(const sim::HeightField& terrain,
+                                                const core::Pose3& body,
+                                                const std::vector<LegReach>& legs) {
   std::vector<Eigen::Vector3d> feet;
   for (const LegReach& leg : legs) {
     Eigen::Vector3d p = body * Eigen::Vector3d(leg.nominal_xy_m.x(), leg.nominal_xy_m.y(), 0.0);
@@ -63,7 +64,8 @@ class PlannerServerTest : public ::testing::Test {
     dir_ = locus::testing::MakeTempDir();
     const std::string port_file = dir_ + "/port";
     auto server = ::locus::testing::ChildProcess::Start(
-        LOCUS_SERVER_PATH, {"--listen", "127.0.0.1:0", "--store", "memory", "--port_file", port_file},
+        LOCUS_SERVER_PATH,
+        {"--listen", "127.0.0.1:0", "--store", "memory", "--port_file", port_file},
         dir_ + "/server.log");
     ASSERT_THAT(server, ::locus::testing::IsOk());
     server_.emplace(*std::move(server));
@@ -83,7 +85,8 @@ class PlannerServerTest : public ::testing::Test {
     uploader_.reset();
     client_.reset();
     if (server_) server_->Signal(SIGTERM);
-    if (HasFailure()) std::printf("server log:\n%s\n", locus::testing::ReadFile(dir_ + "/server.log").c_str());
+    if (HasFailure())
+      std::printf("server log:\n%s\n", locus::testing::ReadFile(dir_ + "/server.log").c_str());
   }
 
   // Acquires and stores the frame of the robot standing at `body` on `feet`.

@@ -72,7 +72,8 @@ void CheckFoothold(const sim::ObstacleCourseLayout& layout, const sim::HeightFie
       layout, terrain, plan.foot_in_world_m.head<2>(), 0.5 * limits.foot_diameter_m);
   const std::size_t cell = plan.map.grid.Index(chosen.row, chosen.col);
   const Eigen::Vector3d mapped_world =
-      plan.map.map_in_world * Eigen::Vector3d(chosen.xy_m.x(), chosen.xy_m.y(), plan.map.elevation_m[cell]);
+      plan.map.map_in_world *
+      Eigen::Vector3d(chosen.xy_m.x(), chosen.xy_m.y(), plan.map.elevation_m[cell]);
   const double sigmas = std::abs(truth.height_m - mapped_world.z()) / plan.map.stddev_m[cell];
   ++figures.footholds;
   const int accepted = plan.search.verdict_counts[static_cast<int>(Verdict::kAccepted)];
@@ -190,9 +191,9 @@ TEST_P(PlannerWalk, FiftyStepsOverTheObstacleCourseStandOnlyOnGroundTheTruthAgre
 INSTANTIATE_TEST_SUITE_P(Paths, PlannerWalk, ::testing::Values(0.0, 0.6, -0.6),
                          [](const ::testing::TestParamInfo<double>& info) {
                            const int cm = static_cast<int>(std::lround(info.param * 100));
-                           return cm == 0 ? std::string("AlongY0")
-                                          : absl::StrCat(cm > 0 ? "Left" : "Right",
-                                                         std::abs(cm), "cm");
+                           return cm == 0
+                                      ? std::string("AlongY0")
+                                      : absl::StrCat(cm > 0 ? "Left" : "Right", std::abs(cm), "cm");
                          });
 
 }  // namespace

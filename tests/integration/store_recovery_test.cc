@@ -40,9 +40,7 @@ class StoreRecovery : public ::testing::Test {
     store_ = dir_ + "/store";
     log_ = dir_ + "/programs.log";
   }
-  void TearDown() override {
-    testing::KeepForALookIfFailed(dir_, log_, HasFailure());
-  }
+  void TearDown() override { testing::KeepForALookIfFailed(dir_, log_, HasFailure()); }
 
   int Run(const std::string& program, const std::vector<std::string>& args) {
     const absl::StatusOr<int> code = testing::RunProgram(program, args, log_, absl::Seconds(60));

@@ -93,7 +93,8 @@ TEST(SubimageDataReduction, FootholdQueriesOnASimulatedWalkMoveAQuarterOfTheImag
     auto map = client.GetElevationMap(request, absl::Seconds(60));
     ASSERT_THAT(map, IsOk());
     images_examined += map->map.stats.images_examined;
-    EXPECT_GT(map->map.stats.cells_known, 0) << "foothold at " << foothold.vertices_m[0].transpose();
+    EXPECT_GT(map->map.stats.cells_known, 0)
+        << "foothold at " << foothold.vertices_m[0].transpose();
   }
   const v1::Stats after_maps = client.GetStats().value();
   const Reduction maps = Delta(before_maps, after_maps, full_image_bytes);
@@ -127,7 +128,8 @@ TEST(SubimageDataReduction, FootholdQueriesOnASimulatedWalkMoveAQuarterOfTheImag
     EXPECT_EQ(one.subimages, subimages->size());
     uint64_t bytes_received = 0;
     for (const core::Subimage& s : *subimages) {
-      bytes_received += static_cast<uint64_t>(s.rect.pixel_count()) * server::kSubimageBytesPerPixel;
+      bytes_received +=
+          static_cast<uint64_t>(s.rect.pixel_count()) * server::kSubimageBytesPerPixel;
     }
     EXPECT_EQ(bytes_received + one.bytes_saved, one.full_bytes);
     streamed_reduction.subimages += one.subimages;

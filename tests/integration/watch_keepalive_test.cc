@@ -45,9 +45,8 @@ class WatchKeepalive : public ::testing::Test {
     auto uploader = client::TerrainMapClient::Connect(server_->address());
     ASSERT_THAT(uploader, IsOk());
     const server::testing::StreamResult streamed = server::testing::StreamAll(
-        (*uploader)->stub(),
-        {server::testing::MakePlaneFrameProto({.frame_id = id,
-                                               .acquired_ns = 1'000'000'000 * int64_t(id)})});
+        (*uploader)->stub(), {server::testing::MakePlaneFrameProto(
+                                 {.frame_id = id, .acquired_ns = 1'000'000'000 * int64_t(id)})});
     ASSERT_TRUE(streamed.status.ok()) << streamed.status.error_message();
     ASSERT_EQ(streamed.acks.size(), 1u);
     ASSERT_EQ(streamed.acks[0].status().code(), 0) << streamed.acks[0].status().message();
@@ -55,8 +54,8 @@ class WatchKeepalive : public ::testing::Test {
 
   // A watch of the square in front of the plane frames, its first map taken.
   std::unique_ptr<client::ElevationMapWatch> Watch(client::TerrainMapClient& client) {
-    auto watch = client.WatchElevationMap(server::testing::ParseText<v1::MapRequest>(
-        server::testing::kFrontSquareMapRequest));
+    auto watch = client.WatchElevationMap(
+        server::testing::ParseText<v1::MapRequest>(server::testing::kFrontSquareMapRequest));
     EXPECT_THAT(watch->WaitUntilSubscribed(absl::Seconds(10)), IsOk());
     EXPECT_THAT(watch->Next(absl::Seconds(10)), IsOk());
     return watch;

@@ -152,8 +152,7 @@ TEST(FrameConversionTest, AnyNumberOfLegsUpToTheMaximumDecodes) {
     FrameToProto(*decoded, &again);
     ASSERT_EQ(again.robot().legs_size(), legs);
     for (int i = 0; i < legs; ++i) {
-      EXPECT_EQ(again.robot().legs(i).SerializeAsString(),
-                wire.robot().legs(i).SerializeAsString())
+      EXPECT_EQ(again.robot().legs(i).SerializeAsString(), wire.robot().legs(i).SerializeAsString())
           << legs << " legs, leg " << i;
     }
   }
@@ -177,8 +176,8 @@ TEST(FrameConversionTest, LegWhoseFootOrGeometryIsNotFiniteIsRefusedNamingTheFie
                                              StartsWith("robot.legs[1].hip_in_body_m")));
   wire = WireFrame();
   wire.mutable_robot()->mutable_legs(0)->set_radius_m(2.0);
-  EXPECT_THAT(FrameFromProto(wire), StatusIs(absl::StatusCode::kInvalidArgument,
-                                             StartsWith("robot.legs[0].radius_m")));
+  EXPECT_THAT(FrameFromProto(wire),
+              StatusIs(absl::StatusCode::kInvalidArgument, StartsWith("robot.legs[0].radius_m")));
 }
 
 TEST(FrameConversionTest, EmptySourceIdIsInvalidArgument) {

@@ -33,8 +33,8 @@ constexpr int kFrames = 6;
 
 struct Score {
   int64_t corrupted = 0;
-  int64_t caught = 0;            // by any stage
-  int64_t caught_by_stage = 0;   // by the stage meant for the class
+  int64_t caught = 0;           // by any stage
+  int64_t caught_by_stage = 0;  // by the stage meant for the class
   int64_t clean = 0;
   int64_t clean_rejected_by_stage = 0;
   int64_t clean_rejected_any = 0;
@@ -181,10 +181,10 @@ TEST(ArtefactDetection, CoatingIsCorrectedFromTheCalibrationFile) {
       }
     }
   }
-  std::printf("coating            corrupted %7ld corrected to within 1 cm %6.2f%% (without the "
-              "table %6.2f%%); the correction rejects no pixel\n",
-              static_cast<long>(corrupted), 100.0 * fixed / corrupted,
-              100.0 * fine_without / corrupted);
+  std::printf(
+      "coating            corrupted %7ld corrected to within 1 cm %6.2f%% (without the "
+      "table %6.2f%%); the correction rejects no pixel\n",
+      static_cast<long>(corrupted), 100.0 * fixed / corrupted, 100.0 * fine_without / corrupted);
   EXPECT_GT(corrupted, 10000);
   EXPECT_GE(fixed, 0.95 * corrupted);
   EXPECT_LT(fine_without, 0.5 * corrupted);

@@ -28,9 +28,8 @@ struct PixelErrors {
 
 PixelErrors ErrorsOf(const HeightField& terrain, const ScannerSimOptions& options) {
   const ScannerSimulator sim(terrain, options, 7);
-  const core::RangeFrame frame =
-      sim.Acquire(LevelRobotAt({0.0, 0.0, terrain.HeightAt(0, 0) + 2.0}), DefaultSensorInBody(),
-                  "test", 1, 0);
+  const core::RangeFrame frame = sim.Acquire(LevelRobotAt({0.0, 0.0, terrain.HeightAt(0, 0) + 2.0}),
+                                             DefaultSensorInBody(), "test", 1, 0);
   const std::vector<float> truth = sim.TrueRangeImage(frame.sensor_in_world);
   PixelErrors out;
   for (std::size_t i = 0; i < truth.size(); ++i) {

@@ -3,12 +3,13 @@
 // steepest facet allows (no step), and the slope changes by tens of degrees
 // across a single grid cell somewhere.
 
+#include "sensor_bridge/sim/slope_breaks.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "gtest/gtest.h"
-#include "sensor_bridge/sim/slope_breaks.h"
 
 namespace locus::sim {
 namespace {
@@ -16,7 +17,7 @@ namespace {
 constexpr double kDegree = std::numbers::pi / 180.0;
 
 struct SlopeStats {
-  double steepest_rad = 0.0;  // between neighbouring samples along x or y
+  double steepest_rad = 0.0;       // between neighbouring samples along x or y
   double largest_break_rad = 0.0;  // change of slope over one sample along x or y
 };
 

@@ -72,11 +72,11 @@ TEST_F(CalibrationServiceTest, BadCalibrationsAreRefusedNamingTheField) {
                 r->mutable_calibration()->mutable_sensor_in_body()->mutable_rotation()->set_w(5.0);
               }),
               Optional(::testing::StartsWith("calibration.sensor_in_body")));
-  EXPECT_THAT(field_of([](auto* r) {
-                r->mutable_calibration()->mutable_sensor_in_body()->mutable_translation_m()->set_x(
-                    500.0);
-              }),
-              Optional(::testing::StartsWith("calibration.sensor_in_body")));
+  EXPECT_THAT(
+      field_of([](auto* r) {
+        r->mutable_calibration()->mutable_sensor_in_body()->mutable_translation_m()->set_x(500.0);
+      }),
+      Optional(::testing::StartsWith("calibration.sensor_in_body")));
   EXPECT_THAT(field_of([](auto* r) { r->mutable_calibration()->set_accuracy_m(NAN); }),
               Optional(std::string("calibration.accuracy_m")));
   EXPECT_THAT(field_of([](auto* r) { r->mutable_calibration()->set_fitted_ns(-1); }),
@@ -90,9 +90,8 @@ TEST_F(CalibrationServiceTest, FramesStoredEarlierKeepTheirOwnCalibration) {
   const auto map_bytes = [&] {
     grpc::ClientContext context;
     v1::ElevationMap map;
-    EXPECT_TRUE(stub->GetElevationMap(&context,
-                                      ParseText<v1::MapRequest>(testing::kFrontSquareMapRequest),
-                                      &map)
+    EXPECT_TRUE(stub->GetElevationMap(
+                        &context, ParseText<v1::MapRequest>(testing::kFrontSquareMapRequest), &map)
                     .ok());
     return map.elevation_m();
   };

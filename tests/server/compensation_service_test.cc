@@ -129,7 +129,8 @@ TEST_F(CompensationServiceTest, ClosedLoopRaisesTheMapsUntilTheFeetAgree) {
   EXPECT_EQ(stats.corrections(0).delta_z_m(), stats.delta_z_m());
 
   // Open loop again: the maps are as measured, the controller keeps its state.
-  absl::StatusOr<v1::Compensation> open = client_->ConfigureCompensation(Configure("enabled: false"));
+  absl::StatusOr<v1::Compensation> open =
+      client_->ConfigureCompensation(Configure("enabled: false"));
   ASSERT_THAT(open, IsOk());
   EXPECT_EQ(open->delta_z_m(), 0.0);
   EXPECT_NEAR(MapElevationUnderTheFeet(&stats), 0.0, 0.005);
@@ -196,8 +197,8 @@ TEST_F(CompensationServiceTest, BadInputIsRefusedNamingTheField) {
   EXPECT_THAT(field_of(client_->ReportFootContacts(request).status()),
               Optional(std::string("source_id")));
 
-  for (const char* text : {"gain_proportional: -0.1", "gain_proportional: nan",
-                           "gain_proportional: 1e9"}) {
+  for (const char* text :
+       {"gain_proportional: -0.1", "gain_proportional: nan", "gain_proportional: 1e9"}) {
     EXPECT_THAT(field_of(client_->ConfigureCompensation(Configure(text)).status()),
                 Optional(std::string("gain_proportional")))
         << text;
@@ -220,7 +221,8 @@ TEST_F(CompensationServiceTest, BadInputIsRefusedNamingTheField) {
 }
 
 TEST_F(CompensationServiceTest, HistoryIsCappedByTheRequest) {
-  for (uint64_t step = 1; step <= 5; ++step) ASSERT_THAT(client_->ReportFootContacts(Step(step)), IsOk());
+  for (uint64_t step = 1; step <= 5; ++step)
+    ASSERT_THAT(client_->ReportFootContacts(Step(step)), IsOk());
   absl::StatusOr<v1::Compensation> state = client_->GetCompensation(
       ParseText<v1::CompensationRequest>("source_id: 'test-scanner' max_history: 2"));
   ASSERT_THAT(state, IsOk());

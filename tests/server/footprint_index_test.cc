@@ -107,8 +107,8 @@ TEST(FootprintIndex, AgreesWithALinearScanOnRandomFootprints) {
     index.Insert(all.back());
   }
   for (int q = 0; q < 200; ++q) {
-    const core::Polygon2 region = Square(110.0 * unit(rng) - 5.0, 110.0 * unit(rng) - 5.0,
-                                         0.2 + 5.0 * unit(rng));
+    const core::Polygon2 region =
+        Square(110.0 * unit(rng) - 5.0, 110.0 * unit(rng) - 5.0, 0.2 + 5.0 * unit(rng));
     std::vector<uint64_t> expected;
     std::vector<std::shared_ptr<const FrameGeometry>> hits;
     for (const auto& frame : all) {

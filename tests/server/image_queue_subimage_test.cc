@@ -71,8 +71,8 @@ TEST_F(ImageQueueSubimageTest, FramesThatSeeTheRegionNewestFirstWithTheirRectang
   for (const FrameSubimage& subimage : seen) {
     const core::RangeFrame& frame = subimage.frame->frame;
     EXPECT_EQ(subimage.geometry->key.frame_id, frame.frame_id);
-    const core::PixelRect expected = core::SubimageRect(
-        frame.scanner, frame.sensor_in_world, core::RegionPrism{Region(), band});
+    const core::PixelRect expected =
+        core::SubimageRect(frame.scanner, frame.sensor_in_world, core::RegionPrism{Region(), band});
     EXPECT_EQ(subimage.rect, expected);
     EXPECT_FALSE(subimage.rect.empty());
     EXPECT_LT(subimage.rect.pixel_count(), frame.scanner.rows * frame.scanner.cols / 4)

@@ -283,11 +283,11 @@ TEST(ImageQueueTest, SnapshotsDuringIngestAndReclaimingStaySortedAndWhole) {
   locus::testing::TempDir dir;
   const std::size_t frame_bytes =
       DecodedFrameBytes(core::PreprocessFrame(Frame("a", 1, 100)).value());
-  auto queue = ImageQueue::Create(
-      storage::OpenFrameStore("rocksdb:" + dir.path() + "/store",
-                              {storage::RetentionPolicy{.max_frames = 16}})
-          .value(),
-      {}, 3 * frame_bytes);
+  auto queue =
+      ImageQueue::Create(storage::OpenFrameStore("rocksdb:" + dir.path() + "/store",
+                                                 {storage::RetentionPolicy{.max_frames = 16}})
+                             .value(),
+                         {}, 3 * frame_bytes);
   ASSERT_THAT(queue, IsOk());
   std::atomic<bool> done{false};
   std::atomic<int> bad_snapshots{0}, snapshots{0};

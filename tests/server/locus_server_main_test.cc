@@ -210,8 +210,7 @@ TEST(LocusServerMainTest, ASecondServerOnAPortInUseExits1NamingTheAddress) {
   for (int i = 0; i < 8; ++i) {
     grpc::ChannelArguments args;
     args.SetInt("locus_test_channel", i);  // a connection of its own
-    auto channel =
-        grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+    auto channel = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
     EXPECT_EQ(testing::HealthCheck(channel), "SERVING") << "call " << i;
   }
   first.Signal(SIGTERM);

@@ -123,8 +123,8 @@ TEST(LocusServerStorageTest, AFrameFromTheFutureIsRefusedAndReclaimsNothing) {
   const int64_t ten_years_ns = int64_t{10} * 365 * 24 * 3600 * kSecondNs;
   uint64_t id = 100;
   for (const int64_t future_ns : {now_ns + ten_years_ns, std::numeric_limits<int64_t>::max()}) {
-    const v1::FrameAck ack =
-        SendOne(**server, testing::MakePlaneFrameProto({.frame_id = ++id, .acquired_ns = future_ns}));
+    const v1::FrameAck ack = SendOne(
+        **server, testing::MakePlaneFrameProto({.frame_id = ++id, .acquired_ns = future_ns}));
     EXPECT_EQ(ack.status().code(), grpc::StatusCode::INVALID_ARGUMENT) << future_ns;
     EXPECT_THAT(ack.status().message(), StartsWith("acquired_ns: "));
     EXPECT_THAT(ack.status().message(), HasSubstr("ahead of the server's clock"));
@@ -135,8 +135,8 @@ TEST(LocusServerStorageTest, AFrameFromTheFutureIsRefusedAndReclaimsNothing) {
   // tolerance).
   const int64_t tolerance_ns = options.max_clock_ahead_s * kSecondNs;
   for (const int64_t acquired_ns : {now_ns, now_ns + tolerance_ns / 2}) {
-    const v1::FrameAck ack =
-        SendOne(**server, testing::MakePlaneFrameProto({.frame_id = ++id, .acquired_ns = acquired_ns}));
+    const v1::FrameAck ack = SendOne(
+        **server, testing::MakePlaneFrameProto({.frame_id = ++id, .acquired_ns = acquired_ns}));
     EXPECT_EQ(ack.status().code(), 0) << ack.status().message();
     EXPECT_FALSE(ack.duplicate());
     EXPECT_EQ(queue.Infos().front().key.frame_id, id);

@@ -92,8 +92,8 @@ TEST(MapAdmission, TheRateLearnsFromMeasuredMaps) {
 }
 
 TEST(RetryDelayDetails, TravelAsRetryInfoAndComeBack) {
-  const absl::Status status = proto::WithRetryDelay(
-      absl::ResourceExhaustedError("busy"), absl::Milliseconds(1250));
+  const absl::Status status =
+      proto::WithRetryDelay(absl::ResourceExhaustedError("busy"), absl::Milliseconds(1250));
   const google::rpc::Status wire = proto::StatusToRpcStatus(status);
   google::rpc::RetryInfo retry;
   ASSERT_EQ(wire.details_size(), 1);

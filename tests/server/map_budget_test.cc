@@ -18,8 +18,8 @@
 #include "server/image_queue.h"
 #include "server/internal/map_job.h"
 #include "server/locus_server.h"
-#include "tests/server/server_test_util.h"
 #include "tests/server/image_queue_reads.h"
+#include "tests/server/server_test_util.h"
 #include "tests/server/test_frames.h"
 #include "tests/support/status_matchers.h"
 

@@ -101,8 +101,7 @@ TEST_F(MapRequestLimitsTest, AMapTooLargeToSendIsInvalidArgumentNamingTheLimit) 
   // server's 64 MiB message limit.
   v1::ElevationMap map;
   const Clock::time_point start = Clock::now();
-  const grpc::Status status =
-      GetMap(SquareMapRequest(40.0, 0.01), std::chrono::seconds(60), &map);
+  const grpc::Status status = GetMap(SquareMapRequest(40.0, 0.01), std::chrono::seconds(60), &map);
   std::printf("refused in %.1f ms\n", MillisecondsSince(start));
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << status.error_message();
   EXPECT_THAT(status.error_message(), HasSubstr("4000 x 4000 = 16000000 cells"));

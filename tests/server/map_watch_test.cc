@@ -32,8 +32,8 @@ namespace {
 
 using ::locus::testing::IsOk;
 using ::testing::HasSubstr;
-using ::testing::Lt;
 using testing::kFrontSquareMapRequest;
+using ::testing::Lt;
 using testing::MakePlaneFrameProto;
 using testing::ParseText;
 using testing::PlaneFrameOptions;

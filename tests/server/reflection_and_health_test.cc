@@ -59,7 +59,8 @@ grpc::Status CallGenerically(const std::shared_ptr<grpc::Channel>& channel,
   std::vector<grpc::Slice> slices;
   reply->clear();
   if (status.ok() && reply_bytes.Dump(&slices).ok()) {
-    for (const grpc::Slice& s : slices) reply->append(reinterpret_cast<const char*>(s.begin()), s.size());
+    for (const grpc::Slice& s : slices)
+      reply->append(reinterpret_cast<const char*>(s.begin()), s.size());
   }
   return status;
 }
@@ -145,7 +146,8 @@ TEST(HealthWhileDraining, SaysNotServingWhileAcceptedMapsFinishThenTheyAreAnswer
   while (server->map_pool().running() < threads) absl::SleepFor(absl::Milliseconds(5));
   grpc::ClientContext map_context;
   map_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-  const v1::MapRequest request = testing::ParseText<v1::MapRequest>(testing::kFrontSquareMapRequest);
+  const v1::MapRequest request =
+      testing::ParseText<v1::MapRequest>(testing::kFrontSquareMapRequest);
   v1::ElevationMap map;
   grpc::Status map_status;
   absl::Notification map_done;

@@ -117,8 +117,8 @@ TEST_F(SubimageServiceTest, StreamsTheFramesThatSeeTheRegionNewestFirstWithTheir
     ASSERT_THAT(stored, IsOk());
     const core::PreprocessedFrame& frame = **stored;
     EXPECT_EQ(subimage.acquired_ns, frame.frame.acquired_ns);
-    EXPECT_EQ(subimage.rect, core::SubimageRect(frame.frame.scanner, frame.frame.sensor_in_world,
-                                                parsed->prism));
+    EXPECT_EQ(subimage.rect,
+              core::SubimageRect(frame.frame.scanner, frame.frame.sensor_in_world, parsed->prism));
     EXPECT_EQ(subimage.scanner.rows, frame.frame.scanner.rows);
     EXPECT_EQ(subimage.scanner.cols, frame.frame.scanner.cols);
     EXPECT_DOUBLE_EQ(subimage.scanner.azimuth_fov_rad, frame.frame.scanner.azimuth_fov_rad);
@@ -226,8 +226,8 @@ TEST_F(SubimageServiceTest, MapsLookOnlyAtTheFramesThatSeeThemAndLoseNothing) {
   ASSERT_THAT(parsed, IsOk());
   std::vector<core::PreprocessedFrame> frames;
   for (int id = 1; id <= 5; ++id) {
-    auto frame = core::PreprocessFrame(testing::MakePlaneFrame(FrameAt(id)),
-                                       server_->options().preprocess);
+    auto frame =
+        core::PreprocessFrame(testing::MakePlaneFrame(FrameAt(id)), server_->options().preprocess);
     ASSERT_THAT(frame, IsOk());
     frames.push_back(*std::move(frame));
   }

@@ -487,9 +487,7 @@ class GatedStore final : public storage::FrameStore {
   absl::StatusOr<core::PreprocessedFrame> Get(const storage::FrameKey& key) const override {
     return inner_->Get(key);
   }
-  absl::StatusOr<std::vector<storage::FrameInfo>> List() const override {
-    return inner_->List();
-  }
+  absl::StatusOr<std::vector<storage::FrameInfo>> List() const override { return inner_->List(); }
   storage::StoreUsage Usage() const override { return inner_->Usage(); }
 
  private:

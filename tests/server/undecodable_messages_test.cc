@@ -21,8 +21,8 @@ namespace {
 
 using ::locus::testing::IsOk;
 using ::testing::HasSubstr;
-using ::testing::Not;
 using testing::MakePlaneFrameProto;
+using ::testing::Not;
 using testing::PlaneFrameOptions;
 using ::testing::SizeIs;
 
@@ -223,8 +223,7 @@ TEST_F(UndecodableMessagesTest, UnaryMethodsAnswerInvalidArgumentNamingTheReques
 }
 
 TEST_F(UndecodableMessagesTest, ServerStreamingMethodsAnswerInvalidArgumentNamingTheRequestType) {
-  for (const auto& [method, request_type] :
-       std::vector<std::pair<std::string, std::string>>{
+  for (const auto& [method, request_type] : std::vector<std::pair<std::string, std::string>>{
            {"GetSubimages", "locus.v1.SubimageRequest"},
            {"WatchElevationMap", "locus.v1.MapRequest"}}) {
     const grpc::Status status = RawServerStreamingCall(method, kGarbage);

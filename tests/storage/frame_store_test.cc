@@ -87,8 +87,8 @@ TEST_P(FrameStoreTest, SameKeyWithOtherContentIsAlreadyExistsAndKeepsTheStoredFr
   for (const core::PreprocessedFrame& other :
        {MakeStoredFrame("scanner-a", 7, 1000, 24, 40, /*seed=*/2),
         MakeStoredFrame("scanner-a", 7, 2000, 24, 40, /*seed=*/1)}) {
-    EXPECT_THAT(store_->Put(other), StatusIs(absl::StatusCode::kAlreadyExists,
-                                             HasSubstr("scanner-a/7")));
+    EXPECT_THAT(store_->Put(other),
+                StatusIs(absl::StatusCode::kAlreadyExists, HasSubstr("scanner-a/7")));
   }
   const absl::StatusOr<core::PreprocessedFrame> got = store_->Get({"scanner-a", 7});
   ASSERT_THAT(got, IsOk());
@@ -109,7 +109,8 @@ TEST_P(FrameStoreTest, InvalidFrameIsRefusedAndNotStored) {
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("range_counts")));
   frame = MakeStoredFrame("scanner-a", 7, 1000);
   frame.quad_ok = cv::Mat1b::zeros(3, 3);
-  EXPECT_THAT(store_->Put(frame), StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("quad_ok")));
+  EXPECT_THAT(store_->Put(frame),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("quad_ok")));
   EXPECT_THAT(store_->Get({"scanner-a", 7}), StatusIs(absl::StatusCode::kNotFound));
   EXPECT_TRUE(store_->List().value().empty());
 }
@@ -130,8 +131,8 @@ TEST_P(FrameStoreTest, FrameIdsAndSourcesDoNotCollide) {
   const std::vector<std::pair<std::string, uint64_t>> keys = {
       {"a", 1}, {"ab", 1}, {"a", 256}, {"a", ~uint64_t{0}}, {"b", 0}};
   for (std::size_t i = 0; i < keys.size(); ++i) {
-    ASSERT_THAT(store_->Put(MakeStoredFrame(keys[i].first, keys[i].second, static_cast<int64_t>(i), 4,
-                                          4, /*seed=*/i)),
+    ASSERT_THAT(store_->Put(MakeStoredFrame(keys[i].first, keys[i].second, static_cast<int64_t>(i),
+                                            4, 4, /*seed=*/i)),
                 IsOk());
   }
   for (std::size_t i = 0; i < keys.size(); ++i) {
@@ -139,7 +140,7 @@ TEST_P(FrameStoreTest, FrameIdsAndSourcesDoNotCollide) {
         store_->Get({keys[i].first, keys[i].second});
     ASSERT_THAT(got, IsOk());
     ExpectSameFrame(*got, MakeStoredFrame(keys[i].first, keys[i].second, static_cast<int64_t>(i), 4,
-                                        4, /*seed=*/i));
+                                          4, /*seed=*/i));
   }
   EXPECT_EQ(store_->List().value().size(), keys.size());
 }
@@ -233,8 +234,8 @@ void PutAndCheckRetention(FrameStore& store, int count, const RetentionPolicy& p
       ASSERT_GE(kept, std::min<uint64_t>(policy.max_frames, i + 1));
     }
     if (policy.max_bytes > 0) {
-      ASSERT_GE(kept * frame_bytes, std::min<uint64_t>(policy.max_bytes, (i + 1) * frame_bytes) -
-                                        frame_bytes);
+      ASSERT_GE(kept * frame_bytes,
+                std::min<uint64_t>(policy.max_bytes, (i + 1) * frame_bytes) - frame_bytes);
     }
     if (policy.max_age_ns > 0) {
       ASSERT_GE(static_cast<int64_t>(kept) * 1'000'000'000,
@@ -248,7 +249,8 @@ void PutAndCheckRetention(FrameStore& store, int count, const RetentionPolicy& p
     EXPECT_LE(kept, policy.max_frames + policy.max_frames / 8 + 1);
   }
   if (policy.max_bytes > 0) {
-    EXPECT_LE(store.Usage().record_bytes, policy.max_bytes + policy.max_bytes / 8 + 2 * frame_bytes);
+    EXPECT_LE(store.Usage().record_bytes,
+              policy.max_bytes + policy.max_bytes / 8 + 2 * frame_bytes);
   }
   if (policy.max_age_ns > 0) {
     EXPECT_LE(static_cast<int64_t>(kept - 1) * 1'000'000'000,
@@ -325,7 +327,8 @@ TEST_P(FrameStoreTest, ConcurrentPutsWithRetentionLoseNothingAndReportEachEvicti
   }
   const std::vector<FrameInfo> list = store_->List().value();
   for (const FrameInfo& info : list) {
-    EXPECT_TRUE(seen.insert(info.key.frame_id).second) << "listed and evicted: " << info.key.frame_id;
+    EXPECT_TRUE(seen.insert(info.key.frame_id).second)
+        << "listed and evicted: " << info.key.frame_id;
     EXPECT_THAT(store_->Get(info.key), IsOk());
   }
   EXPECT_EQ(seen.size(), static_cast<std::size_t>(kThreads * kFramesPerThread));
@@ -366,13 +369,14 @@ TEST_P(FrameStoreTest, FramesAcquiredLongAgoButReceivedNowAreKeptUnderAgeRetenti
   const int64_t now_ns = now_ns_.load();
   for (int i = 100; i < 110; ++i) {
     now_ns_ += 1'000'000'000;
-    ASSERT_THAT(store_->Put(MakeStoredFrame("live", i, now_ns + int64_t{i} * 1'000'000'000, 8, 8, i)),
-                IsOk());
+    ASSERT_THAT(
+        store_->Put(MakeStoredFrame("live", i, now_ns + int64_t{i} * 1'000'000'000, 8, 8, i)),
+        IsOk());
   }
   for (int i = 0; i < 10; ++i) {
     now_ns_ += 1'000'000'000;
-    const absl::StatusOr<PutResult> put =
-        store_->Put(MakeStoredFrame("log", i, now_ns - kYearNs + int64_t{i} * 1'000'000'000, 8, 8, i));
+    const absl::StatusOr<PutResult> put = store_->Put(
+        MakeStoredFrame("log", i, now_ns - kYearNs + int64_t{i} * 1'000'000'000, 8, 8, i));
     ASSERT_THAT(put, IsOk()) << i;
     EXPECT_TRUE(put->newly_stored);
     EXPECT_EQ(put->received_ns, now_ns_.load());
@@ -397,8 +401,8 @@ TEST_P(FrameStoreTest, FramesReceivedLongerAgoThanTheAgeAreReclaimedWhateverThei
   // The newest acquisitions, received two hours before the rest: by the
   // robot's clock they would be the ones kept.
   for (int i = 0; i < 5; ++i) {
-    ASSERT_THAT(
-        store_->Put(MakeStoredFrame("early", i, start_ns + 10 * kHourNs + i, 8, 8, i)), IsOk());
+    ASSERT_THAT(store_->Put(MakeStoredFrame("early", i, start_ns + 10 * kHourNs + i, 8, 8, i)),
+                IsOk());
   }
   now_ns_ += 2 * kHourNs;
   std::vector<std::string> evicted;

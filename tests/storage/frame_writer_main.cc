@@ -23,8 +23,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   for (uint64_t id = std::strtoull(argv[2], nullptr, 10);; ++id) {
-    const auto put = (*store)->Put(locus::testing::MakeStoredFrame(
-        "s", id, 1000 * static_cast<int64_t>(id), 256, 256, 1));
+    const auto put = (*store)->Put(
+        locus::testing::MakeStoredFrame("s", id, 1000 * static_cast<int64_t>(id), 256, 256, 1));
     if (!put.ok()) {
       std::fprintf(stderr, "storage_frame_writer: %s\n", put.status().ToString().c_str());
       return 1;

@@ -201,7 +201,8 @@ std::string WithSixFixedLegs(std::string_view info) {
   const std::size_t at = LegsOffset(info);
   EXPECT_EQ(static_cast<uint8_t>(info[at]), 6);
   std::string old(info.substr(0, at));
-  for (std::size_t leg = 0; leg < 6; ++leg) old += info.substr(at + 1 + leg * kLeg, kFootAndContact);
+  for (std::size_t leg = 0; leg < 6; ++leg)
+    old += info.substr(at + 1 + leg * kLeg, kFootAndContact);
   old += info.substr(at + 1 + 6 * kLeg);
   return old;
 }
@@ -249,7 +250,8 @@ TEST(RecordFormatTest, RecordsAndIndexEntriesWrittenBeforeLegListsReadWithSixLeg
   EXPECT_EQ(old_info->robot.legs[5].foot_in_body_m, info.robot.legs[5].foot_in_body_m);
 }
 
-TEST(RecordFormatTest, RecordsAndIndexEntriesWrittenBeforeReceiveTimesReadWithTheirAcquisitionTime) {
+TEST(RecordFormatTest,
+     RecordsAndIndexEntriesWrittenBeforeReceiveTimesReadWithTheirAcquisitionTime) {
   const core::PreprocessedFrame frame = MakeStoredFrame("s", 1, 2'000'000'000, 6, 5);
   const std::string record = EncodeFrameRecord(frame, 9'000'000'000);
   const absl::StatusOr<core::PreprocessedFrame> decoded =
@@ -266,7 +268,8 @@ TEST(RecordFormatTest, RecordsAndIndexEntriesWrittenBeforeReceiveTimesReadWithTh
   EXPECT_EQ(old_info->stored_bytes, 77u);
   // A version neither writes is refused.
   PutLe32(1, &index, 0);
-  EXPECT_THAT(DecodeIndexValue(index), StatusIs(absl::StatusCode::kDataLoss, HasSubstr("version 1")));
+  EXPECT_THAT(DecodeIndexValue(index),
+              StatusIs(absl::StatusCode::kDataLoss, HasSubstr("version 1")));
 }
 
 }  // namespace

@@ -33,7 +33,8 @@ class RawDb {
     std::vector<std::string> names;
     EXPECT_TRUE(rocksdb::DB::ListColumnFamilies(rocksdb::DBOptions(), dir, &names).ok());
     std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
-    for (const std::string& name : names) descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
+    for (const std::string& name : names)
+      descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
     rocksdb::DB* db = nullptr;
     const rocksdb::Status status =
         rocksdb::DB::Open(rocksdb::DBOptions(), dir, descriptors, &handles_, &db);
@@ -255,17 +256,18 @@ TEST_F(RocksDbFrameStoreTest, OnDiskSizeAfterReclaimingIsAtMostHalfAgainTheLiveD
   const StoreUsage usage = store->Usage();
   const uint64_t on_disk = BytesOnDisk(db_dir());
   const double ratio = static_cast<double>(on_disk) / static_cast<double>(usage.record_bytes);
-  std::printf("on disk %.2f MB, live %.2f MB in %llu frames (budget %.2f MB, %llu evicted): "
-              "on-disk / live = %.3f\n",
-              on_disk / 1e6, usage.record_bytes / 1e6,
-              static_cast<unsigned long long>(usage.frames), policy.max_bytes / 1e6,
-              static_cast<unsigned long long>(evicted), ratio);
+  std::printf(
+      "on disk %.2f MB, live %.2f MB in %llu frames (budget %.2f MB, %llu evicted): "
+      "on-disk / live = %.3f\n",
+      on_disk / 1e6, usage.record_bytes / 1e6, static_cast<unsigned long long>(usage.frames),
+      policy.max_bytes / 1e6, static_cast<unsigned long long>(evicted), ratio);
   EXPECT_GT(evicted, 90u);
   EXPECT_GE(usage.record_bytes, policy.max_bytes);  // nothing within retention lost
   EXPECT_LE(ratio, 1.5);
   for (const auto& entry : std::filesystem::directory_iterator(db_dir())) {
-    if (ratio > 1.5) std::printf("  %s %llu\n", entry.path().filename().c_str(),
-                                 static_cast<unsigned long long>(entry.is_regular_file() ? entry.file_size() : 0));
+    if (ratio > 1.5)
+      std::printf("  %s %llu\n", entry.path().filename().c_str(),
+                  static_cast<unsigned long long>(entry.is_regular_file() ? entry.file_size() : 0));
   }
 }
 

@@ -125,8 +125,9 @@ TEST(RocksDbSourceStateStore, WhatWasSavedIsThereAfterAReopen) {
 }
 
 TEST(SourceStateStore, AnUnknownSpecIsRefusedNamingTheFlag) {
-  EXPECT_THAT(OpenSourceStateStore("tape:/dev/st0"),
-              testing::StatusIs(absl::StatusCode::kInvalidArgument, ::testing::HasSubstr("--store")));
+  EXPECT_THAT(
+      OpenSourceStateStore("tape:/dev/st0"),
+      testing::StatusIs(absl::StatusCode::kInvalidArgument, ::testing::HasSubstr("--store")));
 }
 
 }  // namespace

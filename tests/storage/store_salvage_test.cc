@@ -141,8 +141,8 @@ TEST_F(StoreSalvageTest, FlippedWalByteIsReportedAndRepairKeepsEveryOtherFrame) 
   EXPECT_THAT(FormatStoreRepair(*repair), HasSubstr("s/0"));
   // The damaged files are kept, untouched.
   ASSERT_TRUE(std::filesystem::exists(repair->damaged_dir));
-  EXPECT_TRUE(std::filesystem::exists(
-      std::filesystem::path(repair->damaged_dir) / std::filesystem::path(wal).filename()));
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(repair->damaged_dir) /
+                                      std::filesystem::path(wal).filename()));
   ExpectRepairedStoreHolds(AllBut(12, 0));
   const absl::StatusOr<StoreCheck> after = VerifyRocksDbStore(dir());
   ASSERT_THAT(after, IsOk());

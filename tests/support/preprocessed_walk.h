@@ -26,7 +26,8 @@ inline absl::StatusOr<PreprocessedWalk> AcquireAndPreprocess(sim::SimulatedWalk&
     if (!frame.ok()) return frame.status();
     out.frames.push_back(std::make_unique<core::PreprocessedFrame>(*std::move(frame)));
   }
-  for (auto it = out.frames.rbegin(); it != out.frames.rend(); ++it) out.newest_first.push_back(it->get());
+  for (auto it = out.frames.rbegin(); it != out.frames.rend(); ++it)
+    out.newest_first.push_back(it->get());
   return out;
 }
 

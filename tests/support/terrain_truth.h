@@ -15,10 +15,10 @@ namespace locus::testing {
 
 // How the KNOWN cells of a map compare with the truth.
 struct KnownCellScore {
-  int64_t scored = 0;    // KNOWN cells away from discontinuities
-  int64_t excluded = 0;  // KNOWN cells within one cell of a discontinuity
-  double rms_m = 0.0;    // over the scored cells
-  double rms_all_m = 0.0;  // over every KNOWN cell
+  int64_t scored = 0;          // KNOWN cells away from discontinuities
+  int64_t excluded = 0;        // KNOWN cells within one cell of a discontinuity
+  double rms_m = 0.0;          // over the scored cells
+  double rms_all_m = 0.0;      // over every KNOWN cell
   double max_abs_all_m = 0.0;  // the largest |error| of any KNOWN cell
 };
 

@@ -107,7 +107,7 @@ void* AddressOf(MemberFunction member) {
 
 // The real function for member `member`, of C type `Fn` (this first),
 // looked up once.
-#define LOCUS_REAL(Fn, member)                                               \
+#define LOCUS_REAL(Fn, member) \
   static const auto real = reinterpret_cast<Fn>(RealFunction(AddressOf(member)))
 
 }  // namespace
@@ -272,8 +272,7 @@ bool Notification::WaitForNotificationWithTimeout(Duration timeout) const {
 }
 
 bool Notification::WaitForNotificationWithDeadline(Time deadline) const {
-  LOCUS_REAL(bool (*)(const Notification*, Time),
-             &Notification::WaitForNotificationWithDeadline);
+  LOCUS_REAL(bool (*)(const Notification*, Time), &Notification::WaitForNotificationWithDeadline);
   const bool notified = real(this, deadline);
   if (notified && __tsan_acquire != nullptr) __tsan_acquire(const_cast<Notification*>(this));
   return notified;

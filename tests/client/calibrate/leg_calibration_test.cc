@@ -10,8 +10,8 @@
 
 #include "absl/strings/str_format.h"
 #include "gmock/gmock.h"
-#include "sensor_bridge/sim/calibration_rig.h"
 #include "gtest/gtest.h"
+#include "sensor_bridge/sim/calibration_rig.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus::calibrate {

@@ -132,8 +132,7 @@ TEST(FootholdPlanner, MeasuresTheSlopeOfTiltedPlanesAndRefusesThoseBeyondTheLimi
     for (const Candidate& c : search.candidates) {
       EXPECT_NEAR(c.disc.slope_rad / kDeg, slope_deg, 0.01) << slope_deg;
       EXPECT_NEAR(c.disc.roughness_m, 0.0, 1e-4) << slope_deg;  // float layers
-      EXPECT_EQ(c.verdict, slope_deg < 20.0 ? Verdict::kAccepted : Verdict::kTooSteep)
-          << slope_deg;
+      EXPECT_EQ(c.verdict, slope_deg < 20.0 ? Verdict::kAccepted : Verdict::kTooSteep) << slope_deg;
     }
   }
 }
@@ -145,8 +144,8 @@ TEST(FootholdPlanner, MeasuresRoughnessAndRefusesGroundRougherThanTheLimit) {
     // A checkerboard of +-amplitude bumps, one cell each: RMS off any plane
     // is the amplitude (to within the few cells a fit can absorb).
     const auto map = SampledMap(kOrigin, kRes, kCells, kCells, [amplitude](double x, double y) {
-      const int parity = (static_cast<int>(std::floor(x / kRes)) +
-                          static_cast<int>(std::floor(y / kRes))) & 1;
+      const int parity =
+          (static_cast<int>(std::floor(x / kRes)) + static_cast<int>(std::floor(y / kRes))) & 1;
       return parity ? amplitude : -amplitude;
     });
     const FootholdSearch search = Search(map, Eigen::Vector3d::Zero(), limits);

@@ -34,8 +34,8 @@ TEST_F(FootholdTruth, FlagsAFootOverTheDitchsRimOrWall) {
   const sim::Ditch& ditch = layout_.ditch;
   const double rim = ditch.center_x_m - 0.5 * ditch.width_m;
   EXPECT_TRUE(At(rim, 0.0).on_ditch_wall);
-  EXPECT_TRUE(At(rim + 0.1, 1.0).on_ditch_wall);   // the foot's back over the sand
-  EXPECT_FALSE(At(rim - 0.16, 1.0).on_ditch_wall);  // all on the sand before it
+  EXPECT_TRUE(At(rim + 0.1, 1.0).on_ditch_wall);          // the foot's back over the sand
+  EXPECT_FALSE(At(rim - 0.16, 1.0).on_ditch_wall);        // all on the sand before it
   EXPECT_FALSE(At(ditch.center_x_m, 1.0).on_ditch_wall);  // all on the floor
   EXPECT_GT(At(rim, 0.0).height_range_m, 0.4);
 }

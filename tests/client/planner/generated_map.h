@@ -14,7 +14,8 @@ namespace locus::planner::testing {
 // its (0, 0) corner at `origin`; every cell KNOWN at height(x, y) of its
 // centre, stddev 1 cm.
 inline core::ElevationMap SampledMap(Eigen::Vector2d origin, double resolution_m, int rows,
-                                     int cols, const std::function<double(double, double)>& height) {
+                                     int cols,
+                                     const std::function<double(double, double)>& height) {
   core::GridGeometry grid;
   grid.origin_m = origin;
   grid.resolution_m = resolution_m;

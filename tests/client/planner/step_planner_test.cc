@@ -30,8 +30,8 @@ StepRequest NextPoseRequest() {
 // The leg's map in the next body frame: ground 2 m below the body, as the
 // server would answer LegMapRequest.
 core::ElevationMap LegGround(const StepRequest& request) {
-  core::ElevationMap map = SampledMap(Eigen::Vector2d(0.3, 0.3), 0.05, 28, 36,
-                                      [](double, double) { return -2.0; });
+  core::ElevationMap map =
+      SampledMap(Eigen::Vector2d(0.3, 0.3), 0.05, 28, 36, [](double, double) { return -2.0; });
   map.map_in_world = request.next_body_in_world;
   return map;
 }

@@ -1,9 +1,8 @@
 #include "core/preprocessing/ambiguity_interval.h"
 
-#include "core/preprocessing/pixel_rejection.h"
-
 #include <cmath>
 
+#include "core/preprocessing/pixel_rejection.h"
 #include "gtest/gtest.h"
 
 namespace locus::core {

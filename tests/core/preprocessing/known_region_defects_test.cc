@@ -1,13 +1,12 @@
 #include "core/preprocessing/known_region_defects.h"
 
-#include "core/preprocessing/pixel_rejection.h"
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <string>
 
+#include "core/preprocessing/pixel_rejection.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/support/status_matchers.h"
@@ -53,16 +52,20 @@ TEST(RangeCorrectionFile, MissingFileOrEmptyPathIsIdentity) {
 TEST(RangeCorrectionFile, CorruptFilesAreErrorsNamingTheFileAndField) {
   const std::string path = TempPath("corrupt.lrc");
   WriteBytes(path, "NOT-A-TABLE\nrows 2 cols 2\n");
-  EXPECT_THAT(LoadRangeCorrectionTable(path),
-              StatusIs(absl::StatusCode::kInvalidArgument, AllOf(HasSubstr(path), HasSubstr("header"))));
+  EXPECT_THAT(
+      LoadRangeCorrectionTable(path),
+      StatusIs(absl::StatusCode::kInvalidArgument, AllOf(HasSubstr(path), HasSubstr("header"))));
 
   WriteBytes(path, std::string(kRangeCorrectionMagic) + "\nrows two cols 2\n");
   EXPECT_THAT(LoadRangeCorrectionTable(path),
-              StatusIs(absl::StatusCode::kInvalidArgument, AllOf(HasSubstr(path), HasSubstr("dimensions"))));
+              StatusIs(absl::StatusCode::kInvalidArgument,
+                       AllOf(HasSubstr(path), HasSubstr("dimensions"))));
 
-  WriteBytes(path, std::string(kRangeCorrectionMagic) + "\nrows 2 cols 2\n" + std::string(12, '\0'));
-  EXPECT_THAT(LoadRangeCorrectionTable(path),
-              StatusIs(absl::StatusCode::kInvalidArgument, AllOf(HasSubstr(path), HasSubstr("offsets"))));
+  WriteBytes(path,
+             std::string(kRangeCorrectionMagic) + "\nrows 2 cols 2\n" + std::string(12, '\0'));
+  EXPECT_THAT(
+      LoadRangeCorrectionTable(path),
+      StatusIs(absl::StatusCode::kInvalidArgument, AllOf(HasSubstr(path), HasSubstr("offsets"))));
 
   std::string bytes = std::string(kRangeCorrectionMagic) + "\nrows 2 cols 2\n";
   const float values[4] = {0.0f, std::numeric_limits<float>::quiet_NaN(), 0.0f, 0.0f};

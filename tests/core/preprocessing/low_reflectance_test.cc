@@ -1,10 +1,9 @@
 #include "core/preprocessing/low_reflectance.h"
 
-#include "core/preprocessing/pixel_rejection.h"
-
 #include <cmath>
 #include <vector>
 
+#include "core/preprocessing/pixel_rejection.h"
 #include "gtest/gtest.h"
 
 namespace locus::core {

@@ -28,10 +28,11 @@ cv::Mat1f NoisyPlaneRanges(const AnalyticPlane& plane, double sigma_m, uint64_t 
     for (int c = 0; c < range.cols; ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * range.cols + c;
       const double g = std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * M_PI * uniform());
-      range(r, c) = frame.reflectance[i] == 0
-                        ? NAN
-                        : static_cast<float>(frame.conversion.MetresFromCounts(frame.range_counts[i]) +
-                                             sigma_m * g);
+      range(r, c) =
+          frame.reflectance[i] == 0
+              ? NAN
+              : static_cast<float>(frame.conversion.MetresFromCounts(frame.range_counts[i]) +
+                                   sigma_m * g);
     }
   }
   return range;
@@ -69,15 +70,15 @@ TEST(RangeEdges, BreakOfSlopeIsNoEdgeButAStepOnItIs) {
     for (int r = 0; r < 256; ++r) {
       for (int c = 0; c < 256; ++c) {
         const double s = shape == 0 ? r : shape == 1 ? 0.5 * (r + c) : r + 0.7 * std::abs(c - 128);
-        range(r, c) = static_cast<float>(6.0 + 0.02 * std::min(s, 128.0) +
-                                         0.15 * std::max(0.0, s - 128.0));
+        range(r, c) =
+            static_cast<float>(6.0 + 0.02 * std::min(s, 128.0) + 0.15 * std::max(0.0, s - 128.0));
       }
     }
     // Within the smoothing's reach of the image border the replicated
     // ranges bend the gradient themselves: not judged.
     const cv::Mat1b edges = DetectRangeEdges(RangeEdgeOptions{}, range, 0.003);
-    EXPECT_EQ(cv::countNonZero(edges(cv::Rect(kBorderPx, kBorderPx, 256 - 2 * kBorderPx,
-                                              256 - 2 * kBorderPx))),
+    EXPECT_EQ(cv::countNonZero(
+                  edges(cv::Rect(kBorderPx, kBorderPx, 256 - 2 * kBorderPx, 256 - 2 * kBorderPx))),
               0)
         << "crease shape " << shape;
   }
