@@ -29,6 +29,13 @@ if(NOT LOCUS_CORE_ONLY)
   locus_find_package(Protobuf)
   locus_find_package(gRPC CONFIG)
   locus_find_package(RocksDB CONFIG)
+  # The PostgreSQL + PostGIS frame store (storage/postgres_frame_store.h):
+  # on when libpq is found, so the rest builds without it.
+  find_package(PostgreSQL QUIET)
+  option(LOCUS_POSTGRES "Build the PostgreSQL frame store (needs libpq)" ${PostgreSQL_FOUND})
+  if(LOCUS_POSTGRES)
+    locus_find_package(PostgreSQL)
+  endif()
 endif()
 
 add_subdirectory(core)

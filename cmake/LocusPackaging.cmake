@@ -28,6 +28,9 @@ set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_SECTION libdevel)
 # libraries are static: their users link these).
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_DEPENDS
     "libeigen3-dev, libopencv-dev, libabsl-dev, libprotobuf-dev, libgrpc++-dev, protobuf-compiler-grpc, librocksdb-dev, libgdal-dev, libssl-dev")
+if(LOCUS_POSTGRES)
+  string(APPEND CPACK_DEBIAN_DEVELOPMENT_PACKAGE_DEPENDS ", libpq-dev")
+endif()
 set(CPACK_COMPONENT_DEVELOPMENT_DESCRIPTION
     "Static libraries, headers, .proto files and the CMake package (find_package(Locus)) of Locus")
 

@@ -14,6 +14,9 @@ PACKAGES=(
   libspdlog-dev libcpp-httplib-dev
   # promtool, which checks the /metrics text in the tests.
   prometheus
+  # The PostgreSQL + PostGIS frame store (libpq) and the real cluster its
+  # tests start (tests/support/postgres_cluster.sh: initdb, pg_ctl, psql).
+  libpq-dev postgresql-15 postgresql-client-15 postgresql-15-postgis-3
   python3-numpy python3-grpcio python3-protobuf python3-setuptools
   # The sanitizer and fuzzing builds (deploy/sanitize.sh, deploy/fuzz.sh):
   # clang++ and its runtimes (ASan, UBSan, TSan, libFuzzer).

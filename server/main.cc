@@ -61,7 +61,8 @@ ABSL_FLAG(std::string, token_file, "",
 ABSL_FLAG(bool, hash_token, false,
           "read a token from stdin, print its sha256: hash for --token_file, and exit");
 ABSL_FLAG(std::string, store, locus::server::ServerOptions{}.store_spec,
-          "frame store: rocksdb:DIR (created when absent) or memory");
+          "frame store: rocksdb:DIR (created when absent), postgres:URI (a PostgreSQL + "
+          "PostGIS database that replicas share) or memory");
 ABSL_FLAG(int32_t, map_workers, locus::server::ServerOptions{}.map_workers,
           "map computation threads; 0 = one per core (at least 2)");
 ABSL_FLAG(int32_t, map_queue, locus::server::ServerOptions{}.map_queue_capacity,
@@ -126,7 +127,8 @@ const locus::program::ProgramInfo& Info() {
   static const locus::program::ProgramInfo info{
       .name = "locus-server",
       .usage =
-          "locus-server [--listen HOST:PORT] [--store rocksdb:DIR|memory] [--flag=value]...\n"
+          "locus-server [--listen HOST:PORT] [--store rocksdb:DIR|postgres:URI|memory] "
+          "[--flag=value]...\n"
           "Serves locus.v1.TerrainMapService (plus grpc.health.v1 and reflection).",
       .flag_sources = {"server/main.cc"}};
   return info;

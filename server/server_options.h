@@ -43,7 +43,7 @@ struct ServerOptions {
   // LocusServer::ReloadTokens. Empty: no token is asked for, every caller
   // may do everything.
   std::string token_file;
-  // Frame store: "memory" or "rocksdb:DIR" (storage::OpenFrameStore).
+  // Frame store: "memory", "rocksdb:DIR" or "postgres:URI" (storage::OpenFrameStore).
   std::string store_spec = "rocksdb:./locus-store";
   // What the store keeps (--retain_mb, --retain_frames, --retain_hours);
   // unlimited by default.

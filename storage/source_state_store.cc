@@ -4,6 +4,9 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#ifdef LOCUS_HAVE_POSTGRES
+#include "storage/postgres_source_state_store.h"
+#endif
 
 namespace locus::storage {
 namespace {
@@ -74,8 +77,17 @@ absl::StatusOr<std::unique_ptr<SourceStateStore>> OpenSourceStateStore(std::stri
     return OpenRocksDbSourceStateStore(std::string(spec.substr(kRocksDbPrefix.size())) +
                                        "/source-state");
   }
+  constexpr std::string_view kPostgresPrefix = "postgres:";
+  if (spec.starts_with(kPostgresPrefix) && spec.size() > kPostgresPrefix.size()) {
+#ifdef LOCUS_HAVE_POSTGRES
+    return OpenPostgresSourceStateStore(std::string(spec.substr(kPostgresPrefix.size())));
+#else
+    return absl::InvalidArgumentError(
+        "--store: this build has no PostgreSQL store (configure with libpq: LOCUS_POSTGRES)");
+#endif
+  }
   return absl::InvalidArgumentError(
-      absl::StrCat("--store: expected \"memory\" or \"rocksdb:DIR\", got \"",
+      absl::StrCat("--store: expected \"memory\", \"rocksdb:DIR\" or \"postgres:URI\", got \"",
                    absl::string_view(spec.data(), spec.size()), "\""));
 }
 

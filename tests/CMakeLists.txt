@@ -5,20 +5,51 @@ add_library(locus_test_support INTERFACE)
 target_include_directories(locus_test_support INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_test_support INTERFACE GTest::gmock GTest::gtest_main)
 
-# locus_add_test(NAME SOURCES... LIBS ...): one gtest binary registered with CTest.
+# locus_add_test(NAME SOURCES ... LIBS ... [POSTGRES]): a gtest binary, each
+# test a CTest test. POSTGRES: the tests use a real PostgreSQL cluster
+# (tests/support/test_postgres.h), the one the `postgres` fixture starts.
 function(locus_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "POSTGRES" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE locus_test_support ${ARG_LIBS})
+  set(environment "")
+  set(fixtures "")
+  if(ARG_POSTGRES AND LOCUS_POSTGRES)
+    target_link_libraries(${name} PRIVATE PostgreSQL::PostgreSQL)
+    target_compile_definitions(${name} PRIVATE LOCUS_HAVE_POSTGRES=1
+      LOCUS_POSTGRES_CLUSTER_SCRIPT="${LOCUS_POSTGRES_CLUSTER_SCRIPT}")
+    set(environment "LOCUS_TEST_POSTGRES_DIR=${LOCUS_TEST_POSTGRES_DIR}")
+    set(fixtures FIXTURES_REQUIRED postgres)
+  endif()
   if(LOCUS_SANITIZE STREQUAL "thread")
     # Abseil's synchronisation made visible to TSan (tests/tsan/README.md);
     # TSAN_OPTIONS (the suppressions) come from deploy/sanitizer_env.sh.
+    list(APPEND environment "LD_PRELOAD=${LOCUS_TSAN_PRELOAD}")
+  endif()
+  if(environment)
+    string(REPLACE ";" "\\;" environment "${environment}")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT 600 ENVIRONMENT "LD_PRELOAD=${LOCUS_TSAN_PRELOAD}")
+                         PROPERTIES TIMEOUT 600 ENVIRONMENT "${environment}" ${fixtures})
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endfunction()
+
+# The PostgreSQL cluster of the POSTGRES tests: started once before the first
+# of them, stopped (and removed) after the last, by CTest's fixture. A short
+# path under /tmp: the server's socket is in it.
+if(LOCUS_POSTGRES)
+  set(LOCUS_POSTGRES_CLUSTER_SCRIPT ${PROJECT_SOURCE_DIR}/tests/support/postgres_cluster.sh)
+  string(MD5 build_hash "${CMAKE_BINARY_DIR}")
+  string(SUBSTRING "${build_hash}" 0 10 build_hash)
+  set(LOCUS_TEST_POSTGRES_DIR /tmp/locus-test-pg-${build_hash})
+  add_test(NAME postgres_cluster_start
+           COMMAND ${LOCUS_POSTGRES_CLUSTER_SCRIPT} start ${LOCUS_TEST_POSTGRES_DIR})
+  add_test(NAME postgres_cluster_stop
+           COMMAND ${LOCUS_POSTGRES_CLUSTER_SCRIPT} stop ${LOCUS_TEST_POSTGRES_DIR})
+  set_tests_properties(postgres_cluster_start PROPERTIES FIXTURES_SETUP postgres)
+  set_tests_properties(postgres_cluster_stop PROPERTIES FIXTURES_CLEANUP postgres)
+endif()
 # Where the TSan tree's preloaded annotation library lands (tests/tsan).
 set(LOCUS_TSAN_PRELOAD_DIR ${CMAKE_CURRENT_BINARY_DIR}/tsan)
 set(LOCUS_TSAN_PRELOAD ${LOCUS_TSAN_PRELOAD_DIR}/liblocus_tsan_absl_sync.so)

@@ -210,3 +210,16 @@ target_compile_definitions(integration_figure8_compensation_test PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
   LOCUS_CONSOLE_PATH="$<TARGET_FILE:locus-console>")
 add_dependencies(integration_figure8_compensation_test locus-server locus-console)
+
+# Two real locus-server replicas over one PostgreSQL + PostGIS database (a
+# real cluster, the `postgres` fixture), the real bridge and client.
+if(LOCUS_POSTGRES)
+  locus_add_test(integration_postgres_replicas_test
+    SOURCES postgres_replicas_test.cc
+    LIBS locus_child_process locus_client
+    POSTGRES)
+  target_compile_definitions(integration_postgres_replicas_test PRIVATE
+    LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+    LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>")
+  add_dependencies(integration_postgres_replicas_test locus-server locus-bridge)
+endif()

@@ -1,7 +1,8 @@
 # FrameStore back ends, record format.
 locus_add_test(storage_frame_store_test
   SOURCES frame_store_test.cc
-  LIBS locus_storage)
+  LIBS locus_storage
+  POSTGRES)
 locus_add_test(storage_rocksdb_frame_store_test
   SOURCES rocksdb_frame_store_test.cc
   LIBS locus_storage RocksDB::rocksdb)
@@ -22,4 +23,11 @@ locus_add_test(storage_store_salvage_test
   LIBS locus_storage)
 locus_add_test(storage_source_state_store_test
   SOURCES source_state_store_test.cc
-  LIBS locus_storage)
+  LIBS locus_storage
+  POSTGRES)
+if(LOCUS_POSTGRES)
+  locus_add_test(storage_postgres_frame_store_test
+    SOURCES postgres_frame_store_test.cc
+    LIBS locus_storage
+    POSTGRES)
+endif()

@@ -14,6 +14,9 @@
 #include "tests/storage/stored_frames.h"
 #include "tests/storage/temp_dir.h"
 #include "tests/support/status_matchers.h"
+#ifdef LOCUS_HAVE_POSTGRES
+#include "tests/support/test_postgres.h"
+#endif
 
 namespace locus::storage {
 namespace {
@@ -34,8 +37,31 @@ MATCHER_P3(SummaryIs, source_id, frame_id, acquired_ns, "") {
 class FrameStoreTest : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
-    spec_ = GetParam() == "memory" ? "memory" : "rocksdb:" + dir_.path() + "/db";
+    spec_ = NewSpec("db");
     Reopen({});
+  }
+
+  // The --store value of a new empty store (rocksdb: the directory `name`;
+  // postgres: a new database in the tests' cluster).
+  std::string NewSpec(const std::string& name) {
+    if (GetParam() == "memory") return "memory";
+    if (GetParam() == "rocksdb") return "rocksdb:" + dir_.path() + "/" + name;
+#ifdef LOCUS_HAVE_POSTGRES
+    absl::StatusOr<locus::testing::TestPostgres*> cluster = locus::testing::TestPostgres::Shared();
+    EXPECT_THAT(cluster, IsOk());
+    if (!cluster.ok()) return "postgres:unavailable";
+    auto database = (*cluster)->NewDatabase();
+    EXPECT_THAT(database, IsOk());
+    if (!database.ok()) return "postgres:unavailable";
+    databases_.push_back(*std::move(database));
+    return "postgres:" + databases_.back()->uri();
+#else
+    return "";
+#endif
+  }
+
+  void TearDown() override {
+    store_.reset();  // before its database is dropped
   }
 
   // A fresh store (rocksdb: the same directory) with a retention policy,
@@ -49,6 +75,9 @@ class FrameStoreTest : public ::testing::TestWithParam<std::string> {
   }
 
   locus::testing::TempDir dir_;
+#ifdef LOCUS_HAVE_POSTGRES
+  std::vector<std::unique_ptr<locus::testing::TestPostgres::Database>> databases_;
+#endif
   std::string spec_;
   std::unique_ptr<FrameStore> store_;
   // The server's clock the store stamps receive times with.
@@ -269,7 +298,7 @@ TEST_P(FrameStoreTest, ByteRetentionKeepsTheNewestFramesAndReportsTheRest) {
                                    ? store_->List().value().front().stored_bytes
                                    : 0;
   ASSERT_GT(frame_bytes, 0u);
-  spec_ = GetParam() == "memory" ? "memory" : "rocksdb:" + dir_.path() + "/bytes";
+  spec_ = NewSpec("bytes");
   const RetentionPolicy policy{.max_bytes = 24 * frame_bytes};
   Reopen(policy);
   PutAndCheckRetention(*store_, 40, policy, now_ns_);
@@ -386,7 +415,7 @@ TEST_P(FrameStoreTest, FramesAcquiredLongAgoButReceivedNowAreKeptUnderAgeRetenti
   const std::vector<FrameInfo> list = store_->List().value();
   EXPECT_EQ(list.back().key.source_id, "log");  // oldest acquisition last
   EXPECT_EQ(list.back().received_ns, now_ns + 11 * int64_t{1'000'000'000});
-  if (GetParam() == "rocksdb") {
+  if (GetParam() != "memory") {
     // The receive times are stored: a reopened store ages by them too.
     Reopen(RetentionPolicy{.max_age_ns = int64_t{3600} * 1'000'000'000});
     EXPECT_EQ(store_->Usage().frames, 20u);
@@ -433,7 +462,13 @@ TEST_P(FrameStoreTest, UnlimitedRetentionKeepsEverything) {
   EXPECT_EQ(store_->Usage().frames, 40u);
 }
 
-INSTANTIATE_TEST_SUITE_P(BackEnds, FrameStoreTest, ::testing::Values("memory", "rocksdb"),
+INSTANTIATE_TEST_SUITE_P(BackEnds, FrameStoreTest,
+                         ::testing::Values("memory", "rocksdb"
+#ifdef LOCUS_HAVE_POSTGRES
+                                           ,
+                                           "postgres"
+#endif
+                                           ),
                          [](const auto& info) { return info.param; });
 
 TEST(OpenFrameStoreTest, NegativeAgeIsInvalidArgumentNamingTheFlag) {
@@ -442,7 +477,7 @@ TEST(OpenFrameStoreTest, NegativeAgeIsInvalidArgumentNamingTheFlag) {
 }
 
 TEST(OpenFrameStoreTest, UnknownSpecIsInvalidArgumentNamingTheFlag) {
-  for (const char* spec : {"", "redis:foo", "rocksdb:", "Memory", "rocksdb"}) {
+  for (const char* spec : {"", "redis:foo", "rocksdb:", "Memory", "rocksdb", "postgres:"}) {
     EXPECT_THAT(OpenFrameStore(spec),
                 StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--store")))
         << spec;

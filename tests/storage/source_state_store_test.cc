@@ -1,5 +1,5 @@
-// Both source state store back ends keep what the server saves, and the
-// RocksDB one keeps it across a reopen (a restarted server).
+// Every source state store back end keeps what the server saves, and the
+// RocksDB and PostgreSQL ones keep it across a reopen (a restarted server).
 
 #include "storage/source_state_store.h"
 
@@ -10,6 +10,9 @@
 #include "gtest/gtest.h"
 #include "tests/storage/temp_dir.h"
 #include "tests/support/status_matchers.h"
+#ifdef LOCUS_HAVE_POSTGRES
+#include "tests/support/test_postgres.h"
+#endif
 
 namespace locus::storage {
 namespace {
@@ -47,18 +50,34 @@ void SaveSteps(SourceStateStore& store, const std::string& source, int steps) {
   for (int i = 1; i <= steps; ++i) ASSERT_THAT(store.SaveStep(source, Advanced(i)), IsOk());
 }
 
-class SourceStateStoreTest : public ::testing::TestWithParam<bool> {
+class SourceStateStoreTest : public ::testing::TestWithParam<std::string> {
  protected:
   std::unique_ptr<SourceStateStore> Open() {
-    if (!GetParam()) {
+    if (GetParam() == "memory") {
       if (memory_ == nullptr) memory_ = NewMemorySourceStateStore();
       return std::move(memory_);
     }
-    auto store = OpenSourceStateStore("rocksdb:" + dir_.path());
+    std::string spec = "rocksdb:" + dir_.path();
+#ifdef LOCUS_HAVE_POSTGRES
+    if (GetParam() == "postgres") {
+      auto cluster = testing::TestPostgres::Shared();
+      EXPECT_THAT(cluster, IsOk());
+      if (!cluster.ok()) return nullptr;
+      auto database = (*cluster)->NewDatabase();
+      EXPECT_THAT(database, IsOk());
+      if (!database.ok()) return nullptr;
+      database_ = *std::move(database);
+      spec = "postgres:" + database_->uri();
+    }
+#endif
+    auto store = OpenSourceStateStore(spec);
     EXPECT_THAT(store, IsOk());
     return store.ok() ? *std::move(store) : nullptr;
   }
   testing::TempDir dir_;
+#ifdef LOCUS_HAVE_POSTGRES
+  std::unique_ptr<testing::TestPostgres::Database> database_;
+#endif
   std::unique_ptr<SourceStateStore> memory_;
 };
 
@@ -107,8 +126,14 @@ TEST_P(SourceStateStoreTest, KeepsEachSourcesCalibrationBesideItsController) {
   ExpectSame(loaded->at("robot-a"), Advanced(2));
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, SourceStateStoreTest, ::testing::Values(false, true),
-                         [](const auto& info) { return info.param ? "RocksDb" : "Memory"; });
+INSTANTIATE_TEST_SUITE_P(Backends, SourceStateStoreTest,
+                         ::testing::Values("memory", "rocksdb"
+#ifdef LOCUS_HAVE_POSTGRES
+                                           ,
+                                           "postgres"
+#endif
+                                           ),
+                         [](const auto& info) { return info.param; });
 
 TEST(RocksDbSourceStateStore, WhatWasSavedIsThereAfterAReopen) {
   testing::TempDir dir;
@@ -123,6 +148,24 @@ TEST(RocksDbSourceStateStore, WhatWasSavedIsThereAfterAReopen) {
   ASSERT_THAT(loaded, IsOk());
   ExpectSame(loaded->at("robot-a"), Advanced(5));
 }
+
+#ifdef LOCUS_HAVE_POSTGRES
+TEST(PostgresSourceStateStore, WhatWasSavedIsThereForAnotherReplica) {
+  auto cluster = testing::TestPostgres::Shared();
+  ASSERT_THAT(cluster, IsOk());
+  auto database = (*cluster)->NewDatabase();
+  ASSERT_THAT(database, IsOk());
+  const std::string spec = "postgres:" + (*database)->uri();
+  auto first = OpenSourceStateStore(spec);
+  ASSERT_THAT(first, IsOk());
+  SaveSteps(**first, "robot-a", 5);
+  auto second = OpenSourceStateStore(spec);
+  ASSERT_THAT(second, IsOk());
+  auto loaded = (*second)->LoadCompensation();
+  ASSERT_THAT(loaded, IsOk());
+  ExpectSame(loaded->at("robot-a"), Advanced(5));
+}
+#endif
 
 TEST(SourceStateStore, AnUnknownSpecIsRefusedNamingTheFlag) {
   EXPECT_THAT(

@@ -1,0 +1,103 @@
+// locus-server as replicas over one PostgreSQL + PostGIS database: two real
+// server processes on their own ports, the real bridge streaming to one, the
+// real client asking both. The database is a real cluster
+// (tests/support/test_postgres.h).
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "absl/time/time.h"
+#include "client/terrain_map_client.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/integration/child_process.h"
+#include "tests/integration/server_process.h"
+#include "tests/integration/walk_maps.h"
+#include "tests/support/status_matchers.h"
+#include "tests/support/test_postgres.h"
+
+namespace locus {
+namespace {
+
+using ::locus::testing::IsOk;
+using ::locus::testing::RunProgram;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+constexpr int kSteps = 6;
+
+class PostgresReplicas : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir();
+    log_ = dir_ + "/programs.log";
+    auto cluster = testing::TestPostgres::Shared();
+    ASSERT_THAT(cluster, IsOk());
+    auto database = (*cluster)->NewDatabase();
+    ASSERT_THAT(database, IsOk());
+    database_ = *std::move(database);
+  }
+  void TearDown() override {
+    for (auto& replica : replicas_) replica.reset();
+    testing::KeepForALookIfFailed(dir_, log_, HasFailure());
+  }
+
+  // Starts replica `i` on a free port over the database; its address.
+  std::string StartReplica(int i) {
+    auto server = testing::ServerProcess::Start(LOCUS_SERVER_PATH, "postgres:" + database_->uri(),
+                                                dir_, log_);
+    EXPECT_THAT(server, IsOk());
+    if (!server.ok()) return "";
+    replicas_[i].emplace(std::move(*server));
+    return replicas_[i]->address();
+  }
+
+  int RunBridge(const std::string& address) {
+    auto code = RunProgram(LOCUS_BRIDGE_PATH,
+                           {"--server", address, "--source", "sim", "--scenario", "obstacle-course",
+                            "--steps", std::to_string(kSteps), "--noise-m", "0.02", "--seed", "5"},
+                           log_, absl::Seconds(120));
+    EXPECT_THAT(code, IsOk());
+    return code.ok() ? *code : -1;
+  }
+
+  static int64_t FramesHeld(const std::string& address) {
+    auto client = client::TerrainMapClient::Connect(address);
+    if (!client.ok() || !(*client)->WaitForReady(absl::Seconds(10)).ok()) return -1;
+    auto stats = (*client)->GetStats();
+    return stats.ok() ? static_cast<int64_t>(stats->frames_held()) : -1;
+  }
+
+  std::string dir_;
+  std::string log_;
+  std::unique_ptr<testing::TestPostgres::Database> database_;
+  std::optional<testing::ServerProcess> replicas_[2];
+};
+
+TEST_F(PostgresReplicas, MapsFromEitherReplicaAreTheSameBitForBit) {
+  const std::string a = StartReplica(0);
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(RunBridge(a), 0);
+  // B opens the database A wrote: it lists every frame A acked.
+  const std::string b = StartReplica(1);
+  ASSERT_FALSE(b.empty());
+  EXPECT_EQ(FramesHeld(b), kSteps);
+
+  auto from_a = testing::RequestMap(a, testing::GroundAheadOfTheWalk());
+  auto from_b = testing::RequestMap(b, testing::GroundAheadOfTheWalk());
+  ASSERT_THAT(from_a, IsOk());
+  ASSERT_THAT(from_b, IsOk());
+  EXPECT_EQ(from_a->map.stats.images_examined, kSteps);
+  EXPECT_GT(from_a->map.stats.cells_known, 0);
+  EXPECT_TRUE(testing::SameMapBitForBit(from_a->map, from_b->map));
+
+  // The bridge re-sending the walk to B stores nothing new: A's frames are
+  // B's duplicates.
+  ASSERT_EQ(RunBridge(b), 0);
+  EXPECT_EQ(FramesHeld(b), kSteps);
+  EXPECT_THAT(testing::ReadFile(log_), Not(HasSubstr("ALREADY_EXISTS")));
+}
+
+}  // namespace
+}  // namespace locus
