@@ -84,6 +84,12 @@ TEST(SimulatedWalkTest, ServerMapEqualsTheSolversMapOverTheSameFrames) {
   v1::ElevationMap expected;
   proto::ElevationMapToProto(*direct, v1::REFERENCE_FRAME_BODY_CURRENT, &expected);
 
+  // The server also says which correction was in force (open loop: 0 for
+  // the one source); the solver alone knows nothing of sources.
+  ASSERT_EQ(served.stats().corrections_size(), 1);
+  EXPECT_EQ(served.stats().corrections(0).source_id(), frames.back().source_id);
+  EXPECT_EQ(served.stats().corrections(0).delta_z_m(), 0.0);
+  served.mutable_stats()->clear_corrections();
   served.mutable_stats()->clear_compute_ms();
   expected.mutable_stats()->clear_compute_ms();
   EXPECT_EQ(served.SerializeAsString(), expected.SerializeAsString());
