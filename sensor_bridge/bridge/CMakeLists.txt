@@ -11,6 +11,7 @@ add_library(locus_bridge_lib STATIC
   frame_log.cc
   frame_source.cc
   frame_spool.cc
+  internal/spool_files.cc
   log_frame_source.cc
   png_dataset.cc
   png_frame_source.cc

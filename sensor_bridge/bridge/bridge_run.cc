@@ -69,6 +69,7 @@ BridgeCounters BridgeRun::counters() const {
   out.spooled = spool.waiting;
   out.damaged = spool.damaged;
   out.retries = retries_.load();
+  if (spool_.on_disk()) out.spool_totals = spool.totals;
   return out;
 }
 

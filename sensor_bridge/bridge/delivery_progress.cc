@@ -1,5 +1,8 @@
 #include "sensor_bridge/bridge/delivery_progress.h"
 
+#include <sys/ioctl.h>
+#include <unistd.h>
+
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -23,6 +26,13 @@ std::string SummaryText(const BridgeCounters& c) {
       "acquired %d, resumed %d from the spool, dropped %d, left in the spool %d\n",
       c.acquired + c.resumed, c.acked, c.duplicates, c.refused, c.retries, c.streams, c.acquired,
       c.resumed, c.dropped, c.spooled);
+  if (c.spool_totals.has_value()) {
+    const SpoolTotals& t = *c.spool_totals;
+    absl::StrAppend(&text, absl::StrFormat("spool, every run: %d taken, %d acked (%d duplicates), "
+                                           "%d refused, %d dropped, %d damaged, %d waiting\n",
+                                           t.taken, t.acked, t.duplicates, t.refused, t.dropped,
+                                           t.damaged, c.spooled));
+  }
   if (c.lost() > 0) {
     absl::StrAppend(&text,
                     absl::StrFormat("LOST: %d frame(s): %d refused by the server, %d dropped "
@@ -30,6 +40,12 @@ std::string SummaryText(const BridgeCounters& c) {
                                     c.lost(), c.refused, c.dropped, c.damaged));
   }
   return text;
+}
+
+int TerminalColumns(std::FILE* out) {
+  winsize size{};
+  if (::ioctl(::fileno(out), TIOCGWINSZ, &size) != 0) return 0;
+  return size.ws_col;
 }
 
 ProgressReporter::ProgressReporter(std::function<BridgeCounters()> counters, std::FILE* out,
@@ -46,10 +62,36 @@ void ProgressReporter::Stop() {
   if (stopped_) return;
   stopped_ = true;
   thread_.Stop();
-  if (terminal_) {
+  std::lock_guard<std::mutex> lock(output_mutex_);
+  if (shown_) {
     std::fputs("\n", out_);
     std::fflush(out_);
+    shown_ = false;
   }
+}
+
+void ProgressReporter::DrawLocked() {
+  // A line longer than the terminal wraps, and "\r" would then redraw only
+  // its last row, leaving the others behind on every update.
+  std::string shown = line_;
+  const int columns = TerminalColumns(out_);
+  if (columns > 1 && shown.size() >= static_cast<std::size_t>(columns)) shown.resize(columns - 1);
+  std::fprintf(out_, "\r\x1b[K%s", shown.c_str());
+  std::fflush(out_);
+  shown_ = true;
+}
+
+void ProgressReporter::PrintAbove(std::FILE* stream, std::string_view text) {
+  std::lock_guard<std::mutex> lock(output_mutex_);
+  const bool redraw = shown_ && ::isatty(::fileno(stream)) == 1;
+  if (redraw) {
+    std::fputs("\r\x1b[K", out_);
+    std::fflush(out_);
+  }
+  std::fwrite(text.data(), 1, text.size(), stream);
+  if (text.empty() || text.back() != '\n') std::fputc('\n', stream);
+  std::fflush(stream);
+  if (redraw) DrawLocked();
 }
 
 void ProgressReporter::Loop(StoppableThread::Sleeper& sleeper) {
@@ -63,13 +105,15 @@ void ProgressReporter::Loop(StoppableThread::Sleeper& sleeper) {
     const double rate = seconds > 0.0 ? (now.sent - sent_before) / seconds : 0.0;
     sent_before = now.sent;
     before = at;
+    std::lock_guard<std::mutex> lock(output_mutex_);
     // A terminal's line shows the end state too; a log has the summary.
     if (terminal_) {
-      std::fprintf(out_, "\r\x1b[K%s", ProgressLine(now, rate).c_str());
+      line_ = ProgressLine(now, rate);
+      DrawLocked();
     } else if (!stopping) {
       std::fprintf(out_, "locus-bridge: progress: %s\n", ProgressLine(now, rate).c_str());
+      std::fflush(out_);
     }
-    std::fflush(out_);
     if (stopping) return;
   }
 }

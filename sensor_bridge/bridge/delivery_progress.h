@@ -4,14 +4,20 @@
 // What the operator sees of a bridge run: frames acquired / sent / acked /
 // spooled / dropped and the send rate, on one line redrawn in place when
 // stderr is a terminal, as a periodic log line otherwise; and the summary
-// at the end.
+// at the end. On a terminal the other lines of the run (one per frame, the
+// retries, the drops) go through the reporter, which prints them above the
+// display, so that the display stays one whole line at the bottom.
 
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <mutex>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "absl/time/time.h"
+#include "sensor_bridge/bridge/frame_spool.h"
 #include "sensor_bridge/bridge/stoppable_thread.h"
 
 namespace locus::bridge {
@@ -29,6 +35,8 @@ struct BridgeCounters {
   int64_t damaged = 0;     // spool files found unreadable
   int64_t retries = 0;
   int64_t streams = 0;
+  // An on-disk spool's totals over every run of it, crashed runs included.
+  std::optional<SpoolTotals> spool_totals;
 
   int64_t lost() const { return refused + dropped + damaged; }
 };
@@ -40,13 +48,19 @@ std::string ProgressLine(const BridgeCounters& counters, double send_rate);
 // The last lines of a run:
 //   summary: F frames, A acked (D duplicates), R refused, T retries, S streams;
 //     acquired Q, resumed P from the spool, dropped X, left in the spool L
-// on one line (F = Q + P). Then, when something was lost, a second line
-// naming it ("LOST: ...").
+// on one line (F = Q + P). With an on-disk spool, its totals:
+//   spool, every run: T taken, A acked (D duplicates), R refused, X dropped,
+//     Y damaged, W waiting
+// Then, when something was lost, a line naming it ("LOST: ...").
 std::string SummaryText(const BridgeCounters& counters);
 
+// The columns of the terminal `out` is, 0 when it is not one (or says none).
+int TerminalColumns(std::FILE* out);
+
 // Shows ProgressLine every `interval` on `out` until Stop(): redrawn in place
-// ("\r", erase line) when `terminal`, else one "locus-bridge: progress: ..."
-// line each time. The rate is the sends of the last interval.
+// ("\r", erase line) when `terminal`, cut to the terminal's width so that it
+// never wraps, else one "locus-bridge: progress: ..." line each time. The
+// rate is the sends of the last interval.
 class ProgressReporter {
  public:
   ProgressReporter(std::function<BridgeCounters()> counters, std::FILE* out, bool terminal,
@@ -56,15 +70,25 @@ class ProgressReporter {
   // thread-safe.
   void Stop();
 
+  // Writes `text` (whole lines) to `stream`, which may be the same terminal
+  // as `out`: on a terminal the display is erased first and redrawn after,
+  // so neither is cut into the other. Thread-safe; after Stop() it only
+  // writes.
+  void PrintAbove(std::FILE* stream, std::string_view text);
+
  private:
   void Loop(StoppableThread::Sleeper& sleeper);
+  void DrawLocked();  // the display as last computed, on a terminal
 
   const std::function<BridgeCounters()> counters_;
   std::FILE* const out_;
   const bool terminal_;
   const absl::Duration interval_;
   bool stopped_ = false;
-  StoppableThread thread_;  // last: it runs Loop on the members above
+  std::mutex output_mutex_;  // one writer at a time on out_ and the streams beside it
+  std::string line_;         // guarded by output_mutex_; "" until first drawn
+  bool shown_ = false;       // guarded by output_mutex_; the display is on screen
+  StoppableThread thread_;   // last: it runs Loop on the members above
 };
 
 }  // namespace locus::bridge

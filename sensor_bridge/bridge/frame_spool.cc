@@ -1,8 +1,6 @@
 #include "sensor_bridge/bridge/frame_spool.h"
 
-#include <fcntl.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -16,117 +14,21 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "sensor_bridge/bridge/internal/spool_files.h"
 
 namespace locus::bridge {
 namespace {
 
 namespace fs = std::filesystem;
+using internal::DecodeFile;
+using internal::EncodeFile;
+using internal::Errno;
+using internal::kHeaderBytes;
+using internal::ReadWhole;
+using internal::ReplaceDurably;
 
 constexpr char kStateName[] = "LOCUS-SPOOL";
 constexpr char kStateMagic[] = "LOCUS-SPOOL 1";
-constexpr uint32_t kFileMagic = 0x3150534C;  // "LSP1" read as a little-endian u32
-constexpr uint32_t kFileVersion = 1;
-constexpr std::size_t kHeaderBytes = 4 + 4 + 8 + 4 + 4;
-
-absl::Status Errno(const std::string& what, const std::string& path) {
-  return absl::FailedPreconditionError(absl::StrCat(what, " ", path, ": ", std::strerror(errno)));
-}
-
-// The whole of `data` in `path`, fsynced.
-absl::Status WriteAndSync(const std::string& path, const std::string& data) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return Errno("creating", path);
-  std::size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const absl::Status error = Errno("writing", path);
-      ::close(fd);
-      return error;
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    const absl::Status error = Errno("fsync of", path);
-    ::close(fd);
-    return error;
-  }
-  if (::close(fd) != 0) return Errno("closing", path);
-  return absl::OkStatus();
-}
-
-absl::Status SyncDirectory(const std::string& dir) {
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return Errno("opening", dir);
-  const int synced = ::fsync(fd);
-  ::close(fd);
-  if (synced != 0) return Errno("fsync of", dir);
-  return absl::OkStatus();
-}
-
-// Writes `data` to `path` so that a crash leaves the old file or the new
-// one, never a mix: a temporary file, fsynced, renamed over it, the
-// directory fsynced.
-absl::Status ReplaceDurably(const std::string& tmp, const std::string& path,
-                            const std::string& data) {
-  if (absl::Status written = WriteAndSync(tmp, data); !written.ok()) return written;
-  if (::rename(tmp.c_str(), path.c_str()) != 0) return Errno("renaming to", path);
-  return SyncDirectory(fs::path(path).parent_path().string());
-}
-
-void PutLe(uint64_t value, int bytes, std::string* out) {
-  for (int i = 0; i < bytes; ++i) out->push_back(static_cast<char>((value >> (8 * i)) & 0xFF));
-}
-
-uint64_t GetLe(std::string_view bytes, std::size_t at, int count) {
-  uint64_t value = 0;
-  for (int i = count - 1; i >= 0; --i) value = (value << 8) | static_cast<uint8_t>(bytes[at + i]);
-  return value;
-}
-
-uint32_t Crc32(std::string_view data) {
-  return static_cast<uint32_t>(
-      ::crc32(0L, reinterpret_cast<const Bytef*>(data.data()), static_cast<uInt>(data.size())));
-}
-
-std::string EncodeFile(const std::string& payload, int64_t position) {
-  std::string out;
-  out.reserve(kHeaderBytes + payload.size());
-  PutLe(kFileMagic, 4, &out);
-  PutLe(kFileVersion, 4, &out);
-  PutLe(static_cast<uint64_t>(position), 8, &out);
-  PutLe(payload.size(), 4, &out);
-  PutLe(Crc32(payload), 4, &out);
-  out += payload;
-  return out;
-}
-
-// The payload and position of a spool file's bytes; DATA_LOSS saying why not.
-absl::StatusOr<std::pair<std::string, int64_t>> DecodeFile(std::string_view bytes) {
-  if (bytes.size() < kHeaderBytes) {
-    return absl::DataLossError(absl::StrCat(bytes.size(), " bytes, shorter than the header"));
-  }
-  if (GetLe(bytes, 0, 4) != kFileMagic || GetLe(bytes, 4, 4) != kFileVersion) {
-    return absl::DataLossError("not a version-1 spool file");
-  }
-  const uint64_t length = GetLe(bytes, 16, 4);
-  if (bytes.size() != kHeaderBytes + length) {
-    return absl::DataLossError(
-        absl::StrCat(bytes.size(), " bytes, the header says ", kHeaderBytes + length));
-  }
-  const std::string_view payload = bytes.substr(kHeaderBytes);
-  if (Crc32(payload) != GetLe(bytes, 20, 4)) return absl::DataLossError("checksum mismatch");
-  return std::make_pair(std::string(payload), static_cast<int64_t>(GetLe(bytes, 8, 8)));
-}
-
-std::string ReadWhole(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream data;
-  data << in.rdbuf();
-  return data.str();
-}
-
 std::string FrameKey(const v1::Frame& frame) {
   return absl::StrCat(frame.source_id(), "/", frame.frame_id());
 }
@@ -164,73 +66,13 @@ absl::Status FrameSpool::Load() {
     return absl::FailedPreconditionError(
         absl::StrCat("--spool: cannot create ", (dir / "frames").string(), ": ", error.message()));
   }
-  // The state of the last run, if any.
   std::string state_key;
   uint64_t first_seq = 1;
   int64_t position = 0;
-  const std::string state_path = (dir / kStateName).string();
-  if (fs::exists(state_path)) {
-    std::istringstream in(ReadWhole(state_path));
-    std::string line;
-    if (!std::getline(in, line) || line != kStateMagic) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          "--spool: ", state_path, ": not a spool state (expected \"", kStateMagic, "\" first)"));
-    }
-    while (std::getline(in, line)) {
-      const std::size_t space = line.find(' ');
-      const std::string field = line.substr(0, space);
-      const std::string value = space == std::string::npos ? "" : line.substr(space + 1);
-      int64_t number = 0;
-      if (field == "source") {
-        state_key = value;
-        continue;
-      }
-      if (!absl::SimpleAtoi(value, &number) || number < 0) {
-        return absl::FailedPreconditionError(
-            absl::StrCat("--spool: ", state_path, ": bad line \"", line, "\""));
-      }
-      if (field == "first_seq") first_seq = static_cast<uint64_t>(number);
-      if (field == "next_position") position = number;
-      if (field == "next_seq") next_seq_ = std::max<uint64_t>(next_seq_, number);
-      if (field == "dropped") counters_.dropped_total = number;
-      if (field == "refused") counters_.refused_total = number;
-    }
+  if (absl::Status loaded = LoadState(&state_key, &first_seq, &position); !loaded.ok()) {
+    return loaded;
   }
-  // The frames: torn writes (.tmp) go, damaged files are set aside.
-  for (const fs::directory_entry& entry : fs::directory_iterator(dir / "frames")) {
-    const std::string name = entry.path().filename().string();
-    const std::string path = entry.path().string();
-    uint64_t seq = 0;
-    if (entry.path().extension() == ".tmp") {
-      fs::remove(entry.path(), error);
-      continue;
-    }
-    if (entry.path().extension() != ".frame" ||
-        !absl::SimpleHexAtoi(entry.path().stem().string(), &seq)) {
-      continue;
-    }
-    absl::StatusOr<std::pair<std::string, int64_t>> decoded = DecodeFile(ReadWhole(path));
-    v1::Frame frame;
-    if (decoded.ok() && !frame.ParseFromString(decoded->first)) {
-      decoded = absl::DataLossError("the payload is not a locus.v1.Frame");
-    }
-    if (!decoded.ok()) {
-      ++counters_.damaged;
-      fs::rename(entry.path(), FramePath(seq, "damaged"), error);
-      std::fprintf(stderr, "locus-bridge: SPOOL: %s is damaged (%s); set aside, not sent\n",
-                   path.c_str(), std::string(decoded.status().message()).c_str());
-      continue;
-    }
-    Slot slot;
-    slot.seq = seq;
-    slot.position = decoded->second;
-    slot.bytes = static_cast<int64_t>(kHeaderBytes + decoded->first.size());
-    slot.key = FrameKey(frame);
-    slots_.push_back(std::move(slot));
-    next_seq_ = std::max(next_seq_, seq + 1);
-  }
-  std::sort(slots_.begin(), slots_.end(),
-            [](const Slot& a, const Slot& b) { return a.seq < b.seq; });
+  LoadFrames();
   if (state_key == options_.source_key) {
     first_seq_ = first_seq;
     for (const Slot& slot : slots_) {
@@ -248,48 +90,172 @@ absl::Status FrameSpool::Load() {
   return SaveStateLocked();
 }
 
+absl::Status FrameSpool::LoadState(std::string* key, uint64_t* first_seq, int64_t* position) {
+  const std::string state_path = absl::StrCat(options_.dir, "/", kStateName);
+  if (!fs::exists(state_path)) return absl::OkStatus();
+  std::istringstream in(ReadWhole(state_path));
+  std::string line;
+  if (!std::getline(in, line) || line != kStateMagic) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "--spool: ", state_path, ": not a spool state (expected \"", kStateMagic, "\" first)"));
+  }
+  std::vector<uint64_t> removed;
+  bool has_taken = false;
+  SpoolTotals& totals = counters_.totals;
+  while (std::getline(in, line)) {
+    const std::size_t space = line.find(' ');
+    const std::string field = line.substr(0, space);
+    const std::string value = space == std::string::npos ? "" : line.substr(space + 1);
+    int64_t number = 0;
+    if (field == "source") {
+      *key = value;
+      continue;
+    }
+    if (!absl::SimpleAtoi(value, &number) || number < 0) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("--spool: ", state_path, ": bad line \"", line, "\""));
+    }
+    const uint64_t seq = static_cast<uint64_t>(number);
+    if (field == "first_seq") *first_seq = seq;
+    if (field == "next_position") *position = number;
+    if (field == "next_seq") next_seq_ = std::max<uint64_t>(next_seq_, seq);
+    if (field == "taken_through") taken_through_ = seq;
+    if (field == "removed") removed.push_back(seq);
+    if (field == "taken") {
+      totals.taken = number;
+      has_taken = true;
+    }
+    if (field == "acked") totals.acked = number;
+    if (field == "duplicates") totals.duplicates = number;
+    if (field == "dropped") totals.dropped = number;
+    if (field == "refused") totals.refused = number;
+  }
+  // A state from before the totals were kept: they start from what it had.
+  if (!has_taken) taken_through_ = 0;
+  // The frames the state counts gone whose files a crash left behind.
+  return UnlinkFiles(removed);
+}
+
+void FrameSpool::LoadFrames() {
+  // Torn writes (.tmp) go, damaged files are set aside.
+  const fs::path frames = fs::path(options_.dir) / "frames";
+  std::error_code error;
+  SpoolTotals& totals = counters_.totals;
+  uint64_t newest = taken_through_;
+  // Listed first: a file renamed .damaged below must not be met again.
+  std::vector<fs::path> files;
+  for (const fs::directory_entry& entry : fs::directory_iterator(frames, error)) {
+    files.push_back(entry.path());
+  }
+  for (const fs::path& file : files) {
+    const std::string path = file.string();
+    const std::string extension = file.extension().string();
+    uint64_t seq = 0;
+    if (extension == ".tmp") {
+      fs::remove(file, error);
+      continue;
+    }
+    if (!absl::SimpleHexAtoi(file.stem().string(), &seq)) continue;
+    if (extension == ".damaged") {
+      ++totals.damaged;
+      next_seq_ = std::max(next_seq_, seq + 1);
+      continue;
+    }
+    if (extension != ".frame") continue;
+    next_seq_ = std::max(next_seq_, seq + 1);
+    // Spooled, but the state written after it never was.
+    if (seq > taken_through_) ++totals.taken;
+    newest = std::max(newest, seq);
+    absl::StatusOr<std::pair<std::string, int64_t>> decoded = DecodeFile(ReadWhole(path));
+    v1::Frame frame;
+    if (decoded.ok() && !frame.ParseFromString(decoded->first)) {
+      decoded = absl::DataLossError("the payload is not a locus.v1.Frame");
+    }
+    if (!decoded.ok()) {
+      ++counters_.damaged;
+      ++totals.damaged;
+      fs::rename(file, FramePath(seq, "damaged"), error);
+      std::fprintf(stderr, "locus-bridge: SPOOL: %s is damaged (%s); set aside, not sent\n",
+                   path.c_str(), std::string(decoded.status().message()).c_str());
+      continue;
+    }
+    Slot slot;
+    slot.seq = seq;
+    slot.position = decoded->second;
+    slot.bytes = static_cast<int64_t>(kHeaderBytes + decoded->first.size());
+    slot.key = FrameKey(frame);
+    slots_.push_back(std::move(slot));
+  }
+  std::sort(slots_.begin(), slots_.end(),
+            [](const Slot& a, const Slot& b) { return a.seq < b.seq; });
+  taken_through_ = newest;
+  if (totals.taken < totals.acked + totals.refused + totals.dropped + totals.damaged +
+                         static_cast<int64_t>(slots_.size())) {
+    // A state from before the totals were kept.
+    totals.taken = totals.acked + totals.refused + totals.dropped + totals.damaged +
+                   static_cast<int64_t>(slots_.size());
+  }
+}
+
 absl::Status FrameSpool::SaveState() {
   std::lock_guard<std::mutex> lock(mutex_);
   return SaveStateLocked();
 }
 
-absl::Status FrameSpool::SaveStateLocked() {
+absl::Status FrameSpool::SaveStateLocked(const std::vector<uint64_t>& removed) {
   if (!on_disk()) return absl::OkStatus();
-  const std::string state =
-      absl::StrCat(kStateMagic, "\nsource ", options_.source_key, "\nfirst_seq ", first_seq_,
-                   "\nnext_position ", next_position_, "\nnext_seq ", next_seq_, "\ndropped ",
-                   counters_.dropped_total, "\nrefused ", counters_.refused_total, "\n");
+  const SpoolTotals& t = counters_.totals;
+  std::string state = absl::StrCat(
+      kStateMagic, "\nsource ", options_.source_key, "\nfirst_seq ", first_seq_, "\nnext_position ",
+      next_position_, "\nnext_seq ", next_seq_, "\ntaken ", t.taken, "\ntaken_through ",
+      taken_through_, "\nacked ", t.acked, "\nduplicates ", t.duplicates, "\ndropped ", t.dropped,
+      "\nrefused ", t.refused, "\n");
+  for (const uint64_t seq : removed) absl::StrAppend(&state, "removed ", seq, "\n");
   const std::string path = absl::StrCat(options_.dir, "/", kStateName);
   return ReplaceDurably(path + ".tmp", path, state);
 }
 
-std::vector<std::string> FrameSpool::MakeRoomLocked(int64_t bytes) {
+absl::Status FrameSpool::UnlinkFiles(const std::vector<uint64_t>& seqs) const {
+  absl::Status status;
+  for (const uint64_t seq : seqs) {
+    const std::string path = FramePath(seq, "frame");
+    if (::unlink(path.c_str()) != 0 && errno != ENOENT) status = Errno("removing", path);
+  }
+  return status;
+}
+
+std::vector<std::string> FrameSpool::MakeRoomLocked(int64_t bytes, std::vector<uint64_t>* seqs) {
   std::vector<std::string> dropped;
-  std::size_t i = 0;
-  while (i < slots_.size() && counters_.bytes + bytes > options_.max_bytes) {
-    if (slots_[i].sending) {
-      ++i;
+  auto it = slots_.begin();
+  while (it != slots_.end() && counters_.bytes + bytes > options_.max_bytes) {
+    if (it->sending) {
+      ++it;
       continue;
     }
-    dropped.push_back(slots_[i].key);
+    dropped.push_back(it->key);
+    seqs->push_back(it->seq);
     ++counters_.dropped;
-    ++counters_.dropped_total;
-    RemoveLocked(slots_.begin() + static_cast<std::ptrdiff_t>(i))
-        .IgnoreError();  // a file left behind is only re-sent
+    ++counters_.totals.dropped;
+    counters_.bytes -= it->bytes;
+    --counters_.waiting;
+    it = slots_.erase(it);
   }
   return dropped;
 }
 
-absl::Status FrameSpool::RemoveLocked(std::deque<Slot>::iterator slot) {
-  absl::Status status;
-  if (on_disk()) {
-    const std::string path = FramePath(slot->seq, "frame");
-    if (::unlink(path.c_str()) != 0 && errno != ENOENT) status = Errno("removing", path);
+absl::Status FrameSpool::LeaveLocked(std::deque<Slot>::iterator slot, int64_t* totals_field) {
+  ++*totals_field;
+  // Counted gone first: a crash before the unlink leaves a file the next
+  // Open removes, not a frame sent again or counted twice.
+  if (absl::Status saved = SaveStateLocked({slot->seq}); !saved.ok()) {
+    --*totals_field;
+    return saved;
   }
+  absl::Status unlinked = on_disk() ? UnlinkFiles({slot->seq}) : absl::OkStatus();
   counters_.bytes -= slot->bytes;
   --counters_.waiting;
   slots_.erase(slot);
-  return status;
+  return unlinked;
 }
 
 absl::StatusOr<std::vector<std::string>> FrameSpool::Append(const v1::Frame& frame,
@@ -306,7 +272,13 @@ absl::StatusOr<std::vector<std::string>> FrameSpool::Append(const v1::Frame& fra
   {
     std::lock_guard<std::mutex> lock(mutex_);
     seq = next_seq_++;
-    dropped = MakeRoomLocked(bytes);
+    std::vector<uint64_t> victims;
+    dropped = MakeRoomLocked(bytes, &victims);
+    if (!victims.empty()) {
+      // As LeaveLocked: the drops counted before their files go.
+      if (absl::Status saved = SaveStateLocked(victims); !saved.ok()) return saved;
+      UnlinkFiles(victims).IgnoreError();  // the next Open removes what is left
+    }
   }
   // The file is written outside the lock: the sender goes on meanwhile.
   if (on_disk()) {
@@ -322,7 +294,9 @@ absl::StatusOr<std::vector<std::string>> FrameSpool::Append(const v1::Frame& fra
                     .key = FrameKey(frame),
                     .payload = std::move(payload)});
   next_position_ = std::max(next_position_, position + 1);
+  taken_through_ = seq;
   ++counters_.appended;
+  ++counters_.totals.taken;
   ++counters_.waiting;
   counters_.bytes += bytes;
   absl::Status saved = SaveStateLocked();
@@ -359,8 +333,14 @@ std::optional<SpoolEntry> FrameSpool::TakeNext() {
         // Damaged since it was written: never sent, said loudly, counted.
         std::fprintf(stderr, "locus-bridge: SPOOL: %s; dropped\n",
                      std::string(frame.status().message()).c_str());
+        // Set aside as at Open: the .damaged files are the damaged total.
+        std::error_code error;
+        fs::rename(FramePath(it->seq, "frame"), FramePath(it->seq, "damaged"), error);
         ++counters_.damaged;
-        RemoveLocked(it).IgnoreError();
+        ++counters_.totals.damaged;
+        counters_.bytes -= it->bytes;
+        --counters_.waiting;
+        slots_.erase(it);
         continue;
       }
       it->sending = true;
@@ -376,11 +356,17 @@ absl::Status FrameSpool::Ack(uint64_t seq, bool duplicate) {
   auto it =
       std::find_if(slots_.begin(), slots_.end(), [seq](const Slot& s) { return s.seq == seq; });
   if (it == slots_.end()) return absl::NotFoundError(absl::StrCat("spool entry ", seq));
-  ++counters_.acked;
-  if (duplicate) ++counters_.duplicates;
-  absl::Status removed = RemoveLocked(it);
+  const std::size_t before = slots_.size();
+  if (duplicate) ++counters_.totals.duplicates;
+  absl::Status left = LeaveLocked(it, &counters_.totals.acked);
+  if (slots_.size() < before) {
+    ++counters_.acked;
+    if (duplicate) ++counters_.duplicates;
+  } else if (duplicate) {
+    --counters_.totals.duplicates;  // the state was not written: it stays
+  }
   changed_.notify_all();
-  return removed;
+  return left;
 }
 
 absl::Status FrameSpool::Refuse(uint64_t seq) {
@@ -388,14 +374,11 @@ absl::Status FrameSpool::Refuse(uint64_t seq) {
   auto it =
       std::find_if(slots_.begin(), slots_.end(), [seq](const Slot& s) { return s.seq == seq; });
   if (it == slots_.end()) return absl::NotFoundError(absl::StrCat("spool entry ", seq));
-  ++counters_.refused;
-  ++counters_.refused_total;
-  // Counted first: a crash in between re-sends the frame (refused again)
-  // rather than forgetting the refusal.
-  absl::Status saved = SaveStateLocked();
-  absl::Status removed = RemoveLocked(it);
+  const std::size_t before = slots_.size();
+  absl::Status left = LeaveLocked(it, &counters_.totals.refused);
+  if (slots_.size() < before) ++counters_.refused;
   changed_.notify_all();
-  return saved.ok() ? removed : saved;
+  return left;
 }
 
 void FrameSpool::Release(uint64_t seq) {

@@ -15,9 +15,7 @@
 // Each file is [magic "LSP1" u32][version u32 = 1][source position i64]
 // [payload bytes u32][crc32 of the payload u32][payload: a serialized
 // locus.v1.Frame], little-endian; a file that fails these checks is renamed
-// <seq>.damaged, counted and reported, and never sent. An acked frame's file
-// is unlinked; after a crash it may come back and be re-sent, which the
-// server acks duplicate = true (it is idempotent on (source_id, frame_id)).
+// <seq>.damaged, counted and reported, and never sent.
 //
 // The state file:
 //   LOCUS-SPOOL 1
@@ -25,11 +23,24 @@
 //   first_seq <n>         the first entry of that source
 //   next_position <n>     frames of that source taken so far
 //   next_seq <n>
-//   dropped <n>           frames dropped for room, every run
-//   refused <n>           frames the server refused, every run
-// It is rewritten after each append (after the frame's file is in place) and
-// refusal; on Open, next_position is also taken past every entry of the
-// source, so a crash between the two never makes the source repeat a frame.
+//   taken <n>             frames spooled, every run (the totals: SpoolTotals)
+//   taken_through <seq>   the newest frame file `taken` counts
+//   acked <n>             ... acked OK, every run
+//   duplicates <n>        ... of which stored before
+//   dropped <n>           ... dropped for room
+//   refused <n>           ... refused for good
+//   removed <seq> ...     the frame files these totals count as gone
+// It is replaced (rename) after each frame spooled, and before each frame
+// leaves (acked, refused, dropped): a frame's file is unlinked only once the
+// state counts it gone and names it in `removed`, and Open unlinks any named
+// file a crash left. On Open, frame files past taken_through (spooled, the
+// state not yet rewritten) are counted taken, next_position is taken past
+// every entry of the source, and the .damaged files are the damaged total.
+// So whatever instant a kill -9 strikes, the totals add up:
+//   taken = acked + refused + dropped + damaged + waiting,
+// and a frame the server acked just before the crash, whose ack the state
+// does not count yet, is re-sent and acked duplicate = true (the server is
+// idempotent on (source_id, frame_id)), counted once.
 
 #include <condition_variable>
 #include <cstdint>
@@ -63,18 +74,28 @@ struct SpoolEntry {
   v1::Frame frame;
 };
 
+// Every run of an on-disk spool (this run's alone in memory).
+struct SpoolTotals {
+  int64_t taken = 0;  // frames spooled
+  int64_t acked = 0;
+  int64_t duplicates = 0;  // of the acked, stored before
+  int64_t refused = 0;
+  int64_t dropped = 0;
+  int64_t damaged = 0;  // files set aside unreadable (frames/*.damaged)
+};
+
 struct SpoolCounters {
-  int64_t resumed = 0;        // frames found waiting when the spool was opened
-  int64_t damaged = 0;        // files found unreadable then (set aside)
-  int64_t appended = 0;       // frames added by this run
-  int64_t acked = 0;          // frames this run delivered (acked OK)
-  int64_t duplicates = 0;     // of which the server had stored before
-  int64_t refused = 0;        // this run
-  int64_t dropped = 0;        // this run, for room
-  int64_t dropped_total = 0;  // every run of this spool
-  int64_t refused_total = 0;
-  int64_t waiting = 0;  // frames now in the spool, the one being sent included
-  int64_t bytes = 0;    // their size
+  int64_t resumed = 0;     // frames found waiting when the spool was opened
+  int64_t damaged = 0;     // files found unreadable then (set aside)
+  int64_t appended = 0;    // frames added by this run
+  int64_t acked = 0;       // frames this run delivered (acked OK)
+  int64_t duplicates = 0;  // of which the server had stored before
+  int64_t refused = 0;     // this run
+  int64_t dropped = 0;     // this run, for room
+  int64_t waiting = 0;     // frames now in the spool, the one being sent included
+  int64_t bytes = 0;       // their size
+  // taken = acked + refused + dropped + damaged + waiting, after any crash.
+  SpoolTotals totals;
 };
 
 // Thread-safe: one thread appends, another takes, acks and refuses.
@@ -128,12 +149,20 @@ class FrameSpool {
 
   explicit FrameSpool(SpoolOptions options);
   absl::Status Load();
-  absl::Status SaveStateLocked();
+  // Reads DIR/LOCUS-SPOOL when there is one; the files it names removed go.
+  absl::Status LoadState(std::string* key, uint64_t* first_seq, int64_t* position);
+  void LoadFrames();
+  // The state as it stands, counting the frame files `removed` as gone.
+  absl::Status SaveStateLocked(const std::vector<uint64_t>& removed = {});
   std::string FramePath(uint64_t seq, const char* suffix) const;
   absl::StatusOr<v1::Frame> ReadFrame(const Slot& slot) const;
-  // Drops slots, oldest first, not being sent, until `bytes` more fit.
-  std::vector<std::string> MakeRoomLocked(int64_t bytes);
-  absl::Status RemoveLocked(std::deque<Slot>::iterator slot);
+  // Drops slots, oldest first, not being sent, until `bytes` more fit: their
+  // keys; counted and out of slots_, their files (`*seqs`) still to unlink.
+  std::vector<std::string> MakeRoomLocked(int64_t bytes, std::vector<uint64_t>* seqs);
+  // Takes the slot out of the spool: its file too once the state counts it
+  // gone (`*totals_field` + 1).
+  absl::Status LeaveLocked(std::deque<Slot>::iterator slot, int64_t* totals_field);
+  absl::Status UnlinkFiles(const std::vector<uint64_t>& seqs) const;
 
   const SpoolOptions options_;
   int64_t resume_position_ = 0;
@@ -143,6 +172,7 @@ class FrameSpool {
   std::deque<Slot> slots_;  // by seq
   uint64_t next_seq_ = 1;
   uint64_t first_seq_ = 1;
+  uint64_t taken_through_ = 0;  // the newest frame file totals.taken counts
   int64_t next_position_ = 0;
   SpoolCounters counters_;
   bool input_closed_ = false;

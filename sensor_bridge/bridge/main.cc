@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -116,14 +117,14 @@ class StopOnSignals {
     sigaddset(&signals_, SIGINT);
     pthread_sigmask(SIG_BLOCK, &signals_, nullptr);
   }
-  void Watch(BridgeRun& run) {
-    thread_ = std::thread([this, &run] {
+  void Watch(BridgeRun& run, std::function<void(const std::string&)> say) {
+    thread_ = std::thread([this, &run, say = std::move(say)] {
       const timespec tick{0, 100'000'000};
       while (!done_) {
         const int signal = sigtimedwait(&signals_, nullptr, &tick);
         if (signal <= 0) continue;
-        std::fprintf(stderr, "locus-bridge: %s: stopping; frames not acked stay in the spool\n",
-                     signal == SIGTERM ? "SIGTERM" : "SIGINT");
+        say(absl::StrFormat("locus-bridge: %s: stopping; frames not acked stay in the spool\n",
+                            signal == SIGTERM ? "SIGTERM" : "SIGINT"));
         run.Stop();
       }
     });
@@ -139,29 +140,44 @@ class StopOnSignals {
   std::thread thread_;
 };
 
-void PrintOutcome(const FrameOutcome& outcome) {
-  if (outcome.result.ok()) {
-    std::cout << absl::StrFormat("frame %s/%d acked duplicate=%s attempts=%d\n", outcome.source_id,
-                                 outcome.frame_id, outcome.result->duplicate() ? "true" : "false",
-                                 outcome.attempts);
+// A line printed while the run goes: above the progress display, which
+// may share the terminal.
+void PrintLine(std::optional<ProgressReporter>& display, std::FILE* stream,
+               const std::string& line) {
+  if (display.has_value()) {
+    display->PrintAbove(stream, line);
   } else {
-    std::cout << absl::StrFormat("frame %s/%d NOT acked: %s\n", outcome.source_id, outcome.frame_id,
-                                 StatusText(outcome.result.status()));
+    std::fputs(line.c_str(), stream);
+    std::fflush(stream);
   }
-  std::cout.flush();
 }
 
-void PrintDropped(const std::vector<std::string>& dropped, const BridgeCounters& counters) {
-  for (const std::string& key : dropped) {
-    std::fprintf(stderr,
-                 "locus-bridge: SPOOL FULL (--spool-mb %d): dropped frame %s, the oldest not "
-                 "sent (%ld dropped so far, %ld waiting)\n",
-                 absl::GetFlag(FLAGS_spool_mb), key.c_str(), static_cast<long>(counters.dropped),
-                 static_cast<long>(counters.spooled));
+std::string OutcomeLine(const FrameOutcome& outcome) {
+  if (outcome.result.ok()) {
+    return absl::StrFormat("frame %s/%d acked duplicate=%s attempts=%d\n", outcome.source_id,
+                           outcome.frame_id, outcome.result->duplicate() ? "true" : "false",
+                           outcome.attempts);
   }
+  return absl::StrFormat("frame %s/%d NOT acked: %s\n", outcome.source_id, outcome.frame_id,
+                         StatusText(outcome.result.status()));
+}
+
+std::string DroppedLines(const std::vector<std::string>& dropped, const BridgeCounters& counters) {
+  std::string lines;
+  for (const std::string& key : dropped) {
+    absl::StrAppend(&lines, absl::StrFormat("locus-bridge: SPOOL FULL (--spool-mb %d): dropped "
+                                            "frame %s, the oldest not sent (%ld dropped so far, "
+                                            "%ld waiting)\n",
+                                            absl::GetFlag(FLAGS_spool_mb), key,
+                                            static_cast<long>(counters.dropped),
+                                            static_cast<long>(counters.spooled)));
+  }
+  return lines;
 }
 
 int Run() {
+  // Outlives every thread that prints through it (the signals' included).
+  std::optional<ProgressReporter> progress;
   StopOnSignals signals;  // before any thread starts
   const std::string server = absl::GetFlag(FLAGS_server);
   if (server.empty()) return UsageError("--server: required");
@@ -195,11 +211,11 @@ int Run() {
   const int32_t spool_mb = absl::GetFlag(FLAGS_spool_mb);
   if (spool_mb < 1) return UsageError(absl::StrCat("--spool-mb: must be >= 1, got ", spool_mb));
   const bool quiet = absl::GetFlag(FLAGS_quiet);
-  delivery.on_retry = [](const RetryNotice& retry) {
-    std::cout << absl::StrFormat("frame %s/%d not acked: %s; attempt %d in %s\n", retry.source_id,
-                                 retry.frame_id, StatusText(retry.cause), retry.next_attempt,
-                                 absl::FormatDuration(retry.wait));
-    std::cout.flush();
+  delivery.on_retry = [&progress](const RetryNotice& retry) {
+    PrintLine(progress, stdout,
+              absl::StrFormat("frame %s/%d not acked: %s; attempt %d in %s\n", retry.source_id,
+                              retry.frame_id, StatusText(retry.cause), retry.next_attempt,
+                              absl::FormatDuration(retry.wait)));
   };
 
   absl::StatusOr<std::unique_ptr<FrameSource>> source = MakeSourceFromFlags();
@@ -231,10 +247,17 @@ int Run() {
   AcquisitionTrigger trigger;
   const std::string socket_path = absl::GetFlag(FLAGS_trigger_socket);
   const bool external_trigger = !socket_path.empty() || period_s > 0.0;
-  BridgeRun run(**source, **spool, **deliverer, trigger,
-                {.free_running = !external_trigger && !SourceIsSimulatedWalk(),
-                 .on_frame = quiet ? std::function<void(const FrameOutcome&)>() : PrintOutcome,
-                 .on_dropped = PrintDropped});
+  BridgeRun run(
+      **source, **spool, **deliverer, trigger,
+      {.free_running = !external_trigger && !SourceIsSimulatedWalk(),
+       .on_frame =
+           quiet ? std::function<void(const FrameOutcome&)>()
+                 : [&progress](const FrameOutcome&
+                                   outcome) { PrintLine(progress, stdout, OutcomeLine(outcome)); },
+       .on_dropped =
+           [&progress](const std::vector<std::string>& dropped, const BridgeCounters& counters) {
+             PrintLine(progress, stderr, DroppedLines(dropped, counters));
+           }});
   std::unique_ptr<TriggerSocket> socket;
   if (!socket_path.empty()) {
     absl::StatusOr<std::unique_ptr<TriggerSocket>> listening =
@@ -251,19 +274,18 @@ int Run() {
                  static_cast<long>((*spool)->counters().resumed),
                  static_cast<long>((*spool)->resume_position()));
   }
-  run.Start();
-  signals.Watch(run);
-  std::optional<PeriodicTrigger> periodic;
-  if (period_s > 0.0) periodic.emplace(trigger, absl::Seconds(period_s));
-  // The simulator's walking system triggers each acquisition unless another does.
-  std::optional<SimulatedWalkingSystem> walker;
-  if (!external_trigger && SourceIsSimulatedWalk()) walker.emplace(trigger, rate_hz);
-  std::optional<ProgressReporter> progress;
   if (!quiet) {
     const bool terminal = isatty(STDERR_FILENO) == 1;
     progress.emplace([&run] { return run.counters(); }, stderr, terminal,
                      terminal ? absl::Milliseconds(500) : *progress_interval);
   }
+  run.Start();
+  signals.Watch(run, [&progress](const std::string& line) { PrintLine(progress, stderr, line); });
+  std::optional<PeriodicTrigger> periodic;
+  if (period_s > 0.0) periodic.emplace(trigger, absl::Seconds(period_s));
+  // The simulator's walking system triggers each acquisition unless another does.
+  std::optional<SimulatedWalkingSystem> walker;
+  if (!external_trigger && SourceIsSimulatedWalk()) walker.emplace(trigger, rate_hz);
 
   const absl::Status stopped = run.Wait();
   trigger.Close(absl::FailedPreconditionError("the bridge has stopped"));

@@ -19,6 +19,9 @@ locus_add_test(client_bridge_delivery_test SOURCES bridge_delivery_test.cc
 locus_add_test(client_sim_frame_source_test SOURCES sim_frame_source_test.cc
   LIBS locus_bridge_lib)
 locus_add_test(client_frame_spool_test SOURCES frame_spool_test.cc LIBS locus_bridge_lib)
+# The spool in a child process killed with SIGKILL 60 times.
+locus_add_test(client_frame_spool_kill_test SOURCES frame_spool_kill_test.cc
+  LIBS locus_bridge_lib)
 locus_add_test(client_trigger_socket_test SOURCES trigger_socket_test.cc LIBS locus_bridge_lib)
 locus_add_test(client_delivery_progress_test SOURCES delivery_progress_test.cc
   LIBS locus_bridge_lib)

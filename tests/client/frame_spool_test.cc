@@ -145,7 +145,7 @@ TEST_P(FrameSpoolTest, RefusedFramesLeaveAndAreCounted) {
   ASSERT_TRUE(entry.has_value());
   ASSERT_THAT(spool->Refuse(entry->seq), IsOk());
   EXPECT_EQ(spool->counters().refused, 1);
-  EXPECT_EQ(spool->counters().refused_total, 1);
+  EXPECT_EQ(spool->counters().totals.refused, 1);
   EXPECT_EQ(spool->counters().waiting, 0);
 }
 
@@ -250,6 +250,48 @@ TEST_F(DiskSpoolTest, TornWritesAreRemovedAndDamagedFilesSetAsideNeverSent) {
   // A new frame takes the next number, not the damaged one's.
   ASSERT_THAT(spool->Append(Wire(4), 3), IsOk());
   EXPECT_TRUE(fs::exists(frames / "0000000000000004.frame"));
+}
+
+TEST_F(DiskSpoolTest, AFileTheStateCountsGoneIsRemovedOnOpenNotSentAgainOrCountedTwice) {
+  const fs::path frames = fs::path(dir_.path()) / "frames";
+  const std::string state = dir_.path() + "/LOCUS-SPOOL";
+  std::string acked_file, state_after_ack;
+  {
+    std::unique_ptr<FrameSpool> spool = OpenOrDie(Options());
+    for (uint64_t id = 1; id <= 2; ++id) ASSERT_THAT(spool->Append(Wire(id), id - 1), IsOk());
+    std::optional<SpoolEntry> entry = spool->TakeNext();
+    acked_file = ReadAll((frames / "0000000000000001.frame").string());
+    ASSERT_THAT(spool->Ack(entry->seq, false), IsOk());
+    state_after_ack = ReadAll(state);
+  }
+  // A kill -9 after the state counted frame 1 acked, before its unlink: that
+  // state, and the file still there.
+  EXPECT_THAT(state_after_ack, HasSubstr("\nacked 1\n"));
+  EXPECT_THAT(state_after_ack, HasSubstr("\nremoved 1\n"));
+  std::ofstream(state) << state_after_ack;
+  std::ofstream(frames / "0000000000000001.frame", std::ios::binary) << acked_file;
+  std::unique_ptr<FrameSpool> spool = OpenOrDie(Options());
+  EXPECT_FALSE(fs::exists(frames / "0000000000000001.frame"));
+  EXPECT_EQ(spool->counters().resumed, 1);
+  const SpoolTotals totals = spool->counters().totals;
+  EXPECT_EQ(totals.taken, 2);
+  EXPECT_EQ(totals.acked, 1);
+  EXPECT_EQ(spool->resume_position(), 2);
+}
+
+TEST_F(DiskSpoolTest, AFrameFileTheStateDoesNotCountYetIsCountedTakenOnOpen) {
+  {
+    std::unique_ptr<FrameSpool> spool = OpenOrDie(Options());
+    for (uint64_t id = 1; id <= 3; ++id) ASSERT_THAT(spool->Append(Wire(id), id - 1), IsOk());
+  }
+  // A kill -9 after frame 3's file was in place, before the state said so.
+  const std::string state = dir_.path() + "/LOCUS-SPOOL";
+  std::string text = ReadAll(state);
+  text.replace(text.find("taken 3\ntaken_through 3"), 23, "taken 2\ntaken_through 2");
+  std::ofstream(state) << text;
+  std::unique_ptr<FrameSpool> spool = OpenOrDie(Options());
+  EXPECT_EQ(spool->counters().totals.taken, 3);
+  EXPECT_EQ(spool->counters().waiting, 3);
 }
 
 TEST_F(DiskSpoolTest, AMalformedStateFileIsRefusedNamingIt) {

@@ -162,6 +162,16 @@ target_compile_definitions(integration_bridge_spool_test PRIVATE
   LOCUS_STORE_PATH="$<TARGET_FILE:locus-store>")
 add_dependencies(integration_bridge_spool_test locus-server locus-bridge locus-store)
 
+# The bridge's progress display on a pseudo-terminal (forkpty, libutil): the
+# real locus-bridge and locus-server.
+locus_add_test(integration_bridge_terminal_test
+  SOURCES bridge_terminal_test.cc
+  LIBS locus_child_process util absl::strings)
+target_compile_definitions(integration_bridge_terminal_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>")
+add_dependencies(integration_bridge_terminal_test locus-server locus-bridge)
+
 # Every program's command line: --help, --version, --flagfile.
 locus_add_test(integration_programs_command_line_test
   SOURCES programs_command_line_test.cc

@@ -237,6 +237,14 @@ TEST_F(BridgeSpool, BridgeKilledMidWalkResumesFromItsSpoolNothingLostOrRepeated)
   EXPECT_EQ(SummaryCount(printed, "resumed"), waiting);
   EXPECT_EQ(SummaryCount(printed, "dropped"), 0);
   EXPECT_THAT(printed, Not(HasSubstr("LOST")));
+  // The spool's totals over both runs, the killed one included: every frame
+  // taken once and acked once (one acked by both runs counts once).
+  std::smatch totals;
+  ASSERT_TRUE(std::regex_search(printed, totals, std::regex("spool, every run: [^\n]*")))
+      << printed;
+  std::printf("restarted bridge: %s\n", totals.str().c_str());
+  EXPECT_THAT(totals.str(), HasSubstr(absl::StrCat(kSteps, " taken, ", kSteps, " acked (")));
+  EXPECT_THAT(totals.str(), HasSubstr("0 refused, 0 dropped, 0 damaged, 0 waiting"));
   // Every frame acked by one run or the other. A frame acked by both is one
   // the first run had delivered but not yet removed when it died; acked
   // duplicate=true the second time, as is one stored whose ack was lost.
