@@ -266,6 +266,15 @@ core::RangeFrame TagsOf(const FrameInfo& info) {
   return frame;
 }
 
+// The bytes of a record's pixel data after its frame info (the layout
+// EncodeFrameRecord writes): 12-bit counts and reflectance, float ranges,
+// 4-bit reasons, edge bits, quad bits.
+std::size_t PixelDataBytes(std::size_t pixels, std::size_t quads) {
+  const std::size_t twelve_bit = 3 * (pixels / 2) + 2 * (pixels % 2);
+  return 2 * twelve_bit + pixels * sizeof(float) + (pixels + 1) / 2 + (pixels + 7) / 8 +
+         (quads + 7) / 8;
+}
+
 uint64_t ReadLe(std::string_view bytes, std::size_t offset, int width) {
   uint64_t value = 0;
   for (int i = width - 1; i >= 0; --i) {
@@ -488,6 +497,13 @@ absl::StatusOr<core::PreprocessedFrame> DecodeFrameRecord(std::string_view bytes
   const int cols = tags.scanner.cols;
   const std::size_t pixels = static_cast<std::size_t>(rows) * cols;
   const std::size_t quads = static_cast<std::size_t>(rows - 1) * (cols - 1);
+  // Checked before allocating: a damaged record claiming a 4096 x 4096
+  // image would otherwise cost ~180 MB before the size check failed.
+  if (pixels_reader.remaining() != PixelDataBytes(pixels, quads)) {
+    return absl::DataLossError(absl::StrCat(
+        where, ": pixel data of the wrong size for ", rows, " x ", cols, " (",
+        pixels_reader.remaining(), " bytes, ", PixelDataBytes(pixels, quads), " expected)"));
+  }
   tags.range_counts.resize(pixels);
   tags.reflectance.resize(pixels);
   pixels_reader.Get12Bit(tags.range_counts.data(), pixels);

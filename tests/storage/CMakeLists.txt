@@ -31,3 +31,7 @@ if(LOCUS_POSTGRES)
     LIBS locus_storage
     POSTGRES)
 endif()
+# Its own binary: it replaces the global operator new to measure allocations.
+locus_add_test(storage_record_format_lying_header_test
+  SOURCES record_format_lying_header_test.cc
+  LIBS locus_storage)
