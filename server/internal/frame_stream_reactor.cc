@@ -74,10 +74,8 @@ void FrameStreamReactor::OnReadDone(bool ok) {
     proto::StatusToProto(absl::UnavailableError("frame: locus-server is shutting down; the frame "
                                                 "was not stored, resend it when it is back"),
                          ack.mutable_status());
-  } else if (ingest_pool_->TrySubmit([this, sequence, ack, decoded = *std::move(frame)]() mutable {
-               Ingest(sequence, std::move(ack), std::move(decoded));
-             })) {
-    // The worker completes it.
+  } else if (SubmitOrWait(sequence, ack, *std::move(frame))) {
+    // A worker completes it.
   } else {
     accepted = false;
     image_queue_->stats().CountRefused();
@@ -119,22 +117,61 @@ void FrameStreamReactor::RefuseUnparsable() {
   Perform(std::move(actions));
 }
 
-void FrameStreamReactor::Ingest(uint64_t sequence, v1::FrameAck ack, core::RangeFrame frame) {
-  absl::StatusOr<bool> newly_stored = image_queue_->Ingest(std::move(frame));
-  if (newly_stored.ok()) {
-    proto::StatusToProto(absl::OkStatus(), ack.mutable_status());
-    ack.set_duplicate(!*newly_stored);
-  } else {
-    proto::StatusToProto(newly_stored.status(), ack.mutable_status());
-  }
-  Actions actions;
+bool FrameStreamReactor::SubmitOrWait(uint64_t sequence, const v1::FrameAck& ack,
+                                      core::RangeFrame frame) {
+  Key key(frame.source_id, frame.frame_id);
   {
     absl::MutexLock lock(&mutex_);
-    --ingesting_;
-    CompleteLocked(sequence, std::move(ack));
-    actions = NextActionsLocked();
+    const auto [busy, inserted] = busy_keys_.try_emplace(key);
+    if (!inserted) {
+      busy->second.push_back({sequence, ack, std::move(frame)});
+      return true;
+    }
   }
-  Perform(std::move(actions));
+  if (ingest_pool_->TrySubmit([this, sequence, ack, decoded = std::move(frame)]() mutable {
+        Ingest(sequence, std::move(ack), std::move(decoded));
+      })) {
+    return true;
+  }
+  // Nothing waits behind it: frames are read one at a time, on this thread.
+  absl::MutexLock lock(&mutex_);
+  busy_keys_.erase(key);
+  return false;
+}
+
+void FrameStreamReactor::Ingest(uint64_t sequence, v1::FrameAck ack, core::RangeFrame frame) {
+  const Key key(frame.source_id, frame.frame_id);
+  for (;;) {
+    absl::StatusOr<bool> newly_stored = image_queue_->Ingest(std::move(frame));
+    if (newly_stored.ok()) {
+      proto::StatusToProto(absl::OkStatus(), ack.mutable_status());
+      ack.set_duplicate(!*newly_stored);
+    } else {
+      proto::StatusToProto(newly_stored.status(), ack.mutable_status());
+    }
+    bool more = false;  // a frame of the key waits: this task stores it next
+    Actions actions;
+    {
+      absl::MutexLock lock(&mutex_);
+      --ingesting_;
+      CompleteLocked(sequence, std::move(ack));
+      const auto busy = busy_keys_.find(key);
+      if (busy->second.empty()) {
+        busy_keys_.erase(busy);
+      } else {
+        WaitingFrame next = std::move(busy->second.front());
+        busy->second.pop_front();
+        sequence = next.sequence;
+        ack = std::move(next.ack);
+        frame = std::move(next.frame);
+        more = true;
+      }
+      actions = NextActionsLocked();
+    }
+    // With a frame left, ingesting_ > 0 keeps the call (and `this`) alive.
+    Perform(std::move(actions));
+    if (!more) return;
+  }
 }
 
 void FrameStreamReactor::OnWriteDone(bool ok) {

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <string>
+#include <utility>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
@@ -22,6 +24,11 @@ namespace locus::server::internal {
 // order the frames arrived. At most `max_in_flight` frames are read but not
 // yet acknowledged, so a fast sender is paced by the store instead of
 // filling memory.
+//
+// Frames of one (source_id, frame_id) are stored in the order they were
+// read, one after another: a frame whose key is being ingested waits for
+// that task, which takes it next, so the first sent is the one stored and
+// a later one is the duplicate or the conflict, however many workers run.
 //
 // A message that does not parse as a locus.v1.Frame ends the stream: no
 // more is read, the frames before it are acked, and the call finishes
@@ -61,7 +68,19 @@ class FrameStreamReactor final
     WorkTracker* end_work = nullptr;
   };
 
+  using Key = std::pair<std::string, uint64_t>;  // (source_id, frame_id)
+  // A frame read while another of its key was being ingested.
+  struct WaitingFrame {
+    uint64_t sequence = 0;
+    v1::FrameAck ack;
+    core::RangeFrame frame;
+  };
+
   ~FrameStreamReactor() override = default;
+
+  // Submits an accepted frame to an ingest worker, or queues it behind the
+  // task ingesting its key. False when the pool's queue is full (not stored).
+  bool SubmitOrWait(uint64_t sequence, const v1::FrameAck& ack, core::RangeFrame frame);
 
   // Ends reading at a message that does not parse (on the gRPC thread).
   void RefuseUnparsable();
@@ -89,6 +108,9 @@ class FrameStreamReactor final
   uint64_t next_to_release_ ABSL_GUARDED_BY(mutex_) = 0;  // next ack to queue for writing
   std::map<uint64_t, v1::FrameAck> completed_ ABSL_GUARDED_BY(mutex_);  // out of order
   std::deque<v1::FrameAck> to_write_ ABSL_GUARDED_BY(mutex_);
+  // Keys with an ingest task submitted or running, each with the frames
+  // waiting for it in arrival order (counted in ingesting_).
+  std::map<Key, std::deque<WaitingFrame>> busy_keys_ ABSL_GUARDED_BY(mutex_);
   int in_flight_ ABSL_GUARDED_BY(mutex_) = 0;  // frames read whose ack is not yet written
   int ingesting_ ABSL_GUARDED_BY(mutex_) = 0;  // ingest tasks submitted, not yet completed
   bool read_in_flight_ ABSL_GUARDED_BY(mutex_) = false;

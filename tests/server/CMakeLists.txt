@@ -67,6 +67,9 @@ locus_add_test(server_subimage_service_test
 locus_add_test(server_terrain_map_service_test
   SOURCES terrain_map_service_test.cc
   LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_same_key_stream_order_test
+  SOURCES same_key_stream_order_test.cc
+  LIBS locus_server_lib locus_server_test_util)
 locus_add_test(server_map_admission_test
   SOURCES map_admission_test.cc
   LIBS locus_server_lib locus_server_test_util)

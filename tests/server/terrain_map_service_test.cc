@@ -138,17 +138,7 @@ TEST_F(TerrainMapServiceTest, InconsistentPosesAreRefusedNamingSensorInWorld) {
   EXPECT_EQ(server_->image_queue().size(), 0u);
 }
 
-// Two ingest workers (the default) may store two frames of one stream in
-// either order; the two tests of one key sent twice in a stream take one, so
-// that the first sent is the first stored.
-ServerOptions OneIngestWorker() {
-  ServerOptions options = TestOptions();
-  options.ingest_workers = 1;
-  return options;
-}
-
 TEST_F(TerrainMapServiceTest, ResentFrameIsAckedDuplicateAndStoredOnce) {
-  StartServer(OneIngestWorker());
   const v1::Frame frame = MakePlaneFrameProto(PlaneFrameOptions{.frame_id = 3});
   testing::StreamResult first = testing::StreamAll(*stub_, {frame, frame});
   testing::StreamResult second = testing::StreamAll(*stub_, {frame});
@@ -166,7 +156,6 @@ TEST_F(TerrainMapServiceTest, ResentFrameIsAckedDuplicateAndStoredOnce) {
 }
 
 TEST_F(TerrainMapServiceTest, SameKeyWithOtherContentIsAckedAlreadyExistsAndNotStored) {
-  StartServer(OneIngestWorker());
   const v1::Frame frame = MakePlaneFrameProto(PlaneFrameOptions{.frame_id = 3});
   v1::Frame other = MakePlaneFrameProto(PlaneFrameOptions{.frame_id = 3, .ground_z_m = 0.2});
   testing::StreamResult result = testing::StreamAll(*stub_, {frame, other, frame});
