@@ -17,7 +17,8 @@ add_library(locus_storage STATIC
   internal/same_frame.cc
   internal/store_contents.cc
   internal/table_scan.cc
-  internal/wal_scan.cc)
+  internal/wal_scan.cc
+  internal/write_probe.cc)
 target_include_directories(locus_storage PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locus_storage
   PUBLIC locus_core absl::status absl::statusor

@@ -67,8 +67,10 @@ class FrameStore {
   // OK while a Put can be written; after a failed write, the failure
   // (RESOURCE_EXHAUSTED, UNAVAILABLE) until the store has recovered. Each
   // call tries to recover (RocksDB: DB::Resume, which succeeds once space
-  // is back), so polling it brings the store back promptly. Cheap when
-  // healthy (no I/O). A store whose writes cannot fail keeps this default.
+  // is back, or reopening the database once its directory takes writes
+  // again), so polling it brings the store back promptly, in-process.
+  // Cheap when healthy (no I/O). A store whose writes cannot fail keeps
+  // this default.
   virtual absl::Status CheckWritable() { return absl::OkStatus(); }
 };
 

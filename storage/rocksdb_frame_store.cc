@@ -27,6 +27,7 @@
 #include "storage/internal/record_format.h"
 #include "storage/internal/rocksdb_database.h"
 #include "storage/internal/same_frame.h"
+#include "storage/internal/write_probe.h"
 
 namespace locus::storage {
 namespace {
@@ -38,10 +39,9 @@ using internal::FromRocksDb;
 using internal::KeyForMessage;
 
 // Free space the store leaves on its file system: a Put that would eat into
-// it is refused. RocksDB then never meets a full disk mid-write: the packaged
-// RocksDB 7.8 aborts the process (an assertion) when it appends to its log
-// after a failed append. It covers the memtables' flush (2 x 8 MiB), the
-// log's preallocated block and the manifest, with room to spare.
+// it is refused, so a filling disk refuses frames before RocksDB's own
+// writes fail. It covers the memtables' flush (2 x 8 MiB), the log's
+// preallocated block and the manifest, with room to spare.
 constexpr uint64_t kFreeSpaceReserveBytes = uint64_t{64} << 20;
 
 class RocksDbFrameStore final : public FrameStore {
@@ -57,22 +57,7 @@ class RocksDbFrameStore final : public FrameStore {
         buckets_(std::move(database.buckets)),
         index_(std::move(database.index)) {}
 
-  ~RocksDbFrameStore() override {
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      // Closing a stopped database would abort (Recover); the process's
-      // exit releases its files and lock.
-      if (stopped_) {
-        db_.release();  // NOLINT(bugprone-unused-return-value): left open on purpose
-        return;
-      }
-    }
-    internal::StoreDatabase database;
-    database.db = std::move(db_);
-    database.default_handle = default_handle_;
-    database.buckets = std::move(buckets_);
-    database.Close();
-  }
+  ~RocksDbFrameStore() override { CloseDatabase(); }
 
   absl::StatusOr<PutResult> Put(const core::PreprocessedFrame& frame) override {
     LOCUS_RETURN_IF_ERROR(internal::ValidateForStorage(frame));
@@ -135,6 +120,7 @@ class RocksDbFrameStore final : public FrameStore {
 
   absl::StatusOr<core::PreprocessedFrame> Get(const FrameKey& key) const override {
     std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
+    LOCUS_RETURN_IF_ERROR(CheckOpen());
     rocksdb::ColumnFamilyHandle* handle = nullptr;
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -159,6 +145,7 @@ class RocksDbFrameStore final : public FrameStore {
 
   absl::StatusOr<std::vector<FrameInfo>> List() const override {
     std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
+    LOCUS_RETURN_IF_ERROR(CheckOpen());
     std::vector<FrameInfo> infos;
     for (const auto& [start, bucket] : buckets_) {
       LOCUS_RETURN_IF_ERROR(internal::ReadBucketIndex(
@@ -178,6 +165,7 @@ class RocksDbFrameStore final : public FrameStore {
   absl::Status Evict(std::vector<FrameKey>* evicted) {
     if (retention_.unlimited()) return absl::OkStatus();
     std::unique_lock<std::shared_mutex> buckets_lock(buckets_mu_);
+    LOCUS_RETURN_IF_ERROR(CheckOpen());
     for (;;) {
       rocksdb::ColumnFamilyHandle* handle = nullptr;
       std::vector<FrameKey> keys;
@@ -228,24 +216,97 @@ class RocksDbFrameStore final : public FrameStore {
     return absl::OkStatus();
   }
 
-  // Resumes the database: OK once a write can succeed again. RocksDB does
-  // not resume after a failed log write other than for want of space (a
-  // "fatal" error: the database stays stopped, and the packaged RocksDB 7.8
-  // aborts the process when it closes it): then the store refuses every
-  // Put until the server restarts, saying so; what it holds stays readable
-  // and every frame it acknowledged is on disk.
+  // Resumes the database: OK once a write can succeed again. DB::Resume
+  // does for a failed flush or a full disk; after any other failed log
+  // write RocksDB stops the database for good (a "fatal" error), so the
+  // store reopens it, once its directory takes writes again (ReopenStopped).
+  // Until then what it holds stays readable; every frame it acknowledged is
+  // on disk, synced, and comes back with the reopened database.
   absl::Status Recover() {
-    const rocksdb::Status status = db_->Resume();
-    if (status.ok()) return absl::OkStatus();
-    if (status.severity() < rocksdb::Status::Severity::kFatalError) return CannotWrite(status);
+    rocksdb::Status status;
+    {
+      std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
+      bool stopped = false;
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        stopped = stopped_;
+      }
+      if (!stopped) {
+        LOCUS_RETURN_IF_ERROR(CheckOpen());
+        status = db_->Resume();
+        if (status.ok()) return absl::OkStatus();
+        if (status.severity() < rocksdb::Status::Severity::kFatalError) {
+          return CannotWrite(status);
+        }
+        std::lock_guard<std::mutex> lock(mu_);
+        stopped_ = true;
+        stop_reason_ = status.ToString();
+      }
+    }
+    return ReopenStopped();
+  }
+
+  // Closes the stopped database and opens it again, once a probe write to
+  // the directory succeeds; meanwhile UNAVAILABLE with the stop's cause.
+  // Reads wait for the reopening (well under a second); a reopening that
+  // fails leaves the store closed, every call UNAVAILABLE, until the next
+  // succeeds.
+  absl::Status ReopenStopped() {
+    std::string reason;
     {
       std::lock_guard<std::mutex> lock(mu_);
-      stopped_ = true;
+      if (!stopped_) return absl::OkStatus();  // reopened meanwhile
+      reason = stop_reason_;
     }
+    if (absl::Status probed = internal::ProbeWritable(dir_); !probed.ok()) {
+      return absl::Status(probed.code(),
+                          absl::StrCat("rocksdb:", dir_, ": the store cannot write: ", reason,
+                                       "; probing the directory: ", probed.message(),
+                                       "; the frame was not stored (it is taken again once the "
+                                       "directory takes writes)"));
+    }
+    std::unique_lock<std::shared_mutex> buckets_lock(buckets_mu_);
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (!stopped_) return absl::OkStatus();
+    }
+    CloseDatabase();
+    absl::StatusOr<internal::StoreDatabase> reopened = internal::OpenStoreDatabase(dir_);
+    if (!reopened.ok()) {
+      return absl::UnavailableError(absl::StrCat("rocksdb:", dir_,
+                                                 ": the store cannot write: ", reason,
+                                                 "; reopening it: ", reopened.status().message()));
+    }
+    std::cerr << "locus storage: rocksdb:" << dir_ << ": reopened after a failed write (" << reason
+              << "): the store writes again\n";
+    std::lock_guard<std::mutex> lock(mu_);
+    db_ = std::move(reopened->db);
+    default_handle_ = reopened->default_handle;
+    buckets_ = std::move(reopened->buckets);
+    index_ = std::move(reopened->index);
+    stopped_ = false;
+    return absl::OkStatus();
+  }
+
+  // Closes the database (null afterwards). Callers hold buckets_mu_
+  // exclusively, or are the destructor.
+  void CloseDatabase() {
+    internal::StoreDatabase database;
+    database.db = std::move(db_);
+    database.default_handle = default_handle_;
+    database.buckets = std::move(buckets_);
+    database.Close();
+    default_handle_ = nullptr;
+    buckets_.clear();
+  }
+
+  // UNAVAILABLE while the database is closed (a reopening failed). Callers
+  // hold buckets_mu_.
+  absl::Status CheckOpen() const {
+    if (db_ != nullptr) return absl::OkStatus();
     return absl::UnavailableError(absl::StrCat(
-        "rocksdb:", dir_, ": the store cannot write: ", status.ToString(),
-        "; RocksDB does not resume after a failed log write: restart the server once the "
-        "store's directory takes writes again (every acknowledged frame is on disk)"));
+        "rocksdb:", dir_,
+        ": the store is closed: reopening it after a failed write did not succeed yet"));
   }
 
   // RESOURCE_EXHAUSTED when writing `bytes` would leave less than the
@@ -323,6 +384,7 @@ class RocksDbFrameStore final : public FrameStore {
     for (;;) {
       {
         std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
+        LOCUS_RETURN_IF_ERROR(CheckOpen());
         rocksdb::ColumnFamilyHandle* handle = nullptr;
         bool closed_bucket = false;
         {
@@ -342,7 +404,9 @@ class RocksDbFrameStore final : public FrameStore {
             status = db_->Write(options, &batch);
           }
           if (!status.ok()) {
-            return FromRocksDb(status, absl::StrCat("storing frame ", KeyForMessage(frame.key)));
+            return FromRocksDb(
+                status, absl::StrCat("rocksdb:", dir_, ": the store cannot write: storing frame ",
+                                     KeyForMessage(frame.key)));
           }
           {
             std::lock_guard<std::mutex> lock(mu_);
@@ -367,6 +431,7 @@ class RocksDbFrameStore final : public FrameStore {
   // bucket's frames and is deleted as it flushes.
   absl::Status OpenBucket(int64_t acquired_ns) {
     std::unique_lock<std::shared_mutex> buckets_lock(buckets_mu_);
+    LOCUS_RETURN_IF_ERROR(CheckOpen());
     rocksdb::ColumnFamilyHandle* closing = nullptr;
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -400,9 +465,11 @@ class RocksDbFrameStore final : public FrameStore {
   const RetentionPolicy retention_;
   const ReceiveClock clock_;
   const BucketLimits limits_;
+  // Swapped (reopened) only with buckets_mu_ held exclusively.
   std::unique_ptr<rocksdb::DB> db_;
-  rocksdb::ColumnFamilyHandle* const default_handle_;
-  // Shared while reading or writing a bucket; exclusive to create or drop one.
+  rocksdb::ColumnFamilyHandle* default_handle_;
+  // Shared while using the database or reading or writing a bucket;
+  // exclusive to create or drop a bucket or to reopen the database.
   mutable std::shared_mutex buckets_mu_;
   mutable std::mutex mu_;
   std::condition_variable in_flight_cv_;
@@ -411,8 +478,10 @@ class RocksDbFrameStore final : public FrameStore {
   std::set<std::pair<std::string, uint64_t>> in_flight_;  // guarded by mu_
   // A write failed and the database has not been resumed since.
   bool write_failed_ = false;  // guarded by mu_
-  // RocksDB stopped the database for good after a failed log write.
-  bool stopped_ = false;  // guarded by mu_
+  // RocksDB stopped the database for good after a failed log write (why, in
+  // stop_reason_): it is reopened (ReopenStopped).
+  bool stopped_ = false;     // guarded by mu_
+  std::string stop_reason_;  // guarded by mu_
 };
 
 }  // namespace

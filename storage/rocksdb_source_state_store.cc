@@ -261,7 +261,8 @@ absl::StatusOr<std::unique_ptr<SourceStateStore>> OpenRocksDbSourceStateStore(
   // A few bytes a step: small buffers, and the log bounded.
   options.write_buffer_size = std::size_t{1} << 20;
   options.max_total_wal_size = uint64_t{4} << 20;
-  options.keep_log_file_num = 2;
+  options.info_log = internal::StderrRocksDbLogger();  // none in `dir`: see its comment
+  options.info_log_level = rocksdb::WARN_LEVEL;
   options.wal_recovery_mode = rocksdb::WALRecoveryMode::kTolerateCorruptedTailRecords;
   rocksdb::DB* raw = nullptr;
   const rocksdb::Status status = rocksdb::DB::Open(options, dir, &raw);

@@ -1,6 +1,7 @@
 #include "storage/internal/rocksdb_database.h"
 
 #include <algorithm>
+#include <cstdarg>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -62,6 +63,7 @@ class ManualErrorRecovery final : public rocksdb::EventListener {
 rocksdb::DBOptions StoreDbOptions() {
   rocksdb::DBOptions options;
   options.listeners.push_back(std::make_shared<ManualErrorRecovery>());
+  options.info_log = StderrRocksDbLogger();
   options.create_if_missing = true;
   options.create_missing_column_families = true;
   // A capped WAL: past this, RocksDB flushes the buckets holding the oldest
@@ -69,8 +71,6 @@ rocksdb::DBOptions StoreDbOptions() {
   options.max_total_wal_size = kMaxTotalWalBytes;
   options.WAL_ttl_seconds = 0;
   options.WAL_size_limit_MB = 0;
-  options.keep_log_file_num = 2;
-  options.max_log_file_size = 1 << 20;
   options.info_log_level = rocksdb::WARN_LEVEL;
   // A log may end inside a write (a crash mid-write: never acknowledged,
   // every Put is synced); any other damage fails the open. The default,
@@ -137,6 +137,27 @@ absl::Status FromRocksDb(const rocksdb::Status& status, std::string_view context
     return absl::UnavailableError(message);
   }
   return absl::InternalError(message);
+}
+
+namespace {
+
+// RocksDB's warnings and errors, on stderr (StderrRocksDbLogger).
+class StderrLogger final : public rocksdb::Logger {
+ public:
+  StderrLogger() : rocksdb::Logger(rocksdb::WARN_LEVEL) {}
+  using rocksdb::Logger::Logv;
+  void Logv(const char* format, va_list args) override {
+    char message[1024];
+    std::vsnprintf(message, sizeof(message), format, args);
+    std::cerr << "locus storage: rocksdb: " << message << "\n";
+  }
+};
+
+}  // namespace
+
+std::shared_ptr<rocksdb::Logger> StderrRocksDbLogger() {
+  static const std::shared_ptr<rocksdb::Logger> logger = std::make_shared<StderrLogger>();
+  return logger;
 }
 
 // "bucket-" and the start time as 16 hex digits, offset so that names sort

@@ -39,6 +39,14 @@ struct Bucket {
 // RESOURCE_EXHAUSTED (no space), UNAVAILABLE (I/O), INTERNAL otherwise.
 absl::Status FromRocksDb(const rocksdb::Status& status, std::string_view context);
 
+// RocksDB's info log for every database of the server: warnings and errors
+// on stderr, prefixed "locus storage: rocksdb: ". RocksDB's default is a
+// file in the database's directory, and when that directory stops taking
+// writes the packaged RocksDB 7.8 aborts the process (an assertion in
+// WritableFileWriter) on the second message it logs to a file whose write
+// failed; a failed write always makes it log, and closing logs too.
+std::shared_ptr<rocksdb::Logger> StderrRocksDbLogger();
+
 // "bucket-" and the bucket's start time as 16 hex digits that sort as
 // times do.
 std::string BucketName(int64_t start_ns);

@@ -5,14 +5,12 @@
 // privilege (root is bound by the limit too), so, unlike the full-disk test,
 // it runs everywhere. While writes fail: no frame is acked, health says
 // NOT_SERVING, and the real locus-bridge prints the cause; a bridge out of
-// tries exits 1 naming it (unless the packaged RocksDB aborts the server on
-// the failed write, which it sometimes does: then the bridge sees the
-// connection drop; see the test). RocksDB does not resume after a failed log write,
-// so the store says to restart the server; a bridge with tries to spare
-// rides the outage and the restart (on the same port) out and delivers
-// every frame once the disk takes writes again. Nothing acked is lost: every
-// acked frame is re-sent as a duplicate and `locus-store verify` finds the
-// store healthy.
+// tries exits 1 naming it. Once the limit is lifted the same server process
+// takes frames again (RocksDB stopped the database on the failed log write;
+// the store reopens it): health is SERVING again within the health poll,
+// and a bridge with tries to spare delivers every frame. Nothing acked is
+// lost: the server stops cleanly, `locus-store verify` finds the store
+// healthy, and every acked frame is re-sent as a duplicate.
 
 #include <fcntl.h>
 #include <sys/resource.h>
@@ -188,68 +186,63 @@ TEST_F(StoreWriteFailure, FramesAreNotAckedTheBridgeNamesTheCauseAndIngestResume
   std::printf("bridge out of tries while writes fail:\n%s", output.c_str());
   EXPECT_THAT(output, HasSubstr("0 acked"));
   EXPECT_THAT(output, Not(HasSubstr("acked duplicate")));
-  EXPECT_THAT(output, HasSubstr("stopped: "));
-  // The packaged RocksDB 7.8 sometimes aborts the process on a failed log
-  // write (WritableFileWriter::AssertFalseAndGetStatusForPrevError, in some
-  // interleavings of the failing write with the next): nothing acked is lost
-  // then either, and a restart takes frames again, but the bridge sees the
-  // connection drop instead of the cause. Both outcomes are checked.
-  const bool aborted = server_->Wait(absl::ZeroDuration()).ok();
-  if (aborted) {
-    std::printf("the server ABORTED on the failed write (RocksDB assertion):\n%s\n",
-                testing::ReadFile(log_).c_str());
-    EXPECT_THAT(testing::ReadFile(log_), HasSubstr("writable_file_writer"));
-  } else {
-    EXPECT_THAT(output,
-                HasSubstr("stopped: UNAVAILABLE: frame during/1 not delivered after 2 attempts"));
-    EXPECT_THAT(output, HasSubstr("the store cannot write"));
-    EXPECT_THAT(output, HasSubstr("File too large"));
-    EXPECT_NE(AwaitHealth("NOT_SERVING", absl::Seconds(2)), std::nullopt);
-  }
+  EXPECT_THAT(output,
+              HasSubstr("stopped: UNAVAILABLE: frame during/1 not delivered after 2 attempts"));
+  EXPECT_THAT(output, HasSubstr("the store cannot write"));
+  EXPECT_THAT(output, HasSubstr("File too large"));
+  ASSERT_FALSE(server_->Wait(absl::ZeroDuration()).ok())
+      << "the server exited on the failed write:\n"
+      << testing::ReadFile(log_);
+  EXPECT_NE(AwaitHealth("NOT_SERVING", absl::Seconds(2)), std::nullopt);
 
   // A bridge with tries to spare waits the outage out, saying why.
   const std::string patient_output = dir_ + "/bridge-patient.log";
   absl::StatusOr<ChildProcess> patient = StartBridge("patient", 30, patient_output);
   ASSERT_THAT(patient, IsOk());
-  const int port = server_->port();
-  if (!aborted) {
-    const absl::Time deadline = absl::Now() + absl::Seconds(30);
-    while (Count(testing::ReadFile(patient_output), "not acked: .*; attempt") < 2 &&
-           absl::Now() < deadline) {
-      absl::SleepFor(absl::Milliseconds(50));
-    }
-    ASSERT_GE(Count(testing::ReadFile(patient_output), "not acked: .*; attempt"), 2)
-        << testing::ReadFile(patient_output);
-    EXPECT_EQ(server::testing::HealthCheck(channel_), "NOT_SERVING");
-    EXPECT_THAT(testing::ReadFile(patient_output), HasSubstr("the store cannot write"));
-
-    // The disk takes writes again; the store says a restart reopens it.
-    ASSERT_THAT(SetFileSizeLimit(server_->pid(), RLIM_INFINITY), IsOk());
-    EXPECT_THAT(testing::ReadFile(log_), HasSubstr("NOT_SERVING until it can"));
-    EXPECT_THAT(testing::ReadFile(patient_output), HasSubstr("restart the server once"));
-    const absl::StatusOr<int> stopped = server_->Stop();
-    ASSERT_THAT(stopped, IsOk());
-    EXPECT_EQ(*stopped, 0) << "a stopped store must not abort the shutdown";
+  const absl::Time deadline = absl::Now() + absl::Seconds(30);
+  while (Count(testing::ReadFile(patient_output), "not acked: .*; attempt") < 2 &&
+         absl::Now() < deadline) {
+    absl::SleepFor(absl::Milliseconds(50));
   }
+  ASSERT_GE(Count(testing::ReadFile(patient_output), "not acked: .*; attempt"), 2)
+      << testing::ReadFile(patient_output);
+  EXPECT_EQ(server::testing::HealthCheck(channel_), "NOT_SERVING");
+  EXPECT_THAT(testing::ReadFile(patient_output), HasSubstr("the store cannot write"));
+  EXPECT_THAT(testing::ReadFile(log_), HasSubstr("NOT_SERVING until it can"));
+
+  // The disk takes writes again: the same server process takes frames.
+  ASSERT_THAT(SetFileSizeLimit(server_->pid(), RLIM_INFINITY), IsOk());
+  const absl::Time freed = absl::Now();
+  const std::optional<absl::Duration> serving = AwaitHealth("SERVING", absl::Seconds(5));
+  ASSERT_NE(serving, std::nullopt) << testing::ReadFile(log_);
+  std::printf("health SERVING %.0f ms after the disk takes writes again\n",
+              absl::ToDoubleMilliseconds(*serving));
+  const absl::StatusOr<int> patient_code = patient->Wait(absl::Seconds(60));
+  const std::string patient_printed = testing::ReadFile(patient_output);
+  std::printf("bridge riding the outage out (done %.1f s after it ended):\n%s",
+              absl::ToDoubleSeconds(absl::Now() - freed), patient_printed.c_str());
+  ASSERT_THAT(patient_code, IsOk());
+  EXPECT_EQ(*patient_code, 0) << patient_printed;
+  EXPECT_THAT(patient_printed, HasSubstr("4 acked (0 duplicates)"));
+  EXPECT_THAT(testing::ReadFile(log_), HasSubstr("reopened after a failed write"));
+  EXPECT_THAT(testing::ReadFile(log_), HasSubstr("the store writes again: SERVING"));
+  ASSERT_EQ(RunBridge("after", 5, &output), 0) << output;
+  EXPECT_THAT(output, HasSubstr("4 acked (0 duplicates)"));
+
+  // Nothing acked was lost: a clean stop, a healthy store, and after a
+  // restart each acked frame is stored as it was sent.
+  const absl::StatusOr<int> stopped = server_->Stop();
+  ASSERT_THAT(stopped, IsOk());
+  EXPECT_EQ(*stopped, 0);
   server_.reset();
   const std::string verify_log = dir_ + "/verify.log";
   const absl::StatusOr<int> verified =
       testing::RunProgram(LOCUS_STORE_PATH, {"verify", store_}, verify_log, absl::Seconds(60));
   ASSERT_THAT(verified, IsOk());
   EXPECT_EQ(*verified, 0) << testing::ReadFile(verify_log);
-  const absl::Time restart = absl::Now();
-  ASSERT_NO_FATAL_FAILURE(StartServer(port));
+  ASSERT_NO_FATAL_FAILURE(StartServer());
   EXPECT_NE(AwaitHealth("SERVING", absl::Seconds(5)), std::nullopt);
-  const absl::StatusOr<int> patient_code = patient->Wait(absl::Seconds(120));
-  const std::string patient_printed = testing::ReadFile(patient_output);
-  std::printf("bridge riding the outage and the restart out (done %.1f s after it):\n%s",
-              absl::ToDoubleSeconds(absl::Now() - restart), patient_printed.c_str());
-  ASSERT_THAT(patient_code, IsOk());
-  EXPECT_EQ(*patient_code, 0) << patient_printed;
-  EXPECT_THAT(patient_printed, HasSubstr("4 acked (0 duplicates)"));
-
-  // Nothing acked was lost: each acked frame is stored as it was sent.
-  for (const char* source : {"before", "patient"}) {
+  for (const char* source : {"before", "patient", "after"}) {
     EXPECT_EQ(RunBridge(source, 5, &output), 0) << output;
     EXPECT_THAT(output, HasSubstr("4 acked (4 duplicates)")) << source;
   }

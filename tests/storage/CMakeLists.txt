@@ -35,3 +35,6 @@ endif()
 locus_add_test(storage_record_format_lying_header_test
   SOURCES record_format_lying_header_test.cc
   LIBS locus_storage)
+locus_add_test(storage_rocksdb_write_failure_test
+  SOURCES rocksdb_write_failure_test.cc
+  LIBS locus_storage)
