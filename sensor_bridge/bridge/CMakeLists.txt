@@ -16,6 +16,7 @@ add_library(locus_bridge_lib STATIC
   png_dataset.cc
   png_frame_source.cc
   recording_frame_source.cc
+  server_calibration.cc
   sim_frame_source.cc
   stoppable_thread.cc
   trigger_socket.cc)

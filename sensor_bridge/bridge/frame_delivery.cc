@@ -114,6 +114,10 @@ absl::StatusOr<v1::FrameAck> FrameDeliverer::Deliver(const v1::Frame& frame) {
       if (cancelled_.HasBeenNotified()) uploader_->Cancel();
     }
     absl::StatusOr<v1::FrameAck> ack = uploader_->SendAndWait(frame);
+    if (ack.ok() && streams_opened_ > streams_answered_) {
+      streams_answered_ = streams_opened_;
+      if (options_.on_stream_answered) options_.on_stream_answered(streams_opened_);
+    }
     if (ack.ok()) return ack;
     if (cancelled_.HasBeenNotified()) return Cancelled(frame);
     last = ack.status();

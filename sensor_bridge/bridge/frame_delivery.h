@@ -48,6 +48,10 @@ struct DeliveryOptions {
   // Called before each retry (may be empty): the cause reaches the operator
   // while the bridge waits for the server or its store to recover.
   std::function<void(const RetryNotice&)> on_retry;
+  // Called on the delivering thread after the first ack on each new stream
+  // (1 for the first), before Deliver returns (may be empty): the server is
+  // back, and may hold newer state for the source (its calibration).
+  std::function<void(int64_t streams_opened)> on_stream_answered;
   client::UploaderOptions uploader;
 };
 
@@ -105,6 +109,7 @@ class FrameDeliverer {
   std::unique_ptr<client::FrameUploader> uploader_;
   int64_t retries_ = 0;
   int64_t streams_opened_ = 0;
+  int64_t streams_answered_ = 0;  // told to on_stream_answered
   int last_attempts_ = 0;
   bool last_refused_ = false;
 };

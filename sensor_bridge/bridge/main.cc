@@ -44,6 +44,7 @@
 #include "sensor_bridge/bridge/frame_delivery.h"
 #include "sensor_bridge/bridge/frame_source.h"
 #include "sensor_bridge/bridge/frame_spool.h"
+#include "sensor_bridge/bridge/server_calibration.h"
 #include "sensor_bridge/bridge/source_flags.h"
 #include "sensor_bridge/bridge/trigger_socket.h"
 
@@ -218,7 +219,11 @@ int Run() {
                               absl::FormatDuration(retry.wait)));
   };
 
-  absl::StatusOr<std::unique_ptr<FrameSource>> source = MakeSourceFromFlags();
+  std::string calibration_note;
+  absl::StatusOr<std::shared_ptr<ServerCalibration>> calibration =
+      CalibrationFromFlags(&calibration_note);
+  if (!calibration.ok()) return UsageError(std::string(calibration.status().message()));
+  absl::StatusOr<std::unique_ptr<FrameSource>> source = MakeSourceFromFlags(*calibration);
   if (!source.ok()) {
     if (absl::IsInvalidArgument(source.status())) {
       return UsageError(std::string(source.status().message()));
@@ -239,6 +244,17 @@ int Run() {
     if (!(*spool)->on_disk()) return Failure(StatusText(ready));
     std::fprintf(stderr, "locus-bridge: %s; acquiring into the spool meanwhile\n",
                  StatusText(ready).c_str());
+  }
+  if (*calibration == nullptr) {
+    std::fprintf(stderr, "locus-bridge: calibration: %s\n", calibration_note.c_str());
+  } else {
+    // Asked again whenever a new stream is answered: the server may have a
+    // newer one (locus-calibrate --apply) after a restart.
+    std::fputs((*calibration)->Fetch(**client).c_str(), stderr);
+    delivery.on_stream_answered = [&progress, &calibration, &client](int64_t) {
+      const std::string changed = (*calibration)->Fetch(**client);
+      if (!changed.empty()) PrintLine(progress, stderr, changed);
+    };
   }
   absl::StatusOr<std::unique_ptr<FrameDeliverer>> deliverer =
       FrameDeliverer::Create((*client)->channel(), delivery);

@@ -20,6 +20,7 @@
 #include "sensor_bridge/bridge/log_frame_source.h"
 #include "sensor_bridge/bridge/png_frame_source.h"
 #include "sensor_bridge/bridge/recording_frame_source.h"
+#include "sensor_bridge/bridge/server_calibration.h"
 #include "sensor_bridge/bridge/sim_frame_source.h"
 #include "sensor_bridge/device/tcp_scanner_driver.h"
 #include "sensor_bridge/sim/dem_scenario.h"
@@ -57,6 +58,11 @@ ABSL_FLAG(
     "device: give up after this long without a whole frame, seconds; 0: never (reconnect on)");
 ABSL_FLAG(std::string, dir, "",
           "png: the data set's directory (16-bit PNG range and reflectance images, frames.csv)");
+ABSL_FLAG(std::string, calibration, "server",
+          "sim, device: tag frames with the scanner-to-body calibration the server holds for "
+          "the source (server: asked at the start and on each reconnect, the source's own until "
+          "the server has one) or always the source's own (local: the simulator's mount, "
+          "--sensor-in-body)");
 ABSL_FLAG(std::string, record, "",
           "Also write every frame sent to this frame log (replay it with --source log --log FILE)");
 
@@ -68,7 +74,7 @@ const char kSourceUsage[] =
     "[--source-id ID] | --source log --log FILE [--rate recorded|max] | --source device "
     "--device HOST:PORT [--max-frames N] [--sensor-in-body X,Y,Z,R,P,Y] [--source-id ID] | "
     "--source png --dir DIR [--source-id ID]; "
-    "[--record FILE]";
+    "[--calibration server|local] [--record FILE]";
 
 namespace {
 
@@ -209,9 +215,52 @@ std::string SourceKeyFromFlags() {
 
 bool SourceIsSimulatedWalk() { return absl::GetFlag(FLAGS_source) == "sim"; }
 
-absl::StatusOr<std::unique_ptr<FrameSource>> MakeSourceFromFlags() {
+namespace {
+
+// The id the sim or device source tags its frames with.
+absl::StatusOr<std::string> TaggedSourceIdFromFlags() {
+  if (std::string id = absl::GetFlag(FLAGS_source_id); !id.empty()) return id;
+  if (absl::GetFlag(FLAGS_source) == "device") return DeviceSourceOptions().source_id;
+  const std::string scenario = absl::GetFlag(FLAGS_scenario);
+  const uint64_t seed = absl::GetFlag(FLAGS_seed);
+  if (absl::StartsWith(scenario, "dem:")) return DefaultDemSourceId(scenario.substr(4), seed);
+  absl::StatusOr<sim::Scenario> parsed = sim::ParseScenario(scenario);
+  if (!parsed.ok()) return parsed.status();
+  return DefaultSimSourceId(*parsed, seed);
+}
+
+}  // namespace
+
+absl::StatusOr<std::shared_ptr<ServerCalibration>> CalibrationFromFlags(std::string* note) {
+  const std::string mode = absl::GetFlag(FLAGS_calibration);
+  if (mode != "server" && mode != "local") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--calibration: \"", mode, "\" is not one of server, local"));
+  }
+  const std::string source = absl::GetFlag(FLAGS_source);
+  if (source == "log" || source == "png") {
+    *note = absl::StrCat("each frame's own, as the ", source == "log" ? "log" : "data set",
+                         " gives it (--source ", source, ")");
+    return nullptr;
+  }
+  if (mode == "local") {
+    *note = "the source's own (--calibration local)";
+    return nullptr;
+  }
+  absl::StatusOr<std::string> id = TaggedSourceIdFromFlags();
+  if (!id.ok()) return id.status();
+  *note = absl::StrCat("the source's own until the server's for ", *id, " is known");
+  return std::make_shared<ServerCalibration>(*id);
+}
+
+absl::StatusOr<std::unique_ptr<FrameSource>> MakeSourceFromFlags(
+    std::shared_ptr<const ServerCalibration> calibration) {
   absl::StatusOr<std::unique_ptr<FrameSource>> source = MakeNamedSource();
   if (!source.ok()) return source.status();
+  if (calibration != nullptr) {
+    source = std::unique_ptr<FrameSource>(
+        new CalibratedFrameSource(*std::move(source), std::move(calibration)));
+  }
   const std::string record = absl::GetFlag(FLAGS_record);
   if (record.empty()) return source;
   if (record == absl::GetFlag(FLAGS_log) && absl::GetFlag(FLAGS_source) == "log") {

@@ -162,6 +162,18 @@ target_compile_definitions(integration_bridge_spool_test PRIVATE
   LOCUS_STORE_PATH="$<TARGET_FILE:locus-store>")
 add_dependencies(integration_bridge_spool_test locus-server locus-bridge locus-store)
 
+# The bridge tags new frames with the server's calibration for its source:
+# the real locus-calibrate --apply, locus-bridge and locus-server, the store
+# read back.
+locus_add_test(integration_bridge_calibration_test
+  SOURCES bridge_calibration_test.cc
+  LIBS locus_child_process locus_client locus_storage locus_sim locus_proto locus_core)
+target_compile_definitions(integration_bridge_calibration_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
+  LOCUS_CALIBRATE_PATH="$<TARGET_FILE:locus-calibrate>")
+add_dependencies(integration_bridge_calibration_test locus-server locus-bridge locus-calibrate)
+
 # The bridge's progress display on a pseudo-terminal (forkpty, libutil): the
 # real locus-bridge and locus-server.
 locus_add_test(integration_bridge_terminal_test
