@@ -10,9 +10,10 @@
 #define LOCUS_STATUS_CONCAT_(a, b) LOCUS_STATUS_CONCAT_INNER_(a, b)
 
 // Returns the status of `expr` from the enclosing function when it is not OK.
+// Not const: the return moves it (into a StatusOr too) instead of copying.
 #define LOCUS_RETURN_IF_ERROR(expr)                \
   do {                                             \
-    const ::absl::Status locus_status_ = (expr);   \
+    ::absl::Status locus_status_ = (expr);         \
     if (!locus_status_.ok()) return locus_status_; \
   } while (false)
 
