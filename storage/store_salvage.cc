@@ -75,6 +75,7 @@ absl::Status CheckOpens(const std::string& dir) {
   rocksdb::Status status = rocksdb::DB::ListColumnFamilies(options, dir, &names);
   if (!status.ok()) return absl::DataLossError(status.ToString());
   std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
+  descriptors.reserve(names.size());
   for (const std::string& name : names)
     descriptors.emplace_back(name, rocksdb::ColumnFamilyOptions());
   std::vector<rocksdb::ColumnFamilyHandle*> handles;

@@ -162,7 +162,7 @@ core::Pose3 DefaultSensorInBody() {
 
 ScannerSimulator::ScannerSimulator(const HeightField& terrain, ScannerSimOptions options,
                                    uint64_t seed)
-    : terrain_(&terrain), options_(options), seed_(seed) {
+    : terrain_(&terrain), options_(std::move(options)), seed_(seed) {
   internal::CheckOk(options_.Validate(), "ScannerSimulator");
   const core::RangeConversion& conv = options_.conversion;
   max_range_m_ = std::min({options_.max_range_m, conv.ambiguity_interval_m,

@@ -52,14 +52,14 @@ SimulatedWalk::SimulatedWalk(const HeightField& terrain, WalkOptions walk,
                              ScannerSimOptions scanner, uint64_t seed, std::string source_id)
     // Aliasing constructor with no owner: a non-owning pointer.
     : SimulatedWalk(
-          std::shared_ptr<const HeightField>(std::shared_ptr<const HeightField>(), &terrain), walk,
-          scanner, seed, std::move(source_id)) {}
+          std::shared_ptr<const HeightField>(std::shared_ptr<const HeightField>(), &terrain),
+          std::move(walk), std::move(scanner), seed, std::move(source_id)) {}
 
 SimulatedWalk::SimulatedWalk(std::shared_ptr<const HeightField> terrain, WalkOptions walk,
                              ScannerSimOptions scanner, uint64_t seed, std::string source_id)
     : terrain_(std::move(terrain)),
-      options_(walk),
-      scanner_(CheckedTerrain(terrain_), scanner, seed),
+      options_(std::move(walk)),
+      scanner_(CheckedTerrain(terrain_), std::move(scanner), seed),
       scanner_seed_(seed),
       source_id_(std::move(source_id)),
       sensor_in_body_(DefaultSensorInBody()),
