@@ -24,6 +24,7 @@ add_library(locus_server_lib STATIC
   handlers/stream_frames.cc
   handlers/watch_elevation_map.cc
   image_queue.cc
+  image_queue_changes.cc
   internal/call_cancellation.cc
   internal/frame_stream_reactor.cc
   internal/map_job.cc

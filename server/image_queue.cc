@@ -47,18 +47,25 @@ absl::StatusOr<std::unique_ptr<ImageQueue>> ImageQueue::Create(
   std::unique_ptr<ImageQueue> queue(
       new ImageQueue(std::move(store), std::move(options), cache_bytes, max_clock_ahead_ns));
   LOCUS_ASSIGN_OR_RETURN(std::vector<FrameInfo> infos, queue->store_->List());
-  absl::MutexLock lock(&queue->mutex_);
-  for (const FrameInfo& info : infos)
-    queue->stored_.insert({info.key.source_id, info.key.frame_id});
-  // List is newest first already.
-  queue->infos_.assign(std::make_move_iterator(infos.begin()),
-                       std::make_move_iterator(infos.end()));
-  // No pixels at start-up: footprints from the metadata (coarser, as safe).
-  for (const FrameInfo& info : queue->infos_) {
-    queue->selector_.Add(std::make_shared<const FrameGeometry>(GeometryOf(info)));
+  {
+    absl::MutexLock lock(&queue->mutex_);
+    for (const FrameInfo& info : infos)
+      queue->stored_.insert({info.key.source_id, info.key.frame_id});
+    // List is newest first already.
+    queue->infos_.assign(std::make_move_iterator(infos.begin()),
+                         std::make_move_iterator(infos.end()));
+    // No pixels at start-up: footprints from the metadata (coarser, as safe).
+    for (const FrameInfo& info : queue->infos_) {
+      queue->selector_.Add(std::make_shared<const FrameGeometry>(GeometryOf(info)));
+    }
   }
+  ImageQueue* const self = queue.get();
+  queue->store_->WatchChanges(
+      [self](const storage::StoreChanges& changes) { self->ApplyStoreChanges(changes); });
   return queue;
 }
+
+ImageQueue::~ImageQueue() { store_->WatchChanges({}); }
 
 absl::Status ImageQueue::CheckNotAheadOfClock(const core::RangeFrame& frame) const {
   const int64_t now_ns = absl::ToUnixNanos(absl::Now());
@@ -99,11 +106,11 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
   bool kept = false;
   {
     absl::MutexLock lock(&mutex_);
-    selector_.Add(std::move(geometry));
     FrameInfo info = storage::InfoOf(*shared);
     info.stored_bytes = put->record_bytes;
     info.received_ns = put->received_ns;
-    InsertLocked(std::move(info));
+    // (A resync may have listed it first.)
+    if (InsertLocked(std::move(info))) selector_.Add(std::move(geometry));
     // The newest frames are the likeliest to be mapped next.
     cache_.Insert({shared->frame.source_id, shared->frame.frame_id}, shared);
     DropLocked(put->evicted);
@@ -116,11 +123,12 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
   return true;
 }
 
-void ImageQueue::InsertLocked(FrameInfo info) {
-  stored_.insert({info.key.source_id, info.key.frame_id});
+bool ImageQueue::InsertLocked(FrameInfo info) {
+  if (!stored_.insert({info.key.source_id, info.key.frame_id}).second) return false;
   // Frames usually arrive newest first, so the position is near the front.
   auto position = std::upper_bound(infos_.begin(), infos_.end(), info, NewerThan);
   infos_.insert(position, std::move(info));
+  return true;
 }
 
 void ImageQueue::DropLocked(const std::vector<storage::FrameKey>& keys) {

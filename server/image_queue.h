@@ -61,6 +61,8 @@ class ImageQueue {
 
   ImageQueue(const ImageQueue&) = delete;
   ImageQueue& operator=(const ImageQueue&) = delete;
+  // Stops hearing the store's changes first (they call into the queue).
+  ~ImageQueue();
 
   // Preprocesses `frame` (INVALID_ARGUMENT naming the field when it is
   // inconsistent, or acquired_ns when it lies more than the clock
@@ -129,7 +131,16 @@ class ImageQueue {
   // warning on stderr unless it was merely reclaimed (NOT_FOUND) meanwhile.
   std::shared_ptr<const core::PreprocessedFrame> LoadOrWarn(const storage::FrameKey& key) const;
 
-  void InsertLocked(FrameInfo info) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
+  // What other replicas over a shared store changed (FrameStore::
+  // WatchChanges; image_queue_changes.cc): frames they stored become visible
+  // here and their listeners are told, as for a frame ingested here; frames
+  // they reclaimed are dropped; a resync compares the store's list.
+  void ApplyStoreChanges(const storage::StoreChanges& changes);
+  void AddStoredElsewhere(const storage::FrameKey& key);
+  void Resync();
+
+  // Adds a frame's info unless it is held already (false then).
+  bool InsertLocked(FrameInfo info) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
   void DropLocked(const std::vector<storage::FrameKey>& keys) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
 
   const std::unique_ptr<storage::FrameStore> store_;

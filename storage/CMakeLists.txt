@@ -52,6 +52,7 @@ if(LOCUS_POSTGRES)
   target_sources(locus_storage PRIVATE
     postgres_frame_store.cc
     postgres_source_state_store.cc
+    internal/pg_change_feed.cc
     internal/pg_connection.cc
     internal/pg_migrations.cc
     ${CMAKE_CURRENT_BINARY_DIR}/pg_migrations_list.cc)

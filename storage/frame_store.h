@@ -2,6 +2,7 @@
 #define LOCUS_STORAGE_FRAME_STORE_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -34,6 +35,17 @@ struct StoreUsage {
   // Record bytes of the stored frames (what retention budgets count).
   uint64_t record_bytes = 0;
 };
+
+// What other writers of a shared store (server replicas over one database)
+// changed: frames they stored and frames their retention reclaimed.
+struct StoreChanges {
+  std::vector<FrameKey> stored;
+  std::vector<FrameKey> reclaimed;
+  // Changes may have gone unheard (the store lost its way of hearing them
+  // and has it back): compare List() with what you hold.
+  bool resync = false;
+};
+using StoreChangeListener = std::function<void(const StoreChanges& changes)>;
 
 // Where the Image Queue Manager keeps preprocessed frames. Implementations
 // are thread-safe.
@@ -72,6 +84,13 @@ class FrameStore {
   // Cheap when healthy (no I/O). A store whose writes cannot fail keeps
   // this default.
   virtual absl::Status CheckWritable() { return absl::OkStatus(); }
+
+  // Calls `listener`, on a thread of the store's, with what other writers
+  // change from now on (never this store's own Puts); an empty listener
+  // stops the calls, waiting for one in progress. A store no one else
+  // writes (memory, RocksDB: one process) keeps this default, which never
+  // calls it.
+  virtual void WatchChanges(StoreChangeListener /*listener*/) {}
 };
 
 // How OpenFrameStore sets a store up.

@@ -10,6 +10,7 @@
 #include "absl/strings/str_join.h"
 #include "core/status_macros.h"
 #include "storage/internal/frame_index.h"
+#include "storage/internal/pg_change_feed.h"
 #include "storage/internal/pg_connection.h"
 #include "storage/internal/pg_migrations.h"
 #include "storage/internal/record_format.h"
@@ -171,6 +172,15 @@ class PostgresFrameStore final : public FrameStore {
     return last_usage_;
   }
 
+  void WatchChanges(StoreChangeListener listener) override {
+    std::lock_guard<std::mutex> lock(feed_mu_);
+    feed_.reset();  // waits for a call in progress
+    if (!listener) return;
+    feed_ = std::make_unique<internal::PgChangeFeed>(
+        pool_.conninfo(), pool_.name(), [this](int pid) { return pool_.IsOwnBackend(pid); },
+        std::move(listener));
+  }
+
   absl::Status CheckWritable() override {
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -201,6 +211,7 @@ class PostgresFrameStore final : public FrameStore {
                              conn->Exec(kInsertFrame, RowParams(info, record), what));
       result.newly_stored = inserted.affected_rows() == 1;
       if (!result.newly_stored) return absl::OkStatus();
+      LOCUS_RETURN_IF_ERROR(Notify(*conn, 's', {info.key}));
       return ReclaimLocked(*conn, &result.evicted);
     }));
     if (result.newly_stored) {
@@ -239,6 +250,7 @@ class PostgresFrameStore final : public FrameStore {
   // the keys oldest first. Runs inside a write transaction holding the write
   // lock.
   absl::Status ReclaimLocked(internal::PgConnection& conn, std::vector<FrameKey>* evicted) const {
+    const std::size_t first = evicted->size();
     if (retention_.max_age_ns > 0) {
       LOCUS_ASSIGN_OR_RETURN(PgResult aged, conn.Exec(kReclaimByAge, {PgInt(retention_.max_age_ns)},
                                                       "reclaiming by age"));
@@ -250,6 +262,19 @@ class PostgresFrameStore final : public FrameStore {
           conn.Exec(kReclaimBySize, {PgUint(retention_.max_frames), PgUint(retention_.max_bytes)},
                     "reclaiming by size"));
       LOCUS_RETURN_IF_ERROR(AppendReclaimed(sized, evicted));
+    }
+    return Notify(conn, 'r', std::vector<FrameKey>(evicted->begin() + first, evicted->end()));
+  }
+
+  // Tells the other replicas (PgChangeFeed) of the keys, on COMMIT.
+  static absl::Status Notify(internal::PgConnection& conn, char kind,
+                             const std::vector<FrameKey>& keys) {
+    for (const FrameKey& key : keys) {
+      LOCUS_RETURN_IF_ERROR(conn.Exec("SELECT pg_notify($1, $2)",
+                                      {PgText(internal::kPgFramesChannel),
+                                       PgText(internal::PgChangePayload(kind, key))},
+                                      "notifying the other replicas")
+                                .status());
     }
     return absl::OkStatus();
   }
@@ -284,6 +309,8 @@ class PostgresFrameStore final : public FrameStore {
   mutable std::mutex mu_;
   mutable StoreUsage last_usage_;  // guarded by mu_
   absl::Status write_error_;       // guarded by mu_
+  std::mutex feed_mu_;
+  std::unique_ptr<internal::PgChangeFeed> feed_;  // guarded by feed_mu_; goes before pool_
 };
 
 }  // namespace

@@ -149,8 +149,15 @@ absl::StatusOr<PgPool::Lease> PgPool::Acquire() {
       return connected.status();
     }
     conn = *std::move(connected);
+    std::lock_guard<std::mutex> lock(mu_);
+    backends_.insert(PQbackendPID(conn->raw()));
   }
   return Lease(this, std::move(conn));
+}
+
+bool PgPool::IsOwnBackend(int pid) {
+  std::lock_guard<std::mutex> lock(mu_);
+  return backends_.contains(pid);
 }
 
 void PgPool::Return(std::unique_ptr<PgConnection> conn) {
@@ -158,7 +165,11 @@ void PgPool::Return(std::unique_ptr<PgConnection> conn) {
     std::lock_guard<std::mutex> lock(mu_);
     --leased_;
     // A lost connection is dropped: the next Acquire connects anew.
-    if (conn != nullptr && conn->healthy()) idle_.push_back(std::move(conn));
+    if (conn != nullptr && conn->healthy()) {
+      idle_.push_back(std::move(conn));
+    } else if (conn != nullptr) {
+      backends_.erase(PQbackendPID(conn->raw()));
+    }
   }
   returned_.notify_one();
 }

@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -118,6 +119,9 @@ class PgPool {
   };
 
   absl::StatusOr<Lease> Acquire();
+  // True when `pid` is the server process (backend) of one of this pool's
+  // connections: its notifications are this store's own.
+  bool IsOwnBackend(int pid);
   const std::string& name() const { return name_; }
   const std::string& conninfo() const { return conninfo_; }
 
@@ -131,6 +135,7 @@ class PgPool {
   std::condition_variable returned_;
   std::vector<std::unique_ptr<PgConnection>> idle_;  // guarded by mu_
   int leased_ = 0;                                   // guarded by mu_
+  std::set<int> backends_;                           // guarded by mu_
 };
 
 // "postgres://user@host:port/dbname" of a connection string or URI, without

@@ -1,12 +1,13 @@
 // locus-server as replicas over one PostgreSQL + PostGIS database: two real
 // server processes on their own ports, the real bridge streaming to one, the
-// real client asking both. The database is a real cluster
+// real client asking and watching the other. The database is a real cluster
 // (tests/support/test_postgres.h).
 
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "client/terrain_map_client.h"
 #include "gmock/gmock.h"
@@ -97,6 +98,35 @@ TEST_F(PostgresReplicas, MapsFromEitherReplicaAreTheSameBitForBit) {
   ASSERT_EQ(RunBridge(b), 0);
   EXPECT_EQ(FramesHeld(b), kSteps);
   EXPECT_THAT(testing::ReadFile(log_), Not(HasSubstr("ALREADY_EXISTS")));
+}
+
+TEST_F(PostgresReplicas, ARunningReplicaHearsOfTheOthersFramesAndItsWatchFires) {
+  const std::string a = StartReplica(0);
+  const std::string b = StartReplica(1);
+  ASSERT_FALSE(a.empty());
+  ASSERT_FALSE(b.empty());
+  auto client_b = client::TerrainMapClient::Connect(b);
+  ASSERT_THAT(client_b, IsOk());
+  ASSERT_THAT((*client_b)->WaitForReady(absl::Seconds(10)), IsOk());
+  std::unique_ptr<client::ElevationMapWatch> watch =
+      (*client_b)->WatchElevationMap(testing::GroundAheadOfTheWalk());
+  ASSERT_THAT(watch->WaitUntilSubscribed(absl::Seconds(10)), IsOk());
+
+  // Every frame goes to A; B hears of each through LISTEN/NOTIFY.
+  ASSERT_EQ(RunBridge(a), 0);
+  auto watched = watch->Next(absl::Seconds(30));
+  ASSERT_THAT(watched, IsOk());
+  EXPECT_GT(watched->map.stats.images_examined, 0);
+  const absl::Time deadline = absl::Now() + absl::Seconds(20);
+  while (FramesHeld(b) != kSteps && absl::Now() < deadline) absl::SleepFor(absl::Milliseconds(50));
+  ASSERT_EQ(FramesHeld(b), kSteps);
+
+  auto from_a = testing::RequestMap(a, testing::GroundAheadOfTheWalk());
+  auto from_b = testing::RequestMap(b, testing::GroundAheadOfTheWalk());
+  ASSERT_THAT(from_a, IsOk());
+  ASSERT_THAT(from_b, IsOk());
+  EXPECT_EQ(from_b->map.stats.images_examined, kSteps);
+  EXPECT_TRUE(testing::SameMapBitForBit(from_a->map, from_b->map));
 }
 
 }  // namespace

@@ -6,8 +6,10 @@
 
 #include <libpq-fe.h>
 
+#include <chrono>
 #include <cstdio>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <string>
 #include <thread>
@@ -145,6 +147,47 @@ TEST_F(PostgresFrameStoreTest, RetentionOverTwoStoresReportsEachReclaimedFrameOn
     EXPECT_FALSE(seen.contains(info.key.frame_id)) << "kept and reported: " << info.key.frame_id;
     EXPECT_GE(info.key.frame_id, 30u);
   }
+}
+
+TEST_F(PostgresFrameStoreTest, AStoreHearsWhatTheOthersStoreAndReclaimButNotItsOwn) {
+  const RetentionPolicy policy{.max_frames = 2};
+  std::unique_ptr<FrameStore> a = Open(policy);
+  std::unique_ptr<FrameStore> b = Open(policy);
+  ASSERT_NE(a, nullptr);
+  ASSERT_NE(b, nullptr);
+  std::mutex mu;
+  std::vector<uint64_t> stored, reclaimed;
+  int resyncs = 0;
+  b->WatchChanges([&](const StoreChanges& changes) {
+    std::lock_guard<std::mutex> lock(mu);
+    for (const FrameKey& key : changes.stored) stored.push_back(key.frame_id);
+    for (const FrameKey& key : changes.reclaimed) reclaimed.push_back(key.frame_id);
+    resyncs += changes.resync ? 1 : 0;
+  });
+  const auto wait_for = [&](auto done) {
+    for (int i = 0; i < 500; ++i) {
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        if (done()) return true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  };
+  // Listening starts with a resync: what came before was unheard.
+  ASSERT_TRUE(wait_for([&] { return resyncs == 1; }));
+  const auto put = [](FrameStore& store, uint64_t id) {
+    return store.Put(MakeStoredFrame("s", id, static_cast<int64_t>(id) * 1000, 8, 8, id)).status();
+  };
+  for (const uint64_t id : {1, 2, 3}) ASSERT_THAT(put(*a, id), IsOk());  // 3 reclaims 1
+  ASSERT_THAT(put(*b, 10), IsOk());                                      // reclaims 2: b's own
+  ASSERT_THAT(put(*a, 4), IsOk());                                       // reclaims 3
+  // Notifications come in commit order: once 4 is heard, b's would have been.
+  ASSERT_TRUE(wait_for([&] { return !stored.empty() && stored.back() == 4; }));
+  b->WatchChanges({});
+  EXPECT_THAT(stored, ::testing::ElementsAre(1, 2, 3, 4));
+  EXPECT_THAT(reclaimed, ::testing::ElementsAre(1, 3));
+  EXPECT_EQ(resyncs, 1);
 }
 
 TEST_F(PostgresFrameStoreTest, TheFootprintIsAGistIndexedPolygonOfTheValidPoints) {
