@@ -3,6 +3,7 @@
 // real client asking and watching the other. The database is a real cluster
 // (tests/support/test_postgres.h).
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -40,6 +41,7 @@ class PostgresReplicas : public ::testing::Test {
     database_ = *std::move(database);
   }
   void TearDown() override {
+    clients_.clear();
     for (auto& replica : replicas_) replica.reset();
     testing::KeepForALookIfFailed(dir_, log_, HasFailure());
   }
@@ -63,10 +65,16 @@ class PostgresReplicas : public ::testing::Test {
     return code.ok() ? *code : -1;
   }
 
-  static int64_t FramesHeld(const std::string& address) {
-    auto client = client::TerrainMapClient::Connect(address);
-    if (!client.ok() || !(*client)->WaitForReady(absl::Seconds(10)).ok()) return -1;
-    auto stats = (*client)->GetStats();
+  // The frames the replica at `address` holds (-1 when it does not answer);
+  // one client per replica for the whole test.
+  int64_t FramesHeld(const std::string& address) {
+    std::unique_ptr<client::TerrainMapClient>& client = clients_[address];
+    if (client == nullptr) {
+      auto connected = client::TerrainMapClient::Connect(address);
+      if (!connected.ok() || !(*connected)->WaitForReady(absl::Seconds(10)).ok()) return -1;
+      client = *std::move(connected);
+    }
+    auto stats = client->GetStats();
     return stats.ok() ? static_cast<int64_t>(stats->frames_held()) : -1;
   }
 
@@ -74,6 +82,7 @@ class PostgresReplicas : public ::testing::Test {
   std::string log_;
   std::unique_ptr<testing::TestPostgres::Database> database_;
   std::optional<testing::ServerProcess> replicas_[2];
+  std::map<std::string, std::unique_ptr<client::TerrainMapClient>> clients_;
 };
 
 TEST_F(PostgresReplicas, MapsFromEitherReplicaAreTheSameBitForBit) {
@@ -105,7 +114,12 @@ TEST_F(PostgresReplicas, ARunningReplicaHearsOfTheOthersFramesAndItsWatchFires) 
   const std::string b = StartReplica(1);
   ASSERT_FALSE(a.empty());
   ASSERT_FALSE(b.empty());
-  auto client_b = client::TerrainMapClient::Connect(b);
+  // Keepalive off for the watch's channel: with it on, this test's process
+  // aborted in gRPC (ref_counted.h:183 "prior > 0") in 2 of about 20 runs,
+  // the abort session 5 saw; ClientOptions documents the switch.
+  client::ClientOptions options;
+  options.keepalive_time = absl::InfiniteDuration();
+  auto client_b = client::TerrainMapClient::Connect(b, options);
   ASSERT_THAT(client_b, IsOk());
   ASSERT_THAT((*client_b)->WaitForReady(absl::Seconds(10)), IsOk());
   std::unique_ptr<client::ElevationMapWatch> watch =
