@@ -1,9 +1,14 @@
 #include "client/terrain_map_client.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+
 #include <string_view>
 #include <utility>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "client/status_conversion.h"
 #include "grpc/grpc.h"
 #include "grpcpp/client_context.h"
@@ -24,6 +29,31 @@ void PrepareCall(grpc::ClientContext& context, absl::Duration deadline,
                  const ClientOptions& options) {
   SetDeadline(context, deadline);
   context.set_wait_for_ready(options.wait_for_ready);
+}
+
+// The gRPC target of `address` and whether calls go round robin: a list
+// "IP:PORT,IP:PORT" of replicas becomes gRPC's static "ipv4:" target, a
+// "dns:///NAME:PORT" name keeps every address it resolves to (a headless
+// Service); both spread calls over the replicas. Anything else is one
+// server, as given.
+absl::StatusOr<std::pair<std::string, bool>> ChannelTarget(const std::string& address) {
+  if (address.starts_with("dns:")) return std::make_pair(address, true);
+  if (address.find(',') == std::string::npos) return std::make_pair(address, false);
+  std::string target = "ipv4:";
+  for (absl::string_view replica : absl::StrSplit(address, ',')) {
+    const std::size_t colon = replica.rfind(':');
+    int port = 0;
+    in_addr ip{};
+    if (colon == absl::string_view::npos ||
+        ::inet_pton(AF_INET, std::string(replica.substr(0, colon)).c_str(), &ip) != 1 ||
+        !absl::SimpleAtoi(replica.substr(colon + 1), &port) || port <= 0 || port > 65535) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("address: a list of replicas takes IPv4:PORT entries, got \"", replica,
+                       "\" (for names, use dns:///NAME:PORT)"));
+    }
+    absl::StrAppend(&target, target.size() > 5 ? "," : "", replica);
+  }
+  return std::make_pair(target, true);
 }
 
 }  // namespace
@@ -81,14 +111,19 @@ absl::StatusOr<std::unique_ptr<TerrainMapClient>> TerrainMapClient::Connect(std:
     args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 0);
     args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);  // an idle watch keeps pinging
   }
-  if (options.retry_reads) {
-    args.SetInt(GRPC_ARG_ENABLE_RETRIES, 1);
-    args.SetServiceConfigJSON(kReadRetryServiceConfig);
-  } else {
-    args.SetInt(GRPC_ARG_ENABLE_RETRIES, 0);
+  absl::StatusOr<std::pair<std::string, bool>> target = ChannelTarget(address);
+  if (!target.ok()) return target.status();
+  // The service config: round robin over replicas, the read retries.
+  std::string service_config = options.retry_reads ? kReadRetryServiceConfig : "{}";
+  if (target->second) {
+    service_config.insert(1, service_config.size() > 2
+                                 ? R"("loadBalancingConfig": [{"round_robin": {}}], )"
+                                 : R"("loadBalancingConfig": [{"round_robin": {}}])");
   }
+  args.SetInt(GRPC_ARG_ENABLE_RETRIES, options.retry_reads ? 1 : 0);
+  if (service_config != "{}") args.SetServiceConfigJSON(service_config);
   std::shared_ptr<grpc::Channel> channel = grpc::experimental::CreateCustomChannelWithInterceptors(
-      address, MakeChannelCredentials(options.security), args,
+      target->first, MakeChannelCredentials(options.security), args,
       MakeClientInterceptors(options.security));
   if (channel == nullptr) {
     return absl::InvalidArgumentError(

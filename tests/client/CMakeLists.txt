@@ -56,3 +56,5 @@ locus_add_test(client_compensation_plot_test SOURCES compensation_plot_test.cc L
 add_subdirectory(planner)
 # Scanner-to-body calibration (client/calibrate).
 add_subdirectory(calibrate)
+locus_add_test(client_round_robin_test SOURCES round_robin_test.cc
+  LIBS locus_client)
