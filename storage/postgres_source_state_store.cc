@@ -181,6 +181,7 @@ class PostgresSourceStateStore final : public SourceStateStore {
   absl::Status SaveCalibration(const std::string& source_id,
                                const core::SensorCalibration& calibration) override {
     std::vector<std::string> values;
+    values.reserve(12);
     const Eigen::Matrix4d m = calibration.sensor_in_body.matrix();
     for (int i = 0; i < 12; ++i) values.push_back(PgDouble(m(i / 4, i % 4)).value);
     return Write("saving a calibration", [&](internal::PgConnection& conn) {

@@ -44,7 +44,7 @@ absl::Status ApplyPgMigrations(PgConnection& conn) {
   const std::vector<PgParam> lock = {PgInt(kPgLockClass), PgInt(kPgMigrationLock)};
   LOCUS_RETURN_IF_ERROR(
       conn.Exec("SELECT pg_advisory_lock($1::int, $2::int)", lock, "locking the schema").status());
-  const absl::Status applied = ApplyLocked(conn);
+  absl::Status applied = ApplyLocked(conn);
   // Unlocked whatever happened (a lost connection unlocks by itself).
   (void)conn.Exec("SELECT pg_advisory_unlock($1::int, $2::int)", lock, "unlocking the schema");
   return applied;

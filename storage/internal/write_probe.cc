@@ -25,7 +25,7 @@ absl::Status ProbeWritable(const std::string& dir) {
   const std::string path = dir + "/locus-write-probe.tmp";
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
   if (fd < 0) return ProbeError(path, "creating", errno);
-  const std::vector<char> block(64 * 1024, '\0');
+  const std::vector<char> block(std::size_t{64} * 1024, '\0');
   absl::Status status;
   for (std::size_t written = 0; status.ok() && written < kWriteProbeBytes;) {
     const ssize_t n = ::write(fd, block.data(), block.size());
