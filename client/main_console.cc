@@ -16,9 +16,11 @@
 // also redrawing the map and the server's counters in the terminal; exits
 // after N maps (0: when the server ends the watch).
 //
-//   locus-console stats --server ADDR [--interval-s S]
+//   locus-console stats --server ADDR [--interval-s S] [--json FILE]
 //
-// prints the server's counters (the paper's Table 1) and their rates.
+// prints the server's counters (the paper's Table 1, maps and frames shed)
+// and their rates, then its state (version, uptime, frames held, the frame
+// cache, the queues); --json also writes every GetStats field to FILE.
 //
 //   locus-console subimages --server ADDR --polygon ... [--band MIN,MAX]
 //       [--max-images N] --png FILE
@@ -60,6 +62,7 @@
 #include "client/compensation_plot.h"
 #include "client/console_map_output.h"
 #include "client/console_stats.h"
+#include "client/file_output.h"
 #include "client/map_rendering.h"
 #include "client/map_request_builder.h"
 #include "client/subimage_rendering.h"
@@ -85,8 +88,8 @@ ABSL_FLAG(std::string, polygon, "",
 ABSL_FLAG(double, resolution, 0.0, "Cell edge in metres, > 0 (required)");
 ABSL_FLAG(std::string, png, "", "Write the rendered map to this PNG file");
 ABSL_FLAG(std::string, json, "",
-          "Also write the map's geometry, label counts and statistics "
-          "to this JSON file");
+          "map, watch: also write the map's geometry, label counts and statistics to this JSON "
+          "file; stats: every field GetStats answers (the second sample)");
 ABSL_FLAG(std::string, geotiff, "",
           "Also write the map as a GeoTIFF (bands: elevation, upper bound, stddev, label; "
           "nodata NaN) to this file");
@@ -119,7 +122,7 @@ const std::string& Usage() {
       "--polygon \"x1,y1;x2,y2;...\" --resolution M (--png FILE | --geotiff FILE) [--json FILE] "
       "[--epsg N --world-origin E,N,H] [--zmin Z --zmax Z] [--policy newest|fused] "
       "[--max-images N] [--source-id ID] [map: --deadline-s S] [watch: --count N --terminal]\n"
-      "       locus-console stats --server ADDR [--interval-s S]\n"
+      "       locus-console stats --server ADDR [--interval-s S] [--json FILE]\n"
       "       locus-console compensation --server ADDR --source-id ID [--png FILE]\n"
       "       locus-console subimages --server ADDR --polygon ... [--band MIN,MAX] [--max-images "
       "N] "
@@ -311,7 +314,14 @@ int RunStats() {
     if (!after.ok()) return Failure(absl::StrCat("stats from ", server), after.status());
   }
   const double measured_s = interval_s > 0.0 ? absl::ToDoubleSeconds(absl::Now() - start) : 0.0;
-  std::cout << FormatStatsTable(*before, *after, measured_s) << std::flush;
+  std::cout << FormatStatsTable(*before, *after, measured_s) << FormatServerState(*after)
+            << std::flush;
+  if (const std::string json = absl::GetFlag(FLAGS_json); !json.empty()) {
+    const std::string text = StatsToJson(*after) + "\n";
+    if (absl::Status written = WriteFileBytes(json, text.data(), text.size()); !written.ok()) {
+      return Failure(absl::StrCat("writing --json ", json), written);
+    }
+  }
   return kExitOk;
 }
 

@@ -10,6 +10,7 @@
 #include "absl/time/clock.h"
 #include "client/terrain_map_client.h"
 #include "gmock/gmock.h"
+#include "google/protobuf/util/json_util.h"
 #include "gtest/gtest.h"
 #include "opencv2/imgcodecs.hpp"
 #include "sensor_bridge/sim/terrains.h"
@@ -256,12 +257,24 @@ TEST_F(EndToEnd, ConsoleStatsSubimagesAndTerminalWatchShowTheServersState) {
   ASSERT_EQ(RunBridge(address), 0);
   const std::string console_log = dir_ + "/console.log";
 
-  auto stats = RunProgram(LOCUS_CONSOLE_PATH, {"stats", "--server", address, "--interval-s", "0"},
+  const std::string stats_json = dir_ + "/stats.json";
+  auto stats = RunProgram(LOCUS_CONSOLE_PATH,
+                          {"stats", "--server", address, "--interval-s", "0", "--json", stats_json},
                           console_log, absl::Seconds(30));
   ASSERT_THAT(stats, IsOk());
   EXPECT_EQ(*stats, 0);
-  EXPECT_THAT(testing::ReadFile(console_log),
-              ::testing::ContainsRegex(absl::StrCat("frames stored +", kSteps, "\n")));
+  const std::string table = testing::ReadFile(console_log);
+  EXPECT_THAT(table, ::testing::ContainsRegex(absl::StrCat("frames stored +", kSteps, "\n")));
+  EXPECT_THAT(table, ::testing::ContainsRegex("server version +[0-9]+\\.[0-9]+\\.[0-9]+ \\(git "));
+  EXPECT_THAT(table, ::testing::ContainsRegex(absl::StrCat("frames held +", kSteps, "\n")));
+  EXPECT_THAT(table, ::testing::ContainsRegex("map queue +0 waiting of [0-9]+, 0 running, 0 shed"));
+  v1::Stats from_json;
+  ASSERT_TRUE(
+      google::protobuf::util::JsonStringToMessage(testing::ReadFile(stats_json), &from_json).ok())
+      << testing::ReadFile(stats_json);
+  EXPECT_EQ(from_json.frames_stored(), uint64_t{kSteps});
+  EXPECT_GT(from_json.uptime_s(), 0.0);
+  EXPECT_GT(from_json.map_queue_capacity(), 0u);
 
   const std::string png = dir_ + "/subimages.png";
   auto subimages =
