@@ -2,6 +2,8 @@
 
 #include "absl/flags/flag.h"
 #include "absl/strings/str_cat.h"
+#include "grpc/support/log.h"
+#include "program/logging.h"
 
 ABSL_FLAG(std::string, tls_ca, "",
           "PEM CA certificate(s) of the server's certificate: connect with TLS (empty: plaintext)");
@@ -13,6 +15,18 @@ ABSL_FLAG(std::string, token_file, "",
           "keeps only its hash)");
 
 namespace locus::client {
+namespace {
+
+void LogFromGrpc(gpr_log_func_args* args) {
+  using program::LogLevel;
+  const LogLevel level = args->severity == GPR_LOG_SEVERITY_ERROR  ? LogLevel::kError
+                         : args->severity == GPR_LOG_SEVERITY_INFO ? LogLevel::kInfo
+                                                                   : LogLevel::kDebug;
+  program::Log(level, "grpc",
+               {{"file", args->file}, {"line", args->line}, {"message", args->message}});
+}
+
+}  // namespace
 
 absl::StatusOr<ClientSecurity> ClientSecurityFromFlags() {
   return LoadClientSecurity(ClientSecurityFiles{
@@ -24,6 +38,7 @@ absl::StatusOr<ClientSecurity> ClientSecurityFromFlags() {
 }
 
 absl::StatusOr<std::unique_ptr<TerrainMapClient>> ConnectWithFlags(const std::string& address) {
+  gpr_set_log_function(LogFromGrpc);
   absl::StatusOr<ClientSecurity> security = ClientSecurityFromFlags();
   if (!security.ok()) return security.status();
   ClientOptions options;

@@ -32,7 +32,9 @@ absl::StatusOr<ClientSecurity> ClientSecurityFromFlags();
 
 // TerrainMapClient::Connect(address) with the connection flags.
 // INVALID_ARGUMENT starting with the flag's name ("--server: ", "--tls_ca: ",
-// ...) when they are bad.
+// ...) when they are bad. From then on gRPC's own messages (errors by
+// default) are the program's log events "grpc", so that with
+// --log_format=json stderr stays JSON.
 absl::StatusOr<std::unique_ptr<TerrainMapClient>> ConnectWithFlags(const std::string& address);
 
 // " [--tls_ca FILE] [--tls_cert FILE --tls_key FILE] [--token_file FILE]",

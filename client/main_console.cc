@@ -70,6 +70,7 @@
 #include "client/terrain_map_client.h"
 #include "core/elevation_compensation.h"
 #include "program/command_line.h"
+#include "program/logging.h"
 
 ABSL_FLAG(std::string, server, "", "Server address, host:port (required)");
 ABSL_FLAG(std::string, frame, "",
@@ -141,10 +142,9 @@ const program::ProgramInfo& Info() {
 
 int UsageError(const std::string& message) { return program::PrintUsageError(Info(), message); }
 
+// Exit 1, logged as the error event "failed" (what, status).
 int Failure(const std::string& what, const absl::Status& status) {
-  std::cerr << "locus-console: " << what << " failed: " << absl::StatusCodeToString(status.code())
-            << ": " << status.message() << "\n";
-  return kExitFailure;
+  return program::LogFailure(what, status);
 }
 
 // The request the map flags describe; a usage message when they are wrong.
@@ -272,9 +272,10 @@ int RunWatch() {
       !subscribed.ok()) {
     return Failure(absl::StrCat("watch on ", server), subscribed);
   }
-  std::cerr << "locus-console: watching; a fresh map as the server stores frames that see the "
-               "region (Ctrl-C to stop)"
-            << std::endl;
+  program::Log(program::LogLevel::kInfo, "watching",
+               {{"server", server},
+                {"message",
+                 "a fresh map as the server stores frames that see the region (Ctrl-C to stop)"}});
   for (int received = 0; count == 0 || received < count;) {
     absl::StatusOr<ElevationMapReply> reply = watch->Next(absl::InfiniteDuration());
     if (!reply.ok()) return Failure(absl::StrCat("watch on ", server), reply.status());

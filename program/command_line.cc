@@ -7,6 +7,7 @@
 #include <map>
 
 #include "absl/flags/commandlineflag.h"
+#include "absl/flags/declare.h"
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/reflection.h"
@@ -17,6 +18,8 @@
 #include "absl/strings/string_view.h"
 #include "program/logging.h"
 #include "program/version.h"
+
+ABSL_DECLARE_FLAG(locus::program::LogFormat, log_format);
 
 namespace locus::program {
 namespace {
@@ -183,9 +186,23 @@ char** CommandLine::argv() {
 }
 
 int PrintUsageError(const ProgramInfo& info, absl::string_view message) {
+  if (absl::GetFlag(FLAGS_log_format) == LogFormat::kJson) {
+    Log(LogLevel::kError, "usage_error",
+        {{"message", message},
+         {"usage", info.usage},
+         {"help", absl::StrCat(info.name, " --help")}});
+    return kExitUsage;
+  }
   std::cerr << info.name << ": " << message << "\nUsage: " << info.usage << "\nRun '" << info.name
             << " --help' for the flags.\n";
   return kExitUsage;
+}
+
+int LogFailure(absl::string_view what, const absl::Status& status) {
+  Log(LogLevel::kError, "failed",
+      {{"what", what},
+       {"status", absl::StrCat(absl::StatusCodeToString(status.code()), ": ", status.message())}});
+  return kExitFailure;
 }
 
 std::vector<std::string> ParseProgramCommandLine(int argc, char** argv, const ProgramInfo& info) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 
@@ -60,8 +61,14 @@ struct ProgramInfo {
 std::vector<std::string> ParseProgramCommandLine(int argc, char** argv, const ProgramInfo& info);
 
 // Prints "NAME: message", the usage line and a hint to --help on stderr;
-// returns kExitUsage.
+// returns kExitUsage. With --log_format=json it is one log event instead,
+// "usage_error" (message, usage), so that stderr stays JSON.
 int PrintUsageError(const ProgramInfo& info, absl::string_view message);
+
+// Logs the error event "failed": what failed (`what`, e.g. "map request
+// to 127.0.0.1:50051") and `status` ("CODE: message"); returns
+// kExitFailure.
+int LogFailure(absl::string_view what, const absl::Status& status);
 
 }  // namespace locus::program
 

@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "program/command_line.h"
 #include "storage/store_salvage.h"
 
@@ -42,12 +43,12 @@ int main(int argc, char** argv) {
   const std::vector<std::string> args = locus::program::ParseProgramCommandLine(argc, argv, Info());
   if (args.size() != 2) return Usage();
   const std::string_view command = args[0];
-  const std::string dir = args[1];
+  const std::string& dir = args[1];
   if (command == "verify") {
     const absl::StatusOr<locus::storage::StoreCheck> check =
         locus::storage::VerifyRocksDbStore(dir);
     if (!check.ok()) {
-      std::cerr << "locus-store: " << check.status() << "\n";
+      locus::program::LogFailure(absl::StrCat("verify ", dir), check.status());
       return kExitDamagedOrFailed;
     }
     std::cout << locus::storage::FormatStoreCheck(*check);
@@ -57,7 +58,7 @@ int main(int argc, char** argv) {
     const absl::StatusOr<locus::storage::StoreRepair> repair =
         locus::storage::RepairRocksDbStore(dir);
     if (!repair.ok()) {
-      std::cerr << "locus-store: " << repair.status() << "\n";
+      locus::program::LogFailure(absl::StrCat("repair ", dir), repair.status());
       return kExitDamagedOrFailed;
     }
     std::cout << locus::storage::FormatStoreRepair(*repair);

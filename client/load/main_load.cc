@@ -87,10 +87,9 @@ int UsageError(const absl::Status& status) {
   return program::PrintUsageError(Info(), status.message());
 }
 
+// Exit 1, logged as the error event "failed" (what, status).
 int Failure(const std::string& what, const absl::Status& status) {
-  std::cerr << "locus-load: " << what << " failed: " << absl::StatusCodeToString(status.code())
-            << ": " << status.message() << "\n";
-  return kExitFailure;
+  return program::LogFailure(what, status);
 }
 
 absl::StatusOr<LoadOptions> OptionsFromFlags() {

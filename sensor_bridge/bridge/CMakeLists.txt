@@ -22,7 +22,7 @@ add_library(locus_bridge_lib STATIC
   trigger_socket.cc)
 target_include_directories(locus_bridge_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locus_bridge_lib PUBLIC
-  locus_client locus_device locus_sim locus_sim_dem locus_proto locus_core gRPC::grpc++
+  locus_client locus_device locus_sim locus_sim_dem locus_proto locus_core locus_program gRPC::grpc++
   opencv_core opencv_imgcodecs absl::status absl::statusor absl::strings absl::str_format
   absl::synchronization absl::time ZLIB::ZLIB Threads::Threads)
 

@@ -64,10 +64,9 @@ const program::ProgramInfo& Info() {
 
 int UsageError(const std::string& message) { return program::PrintUsageError(Info(), message); }
 
+// Exit 1, logged as the error event "failed" (what, status).
 int Failure(const std::string& what, const absl::Status& status) {
-  std::cerr << "locus-calibrate: " << what << " failed: " << absl::StatusCodeToString(status.code())
-            << ": " << status.message() << "\n";
-  return client::kExitFailure;
+  return program::LogFailure(what, status);
 }
 
 double Degrees(double rad) { return rad * 180.0 / std::numbers::pi; }

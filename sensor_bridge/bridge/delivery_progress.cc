@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
+#include "program/logging.h"
 
 namespace locus::bridge {
 
@@ -18,6 +19,18 @@ std::string ProgressLine(const BridgeCounters& c, double send_rate) {
   if (c.damaged > 0) absl::StrAppend(&line, " | damaged ", c.damaged);
   absl::StrAppend(&line, absl::StrFormat(" | %.1f frames/s", send_rate));
   return line;
+}
+
+void LogProgress(const BridgeCounters& c, double send_rate) {
+  program::Log(program::LogLevel::kInfo, "progress",
+               {{"acquired", c.acquired},
+                {"sent", c.sent},
+                {"acked", c.acked},
+                {"spooled", c.spooled},
+                {"dropped", c.dropped},
+                {"refused", c.refused},
+                {"damaged", c.damaged},
+                {"frames_per_s", send_rate}});
 }
 
 std::string SummaryText(const BridgeCounters& c) {
@@ -94,6 +107,17 @@ void ProgressReporter::PrintAbove(std::FILE* stream, std::string_view text) {
   if (redraw) DrawLocked();
 }
 
+void ProgressReporter::WithDisplayErased(const std::function<void()>& write) {
+  std::lock_guard<std::mutex> lock(output_mutex_);
+  const bool redraw = shown_;
+  if (redraw) {
+    std::fputs("\r\x1b[K", out_);
+    std::fflush(out_);
+  }
+  write();
+  if (redraw) DrawLocked();
+}
+
 void ProgressReporter::Loop(StoppableThread::Sleeper& sleeper) {
   int64_t sent_before = counters_().sent;
   absl::Time before = absl::Now();
@@ -111,8 +135,7 @@ void ProgressReporter::Loop(StoppableThread::Sleeper& sleeper) {
       line_ = ProgressLine(now, rate);
       DrawLocked();
     } else if (!stopping) {
-      std::fprintf(out_, "locus-bridge: progress: %s\n", ProgressLine(now, rate).c_str());
-      std::fflush(out_);
+      LogProgress(now, rate);
     }
     if (stopping) return;
   }

@@ -3,10 +3,10 @@
 
 // What the operator sees of a bridge run: frames acquired / sent / acked /
 // spooled / dropped and the send rate, on one line redrawn in place when
-// stderr is a terminal, as a periodic log line otherwise; and the summary
+// stderr is a terminal, as a periodic log event otherwise; and the summary
 // at the end. On a terminal the other lines of the run (one per frame, the
-// retries, the drops) go through the reporter, which prints them above the
-// display, so that the display stays one whole line at the bottom.
+// retries, the log's events) go through the reporter, which prints them
+// above the display, so that the display stays one whole line at the bottom.
 
 #include <cstdint>
 #include <cstdio>
@@ -45,6 +45,10 @@ struct BridgeCounters {
 // (refused and damaged appear once non-zero); `send_rate` in frames/s.
 std::string ProgressLine(const BridgeCounters& counters, double send_rate);
 
+// The info event "progress": acquired, sent, acked, spooled, dropped,
+// refused, damaged and frames_per_s (`send_rate`), through program/'s log.
+void LogProgress(const BridgeCounters& counters, double send_rate);
+
 // The last lines of a run:
 //   summary: F frames, A acked (D duplicates), R refused, T retries, S streams;
 //     acquired Q, resumed P from the spool, dropped X, left in the spool L
@@ -59,8 +63,9 @@ int TerminalColumns(std::FILE* out);
 
 // Shows ProgressLine every `interval` on `out` until Stop(): redrawn in place
 // ("\r", erase line) when `terminal`, cut to the terminal's width so that it
-// never wraps, else one "locus-bridge: progress: ..." line each time. The
-// rate is the sends of the last interval.
+// never wraps (for a person watching, not a log); else logs the event
+// "progress" (LogProgress) each time. The rate is the sends of the last
+// interval.
 class ProgressReporter {
  public:
   ProgressReporter(std::function<BridgeCounters()> counters, std::FILE* out, bool terminal,
@@ -75,6 +80,10 @@ class ProgressReporter {
   // so neither is cut into the other. Thread-safe; after Stop() it only
   // writes.
   void PrintAbove(std::FILE* stream, std::string_view text);
+  // Runs `write` (a log event: program/'s log writes to stderr, the
+  // display's terminal) with the display erased, and redraws it after.
+  // Thread-safe.
+  void WithDisplayErased(const std::function<void()>& write);
 
  private:
   void Loop(StoppableThread::Sleeper& sleeper);

@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "program/logging.h"
 #include "sensor_bridge/bridge/internal/spool_files.h"
 
 namespace locus::bridge {
@@ -175,8 +176,11 @@ void FrameSpool::LoadFrames() {
       ++counters_.damaged;
       ++totals.damaged;
       fs::rename(file, FramePath(seq, "damaged"), error);
-      std::fprintf(stderr, "locus-bridge: SPOOL: %s is damaged (%s); set aside, not sent\n",
-                   path.c_str(), std::string(decoded.status().message()).c_str());
+      program::Log(
+          program::LogLevel::kError, "spool_damaged",
+          {{"file", path},
+           {"message", absl::StrCat("SPOOL: ", path, " is damaged (", decoded.status().message(),
+                                    "); set aside, not sent")}});
       continue;
     }
     Slot slot;
@@ -331,8 +335,8 @@ std::optional<SpoolEntry> FrameSpool::TakeNext() {
       absl::StatusOr<v1::Frame> frame = ReadFrame(*it);
       if (!frame.ok()) {
         // Damaged since it was written: never sent, said loudly, counted.
-        std::fprintf(stderr, "locus-bridge: SPOOL: %s; dropped\n",
-                     std::string(frame.status().message()).c_str());
+        program::Log(program::LogLevel::kError, "spool_damaged",
+                     {{"message", absl::StrCat("SPOOL: ", frame.status().message(), "; dropped")}});
         // Set aside as at Open: the .damaged files are the damaged total.
         std::error_code error;
         fs::rename(FramePath(it->seq, "frame"), FramePath(it->seq, "damaged"), error);

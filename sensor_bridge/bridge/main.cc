@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <initializer_list>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -29,15 +30,18 @@
 #include <thread>
 #include <vector>
 
+#include "absl/flags/declare.h"
 #include "absl/flags/flag.h"
 #include "absl/status/status.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/strip.h"
 #include "absl/time/time.h"
 #include "client/command_line.h"
 #include "client/terrain_map_client.h"
 #include "program/command_line.h"
+#include "program/logging.h"
 #include "sensor_bridge/bridge/acquisition_trigger.h"
 #include "sensor_bridge/bridge/bridge_run.h"
 #include "sensor_bridge/bridge/delivery_progress.h"
@@ -47,6 +51,8 @@
 #include "sensor_bridge/bridge/server_calibration.h"
 #include "sensor_bridge/bridge/source_flags.h"
 #include "sensor_bridge/bridge/trigger_socket.h"
+
+ABSL_DECLARE_FLAG(locus::program::LogFormat, log_format);
 
 ABSL_FLAG(std::string, server, "", "Server address, host:port (required)");
 ABSL_FLAG(double, connect_timeout_s, 10.0, "Wait at most this long for the server, seconds");
@@ -92,8 +98,9 @@ const program::ProgramInfo& Info() {
 
 int UsageError(const std::string& message) { return program::PrintUsageError(Info(), message); }
 
+// Exit 1, logged as the error event "failed".
 int Failure(const std::string& message) {
-  std::cerr << "locus-bridge: " << message << "\n";
+  program::Log(program::LogLevel::kError, "failed", {{"message", message}});
   return client::kExitFailure;
 }
 
@@ -118,14 +125,14 @@ class StopOnSignals {
     sigaddset(&signals_, SIGINT);
     pthread_sigmask(SIG_BLOCK, &signals_, nullptr);
   }
-  void Watch(BridgeRun& run, std::function<void(const std::string&)> say) {
+  // `say` logs that `signal` ("SIGTERM") stops the run.
+  void Watch(BridgeRun& run, std::function<void(const char* signal)> say) {
     thread_ = std::thread([this, &run, say = std::move(say)] {
       const timespec tick{0, 100'000'000};
       while (!done_) {
         const int signal = sigtimedwait(&signals_, nullptr, &tick);
         if (signal <= 0) continue;
-        say(absl::StrFormat("locus-bridge: %s: stopping; frames not acked stay in the spool\n",
-                            signal == SIGTERM ? "SIGTERM" : "SIGINT"));
+        say(signal == SIGTERM ? "SIGTERM" : "SIGINT");
         run.Stop();
       }
     });
@@ -163,17 +170,43 @@ std::string OutcomeLine(const FrameOutcome& outcome) {
                          StatusText(outcome.result.status()));
 }
 
-std::string DroppedLines(const std::vector<std::string>& dropped, const BridgeCounters& counters) {
-  std::string lines;
-  for (const std::string& key : dropped) {
-    absl::StrAppend(&lines, absl::StrFormat("locus-bridge: SPOOL FULL (--spool-mb %d): dropped "
-                                            "frame %s, the oldest not sent (%ld dropped so far, "
-                                            "%ld waiting)\n",
-                                            absl::GetFlag(FLAGS_spool_mb), key,
-                                            static_cast<long>(counters.dropped),
-                                            static_cast<long>(counters.spooled)));
+// The calibration in use (ServerCalibration::Fetch's line), said at the
+// start and when it changes: a line of its own for a person, the info event
+// "calibration" (message) with --log_format=json.
+void SayCalibration(std::optional<ProgressReporter>& display, const std::string& line) {
+  if (line.empty()) return;
+  if (absl::GetFlag(FLAGS_log_format) == program::LogFormat::kJson) {
+    absl::string_view note = line;
+    absl::ConsumePrefix(&note, "locus-bridge: calibration: ");
+    absl::ConsumeSuffix(&note, "\n");
+    program::Log(program::LogLevel::kInfo, "calibration", {{"message", note}});
+  } else {
+    PrintLine(display, stderr, line);
   }
-  return lines;
+}
+
+// A log event while the run goes: above the progress display, which may
+// share stderr's terminal.
+void LogAbove(std::optional<ProgressReporter>& display, program::LogLevel level,
+              absl::string_view event, std::initializer_list<program::LogField> fields) {
+  if (display.has_value()) {
+    display->WithDisplayErased([&] { program::Log(level, event, fields); });
+  } else {
+    program::Log(level, event, fields);
+  }
+}
+
+void LogDropped(std::optional<ProgressReporter>& display, const std::vector<std::string>& dropped,
+                const BridgeCounters& counters) {
+  for (const std::string& key : dropped) {
+    LogAbove(display, program::LogLevel::kWarning, "spool_full",
+             {{"frame", key},
+              {"dropped", counters.dropped},
+              {"waiting", counters.spooled},
+              {"message", absl::StrFormat("SPOOL FULL (--spool-mb %d): dropped frame %s, the "
+                                          "oldest not sent",
+                                          absl::GetFlag(FLAGS_spool_mb), key)}});
+  }
 }
 
 int Run() {
@@ -242,18 +275,19 @@ int Run() {
   if (absl::Status ready = (*client)->WaitForReady(*connect_timeout); !ready.ok()) {
     // Without a spool on disk there is nowhere for the frames to wait.
     if (!(*spool)->on_disk()) return Failure(StatusText(ready));
-    std::fprintf(stderr, "locus-bridge: %s; acquiring into the spool meanwhile\n",
-                 StatusText(ready).c_str());
+    program::Log(
+        program::LogLevel::kWarning, "server_unreachable",
+        {{"status", StatusText(ready)}, {"message", "acquiring into the spool meanwhile"}});
   }
   if (*calibration == nullptr) {
-    std::fprintf(stderr, "locus-bridge: calibration: %s\n", calibration_note.c_str());
+    SayCalibration(progress, absl::StrCat("locus-bridge: calibration: ", calibration_note, "\n"));
   } else {
     // Asked again whenever a new stream is answered: the server may have a
     // newer one (locus-calibrate --apply) after a restart.
-    std::fputs((*calibration)->Fetch(**client).c_str(), stderr);
+    SayCalibration(progress, (*calibration)->Fetch(**client));
     delivery.on_stream_answered = [&progress, &calibration, &client](int64_t) {
       const std::string changed = (*calibration)->Fetch(**client);
-      if (!changed.empty()) PrintLine(progress, stderr, changed);
+      SayCalibration(progress, changed);
     };
   }
   absl::StatusOr<std::unique_ptr<FrameDeliverer>> deliverer =
@@ -272,7 +306,7 @@ int Run() {
                                    outcome) { PrintLine(progress, stdout, OutcomeLine(outcome)); },
        .on_dropped =
            [&progress](const std::vector<std::string>& dropped, const BridgeCounters& counters) {
-             PrintLine(progress, stderr, DroppedLines(dropped, counters));
+             LogDropped(progress, dropped, counters);
            }});
   std::unique_ptr<TriggerSocket> socket;
   if (!socket_path.empty()) {
@@ -280,23 +314,27 @@ int Run() {
         TriggerSocket::Listen(socket_path, trigger);
     if (!listening.ok()) return UsageError(std::string(listening.status().message()));
     socket = *std::move(listening);
-    std::fprintf(stderr, "locus-bridge: trigger socket %s\n", socket_path.c_str());
+    program::Log(program::LogLevel::kInfo, "trigger_socket", {{"path", socket_path}});
   }
   if ((*spool)->counters().resumed > 0 || (*spool)->resume_position() > 0) {
-    std::fprintf(stderr,
-                 "locus-bridge: spool %s: %ld frame(s) waiting; the source resumes "
-                 "after frame %ld\n",
-                 absl::GetFlag(FLAGS_spool).c_str(),
-                 static_cast<long>((*spool)->counters().resumed),
-                 static_cast<long>((*spool)->resume_position()));
+    program::Log(program::LogLevel::kInfo, "spool_resumed",
+                 {{"spool", absl::GetFlag(FLAGS_spool)},
+                  {"waiting", (*spool)->counters().resumed},
+                  {"resumes_after_frame", (*spool)->resume_position()}});
   }
   if (!quiet) {
-    const bool terminal = isatty(STDERR_FILENO) == 1;
+    // A line redrawn in place is for a person; with --log_format=json the
+    // progress is logged.
+    const bool terminal =
+        isatty(STDERR_FILENO) == 1 && absl::GetFlag(FLAGS_log_format) == program::LogFormat::kText;
     progress.emplace([&run] { return run.counters(); }, stderr, terminal,
                      terminal ? absl::Milliseconds(500) : *progress_interval);
   }
   run.Start();
-  signals.Watch(run, [&progress](const std::string& line) { PrintLine(progress, stderr, line); });
+  signals.Watch(run, [&progress](const char* signal) {
+    LogAbove(progress, program::LogLevel::kWarning, "stopping",
+             {{"signal", signal}, {"message", "frames not acked stay in the spool"}});
+  });
   std::optional<PeriodicTrigger> periodic;
   if (period_s > 0.0) periodic.emplace(trigger, absl::Seconds(period_s));
   // The simulator's walking system triggers each acquisition unless another does.

@@ -36,6 +36,7 @@
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "program/command_line.h"
+#include "program/logging.h"
 #include "sensor_bridge/device/raw_scan.h"
 #include "sensor_bridge/device/raw_scan_format.h"
 #include "sensor_bridge/sim/dem_scenario.h"
@@ -62,8 +63,11 @@ namespace {
 using program::kExitFailure;
 using program::kExitUsage;
 
+// Exit `code`, logged as the error event "usage_error" (bad flags) or
+// "failed".
 int Fail(int code, const std::string& message) {
-  std::fprintf(stderr, "locus-scanner-emulator: %s\n", message.c_str());
+  program::Log(program::LogLevel::kError, code == kExitUsage ? "usage_error" : "failed",
+               {{"message", message}});
   return code;
 }
 

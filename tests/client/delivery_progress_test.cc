@@ -1,16 +1,21 @@
 // What the bridge shows of a run (sensor_bridge/bridge/delivery_progress.h):
-// the progress line, redrawn on a terminal or logged otherwise, and the
-// summary.
+// the progress line redrawn on a terminal, the progress event logged
+// otherwise, and the summary.
 
 #include "sensor_bridge/bridge/delivery_progress.h"
+
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <vector>
 
+#include "absl/strings/str_split.h"
 #include "absl/time/clock.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "program/logging.h"
 
 namespace locus::bridge {
 namespace {
@@ -64,11 +69,34 @@ TEST(DeliveryProgress, OnATerminalTheLineIsRedrawnInPlace) {
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << "one newline, at the end";
 }
 
-TEST(DeliveryProgress, ElsewhereItIsAPeriodicLogLine) {
+TEST(DeliveryProgress, ElsewhereItIsAPeriodicLogEvent) {
+  // The log writes to stderr: catch it in a file meanwhile.
+  std::FILE* log = std::tmpfile();
+  ASSERT_NE(log, nullptr);
+  std::fflush(stderr);
+  const int saved_stderr = dup(STDERR_FILENO);
+  ASSERT_GE(dup2(fileno(log), STDERR_FILENO), 0);
+  program::InitLogging("locus-bridge", program::LogFormat::kJson, program::LogLevel::kInfo);
   const std::string text = Output(false);
-  EXPECT_THAT(text, StartsWith("locus-bridge: progress: acquired 12 | sent 16"));
-  EXPECT_GE(std::count(text.begin(), text.end(), '\n'), 3);
-  EXPECT_THAT(text, Not(HasSubstr("\r")));
+  std::fflush(stderr);
+  dup2(saved_stderr, STDERR_FILENO);
+  close(saved_stderr);
+  program::InitLogging("locus-bridge", program::LogFormat::kText, program::LogLevel::kInfo);
+  EXPECT_EQ(text, "") << "nothing is drawn on the terminal's stream";
+
+  std::rewind(log);
+  std::string logged;
+  for (int c; (c = std::fgetc(log)) != EOF;) logged.push_back(static_cast<char>(c));
+  std::fclose(log);
+  const std::vector<std::string> lines = absl::StrSplit(logged, '\n', absl::SkipEmpty());
+  EXPECT_GE(lines.size(), 3u) << logged;
+  for (const std::string& line : lines) {
+    EXPECT_THAT(line, StartsWith("{\"time\":\""));
+    EXPECT_THAT(line, HasSubstr(R"("level":"info","program":"locus-bridge","event":"progress",)"
+                                R"("acquired":12,"sent":16,"acked":14,"spooled":1,"dropped":0,)"
+                                R"("refused":0,"damaged":0,"frames_per_s":)"));
+    EXPECT_EQ(line.back(), '}');
+  }
 }
 
 TEST(DeliveryProgress, TheSummaryCountsEverythingAndNamesWhatWasLost) {

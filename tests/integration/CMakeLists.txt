@@ -203,6 +203,21 @@ add_dependencies(integration_programs_command_line_test
   locus-server locus-bridge locus-console locus-load locus-planner locus-store locus_ltm_eval
   locus-scanner-emulator locus-calibrate)
 
+# The bridge's and the client programs' log with --log_format=json: stderr
+# only JSON lines, stdout their data as before.
+locus_add_test(integration_programs_json_log_test
+  SOURCES programs_json_log_test.cc
+  LIBS locus_child_process protobuf::libprotobuf)
+target_compile_definitions(integration_programs_json_log_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+  LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
+  LOCUS_CONSOLE_PATH="$<TARGET_FILE:locus-console>"
+  LOCUS_LOAD_PATH="$<TARGET_FILE:locus-load>"
+  LOCUS_PLANNER_PATH="$<TARGET_FILE:locus-planner>"
+  LOCUS_STORE_PATH="$<TARGET_FILE:locus-store>")
+add_dependencies(integration_programs_json_log_test
+  locus-server locus-bridge locus-console locus-load locus-planner locus-store)
+
 # A real locus-server's log (--log_format=json: request ids, no token) and
 # /metrics (checked by promtool when it is installed).
 find_package(PkgConfig REQUIRED)

@@ -219,8 +219,8 @@ TEST_F(BridgeSpool, BridgeKilledMidWalkResumesFromItsSpoolNothingLostOrRepeated)
   const std::string printed = testing::ReadFile(second);
   std::smatch resumed;
   ASSERT_TRUE(std::regex_search(printed, resumed,
-                                std::regex("(\\d+) frame\\(s\\) waiting; the source resumes after "
-                                           "frame (\\d+)")))
+                                std::regex("spool_resumed spool=\\S+ waiting=(\\d+) "
+                                           "resumes_after_frame=(\\d+)")))
       << printed;
   const int64_t waiting = std::stoll(resumed[1]);
   const int64_t position = std::stoll(resumed[2]);
@@ -273,7 +273,7 @@ TEST_F(BridgeSpool, SigtermExitsZeroKeepingTheSpoolAndARestartDeliversIt) {
   bridge->Signal(SIGTERM);
   EXPECT_EQ(ExitCode(bridge->Wait(absl::Seconds(20))), 0) << testing::ReadFile(first);
   const std::string stopped = testing::ReadFile(first);
-  EXPECT_THAT(stopped, HasSubstr("SIGTERM: stopping"));
+  EXPECT_THAT(stopped, HasSubstr("stopping signal=SIGTERM"));
   const int64_t left = SummaryCount(stopped, "left in the spool");
   const int64_t acquired = SummaryCount(stopped, "acquired");
   std::printf("SIGTERM with the server down: %ld acquired, %ld left in the spool\n",
