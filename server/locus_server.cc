@@ -32,6 +32,10 @@ absl::Status ValidateOptions(const ServerOptions& options) {
     return absl::InvalidArgumentError(
         absl::StrCat("--map_workers: must be >= 0 (0 = one per core), got ", options.map_workers));
   }
+  if (options.map_nice < 0 || options.map_nice > kMaxWorkerNice) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--map_nice: must be in [0, ", kMaxWorkerNice, "], got ", options.map_nice));
+  }
   if (options.max_map_queue_ms < 1) {
     return absl::InvalidArgumentError(
         absl::StrCat("--max_map_queue_ms: must be >= 1, got ", options.max_map_queue_ms));
@@ -134,8 +138,10 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
                          CalibrationRegistry::Open(server->source_state_.get()));
   server->ingest_pool_ =
       std::make_unique<WorkerPool>("ingest", options.ingest_workers, options.ingest_queue_capacity);
+  // Maps run niced, ingest not: frames keep up with the scanners under any
+  // map load.
   server->map_pool_ = std::make_unique<WorkerPool>("map", ResolveWorkerThreads(options.map_workers),
-                                                   options.map_queue_capacity);
+                                                   options.map_queue_capacity, options.map_nice);
   server->service_ = std::make_unique<TerrainMapService>(
       server->image_queue_.get(), server->ingest_pool_.get(), server->map_pool_.get(),
       TerrainMapServiceOptions{

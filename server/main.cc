@@ -65,6 +65,9 @@ ABSL_FLAG(std::string, store, locus::server::ServerOptions{}.store_spec,
           "PostGIS database that replicas share) or memory");
 ABSL_FLAG(int32_t, map_workers, locus::server::ServerOptions{}.map_workers,
           "map computation threads; 0 = one per core (at least 2)");
+ABSL_FLAG(int32_t, map_nice, locus::server::ServerOptions{}.map_nice,
+          "how much lower the map threads' scheduling priority is than ingest's (Linux nice, "
+          "0-19; 0 = the same): frames are stored at the scanners' rate under any map load");
 ABSL_FLAG(int32_t, map_queue, locus::server::ServerOptions{}.map_queue_capacity,
           "most map requests that may wait for a thread, however small; beyond this "
           "RESOURCE_EXHAUSTED");
@@ -240,6 +243,7 @@ int main(int argc, char** argv) {
   options.token_file = absl::GetFlag(FLAGS_token_file);
   options.store_spec = absl::GetFlag(FLAGS_store);
   options.map_workers = absl::GetFlag(FLAGS_map_workers);
+  options.map_nice = absl::GetFlag(FLAGS_map_nice);
   options.map_queue_capacity = absl::GetFlag(FLAGS_map_queue);
   options.max_map_queue_ms = absl::GetFlag(FLAGS_max_map_queue_ms);
   options.ingest_workers = absl::GetFlag(FLAGS_ingest_workers);

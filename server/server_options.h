@@ -62,6 +62,13 @@ struct ServerOptions {
   MapBudget map_budget;
   // Map computation threads; 0: the machine's hardware threads, at least 2.
   int map_workers = 0;
+  // How much lower than the rest of the server the map threads run (Linux
+  // nice, per thread; 0 to 19): a runnable ingest thread takes a core from
+  // a map thread, so frames are stored and acked at the scanner's rate under
+  // any map load (server/README.md, "Sharing the cores"). At 19 a busy map
+  // thread keeps about 1.5% of a core an ingest thread wants (scheduler
+  // weights 15 : 1024); 0 shares the cores evenly (as before).
+  int map_nice = 19;
   // Map requests are admitted by the work they queue (MapAdmission): while
   // the estimated wait of the work ahead stays within max_map_queue_ms. The
   // count of requests waiting for a thread is capped besides, at

@@ -18,15 +18,30 @@ namespace locus::server {
 // otherwise the machine's hardware threads, and never fewer than 2.
 int ResolveWorkerThreads(int requested);
 
+// The most a pool's threads may lower their priority, and the lowest
+// priority there is (Linux nice 19).
+inline constexpr int kMaxWorkerNice = 19;
+
 // A fixed set of threads fed by a bounded FIFO queue. Map computation and
 // disk I/O run here, never on gRPC callback threads. When the queue is full
 // TrySubmit refuses the task, so the caller can push back on its client
 // (RESOURCE_EXHAUSTED) instead of letting the queue grow. Thread-safe.
+//
+// Each thread is named "locus-<name>-<i>" (as `top -H` and /proc show it) and,
+// with `nice` > 0, lowers its own scheduling priority by that much (to at
+// most nice 19) before
+// its first task (Linux nice is per thread: setpriority on its thread id).
+// That is how ingest keeps its share of the cores under any map load: the
+// map pool runs niced, so a runnable ingest thread gets the CPU first
+// (server/README.md, "Sharing the cores"). Raising nice needs no privilege;
+// a thread cannot lower it again, and threads it starts inherit it: a
+// library's thread pool first started from a niced task runs niced.
 class WorkerPool {
  public:
   // Starts `threads` threads (>= 1) with room for `queue_capacity` (>= 1)
-  // tasks waiting to start; tasks already running do not count.
-  WorkerPool(std::string name, int threads, int queue_capacity);
+  // tasks waiting to start; tasks already running do not count. `nice` is
+  // clamped to [0, kMaxWorkerNice].
+  WorkerPool(std::string name, int threads, int queue_capacity, int nice = 0);
   // Shutdown(), then joins.
   ~WorkerPool();
 
@@ -44,6 +59,8 @@ class WorkerPool {
   const std::string& name() const { return name_; }
   int threads() const { return static_cast<int>(threads_.size()); }
   int queue_capacity() const { return queue_capacity_; }
+  // How much lower than the process the threads run (0: as the process).
+  int nice() const { return nice_; }
   // Tasks waiting to start.
   int queued() const;
   // Tasks running now.
@@ -55,11 +72,12 @@ class WorkerPool {
   }
 
  private:
-  void Run();
+  void Run(int index);
   bool ReadyLocked() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
 
   const std::string name_;
   const int queue_capacity_;
+  const int nice_;
   mutable absl::Mutex mutex_;
   std::deque<std::function<void()>> queue_ ABSL_GUARDED_BY(mutex_);
   int running_ ABSL_GUARDED_BY(mutex_) = 0;

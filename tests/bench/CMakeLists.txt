@@ -68,3 +68,11 @@ add_dependencies(locus_soak locus-server locus-bridge locus-load)
 add_executable(locus_map_digest map_digest.cc)
 target_link_libraries(locus_map_digest PRIVATE locus_sim locus_core)
 target_include_directories(locus_map_digest PRIVATE ${PROJECT_SOURCE_DIR})
+
+# Ingest ack latency of rovers at the scanner's rate, without and with a
+# saturating map load, map threads niced (the policy) and not, side by side
+# (an in-process server; tests/server/rover_fleet.h makes the load).
+add_executable(locus_ingest_fairness_bench ingest_fairness_bench.cc)
+target_link_libraries(locus_ingest_fairness_bench PRIVATE
+  locus_server_lib locus_server_test_util GTest::gtest absl::time absl::strings)
+target_include_directories(locus_ingest_fairness_bench PRIVATE ${PROJECT_SOURCE_DIR})

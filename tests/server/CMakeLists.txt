@@ -13,7 +13,7 @@ protobuf_generate(TARGET locus_server_test_protos LANGUAGE cpp
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_options(locus_server_test_protos PRIVATE -w)
 
-add_library(locus_server_test_util STATIC server_test_util.cc test_frames.cc)
+add_library(locus_server_test_util STATIC server_test_util.cc test_frames.cc rover_fleet.cc)
 target_include_directories(locus_server_test_util PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_server_test_util PUBLIC
   locus_server_test_protos locus_proto locus_proto_grpc locus_core gRPC::grpc++
@@ -69,6 +69,9 @@ locus_add_test(server_terrain_map_service_test
   LIBS locus_server_lib locus_server_test_util)
 locus_add_test(server_same_key_stream_order_test
   SOURCES same_key_stream_order_test.cc
+  LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_ingest_under_map_load_test
+  SOURCES ingest_under_map_load_test.cc
   LIBS locus_server_lib locus_server_test_util)
 locus_add_test(server_map_admission_test
   SOURCES map_admission_test.cc

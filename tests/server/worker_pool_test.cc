@@ -1,10 +1,19 @@
 #include "server/worker_pool.h"
 
+#include <pthread.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <set>
+#include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
 #include "gtest/gtest.h"
 
@@ -78,6 +87,55 @@ TEST(WorkerPoolTest, RunsTasksInParallel) {
     }));
   }
   EXPECT_TRUE(both_running.WaitForNotificationWithTimeout(absl::Seconds(30)));
+}
+
+// The calling thread's nice value and name.
+int ThisThreadsNice() { return getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid))); }
+std::string ThisThreadsName() {
+  char name[16] = {};
+  pthread_getname_np(pthread_self(), name, sizeof(name));
+  return name;
+}
+
+TEST(WorkerPoolTest, ThreadsAreNamedAfterThePoolAndRunAtItsNice) {
+  const int process_nice = ThisThreadsNice();
+  absl::Mutex mutex;
+  std::set<std::string> names;
+  std::set<int> nices;
+  {
+    WorkerPool pool("map", 2, 10, /*nice=*/7);
+    EXPECT_EQ(pool.nice(), 7);
+    absl::Notification release;
+    std::atomic<int> started = 0;
+    // Two tasks at once: one on each thread.
+    for (int i = 0; i < 2; ++i) {
+      ASSERT_TRUE(pool.TrySubmit([&] {
+        {
+          absl::MutexLock lock(&mutex);
+          names.insert(ThisThreadsName());
+          nices.insert(ThisThreadsNice());
+        }
+        ++started;
+        release.WaitForNotification();
+      }));
+    }
+    WaitUntil([&] { return started.load() == 2; });
+    release.Notify();
+  }
+  EXPECT_EQ(names, (std::set<std::string>{"locus-map-0", "locus-map-1"}));
+  EXPECT_EQ(nices, (std::set<int>{std::min(process_nice + 7, kMaxWorkerNice)}));
+  EXPECT_EQ(ThisThreadsNice(), process_nice);  // the caller's own priority is untouched
+}
+
+TEST(WorkerPoolTest, ANiceOfZeroKeepsTheProcesssPriority) {
+  const int process_nice = ThisThreadsNice();
+  std::atomic<int> nice = -100;
+  {
+    WorkerPool pool("ingest", 1, 10);
+    EXPECT_EQ(pool.nice(), 0);
+    ASSERT_TRUE(pool.TrySubmit([&] { nice = ThisThreadsNice(); }));
+  }
+  EXPECT_EQ(nice, process_nice);
 }
 
 }  // namespace
