@@ -5,6 +5,7 @@ add_library(locus_client STATIC
   elevation_map_watch.cc
   frame_uploader.cc
   json_string.cc
+  map_pushback.cc
   status_conversion.cc
   terrain_map_client.cc)
 target_link_libraries(locus_client

@@ -2,6 +2,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "absl/strings/cord.h"
 #include "absl/strings/match.h"
@@ -26,9 +27,12 @@ absl::Status FromGrpcStatus(const grpc::Status& status) {
   absl::Status converted(static_cast<absl::StatusCode>(code), status.error_message());
   google::rpc::Status details;
   if (!status.error_details().empty() && details.ParseFromString(status.error_details())) {
-    const std::optional<std::string> field =
-        core::ViolatedField(proto::StatusFromRpcStatus(details));
+    const absl::Status decoded = proto::StatusFromRpcStatus(details);
+    const std::optional<std::string> field = core::ViolatedField(decoded);
     if (field) converted.SetPayload(core::kFieldViolationPayloadUrl, absl::Cord(*field));
+    if (const std::optional<absl::Duration> delay = proto::RetryDelayOf(decoded)) {
+      converted = proto::WithRetryDelay(std::move(converted), *delay);
+    }
   }
   return converted;
 }
@@ -46,6 +50,9 @@ absl::Status FromGrpcStatus(const grpc::Status& status, std::string_view context
       absl::StrCat(absl::string_view(context.data(), context.size()), ": ", converted.message()));
   const std::optional<std::string> field = core::ViolatedField(converted);
   if (field) with_context.SetPayload(core::kFieldViolationPayloadUrl, absl::Cord(*field));
+  if (const std::optional<absl::Duration> delay = proto::RetryDelayOf(converted)) {
+    with_context = proto::WithRetryDelay(std::move(with_context), *delay);
+  }
   return with_context;
 }
 

@@ -5,7 +5,8 @@
 // gRPC's and Abseil's canonical codes have the same numeric values, so the
 // conversion keeps the code and the message. From gRPC's binary error
 // details (a serialised google.rpc.Status) the field a google.rpc.BadRequest
-// names is recorded on the status: core::ViolatedField reads it.
+// names is recorded on the status: core::ViolatedField reads it; so is the
+// delay of a google.rpc.RetryInfo (a server shedding load): proto::RetryDelayOf.
 
 #include <string_view>
 
@@ -14,7 +15,8 @@
 
 namespace locus::client {
 
-// Same code, same message, the refused field recorded (see above). An
+// Same code, same message, the refused field and the retry delay recorded
+// (see above). An
 // out-of-range code becomes UNKNOWN with the original code named in the
 // message.
 absl::Status FromGrpcStatus(const grpc::Status& status);

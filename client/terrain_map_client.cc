@@ -3,12 +3,16 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 
+#include <cstdint>
+#include <optional>
+#include <string>
 #include <string_view>
 #include <utility>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "client/map_pushback.h"
 #include "client/status_conversion.h"
 #include "grpc/grpc.h"
 #include "grpcpp/client_context.h"
@@ -16,6 +20,7 @@
 #include "grpcpp/security/credentials.h"
 #include "grpcpp/support/channel_arguments.h"
 #include "proto/conversions.h"
+#include "proto/status_details.h"
 
 namespace locus::client {
 namespace {
@@ -90,6 +95,10 @@ absl::StatusOr<std::unique_ptr<TerrainMapClient>> TerrainMapClient::Connect(std:
                      " (locus-server's least interval between pings), got ",
                      absl::FormatDuration(options.keepalive_time)));
   }
+  if (options.map_pushback.max_attempts < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("map_pushback.max_attempts: must be >= 1, got ",
+                                                   options.map_pushback.max_attempts));
+  }
   if (options.keepalive_timeout <= absl::ZeroDuration()) {
     return absl::InvalidArgumentError(absl::StrCat(
         "keepalive_timeout: must be > 0, got ", absl::FormatDuration(options.keepalive_timeout)));
@@ -154,14 +163,39 @@ absl::Status TerrainMapClient::WaitForReady(absl::Duration timeout) {
   }
 }
 
+namespace {
+
+// The time to come back a refusal carries: its RetryInfo (FromGrpcStatus
+// records it), else gRPC's grpc-retry-pushback-ms trailer.
+absl::Status WithPushback(absl::Status status, const grpc::ClientContext& context) {
+  if (status.ok() || proto::RetryDelayOf(status).has_value()) return status;
+  const auto& trailers = context.GetServerTrailingMetadata();
+  const auto it = trailers.find(proto::kRetryPushbackMetadataKey);
+  if (it == trailers.end()) return status;
+  int64_t ms = 0;
+  if (!absl::SimpleAtoi(absl::string_view(it->second.data(), it->second.size()), &ms) || ms < 0) {
+    return status;
+  }
+  return proto::WithRetryDelay(std::move(status), absl::Milliseconds(ms));
+}
+
+}  // namespace
+
 absl::StatusOr<ElevationMapReply> TerrainMapClient::GetElevationMap(const v1::MapRequest& request,
                                                                     absl::Duration deadline) {
-  grpc::ClientContext context;
-  PrepareCall(context, deadline, options_);
-  v1::ElevationMap reply;
-  const grpc::Status status = stub_->GetElevationMap(&context, request, &reply);
-  if (!status.ok()) return FromGrpcStatus(status, "GetElevationMap");
-  return ElevationMapReplyFromProto(reply, "GetElevationMap");
+  const absl::Time end = absl::Now() + deadline;
+  for (int attempts = 1;; ++attempts) {
+    grpc::ClientContext context;
+    PrepareCall(context, end - absl::Now(), options_);
+    v1::ElevationMap reply;
+    const grpc::Status status = stub_->GetElevationMap(&context, request, &reply);
+    if (status.ok()) return ElevationMapReplyFromProto(reply, "GetElevationMap");
+    absl::Status refused = WithPushback(FromGrpcStatus(status, "GetElevationMap"), context);
+    const std::optional<absl::Duration> wait =
+        PushbackWait(refused, attempts, end - absl::Now(), options_.map_pushback, PushbackDraw());
+    if (!wait.has_value()) return refused;
+    absl::SleepFor(*wait);
+  }
 }
 
 std::unique_ptr<ElevationMapWatch> TerrainMapClient::WatchElevationMap(

@@ -15,6 +15,7 @@
 #include "client/client_credentials.h"
 #include "client/elevation_map_reply.h"
 #include "client/elevation_map_watch.h"
+#include "client/map_pushback.h"
 #include "core/elevation_map.h"
 #include "core/subimage.h"
 #include "grpcpp/channel.h"
@@ -50,6 +51,10 @@ struct ClientOptions {
   // through gRPC's retry policy (kReadRetryServiceConfig), so a server
   // restarting or a link dropping for a moment is ridden out.
   bool retry_reads = true;
+  // GetElevationMap comes back when a shedding server says to
+  // (client/map_pushback.h).
+  // locus-load does not use it: its requests measure the shedding itself.
+  MapPushbackRetry map_pushback;
   // Unary calls wait for the channel to connect (up to their deadline)
   // instead of failing UNAVAILABLE at once while it is down.
   bool wait_for_ready = false;
@@ -95,11 +100,13 @@ class TerrainMapClient {
   // answers, DEADLINE_EXCEEDED naming the target when it does not.
   absl::Status WaitForReady(absl::Duration timeout);
 
-  // Builds an elevation map. `deadline` bounds the whole call (solver time
-  // and transfer). Returns the server's status on failure (INVALID_ARGUMENT
-  // naming the request field, FAILED_PRECONDITION, RESOURCE_EXHAUSTED,
-  // DEADLINE_EXCEEDED, UNAVAILABLE, ...), with "GetElevationMap: "
-  // prefixed to the message; INTERNAL when the reply does not decode.
+  // Builds an elevation map. `deadline` bounds the whole call (solver time,
+  // transfer and any waits for a shedding server, options.map_pushback).
+  // Returns the server's status on failure (INVALID_ARGUMENT naming the
+  // request field, FAILED_PRECONDITION, RESOURCE_EXHAUSTED, with its time to
+  // come back when the server gave one, DEADLINE_EXCEEDED, UNAVAILABLE,
+  // ...), with "GetElevationMap: " prefixed to the message; INTERNAL when
+  // the reply does not decode.
   absl::StatusOr<ElevationMapReply> GetElevationMap(const v1::MapRequest& request,
                                                     absl::Duration deadline);
 

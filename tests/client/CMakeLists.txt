@@ -28,6 +28,8 @@ locus_add_test(client_delivery_progress_test SOURCES delivery_progress_test.cc
 # Against the real server in-process (tests/server/server_test_util.h).
 locus_add_test(client_elevation_map_watch_test SOURCES elevation_map_watch_test.cc
   LIBS locus_client locus_server_lib locus_server_test_util)
+locus_add_test(client_map_pushback_test SOURCES map_pushback_test.cc
+  LIBS locus_client locus_server_lib locus_server_test_util)
 # The Python client (client/python) against the real locus-server process, with Debian's
 # /usr/bin/python3 (numpy, grpcio, protobuf from deploy/install_deps.sh): its calls, and
 # its TLS and token hooks against a server with TLS and a token file.
