@@ -1,11 +1,11 @@
-# Sanitizer and fuzzing builds (deploy/test.sh configures them; tests/README.md
-# says which runs where).
+# Sanitizer and fuzzing builds (deploy/sanitize.sh configures them;
+# tests/README.md says which runs where).
 #
 #   -DLOCUS_SANITIZE=address,undefined  AddressSanitizer (+ LeakSanitizer) and
 #       UndefinedBehaviorSanitizer with float-cast-overflow; the first report
 #       aborts the process, so a report fails its test.
 #   -DLOCUS_SANITIZE=thread             ThreadSanitizer (build only the
-#       concurrency tests: see deploy/sanitize_thread.sh).
+#       concurrency tests: see deploy/sanitize.sh thread).
 #   -DLOCUS_FUZZ=ON                     the libFuzzer targets of tests/fuzz/ (clang
 #       only): every library also gets -fsanitize=fuzzer-no-link (coverage
 #       counters), so the fuzz targets link the same objects as the tests.

@@ -1,22 +1,30 @@
 #!/usr/bin/env bash
-# deploy/ci_sanitizers.sh: the sanitizer and fuzzing steps meant for CI,
-# sized for a 2-core machine (tests/README.md, "Sanitizers and fuzzing").
-# Not called by .ci/run yet: its time on a quiet 2-core machine is not
-# measured (a run on a machine at load 13 was stopped unfinished). A subset of
-# deploy/sanitize.sh's trees: every in-process test of core, proto, storage
-# and server under ASan + LSan + UBSan (float-cast-overflow too), each
-# libFuzzer target for $LOCUS_FUZZ_SECONDS (30) from its seeds, and the
-# concurrency tests under ThreadSanitizer with its self-test (a deliberate
-# race that must be reported). Not here, for time: the client programs and
-# the integration tests, whose child processes deploy/sanitize.sh address
-# covers by hand. Any report, crash or failing test fails the step.
+# deploy/ci_sanitizers.sh [asan|fuzz|tsan]: the sanitizer and fuzzing steps
+# meant for .ci/run, sized for a 2-core machine (tests/README.md, "Sanitizers
+# and fuzzing"; deploy/README.md has their measured times). Not in .ci/run
+# yet: the tsan step fails (SECURITY.md, "Known not to hold yet"). No
+# argument: all three, in this order.
+#
+#   asan  build-asan/, only the targets below: every in-process test of core,
+#         proto, storage, server and the scanner driver under ASan + LSan +
+#         UBSan (float-cast-overflow too), and the fuzz targets, whose seeds
+#         run once as ctests.
+#   fuzz  each libFuzzer target of build-asan/ for $LOCUS_FUZZ_SECONDS (30)
+#         from its seeds (deploy/fuzz.sh); prints each one's executions.
+#   tsan  build-tsan/: the concurrency tests under ThreadSanitizer, after its
+#         self-test (a deliberate race that must be reported, and its
+#         race-free twin that must stay silent; deploy/sanitize.sh).
+#
+# Not here, for time: the client programs and the integration tests, whose
+# child processes `deploy/sanitize.sh address` (the whole suite) covers by
+# hand. Any report, crash, leak or failing test fails the step.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 
 # Integration tests start programs this subset does not build; the client
 # library's tests are left to the full run for the same time reason.
 ASAN_TARGETS=(
-  locus_fuzz_seeds locus_frame_fuzzer locus_map_fuzzer locus_record_fuzzer
+  locus_fuzz_seeds locus_frame_fuzzer locus_map_fuzzer locus_record_fuzzer locus_raw_scan_fuzzer
   core_scanner_model_test core_polygon_test core_locus_solver_plane_test
   core_locus_solver_fusion_test core_locus_solver_occlusion_test
   core_locus_solver_image_border_test core_locus_map_accumulator_test
@@ -30,6 +38,7 @@ ASAN_TARGETS=(
   server_terrain_map_service_test server_undecodable_messages_test
   server_field_violation_details_test server_map_budget_test server_auth_roles_test
   server_auth_ingest_sources_test server_auth_token_file_test
+  device_scanner_driver_test
 )
 TSAN_TARGETS=(
   locus_tsan_frame_tally locus_tsan_absl_sync
@@ -48,8 +57,25 @@ step() {
   echo "=== ci_sanitizers: $name passed in $(($(date +%s) - start)) s"
 }
 
-step "ASan+UBSan tests" env LOCUS_SANITIZE_TARGETS="${ASAN_TARGETS[*]}" \
-  "$ROOT/deploy/sanitize.sh" address
-step "fuzzing" "$ROOT/deploy/fuzz.sh" "${LOCUS_FUZZ_SECONDS:-30}"
-step "TSan tests" env LOCUS_SANITIZE_TARGETS="${TSAN_TARGETS[*]}" \
-  "$ROOT/deploy/sanitize.sh" thread
+asan() {
+  step "ASan+UBSan tests" env LOCUS_SANITIZE_TARGETS="${ASAN_TARGETS[*]}" \
+    "$ROOT/deploy/sanitize.sh" address
+}
+fuzz() {
+  step "fuzzing" "$ROOT/deploy/fuzz.sh" "${LOCUS_FUZZ_SECONDS:-30}"
+}
+tsan() {
+  step "TSan tests" env LOCUS_SANITIZE_TARGETS="${TSAN_TARGETS[*]}" \
+    "$ROOT/deploy/sanitize.sh" thread
+}
+
+case "${1:-all}" in
+  asan) asan ;;
+  fuzz) fuzz ;;
+  tsan) tsan ;;
+  all) asan && fuzz && tsan ;;
+  *)
+    echo "usage: deploy/ci_sanitizers.sh [asan|fuzz|tsan]" >&2
+    exit 2
+    ;;
+esac

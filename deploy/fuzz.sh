@@ -12,7 +12,7 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD_DIR=${LOCUS_ASAN_BUILD_DIR:-$ROOT/build-asan}
 SECONDS_EACH=${1:-${LOCUS_FUZZ_SECONDS:-60}}
 FUZZ_BIN="$BUILD_DIR/tests/fuzz"
-TARGETS=(frame map record)
+TARGETS=(frame map record raw_scan)
 
 for target in "${TARGETS[@]}"; do
   [ -x "$FUZZ_BIN/locus_${target}_fuzzer" ] ||

@@ -54,12 +54,32 @@ case "$KIND" in
     exit 2
     ;;
 esac
+# The tests to run: every test the tree has, or (a target list) only those
+# labelled with a listed target (tests/CMakeLists.txt labels each test with
+# its target), so tests of programs this tree does not build are not run.
+EXCLUDE='_NOT_BUILT$'
+SELECT=()
 if [ -n "${LOCUS_SANITIZE_TARGETS:-}" ]; then
   read -r -a TARGETS <<< "$LOCUS_SANITIZE_TARGETS"
+  labels=$(IFS='|'; echo "${TARGETS[*]}")
+  SELECT=(-L "^($labels)\$")
+fi
+# The TSan job means something only with its self-test (tests/tsan): built
+# and run in every thread tree, first, and required to be there.
+TSAN_SELF_TEST=(locus_tsan_absl_sync locus_tsan_frame_tally)
+if [ "$KIND" = thread ]; then
+  for target in "${TSAN_SELF_TEST[@]}"; do
+    [[ " ${TARGETS[*]} " == *" $target "* ]] || TARGETS+=("$target")
+  done
 fi
 
+# ccache when present (a developer's machine); a clean CI machine compiles
+# everything (deploy/README.md has both times).
+LAUNCHER=()
+if command -v ccache > /dev/null; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+mkdir -p "$BUILD_DIR"
 cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_COMPILER="$CXX" "${CONFIG[@]}" > "$BUILD_DIR.configure.log" 2>&1 ||
+  -DCMAKE_CXX_COMPILER="$CXX" "${LAUNCHER[@]}" "${CONFIG[@]}" > "$BUILD_DIR.configure.log" 2>&1 ||
   { cat "$BUILD_DIR.configure.log"; exit 1; }
 
 REPORTS="$BUILD_DIR/sanitizer-reports"
@@ -76,8 +96,20 @@ cd "$BUILD_DIR"
 TEST_SCRATCH=$(mktemp -d "${TMPDIR:-/tmp}/locus-$KIND-tests-XXXXXX")
 trap 'rm -rf "$TEST_SCRATCH"' EXIT
 status=0
+if [ "$KIND" = thread ]; then
+  # The deliberate race must be reported and its race-free twin be silent
+  # (tests/tsan/README.md); without both tests this step fails.
+  self_tests='^locus_tsan_(reports_deliberate_race|silent_on_race_free_twin)$'
+  ran=$(ctest -N -R "$self_tests" | grep -c 'Test *#' || true)
+  if [ "$ran" -ne 2 ]; then
+    echo "deploy/sanitize.sh thread: the TSan self-test is missing ($ran of 2 tests)" >&2
+    exit 1
+  fi
+  TMPDIR="$TEST_SCRATCH" ctest --output-on-failure -R "$self_tests" || exit 1
+  EXCLUDE="$EXCLUDE|$self_tests"
+fi
 # Tests of targets this tree does not build are listed as *_NOT_BUILT.
-TMPDIR="$TEST_SCRATCH" ctest --output-on-failure -j "$JOBS" --timeout 900 -E '_NOT_BUILT$' ||
+TMPDIR="$TEST_SCRATCH" ctest --output-on-failure -j "$JOBS" --timeout 900 "${SELECT[@]}" -E "$EXCLUDE" ||
   status=$?
 
 reports=$(find "$REPORTS" -type f | sort)

@@ -21,6 +21,8 @@ function(locus_add_test name)
     set(environment "LOCUS_TEST_POSTGRES_DIR=${LOCUS_TEST_POSTGRES_DIR}")
     set(fixtures FIXTURES_REQUIRED postgres)
   endif()
+  # Each test is labelled with its target: deploy/sanitize.sh runs only the
+  # tests of the targets it built (ctest -L) when given a target list.
   if(LOCUS_SANITIZE STREQUAL "thread")
     # Abseil's synchronisation made visible to TSan (tests/tsan/README.md);
     # TSAN_OPTIONS (the suppressions) come from deploy/sanitizer_env.sh.
@@ -29,9 +31,10 @@ function(locus_add_test name)
   if(environment)
     string(REPLACE ";" "\\;" environment "${environment}")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT 600 ENVIRONMENT "${environment}" ${fixtures})
+                         PROPERTIES TIMEOUT 600 LABELS ${name} ENVIRONMENT "${environment}"
+                                    ${fixtures})
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name})
   endif()
 endfunction()
 

@@ -18,8 +18,10 @@ add_dependencies(locus_tsan_frame_tally locus_tsan_absl_sync)
 # every test of the tree: the proof holds under the suppressions CI uses.
 # These two read the report, so theirs goes to stderr, not to the report
 # directory (a later log_path overrides the first).
+# Labelled with their target, as every test (tests/CMakeLists.txt).
 set(_tsan_env ENVIRONMENT "LD_PRELOAD=${LOCUS_TSAN_PRELOAD}"
-              ENVIRONMENT_MODIFICATION "TSAN_OPTIONS=string_append::log_path=stderr")
+              ENVIRONMENT_MODIFICATION "TSAN_OPTIONS=string_append::log_path=stderr"
+              LABELS locus_tsan_frame_tally)
 # Passes only when TSan reports the race, in FrameTally::CountStored (an
 # inlined frame is printed as CountStored, at its file and line).
 add_test(NAME locus_tsan_reports_deliberate_race COMMAND locus_tsan_frame_tally --racy)
