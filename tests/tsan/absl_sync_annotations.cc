@@ -51,19 +51,33 @@ constexpr unsigned kReadLock = 1 << 3;
 constexpr unsigned kTryLock = 1 << 4;
 constexpr unsigned kTryLockFailed = 1 << 5;
 
-bool TsanPresent() { return __tsan_mutex_pre_lock != nullptr; }
+// Abseil's entry points call one another through the PLT (AwaitWithTimeout
+// calls AwaitWithDeadline, Notification's waits call LockWhen* and Unlock),
+// so a nested call would reach a wrapper below again and annotate the same
+// lock twice: TSan then reports "unlock of an unlocked mutex" or "double
+// lock". Only the outermost wrapper on a thread annotates (depth 1 while it
+// runs).
+thread_local int wrapper_depth = 0;
+struct Nesting {
+  Nesting() { ++wrapper_depth; }
+  ~Nesting() { --wrapper_depth; }
+  Nesting(const Nesting&) = delete;
+  Nesting& operator=(const Nesting&) = delete;
+};
+
+bool Annotating() { return __tsan_mutex_pre_lock != nullptr && wrapper_depth == 1; }
 
 void PreLock(const void* mu, unsigned flags) {
-  if (TsanPresent()) __tsan_mutex_pre_lock(const_cast<void*>(mu), flags);
+  if (Annotating()) __tsan_mutex_pre_lock(const_cast<void*>(mu), flags);
 }
 void PostLock(const void* mu, unsigned flags) {
-  if (TsanPresent()) __tsan_mutex_post_lock(const_cast<void*>(mu), flags, 0);
+  if (Annotating()) __tsan_mutex_post_lock(const_cast<void*>(mu), flags, 0);
 }
 void PreUnlock(const void* mu, unsigned flags) {
-  if (TsanPresent()) __tsan_mutex_pre_unlock(const_cast<void*>(mu), flags);
+  if (Annotating()) __tsan_mutex_pre_unlock(const_cast<void*>(mu), flags);
 }
 void PostUnlock(const void* mu, unsigned flags) {
-  if (TsanPresent()) __tsan_mutex_post_unlock(const_cast<void*>(mu), flags);
+  if (Annotating()) __tsan_mutex_post_unlock(const_cast<void*>(mu), flags);
 }
 // A wait gives the mutex up and takes it back before it returns. TSan sees
 // the release at once; the wait itself runs as the inside of an unlock
@@ -107,8 +121,9 @@ void* AddressOf(MemberFunction member) {
 
 // The real function for member `member`, of C type `Fn` (this first),
 // looked up once.
-#define LOCUS_REAL(Fn, member) \
-  static const auto real = reinterpret_cast<Fn>(RealFunction(AddressOf(member)))
+#define LOCUS_REAL(Fn, member)                                                    \
+  static const auto real = reinterpret_cast<Fn>(RealFunction(AddressOf(member))); \
+  const Nesting nesting
 
 }  // namespace
 
@@ -253,28 +268,28 @@ bool CondVar::WaitWithDeadline(Mutex* mu, Time deadline) {
 
 void Notification::Notify() {
   LOCUS_REAL(void (*)(Notification*), &Notification::Notify);
-  if (__tsan_release != nullptr) __tsan_release(this);
+  if (Annotating()) __tsan_release(this);
   real(this);
 }
 
 void Notification::WaitForNotification() const {
   LOCUS_REAL(void (*)(const Notification*), &Notification::WaitForNotification);
   real(this);
-  if (__tsan_acquire != nullptr) __tsan_acquire(const_cast<Notification*>(this));
+  if (Annotating()) __tsan_acquire(const_cast<Notification*>(this));
 }
 
 bool Notification::WaitForNotificationWithTimeout(Duration timeout) const {
   LOCUS_REAL(bool (*)(const Notification*, Duration),
              &Notification::WaitForNotificationWithTimeout);
   const bool notified = real(this, timeout);
-  if (notified && __tsan_acquire != nullptr) __tsan_acquire(const_cast<Notification*>(this));
+  if (notified && Annotating()) __tsan_acquire(const_cast<Notification*>(this));
   return notified;
 }
 
 bool Notification::WaitForNotificationWithDeadline(Time deadline) const {
   LOCUS_REAL(bool (*)(const Notification*, Time), &Notification::WaitForNotificationWithDeadline);
   const bool notified = real(this, deadline);
-  if (notified && __tsan_acquire != nullptr) __tsan_acquire(const_cast<Notification*>(this));
+  if (notified && Annotating()) __tsan_acquire(const_cast<Notification*>(this));
   return notified;
 }
 
