@@ -1,10 +1,9 @@
 # Tests of locus-server: units (pool, image queue, status conversion), the
 # real server in-process through the generated stub, and the program itself.
 
-# Client-side copies of the health and reflection messages (test packages:
-# see the .proto files).
+# A client-side copy of the reflection messages (a test package: see the
+# .proto file). The health messages are proto/'s (locus_health_proto).
 add_library(locus_server_test_protos STATIC
-  locus_test/health.proto
   locus_test/reflection.proto)
 target_link_libraries(locus_server_test_protos PUBLIC protobuf::libprotobuf)
 target_include_directories(locus_server_test_protos PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
@@ -16,7 +15,7 @@ target_compile_options(locus_server_test_protos PRIVATE -w)
 add_library(locus_server_test_util STATIC server_test_util.cc test_frames.cc rover_fleet.cc)
 target_include_directories(locus_server_test_util PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(locus_server_test_util PUBLIC
-  locus_server_test_protos locus_proto locus_proto_grpc locus_core gRPC::grpc++
+  locus_server_test_protos locus_health_proto locus_proto locus_proto_grpc locus_core gRPC::grpc++
   absl::status absl::statusor absl::synchronization Threads::Threads)
 
 locus_add_test(server_worker_pool_test

@@ -7,8 +7,8 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/notification.h"
+#include "grpc/health/v1/health.pb.h"
 #include "grpcpp/generic/generic_stub.h"
-#include "locus_test/health.pb.h"
 #include "locus_test/reflection.pb.h"
 #include "tests/server/test_frames.h"
 
@@ -94,12 +94,12 @@ StreamResult StreamAll(v1::TerrainMapService::Stub& stub, const std::vector<v1::
 }
 
 std::string HealthCheck(const std::shared_ptr<grpc::Channel>& channel, const std::string& service) {
-  grpc::TemplatedGenericStub<locus_test::health::HealthCheckRequest,
-                             locus_test::health::HealthCheckResponse>
+  grpc::TemplatedGenericStub<grpc::health::v1::HealthCheckRequest,
+                             grpc::health::v1::HealthCheckResponse>
       stub(channel);
-  locus_test::health::HealthCheckRequest request;
+  grpc::health::v1::HealthCheckRequest request;
   request.set_service(service);
-  locus_test::health::HealthCheckResponse response;
+  grpc::health::v1::HealthCheckResponse response;
   grpc::ClientContext context;
   context.set_deadline(Deadline());
   absl::Notification done;
@@ -113,7 +113,7 @@ std::string HealthCheck(const std::shared_ptr<grpc::Channel>& channel, const std
   if (!status.ok()) {
     return absl::StrCat("rpc error: ", status.error_code(), ": ", status.error_message());
   }
-  return locus_test::health::HealthCheckResponse::ServingStatus_Name(response.status());
+  return grpc::health::v1::HealthCheckResponse::ServingStatus_Name(response.status());
 }
 
 absl::StatusOr<std::vector<std::string>> ReflectionListServices(
