@@ -203,6 +203,7 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
         .image_queue = server->image_queue_.get(),
         .map_pool = server->map_pool_.get(),
         .ingest_pool = server->ingest_pool_.get(),
+        .map_admission = &server->service_->map_admission(),
         .store_dir = absl::StartsWith(options.store_spec, "rocksdb:")
                          ? options.store_spec.substr(std::strlen("rocksdb:"))
                          : "",

@@ -33,7 +33,7 @@ MapAdmission::MapAdmission(int threads, absl::Duration max_queue_delay)
       max_queue_delay_(max_queue_delay),
       seconds_per_unit_(kInitialSecondsPerUnit) {}
 
-absl::Status MapAdmission::CheckOpen(absl::string_view method) const {
+absl::Status MapAdmission::CheckOpen(absl::string_view method) {
   absl::Duration wait;
   {
     absl::MutexLock lock(&mutex_);
@@ -78,11 +78,20 @@ uint64_t MapAdmission::queued_units() const {
   return queued_units_;
 }
 
+uint64_t MapAdmission::refused() const {
+  absl::MutexLock lock(&mutex_);
+  return refused_;
+}
+
 absl::Duration MapAdmission::WaitLocked(uint64_t units) const {
   return absl::Seconds(static_cast<double>(queued_units_ + units) * seconds_per_unit_ / threads_);
 }
 
-absl::Status MapAdmission::Refusal(absl::string_view method, absl::Duration wait) const {
+absl::Status MapAdmission::Refusal(absl::string_view method, absl::Duration wait) {
+  {
+    absl::MutexLock lock(&mutex_);
+    ++refused_;
+  }
   const absl::Duration retry_delay = std::max(wait - max_queue_delay_, kLeastRetryDelay);
   return proto::WithRetryDelay(
       absl::ResourceExhaustedError(

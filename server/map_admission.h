@@ -29,7 +29,7 @@ class MapAdmission {
   // RESOURCE_EXHAUSTED when the queued work alone already waits longer than
   // max_queue_delay: asked before a request is parsed, so a refusal under
   // overload costs next to nothing.
-  absl::Status CheckOpen(absl::string_view method) const;
+  absl::Status CheckOpen(absl::string_view method);
   // Queues `units` of work, or refuses RESOURCE_EXHAUSTED when the wait
   // including them would exceed max_queue_delay. An empty queue admits any
   // map (the size limits of a request are checked before, as
@@ -44,16 +44,20 @@ class MapAdmission {
   absl::Duration EstimatedWait() const;
   uint64_t queued_units() const;
   absl::Duration max_queue_delay() const { return max_queue_delay_; }
+  // Maps refused by CheckOpen or Admit since the start.
+  uint64_t refused() const;
 
  private:
   absl::Duration WaitLocked(uint64_t units) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
-  absl::Status Refusal(absl::string_view method, absl::Duration wait) const;
+  // Counts the refusal and says when to come back.
+  absl::Status Refusal(absl::string_view method, absl::Duration wait);
 
   const int threads_;
   const absl::Duration max_queue_delay_;
   mutable absl::Mutex mutex_;
   uint64_t queued_units_ ABSL_GUARDED_BY(mutex_) = 0;
   double seconds_per_unit_ ABSL_GUARDED_BY(mutex_);
+  uint64_t refused_ ABSL_GUARDED_BY(mutex_) = 0;
 };
 
 // The work units of a map of `cells` cells examining `frames` frames.

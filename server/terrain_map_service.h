@@ -94,6 +94,9 @@ class TerrainMapService final : public RawTerrainMapService {
   bool AwaitIdle(absl::Duration timeout);
   bool draining() const { return work_.draining(); }
   internal::MapWatchCounters watch_counters() const { return watches_.counters(); }
+  // Who refuses maps by the work queued ahead (GetStats' maps_shed and
+  // /metrics count its refusals with the map pool's).
+  const MapAdmission& map_admission() const { return map_admission_; }
 
   // Each frame gets one FrameAck, in the order the frames were sent: status
   // OK (duplicate = true when its key was already stored) once durably

@@ -39,7 +39,8 @@ grpc::ServerUnaryReactor* TerrainMapService::GetStats(grpc::CallbackServerContex
   response->set_map_queue_capacity(map_pool_->queue_capacity());
   response->set_ingest_queue_depth(ingest_pool_->queued());
   response->set_ingest_queue_capacity(ingest_pool_->queue_capacity());
-  response->set_maps_shed(map_pool_->refused());
+  // Refused by the admission (the work queued ahead) or by a full map queue.
+  response->set_maps_shed(map_admission_.refused() + map_pool_->refused());
   response->set_frames_shed(ingest_pool_->refused());
   return internal::Reply(call, absl::OkStatus());
 }

@@ -49,6 +49,22 @@ void WritePools(const MetricsSources& sources, PrometheusText* out) {
   }
 }
 
+// The maps GetStats counts as shed, by why: refused for the work queued
+// ahead (MapAdmission) or because the map queue was full.
+void WriteMapsShed(const MetricsSources& sources, PrometheusText* out) {
+  if (sources.map_pool == nullptr && sources.map_admission == nullptr) return;
+  constexpr char kName[] = "locus_maps_shed_total";
+  out->Family(kName, "counter",
+              "Map requests refused RESOURCE_EXHAUSTED, by reason: admission (the work queued "
+              "ahead, --max_map_queue_ms) or queue_full (--map_queue).");
+  if (sources.map_admission != nullptr) {
+    out->Sample(kName, {{"reason", "admission"}}, double(sources.map_admission->refused()));
+  }
+  if (sources.map_pool != nullptr) {
+    out->Sample(kName, {{"reason", "queue_full"}}, double(sources.map_pool->refused()));
+  }
+}
+
 void WriteImageQueue(const ImageQueue& queue, PrometheusText* out) {
   const ServiceCounters counters = queue.stats().counters();
   Counter(out, "locus_images_acquired_total",
@@ -113,6 +129,7 @@ std::string RenderServerMetrics(const MetricsSources& sources) {
         absl::ToDoubleSeconds(absl::Now() - sources.started));
   if (sources.rpcs != nullptr) sources.rpcs->Write(&out);
   WritePools(sources, &out);
+  WriteMapsShed(sources, &out);
   if (sources.image_queue != nullptr) WriteImageQueue(*sources.image_queue, &out);
   if (!sources.store_dir.empty()) {
     Gauge(&out, "locus_store_disk_bytes", "Bytes of the store's files on disk (RocksDB).",

@@ -11,6 +11,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/strings/ascii.h"
@@ -55,7 +56,10 @@ class Observability : public ::testing::Test {
     auto server = ServerProcess::Start(
         LOCUS_SERVER_PATH, "rocksdb:" + dir_ + "/store", dir_, log_,
         {"--log_format=json", "--token_file=" + dir_ + "/tokens", "--metrics_listen=127.0.0.1:0",
-         "--metrics_port_file=" + dir_ + "/metrics-port"});
+         "--metrics_port_file=" + dir_ + "/metrics-port",
+         // One map thread and a 1 ms bound on the queued work: a burst of
+         // maps is shed by the admission (a lone call is always admitted).
+         "--map_workers=1", "--max_map_queue_ms=1"});
     ASSERT_THAT(server, IsOk());
     server_.emplace(std::move(*server));
     auto metrics_port = testing::WaitForPortFile(dir_ + "/metrics-port", absl::Seconds(10));
@@ -144,6 +148,36 @@ class Observability : public ::testing::Test {
                 grpc::StatusCode::UNAUTHENTICATED);
     }
     return ids;
+  }
+
+  // `count` maps of the front square at 1 cm (10,000 cells over the
+  // frames: about 5 ms of work each) at once, each on its own thread; the
+  // status codes.
+  std::vector<grpc::StatusCode> MapBurst(int count) {
+    v1::MapRequest request =
+        server::testing::ParseText<v1::MapRequest>(server::testing::kFrontSquareMapRequest);
+    request.set_resolution_m(0.01);
+    std::vector<grpc::StatusCode> codes(count);
+    std::vector<std::thread> threads;
+    for (int i = 0; i < count; ++i) {
+      threads.emplace_back([this, &request, &codes, i] {
+        auto context = Context(read_token_);
+        v1::ElevationMap map;
+        codes[i] = stub_->GetElevationMap(context.get(), request, &map).error_code();
+      });
+    }
+    for (std::thread& thread : threads) thread.join();
+    return codes;
+  }
+
+  std::string Scrape() {
+    httplib::Client http("127.0.0.1", metrics_port_);
+    const httplib::Result response = http.Get("/metrics");
+    if (!response) {
+      ADD_FAILURE() << httplib::to_string(response.error());
+      return "";
+    }
+    return response->body;
   }
 
   std::string dir_;
@@ -243,6 +277,41 @@ TEST_F(Observability, MetricsAreValidPrometheusTextWithTheCallsAndCounters) {
   const int code = std::system(
       absl::StrCat("promtool check metrics < ", scraped, " > ", check_log, " 2>&1").c_str());
   EXPECT_EQ(code, 0) << testing::ReadFile(check_log);
+}
+
+TEST_F(Observability, MapsShedByTheAdmissionCountInMetricsAndStats) {
+  MakeCalls();
+  int shed = 0;
+  int served = 0;
+  // A burst normally sheds at once; a machine that serves a whole burst as
+  // fast as it arrives gets a few more.
+  for (int burst = 0; burst < 10 && shed == 0; ++burst) {
+    for (const grpc::StatusCode code : MapBurst(16)) {
+      if (code == grpc::StatusCode::OK) {
+        ++served;
+      } else {
+        EXPECT_EQ(code, grpc::StatusCode::RESOURCE_EXHAUSTED);
+        ++shed;
+      }
+    }
+  }
+  ASSERT_GT(shed, 0) << "no burst of 16 maps on one map thread was shed";
+  EXPECT_GT(served, 0);
+
+  const std::string text = Scrape();
+  // The map queue (1,024 deep) refused none: every refusal is the admission's.
+  EXPECT_THAT(text,
+              HasSubstr(absl::StrCat(R"(locus_maps_shed_total{reason="admission"} )", shed, "\n")));
+  EXPECT_THAT(text, HasSubstr("locus_maps_shed_total{reason=\"queue_full\"} 0\n"));
+  EXPECT_THAT(
+      text,
+      HasSubstr(absl::StrCat(
+          R"(locus_grpc_server_handled_total{grpc_service="locus.v1.TerrainMapService",grpc_method="GetElevationMap",grpc_code="RESOURCE_EXHAUSTED"} )",
+          shed, "\n")));
+  auto context = Context(read_token_);
+  v1::Stats stats;
+  ASSERT_TRUE(stub_->GetStats(context.get(), v1::StatsRequest(), &stats).ok());
+  EXPECT_EQ(stats.maps_shed(), uint64_t(shed));
 }
 
 }  // namespace

@@ -202,6 +202,13 @@ TEST_F(MapAdmissionServiceTest, AQueueOfWorkPastTheBoundShedsWithTheTimeToComeBa
   }
   EXPECT_GE(served, 1);  // an empty queue admits
   EXPECT_GE(shed, 1);
+  // GetStats counts the admission's refusals as maps shed (the pool's
+  // queue, 1,024 deep, refused none).
+  grpc::ClientContext context;
+  v1::Stats stats;
+  ASSERT_TRUE(stub_->GetStats(&context, v1::StatsRequest(), &stats).ok());
+  EXPECT_EQ(stats.maps_shed(), uint64_t(shed));
+  EXPECT_EQ(server_->map_pool().refused(), 0u);
 }
 
 }  // namespace
