@@ -106,6 +106,8 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
   bool kept = false;
   {
     absl::MutexLock lock(&mutex_);
+    // What it held of the damaged record this one replaced.
+    if (put->replaced_damaged) DropLocked({{shared->frame.source_id, shared->frame.frame_id}});
     FrameInfo info = storage::InfoOf(*shared);
     info.stored_bytes = put->record_bytes;
     info.received_ns = put->received_ns;

@@ -68,8 +68,9 @@ class ImageQueue {
   // inconsistent, or acquired_ns when it lies more than the clock
   // tolerance ahead of the server's clock), stores it durably and makes it
   // visible to Infos, Load and SelectSubimages; drops the frames the store reclaimed to make room.
-  // Returns true when newly stored, false when the same frame was already
-  // stored (nothing changes). The store's status when it is not stored:
+  // Returns true when newly stored (also in place of a damaged record of
+  // the same frame, which it replaces), false when the same frame was
+  // already stored (nothing changes). The store's status when it is not stored:
   // ALREADY_EXISTS for another frame under its (source_id, frame_id),
   // OUT_OF_RANGE when retention would reclaim it at once, RESOURCE_EXHAUSTED
   // or UNAVAILABLE when the store cannot write. Counts the frame as stored or

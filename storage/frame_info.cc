@@ -21,4 +21,18 @@ FrameInfo InfoOf(const core::PreprocessedFrame& frame) {
   return info;
 }
 
+core::RangeFrame TagsOf(const FrameInfo& info) {
+  core::RangeFrame frame;
+  frame.source_id = info.key.source_id;
+  frame.frame_id = info.key.frame_id;
+  frame.acquired_ns = info.acquired_ns;
+  frame.scanner = info.scanner;
+  frame.conversion = info.conversion;
+  frame.robot = info.robot;
+  frame.sensor_in_body = info.sensor_in_body;
+  frame.sensor_in_world = info.sensor_in_world;
+  frame.sensor_temperature_c = info.sensor_temperature_c;
+  return frame;
+}
+
 }  // namespace locus::storage

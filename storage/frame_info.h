@@ -50,6 +50,9 @@ struct FrameInfo {
 // The info of a preprocessed frame (received_ns and stored_bytes left 0).
 FrameInfo InfoOf(const core::PreprocessedFrame& frame);
 
+// The tags of the RangeFrame an info describes (samples left empty).
+core::RangeFrame TagsOf(const FrameInfo& info);
+
 }  // namespace locus::storage
 
 #endif  // LOCUS_STORAGE_FRAME_INFO_H_

@@ -20,6 +20,10 @@ struct PutResult {
   // True when newly stored, false when the same frame was already stored
   // under its key (left as it was: re-sending is harmless).
   bool newly_stored = false;
+  // True when newly stored in place of a damaged record under its key (one
+  // that no longer decodes, its index entry intact and naming this frame):
+  // a re-send heals it. The caller replaces what it kept of that frame.
+  bool replaced_damaged = false;
   // Bytes of the stored record, and the server's clock when it was taken
   // (FrameInfo::received_ns) (when newly stored).
   uint64_t record_bytes = 0;
@@ -56,7 +60,9 @@ class FrameStore {
   // Stores a preprocessed frame (as PreprocessFrame made it) durably before
   // returning (the server acks only after this), then reclaims the oldest
   // frames beyond the retention policy. An OK answer means the frame is
-  // stored (or was already). Errors, the frame not stored:
+  // stored (or was already). A store that can find a record damaged under
+  // the key (RocksDB) replaces it with the same frame re-sent
+  // (replaced_damaged). Errors, the frame not stored:
   //  * INVALID_ARGUMENT for an inconsistent frame;
   //  * ALREADY_EXISTS naming the key when another frame (other samples or
   //    tags) is stored under its key: the stored one is kept;

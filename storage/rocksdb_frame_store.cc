@@ -68,6 +68,7 @@ class RocksDbFrameStore final : public FrameStore {
     const std::string index_value = internal::EncodeIndexValue(info, record.size());
     const FrameKey& key = info.key;
     const auto id = std::make_pair(key.source_id, key.frame_id);
+    bool replacing = false;  // a damaged record under the key
     for (;;) {
       {
         // Claim the key: a concurrent Put of the same key waits for this one
@@ -84,6 +85,18 @@ class RocksDbFrameStore final : public FrameStore {
       }
       absl::StatusOr<core::PreprocessedFrame> stored = Get(key);
       if (absl::IsNotFound(stored.status())) continue;  // reclaimed meanwhile: store it anew
+      if (absl::IsDataLoss(stored.status())) {
+        // Damaged: a re-send of the frame its index entry names replaces it.
+        const absl::Status same = CheckIndexedAs(info);
+        if (absl::IsNotFound(same)) continue;
+        LOCUS_RETURN_IF_ERROR(same);
+        std::unique_lock<std::mutex> lock(mu_);
+        in_flight_cv_.wait(lock, [&] { return !in_flight_.contains(id); });
+        if (!index_.Contains(key)) continue;
+        in_flight_.insert(id);
+        replacing = true;
+        break;
+      }
       if (!stored.ok()) return stored.status();
       LOCUS_RETURN_IF_ERROR(internal::CheckSameFrame(stored->frame, frame.frame));
       return PutResult{};
@@ -102,6 +115,7 @@ class RocksDbFrameStore final : public FrameStore {
     LOCUS_RETURN_IF_ERROR(written);
     PutResult result;
     result.newly_stored = true;
+    result.replaced_damaged = replacing;
     result.record_bytes = record.size();
     result.received_ns = received_ns;
     // The frame is stored and acked whatever happens here; a bucket that
@@ -110,6 +124,31 @@ class RocksDbFrameStore final : public FrameStore {
       std::cerr << "locus storage: warning: reclaiming: " << evicted << "\n";
     }
     return result;
+  }
+
+  // OK when the index entry of `sent.key` names the frame `sent` describes
+  // (CheckSameIndexedFrame); NOT_FOUND when it is no longer indexed; the
+  // entry's read error otherwise.
+  absl::Status CheckIndexedAs(const FrameInfo& sent) const {
+    std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
+    LOCUS_RETURN_IF_ERROR(CheckOpen());
+    rocksdb::ColumnFamilyHandle* handle = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      const std::optional<internal::IndexedFrame> found = index_.Find(sent.key);
+      if (found.has_value()) handle = BucketOfLocked(found->acquired_ns)->second.handle;
+    }
+    const std::string where = absl::StrCat("index entry of frame ", KeyForMessage(sent.key));
+    if (handle == nullptr) return absl::NotFoundError(absl::StrCat(where, ": not indexed"));
+    std::string value;
+    const rocksdb::Status status =
+        db_->Get(rocksdb::ReadOptions(), handle, internal::IndexKey(sent.key), &value);
+    if (!status.ok()) return FromRocksDb(status, absl::StrCat("reading the ", where));
+    const absl::StatusOr<FrameInfo> indexed = internal::DecodeIndexValue(value);
+    if (!indexed.ok()) {
+      return absl::DataLossError(absl::StrCat(where, ": ", indexed.status().message()));
+    }
+    return internal::CheckSameIndexedFrame(*indexed, sent);
   }
 
   absl::Status CheckWritable() override {
@@ -410,6 +449,13 @@ class RocksDbFrameStore final : public FrameStore {
           }
           {
             std::lock_guard<std::mutex> lock(mu_);
+            // A damaged record replaced in place (Put): its entry goes first.
+            if (const std::optional<internal::IndexedFrame> old = index_.Find(frame.key)) {
+              Bucket& held = buckets_.find(BucketOfLocked(old->acquired_ns)->first)->second;
+              --held.frames;
+              held.bytes -= old->record_bytes;
+              index_.Erase(frame.key);
+            }
             index_.Insert(frame);
             Bucket& bucket = buckets_.find(BucketOfLocked(frame.acquired_ns)->first)->second;
             ++bucket.frames;

@@ -251,21 +251,6 @@ core::PreprocessStats GetStats(Reader* r) {
   return stats;
 }
 
-// The tags of a RangeFrame rebuilt from its info (pixels left empty).
-core::RangeFrame TagsOf(const FrameInfo& info) {
-  core::RangeFrame frame;
-  frame.source_id = info.key.source_id;
-  frame.frame_id = info.key.frame_id;
-  frame.acquired_ns = info.acquired_ns;
-  frame.scanner = info.scanner;
-  frame.conversion = info.conversion;
-  frame.robot = info.robot;
-  frame.sensor_in_body = info.sensor_in_body;
-  frame.sensor_in_world = info.sensor_in_world;
-  frame.sensor_temperature_c = info.sensor_temperature_c;
-  return frame;
-}
-
 // The bytes of a record's pixel data after its frame info (the layout
 // EncodeFrameRecord writes): 12-bit counts and reflectance, float ranges,
 // 4-bit reasons, edge bits, quad bits.

@@ -46,16 +46,32 @@ std::string_view FirstDifference(const core::RangeFrame& a, const core::RangeFra
   return {};
 }
 
-}  // namespace
-
-absl::Status CheckSameFrame(const core::RangeFrame& stored, const core::RangeFrame& sent) {
-  const std::string_view differs = FirstDifference(stored, sent);
-  if (differs.empty()) return absl::OkStatus();
+absl::Status Conflict(const core::RangeFrame& sent, std::string_view differs) {
   return absl::AlreadyExistsError(
       absl::StrCat("frame ", sent.source_id, "/", sent.frame_id,
                    ": another frame is already stored under this (source_id, frame_id) (frame.",
                    absl::string_view(differs.data(), differs.size()),
                    " differs); the stored frame is kept and this one is not stored"));
+}
+
+}  // namespace
+
+absl::Status CheckSameFrame(const core::RangeFrame& stored, const core::RangeFrame& sent) {
+  const std::string_view differs = FirstDifference(stored, sent);
+  if (differs.empty()) return absl::OkStatus();
+  return Conflict(sent, differs);
+}
+
+absl::Status CheckSameIndexedFrame(const FrameInfo& indexed, const FrameInfo& sent) {
+  const core::RangeFrame sent_tags = TagsOf(sent);
+  std::string_view differs = FirstDifference(TagsOf(indexed), sent_tags);
+  if (differs.empty() && (indexed.valid_pixels != sent.valid_pixels ||
+                          indexed.points_min_world_m != sent.points_min_world_m ||
+                          indexed.points_max_world_m != sent.points_max_world_m)) {
+    differs = "range_counts";
+  }
+  if (differs.empty()) return absl::OkStatus();
+  return Conflict(sent_tags, differs);
 }
 
 }  // namespace locus::storage::internal

@@ -33,6 +33,9 @@ locus_add_test(server_service_stats_test
 locus_add_test(server_image_queue_test
   SOURCES image_queue_test.cc
   LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_image_queue_damaged_record_test
+  SOURCES image_queue_damaged_record_test.cc
+  LIBS locus_server_lib locus_server_test_util RocksDB::rocksdb)
 locus_add_test(server_frame_listeners_test
   SOURCES frame_listeners_test.cc
   LIBS locus_server_lib locus_server_test_util)

@@ -187,6 +187,60 @@ TEST_F(RocksDbFrameStoreTest, MissingRecordOfAnIndexedFrameIsDataLoss) {
   EXPECT_THAT(Open()->Get({"s", 5}), StatusIs(absl::StatusCode::kDataLoss, HasSubstr("s/5")));
 }
 
+// A damaged record (its index entry intact) is replaced by a re-send of the
+// frame it held, which the index entry's tags identify: ingest heals it
+// instead of answering DATA_LOSS for good.
+TEST_F(RocksDbFrameStoreTest, ResendingTheFrameOfADamagedRecordReplacesIt) {
+  const core::PreprocessedFrame frame = MakeStoredFrame("s", 5, 10);
+  uint64_t record_bytes = 0;
+  {
+    absl::StatusOr<PutResult> put = Open()->Put(frame);
+    ASSERT_THAT(put, IsOk());
+    record_bytes = put->record_bytes;
+  }
+  for (const bool flip : {true, false}) {  // a flipped bit, then a missing record
+    if (flip) {
+      std::string record = RawGet(db_dir(), internal::RecordKey({"s", 5}));
+      record[record.size() / 2] ^= 0x04;
+      RawPut(db_dir(), internal::RecordKey({"s", 5}), record);
+    } else {
+      RawDb(db_dir()).Delete(internal::RecordKey({"s", 5}));
+    }
+    std::unique_ptr<FrameStore> store = Open();
+    ASSERT_THAT(store->Get({"s", 5}), StatusIs(absl::StatusCode::kDataLoss));
+    absl::StatusOr<PutResult> healed = store->Put(frame);
+    ASSERT_THAT(healed, IsOk()) << flip;
+    EXPECT_TRUE(healed->newly_stored) << flip;
+    EXPECT_TRUE(healed->replaced_damaged) << flip;
+    absl::StatusOr<core::PreprocessedFrame> got = store->Get({"s", 5});
+    ASSERT_THAT(got, IsOk()) << flip;
+    ExpectSameFrame(*got, frame);
+    EXPECT_EQ(store->Usage().frames, 1u) << flip;
+    EXPECT_EQ(store->Usage().record_bytes, record_bytes) << flip;
+    // Healed once: the next re-send is a plain duplicate.
+    absl::StatusOr<PutResult> again = store->Put(frame);
+    ASSERT_THAT(again, IsOk());
+    EXPECT_FALSE(again->newly_stored);
+    EXPECT_FALSE(again->replaced_damaged);
+  }
+  std::unique_ptr<FrameStore> reopened = Open();
+  ASSERT_THAT(reopened->Get({"s", 5}), IsOk());
+  EXPECT_EQ(reopened->Usage().frames, 1u);
+}
+
+TEST_F(RocksDbFrameStoreTest, AnotherFrameUnderADamagedRecordsKeyIsRefusedAndTheDamageStays) {
+  { ASSERT_THAT(Open()->Put(MakeStoredFrame("s", 5, 10, 24, 40, 7)), IsOk()); }
+  RawPut(db_dir(), internal::RecordKey({"s", 5}), "definitely not a frame record");
+  std::unique_ptr<FrameStore> store = Open();
+  // Other samples, and another acquisition time.
+  for (const core::PreprocessedFrame& other :
+       {MakeStoredFrame("s", 5, 10, 24, 40, 8), MakeStoredFrame("s", 5, 11, 24, 40, 7)}) {
+    EXPECT_THAT(store->Put(other).status(),
+                StatusIs(absl::StatusCode::kAlreadyExists, HasSubstr("s/5")));
+  }
+  EXPECT_THAT(store->Get({"s", 5}), StatusIs(absl::StatusCode::kDataLoss));
+}
+
 TEST_F(RocksDbFrameStoreTest, StoreOfTheRawFrameFormatIsRefused) {
   {
     // Format 1 kept raw frames in the default column family.
