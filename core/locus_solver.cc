@@ -163,7 +163,10 @@ bool LocusMapAccumulator::Settled() const {
   const State& state = *state_;
   if (state.spec.max_images > 0 && state.frames_added >= state.spec.max_images) return true;
   for (std::size_t index = 0; index < state.cells.size(); ++index) {
-    if (state.inside[index] && state.cells[index].WantsMore(state.spec.policy)) return false;
+    if (state.inside[index] &&
+        state.cells[index].WantsMore(state.spec.policy, state.options.settle_views)) {
+      return false;
+    }
   }
   return true;
 }

@@ -69,6 +69,17 @@ struct LocusSolverOptions {
   // invalid pixels the line crossed above it (an occluding edge, as often
   // as not) makes the cell OCCLUDED, bounded by the sample above the gap.
   double occlusion_margin_sigmas = 2.0;
+  // A cell takes no older frame once this many frames have said something
+  // of it (KNOWN or OCCLUDED; > 0; 0: every frame). So under kNewest a cell
+  // that this many newer frames saw OCCLUDED (shadowed: each saw an
+  // occluding edge in front of it) keeps their tightest bound where an
+  // older frame from elsewhere might have placed it; cells no frame said
+  // anything of take every frame, and KNOWN cells never change (the newest
+  // KNOWN decides anyway). Under kFused a cell fuses the newest this many
+  // frames that place or bound it. What makes a map's cost flat in the
+  // frames stored over ground the newest frames cover (the server sets it:
+  // server/map_budget.h); the solver alone defaults to every frame.
+  int settle_views = 0;
   // Threads for one map; 0: the machine's hardware threads. Small maps use
   // one whatever this says.
   int threads = 0;
@@ -92,7 +103,7 @@ absl::Status ValidateMapSpec(const MapSpec& spec);
 // into the next batch, and a batch's cells are searched as
 // LocusSolver::Solve searches its frames: however the frames are cut into
 // batches, the map is Solve's over all of them at once, bit for bit. Holds
-// 48 bytes a cell besides the map. Not thread-safe; Add uses
+// 56 bytes a cell besides the map. Not thread-safe; Add uses
 // LocusSolverOptions::threads workers.
 class LocusMapAccumulator {
  public:
@@ -117,8 +128,9 @@ class LocusMapAccumulator {
   absl::Status Add(absl::Span<const PreprocessedFrame* const> frames_newest_first);
 
   // True when no older frame can change the map: spec.max_images frames
-  // were added, or under MapPolicy::kNewest every cell in the polygon is
-  // KNOWN. Under kFused only the first.
+  // were added, or every cell in the polygon is settled: KNOWN under
+  // MapPolicy::kNewest, or said something of by options.settle_views
+  // frames (> 0) under either policy.
   bool Settled() const;
 
   // Frames added so far (after the max_images cap).

@@ -12,8 +12,9 @@ namespace {
 // such frames live on the oversized list.
 constexpr double kMaxBucketCoordinate = 1e15;
 
-void EraseValue(std::vector<const FrameGeometry*>* list, const FrameGeometry* value) {
-  list->erase(std::remove(list->begin(), list->end(), value), list->end());
+void EraseValue(std::vector<std::shared_ptr<const FrameGeometry>>* list,
+                const FrameGeometry* value) {
+  std::erase_if(*list, [value](const auto& frame) { return frame.get() == value; });
 }
 
 // Newest acquisition first; ties: larger frame_id, then source_id.
@@ -88,11 +89,11 @@ void FootprintIndex::Insert(std::shared_ptr<const FrameGeometry> frame) {
   }
   Entry entry{frame, RangeOf(frame->footprint.min_xy_m, frame->footprint.max_xy_m)};
   if (entry.buckets.oversized) {
-    oversized_.push_back(frame.get());
+    oversized_.push_back(frame);
   } else {
     for (int64_t x = entry.buckets.x0; x <= entry.buckets.x1; ++x) {
       for (int64_t y = entry.buckets.y0; y <= entry.buckets.y1; ++y) {
-        buckets_[Bucket{x, y}].push_back(frame.get());
+        buckets_[Bucket{x, y}].push_back(frame);
       }
     }
   }
@@ -130,33 +131,37 @@ std::vector<std::shared_ptr<const FrameGeometry>> FootprintIndex::FramesOver(
   const auto [lo, hi] = core::PolygonBounds(polygon_world);
   const BucketRange range = RangeOf(lo, hi);
 
-  absl::flat_hash_set<const FrameGeometry*> candidates;
+  // Each frame once (a footprint spans several buckets), by its shared
+  // pointer in the index: no lookup by key for the answer.
+  absl::flat_hash_set<const FrameGeometry*> seen;
+  std::vector<const std::shared_ptr<const FrameGeometry>*> candidates;
+  const auto consider = [&](const std::shared_ptr<const FrameGeometry>& frame) {
+    if (seen.insert(frame.get()).second) candidates.push_back(&frame);
+  };
   if (range.oversized || range.count() > static_cast<int64_t>(entries_.size())) {
     // Visiting the buckets would cost more than looking at every frame.
-    for (const auto& [key, entry] : entries_) candidates.insert(entry.frame.get());
+    for (const auto& [key, entry] : entries_) consider(entry.frame);
   } else {
     for (int64_t x = range.x0; x <= range.x1; ++x) {
       for (int64_t y = range.y0; y <= range.y1; ++y) {
         auto it = buckets_.find(Bucket{x, y});
         if (it == buckets_.end()) continue;
-        candidates.insert(it->second.begin(), it->second.end());
+        for (const auto& frame : it->second) consider(frame);
       }
     }
-    candidates.insert(oversized_.begin(), oversized_.end());
+    for (const auto& frame : oversized_) consider(frame);
   }
 
-  std::vector<const FrameGeometry*> hits;
-  for (const FrameGeometry* frame : candidates) {
-    if (!source_id.empty() && frame->key.source_id != source_id) continue;
-    if (!core::FootprintMeetsPolygon(frame->footprint, polygon_world)) continue;
+  std::vector<const std::shared_ptr<const FrameGeometry>*> hits;
+  for (const std::shared_ptr<const FrameGeometry>* frame : candidates) {
+    if (!source_id.empty() && (*frame)->key.source_id != source_id) continue;
+    if (!core::FootprintMeetsPolygon((*frame)->footprint, polygon_world)) continue;
     hits.push_back(frame);
   }
   std::sort(hits.begin(), hits.end(),
-            [](const FrameGeometry* a, const FrameGeometry* b) { return NewerThan(*a, *b); });
+            [](const auto* a, const auto* b) { return NewerThan(**a, **b); });
   out.reserve(hits.size());
-  for (const FrameGeometry* frame : hits) {
-    out.push_back(entries_.at(Key{frame->key.source_id, frame->key.frame_id}).frame);
-  }
+  for (const std::shared_ptr<const FrameGeometry>* frame : hits) out.push_back(*frame);
   return out;
 }
 

@@ -95,8 +95,8 @@ class FootprintIndex {
 
   const double bucket_m_;
   absl::flat_hash_map<Key, Entry> entries_;
-  absl::flat_hash_map<Bucket, std::vector<const FrameGeometry*>> buckets_;
-  std::vector<const FrameGeometry*> oversized_;
+  absl::flat_hash_map<Bucket, std::vector<std::shared_ptr<const FrameGeometry>>> buckets_;
+  std::vector<std::shared_ptr<const FrameGeometry>> oversized_;
 };
 
 }  // namespace locus::server

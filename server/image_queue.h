@@ -105,6 +105,11 @@ class ImageQueue {
   SubimageSelection SelectSubimages(const SubimageQuery& query) const {
     return selector_.Select(query);
   }
+  // The frames over the region before any rectangle is worked out
+  // (SubimageSelector::Candidates): what a map examines newest first.
+  SubimageCandidates SelectCandidates(const SubimageQuery& query) const {
+    return selector_.Candidates(query);
+  }
   // Loads the pixels of selected subimages (Load); one reclaimed since it
   // was selected, or unreadable (warned on stderr), is dropped.
   std::vector<FrameSubimage> LoadSubimages(std::vector<FrameSubimage> subimages) const;

@@ -62,6 +62,22 @@ struct SubimageSelection {
   int frames_beyond_cap = 0;
 };
 
+// The frames over a query's region before any rectangle is worked out
+// (SubimageSelector::Candidates).
+struct SubimageCandidates {
+  // As SubimageSelection's: absent when the query gave none and no frame
+  // lies over the polygon (then frames is empty).
+  std::optional<core::ElevationBand> band;
+  std::vector<std::shared_ptr<const FrameGeometry>> frames;  // newest acquisition first
+};
+
+// The rectangle of `frame`'s image that sees `prism` (core::SubimageRect on
+// its geometry); empty when none does.
+inline core::PixelRect SubimageRectOf(const FrameGeometry& frame, const core::RegionPrism& prism,
+                                      const core::SubimageOptions& options) {
+  return core::SubimageRect(frame.scanner, frame.sensor_in_world, prism, options);
+}
+
 // Where the prism lies in the world x-y plane (for the footprint index):
 // the polygon itself for a level region frame (z along the world's), else
 // the convex hull of the prism's corners (of the polygon at z = 0 when the

@@ -34,6 +34,14 @@ class SubimageSelector {
   // (core::ValidateRegionPrism when it has a band).
   SubimageSelection Select(const SubimageQuery& query) const;
 
+  // Select's first step alone: the frames whose footprint meets the prism's
+  // shadow, newest first, every one of them (no cap), and the band (the
+  // query's, or BandOverFrames over them), without a rectangle. A map works
+  // out the rectangles of the newest as it goes (SubimageRectOf) and stops
+  // once it is settled, so that its cost does not grow with the frames
+  // stored over its region. Cheap: bounding boxes and footprints only.
+  SubimageCandidates Candidates(const SubimageQuery& query) const;
+
   // Frames indexed.
   std::size_t size() const;
 

@@ -19,8 +19,16 @@ namespace locus::core::solver {
 // OCCLUDED; OCCLUDED keeps the tightest bound.
 class CellFusion {
  public:
-  // False once the answer cannot change (the newest policy has a KNOWN).
-  bool WantsMore(MapPolicy policy) const { return policy == MapPolicy::kFused || weight_ == 0.0; }
+  // False once the answer cannot change (the newest policy has a KNOWN), or
+  // once `settle_views` frames (> 0) have looked at the cell (CountView):
+  // LocusSolverOptions::settle_views.
+  bool WantsMore(MapPolicy policy, int settle_views) const {
+    if (settle_views > 0 && views_ >= settle_views) return false;
+    return policy == MapPolicy::kFused || weight_ == 0.0;
+  }
+
+  // A frame said something of the cell (KNOWN or OCCLUDED).
+  void CountView() { ++views_; }
 
   void Add(const CellEvidence& evidence) {
     if (evidence.label == CellLabel::kOccluded) {
@@ -70,6 +78,7 @@ class CellFusion {
   double weighted_noise_sq_ = 0.0;      // sum of w^2 noise^2
   double weighted_systematic_m_ = 0.0;  // sum of w systematic
   double upper_bound_m_ = std::numeric_limits<double>::infinity();
+  int views_ = 0;  // frames that said something of the cell
 };
 
 }  // namespace locus::core::solver

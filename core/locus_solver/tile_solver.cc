@@ -57,7 +57,7 @@ void CellSolver::SolveTile(int tile_row, int tile_col, const TileCandidates& can
       for (int c = 0; c < cols; ++c) {
         const std::size_t index = grid.Index(row0 + r, col0 + c);
         CellFusion& fusion = (*cells)[index];
-        if (!inside[index] || !fusion.WantsMore(spec.policy)) continue;
+        if (!inside[index] || !fusion.WantsMore(spec.policy, options.settle_views)) continue;
         ++wanting;
         const Eigen::Vector2d xy = grid.CellCenter(row0 + r, col0 + c);
         if (!LineMayMeetFrame(views[k].frame(), spec.map_in_world, xy, band, grid.resolution_m)) {
@@ -65,6 +65,7 @@ void CellSolver::SolveTile(int tile_row, int tile_col, const TileCandidates& can
         }
         const CellEvidence evidence = views[k].SearchLine(xy, band, options.step_pixels, in_image);
         if (evidence.label == CellLabel::kUnknown) continue;
+        fusion.CountView();
         (*frame_used)[k] = 1;
         fusion.Add(evidence);
       }

@@ -47,8 +47,8 @@ grpc::ServerUnaryReactor* TerrainMapService::GetElevationMap(grpc::CallbackServe
       internal::SelectMapJob(*parsed, *image_queue_, options_.solver.band_margin_m,
                              options_.map_budget, CorrectionsInForce());
   if (!job.ok()) return internal::Reply(call, job.status());
-  const uint64_t units = MapWorkUnits(MapCells(job->spec, options_.solver.max_cells),
-                                      static_cast<int64_t>(job->selected.size()));
+  const uint64_t units =
+      MapWorkUnits(MapCells(job->spec, options_.solver.max_cells), job->ExpectedFrames());
   if (absl::Status admitted = map_admission_.Admit("GetElevationMap", units); !admitted.ok()) {
     return internal::Reply(call, SheddingRefusal(context, admitted));
   }

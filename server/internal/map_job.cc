@@ -60,23 +60,34 @@ int CappedMaxImages(int requested, int max_frames) {
   return requested > 0 ? std::min(requested, max_frames) : max_frames;
 }
 
-// Loads the selected frames from `*next` on, as many as
-// job.frame_budget_bytes holds (at least one), and moves `*next` past them;
-// a frame reclaimed since its selection is left out.
+// The next batch of the job's frames from candidate `*next` on: the next
+// ones whose rectangle over `prism` is not empty, at most `max_count` (> 0)
+// and as many as job.frame_budget_bytes holds (at least one), their pixels
+// loaded; moves `*next` past the candidates it looked at. A frame reclaimed
+// since its selection is left out.
 std::vector<FrameSubimage> LoadBatch(const MapJob& job, const ImageQueue& image_queue,
+                                     const core::RegionPrism& prism, int max_count,
                                      std::size_t* next) {
   std::vector<FrameSubimage> batch;
   std::size_t batch_bytes = 0;
-  while (*next < job.selected.size()) {
-    const FrameSubimage& subimage = job.selected[*next];
-    const std::size_t bytes = DecodedFrameBytes(subimage.geometry->scanner);
+  while (*next < job.candidates.size() && static_cast<int>(batch.size()) < max_count) {
+    const std::shared_ptr<const FrameGeometry>& frame = job.candidates[*next];
+    const std::size_t bytes = DecodedFrameBytes(frame->scanner);
     if (!batch.empty() && batch_bytes + bytes > job.frame_budget_bytes) break;
-    batch.push_back(FrameSubimage{subimage.geometry, subimage.rect, nullptr});
-    batch_bytes += bytes;
     ++*next;
+    const core::PixelRect rect = SubimageRectOf(*frame, prism, core::SubimageOptions{});
+    if (rect.empty()) continue;  // its footprint meets the shadow, its view misses the prism
+    batch.push_back(FrameSubimage{frame, rect, nullptr});
+    batch_bytes += bytes;
   }
   return image_queue.LoadSubimages(std::move(batch));
 }
+
+// The first batch's frames (as many as MapBudget::settle_views: a fused
+// map over ground the newest frames cover settles in it), and where batches
+// stop doubling (the frame budget bounds them first).
+constexpr int kFirstBatchFrames = 8;
+constexpr int kMaxBatchFrames = 1 << 16;
 
 double CorrectionOf(const ElevationCorrections& corrections, const std::string& source_id) {
   const auto found = corrections.find(source_id);
@@ -104,11 +115,11 @@ absl::StatusOr<MapJob> SelectMapJob(const proto::ParsedMapRequest& request,
   if (!map_in_world.ok()) return map_in_world.status();
   job.spec.map_in_world = *map_in_world;
   job.spec.max_images = CappedMaxImages(job.spec.max_images, budget.max_frames);
-  // Only the frames that see the map: the Image Queue Manager's subimage
-  // query over the map's prism.
-  SubimageSelection selection =
-      image_queue.SelectSubimages(MapQuery(job.spec, request.source_id, band_margin_m));
-  job.spec.band = selection.band;
+  // Only the frames over the map: the Image Queue Manager's subimage query
+  // over the map's prism, rectangles left for BuildMap.
+  SubimageCandidates candidates =
+      image_queue.SelectCandidates(MapQuery(job.spec, request.source_id, band_margin_m));
+  job.spec.band = candidates.band;
   if (job.spec.band.has_value() && !request.spec.band.has_value()) {
     double largest_m = 0.0;
     for (const auto& [source, delta_z_m] : corrections) {
@@ -118,10 +129,16 @@ absl::StatusOr<MapJob> SelectMapJob(const proto::ParsedMapRequest& request,
     job.spec.band->max_m += largest_m;
   }
   job.corrections = std::move(corrections);
-  job.selected = std::move(selection.frames);
-  job.frames_beyond_cap = selection.frames_beyond_cap;
+  job.candidates = std::move(candidates.frames);
   job.frame_budget_bytes = budget.frame_bytes;
+  job.settle_views = budget.settle_views;
   return job;
+}
+
+int MapJob::ExpectedFrames() const {
+  int frames = std::min(static_cast<int>(candidates.size()), spec.max_images);
+  if (settle_views > 0) frames = std::min(frames, 2 * settle_views);
+  return frames;
 }
 
 bool MapWouldUseFrame(const proto::ParsedMapRequest& request, const ImageQueue& image_queue,
@@ -131,10 +148,16 @@ bool MapWouldUseFrame(const proto::ParsedMapRequest& request, const ImageQueue& 
   if (!map_in_world.ok()) return false;
   spec.map_in_world = *map_in_world;
   spec.max_images = CappedMaxImages(spec.max_images, max_frames);
-  const SubimageSelection selection =
-      image_queue.SelectSubimages(MapQuery(spec, request.source_id, band_margin_m));
-  for (const FrameSubimage& subimage : selection.frames) {
-    if (subimage.geometry->key == key) return true;
+  const SubimageQuery query = MapQuery(spec, request.source_id, band_margin_m);
+  const SubimageCandidates candidates = image_queue.SelectCandidates(query);
+  if (!candidates.band) return false;
+  const core::RegionPrism prism{spec.polygon, *candidates.band, spec.map_in_world};
+  int used = 0;
+  for (const std::shared_ptr<const FrameGeometry>& frame : candidates.frames) {
+    if (spec.max_images > 0 && used >= spec.max_images) return false;
+    if (SubimageRectOf(*frame, prism, query.subimage).empty()) continue;
+    if (frame->key == key) return true;
+    ++used;
   }
   return false;
 }
@@ -144,14 +167,28 @@ absl::StatusOr<BuiltMap> BuildMap(const MapJob& job, const ImageQueue& image_que
   BuiltMap built;
   if (!job.spec.band) {  // no frame over the polygon: nothing to search
     LOCUS_ASSIGN_OR_RETURN(built.map, core::LocusSolver(options).Solve(job.spec, {}));
-    built.map.stats.images_skipped = job.frames_beyond_cap;
+    built.map.stats.images_skipped = static_cast<int>(job.candidates.size());
     return built;
   }
+  core::LocusSolverOptions settling = options;
+  settling.settle_views = job.settle_views;
   LOCUS_ASSIGN_OR_RETURN(core::LocusMapAccumulator accumulator,
-                         core::LocusMapAccumulator::Create(job.spec, options));
+                         core::LocusMapAccumulator::Create(job.spec, settling));
+  const core::RegionPrism prism{job.spec.polygon, *job.spec.band, job.spec.map_in_world};
   std::size_t next = 0;
-  while (next < job.selected.size() && !accumulator.Settled()) {
-    const std::vector<FrameSubimage> batch = LoadBatch(job, image_queue, &next);
+  // Batches grow 8, 16, 32, ...: a map the newest few frames settle loads
+  // those, and one that needs more takes a few batches, not one per frame.
+  int batch_frames = kFirstBatchFrames;
+  int selected = 0;  // frames with a rectangle, towards spec.max_images
+  while (next < job.candidates.size() && !accumulator.Settled() &&
+         (job.spec.max_images <= 0 || selected < job.spec.max_images)) {
+    const int max_count = job.spec.max_images > 0
+                              ? std::min(batch_frames, job.spec.max_images - selected)
+                              : batch_frames;
+    const std::vector<FrameSubimage> batch = LoadBatch(job, image_queue, prism, max_count, &next);
+    batch_frames = std::min(2 * batch_frames, kMaxBatchFrames);
+    selected += static_cast<int>(batch.size());
+    if (batch.empty()) continue;
     std::vector<const core::PreprocessedFrame*> frames;
     // Corrected copies share the stored frames' pixels; they live for the batch.
     std::vector<std::unique_ptr<core::PreprocessedFrame>> corrected;
@@ -177,8 +214,7 @@ absl::StatusOr<BuiltMap> BuildMap(const MapJob& job, const ImageQueue& image_que
     LOCUS_RETURN_IF_ERROR(accumulator.Add(frames));
   }
   built.map = std::move(accumulator).Finish();
-  built.map.stats.images_skipped =
-      job.frames_beyond_cap + static_cast<int>(job.selected.size() - next);
+  built.map.stats.images_skipped = static_cast<int>(job.candidates.size() - next);
   return built;
 }
 

@@ -33,27 +33,35 @@ struct MapJob {
   // the polygon.
   core::MapSpec spec;
   v1::ReferenceFrame reference_frame = v1::REFERENCE_FRAME_UNSPECIFIED;
-  // The frames to examine, newest first, each with the subimage that sees
-  // the map's prism; pixels not loaded (BuildMap loads them batch by batch).
-  std::vector<FrameSubimage> selected;
-  // Frames over the map's region left out beyond the cap on the frames a
-  // map examines.
-  int frames_beyond_cap = 0;
+  // The frames over the map's region (their footprint meets the prism's
+  // shadow), newest first, every one of them: BuildMap works out the
+  // subimage rectangles of the newest as it examines them, batch by batch,
+  // and stops once the map is settled, so that a job's cost does not grow
+  // with the frames stored over its region.
+  std::vector<std::shared_ptr<const FrameGeometry>> candidates;
   std::size_t frame_budget_bytes = MapBudget{}.frame_bytes;
+  int settle_views = MapBudget{}.settle_views;
   // Fixed when the job is selected: the map reflects the corrections in
   // force when it was asked for.
   ElevationCorrections corrections;
+
+  // The frames a map of this job is expected to examine, for admission: the
+  // candidates, at most spec.max_images, and at most the batches that settle
+  // a map the newest frames cover (the first batch of 8, or 2 x settle_views).
+  int ExpectedFrames() const;
 };
 
 // Resolves the map frame of `request`: identity for WORLD, the body pose
 // of the newest frame of its source for BODY_CURRENT (FAILED_PRECONDITION
 // when there is none), the request's pose for BODY_AT and CUSTOM. Then
-// picks its frames with the Image Queue Manager's subimage query
-// (ImageQueue::SelectSubimages, geometry only, no pixel read): those that
-// see the map's prism (polygon x band in the map frame), newest first, at
-// most max_images and at most budget.max_frames. Without a band in the
-// request the query derives the solver's default band (the frames over the
-// polygon, widened by `band_margin_m`) and the job searches that band. The
+// lists its candidate frames with the Image Queue Manager's subimage query
+// (ImageQueue::SelectCandidates, geometry only, no pixel read, no
+// rectangle yet): those whose footprint meets the map's prism (polygon x
+// band in the map frame), newest first. max_images is capped at
+// budget.max_frames. Without a band in the request the query derives the
+// solver's default band (the points of every candidate, widened by
+// `band_margin_m`: the band, and so the map, does not depend on how many of
+// them the map ends up examining) and the job searches that band. The
 // frames are fixed now: later ones neither delay nor change the map.
 // `request` comes from proto::MapRequestFromProto, which names a bad field
 // (INVALID_ARGUMENT). `corrections` go with the job; a derived band is
@@ -64,8 +72,10 @@ absl::StatusOr<MapJob> SelectMapJob(const proto::ParsedMapRequest& request,
                                     const MapBudget& budget, ElevationCorrections corrections = {});
 
 // Whether a map of `request` built now would use the stored frame `key`:
-// the frame is among those SelectMapJob's subimage query selects (same map
-// frame, band, max_images and max_frames), geometry only, no pixel read.
+// the frame is among the newest max_images candidates of SelectMapJob's
+// subimage query whose rectangle is not empty (same map frame, band,
+// max_images and max_frames), geometry only, no pixel read; the rectangles
+// are worked out newest first only down to it.
 // Watches ask this of each new frame: one the map would not use cannot
 // change it.
 bool MapWouldUseFrame(const proto::ParsedMapRequest& request, const ImageQueue& image_queue,
@@ -92,18 +102,22 @@ struct BuiltMap {
 // Puts the built map's corrections into its wire statistics.
 void SetCorrectionStatistics(const BuiltMap& built, v1::MapStatistics* stats);
 
-// Builds the job's map on the caller's thread (a map worker): loads the
-// selected frames newest first (cache or store, Image Queue Manager) in
-// batches of at most job.frame_budget_bytes (estimated from each frame's
-// scanner before it is read; at least one frame a batch), searches with each
-// batch the cells older frames may still change (core::LocusMapAccumulator:
-// the map is the one the solver builds from all of them at once), and lets
-// the batch go before loading the next. It stops early once no older frame
-// can change the map (NEWEST, every cell KNOWN). Each frame is examined
-// with its source's correction in job.corrections applied. map.stats.images_skipped
-// counts the frames over the region left unexamined: beyond the cap, or
-// after that early stop. The solver's errors (too many cells) as they are,
-// and options.cancellation's status when it stops the map.
+// Builds the job's map on the caller's thread (a map worker): works out the
+// subimage rectangles of the candidates newest first (a frame whose
+// rectangle is empty does not see the prism and is passed over), loads
+// those frames (cache or store, Image Queue Manager) in batches of 8, 16, 32,
+// ... frames, each within job.frame_budget_bytes (estimated from each
+// frame's scanner before it is read; at least one frame a batch), searches
+// with each batch the cells older frames may still change
+// (core::LocusMapAccumulator: the map is the one the solver builds from all
+// of them at once), and lets the batch go before loading the next. It stops
+// once the map is settled (LocusMapAccumulator::Settled with
+// job.settle_views: every cell KNOWN under NEWEST, or placed or bounded
+// by settle_views frames) or spec.max_images frames were examined. Each frame
+// is examined with its source's correction in job.corrections applied.
+// map.stats.images_skipped counts the candidates left unexamined: beyond
+// the cap, or after the map settled. The solver's errors (too many cells)
+// as they are, and options.cancellation's status when it stops the map.
 absl::StatusOr<BuiltMap> BuildMap(const MapJob& job, const ImageQueue& image_queue,
                                   const core::LocusSolverOptions& options);
 

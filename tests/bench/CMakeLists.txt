@@ -76,3 +76,11 @@ add_executable(locus_ingest_fairness_bench ingest_fairness_bench.cc)
 target_link_libraries(locus_ingest_fairness_bench PRIVATE
   locus_server_lib locus_server_test_util GTest::gtest absl::time absl::strings)
 target_include_directories(locus_ingest_fairness_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+# A foothold map's CPU time with 25, 200 and 2,000 frames of one walk stored
+# (the walk again and again; the newest frames cover the region): the Image
+# Queue Manager over a memory store, the server's map job in-process.
+add_executable(locus_store_size_bench store_size_bench.cc)
+target_link_libraries(locus_store_size_bench PRIVATE
+  locus_server_lib locus_sim locus_core benchmark::benchmark)
+target_include_directories(locus_store_size_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -7,12 +7,14 @@
 // (RESOURCE_EXHAUSTED, counted apart), every bridge run delivered every
 // frame, and RSS grew by at most --max_rss_growth_mb from the end of the
 // first minute (or of the first half of a shorter run; by then the server's
-// cache of decoded frames has filled) to the end. Timings
-// are printed, never asserted (machines are shared and noisy).
+// cache of decoded frames has filled) to the end; with --max_p99_growth,
+// also when the last window's p99 is within that factor of the first's.
+// Absolute timings are printed, never asserted (machines are shared and
+// noisy): the one timing check is that ratio.
 //
 //   locus_soak [--duration_s 180] [--ingest_hz 8] [--map_rate 20]
 //              [--concurrency 4] [--interval_s 30] [--max_rss_growth_mb 48]
-//              [--cache_mb 256] [--keep_dir DIR]
+//              [--cache_mb 256] [--max_p99_growth F] [--keep_dir DIR]
 
 #include <algorithm>
 #include <atomic>
@@ -43,6 +45,9 @@ ABSL_FLAG(double, max_rss_growth_mb, 48.0,
           "Fail when the server's RSS grows by more than this after the warm-up part");
 ABSL_FLAG(int32_t, cache_mb, 256,
           "The server's --cache_mb: its RSS levels off once this cache of decoded frames fills");
+ABSL_FLAG(double, max_p99_growth, 0.0,
+          "Fail when the last full window's p99 exceeds this many times the first window's "
+          "(0: printed, not asserted)");
 ABSL_FLAG(std::string, keep_dir, "", "Keep the store and logs here instead of a temp dir");
 
 namespace locus::bench {
@@ -113,6 +118,18 @@ std::vector<IntervalFigures> Intervals(const std::string& json) {
                    std::max(0.0, JsonNumber(m[7], "RESOURCE_EXHAUSTED"))});
   }
   return out;
+}
+
+// The p99 of the last window that ran its full length over the first
+// window's: a ratio, so that a machine slow throughout passes and latency
+// that grows with the frames stored does not. Windows are by due time; a
+// last one with under half the requests of the one before is cut short (the
+// run's length not a multiple of the window's), and the one before is taken.
+double P99Growth(const std::vector<IntervalFigures>& windows) {
+  if (windows.size() < 2 || windows.front().p99 <= 0) return 0.0;
+  std::size_t last = windows.size() - 1;
+  if (last > 1 && windows[last].count < 0.5 * windows[last - 1].count) --last;
+  return windows[last].p99 / windows.front().p99;
 }
 
 long MedianKb(std::vector<long> values) {
@@ -191,10 +208,13 @@ int Main() {
   std::printf(
       "\nfoothold maps by due time:\n    from s   count  shed  other errors   p50 ms"
       "    p99 ms    max ms\n");
-  for (const IntervalFigures& w : Intervals(json)) {
+  const std::vector<IntervalFigures> windows = Intervals(json);
+  for (const IntervalFigures& w : windows) {
     std::printf("  %8.0f %7.0f %5.0f %13.0f %8.1f %9.1f %9.1f\n", w.start_s, w.count, w.shed,
                 w.errors - w.shed, w.p50, w.p99, w.max);
   }
+  const double p99_growth = P99Growth(windows);
+  const double max_p99_growth = absl::GetFlag(FLAGS_max_p99_growth);
   const double warmup_s = std::min(60.0, duration_s / 2);
   std::vector<long> early, late;
   for (const RssSample& s : samples) {
@@ -219,10 +239,14 @@ int Main() {
       after_warmup_kb / 1024.0, warmup_s, MedianKb(late) / 1024.0, warmup_s, peak_kb / 1024.0,
       growth_mb, absl::GetFlag(FLAGS_max_rss_growth_mb));
 
+  std::printf("p99: last full window %.2f x the first's (at most %s)\n", p99_growth,
+              max_p99_growth > 0 ? absl::StrCat(max_p99_growth).c_str() : "not asserted");
+
   const absl::StatusOr<int> stopped = server->Stop();
   const bool ok = load_code == 0 && count > 0 && unintended == 0 && tally.failed_walks == 0 &&
                   stopped.ok() && *stopped == 0 &&
-                  growth_mb <= absl::GetFlag(FLAGS_max_rss_growth_mb);
+                  growth_mb <= absl::GetFlag(FLAGS_max_rss_growth_mb) &&
+                  (max_p99_growth <= 0 || p99_growth <= max_p99_growth);
   std::printf("%s\n", ok ? "soak: OK" : "soak: FAILED");
   if (!ok) std::printf("(logs in %s)\n", dir.c_str());
   if (ok && !keep) std::filesystem::remove_all(dir);

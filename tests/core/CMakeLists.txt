@@ -9,6 +9,8 @@ locus_add_test(core_locus_solver_occlusion_test
   SOURCES locus_solver_occlusion_test.cc LIBS locus_core locus_sim)
 locus_add_test(core_locus_solver_image_border_test
   SOURCES locus_solver_image_border_test.cc LIBS locus_core)
+locus_add_test(core_locus_solver_settle_views_test
+  SOURCES locus_solver_settle_views_test.cc LIBS locus_core locus_sim)
 locus_add_test(core_locus_map_accumulator_test
   SOURCES locus_map_accumulator_test.cc LIBS locus_core locus_sim)
 locus_add_test(core_locus_solver_threads_test

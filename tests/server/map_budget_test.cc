@@ -1,8 +1,11 @@
 // A robot standing still: 2,000 frames of one spot (the same pose, new keys)
-// in the store. A foothold map over them examines at most the server's cap
-// of frames, newest first, holds at most its frame budget of decoded frames
-// at once (loading them in batches), and is the map the solver builds from
-// those frames all at once.
+// in the store. A foothold map over them examines a bounded few of them,
+// newest first, in batches of 8, 16, 32, ... frames, until every cell is
+// settled (KNOWN under the newest policy, placed by
+// MapBudget::settle_views frames), and is the map of those newest frames;
+// without settle_views it examines at most the server's cap of frames. It
+// holds at most its frame budget of decoded frames at once, and is the map
+// the solver builds from the frames it examined all at once.
 
 #include <cstring>
 #include <memory>
@@ -100,7 +103,7 @@ class MapBudgetTest : public ::testing::Test {
 
 LocusServer* MapBudgetTest::server_ = nullptr;
 
-TEST_F(MapBudgetTest, AFusedFootholdMapOverTwoThousandFramesOfOneSpotExaminesTheNewest256) {
+TEST_F(MapBudgetTest, AFusedFootholdMapOverTwoThousandFramesOfOneSpotExaminesTheNewestFifteen) {
   auto stub = v1::TerrainMapService::NewStub(server_->InProcessChannel());
   v1::MapRequest request = ParseText<v1::MapRequest>(kFootholdRequest);
   request.set_policy(v1::MAP_POLICY_FUSED);
@@ -109,19 +112,62 @@ TEST_F(MapBudgetTest, AFusedFootholdMapOverTwoThousandFramesOfOneSpotExaminesThe
   v1::ElevationMap map;
   const grpc::Status status = stub->GetElevationMap(&context, request, &map);
   ASSERT_TRUE(status.ok()) << status.error_message();
-  EXPECT_EQ(map.stats().images_examined(), 256u);
-  EXPECT_EQ(map.stats().images_skipped(), static_cast<uint32_t>(kFrames - 256));
+  // The first batch of 8 frames: every cell is placed by the newest 8
+  // (MapBudget::settle_views).
+  EXPECT_EQ(map.stats().images_examined(), 8u);
+  EXPECT_EQ(map.stats().images_skipped(), static_cast<uint32_t>(kFrames - 8));
   EXPECT_GT(map.stats().cells_known(), 1000u);
 }
 
+TEST_F(MapBudgetTest, WithoutSettleViewsAFusedMapExaminesTheNewest256) {
+  MapBudget budget;
+  budget.settle_views = 0;
+  absl::StatusOr<internal::MapJob> job =
+      internal::SelectMapJob(Request(v1::MAP_POLICY_FUSED), image_queue(), 0.5, budget);
+  ASSERT_THAT(job, IsOk());
+  EXPECT_EQ(job->candidates.size(), static_cast<std::size_t>(kFrames));
+  absl::StatusOr<internal::BuiltMap> built =
+      internal::BuildMap(*job, image_queue(), core::LocusSolverOptions{});
+  ASSERT_THAT(built, IsOk());
+  EXPECT_EQ(built->map.stats.images_examined, 256);
+  EXPECT_EQ(built->map.stats.images_skipped, kFrames - 256);
+}
+
+TEST_F(MapBudgetTest, AMapOverTwoThousandFramesIsTheMapOfItsNewestFrames) {
+  for (const v1::MapPolicy policy : {v1::MAP_POLICY_FUSED, v1::MAP_POLICY_NEWEST}) {
+    SCOPED_TRACE(v1::MapPolicy_Name(policy));
+    absl::StatusOr<internal::MapJob> job =
+        internal::SelectMapJob(Request(policy), image_queue(), 0.5, MapBudget{});
+    ASSERT_THAT(job, IsOk());
+    absl::StatusOr<internal::BuiltMap> built =
+        internal::BuildMap(*job, image_queue(), core::LocusSolverOptions{});
+    ASSERT_THAT(built, IsOk());
+    // NEWEST: the newest frame labels every cell KNOWN. FUSED: each cell
+    // fuses the newest MapBudget::settle_views frames, which all see it.
+    const int newest = policy == v1::MAP_POLICY_NEWEST ? 1 : MapBudget{}.settle_views;
+    EXPECT_EQ(built->map.stats.images_examined, 8);  // the first batch settles it
+    const auto frames = LoadedFrames(image_queue(), "", newest);
+    std::vector<const core::PreprocessedFrame*> newest_first;
+    for (const auto& frame : frames) newest_first.push_back(frame.get());
+    absl::StatusOr<core::ElevationMap> of_newest =
+        core::LocusSolver().Solve(job->spec, newest_first);
+    ASSERT_THAT(of_newest, IsOk());
+    EXPECT_EQ(built->map.label, of_newest->label);
+    EXPECT_TRUE(SameBits(built->map.elevation_m, of_newest->elevation_m));
+    EXPECT_TRUE(SameBits(built->map.stddev_m, of_newest->stddev_m));
+    EXPECT_TRUE(SameBits(built->map.upper_bound_m, of_newest->upper_bound_m));
+    EXPECT_EQ(built->map.stats.cells_known, static_cast<int64_t>(built->map.grid.size()));
+  }
+}
+
 TEST_F(MapBudgetTest, AMapHoldsAtMostItsFrameBudgetAndEqualsTheMapBuiltAllAtOnce) {
-  const MapBudget budget = TenFrameBudget();
+  MapBudget budget = TenFrameBudget();
+  budget.settle_views = 0;  // every frame up to the cap: the budget decides the batches
   for (const v1::MapPolicy policy : {v1::MAP_POLICY_FUSED, v1::MAP_POLICY_NEWEST}) {
     SCOPED_TRACE(v1::MapPolicy_Name(policy));
     absl::StatusOr<internal::MapJob> job =
         internal::SelectMapJob(Request(policy), image_queue(), 0.5, budget);
     ASSERT_THAT(job, IsOk());
-    ASSERT_EQ(job->selected.size(), 256u);
     absl::StatusOr<internal::BuiltMap> built =
         internal::BuildMap(*job, image_queue(), core::LocusSolverOptions{});
     ASSERT_THAT(built, IsOk());
@@ -131,14 +177,15 @@ TEST_F(MapBudgetTest, AMapHoldsAtMostItsFrameBudgetAndEqualsTheMapBuiltAllAtOnce
     EXPECT_EQ(stats.images_examined, static_cast<int>(built->subimages));
     EXPECT_EQ(stats.images_examined + stats.images_skipped, kFrames);
     if (policy == v1::MAP_POLICY_FUSED) {
-      // Every frame may still move a fused cell: the cap decides.
+      // Every frame may still move a fused cell: the cap decides. A batch
+      // of 8 frames, then of 10 (the budget): 8 + 24 x 10 + 8.
       EXPECT_EQ(stats.images_examined, 256);
       EXPECT_EQ(built->batches, 26);
     } else {
-      // The newest batch labels every cell KNOWN: no older frame can change
-      // the map.
+      // The newest frame labels every cell KNOWN: no older frame than the
+      // first batch's can change the map.
       EXPECT_EQ(built->batches, 1);
-      EXPECT_EQ(stats.images_examined, 10);
+      EXPECT_EQ(stats.images_examined, 8);
       EXPECT_EQ(stats.cells_known, static_cast<int64_t>(built->map.grid.size()));
     }
 
@@ -159,15 +206,17 @@ TEST_F(MapBudgetTest, AMapHoldsAtMostItsFrameBudgetAndEqualsTheMapBuiltAllAtOnce
 TEST_F(MapBudgetTest, ARequestsMaxImagesBelowTheCapStillCaps) {
   proto::ParsedMapRequest request = Request(v1::MAP_POLICY_FUSED);
   request.spec.max_images = 30;
+  MapBudget budget = TenFrameBudget();
+  budget.settle_views = 0;
   absl::StatusOr<internal::MapJob> job =
-      internal::SelectMapJob(request, image_queue(), 0.5, TenFrameBudget());
+      internal::SelectMapJob(request, image_queue(), 0.5, budget);
   ASSERT_THAT(job, IsOk());
   absl::StatusOr<internal::BuiltMap> built =
       internal::BuildMap(*job, image_queue(), core::LocusSolverOptions{});
   ASSERT_THAT(built, IsOk());
   EXPECT_EQ(built->map.stats.images_examined, 30);
   EXPECT_EQ(built->map.stats.images_skipped, kFrames - 30);
-  EXPECT_EQ(built->batches, 3);
+  EXPECT_EQ(built->batches, 4);  // 8, 10 (the budget), 10, 2 (the cap)
 }
 
 TEST_F(MapBudgetTest, AFrameLargerThanTheBudgetIsLoadedAlone) {

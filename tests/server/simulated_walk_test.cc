@@ -3,6 +3,7 @@
 // store and the Image Queue Manager add nothing and lose nothing.
 
 #include <chrono>
+#include <cstring>
 #include <memory>
 #include <vector>
 
@@ -63,7 +64,12 @@ TEST(SimulatedWalkTest, ServerMapEqualsTheSolversMapOverTheSameFrames) {
   v1::ElevationMap served;
   grpc::Status status = stub->GetElevationMap(&context, request, &served);
   ASSERT_TRUE(status.ok()) << status.error_message();
-  EXPECT_EQ(served.stats().images_examined(), frames.size());
+  // The map stops once it is settled (newest first, batches of 1, 2, ...
+  // frames): it examined the newest `examined` frames and skipped the rest.
+  const uint32_t examined = served.stats().images_examined();
+  ASSERT_GE(examined, 1u);
+  ASSERT_LE(examined, frames.size());
+  EXPECT_EQ(served.stats().images_skipped(), frames.size() - examined);
   EXPECT_GT(served.stats().cells_known(), 0u);
 
   // The same computation without the server.
@@ -78,11 +84,21 @@ TEST(SimulatedWalkTest, ServerMapEqualsTheSolversMapOverTheSameFrames) {
   }
   std::vector<const core::PreprocessedFrame*> newest_first;
   for (const core::PreprocessedFrame& p : preprocessed) newest_first.push_back(&p);
+  // Settled: the older frames would not have changed a cell.
+  absl::StatusOr<core::ElevationMap> every_frame =
+      core::LocusSolver(options.solver).Solve(parsed->spec, newest_first);
+  ASSERT_THAT(every_frame, IsOk());
+  newest_first.resize(examined);
   absl::StatusOr<core::ElevationMap> direct =
       core::LocusSolver(options.solver).Solve(parsed->spec, newest_first);
   ASSERT_THAT(direct, IsOk());
+  EXPECT_EQ(direct->label, every_frame->label);
+  EXPECT_EQ(direct->elevation_m.size(), every_frame->elevation_m.size());
+  EXPECT_EQ(0, std::memcmp(direct->elevation_m.data(), every_frame->elevation_m.data(),
+                           direct->elevation_m.size() * sizeof(float)));
   v1::ElevationMap expected;
   proto::ElevationMapToProto(*direct, v1::REFERENCE_FRAME_BODY_CURRENT, &expected);
+  expected.mutable_stats()->set_images_skipped(served.stats().images_skipped());
 
   // The server also says which correction was in force (open loop: 0 for
   // the one source); the solver alone knows nothing of sources.
