@@ -10,6 +10,7 @@ add_library(locus_storage STATIC
   rocksdb_source_state_store.cc
   rocksdb_frame_store.cc
   store_salvage.cc
+  store_spec.cc
   internal/byte_reading.cc
   internal/open_recovery.cc
   internal/record_format.cc

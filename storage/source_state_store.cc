@@ -3,7 +3,9 @@
 #include <mutex>
 #include <utility>
 
-#include "absl/strings/str_cat.h"
+#include "absl/status/status.h"
+#include "core/status_macros.h"
+#include "storage/store_spec.h"
 #ifdef LOCUS_HAVE_POSTGRES
 #include "storage/postgres_source_state_store.h"
 #endif
@@ -71,24 +73,20 @@ std::unique_ptr<SourceStateStore> NewMemorySourceStateStore() {
 }
 
 absl::StatusOr<std::unique_ptr<SourceStateStore>> OpenSourceStateStore(std::string_view spec) {
-  if (spec == "memory") return NewMemorySourceStateStore();
-  constexpr std::string_view kRocksDbPrefix = "rocksdb:";
-  if (spec.starts_with(kRocksDbPrefix) && spec.size() > kRocksDbPrefix.size()) {
-    return OpenRocksDbSourceStateStore(std::string(spec.substr(kRocksDbPrefix.size())) +
-                                       "/source-state");
-  }
-  constexpr std::string_view kPostgresPrefix = "postgres:";
-  if (spec.starts_with(kPostgresPrefix) && spec.size() > kPostgresPrefix.size()) {
+  LOCUS_ASSIGN_OR_RETURN(const StoreSpec parsed, ParseStoreSpec(spec));
+  switch (parsed.kind) {
+    case StoreSpec::Kind::kMemory:
+      return NewMemorySourceStateStore();
+    case StoreSpec::Kind::kRocksDb:
+      return OpenRocksDbSourceStateStore(parsed.location + "/source-state");
+    case StoreSpec::Kind::kPostgres:
 #ifdef LOCUS_HAVE_POSTGRES
-    return OpenPostgresSourceStateStore(std::string(spec.substr(kPostgresPrefix.size())));
+      return OpenPostgresSourceStateStore(parsed.location);
 #else
-    return absl::InvalidArgumentError(
-        "--store: this build has no PostgreSQL store (configure with libpq: LOCUS_POSTGRES)");
+      break;  // ParseStoreSpec refuses it in this build
 #endif
   }
-  return absl::InvalidArgumentError(
-      absl::StrCat("--store: expected \"memory\", \"rocksdb:DIR\" or \"postgres:URI\", got \"",
-                   absl::string_view(spec.data(), spec.size()), "\""));
+  return absl::InternalError("--store: unhandled kind");
 }
 
 }  // namespace locus::storage

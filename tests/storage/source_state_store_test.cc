@@ -8,6 +8,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "storage/frame_store.h"
 #include "tests/storage/temp_dir.h"
 #include "tests/support/status_matchers.h"
 #ifdef LOCUS_HAVE_POSTGRES
@@ -171,6 +172,19 @@ TEST(SourceStateStore, AnUnknownSpecIsRefusedNamingTheFlag) {
   EXPECT_THAT(
       OpenSourceStateStore("tape:/dev/st0"),
       testing::StatusIs(absl::StatusCode::kInvalidArgument, ::testing::HasSubstr("--store")));
+}
+
+// One --store value opens both stores: a value one of them refuses, the
+// other refuses with the same words.
+TEST(SourceStateStore, RefusesEveryStoreValueTheFrameStoreRefusesWithTheSameMessage) {
+  for (const char* spec : {"", "redis:foo", "rocksdb:", "Memory", "rocksdb", "postgres:"}) {
+    const absl::StatusOr<std::unique_ptr<FrameStore>> frames = OpenFrameStore(spec);
+    const absl::StatusOr<std::unique_ptr<SourceStateStore>> state = OpenSourceStateStore(spec);
+    ASSERT_FALSE(frames.ok()) << spec;
+    EXPECT_THAT(state, testing::StatusIs(frames.status().code(),
+                                         ::testing::Eq(std::string(frames.status().message()))))
+        << spec;
+  }
 }
 
 }  // namespace
