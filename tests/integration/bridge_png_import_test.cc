@@ -21,6 +21,7 @@
 namespace locus::testing {
 namespace {
 
+using ::testing::ContainsRegex;
 using ::testing::HasSubstr;
 
 constexpr int kSteps = 5;
@@ -97,7 +98,9 @@ TEST_F(BridgeSourcesTest, APngDataSetWithABadLineOrImageIsRefusedNamingTheLineAn
   // Line 3: frame_id "x".
   std::ofstream(csv, std::ios::app) << "x" << line.substr(1);
   EXPECT_EQ(RunBridge(server, {"--source", "png", "--dir", set}), 1);
-  EXPECT_THAT(ReadFile(log_), HasSubstr(csv + ":3: column frame_id: \"x\" is not an integer"));
+  // The bridge's failure is a log event, which escapes the quotes.
+  EXPECT_THAT(ReadFile(log_),
+              ContainsRegex(csv + R"(:3: column frame_id: \\?"x\\?" is not an integer)"));
   EXPECT_EQ(FramesStored(server), 1);  // the line before the bad one
   // Line 2: frame 2 naming a range image that is not there.
   const std::size_t image = line.find("range/");
