@@ -176,7 +176,10 @@ TEST_F(MapRequestLimitsTest, AMapTheClientCancelsStopsAndFreesTheWorker) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::CANCELLED) << status.error_message();
   const double worker_kept_ms = MillisecondsUntilMapPoolIdle();
   std::printf("worker busy %.1f ms after the cancellation\n", worker_kept_ms);
-  EXPECT_LT(worker_kept_ms, 500.0);
+  // The same generous bound as for a deadline: 2-5 ms on a quiet machine,
+  // 607 ms once in a CI run beside other tests; the unstopped map takes
+  // seconds more.
+  EXPECT_LT(worker_kept_ms, 1000.0);
 }
 
 }  // namespace
