@@ -66,6 +66,10 @@ class MapRequestLimitsTest : public ::testing::Test {
     options.listen_address = "";
     options.store_spec = "memory";
     options.map_workers = map_workers;
+    // These tests time how soon a map stops; at the default nice 19 the map
+    // thread gets almost no CPU while CTest runs other tests beside it (a
+    // 300 ms-deadline map ran 1.57 s), which times the scheduler instead.
+    options.map_nice = 0;
     absl::StatusOr<std::unique_ptr<LocusServer>> server = LocusServer::Start(options);
     ASSERT_THAT(server, IsOk());
     server_ = *std::move(server);
@@ -176,9 +180,8 @@ TEST_F(MapRequestLimitsTest, AMapTheClientCancelsStopsAndFreesTheWorker) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::CANCELLED) << status.error_message();
   const double worker_kept_ms = MillisecondsUntilMapPoolIdle();
   std::printf("worker busy %.1f ms after the cancellation\n", worker_kept_ms);
-  // The same generous bound as for a deadline: 2-5 ms on a quiet machine,
-  // 607 ms once in a CI run beside other tests; the unstopped map takes
-  // seconds more.
+  // The same generous bound as for a deadline: 2-5 ms on a quiet machine;
+  // the unstopped map takes seconds more.
   EXPECT_LT(worker_kept_ms, 1000.0);
 }
 
