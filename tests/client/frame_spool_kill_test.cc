@@ -26,26 +26,16 @@
 #include "proto/conversions.h"
 #include "sensor_bridge/bridge/frame_spool.h"
 #include "tests/client/fake_terrain_map_service.h"
+#include "tests/client/spool_frames.h"
 #include "tests/storage/temp_dir.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus::bridge {
 namespace {
 
+using ::locus::testing::FrameBytes;
 using ::locus::testing::IsOk;
-
-v1::Frame Wire(uint64_t frame_id) {
-  v1::Frame wire;
-  proto::FrameToProto(testing::SmallFrame(frame_id), &wire);
-  return wire;
-}
-
-int64_t FrameBytes() {
-  auto spool = FrameSpool::Open({});
-  EXPECT_THAT(spool, IsOk());
-  EXPECT_THAT((*spool)->Append(Wire(1), 0), IsOk());
-  return (*spool)->counters().bytes;
-}
+using ::locus::testing::Wire;
 
 // The frame ids the stand-in server stored (one a line; a frame stored
 // twice appears twice).

@@ -16,6 +16,7 @@
 #include "gtest/gtest.h"
 #include "proto/conversions.h"
 #include "tests/client/fake_terrain_map_service.h"
+#include "tests/client/spool_frames.h"
 #include "tests/storage/temp_dir.h"
 #include "tests/support/status_matchers.h"
 
@@ -23,25 +24,13 @@ namespace locus::bridge {
 namespace {
 
 namespace fs = std::filesystem;
+using ::locus::testing::FrameBytes;
 using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;
+using ::locus::testing::Wire;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using ::testing::IsEmpty;
-
-v1::Frame Wire(uint64_t frame_id) {
-  v1::Frame wire;
-  proto::FrameToProto(testing::SmallFrame(frame_id), &wire);
-  return wire;
-}
-
-// Bytes one small frame takes in the spool.
-int64_t FrameBytes() {
-  auto spool = FrameSpool::Open({});
-  EXPECT_THAT(spool, IsOk());
-  EXPECT_THAT((*spool)->Append(Wire(1), 0), IsOk());
-  return (*spool)->counters().bytes;
-}
 
 std::string ReadAll(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
