@@ -11,6 +11,7 @@ add_library(locus_storage STATIC
   rocksdb_frame_store.cc
   store_salvage.cc
   store_spec.cc
+  store_transfer.cc
   internal/byte_reading.cc
   internal/open_recovery.cc
   internal/record_format.cc
@@ -61,6 +62,7 @@ if(LOCUS_POSTGRES)
   target_link_libraries(locus_storage PRIVATE PostgreSQL::PostgreSQL absl::str_format)
 endif()
 
-# locus-store verify|repair DIR: checks and salvages a RocksDB store.
+# locus-store verify|repair DIR: checks and salvages a RocksDB store;
+# locus-store export|import: moves its frames into PostgreSQL and back.
 add_executable(locus-store locus_store_main.cc)
-target_link_libraries(locus-store PRIVATE locus_storage locus_program)
+target_link_libraries(locus-store PRIVATE locus_storage locus_program absl::strings absl::time)

@@ -2,6 +2,9 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#ifdef LOCUS_HAVE_POSTGRES
+#include "storage/internal/pg_connection.h"
+#endif
 
 namespace locus::storage {
 
@@ -31,6 +34,16 @@ absl::StatusOr<StoreSpec> ParseStoreSpec(std::string_view spec) {
   return absl::InvalidArgumentError(
       absl::StrCat("--store: expected \"memory\", \"rocksdb:DIR\" or \"postgres:URI\", got \"",
                    absl::string_view(spec.data(), spec.size()), "\""));
+}
+
+std::string StoreDisplayName(std::string_view spec) {
+  const absl::StatusOr<StoreSpec> parsed = ParseStoreSpec(spec);
+#ifdef LOCUS_HAVE_POSTGRES
+  if (parsed.ok() && parsed->kind == StoreSpec::Kind::kPostgres) {
+    return internal::PgDisplayName(parsed->location);
+  }
+#endif
+  return std::string(spec);
 }
 
 }  // namespace locus::storage

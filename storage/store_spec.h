@@ -21,4 +21,9 @@ struct StoreSpec {
 // without the PostgreSQL store.
 absl::StatusOr<StoreSpec> ParseStoreSpec(std::string_view spec);
 
+// What messages call the store of a --store value: "rocksdb:DIR", "memory",
+// or the database as "postgres://user@host:port/db", never its password.
+// A value ParseStoreSpec refuses is named as it is.
+std::string StoreDisplayName(std::string_view spec);
+
 }  // namespace locus::storage

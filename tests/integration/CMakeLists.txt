@@ -260,3 +260,17 @@ if(LOCUS_POSTGRES)
     LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>")
   add_dependencies(integration_postgres_replicas_test locus-server locus-bridge)
 endif()
+
+# locus-store export|import: the bridge's walk in a RocksDB store, moved into
+# a PostgreSQL database (the `postgres` fixture) and back; servers on each.
+if(LOCUS_POSTGRES)
+  locus_add_test(integration_store_export_test
+    SOURCES store_export_test.cc
+    LIBS locus_child_process locus_client
+    POSTGRES)
+  target_compile_definitions(integration_store_export_test PRIVATE
+    LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+    LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>"
+    LOCUS_STORE_PATH="$<TARGET_FILE:locus-store>")
+  add_dependencies(integration_store_export_test locus-server locus-bridge locus-store)
+endif()

@@ -30,6 +30,11 @@ if(LOCUS_POSTGRES)
     SOURCES postgres_frame_store_test.cc
     LIBS locus_storage
     POSTGRES)
+  # locus-store export|import: a RocksDB store into the database and back.
+  locus_add_test(storage_store_transfer_test
+    SOURCES store_transfer_test.cc
+    LIBS locus_storage
+    POSTGRES)
 endif()
 # Its own binary: it replaces the global operator new to measure allocations.
 locus_add_test(storage_record_format_lying_header_test
