@@ -259,6 +259,20 @@ if(LOCUS_POSTGRES)
     LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
     LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>")
   add_dependencies(integration_postgres_replicas_test locus-server locus-bridge)
+
+  # kill -9 of the replica taking the real bridge's frames (round robin over
+  # two), and the database stopped and started again under load (a cluster
+  # of the test's own): nothing acked is lost.
+  foreach(test postgres_failover)
+    locus_add_test(integration_${test}_test
+      SOURCES ${test}_test.cc
+      LIBS locus_child_process locus_client locus_storage locus_server_test_util
+      POSTGRES)
+    target_compile_definitions(integration_${test}_test PRIVATE
+      LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"
+      LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>")
+    add_dependencies(integration_${test}_test locus-server locus-bridge)
+  endforeach()
 endif()
 
 # locus-store export|import: the bridge's walk in a RocksDB store, moved into

@@ -5,6 +5,10 @@
 #                                   a template database locus_template holding PostGIS;
 #                                   prints the URI of its "postgres" database (also in DIR/uri)
 #   postgres_cluster.sh stop DIR    stops the server and removes DIR
+#   postgres_cluster.sh halt DIR    stops the server (pg_ctl -m fast: every session is cut),
+#                                   keeping DIR: the database unreachable, as in an outage
+#   postgres_cluster.sh resume DIR  starts a halted server again on the same socket (if it runs,
+#                                   nothing)
 # As root (CI), initdb and postgres refuse to run: they run as the "postgres" user
 # the Debian packages create (or "nobody"), which then owns DIR. Durability settings
 # are off (fsync): the cluster outlives no machine crash, and tests kill servers, not
@@ -28,6 +32,12 @@ as_owner() {
   if [ -n "$owner" ]; then runuser -u "$owner" -- "$@"; else "$@"; fi
 }
 
+run_server() {
+  as_owner "$bin/pg_ctl" -D "$dir/data" -l "$dir/server.log" -w -t 60 \
+    -o "-k $dir -c listen_addresses= -c fsync=off -c full_page_writes=off -c max_connections=200 -c shared_buffers=32MB" \
+    start > /dev/null || { cat "$dir/server.log" >&2; exit 1; }
+}
+
 start() {
   [ -x "$bin/initdb" ] || {
     echo "$0: no $bin/initdb: install postgresql-15 (deploy/install_deps.sh)" >&2
@@ -46,9 +56,7 @@ start() {
   [ -z "$owner" ] || chown "$owner" "$dir"
   as_owner "$bin/initdb" -D "$dir/data" -U locus -A trust -E UTF8 --no-sync > "$dir/initdb.log" ||
     { cat "$dir/initdb.log" >&2; exit 1; }
-  as_owner "$bin/pg_ctl" -D "$dir/data" -l "$dir/server.log" -w -t 60 \
-    -o "-k $dir -c listen_addresses= -c fsync=off -c full_page_writes=off -c max_connections=200 -c shared_buffers=32MB" \
-    start > /dev/null || { cat "$dir/server.log" >&2; exit 1; }
+  run_server
   local psql=("$bin/psql" -X -q -v ON_ERROR_STOP=1 -h "$dir" -U locus)
   "${psql[@]}" -d postgres -c "CREATE DATABASE locus_template"
   "${psql[@]}" -d locus_template -c "CREATE EXTENSION postgis"
@@ -62,8 +70,17 @@ stop() {
   rm -rf "$dir"
 }
 
+halt() {
+  as_owner "$bin/pg_ctl" -D "$dir/data" -m fast -w -t 60 stop > /dev/null
+}
+
 case "$action" in
   start) start ;;
   stop) stop ;;
+  halt) halt ;;
+  resume)
+    dir=$(cd "$dir" && pwd)
+    as_owner "$bin/pg_ctl" -D "$dir/data" status > /dev/null || run_server
+    ;;
   *) usage ;;
 esac

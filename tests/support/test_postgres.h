@@ -36,6 +36,24 @@ class TestPostgres {
     return shared;
   }
 
+  // A cluster of the caller's own in a fresh directory, stopped and removed
+  // when it goes: for a test that stops the database server (Halt), which
+  // would break the other tests sharing the fixture's cluster.
+  static absl::StatusOr<std::unique_ptr<TestPostgres>> StartOwn() {
+    std::string dir = absl::StrCat("/tmp/locus-pg-", ::getpid(), "-XXXXXX");
+    if (::mkdtemp(dir.data()) == nullptr) {
+      return absl::InternalError(absl::StrCat("mkdtemp ", dir, " failed"));
+    }
+    std::unique_ptr<TestPostgres> cluster(new TestPostgres(dir, /*owned=*/true));
+    if (absl::Status started = cluster->RunScript("start"); !started.ok()) return started;
+    return cluster;
+  }
+
+  // Stops the database server (pg_ctl -m fast: every session is cut, as in
+  // an outage) and starts it again on the same socket with the same data.
+  absl::Status Halt() const { return RunScript("halt"); }
+  absl::Status Resume() const { return RunScript("resume"); }
+
   // A database holding PostGIS, dropped when the returned object goes.
   class Database {
    public:
@@ -92,6 +110,15 @@ class TestPostgres {
 
  private:
   TestPostgres(std::string dir, bool owned) : dir_(std::move(dir)), owned_(owned) {}
+
+  absl::Status RunScript(const std::string& action) const {
+    const std::string command =
+        absl::StrCat(LOCUS_POSTGRES_CLUSTER_SCRIPT, " ", action, " ", dir_, " > /dev/null");
+    if (std::system(command.c_str()) != 0) {
+      return absl::InternalError(absl::StrCat(command, " failed"));
+    }
+    return absl::OkStatus();
+  }
 
   static TestPostgres* Start() {
     static std::unique_ptr<TestPostgres> holder;  // stops an owned cluster at exit
