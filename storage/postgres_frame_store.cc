@@ -8,6 +8,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "core/status_macros.h"
 #include "storage/internal/frame_index.h"
 #include "storage/internal/pg_change_feed.h"
@@ -31,6 +33,11 @@ using internal::PgUint;
 // Connections per store: Puts and Gets of the ingest and map threads run
 // side by side up to this many.
 constexpr int kPoolSize = 8;
+
+// How long CheckWritable trusts the database's last answer: the health
+// service polls it every 100 ms; one query a second per replica finds an
+// outage within about a second.
+constexpr absl::Duration kContactInterval = absl::Seconds(1);
 
 constexpr char kInsertFrame[] =
     "INSERT INTO locus_frames (source_id, frame_id, acquired_ns, received_ns, sensor_in_world,"
@@ -181,16 +188,20 @@ class PostgresFrameStore final : public FrameStore {
         std::move(listener));
   }
 
+  // Asks the database at most once a kContactInterval while it answers, at
+  // every call after it failed: a replica that only serves maps learns of
+  // an outage too (its health turns NOT_SERVING), not at its next write.
   absl::Status CheckWritable() override {
     {
       std::lock_guard<std::mutex> lock(mu_);
-      if (write_error_.ok()) return absl::OkStatus();
+      if (write_error_.ok() && absl::Now() - last_contact_ < kContactInterval) {
+        return absl::OkStatus();
+      }
     }
-    // After a failed write: writable again once the database answers.
     absl::StatusOr<internal::PgPool::Lease> conn = pool_.Acquire();
     absl::Status status = conn.status();
     if (status.ok()) status = (*conn)->Exec("SELECT 1", {}, "checking the database").status();
-    if (status.ok()) NoteWrite(status);
+    NoteWrite(status);
     return status;
   }
 
@@ -298,6 +309,7 @@ class PostgresFrameStore final : public FrameStore {
     std::lock_guard<std::mutex> lock(mu_);
     if (status.ok()) {
       write_error_ = absl::OkStatus();
+      last_contact_ = absl::Now();
     } else if (cannot_write) {
       write_error_ = status;
     }
@@ -309,6 +321,7 @@ class PostgresFrameStore final : public FrameStore {
   mutable std::mutex mu_;
   mutable StoreUsage last_usage_;  // guarded by mu_
   absl::Status write_error_;       // guarded by mu_
+  absl::Time last_contact_;        // guarded by mu_: the database's last answer
   std::mutex feed_mu_;
   std::unique_ptr<internal::PgChangeFeed> feed_;  // guarded by feed_mu_; goes before pool_
 };
