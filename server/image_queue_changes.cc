@@ -25,21 +25,21 @@ void ImageQueue::AddStoredElsewhere(const storage::FrameKey& key) {
     absl::MutexLock lock(&mutex_);
     if (stored_.contains({key.source_id, key.frame_id})) return;
   }
-  absl::StatusOr<core::PreprocessedFrame> frame = store_->Get(key);
-  if (!frame.ok()) {
-    if (!absl::IsNotFound(frame.status())) {  // NOT_FOUND: reclaimed since
+  // With its index entry: its record size and receive time, as the
+  // replica that ingested it holds them.
+  absl::StatusOr<storage::StoredFrame> stored = store_->GetStored(key);
+  if (!stored.ok()) {
+    if (!absl::IsNotFound(stored.status())) {  // NOT_FOUND: reclaimed since
       std::cerr << "locus-server: warning: a frame another replica stored, " << key.source_id << "/"
-                << key.frame_id << ", cannot be read: " << frame.status() << "\n";
+                << key.frame_id << ", cannot be read: " << stored.status() << "\n";
     }
     return;
   }
-  auto shared = std::make_shared<const core::PreprocessedFrame>(*std::move(frame));
+  auto shared = std::make_shared<const core::PreprocessedFrame>(std::move(stored->frame));
   auto geometry = std::make_shared<const FrameGeometry>(GeometryOf(*shared));
   {
     absl::MutexLock lock(&mutex_);
-    // Its record size and receive time stay 0 (not known): nothing here
-    // reads them but the store's own retention.
-    if (!InsertLocked(storage::InfoOf(*shared))) return;
+    if (!InsertLocked(std::move(stored->info))) return;
     selector_.Add(std::move(geometry));
     cache_.Insert(key, shared);
   }

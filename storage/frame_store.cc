@@ -1,8 +1,11 @@
 #include "storage/frame_store.h"
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
 #include "storage/memory_frame_store.h"
 #include "storage/rocksdb_frame_store.h"
@@ -12,6 +15,16 @@
 #endif
 
 namespace locus::storage {
+
+absl::StatusOr<StoredFrame> FrameStore::GetStored(const FrameKey& key) const {
+  LOCUS_ASSIGN_OR_RETURN(core::PreprocessedFrame frame, Get(key));
+  LOCUS_ASSIGN_OR_RETURN(std::vector<FrameInfo> infos, List());
+  for (FrameInfo& info : infos) {
+    if (info.key == key) return StoredFrame{std::move(frame), std::move(info)};
+  }
+  return absl::NotFoundError(absl::StrCat("frame ", key.source_id, "/", key.frame_id,
+                                          " is not stored (reclaimed while read)"));
+}
 
 absl::StatusOr<std::unique_ptr<FrameStore>> OpenFrameStore(std::string_view spec,
                                                            const FrameStoreOptions& options) {

@@ -33,6 +33,12 @@ struct PutResult {
   std::vector<FrameKey> evicted;
 };
 
+// A stored frame and its index entry (receive time and record size set).
+struct StoredFrame {
+  core::PreprocessedFrame frame;
+  FrameInfo info;
+};
+
 // What a store holds now.
 struct StoreUsage {
   uint64_t frames = 0;
@@ -75,6 +81,13 @@ class FrameStore {
   // NOT_FOUND when the key is not stored (never was, or was reclaimed);
   // DATA_LOSS for a corrupt record.
   virtual absl::StatusOr<core::PreprocessedFrame> Get(const FrameKey& key) const = 0;
+
+  // Get, with the frame's index entry as List gives it (received_ns and
+  // stored_bytes set): what a replica learns of a frame another writer
+  // stored (WatchChanges). Errors as Get's. This default reads the frame
+  // and lists the store to find its entry; a store with other writers
+  // reads both at once.
+  virtual absl::StatusOr<StoredFrame> GetStored(const FrameKey& key) const;
 
   // The metadata of every stored frame (no pixels read), newest acquisition
   // first (ties: larger frame_id first), stored_bytes set.

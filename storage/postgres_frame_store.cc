@@ -157,6 +157,23 @@ class PostgresFrameStore final : public FrameStore {
     return internal::DecodeFrameRecord(rows.Value(0, 0), key);
   }
 
+  // The record and the index entry of one row, read together.
+  absl::StatusOr<StoredFrame> GetStored(const FrameKey& key) const override {
+    LOCUS_ASSIGN_OR_RETURN(internal::PgPool::Lease conn, pool_.Acquire());
+    LOCUS_ASSIGN_OR_RETURN(
+        PgResult rows,
+        conn->Exec("SELECT record, info FROM locus_frames WHERE source_id = $1 AND frame_id = $2",
+                   KeyParams(key), absl::StrCat("reading frame ", KeyForMessage(key)),
+                   /*binary_result=*/true));
+    if (rows.rows() == 0) {
+      return absl::NotFoundError(absl::StrCat("frame ", KeyForMessage(key), " is not stored"));
+    }
+    LOCUS_ASSIGN_OR_RETURN(core::PreprocessedFrame frame,
+                           internal::DecodeFrameRecord(rows.Value(0, 0), key));
+    LOCUS_ASSIGN_OR_RETURN(FrameInfo info, internal::DecodeIndexValue(rows.Value(0, 1)));
+    return StoredFrame{std::move(frame), std::move(info)};
+  }
+
   absl::StatusOr<std::vector<FrameInfo>> List() const override {
     LOCUS_ASSIGN_OR_RETURN(internal::PgPool::Lease conn, pool_.Acquire());
     LOCUS_ASSIGN_OR_RETURN(PgResult rows, conn->Exec("SELECT info FROM locus_frames", {},

@@ -141,3 +141,11 @@ locus_add_test(server_compensation_service_test
 locus_add_test(server_calibration_service_test
   SOURCES calibration_service_test.cc
   LIBS locus_server_lib locus_server_test_util locus_client)
+# Image Queue Managers of two replicas over one PostgreSQL database (the
+# `postgres` fixture).
+if(LOCUS_POSTGRES)
+  locus_add_test(server_image_queue_replicas_test
+    SOURCES image_queue_replicas_test.cc
+    LIBS locus_server_lib locus_server_test_util
+    POSTGRES)
+endif()

@@ -92,6 +92,22 @@ TEST_P(FrameStoreTest, PutThenGetReturnsTheFrame) {
   ExpectSameFrame(*got, frame);
 }
 
+TEST_P(FrameStoreTest, GetStoredGivesTheFrameWithItsReceiveTimeAndRecordSize) {
+  const core::PreprocessedFrame frame = MakeStoredFrame("scanner-a", 7, 1000);
+  now_ns_ += 12345;
+  const absl::StatusOr<PutResult> put = store_->Put(frame);
+  ASSERT_THAT(put, IsOk());
+  const absl::StatusOr<StoredFrame> got = store_->GetStored({"scanner-a", 7});
+  ASSERT_THAT(got, IsOk());
+  ExpectSameFrame(got->frame, frame);
+  EXPECT_EQ(got->info.key, (FrameKey{"scanner-a", 7}));
+  EXPECT_EQ(got->info.received_ns, now_ns_.load());
+  EXPECT_EQ(got->info.stored_bytes, put->record_bytes);
+  EXPECT_GT(got->info.stored_bytes, 0u);
+  EXPECT_EQ(got->info.valid_pixels, frame.valid_pixels);
+  EXPECT_TRUE(absl::IsNotFound(store_->GetStored({"scanner-a", 8}).status()));
+}
+
 TEST_P(FrameStoreTest, PutOfANewKeyReturnsTrue) {
   const absl::StatusOr<PutResult> put = store_->Put(MakeStoredFrame("scanner-a", 1, 10));
   ASSERT_THAT(put, IsOk());
