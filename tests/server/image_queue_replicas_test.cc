@@ -53,25 +53,29 @@ TEST_F(ImageQueueReplicasTest, AFrameAnotherReplicaIngestedHasItsRecordSizeAndRe
   b_ = Replica();
   ASSERT_NE(a_, nullptr);
   ASSERT_NE(b_, nullptr);
+  // Frame 1: B holds it once it listens (its first resync or a notification);
+  // frame 2 then reaches B by notification, the path under test.
   const int64_t now_ns = absl::ToUnixNanos(absl::Now());
-  ASSERT_THAT(a_->Ingest(testing::MakePlaneFrame(
-                  {.source_id = "rover", .frame_id = 3, .acquired_ns = now_ns})),
-              IsOk());
-  // B hears of it through the database's notifications.
-  const absl::Time deadline = absl::Now() + absl::Seconds(30);
-  while (b_->size() == 0 && absl::Now() < deadline) absl::SleepFor(absl::Milliseconds(20));
-  ASSERT_EQ(b_->size(), 1u);
+  for (uint64_t id : {1, 2}) {
+    ASSERT_THAT(a_->Ingest(testing::MakePlaneFrame(
+                    {.source_id = "rover", .frame_id = id, .acquired_ns = now_ns + int64_t(id)})),
+                IsOk());
+    const absl::Time deadline = absl::Now() + absl::Seconds(30);
+    while (b_->size() < id && absl::Now() < deadline) absl::SleepFor(absl::Milliseconds(20));
+    ASSERT_EQ(b_->size(), id);
+  }
 
   const std::vector<FrameInfo> on_a = a_->Infos();
   const std::vector<FrameInfo> on_b = b_->Infos();
-  ASSERT_EQ(on_a.size(), 1u);
-  ASSERT_EQ(on_b.size(), 1u);
+  ASSERT_EQ(on_a.size(), 2u);
+  ASSERT_EQ(on_b.size(), 2u);
+  ASSERT_EQ(on_b[0].key.frame_id, 2u);  // newest first
   EXPECT_GT(on_a[0].stored_bytes, 0u);
   EXPECT_EQ(on_b[0].stored_bytes, on_a[0].stored_bytes);
   EXPECT_GT(on_a[0].received_ns, 0);
   EXPECT_EQ(on_b[0].received_ns, on_a[0].received_ns);
   EXPECT_EQ(on_b[0].valid_pixels, on_a[0].valid_pixels);
-  // B took the frame's pixels into its cache while reading it.
+  // B took frame 2's pixels into its cache while reading it.
   EXPECT_GT(b_->cache_usage().bytes, 0u);
 }
 
