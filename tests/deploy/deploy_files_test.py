@@ -7,7 +7,10 @@
   promises (Restart=on-failure, StateDirectory, DynamicUser, ...) either way;
 * compose.yaml and kubernetes/*.yaml parse as YAML and hold what the README
   says (server + bridge on the simulator + console; a StatefulSet with its
-  store on a volume claim and gRPC health probes on the gRPC port);
+  store on a volume claim and gRPC health probes on the gRPC port; the
+  cluster mode's Deployment of two or more replicas with those probes, its
+  --store=postgres:$(VAR) URI from a Secret, a headless Service and a
+  PodDisruptionBudget selecting its pods);
 * the container file: two stages on Debian 12;
 * every program they start exists and every flag they give it is in that
   program's --help.
@@ -113,33 +116,98 @@ def check_compose(path, commands):
         fail("compose.yaml: the bridge does not wait for a healthy server")
 
 
+def check_probes(where, container):
+    ports = {p["containerPort"] for p in container.get("ports", [])}
+    for probe in ("livenessProbe", "readinessProbe"):
+        grpc = container.get(probe, {}).get("grpc")
+        if grpc is None or grpc.get("port") not in ports:
+            fail(f"{where} {container['name']}: {probe} is not a gRPC health probe on a "
+                 f"container port")
+
+
+def check_statefulset(document, file_name, commands):
+    """One server per rover: its RocksDB store on a claimed volume."""
+    spec = document["spec"]
+    claims = {c["metadata"]["name"] for c in spec.get("volumeClaimTemplates", [])}
+    if not claims:
+        fail("StatefulSet: no volumeClaimTemplates (the store's persistent volume)")
+    for container in spec["template"]["spec"]["containers"]:
+        commands.append((f"{file_name} {container['name']}",
+                         container["command"] + container.get("args", [])))
+        check_probes("StatefulSet", container)
+        store = next((a for a in container["command"] if a.startswith("--store=")), "")
+        store_dir = store.removeprefix("--store=rocksdb:")
+        mounted = [m for m in container.get("volumeMounts", [])
+                   if m["name"] in claims and store_dir.startswith(m["mountPath"] + "/")]
+        if not mounted:
+            fail(f"StatefulSet {container['name']}: {store} is not on a claimed volume")
+
+
+def check_deployment(document, file_name, commands):
+    """Stateless replicas over PostgreSQL: the URI from a Secret, no volume
+    for a store, two or more replicas."""
+    spec = document["spec"]
+    name = document["metadata"]["name"]
+    if spec.get("replicas", 1) < 2:
+        fail(f"Deployment {name}: {spec.get('replicas', 1)} replicas, want 2 or more")
+    for container in spec["template"]["spec"]["containers"]:
+        commands.append((f"{file_name} {container['name']}",
+                         container["command"] + container.get("args", [])))
+        check_probes(f"Deployment {name}", container)
+        store = next((a for a in container["command"] if a.startswith("--store=")), "")
+        variable = re.fullmatch(r"--store=postgres:\$\(([A-Z_]+)\)", store)
+        if variable is None:
+            fail(f"Deployment {name}: {store or 'no --store'}: want --store=postgres:$(VAR), "
+                 f"the URI from a Secret")
+            continue
+        env = {e["name"]: e for e in container.get("env", [])}
+        secret = env.get(variable.group(1), {}).get("valueFrom", {}).get("secretKeyRef")
+        if secret is None:
+            fail(f"Deployment {name}: ${variable.group(1)} is not from a Secret")
+
+
+def selects(selector, labels):
+    return bool(selector) and all(labels.get(k) == v for k, v in selector.items())
+
+
+def check_replica_set_around(documents, file_name):
+    """A Deployment's pods have a headless Service (dns:/// round robin
+    finds every replica) and a PodDisruptionBudget."""
+    for deployment in (d for d in documents if d["kind"] == "Deployment"):
+        labels = deployment["spec"]["template"]["metadata"]["labels"]
+        name = deployment["metadata"]["name"]
+        ports = {p["name"] for c in deployment["spec"]["template"]["spec"]["containers"]
+                 for p in c.get("ports", []) if "name" in p}
+        services = [s for s in documents if s["kind"] == "Service"
+                    and selects(s["spec"].get("selector"), labels)]
+        if not any(s["spec"].get("clusterIP") == "None"
+                   and any(p.get("targetPort") in ports for p in s["spec"].get("ports", []))
+                   for s in services):
+            fail(f"{file_name}: no headless Service selects Deployment {name}'s pods on "
+                 f"a container port")
+        budgets = [b for b in documents if b["kind"] == "PodDisruptionBudget"
+                   and selects(b["spec"].get("selector", {}).get("matchLabels"), labels)]
+        if not budgets:
+            fail(f"{file_name}: no PodDisruptionBudget selects Deployment {name}'s pods")
+        for budget in budgets:
+            spec = budget["spec"]
+            if "maxUnavailable" not in spec and "minAvailable" not in spec:
+                fail(f"{file_name}: PodDisruptionBudget {budget['metadata']['name']}: "
+                     f"neither maxUnavailable nor minAvailable")
+
+
 def check_kubernetes(path, commands):
     with open(path) as f:
         documents = [d for d in yaml.safe_load_all(f) if d]
+    file_name = os.path.basename(path)
     kinds = [d["kind"] for d in documents]
-    print(f"{os.path.basename(path)}: {', '.join(kinds)}")
+    print(f"{file_name}: {', '.join(kinds)}")
     for document in documents:
-        if document["kind"] != "StatefulSet":
-            continue
-        spec = document["spec"]
-        claims = {c["metadata"]["name"] for c in spec.get("volumeClaimTemplates", [])}
-        if not claims:
-            fail("StatefulSet: no volumeClaimTemplates (the store's persistent volume)")
-        for container in spec["template"]["spec"]["containers"]:
-            commands.append((f"{os.path.basename(path)} {container['name']}",
-                             container["command"] + container.get("args", [])))
-            ports = {p["containerPort"] for p in container.get("ports", [])}
-            for probe in ("livenessProbe", "readinessProbe"):
-                grpc = container.get(probe, {}).get("grpc")
-                if grpc is None or grpc.get("port") not in ports:
-                    fail(f"StatefulSet {container['name']}: {probe} is not a gRPC health "
-                         f"probe on a container port")
-            store = next((a for a in container["command"] if a.startswith("--store=")), "")
-            store_dir = store.removeprefix("--store=rocksdb:")
-            mounted = [m for m in container.get("volumeMounts", [])
-                       if m["name"] in claims and store_dir.startswith(m["mountPath"] + "/")]
-            if not mounted:
-                fail(f"StatefulSet {container['name']}: {store} is not on a claimed volume")
+        if document["kind"] == "StatefulSet":
+            check_statefulset(document, file_name, commands)
+        elif document["kind"] == "Deployment":
+            check_deployment(document, file_name, commands)
+    check_replica_set_around(documents, file_name)
 
 
 def check_dockerfile(path, commands):
