@@ -257,6 +257,35 @@ TEST_F(PostgresRestart, ReplicasSayNotServingRefuseFramesMapFromCacheAndRecoverL
   EXPECT_TRUE(testing::SameMapBitForBit(from_a->map, from_b->map));
 }
 
+TEST_F(PostgresRestart, WithTheDatabaseDownAMapLeavesOutTheFramesNotCachedAndTheLogSaysSo) {
+  // No cache: every frame a map needs is read from the database.
+  const std::string a = replicas_->Start({"--cache_mb", "0"});
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(ExitCode(testing::RunProgram(LOCUS_BRIDGE_PATH,
+                                         {"--server", a, "--source", "sim", "--scenario",
+                                          "obstacle-course", "--steps", "6", "--seed", "3"},
+                                         dir_ + "/bridge.log", absl::Seconds(120))),
+            0);
+  auto before = testing::RequestMap(a, testing::GroundAheadOfTheWalk());
+  ASSERT_THAT(before, IsOk());
+  ASSERT_GT(before->map.stats.cells_known, 0);
+
+  ASSERT_THAT(cluster_->Halt(), IsOk());
+  auto during = testing::RequestMap(a, testing::GroundAheadOfTheWalk());
+  ASSERT_THAT(cluster_->Resume(), IsOk());
+  ASSERT_THAT(during, IsOk());
+  std::printf("no cache, database down: %ld of %ld cells known\n",
+              static_cast<long>(during->map.stats.cells_known),
+              static_cast<long>(before->map.stats.cells_known));
+  EXPECT_EQ(during->map.stats.cells_known, 0);
+  EXPECT_THAT(testing::ReadFile(log_), HasSubstr("warning: leaving frame"));
+
+  ASSERT_NE(AwaitHealth(ChannelTo(a), "SERVING", absl::Seconds(60)), std::nullopt);
+  auto after = testing::RequestMap(a, testing::GroundAheadOfTheWalk());
+  ASSERT_THAT(after, IsOk());
+  EXPECT_TRUE(testing::SameMapBitForBit(after->map, before->map));
+}
+
 TEST_F(PostgresRestart, AReplicaStartedWhileTheDatabaseIsDownExitsSayingUnavailable) {
   ASSERT_THAT(cluster_->Halt(), IsOk());
   absl::StatusOr<int> code = testing::RunProgram(
