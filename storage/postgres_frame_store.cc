@@ -51,18 +51,28 @@ constexpr char kReclaimByAge[] =
     " (SELECT max(received_ns) FROM locus_frames) - $1::bigint"
     " RETURNING source_id, frame_id::text, acquired_ns";
 
-// Frames whose newer frames (List's order) fill the count ($1) or byte ($2)
-// limit: OutsideSizeRetention, frame by frame.
+// Of the $3 oldest frames (List's order reversed, read off the acquisition
+// index), those whose newer frames fill the count ($1) or byte ($2) limit:
+// OutsideSizeRetention, frame by frame. What lies outside is a prefix of the
+// oldest (the frames and bytes newer than a frame only shrink towards the
+// newest), and the newer counts are the totals (locus_frame_totals, kept by
+// triggers) less the frames up to it, so no statement reads the whole table.
 constexpr char kReclaimBySize[] =
-    "WITH ranked AS (SELECT source_id, frame_id, count(*) OVER newer AS newer_frames,"
-    " coalesce(sum(record_bytes) OVER newer, 0) AS newer_bytes FROM locus_frames"
-    " WINDOW newer AS (ORDER BY acquired_ns DESC, frame_id DESC, source_id ASC"
-    " ROWS BETWEEN UNBOUNDED PRECEDING AND 1 PRECEDING))"
-    " DELETE FROM locus_frames f USING ranked r"
+    "WITH oldest AS (SELECT source_id, frame_id, row_number() OVER older AS through_frames,"
+    " sum(record_bytes) OVER older AS through_bytes FROM (SELECT source_id, frame_id,"
+    " acquired_ns, record_bytes FROM locus_frames"
+    " ORDER BY acquired_ns, frame_id, source_id DESC LIMIT $3::bigint) o"
+    " WINDOW older AS (ORDER BY acquired_ns, frame_id, source_id DESC ROWS UNBOUNDED PRECEDING))"
+    " DELETE FROM locus_frames f USING oldest r, locus_frame_totals t"
     " WHERE f.source_id = r.source_id AND f.frame_id = r.frame_id"
-    " AND (($1::bigint > 0 AND r.newer_frames >= $1::bigint)"
-    " OR ($2::bigint > 0 AND r.newer_frames > 0 AND r.newer_bytes >= $2::bigint))"
+    " AND (($1::bigint > 0 AND t.frames - r.through_frames >= $1::bigint)"
+    " OR ($2::bigint > 0 AND t.frames - r.through_frames > 0"
+    " AND t.record_bytes - r.through_bytes >= $2::bigint))"
     " RETURNING f.source_id, f.frame_id::text, f.acquired_ns";
+
+// The oldest frames kReclaimBySize looks at first; while it reclaims every
+// one it looks at, it looks again at twice as many.
+constexpr uint64_t kFirstReclaimWindow = 64;
 
 std::vector<PgParam> KeyParams(const FrameKey& key) {
   return {PgText(key.source_id), PgUint(key.frame_id)};
@@ -264,9 +274,9 @@ class PostgresFrameStore final : public FrameStore {
   absl::StatusOr<bool> ReclaimedAtOnce(internal::PgConnection& conn, const FrameInfo& info) const {
     LOCUS_ASSIGN_OR_RETURN(
         PgResult rows,
-        conn.Exec("SELECT count(*), coalesce(sum(record_bytes), 0), coalesce((SELECT"
+        conn.Exec("SELECT frames, record_bytes, coalesce((SELECT"
                   " ($1::bigint, $2::numeric) < (acquired_ns, frame_id) FROM locus_frames"
-                  " ORDER BY acquired_ns, frame_id LIMIT 1), false) FROM locus_frames",
+                  " ORDER BY acquired_ns, frame_id LIMIT 1), false) FROM locus_frame_totals",
                   {PgInt(info.acquired_ns), PgUint(info.key.frame_id)}, "checking retention"));
     LOCUS_ASSIGN_OR_RETURN(const uint64_t frames, rows.Uint(0, 0));
     LOCUS_ASSIGN_OR_RETURN(const uint64_t bytes, rows.Uint(0, 1));
@@ -285,11 +295,15 @@ class PostgresFrameStore final : public FrameStore {
       LOCUS_RETURN_IF_ERROR(AppendReclaimed(aged, evicted));
     }
     if (retention_.max_frames > 0 || retention_.max_bytes > 0) {
-      LOCUS_ASSIGN_OR_RETURN(
-          PgResult sized,
-          conn.Exec(kReclaimBySize, {PgUint(retention_.max_frames), PgUint(retention_.max_bytes)},
-                    "reclaiming by size"));
-      LOCUS_RETURN_IF_ERROR(AppendReclaimed(sized, evicted));
+      for (uint64_t window = kFirstReclaimWindow;; window *= 2) {
+        LOCUS_ASSIGN_OR_RETURN(
+            PgResult sized,
+            conn.Exec(kReclaimBySize,
+                      {PgUint(retention_.max_frames), PgUint(retention_.max_bytes), PgUint(window)},
+                      "reclaiming by size"));
+        LOCUS_RETURN_IF_ERROR(AppendReclaimed(sized, evicted));
+        if (static_cast<uint64_t>(sized.rows()) < window) break;
+      }
     }
     return Notify(conn, 'r', std::vector<FrameKey>(evicted->begin() + first, evicted->end()));
   }
@@ -311,8 +325,7 @@ class PostgresFrameStore final : public FrameStore {
     LOCUS_ASSIGN_OR_RETURN(internal::PgPool::Lease conn, pool_.Acquire());
     LOCUS_ASSIGN_OR_RETURN(
         PgResult rows,
-        conn->Exec("SELECT count(*), coalesce(sum(record_bytes), 0) FROM locus_frames", {},
-                   "counting frames"));
+        conn->Exec("SELECT frames, record_bytes FROM locus_frame_totals", {}, "counting frames"));
     LOCUS_ASSIGN_OR_RETURN(const uint64_t frames, rows.Uint(0, 0));
     LOCUS_ASSIGN_OR_RETURN(const uint64_t bytes, rows.Uint(0, 1));
     return StoreUsage{frames, bytes};

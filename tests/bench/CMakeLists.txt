@@ -84,3 +84,14 @@ add_executable(locus_store_size_bench store_size_bench.cc)
 target_link_libraries(locus_store_size_bench PRIVATE
   locus_server_lib locus_sim locus_core benchmark::benchmark)
 target_include_directories(locus_store_size_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+# ms per Put on the PostgreSQL store with and without retention as the table
+# grows (its own cluster, tests/support/postgres_cluster.sh).
+if(LOCUS_POSTGRES)
+  add_executable(locus_postgres_retention_bench postgres_retention_bench.cc)
+  target_link_libraries(locus_postgres_retention_bench PRIVATE
+    locus_storage GTest::gtest PostgreSQL::PostgreSQL)
+  target_include_directories(locus_postgres_retention_bench PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(locus_postgres_retention_bench PRIVATE
+    LOCUS_POSTGRES_CLUSTER_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/postgres_cluster.sh")
+endif()

@@ -69,7 +69,7 @@ TEST_F(PostgresFrameStoreTest, TheSchemaIsMigratedOnceAndRecorded) {
   ASSERT_NE(Open(), nullptr);
   ASSERT_NE(Open(), nullptr);
   EXPECT_THAT(Query("SELECT version || ' ' || name FROM locus_schema_migrations ORDER BY version"),
-              ::testing::ElementsAre("1 frames", "2 source_state"));
+              ::testing::ElementsAre("1 frames", "2 source_state", "3 frame_totals"));
 }
 
 TEST_F(PostgresFrameStoreTest, ReplicasStartingTogetherMigrateTheSchemaOnce) {
@@ -81,7 +81,7 @@ TEST_F(PostgresFrameStoreTest, ReplicasStartingTogetherMigrateTheSchemaOnce) {
   }
   for (std::thread& thread : threads) thread.join();
   for (const absl::Status& status : opened) EXPECT_THAT(status, IsOk());
-  EXPECT_THAT(Query("SELECT count(*) FROM locus_schema_migrations"), ::testing::ElementsAre("2"));
+  EXPECT_THAT(Query("SELECT count(*) FROM locus_schema_migrations"), ::testing::ElementsAre("3"));
 }
 
 TEST_F(PostgresFrameStoreTest, ASchemaNewerThanTheProgramIsRefused) {
@@ -147,6 +147,37 @@ TEST_F(PostgresFrameStoreTest, RetentionOverTwoStoresReportsEachReclaimedFrameOn
     EXPECT_FALSE(seen.contains(info.key.frame_id)) << "kept and reported: " << info.key.frame_id;
     EXPECT_GE(info.key.frame_id, 30u);
   }
+}
+
+// Retention reads the frame totals (locus_frame_totals, kept by triggers)
+// instead of counting the table: they follow concurrent Puts with and
+// without retention, duplicates and reclaims, and deletes by hand.
+TEST_F(PostgresFrameStoreTest, TheFrameTotalsFollowEveryStoreAndDelete) {
+  std::unique_ptr<FrameStore> unlimited = Open();
+  std::unique_ptr<FrameStore> retained = Open({.max_bytes = 1 << 20, .max_frames = 15});
+  ASSERT_NE(unlimited, nullptr);
+  ASSERT_NE(retained, nullptr);
+  std::vector<std::thread> threads;
+  for (int s = 0; s < 2; ++s) {
+    threads.emplace_back([&, s] {
+      FrameStore& store = s == 0 ? *unlimited : *retained;
+      for (int i = 0; i < 25; ++i) {
+        const int id = 2 * i + s;
+        const core::PreprocessedFrame frame =
+            MakeStoredFrame("s", id, int64_t{id} * 1000, 8, 8, id);
+        (void)store.Put(frame);
+        (void)store.Put(frame);  // a duplicate stores nothing
+      }
+    });
+  }
+  for (std::thread& thread : threads) thread.join();
+  const std::string counted =
+      "SELECT count(*) || ' ' || coalesce(sum(record_bytes), 0) FROM locus_frames";
+  const std::string totals = "SELECT frames || ' ' || record_bytes FROM locus_frame_totals";
+  EXPECT_EQ(Query(totals), Query(counted));
+  Query("DELETE FROM locus_frames WHERE frame_id < 45 RETURNING 1");
+  EXPECT_EQ(Query(totals), Query(counted));
+  EXPECT_EQ(retained->Usage().frames, unlimited->List().value().size());
 }
 
 TEST_F(PostgresFrameStoreTest, AStoreHearsWhatTheOthersStoreAndReclaimButNotItsOwn) {
