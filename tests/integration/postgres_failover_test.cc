@@ -1,5 +1,6 @@
 // kill -9 of a locus-server replica while the real bridge streams into it,
-// the bridge given both replicas (round robin): it carries on to the other,
+// three times, the bridge given both replicas (round robin; the killed one
+// started again on its port before the next kill): it carries on to the other,
 // and every frame it was told was acked is in the database, readable, held
 // by the surviving replica, whose map is bit-identical to that of a server
 // that was never killed. Real processes over a real PostgreSQL cluster (the
@@ -34,8 +35,12 @@ using ::testing::HasSubstr;
 using ::testing::IsEmpty;
 
 constexpr int kSteps = 40;
-// The kill lands after 3-8 frames acked, then 0-60 ms into the next one's
-// upload, preprocessing or commit.
+// Three kills, each after 3-7 more frames acked, then 0-250 ms into the next
+// one's upload, preprocessing or commit.
+constexpr int kKills = 3;
+constexpr std::size_t kMinAcks = 3;
+constexpr std::size_t kMaxAcks = 7;
+constexpr int kMaxExtraDelayMs = 250;
 constexpr uint32_t kKillSeed = 15;
 
 int ExitCode(const absl::StatusOr<int>& code) { return code.ok() ? *code : -1; }
@@ -88,22 +93,45 @@ TEST_F(PostgresFailover, KillNineOfTheReplicaTakingFramesLosesNoAckedFrameAndThe
   const std::string output = dir_ + "/bridge.log";
   absl::StatusOr<ChildProcess> bridge = StartBridge(replicas_->AllAddresses(), output);
   ASSERT_THAT(bridge, IsOk());
+  const auto acked_now = [&] { return AckedFrames(testing::ReadFile(output)).size(); };
 
+  // Each kill strikes the replica the stream is on; the bridge moves to the
+  // other, and the killed one comes back on its port once it has.
   std::mt19937 random(kKillSeed);
-  const int acks_before = std::uniform_int_distribution<int>(3, 8)(random);
-  const int extra_ms = std::uniform_int_distribution<int>(0, 60)(random);
-  const absl::Time deadline = absl::Now() + absl::Seconds(120);
-  while (AckedFrames(testing::ReadFile(output)).size() < static_cast<std::size_t>(acks_before) &&
-         absl::Now() < deadline) {
-    absl::SleepFor(absl::Milliseconds(2));
+  int a = -1;
+  for (int kill = 1; kill <= kKills; ++kill) {
+    const std::size_t wanted =
+        acked_now() + std::uniform_int_distribution<std::size_t>(kMinAcks, kMaxAcks)(random);
+    const int extra_ms = std::uniform_int_distribution<int>(0, kMaxExtraDelayMs)(random);
+    const absl::Time deadline = absl::Now() + absl::Seconds(120);
+    while (acked_now() < wanted && absl::Now() < deadline) absl::SleepFor(absl::Milliseconds(2));
+    absl::SleepFor(absl::Milliseconds(extra_ms));
+    a = a == -1 ? StreamedTo() : 1 - a;
+    ASSERT_NE(a, -1) << "neither replica stored a frame:\n" << testing::ReadFile(output);
+    absl::StatusOr<v1::Stats> before_kill = replicas_->Stats(a);
+    ASSERT_THAT(before_kill, IsOk());
+    ASSERT_GT(before_kill->frames_stored(), 0u)
+        << "kill " << kill << ": the stream is not on " << a;
+    ASSERT_THAT(replicas_->replica(a).Kill(), IsOk());
+    const std::size_t acked_at_kill = acked_now();
+    std::printf("kill %d of %d: replica %d after %zu acks + %d ms (%zu acked by then)\n", kill,
+                kKills, a, wanted, extra_ms, acked_at_kill);
+    ASSERT_LT(acked_at_kill, static_cast<std::size_t>(kSteps))
+        << "the walk ended before kill " << kill;
+    if (kill == kKills) break;
+    // The bridge has moved to the other replica: it stores frames there.
+    const int b = 1 - a;
+    const uint64_t stored_before =
+        replicas_->Stats(b).ok() ? replicas_->Stats(b)->frames_stored() : 0;
+    const absl::Time moved_by = absl::Now() + absl::Seconds(60);
+    while (absl::Now() < moved_by) {
+      absl::StatusOr<v1::Stats> stats = replicas_->Stats(b);
+      if (stats.ok() && stats->frames_stored() > stored_before) break;
+      absl::SleepFor(absl::Milliseconds(10));
+    }
+    ASSERT_TRUE(replicas_->Restart(a)) << "replica " << a << " did not start again";
   }
-  absl::SleepFor(absl::Milliseconds(extra_ms));
-  const int a = StreamedTo();
-  ASSERT_NE(a, -1) << "neither replica stored a frame:\n" << testing::ReadFile(output);
   const int b = 1 - a;
-  ASSERT_THAT(replicas_->replica(a).Kill(), IsOk());
-  const std::size_t acked_at_kill = AckedFrames(testing::ReadFile(output)).size();
-  ASSERT_LT(acked_at_kill, static_cast<std::size_t>(kSteps)) << "the walk ended before the kill";
 
   // The bridge carries on to B and finishes the walk.
   ASSERT_EQ(ExitCode(bridge->Wait(absl::Seconds(300))), 0) << testing::ReadFile(output);
@@ -112,9 +140,9 @@ TEST_F(PostgresFailover, KillNineOfTheReplicaTakingFramesLosesNoAckedFrameAndThe
   int duplicates = 0;
   for (const auto& [key, frame] : acked) duplicates += frame.duplicate ? 1 : 0;
   std::printf(
-      "replica %d killed after %d acks + %d ms (%zu acked by then); the bridge acked %zu of %d "
-      "frames, %d of them duplicates (stored by the killed replica, ack lost)\n",
-      a, acks_before, extra_ms, acked_at_kill, acked.size(), kSteps, duplicates);
+      "after %d kills the bridge acked %zu of %d frames, %d of them duplicates (stored by a "
+      "killed replica, its ack lost)\n",
+      kKills, acked.size(), kSteps, duplicates);
   EXPECT_EQ(acked.size(), static_cast<std::size_t>(kSteps));
   EXPECT_THAT(said, HasSubstr(absl::StrCat("summary: ", kSteps, " frames, ", kSteps, " acked")));
   absl::StatusOr<v1::Stats> b_stats = replicas_->Stats(b);

@@ -83,6 +83,18 @@ class ReplicaSet {
     replicas_.push_back(std::make_unique<ServerProcess>(std::move(*server)));
     return replicas_.back()->address();
   }
+  // Starts replica `i` again (after a kill) on the port it had, so that a
+  // client's list of addresses still names it.
+  bool Restart(int i) {
+    const int port = replicas_[i]->port();
+    clients_.erase(i);
+    replicas_[i].reset();
+    absl::StatusOr<ServerProcess> server =
+        ServerProcess::Start(program_, "postgres:" + uri_, dir_, log_, {}, port);
+    if (!server.ok()) return false;
+    replicas_[i] = std::make_unique<ServerProcess>(std::move(*server));
+    return true;
+  }
   ServerProcess& replica(int i) { return *replicas_[i]; }
   std::string address(int i) const { return replicas_[i]->address(); }
   // "A,B": round robin over every replica (client/README.md).
@@ -107,15 +119,15 @@ class ReplicaSet {
     return client->GetStats();
   }
 
-  // Waits up to `timeout` for replica `i` to hold `frames` frames; what it
-  // held last (-1: it never answered).
+  // Waits up to `timeout` for replica `i` to hold `frames` frames or more;
+  // what it held last (-1: it never answered).
   int64_t AwaitFramesHeld(int i, int64_t frames, absl::Duration timeout) {
     const absl::Time deadline = absl::Now() + timeout;
     int64_t held = -1;
     do {
       absl::StatusOr<v1::Stats> stats = Stats(i);
       if (stats.ok()) held = static_cast<int64_t>(stats->frames_held());
-      if (held == frames) return held;
+      if (held >= frames) return held;
       absl::SleepFor(absl::Milliseconds(50));
     } while (absl::Now() < deadline);
     return held;

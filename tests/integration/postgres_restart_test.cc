@@ -188,6 +188,7 @@ TEST_F(PostgresRestart, ReplicasSayNotServingRefuseFramesMapFromCacheAndRecoverL
   }
   const std::size_t acked_before = AckedFrames(testing::ReadFile(output)).size();
   ASSERT_GE(acked_before, static_cast<std::size_t>(kAcksBeforeOutage));
+  ASSERT_LT(acked_before, static_cast<std::size_t>(kSteps)) << "the walk ended before the outage";
   // Both have heard of (and cached) the frames acked so far.
   for (int i = 0; i < 2; ++i) {
     ASSERT_GE(replicas_->AwaitFramesHeld(i, acked_before, absl::Seconds(20)),
