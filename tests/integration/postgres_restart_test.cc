@@ -238,6 +238,10 @@ TEST_F(PostgresRestart, ReplicasSayNotServingRefuseFramesMapFromCacheAndRecoverL
   const auto acked = AckedFrames(said);
   std::printf("outage of %.1f s after %zu acks; the bridge acked %zu of %d frames\n",
               absl::ToDoubleSeconds(kOutage), acked_before, acked.size(), kSteps);
+  const std::size_t summary = said.find("summary: ");
+  if (summary != std::string::npos) {
+    std::printf("bridge %s\n", said.substr(summary, said.find('\n', summary) - summary).c_str());
+  }
   std::printf("maps while the database was down: %s; while up: %s\n",
               Tally(maps.Codes(true)).c_str(), Tally(maps.Codes(false)).c_str());
   EXPECT_EQ(acked.size(), static_cast<std::size_t>(kSteps));
