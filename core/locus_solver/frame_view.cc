@@ -57,6 +57,9 @@ FrameView::FrameView(const PreprocessedFrame& frame, const Pose3& map_in_world,
   last_col_ = scanner.cols - 1;
   last_quad_row_ = frame.quad_ok.rows - 1;
   last_quad_col_ = frame.quad_ok.cols - 1;
+  quad_ok_ = frame.quad_ok.ptr<uint8_t>(0);
+  quad_ok_row_bytes_ = static_cast<std::ptrdiff_t>(frame.quad_ok.step1());
+  range_m_ = frame.range_m.ptr<float>(0);
   range_row_floats_ = static_cast<std::ptrdiff_t>(frame.range_m.step1());
   view_ = scanner.Cone(kViewMarginPx);
   inner_view_ = scanner.Cone(kInnerViewMarginPx);

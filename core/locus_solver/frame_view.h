@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <optional>
 
@@ -86,12 +87,12 @@ class FrameView {
     }
     const int r = std::min(static_cast<int>(pixel->row), last_quad_row_);
     const int c = std::min(static_cast<int>(pixel->col), last_quad_col_);
-    if (!frame_.quad_ok(r, c)) {
+    if (!quad_ok_[r * quad_ok_row_bytes_ + c]) {
       *out = {LineSample::Kind::kInvalid, 0.0, 0.0, 0.0, 0.0};
       return;
     }
     const double u = pixel->col - c, v = pixel->row - r;
-    const float* upper = frame_.range_m[r] + c;
+    const float* upper = range_m_ + r * range_row_floats_ + c;
     const float* lower = upper + range_row_floats_;
     const double measured =
         (1 - v) * ((1 - u) * upper[0] + u * upper[1]) + v * ((1 - u) * lower[0] + u * lower[1]);
@@ -187,6 +188,12 @@ class FrameView {
   PixelScales scales_;
   double last_row_ = 0.0, last_col_ = 0.0;  // pixel centres span [0, last]
   int last_quad_row_ = 0, last_quad_col_ = 0;
+  // The frame's images as pointers and strides: a sample reads them
+  // without going through the frame's cv::Mat headers, which the compiler
+  // would reload after each store into a sample.
+  const uint8_t* quad_ok_ = nullptr;
+  std::ptrdiff_t quad_ok_row_bytes_ = 0;
+  const float* range_m_ = nullptr;
   std::ptrdiff_t range_row_floats_ = 0;  // range_m's row stride
   // The field of view for MaySeeHull and SamplesMayLandInImage: the
   // outermost pixel centres' angles a tenth of a pixel further out, far

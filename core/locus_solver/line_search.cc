@@ -64,8 +64,11 @@ class LineStepping {
 
   // Steps over the whole band at StepM(search_top_m) or finer.
   int StepsBelow(double search_top_m) const {
-    return std::max(1,
-                    static_cast<int>(std::ceil((band_.max_m - band_.min_m) / StepM(search_top_m))));
+    // ceil of a positive quotient, inline: without SSE4.1 std::ceil is a
+    // call into libm, once or twice on every line.
+    const double steps = (band_.max_m - band_.min_m) / StepM(search_top_m);
+    const int truncated = static_cast<int>(steps);
+    return std::max(1, truncated + (truncated < steps ? 1 : 0));
   }
 
  private:
