@@ -419,7 +419,7 @@ int Main(int argc, char** argv) {
   const std::vector<std::string> positional = program::ParseProgramCommandLine(argc, argv, Info());
   constexpr char kCommands[] = "(expected: map, watch, stats, subimages or compensation)";
   if (positional.empty()) return UsageError(absl::StrCat("missing command ", kCommands));
-  const std::string command = positional[0];
+  const std::string& command = positional[0];
   if (positional.size() > 1) {
     return UsageError(absl::StrCat("unexpected argument \"", positional[1], "\""));
   }

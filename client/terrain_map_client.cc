@@ -76,10 +76,10 @@ const char kReadRetryServiceConfig[] = R"json({"methodConfig": [{
 TerrainMapClient::TerrainMapClient(std::shared_ptr<grpc::Channel> channel, ClientOptions options)
     : channel_(std::move(channel)),
       stub_(v1::TerrainMapService::NewStub(channel_)),
-      options_(options) {}
+      options_(std::move(options)) {}
 
-absl::StatusOr<std::unique_ptr<TerrainMapClient>> TerrainMapClient::Connect(std::string address,
-                                                                            ClientOptions options) {
+absl::StatusOr<std::unique_ptr<TerrainMapClient>> TerrainMapClient::Connect(
+    std::string address, const ClientOptions& options) {
   if (address.empty()) return absl::InvalidArgumentError("address: empty");
   if (options.max_receive_message_bytes <= 0 || options.max_send_message_bytes <= 0) {
     return absl::InvalidArgumentError("max_receive/send_message_bytes: must be > 0");

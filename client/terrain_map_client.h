@@ -89,8 +89,8 @@ class TerrainMapClient {
   // limits are not positive, or the security options are inconsistent
   // (CheckClientSecurity). A server that refuses the TLS handshake shows as
   // UNAVAILABLE on the calls.
-  static absl::StatusOr<std::unique_ptr<TerrainMapClient>> Connect(std::string address,
-                                                                   ClientOptions options = {});
+  static absl::StatusOr<std::unique_ptr<TerrainMapClient>> Connect(
+      std::string address, const ClientOptions& options = {});
 
   TerrainMapClient(const TerrainMapClient&) = delete;
   TerrainMapClient& operator=(const TerrainMapClient&) = delete;

@@ -28,6 +28,7 @@ double Gaussian(std::mt19937_64& engine) {
 std::vector<Eigen::Vector3d> CalibrationFootPositions(int count, uint64_t seed) {
   std::mt19937_64 engine(seed);
   std::vector<Eigen::Vector3d> positions;
+  positions.reserve(static_cast<std::size_t>(std::max(count, 0)));
   for (int i = 0; i < count; ++i) {
     positions.emplace_back(Uniform(engine, 1.3, 2.5), Uniform(engine, -0.9, 0.9),
                            Uniform(engine, -1.5, -0.7));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "opencv2/imgproc.hpp"
@@ -47,7 +48,7 @@ std::vector<std::string> WrapText(const std::string& text, int width_px) {
   std::string line;
   for (absl::string_view word_view : absl::StrSplit(text, ' ', absl::SkipEmpty())) {
     std::string word(word_view);
-    const std::string joined = line.empty() ? word : line + " " + word;
+    const std::string joined = line.empty() ? word : absl::StrCat(line, " ", word);
     if (TextWidth(joined) <= width_px) {
       line = joined;
       continue;

@@ -106,8 +106,9 @@ class Run {
     slot->reply.Clear();
     slot->context = std::make_unique<grpc::ClientContext>();
     slot->context->set_deadline(absl::ToChronoTime(absl::Now() + options_.deadline));
-    stub_.async()->GetElevationMap(slot->context.get(), &slot->request, &slot->reply,
-                                   [this, slot](grpc::Status status) { Complete(slot, status); });
+    stub_.async()->GetElevationMap(
+        slot->context.get(), &slot->request, &slot->reply,
+        [this, slot](const grpc::Status& status) { Complete(slot, status); });
   }
 
   void Complete(Slot* slot, const grpc::Status& status) {

@@ -33,6 +33,7 @@ std::string LegJson(const LegPlan& plan) {
   const bool placed = plan.outcome != LegOutcome::kNone;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::string> verdicts;
+  verdicts.reserve(kVerdictCount);
   for (int v = 0; v < kVerdictCount; ++v) {
     verdicts.push_back(absl::StrCat(client::JsonString(VerdictName(static_cast<Verdict>(v))), ": ",
                                     plan.search.verdict_counts[v]));
@@ -96,6 +97,7 @@ std::string StepPlanText(const std::vector<LegPlan>& plans) {
 
 std::string StepPlanJson(const std::vector<LegPlan>& plans) {
   std::vector<std::string> legs;
+  legs.reserve(plans.size());
   for (const LegPlan& plan : plans) legs.push_back(LegJson(plan));
   return absl::StrCat("{\"legs\": [\n  ", absl::StrJoin(legs, ",\n  "), "\n]}\n");
 }

@@ -52,6 +52,7 @@ LegPlan PlanLegOnMap(const LegReach& leg, core::ElevationMap map,
   const core::Pose3 world_in_map = plan.map.map_in_world.inverse();
   const Eigen::Vector3d foot_in_map = world_in_map * foot_in_world_m;
   std::vector<Eigen::Vector2d> other_feet;
+  other_feet.reserve(placed_feet_in_world_m.size());
   for (const Eigen::Vector3d& placed : placed_feet_in_world_m) {
     other_feet.push_back((world_in_map * placed).head<2>());
   }
