@@ -6,6 +6,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/ground_footprint.h"
 #include "core/status_macros.h"
 #include "storage/memory_frame_store.h"
 #include "storage/rocksdb_frame_store.h"
@@ -24,6 +25,21 @@ absl::StatusOr<StoredFrame> FrameStore::GetStored(const FrameKey& key) const {
   }
   return absl::NotFoundError(absl::StrCat("frame ", key.source_id, "/", key.frame_id,
                                           " is not stored (reclaimed while read)"));
+}
+
+absl::StatusOr<std::vector<FrameInfo>> FrameStore::ListOver(
+    const core::Polygon2& region_world) const {
+  LOCUS_ASSIGN_OR_RETURN(std::vector<FrameInfo> infos, List());
+  std::vector<FrameInfo> over;
+  for (FrameInfo& info : infos) {
+    const Eigen::Vector2d min = info.points_min_world_m.head<2>();
+    const Eigen::Vector2d max = info.points_max_world_m.head<2>();
+    if (min.x() > max.x() || min.y() > max.y()) continue;  // no valid point
+    const core::GroundFootprint box =
+        core::FootprintOfPoints({min, {max.x(), min.y()}, max, {min.x(), max.y()}});
+    if (core::FootprintMeetsPolygon(box, region_world)) over.push_back(std::move(info));
+  }
+  return over;
 }
 
 absl::StatusOr<std::unique_ptr<FrameStore>> OpenFrameStore(std::string_view spec,

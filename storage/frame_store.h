@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/polygon.h"
 #include "core/preprocessed_frame.h"
 #include "storage/frame_info.h"
 #include "storage/retention_policy.h"
@@ -92,6 +93,13 @@ class FrameStore {
   // The metadata of every stored frame (no pixels read), newest acquisition
   // first (ties: larger frame_id first), stored_bytes set.
   virtual absl::StatusOr<std::vector<FrameInfo>> List() const = 0;
+
+  // List, of the frames whose valid points' world-frame x-y bounding box
+  // (FrameInfo::points_min_world_m, points_max_world_m) shares a point with
+  // `region_world`, a simple world-frame x-y polygon: the subimage query's
+  // candidates. PostgreSQL answers it with an ST_Intersects on the
+  // footprint's GiST index; this default filters List.
+  virtual absl::StatusOr<std::vector<FrameInfo>> ListOver(const core::Polygon2& region_world) const;
 
   virtual StoreUsage Usage() const = 0;
 

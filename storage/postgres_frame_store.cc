@@ -101,6 +101,28 @@ std::vector<PgParam> RowParams(const FrameInfo& info, const std::string& record)
   return params;
 }
 
+// The index entries of rows of `info`, List's order.
+absl::StatusOr<std::vector<FrameInfo>> DecodeInfos(const PgResult& rows) {
+  std::vector<FrameInfo> infos;
+  infos.reserve(rows.rows());
+  for (int row = 0; row < rows.rows(); ++row) {
+    LOCUS_ASSIGN_OR_RETURN(FrameInfo info, internal::DecodeIndexValue(rows.Value(row, 0)));
+    infos.push_back(std::move(info));
+  }
+  std::sort(infos.begin(), infos.end(), internal::NewerThan);
+  return infos;
+}
+
+// A polygon as well-known text, its ring closed, every double exact.
+std::string PolygonWkt(const core::Polygon2& polygon) {
+  std::vector<std::string> points;
+  for (const Eigen::Vector2d& v : polygon.vertices_m) {
+    points.push_back(absl::StrCat(PgDouble(v.x()).value, " ", PgDouble(v.y()).value));
+  }
+  if (!points.empty()) points.push_back(points.front());
+  return absl::StrCat("POLYGON((", absl::StrJoin(points, ","), "))");
+}
+
 // Keys (and acquisition times) of the rows a DELETE ... RETURNING reclaimed,
 // oldest first.
 absl::Status AppendReclaimed(const PgResult& rows, std::vector<FrameKey>* evicted) {
@@ -188,14 +210,21 @@ class PostgresFrameStore final : public FrameStore {
     LOCUS_ASSIGN_OR_RETURN(internal::PgPool::Lease conn, pool_.Acquire());
     LOCUS_ASSIGN_OR_RETURN(PgResult rows, conn->Exec("SELECT info FROM locus_frames", {},
                                                      "listing frames", /*binary_result=*/true));
-    std::vector<FrameInfo> infos;
-    infos.reserve(rows.rows());
-    for (int row = 0; row < rows.rows(); ++row) {
-      LOCUS_ASSIGN_OR_RETURN(FrameInfo info, internal::DecodeIndexValue(rows.Value(row, 0)));
-      infos.push_back(std::move(info));
-    }
-    std::sort(infos.begin(), infos.end(), internal::NewerThan);
-    return infos;
+    return DecodeInfos(rows);
+  }
+
+  // The footprint's GiST index finds the rows (ST_Intersects expands to an
+  // index-usable && on the bounding boxes, then the exact test).
+  absl::StatusOr<std::vector<FrameInfo>> ListOver(
+      const core::Polygon2& region_world) const override {
+    LOCUS_ASSIGN_OR_RETURN(internal::PgPool::Lease conn, pool_.Acquire());
+    LOCUS_ASSIGN_OR_RETURN(
+        PgResult rows,
+        conn->Exec(
+            "SELECT info FROM locus_frames WHERE ST_Intersects(footprint, ST_GeomFromText($1))",
+            {PgText(PolygonWkt(region_world))}, "listing the frames over a region",
+            /*binary_result=*/true));
+    return DecodeInfos(rows);
   }
 
   // Asks the database; what it answered last when it cannot be reached.

@@ -30,6 +30,11 @@ if(LOCUS_POSTGRES)
     SOURCES postgres_frame_store_test.cc
     LIBS locus_storage
     POSTGRES)
+  # FrameStore::ListOver on the footprint's GiST index, against RocksDB's.
+  locus_add_test(storage_postgres_region_query_test
+    SOURCES postgres_region_query_test.cc
+    LIBS locus_storage
+    POSTGRES)
   # locus-store export|import: a RocksDB store into the database and back.
   locus_add_test(storage_store_transfer_test
     SOURCES store_transfer_test.cc
