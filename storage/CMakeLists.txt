@@ -1,6 +1,6 @@
 # FrameStore back ends: in-memory (tests), embedded RocksDB (the default) and,
-# with LOCUS_POSTGRES, PostgreSQL + PostGIS (libpq). Core, RocksDB and libpq
-# only: the store has its own record format, no proto.
+# with LOCUS_POSTGRES, PostgreSQL + PostGIS (libpq). Core, RocksDB, libpq and
+# program/'s log only: the store has its own record format, no proto.
 add_library(locus_storage STATIC
   source_state_store.cc
   frame_info.cc
@@ -24,7 +24,8 @@ add_library(locus_storage STATIC
 target_include_directories(locus_storage PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(locus_storage
   PUBLIC locus_core absl::status absl::statusor
-  PRIVATE RocksDB::rocksdb absl::strings absl::time Threads::Threads)
+  PRIVATE RocksDB::rocksdb absl::strings absl::time Threads::Threads
+          locus_program)  # RocksDB's own log lines are program::Log events
 
 if(LOCUS_POSTGRES)
   # The schema's migrations, NNNN_name.sql, built in as string literals.

@@ -6,7 +6,6 @@
 #include <condition_variable>
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
 #include <limits>
 #include <map>
 #include <memory>
@@ -20,6 +19,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/status_macros.h"
+#include "program/logging.h"
 #include "rocksdb/db.h"
 #include "rocksdb/options.h"
 #include "rocksdb/write_batch.h"
@@ -121,7 +121,8 @@ class RocksDbFrameStore final : public FrameStore {
     // The frame is stored and acked whatever happens here; a bucket that
     // could not be dropped now is dropped by a later Put or the next open.
     if (absl::Status evicted = Evict(&result.evicted); !evicted.ok()) {
-      std::cerr << "locus storage: warning: reclaiming: " << evicted << "\n";
+      program::Log(program::LogLevel::kWarning, "store_reclaim_failed",
+                   {{"store", absl::StrCat("rocksdb:", dir_)}, {"message", evicted.ToString()}});
     }
     return result;
   }
@@ -316,8 +317,10 @@ class RocksDbFrameStore final : public FrameStore {
                                                  ": the store cannot write: ", reason,
                                                  "; reopening it: ", reopened.status().message()));
     }
-    std::cerr << "locus storage: rocksdb:" << dir_ << ": reopened after a failed write (" << reason
-              << "): the store writes again\n";
+    program::Log(program::LogLevel::kInfo, "store_reopened",
+                 {{"store", absl::StrCat("rocksdb:", dir_)},
+                  {"message", absl::StrCat("reopened after a failed write (", reason,
+                                           "): the store writes again")}});
     std::lock_guard<std::mutex> lock(mu_);
     db_ = std::move(reopened->db);
     default_handle_ = reopened->default_handle;
@@ -502,8 +505,10 @@ class RocksDbFrameStore final : public FrameStore {
     options.wait = true;
     // Best effort: an unflushed bucket costs WAL space, not data.
     if (const rocksdb::Status status = db_->Flush(options, handle); !status.ok()) {
-      std::cerr << "locus storage: warning: flushing " << handle->GetName() << ": "
-                << status.ToString() << "\n";
+      program::Log(program::LogLevel::kWarning, "store_flush_failed",
+                   {{"store", absl::StrCat("rocksdb:", dir_)},
+                    {"bucket", handle->GetName()},
+                    {"message", status.ToString()}});
     }
   }
 

@@ -2,12 +2,12 @@
 
 #include <poll.h>
 
-#include <iostream>
 #include <memory>
 #include <utility>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "program/logging.h"
 
 namespace locus::storage::internal {
 namespace {
@@ -66,8 +66,10 @@ void PgChangeFeed::Run() {
       listener_(StoreChanges{.resync = true});
       Listen(**conn);
       if (stopping_) return;
-      std::cerr << "locus storage: warning: " << name_
-                << ": lost the connection that hears other replicas' frames; reconnecting\n";
+      program::Log(
+          program::LogLevel::kWarning, "replica_feed_lost",
+          {{"store", name_},
+           {"message", "lost the connection that hears other replicas' frames; reconnecting"}});
     }
     for (int waited = 0; waited < kReconnectMs && !stopping_; waited += kPollMs) {
       ::poll(nullptr, 0, kPollMs);

@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <cstdarg>
 #include <cstdio>
-#include <iostream>
 #include <optional>
 #include <utility>
 #include <vector>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "program/logging.h"
 #include "rocksdb/iterator.h"
 #include "rocksdb/listener.h"
 #include "rocksdb/slice.h"
@@ -141,15 +142,32 @@ absl::Status FromRocksDb(const rocksdb::Status& status, std::string_view context
 
 namespace {
 
-// RocksDB's warnings and errors, on stderr (StderrRocksDbLogger).
+program::LogLevel LevelOf(rocksdb::InfoLogLevel level) {
+  switch (level) {
+    case rocksdb::DEBUG_LEVEL:
+      return program::LogLevel::kDebug;
+    case rocksdb::INFO_LEVEL:
+    case rocksdb::HEADER_LEVEL:
+      return program::LogLevel::kInfo;
+    case rocksdb::WARN_LEVEL:
+      return program::LogLevel::kWarning;
+    default:  // ERROR_LEVEL, FATAL_LEVEL
+      return program::LogLevel::kError;
+  }
+}
+
+// RocksDB's warnings and errors as the program's log events "rocksdb"
+// (StderrRocksDbLogger), so --log_format=json keeps the whole stderr JSON.
 class StderrLogger final : public rocksdb::Logger {
  public:
   StderrLogger() : rocksdb::Logger(rocksdb::WARN_LEVEL) {}
-  using rocksdb::Logger::Logv;
-  void Logv(const char* format, va_list args) override {
+  void Logv(const char* format, va_list args) override { Logv(rocksdb::INFO_LEVEL, format, args); }
+  void Logv(const rocksdb::InfoLogLevel level, const char* format, va_list args) override {
+    if (level < GetInfoLogLevel()) return;
     char message[1024];
     std::vsnprintf(message, sizeof(message), format, args);
-    std::cerr << "locus storage: rocksdb: " << message << "\n";
+    absl::string_view text = absl::StripTrailingAsciiWhitespace(message);
+    program::Log(LevelOf(level), "rocksdb", {{"message", text}});
   }
 };
 
@@ -270,8 +288,11 @@ absl::StatusOr<StoreDatabase> OpenStoreDatabase(const std::string& dir) {
   }
   std::unique_ptr<rocksdb::DB> db(raw_db);
   for (const std::string& torn : wal.torn_writes) {
-    std::cerr << "locus storage: rocksdb:" << dir << ": dropped an incomplete last write, never "
-              << "acknowledged (a crash mid-write): " << torn << "\n";
+    program::Log(program::LogLevel::kWarning, "torn_write_dropped",
+                 {{"store", absl::StrCat("rocksdb:", dir)},
+                  {"message", absl::StrCat("dropped an incomplete last write, never acknowledged "
+                                           "(a crash mid-write): ",
+                                           torn)}});
   }
 
   rocksdb::ColumnFamilyHandle* default_handle = nullptr;

@@ -40,7 +40,9 @@ struct Bucket {
 absl::Status FromRocksDb(const rocksdb::Status& status, std::string_view context);
 
 // RocksDB's info log for every database of the server: warnings and errors
-// on stderr, prefixed "locus storage: rocksdb: ". RocksDB's default is a
+// as the program's log events "rocksdb" (program::Log, level mapped, the
+// text in "message"), so that --log_format=json keeps stderr JSON lines.
+// RocksDB's default is a
 // file in the database's directory, and when that directory stops taking
 // writes the packaged RocksDB 7.8 aborts the process (an assertion in
 // WritableFileWriter) on the second message it logs to a file whose write

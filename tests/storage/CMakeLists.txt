@@ -47,4 +47,4 @@ locus_add_test(storage_record_format_lying_header_test
   LIBS locus_storage)
 locus_add_test(storage_rocksdb_write_failure_test
   SOURCES rocksdb_write_failure_test.cc
-  LIBS locus_storage)
+  LIBS locus_storage locus_program protobuf::libprotobuf)
