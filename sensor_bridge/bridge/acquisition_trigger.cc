@@ -51,7 +51,7 @@ void AcquisitionTrigger::Complete(uint64_t ticket, absl::StatusOr<std::string> r
   changed_.notify_all();
 }
 
-void AcquisitionTrigger::Close(absl::Status why) {
+void AcquisitionTrigger::Close(const absl::Status& why) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (closed_.has_value()) return;
   closed_ = why;

@@ -42,7 +42,7 @@ class AcquisitionTrigger {
   // Answers request `ticket` (from Wait).
   void Complete(uint64_t ticket, absl::StatusOr<std::string> result);
   // No more acquisitions: waiting and later requests are answered `why`.
-  void Close(absl::Status why);
+  void Close(const absl::Status& why);
 
   int64_t requests() const;  // accepted so far
 

@@ -37,7 +37,7 @@ bool IsRetryableRefusal(const absl::Status& status) {
 }
 
 absl::StatusOr<std::unique_ptr<FrameDeliverer>> FrameDeliverer::Create(
-    std::shared_ptr<grpc::Channel> channel, DeliveryOptions options) {
+    std::shared_ptr<grpc::Channel> channel, const DeliveryOptions& options) {
   if (channel == nullptr) return absl::InvalidArgumentError("channel: null");
   if (options.max_attempts < 0) {
     return absl::InvalidArgumentError(
@@ -58,7 +58,7 @@ absl::StatusOr<std::unique_ptr<FrameDeliverer>> FrameDeliverer::Create(
 }
 
 FrameDeliverer::FrameDeliverer(std::shared_ptr<grpc::Channel> channel, DeliveryOptions options)
-    : channel_(std::move(channel)), options_(options), random_(std::random_device{}()) {}
+    : channel_(std::move(channel)), options_(std::move(options)), random_(std::random_device{}()) {}
 
 absl::Duration FrameDeliverer::Backoff(int retry) {
   absl::Duration wait = options_.initial_backoff;

@@ -70,7 +70,7 @@ class FrameDeliverer {
  public:
   // INVALID_ARGUMENT for a null channel or bad options.
   static absl::StatusOr<std::unique_ptr<FrameDeliverer>> Create(
-      std::shared_ptr<grpc::Channel> channel, DeliveryOptions options = {});
+      std::shared_ptr<grpc::Channel> channel, const DeliveryOptions& options = {});
 
   // OK: the frame's OK ack (duplicate tells whether it was stored before).
   // Otherwise the final refusal (the ack's status) or the last stream

@@ -29,14 +29,14 @@ absl::Status WriteAndSync(const std::string& path, const std::string& data) {
     const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) {
-      const absl::Status error = Errno("writing", path);
+      absl::Status error = Errno("writing", path);
       ::close(fd);
       return error;
     }
     done += static_cast<std::size_t>(n);
   }
   if (::fsync(fd) != 0) {
-    const absl::Status error = Errno("fsync of", path);
+    absl::Status error = Errno("fsync of", path);
     ::close(fd);
     return error;
   }
