@@ -44,7 +44,7 @@ absl::StatusOr<std::unique_ptr<TerrainMapClient>> ConnectWithFlags(const std::st
   ClientOptions options;
   options.security = *std::move(security);
   absl::StatusOr<std::unique_ptr<TerrainMapClient>> client =
-      TerrainMapClient::Connect(address, std::move(options));
+      TerrainMapClient::Connect(address, options);
   if (!client.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("--server: ", client.status().message()));
   }
