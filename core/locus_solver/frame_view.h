@@ -108,8 +108,14 @@ class FrameView {
   // `in_image`: the caller knows the whole line (over the band) lands in
   // the image (HullInImage), so where it enters and leaves need not be
   // worked out.
+  // `near_start` (optional, kept from line to line of one frame): whether
+  // the last line searched met its surface within a stretch of where its
+  // search started, so that this one samples from its start rather than
+  // first testing a stretch that then most likely fails (neighbouring
+  // lines meet the ground alike). Only the cost depends on it, never the
+  // evidence.
   CellEvidence SearchLine(const Eigen::Vector2d& xy, const ElevationBand& band, double step_pixels,
-                          bool in_image = false) const;
+                          bool in_image = false, bool* near_start = nullptr) const;
 
   // What can be said of the whole stretch of line between two samples
   // without sampling it.

@@ -114,7 +114,11 @@ CellEvidence FrameView::EvidenceAtCrossing(const Eigen::Vector3d& base, const Cr
 }
 
 CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBand& band,
-                                   double step_pixels, bool in_image) const {
+                                   double step_pixels, bool in_image, bool* near_start) const {
+  bool unused_near_start = false;
+  bool& near = near_start != nullptr ? *near_start : unused_near_start;
+  const bool sample_from_start = near;
+  near = false;
   const Eigen::Vector3d base = map_in_sensor_ * Eigen::Vector3d(xy.x(), xy.y(), 0.0);
   const Eigen::Vector3d up = map_in_sensor_.linear().col(2);
   const LineStepping stepping(base, up, band, step_pixels * frame_.frame.scanner.PixelAngleRad());
@@ -179,7 +183,10 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
     // sampling them costs less than halving stretches across the border.
     i = in_view.first;
     sample_until = std::min(last, i + 2);
+  } else if (sample_from_start) {
+    sample_until = std::min(last, i + kMinSkipSamples);
   }
+  const int start = i;
   // The top of the next stretch is the bottom of the last one proved, or
   // the top of the one that failed: project it once.
   int top_index = -1;
@@ -252,6 +259,7 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       continue;
     }
     if (!have_free_space) return {};  // the band's top is already hidden
+    near = i - 1 - start < kMinSkipSamples;
     return EvidenceAtCrossing(base,
                               Crossing{z, s.f_m, i - 1, dz, band.max_m, z_free, f_free,
                                        gap_since_free, z_below_gap, z_above_gap},

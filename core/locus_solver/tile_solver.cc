@@ -53,6 +53,7 @@ void CellSolver::SolveTile(int tile_row, int tile_col, const TileCandidates& can
     if (wanting == 0) break;
     wanting = 0;
     const bool in_image = views[k].HullInImage(corners);
+    bool near_start = false;  // SearchLine's, from line to line of this frame
     for (int r = 0; r < rows; ++r) {
       for (int c = 0; c < cols; ++c) {
         const std::size_t index = grid.Index(row0 + r, col0 + c);
@@ -63,7 +64,8 @@ void CellSolver::SolveTile(int tile_row, int tile_col, const TileCandidates& can
         if (!LineMayMeetFrame(views[k].frame(), spec.map_in_world, xy, band, grid.resolution_m)) {
           continue;
         }
-        const CellEvidence evidence = views[k].SearchLine(xy, band, options.step_pixels, in_image);
+        const CellEvidence evidence =
+            views[k].SearchLine(xy, band, options.step_pixels, in_image, &near_start);
         if (evidence.label == CellLabel::kUnknown) continue;
         fusion.CountView();
         (*frame_used)[k] = 1;

@@ -14,6 +14,9 @@
 // passes without scanning, so the boulders leave shadows no frame sees and
 // false KNOWN can be scored), range noise 10 cm (the paper's precision).
 // Generating and scoring it takes a while, once, before the first benchmark.
+// Locus runs with the solver's default, every frame for every cell, and as
+// the server runs it, a cell settled once 8 frames said something of it
+// (LocusSolverOptions::settle_views; server/map_budget.h): "settle 8".
 
 #include <cstdio>
 #include <map>
@@ -111,6 +114,13 @@ core::MapSpec SiteSpec(core::MapPolicy policy) {
   return spec;
 }
 
+// "locus-fused (2 threads)", "... settle 8" when frames settle.
+std::string MethodName(const std::string& name, int64_t threads, int64_t settle_views) {
+  std::string out = name + " (" + std::to_string(threads) + " threads";
+  if (settle_views > 0) out += ", settle " + std::to_string(settle_views);
+  return out + ")";
+}
+
 void Report(benchmark::State& state, const std::string& name, const core::ElevationMap& map) {
   eval::Metrics metrics;
   eval::ScoreMap(map, TheSite().truth, kNoiseSigmaM, metrics);
@@ -123,10 +133,13 @@ void Report(benchmark::State& state, const std::string& name, const core::Elevat
   state.counters["occluded_cells"] = static_cast<double>(map.stats.cells_occluded);
 }
 
+// Args: threads, and settle_views (0: the solver's default, every frame;
+// 8: the server's, server/map_budget.h).
 void BM_SiteMapLocus(benchmark::State& state, core::MapPolicy policy, const std::string& name) {
   const Site& site = TheSite();
   core::LocusSolverOptions options;
   options.threads = static_cast<int>(state.range(0));
+  options.settle_views = static_cast<int>(state.range(1));
   const core::LocusSolver solver(options);
   const core::MapSpec spec = SiteSpec(policy);
   absl::StatusOr<core::ElevationMap> map;
@@ -138,7 +151,7 @@ void BM_SiteMapLocus(benchmark::State& state, core::MapPolicy policy, const std:
     }
     benchmark::DoNotOptimize(map->elevation_m.data());
   }
-  Report(state, name + " (" + std::to_string(options.threads) + " threads)", *map);
+  Report(state, MethodName(name, state.range(0), state.range(1)), *map);
 }
 
 void BM_SiteMapKalmanBaseline(benchmark::State& state) {
@@ -157,15 +170,17 @@ void BM_SiteMapKalmanBaseline(benchmark::State& state) {
 }
 
 BENCHMARK_CAPTURE(BM_SiteMapLocus, newest, core::MapPolicy::kNewest, "locus-newest")
-    ->Arg(2)
-    ->Arg(1)
+    ->Args({2, 0})
+    ->Args({1, 0})
+    ->Args({2, 8})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MeasureProcessCPUTime()
     ->Repetitions(5)
     ->ReportAggregatesOnly(true);
 BENCHMARK_CAPTURE(BM_SiteMapLocus, fused, core::MapPolicy::kFused, "locus-fused")
-    ->Arg(2)
+    ->Args({2, 0})
+    ->Args({2, 8})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MeasureProcessCPUTime()
@@ -195,10 +210,15 @@ class TableReporter : public benchmark::ConsoleReporter {
     if (benchmark.find("KalmanBaseline") != std::string::npos) return "kalman-baseline (1 thread)";
     const std::string name =
         benchmark.find("/fused/") != std::string::npos ? "locus-fused" : "locus-newest";
-    const std::size_t arg = benchmark.find('/', benchmark.find('/') + 1);
-    if (arg == std::string::npos) return "";
-    const std::string threads = benchmark.substr(arg + 1, benchmark.find('/', arg + 1) - arg - 1);
-    return name + " (" + threads + " threads)";
+    // BM_SiteMapLocus/<policy>/<threads>/<settle_views>/...
+    const std::size_t threads_at = benchmark.find('/', benchmark.find('/') + 1);
+    if (threads_at == std::string::npos) return "";
+    const std::size_t settle_at = benchmark.find('/', threads_at + 1);
+    if (settle_at == std::string::npos) return "";
+    const std::string threads = benchmark.substr(threads_at + 1, settle_at - threads_at - 1);
+    const std::string settle =
+        benchmark.substr(settle_at + 1, benchmark.find('/', settle_at + 1) - settle_at - 1);
+    return MethodName(name, std::stoll(threads), std::stoll(settle));
   }
 };
 
@@ -215,11 +235,11 @@ void PrintTable() {
       "cells truly seen, %lld truly occluded\n",
       site.truth.grid.size(), site.newest_first.size(), 100.0 * kNoiseSigmaM,
       static_cast<long long>(seen), static_cast<long long>(occluded));
-  std::printf("%-28s %12s %9s %10s %13s %10s\n", "method", "median ms", "RMS cm", "coverage",
+  std::printf("%-36s %12s %9s %10s %13s %10s\n", "method", "median ms", "RMS cm", "coverage",
               "false KNOWN", "OCCLUDED");
   for (const auto& [name, result] : Results()) {
     const eval::Metrics& m = result.metrics;
-    std::printf("%-28s %12.1f %9.2f %9.2f%% %12.2f%% %10lld\n", name.c_str(), result.median_ms,
+    std::printf("%-36s %12.1f %9.2f %9.2f%% %12.2f%% %10lld\n", name.c_str(), result.median_ms,
                 100.0 * m.RmsM(), 100.0 * m.Coverage(), 100.0 * m.FalseKnownShare(),
                 static_cast<long long>(m.occluded));
   }
