@@ -17,12 +17,14 @@ add_custom_target(locus_git_revision
   VERBATIM)
 configure_file(version_number.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/program/version_number.h @ONLY)
 
-add_library(locus_program STATIC command_line.cc logging.cc phase_log.cc version.cc)
+add_library(locus_program STATIC command_line.cc log_rate_limit.cc logging.cc phase_log.cc
+                             version.cc)
 add_dependencies(locus_program locus_git_revision)
 target_include_directories(locus_program
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(locus_program
-  PUBLIC absl::status absl::statusor absl::strings absl::flags absl::synchronization absl::time
+  PUBLIC absl::status absl::statusor absl::strings absl::flags absl::flat_hash_map
+         absl::synchronization absl::time
          spdlog::spdlog Threads::Threads
   PRIVATE absl::flags_parse absl::flags_reflection absl::str_format)

@@ -8,6 +8,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/time/clock.h"
 #include "program/logging.h"
 #include "server/auth/method_policy.h"
 
@@ -128,12 +129,24 @@ void CallAuthorizer::Decide(const grpc::ServerContextBase* call, absl::string_vi
                             const std::vector<absl::string_view>& authorization) {
   CallAccess access = Authorize(full_method, authorization);
   if (!access.status().ok()) {
-    // The reason names the token's name at most, never the token.
-    program::Log(program::LogLevel::kWarning, "call_refused",
-                 {{"message", absl::StrCat("refused a call from ", peer)},
-                  {"method", full_method},
-                  {"code", absl::StatusCodeToString(access.status().code())},
-                  {"reason", access.status().message()}});
+    const std::string code = absl::StatusCodeToString(access.status().code());
+    const program::LogRateLimit::Admission admitted = refusal_log_.Admit(code, absl::Now());
+    if (admitted.suppressed > 0) {
+      program::Log(program::LogLevel::kWarning, "call_refused_suppressed",
+                   {{"message", absl::StrCat("suppressed ", admitted.suppressed,
+                                             " call_refused lines (more than ",
+                                             kRefusalLinesPerSecond, " a second)")},
+                    {"code", code},
+                    {"suppressed", admitted.suppressed}});
+    }
+    if (admitted.log) {
+      // The reason names the token's name at most, never the token.
+      program::Log(program::LogLevel::kWarning, "call_refused",
+                   {{"message", absl::StrCat("refused a call from ", peer)},
+                    {"method", full_method},
+                    {"code", code},
+                    {"reason", access.status().message()}});
+    }
   }
   absl::MutexLock lock(&calls_mutex_);
   calls_.insert_or_assign(call, std::move(access));

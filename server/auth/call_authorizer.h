@@ -11,6 +11,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/synchronization/mutex.h"
+#include "program/log_rate_limit.h"
 #include "server/auth/token_table.h"
 
 namespace grpc {
@@ -49,9 +50,14 @@ class CallAccess {
 // decision and refuse with its status, because a gRPC server interceptor
 // cannot end a call with a status of its own. Tokens are never logged or
 // put in messages; a refusal is logged with the method, the peer and the
-// token's name. Thread-safe.
+// token's name, at most kRefusalLinesPerSecond lines a second per status
+// code (a client can send refused calls at will; the log must not fill the
+// disk): the rest are counted, and the next line logged is preceded by one
+// call_refused_suppressed line with their number. Thread-safe.
 class CallAuthorizer {
  public:
+  static constexpr int kRefusalLinesPerSecond = 10;
+
   // The tokens of `token_file`; INVALID_ARGUMENT starting "--token_file: "
   // when it cannot be read or does not parse.
   static absl::StatusOr<std::unique_ptr<CallAuthorizer>> Create(std::string token_file);
@@ -92,6 +98,7 @@ class CallAuthorizer {
   mutable absl::Mutex calls_mutex_;
   absl::flat_hash_map<const grpc::ServerContextBase*, CallAccess> calls_
       ABSL_GUARDED_BY(calls_mutex_);
+  program::LogRateLimit refusal_log_{kRefusalLinesPerSecond};
 };
 
 }  // namespace locus::server::auth
