@@ -8,6 +8,7 @@ add_library(locus_server_lib STATIC
   auth/auth_interceptor.cc
   auth/call_authorizer.cc
   auth/listen_security.cc
+  auth/tls_identity.cc
   auth/method_policy.cc
   auth/token_table.cc
   footprint_index.cc

@@ -116,9 +116,12 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
     const ServerOptions& options, std::unique_ptr<storage::FrameStore> store,
     std::unique_ptr<storage::SourceStateStore> source_state_store) {
   LOCUS_RETURN_IF_ERROR(ValidateOptions(options));
-  LOCUS_ASSIGN_OR_RETURN(std::shared_ptr<grpc::ServerCredentials> credentials,
-                         auth::MakeServerCredentials(options.tls));
   std::unique_ptr<LocusServer> server(new LocusServer(options));
+  std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
+  if (!options.tls.cert_file.empty()) {
+    LOCUS_ASSIGN_OR_RETURN(server->tls_identity_, auth::TlsIdentity::Create(options.tls));
+    credentials = server->tls_identity_->credentials();
+  }
   if (!options.token_file.empty()) {
     LOCUS_ASSIGN_OR_RETURN(server->authorizer_, auth::CallAuthorizer::Create(options.token_file));
   }
@@ -283,6 +286,13 @@ absl::StatusOr<std::size_t> LocusServer::ReloadTokens() {
     return absl::FailedPreconditionError("no --token_file: there are no tokens to reload");
   }
   return authorizer_->Reload();
+}
+
+absl::Status LocusServer::ReloadTls() {
+  if (tls_identity_ == nullptr) {
+    return absl::FailedPreconditionError("no --tls_cert: there are no certificates to reload");
+  }
+  return tls_identity_->Reload();
 }
 
 void LocusServer::Wait() {

@@ -9,6 +9,7 @@
 #include "absl/time/time.h"
 #include "grpcpp/grpcpp.h"
 #include "server/auth/call_authorizer.h"
+#include "server/auth/tls_identity.h"
 #include "server/calibration_service.h"
 #include "server/compensation_service.h"
 #include "server/image_queue.h"
@@ -87,6 +88,11 @@ class LocusServer {
   // accepted. A file that cannot be read or parsed keeps the tokens as they
   // were, and the status says why; FAILED_PRECONDITION without a token file.
   absl::StatusOr<std::size_t> ReloadTokens();
+  // Rereads options.tls's files (on SIGHUP): when they pass the start-up
+  // checks, new connections get them within a second
+  // (auth::TlsIdentity); otherwise the files before stay served, and the
+  // status says why naming the flag. FAILED_PRECONDITION without TLS.
+  absl::Status ReloadTls();
 
   // The port serving /metrics; 0 without options.metrics_listen.
   int metrics_port() const { return metrics_http_ == nullptr ? 0 : metrics_http_->port(); }
@@ -113,6 +119,8 @@ class LocusServer {
   // Null without a token file. Outlives grpc_server_, whose interceptors
   // point to it.
   std::unique_ptr<auth::CallAuthorizer> authorizer_;
+  // Null without TLS. Outlives grpc_server_, which reads its files.
+  std::unique_ptr<auth::TlsIdentity> tls_identity_;
   std::unique_ptr<ImageQueue> image_queue_;
   // Each source's compensation controller and calibration; the registries
   // use the store.

@@ -4,7 +4,7 @@
 //
 // Prints "locus-server listening on HOST:PORT" once serving; --port_file
 // receives the selected port (useful with --listen HOST:0). SIGINT or
-// SIGTERM shut it down cleanly; SIGHUP rereads --token_file.
+// SIGTERM shut it down cleanly; SIGHUP rereads --token_file and the TLS files.
 //
 //   locus-server --hash_token < token.txt
 //
@@ -214,6 +214,20 @@ void ReloadTokens(locus::server::LocusServer& server) {
   }
 }
 
+void ReloadTls(locus::server::LocusServer& server) {
+  if (server.options().tls.cert_file.empty()) return;
+  if (const absl::Status reloaded = server.ReloadTls(); reloaded.ok()) {
+    Log(LogLevel::kInfo, "tls_reloaded",
+        {{"message",
+          "SIGHUP: --tls_cert, --tls_key (and --tls_client_ca) reread: new "
+          "connections get them"}});
+  } else {
+    Log(LogLevel::kWarning, "tls_not_reloaded",
+        {{"message", absl::StrCat("SIGHUP: TLS files not reloaded, the certificate before stays: ",
+                                  reloaded.message())}});
+  }
+}
+
 // gRPC's own messages (errors by default, GRPC_VERBOSITY for more) as
 // events of the log, so that with --log_format=json every line is JSON.
 void LogFromGrpc(gpr_log_func_args* args) {
@@ -315,6 +329,7 @@ int main(int argc, char** argv) {
   while (sigwait(&stop_signals, &signal_number) != 0 || signal_number == SIGHUP) {
     if (signal_number == SIGHUP) {
       ReloadTokens(**server);
+      ReloadTls(**server);
       signal_number = 0;
     }
   }

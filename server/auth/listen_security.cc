@@ -14,7 +14,6 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
-#include "grpcpp/security/server_credentials.h"
 
 namespace locus::server::auth {
 namespace {
@@ -67,7 +66,8 @@ std::unique_ptr<X509, X509Deleter> FirstCertificate(const std::string& pem) {
       PEM_read_bio_X509(bio.get(), nullptr, nullptr, nullptr));
 }
 
-// Checks the PEM files and returns them read: {cert, key, client CA}.
+}  // namespace
+
 absl::Status ReadTlsFiles(const TlsOptions& tls, std::string* cert_pem, std::string* key_pem,
                           std::string* client_ca_pem) {
   absl::StatusOr<std::string> cert = ReadFile("tls_cert", tls.cert_file);
@@ -104,8 +104,6 @@ absl::Status ReadTlsFiles(const TlsOptions& tls, std::string* cert_pem, std::str
   *key_pem = *std::move(key);
   return absl::OkStatus();
 }
-
-}  // namespace
 
 bool IsLoopbackListenAddress(absl::string_view listen_address) {
   if (absl::StartsWith(listen_address, "unix:") ||
@@ -148,21 +146,6 @@ absl::Status CheckListenSecurity(const ServerOptions& options) {
         "--insecure_listen_anywhere"));
   }
   return absl::OkStatus();
-}
-
-absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
-    const TlsOptions& tls) {
-  if (tls.cert_file.empty()) return grpc::InsecureServerCredentials();
-  std::string cert_pem, key_pem, client_ca_pem;
-  if (absl::Status read = ReadTlsFiles(tls, &cert_pem, &key_pem, &client_ca_pem); !read.ok()) {
-    return read;
-  }
-  grpc::SslServerCredentialsOptions ssl(
-      client_ca_pem.empty() ? GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE
-                            : GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY);
-  ssl.pem_root_certs = std::move(client_ca_pem);
-  ssl.pem_key_cert_pairs.push_back({std::move(key_pem), std::move(cert_pem)});
-  return grpc::SslServerCredentials(ssl);
 }
 
 }  // namespace locus::server::auth

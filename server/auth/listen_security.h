@@ -10,7 +10,6 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "grpcpp/security/server_credentials.h"
 #include "server/server_options.h"
 
 namespace locus::server::auth {
@@ -29,14 +28,13 @@ bool IsLoopbackListenAddress(absl::string_view listen_address);
 // certificate).
 absl::Status CheckListenSecurity(const ServerOptions& options);
 
-// The credentials of the listening port: insecure without --tls_cert;
-// otherwise TLS with the certificate chain and key read from the PEM files,
-// and with `tls.client_ca_file` set, mutual TLS (every client must present
-// a certificate that CA signed). INVALID_ARGUMENT naming the flag for a
-// file that cannot be read, is not PEM of the right kind, or a key that
-// does not belong to the certificate.
-absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
-    const TlsOptions& tls);
+// Reads and checks the PEM files of `tls` (cert_file and key_file set):
+// the certificate chain, its private key and, with client_ca_file, the
+// client CA. INVALID_ARGUMENT naming the flag for a file that cannot be
+// read, is not PEM of the right kind, or a key that does not belong to the
+// certificate.
+absl::Status ReadTlsFiles(const TlsOptions& tls, std::string* cert_pem, std::string* key_pem,
+                          std::string* client_ca_pem);
 
 }  // namespace locus::server::auth
 

@@ -99,6 +99,8 @@ absl::StatusOr<TestPki> MakeTestPki(const std::string& dir) {
            MakeSignedCertificate(dir, "client", "/CN=test-client", "ca", kClientExtensions, 2),
            MakeSignedCertificate(dir, "other_client", "/CN=other-client", "other_ca",
                                  kClientExtensions, 3),
+           MakeSignedCertificate(dir, "other_server", "/CN=localhost", "other_ca",
+                                 kServerExtensions, 4),
        }) {
     if (!step.ok()) return step;
   }
@@ -112,6 +114,8 @@ absl::StatusOr<TestPki> MakeTestPki(const std::string& dir) {
       .other_ca_cert = path("other_ca.pem"),
       .other_client_cert = path("other_client.pem"),
       .other_client_key = path("other_client.key"),
+      .other_server_cert = path("other_server.pem"),
+      .other_server_key = path("other_server.key"),
   };
 }
 

@@ -29,6 +29,8 @@ struct TestPki {
   std::string other_ca_cert;      // "Other Test CA"
   std::string other_client_cert;  // by other_ca: clientAuth
   std::string other_client_key;
+  std::string other_server_cert;  // by other_ca: like server_cert
+  std::string other_server_key;
 };
 
 // Makes the PKI in `dir`; INTERNAL with openssl's output when it fails.

@@ -6,16 +6,20 @@
 #include <sstream>
 #include <string>
 
+#include "absl/time/clock.h"
 #include "client/terrain_map_client.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "server/auth/listen_security.h"
+#include "server/auth/tls_identity.h"
 #include "server/locus_server.h"
 #include "tests/server/auth_test_support.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus::server {
 namespace {
+
+using ::locus::server::auth::TlsIdentity;
 
 using ::locus::testing::IsOk;
 using ::locus::testing::StatusIs;
@@ -132,6 +136,82 @@ TEST_F(TlsListener, BadTlsFilesAreRefusedNamingTheFlag) {
   options.tls.client_ca_file = "/nonexistent/ca.pem";
   EXPECT_THAT(LocusServer::Start(options),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--tls_client_ca")));
+}
+
+// Copies `from` over `to` (not atomically: the server must not mind).
+void CopyOver(const std::string& from, const std::string& to) {
+  std::ofstream(to, std::ios::trunc) << ReadAll(from);
+}
+
+// A server started on copies of the server's certificate and key, which
+// the test then replaces by the other CA's pair.
+class TlsReload : public TlsListener {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeAuthTestDir();
+    options_.listen_address = "127.0.0.1:0";
+    options_.store_spec = "memory";
+    options_.tls.cert_file = dir_ + "/live.pem";
+    options_.tls.key_file = dir_ + "/live.key";
+    CopyOver(pki_->server_cert, options_.tls.cert_file);
+    CopyOver(pki_->server_key, options_.tls.key_file);
+    absl::StatusOr<std::unique_ptr<LocusServer>> server = LocusServer::Start(options_);
+    ASSERT_THAT(server, IsOk());
+    server_ = *std::move(server);
+  }
+
+  // Whether a new connection trusting only `ca_file` is served within
+  // `wait` (a reload is served within TlsIdentity::kRefreshSeconds).
+  bool ServedWithin(const std::string& ca_file, absl::Duration wait) {
+    const absl::Time deadline = absl::Now() + wait;
+    while (!GetStats(*server_, ca_file).ok()) {
+      if (absl::Now() > deadline) return false;
+      absl::SleepFor(absl::Milliseconds(100));
+    }
+    return true;
+  }
+
+  std::string dir_;
+  ServerOptions options_;
+  std::unique_ptr<LocusServer> server_;
+};
+
+TEST_F(TlsReload, AfterTheFilesAreReplacedAndReloadedNewConnectionsGetTheNewCertificate) {
+  EXPECT_THAT(GetStats(*server_, pki_->ca_cert), IsOk());
+  EXPECT_THAT(GetStats(*server_, pki_->other_ca_cert), kRefusedConnection);
+
+  CopyOver(pki_->other_server_cert, options_.tls.cert_file);
+  CopyOver(pki_->other_server_key, options_.tls.key_file);
+  ASSERT_THAT(server_->ReloadTls(), IsOk());
+  EXPECT_TRUE(ServedWithin(pki_->other_ca_cert, absl::Seconds(20)))
+      << "no new connection got the new certificate";
+  EXPECT_THAT(GetStats(*server_, pki_->ca_cert), kRefusedConnection) << "the old one is gone";
+
+  // And back, a second reload.
+  CopyOver(pki_->server_cert, options_.tls.cert_file);
+  CopyOver(pki_->server_key, options_.tls.key_file);
+  ASSERT_THAT(server_->ReloadTls(), IsOk());
+  EXPECT_TRUE(ServedWithin(pki_->ca_cert, absl::Seconds(20)));
+}
+
+TEST_F(TlsReload, AReplacedPairThatDoesNotMatchIsRefusedAndTheCertificateBeforeStays) {
+  // Half replaced: the new certificate with the old key.
+  CopyOver(pki_->other_server_cert, options_.tls.cert_file);
+  EXPECT_THAT(server_->ReloadTls(),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("is not the key of")));
+  // Longer than the watcher's refresh: what it serves has not moved.
+  absl::SleepFor(absl::Seconds(3 * TlsIdentity::kRefreshSeconds));
+  EXPECT_THAT(GetStats(*server_, pki_->ca_cert), IsOk());
+  EXPECT_THAT(GetStats(*server_, pki_->other_ca_cert), kRefusedConnection);
+}
+
+TEST_F(TlsListener, ReloadingWithoutTlsIsAFailedPrecondition) {
+  ServerOptions options;
+  options.listen_address = "127.0.0.1:0";
+  options.store_spec = "memory";
+  absl::StatusOr<std::unique_ptr<LocusServer>> server = LocusServer::Start(options);
+  ASSERT_THAT(server, IsOk());
+  EXPECT_THAT((*server)->ReloadTls(), StatusIs(absl::StatusCode::kFailedPrecondition));
 }
 
 TEST(ListenSecurity, LoopbackAddressesAreTold) {
