@@ -16,6 +16,7 @@ add_library(locus_storage STATIC
   internal/open_recovery.cc
   internal/record_format.cc
   internal/rocksdb_database.cc
+  internal/rocksdb_store_recovery.cc
   internal/same_frame.cc
   internal/store_contents.cc
   internal/table_scan.cc

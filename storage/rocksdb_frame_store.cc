@@ -26,516 +26,332 @@
 #include "storage/internal/frame_index.h"
 #include "storage/internal/record_format.h"
 #include "storage/internal/rocksdb_database.h"
+#include "storage/internal/rocksdb_frame_store_impl.h"
 #include "storage/internal/same_frame.h"
 #include "storage/internal/write_probe.h"
 
 namespace locus::storage {
-namespace {
+namespace internal {
 
-using internal::Bucket;
-using internal::BucketName;
-using internal::BucketOptions;
-using internal::FromRocksDb;
-using internal::KeyForMessage;
-
-// Free space the store leaves on its file system: a Put that would eat into
-// it is refused, so a filling disk refuses frames before RocksDB's own
-// writes fail. It covers the memtables' flush (2 x 8 MiB), the log's
-// preallocated block and the manifest, with room to spare.
-constexpr uint64_t kFreeSpaceReserveBytes = uint64_t{64} << 20;
-
-class RocksDbFrameStore final : public FrameStore {
- public:
-  RocksDbFrameStore(std::string dir, const RetentionPolicy& retention, ReceiveClock clock,
-                    internal::StoreDatabase database)
-      : dir_(std::move(dir)),
-        retention_(retention),
-        clock_(std::move(clock)),
-        limits_(BucketLimitsFor(retention)),
-        db_(std::move(database.db)),
-        default_handle_(database.default_handle),
-        buckets_(std::move(database.buckets)),
-        index_(std::move(database.index)) {}
-
-  ~RocksDbFrameStore() override { CloseDatabase(); }
-
-  absl::StatusOr<PutResult> Put(const core::PreprocessedFrame& frame) override {
-    LOCUS_RETURN_IF_ERROR(internal::ValidateForStorage(frame));
-    const int64_t received_ns = ReceivedNow(clock_);
-    const std::string record = internal::EncodeFrameRecord(frame, received_ns);
-    FrameInfo info = InfoOf(frame);
-    info.received_ns = received_ns;
-    const std::string index_value = internal::EncodeIndexValue(info, record.size());
-    const FrameKey& key = info.key;
-    const auto id = std::make_pair(key.source_id, key.frame_id);
-    bool replacing = false;  // a damaged record under the key
-    for (;;) {
-      {
-        // Claim the key: a concurrent Put of the same key waits for this one
-        // to finish, then sees it in the index.
-        std::unique_lock<std::mutex> lock(mu_);
-        in_flight_cv_.wait(lock, [&] { return !in_flight_.contains(id); });
-        if (!index_.Contains(key)) {
-          if (ReclaimedAtOnceLocked(info.acquired_ns)) {
-            return ReclaimedAtOnceError(KeyForMessage(key), info.acquired_ns);
-          }
-          in_flight_.insert(id);
-          break;
+absl::StatusOr<PutResult> RocksDbFrameStore::Put(const core::PreprocessedFrame& frame) {
+  LOCUS_RETURN_IF_ERROR(internal::ValidateForStorage(frame));
+  const int64_t received_ns = ReceivedNow(clock_);
+  const std::string record = internal::EncodeFrameRecord(frame, received_ns);
+  FrameInfo info = InfoOf(frame);
+  info.received_ns = received_ns;
+  const std::string index_value = internal::EncodeIndexValue(info, record.size());
+  const FrameKey& key = info.key;
+  const auto id = std::make_pair(key.source_id, key.frame_id);
+  bool replacing = false;  // a damaged record under the key
+  for (;;) {
+    {
+      // Claim the key: a concurrent Put of the same key waits for this one
+      // to finish, then sees it in the index.
+      std::unique_lock<std::mutex> lock(mu_);
+      in_flight_cv_.wait(lock, [&] { return !in_flight_.contains(id); });
+      if (!index_.Contains(key)) {
+        if (ReclaimedAtOnceLocked(info.acquired_ns)) {
+          return ReclaimedAtOnceError(KeyForMessage(key), info.acquired_ns);
         }
-      }
-      absl::StatusOr<core::PreprocessedFrame> stored = Get(key);
-      if (absl::IsNotFound(stored.status())) continue;  // reclaimed meanwhile: store it anew
-      if (absl::IsDataLoss(stored.status())) {
-        // Damaged: a re-send of the frame its index entry names replaces it.
-        const absl::Status same = CheckIndexedAs(info);
-        if (absl::IsNotFound(same)) continue;
-        LOCUS_RETURN_IF_ERROR(same);
-        std::unique_lock<std::mutex> lock(mu_);
-        in_flight_cv_.wait(lock, [&] { return !in_flight_.contains(id); });
-        if (!index_.Contains(key)) continue;
         in_flight_.insert(id);
-        replacing = true;
         break;
       }
-      if (!stored.ok()) return stored.status();
-      LOCUS_RETURN_IF_ERROR(internal::CheckSameFrame(stored->frame, frame.frame));
-      return PutResult{};
     }
-    absl::Status written = CheckFreeSpace(record.size());
-    if (written.ok()) written = ResumeAfterWriteFailure();
-    if (written.ok()) {
-      written = Write({key, info.acquired_ns, record.size(), received_ns}, record, index_value);
+    absl::StatusOr<core::PreprocessedFrame> stored = Get(key);
+    if (absl::IsNotFound(stored.status())) continue;  // reclaimed meanwhile: store it anew
+    if (absl::IsDataLoss(stored.status())) {
+      // Damaged: a re-send of the frame its index entry names replaces it.
+      const absl::Status same = CheckIndexedAs(info);
+      if (absl::IsNotFound(same)) continue;
+      LOCUS_RETURN_IF_ERROR(same);
+      std::unique_lock<std::mutex> lock(mu_);
+      in_flight_cv_.wait(lock, [&] { return !in_flight_.contains(id); });
+      if (!index_.Contains(key)) continue;
+      in_flight_.insert(id);
+      replacing = true;
+      break;
     }
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      in_flight_.erase(id);
-      if (!written.ok()) write_failed_ = true;
-    }
-    in_flight_cv_.notify_all();
-    LOCUS_RETURN_IF_ERROR(written);
-    PutResult result;
-    result.newly_stored = true;
-    result.replaced_damaged = replacing;
-    result.record_bytes = record.size();
-    result.received_ns = received_ns;
-    // The frame is stored and acked whatever happens here; a bucket that
-    // could not be dropped now is dropped by a later Put or the next open.
-    if (absl::Status evicted = Evict(&result.evicted); !evicted.ok()) {
-      program::Log(program::LogLevel::kWarning, "store_reclaim_failed",
-                   {{"store", absl::StrCat("rocksdb:", dir_)}, {"message", evicted.ToString()}});
-    }
-    return result;
+    if (!stored.ok()) return stored.status();
+    LOCUS_RETURN_IF_ERROR(internal::CheckSameFrame(stored->frame, frame.frame));
+    return PutResult{};
   }
-
-  // OK when the index entry of `sent.key` names the frame `sent` describes
-  // (CheckSameIndexedFrame); NOT_FOUND when it is no longer indexed; the
-  // entry's read error otherwise.
-  absl::Status CheckIndexedAs(const FrameInfo& sent) const {
-    std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
-    LOCUS_RETURN_IF_ERROR(CheckOpen());
-    rocksdb::ColumnFamilyHandle* handle = nullptr;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      const std::optional<internal::IndexedFrame> found = index_.Find(sent.key);
-      if (found.has_value()) handle = BucketOfLocked(found->acquired_ns)->second.handle;
-    }
-    const std::string where = absl::StrCat("index entry of frame ", KeyForMessage(sent.key));
-    if (handle == nullptr) return absl::NotFoundError(absl::StrCat(where, ": not indexed"));
-    std::string value;
-    const rocksdb::Status status =
-        db_->Get(rocksdb::ReadOptions(), handle, internal::IndexKey(sent.key), &value);
-    if (!status.ok()) return FromRocksDb(status, absl::StrCat("reading the ", where));
-    const absl::StatusOr<FrameInfo> indexed = internal::DecodeIndexValue(value);
-    if (!indexed.ok()) {
-      return absl::DataLossError(absl::StrCat(where, ": ", indexed.status().message()));
-    }
-    return internal::CheckSameIndexedFrame(*indexed, sent);
+  absl::Status written = CheckFreeSpace(record.size());
+  if (written.ok()) written = ResumeAfterWriteFailure();
+  if (written.ok()) {
+    written = Write({key, info.acquired_ns, record.size(), received_ns}, record, index_value);
   }
-
-  absl::Status CheckWritable() override {
-    LOCUS_RETURN_IF_ERROR(CheckFreeSpace(0));
-    // DB::Resume is a no-op without a background error.
-    return Recover();
-  }
-
-  absl::StatusOr<core::PreprocessedFrame> Get(const FrameKey& key) const override {
-    std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
-    LOCUS_RETURN_IF_ERROR(CheckOpen());
-    rocksdb::ColumnFamilyHandle* handle = nullptr;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      const std::optional<internal::IndexedFrame> found = index_.Find(key);
-      if (found.has_value()) handle = BucketOfLocked(found->acquired_ns)->second.handle;
-    }
-    if (handle == nullptr) {
-      return absl::NotFoundError(absl::StrCat("frame ", KeyForMessage(key), " is not stored"));
-    }
-    rocksdb::PinnableSlice value;
-    const rocksdb::Status status =
-        db_->Get(rocksdb::ReadOptions(), handle, internal::RecordKey(key), &value);
-    if (status.IsNotFound()) {
-      return absl::DataLossError(
-          absl::StrCat("frame ", KeyForMessage(key), " is indexed but its record is missing"));
-    }
-    if (!status.ok()) {
-      return FromRocksDb(status, absl::StrCat("reading frame ", KeyForMessage(key)));
-    }
-    return internal::DecodeFrameRecord(std::string_view(value.data(), value.size()), key);
-  }
-
-  absl::StatusOr<std::vector<FrameInfo>> List() const override {
-    std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
-    LOCUS_RETURN_IF_ERROR(CheckOpen());
-    std::vector<FrameInfo> infos;
-    for (const auto& [start, bucket] : buckets_) {
-      LOCUS_RETURN_IF_ERROR(internal::ReadBucketIndex(
-          *db_, bucket.handle, dir_, [&](FrameInfo info) { infos.push_back(std::move(info)); }));
-    }
-    std::sort(infos.begin(), infos.end(), internal::NewerThan);
-    return infos;
-  }
-
-  StoreUsage Usage() const override {
+  {
     std::lock_guard<std::mutex> lock(mu_);
-    return {index_.size(), index_.record_bytes()};
+    in_flight_.erase(id);
+    if (!written.ok()) write_failed_ = true;
   }
-
-  // Reclaims buckets while one lies wholly outside retention
-  // (ReclaimableBucketLocked); appends their frames' keys, oldest first.
-  absl::Status Evict(std::vector<FrameKey>* evicted) {
-    if (retention_.unlimited()) return absl::OkStatus();
-    std::unique_lock<std::shared_mutex> buckets_lock(buckets_mu_);
-    LOCUS_RETURN_IF_ERROR(CheckOpen());
-    for (;;) {
-      rocksdb::ColumnFamilyHandle* handle = nullptr;
-      std::vector<FrameKey> keys;
-      {
-        std::lock_guard<std::mutex> lock(mu_);
-        const auto victim = ReclaimableBucketLocked();
-        if (victim == buckets_.end()) return absl::OkStatus();
-        const auto next = std::next(victim);
-        keys = index_.AcquiredIn(
-            victim == buckets_.begin() ? std::numeric_limits<int64_t>::min() : victim->first,
-            next == buckets_.end() ? std::numeric_limits<int64_t>::max() : next->first);
-        for (const FrameKey& key : keys) index_.Erase(key);
-        handle = victim->second.handle;
-        buckets_.erase(victim);
-      }
-      // Dropping a column family deletes its files: the space is back now,
-      // not after some compaction.
-      const std::string name = handle->GetName();
-      const rocksdb::Status dropped = db_->DropColumnFamily(handle);
-      db_->DestroyColumnFamilyHandle(handle).PermitUncheckedError();
-      evicted->insert(evicted->end(), keys.begin(), keys.end());
-      if (!dropped.ok()) {
-        return FromRocksDb(dropped, absl::StrCat("rocksdb:", dir_, ": dropping ", name));
-      }
-    }
+  in_flight_cv_.notify_all();
+  LOCUS_RETURN_IF_ERROR(written);
+  PutResult result;
+  result.newly_stored = true;
+  result.replaced_damaged = replacing;
+  result.record_bytes = record.size();
+  result.received_ns = received_ns;
+  // The frame is stored and acked whatever happens here; a bucket that
+  // could not be dropped now is dropped by a later Put or the next open.
+  if (absl::Status evicted = Evict(&result.evicted); !evicted.ok()) {
+    program::Log(program::LogLevel::kWarning, "store_reclaim_failed",
+                 {{"store", absl::StrCat("rocksdb:", dir_)}, {"message", evicted.ToString()}});
   }
+  return result;
+}
 
- private:
-  // The bucket a frame acquired at `acquired_ns` belongs to: the one with
-  // the latest start not after it; buckets_.end() when it is older than all.
-  std::map<int64_t, Bucket>::const_iterator BucketOfLocked(int64_t acquired_ns) const {
-    auto it = buckets_.upper_bound(acquired_ns);
-    if (it == buckets_.begin()) return buckets_.end();
-    return std::prev(it);
+// OK when the index entry of `sent.key` names the frame `sent` describes
+// (CheckSameIndexedFrame); NOT_FOUND when it is no longer indexed; the
+// entry's read error otherwise.
+absl::Status RocksDbFrameStore::CheckIndexedAs(const FrameInfo& sent) const {
+  std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
+  LOCUS_RETURN_IF_ERROR(CheckOpen());
+  rocksdb::ColumnFamilyHandle* handle = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    const std::optional<internal::IndexedFrame> found = index_.Find(sent.key);
+    if (found.has_value()) handle = BucketOfLocked(found->acquired_ns)->second.handle;
   }
+  const std::string where = absl::StrCat("index entry of frame ", KeyForMessage(sent.key));
+  if (handle == nullptr) return absl::NotFoundError(absl::StrCat(where, ": not indexed"));
+  std::string value;
+  const rocksdb::Status status =
+      db_->Get(rocksdb::ReadOptions(), handle, internal::IndexKey(sent.key), &value);
+  if (!status.ok()) return FromRocksDb(status, absl::StrCat("reading the ", where));
+  const absl::StatusOr<FrameInfo> indexed = internal::DecodeIndexValue(value);
+  if (!indexed.ok()) {
+    return absl::DataLossError(absl::StrCat(where, ": ", indexed.status().message()));
+  }
+  return internal::CheckSameIndexedFrame(*indexed, sent);
+}
 
-  // After a failed write: resumes the database (DB::Resume clears RocksDB's
-  // background error once a flush succeeds again, which needs free space).
-  // The failure while it lasts; OK when there was none.
-  absl::Status ResumeAfterWriteFailure() {
+absl::StatusOr<core::PreprocessedFrame> RocksDbFrameStore::Get(const FrameKey& key) const {
+  std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
+  LOCUS_RETURN_IF_ERROR(CheckOpen());
+  rocksdb::ColumnFamilyHandle* handle = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    const std::optional<internal::IndexedFrame> found = index_.Find(key);
+    if (found.has_value()) handle = BucketOfLocked(found->acquired_ns)->second.handle;
+  }
+  if (handle == nullptr) {
+    return absl::NotFoundError(absl::StrCat("frame ", KeyForMessage(key), " is not stored"));
+  }
+  rocksdb::PinnableSlice value;
+  const rocksdb::Status status =
+      db_->Get(rocksdb::ReadOptions(), handle, internal::RecordKey(key), &value);
+  if (status.IsNotFound()) {
+    return absl::DataLossError(
+        absl::StrCat("frame ", KeyForMessage(key), " is indexed but its record is missing"));
+  }
+  if (!status.ok()) {
+    return FromRocksDb(status, absl::StrCat("reading frame ", KeyForMessage(key)));
+  }
+  return internal::DecodeFrameRecord(std::string_view(value.data(), value.size()), key);
+}
+
+absl::StatusOr<std::vector<FrameInfo>> RocksDbFrameStore::List() const {
+  std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
+  LOCUS_RETURN_IF_ERROR(CheckOpen());
+  std::vector<FrameInfo> infos;
+  for (const auto& [start, bucket] : buckets_) {
+    LOCUS_RETURN_IF_ERROR(internal::ReadBucketIndex(
+        *db_, bucket.handle, dir_, [&](FrameInfo info) { infos.push_back(std::move(info)); }));
+  }
+  std::sort(infos.begin(), infos.end(), internal::NewerThan);
+  return infos;
+}
+
+StoreUsage RocksDbFrameStore::Usage() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return {index_.size(), index_.record_bytes()};
+}
+
+// Reclaims buckets while one lies wholly outside retention
+// (ReclaimableBucketLocked); appends their frames' keys, oldest first.
+absl::Status RocksDbFrameStore::Evict(std::vector<FrameKey>* evicted) {
+  if (retention_.unlimited()) return absl::OkStatus();
+  std::unique_lock<std::shared_mutex> buckets_lock(buckets_mu_);
+  LOCUS_RETURN_IF_ERROR(CheckOpen());
+  for (;;) {
+    rocksdb::ColumnFamilyHandle* handle = nullptr;
+    std::vector<FrameKey> keys;
     {
       std::lock_guard<std::mutex> lock(mu_);
-      if (!write_failed_) return absl::OkStatus();
+      const auto victim = ReclaimableBucketLocked();
+      if (victim == buckets_.end()) return absl::OkStatus();
+      const auto next = std::next(victim);
+      keys = index_.AcquiredIn(
+          victim == buckets_.begin() ? std::numeric_limits<int64_t>::min() : victim->first,
+          next == buckets_.end() ? std::numeric_limits<int64_t>::max() : next->first);
+      for (const FrameKey& key : keys) index_.Erase(key);
+      handle = victim->second.handle;
+      buckets_.erase(victim);
     }
-    LOCUS_RETURN_IF_ERROR(Recover());
-    std::lock_guard<std::mutex> lock(mu_);
-    write_failed_ = false;
-    return absl::OkStatus();
+    // Dropping a column family deletes its files: the space is back now,
+    // not after some compaction.
+    const std::string name = handle->GetName();
+    const rocksdb::Status dropped = db_->DropColumnFamily(handle);
+    db_->DestroyColumnFamilyHandle(handle).PermitUncheckedError();
+    evicted->insert(evicted->end(), keys.begin(), keys.end());
+    if (!dropped.ok()) {
+      return FromRocksDb(dropped, absl::StrCat("rocksdb:", dir_, ": dropping ", name));
+    }
   }
+}
 
-  // Resumes the database: OK once a write can succeed again. DB::Resume
-  // does for a failed flush or a full disk; after any other failed log
-  // write RocksDB stops the database for good (a "fatal" error), so the
-  // store reopens it, once its directory takes writes again (ReopenStopped).
-  // Until then what it holds stays readable; every frame it acknowledged is
-  // on disk, synced, and comes back with the reopened database.
-  absl::Status Recover() {
-    rocksdb::Status status;
+// The bucket a frame acquired at `acquired_ns` belongs to: the one with
+// the latest start not after it; buckets_.end() when it is older than all.
+std::map<int64_t, Bucket>::const_iterator RocksDbFrameStore::BucketOfLocked(
+    int64_t acquired_ns) const {
+  auto it = buckets_.upper_bound(acquired_ns);
+  if (it == buckets_.begin()) return buckets_.end();
+  return std::prev(it);
+}
+
+// True for a frame older than every bucket that would lie outside
+// retention as soon as it were stored (received now, it is never outside
+// the age limit).
+bool RocksDbFrameStore::ReclaimedAtOnceLocked(int64_t acquired_ns) const {
+  if (buckets_.empty() || acquired_ns >= buckets_.begin()->first) return false;
+  return !index_.empty() && OutsideSizeRetention(retention_, index_.size(), index_.record_bytes());
+}
+
+// The bucket to reclaim next, or buckets_.end(): the oldest when it is
+// empty (and not the only one) or the frames acquired after it fill a
+// size limit; else the first whose frames were all received longer ago
+// than the age limit before the newest receive time (a replayed log's
+// frames, acquired long ago, sit in old buckets but age as received).
+std::map<int64_t, Bucket>::iterator RocksDbFrameStore::ReclaimableBucketLocked() {
+  if (buckets_.empty()) return buckets_.end();
+  const auto oldest = buckets_.begin();
+  const Bucket& first = oldest->second;
+  if (first.frames == 0 && buckets_.size() > 1) return oldest;
+  if (first.frames > 0 && OutsideSizeRetention(retention_, index_.size() - first.frames,
+                                               index_.record_bytes() - first.bytes)) {
+    return oldest;
+  }
+  const std::optional<int64_t> newest_received_ns = index_.NewestReceivedNs();
+  if (!newest_received_ns.has_value()) return buckets_.end();
+  for (auto it = buckets_.begin(); it != buckets_.end(); ++it) {
+    if (it->second.frames > 0 &&
+        OutsideAgeRetention(retention_, it->second.newest_received_ns, *newest_received_ns)) {
+      return it;
+    }
+  }
+  return buckets_.end();
+}
+
+// The bucket to write a frame to, or null when it needs a new one: it is
+// older than every bucket, or it would go to the open (newest) bucket but
+// is newer than all of it and the bucket is full.
+rocksdb::ColumnFamilyHandle* RocksDbFrameStore::WritableBucketLocked(int64_t acquired_ns) const {
+  const auto it = BucketOfLocked(acquired_ns);
+  if (it == buckets_.end()) return nullptr;
+  const Bucket& bucket = it->second;
+  const bool is_open = std::next(it) == buckets_.end();
+  if (is_open && bucket.frames > 0 && acquired_ns > bucket.newest_ns &&
+      (acquired_ns - it->first >= limits_.max_span_ns || bucket.bytes >= limits_.max_bytes ||
+       bucket.frames >= limits_.max_frames)) {
+    return nullptr;
+  }
+  return bucket.handle;
+}
+
+// Writes the record and its index entry atomically and synced into the
+// frame's bucket, opening a new bucket when needed, and indexes the frame.
+absl::Status RocksDbFrameStore::Write(const internal::IndexedFrame& frame,
+                                      const std::string& record, const std::string& index_value) {
+  for (;;) {
     {
       std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
-      bool stopped = false;
+      LOCUS_RETURN_IF_ERROR(CheckOpen());
+      rocksdb::ColumnFamilyHandle* handle = nullptr;
+      bool closed_bucket = false;
       {
         std::lock_guard<std::mutex> lock(mu_);
-        stopped = stopped_;
+        handle = WritableBucketLocked(frame.acquired_ns);
+        closed_bucket = handle != nullptr && handle != buckets_.rbegin()->second.handle;
       }
-      if (!stopped) {
-        LOCUS_RETURN_IF_ERROR(CheckOpen());
-        status = db_->Resume();
-        if (status.ok()) return absl::OkStatus();
-        if (status.severity() < rocksdb::Status::Severity::kFatalError) {
-          return CannotWrite(status);
+      if (handle != nullptr) {
+        // Reserved up front: a ~500 KB record would otherwise regrow
+        // (and copy) the batch's buffer as it is appended.
+        rocksdb::WriteBatch batch(record.size() + index_value.size() + 256);
+        rocksdb::Status status = batch.Put(handle, internal::RecordKey(frame.key), record);
+        if (status.ok()) status = batch.Put(handle, internal::IndexKey(frame.key), index_value);
+        if (status.ok()) {
+          rocksdb::WriteOptions options;
+          options.sync = true;
+          status = db_->Write(options, &batch);
         }
-        std::lock_guard<std::mutex> lock(mu_);
-        stopped_ = true;
-        stop_reason_ = status.ToString();
-      }
-    }
-    return ReopenStopped();
-  }
-
-  // Closes the stopped database and opens it again, once a probe write to
-  // the directory succeeds; meanwhile UNAVAILABLE with the stop's cause.
-  // Reads wait for the reopening (well under a second); a reopening that
-  // fails leaves the store closed, every call UNAVAILABLE, until the next
-  // succeeds.
-  absl::Status ReopenStopped() {
-    std::string reason;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      if (!stopped_) return absl::OkStatus();  // reopened meanwhile
-      reason = stop_reason_;
-    }
-    if (absl::Status probed = internal::ProbeWritable(dir_); !probed.ok()) {
-      return absl::Status(probed.code(),
-                          absl::StrCat("rocksdb:", dir_, ": the store cannot write: ", reason,
-                                       "; probing the directory: ", probed.message(),
-                                       "; the frame was not stored (it is taken again once the "
-                                       "directory takes writes)"));
-    }
-    std::unique_lock<std::shared_mutex> buckets_lock(buckets_mu_);
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      if (!stopped_) return absl::OkStatus();
-    }
-    CloseDatabase();
-    absl::StatusOr<internal::StoreDatabase> reopened = internal::OpenStoreDatabase(dir_);
-    if (!reopened.ok()) {
-      return absl::UnavailableError(absl::StrCat("rocksdb:", dir_,
-                                                 ": the store cannot write: ", reason,
-                                                 "; reopening it: ", reopened.status().message()));
-    }
-    program::Log(program::LogLevel::kInfo, "store_reopened",
-                 {{"store", absl::StrCat("rocksdb:", dir_)},
-                  {"message", absl::StrCat("reopened after a failed write (", reason,
-                                           "): the store writes again")}});
-    std::lock_guard<std::mutex> lock(mu_);
-    db_ = std::move(reopened->db);
-    default_handle_ = reopened->default_handle;
-    buckets_ = std::move(reopened->buckets);
-    index_ = std::move(reopened->index);
-    stopped_ = false;
-    return absl::OkStatus();
-  }
-
-  // Closes the database (null afterwards). Callers hold buckets_mu_
-  // exclusively, or are the destructor.
-  void CloseDatabase() {
-    internal::StoreDatabase database;
-    database.db = std::move(db_);
-    database.default_handle = default_handle_;
-    database.buckets = std::move(buckets_);
-    database.Close();
-    default_handle_ = nullptr;
-    buckets_.clear();
-  }
-
-  // UNAVAILABLE while the database is closed (a reopening failed). Callers
-  // hold buckets_mu_.
-  absl::Status CheckOpen() const {
-    if (db_ != nullptr) return absl::OkStatus();
-    return absl::UnavailableError(absl::StrCat(
-        "rocksdb:", dir_,
-        ": the store is closed: reopening it after a failed write did not succeed yet"));
-  }
-
-  // RESOURCE_EXHAUSTED when writing `bytes` would leave less than the
-  // reserve free; OK when it would not, or when the free space is unknown.
-  absl::Status CheckFreeSpace(uint64_t bytes) const {
-    struct statvfs fs;
-    if (::statvfs(dir_.c_str(), &fs) != 0) return absl::OkStatus();
-    const uint64_t free_bytes = static_cast<uint64_t>(fs.f_bavail) * fs.f_frsize;
-    if (free_bytes >= kFreeSpaceReserveBytes + bytes) return absl::OkStatus();
-    return absl::ResourceExhaustedError(absl::StrCat(
-        "rocksdb:", dir_, ": the store cannot write: ", free_bytes >> 20,
-        " MiB free, and it keeps ", kFreeSpaceReserveBytes >> 20,
-        " MiB free besides what it writes; the frame was not stored (it is taken again once "
-        "space is freed)"));
-  }
-
-  absl::Status CannotWrite(const rocksdb::Status& status) const {
-    return FromRocksDb(status, absl::StrCat("rocksdb:", dir_, ": the store cannot write"));
-  }
-
-  // True for a frame older than every bucket that would lie outside
-  // retention as soon as it were stored (received now, it is never outside
-  // the age limit).
-  bool ReclaimedAtOnceLocked(int64_t acquired_ns) const {
-    if (buckets_.empty() || acquired_ns >= buckets_.begin()->first) return false;
-    return !index_.empty() &&
-           OutsideSizeRetention(retention_, index_.size(), index_.record_bytes());
-  }
-
-  // The bucket to reclaim next, or buckets_.end(): the oldest when it is
-  // empty (and not the only one) or the frames acquired after it fill a
-  // size limit; else the first whose frames were all received longer ago
-  // than the age limit before the newest receive time (a replayed log's
-  // frames, acquired long ago, sit in old buckets but age as received).
-  std::map<int64_t, Bucket>::iterator ReclaimableBucketLocked() {
-    if (buckets_.empty()) return buckets_.end();
-    const auto oldest = buckets_.begin();
-    const Bucket& first = oldest->second;
-    if (first.frames == 0 && buckets_.size() > 1) return oldest;
-    if (first.frames > 0 && OutsideSizeRetention(retention_, index_.size() - first.frames,
-                                                 index_.record_bytes() - first.bytes)) {
-      return oldest;
-    }
-    const std::optional<int64_t> newest_received_ns = index_.NewestReceivedNs();
-    if (!newest_received_ns.has_value()) return buckets_.end();
-    for (auto it = buckets_.begin(); it != buckets_.end(); ++it) {
-      if (it->second.frames > 0 &&
-          OutsideAgeRetention(retention_, it->second.newest_received_ns, *newest_received_ns)) {
-        return it;
-      }
-    }
-    return buckets_.end();
-  }
-
-  // The bucket to write a frame to, or null when it needs a new one: it is
-  // older than every bucket, or it would go to the open (newest) bucket but
-  // is newer than all of it and the bucket is full.
-  rocksdb::ColumnFamilyHandle* WritableBucketLocked(int64_t acquired_ns) const {
-    const auto it = BucketOfLocked(acquired_ns);
-    if (it == buckets_.end()) return nullptr;
-    const Bucket& bucket = it->second;
-    const bool is_open = std::next(it) == buckets_.end();
-    if (is_open && bucket.frames > 0 && acquired_ns > bucket.newest_ns &&
-        (acquired_ns - it->first >= limits_.max_span_ns || bucket.bytes >= limits_.max_bytes ||
-         bucket.frames >= limits_.max_frames)) {
-      return nullptr;
-    }
-    return bucket.handle;
-  }
-
-  // Writes the record and its index entry atomically and synced into the
-  // frame's bucket, opening a new bucket when needed, and indexes the frame.
-  absl::Status Write(const internal::IndexedFrame& frame, const std::string& record,
-                     const std::string& index_value) {
-    for (;;) {
-      {
-        std::shared_lock<std::shared_mutex> buckets_lock(buckets_mu_);
-        LOCUS_RETURN_IF_ERROR(CheckOpen());
-        rocksdb::ColumnFamilyHandle* handle = nullptr;
-        bool closed_bucket = false;
+        if (!status.ok()) {
+          return FromRocksDb(
+              status, absl::StrCat("rocksdb:", dir_, ": the store cannot write: storing frame ",
+                                   KeyForMessage(frame.key)));
+        }
         {
           std::lock_guard<std::mutex> lock(mu_);
-          handle = WritableBucketLocked(frame.acquired_ns);
-          closed_bucket = handle != nullptr && handle != buckets_.rbegin()->second.handle;
+          // A damaged record replaced in place (Put): its entry goes first.
+          if (const std::optional<internal::IndexedFrame> old = index_.Find(frame.key)) {
+            Bucket& held = buckets_.find(BucketOfLocked(old->acquired_ns)->first)->second;
+            --held.frames;
+            held.bytes -= old->record_bytes;
+            index_.Erase(frame.key);
+          }
+          index_.Insert(frame);
+          Bucket& bucket = buckets_.find(BucketOfLocked(frame.acquired_ns)->first)->second;
+          ++bucket.frames;
+          bucket.bytes += frame.record_bytes;
+          bucket.newest_ns = std::max(bucket.newest_ns, frame.acquired_ns);
+          bucket.newest_received_ns = std::max(bucket.newest_received_ns, frame.received_ns);
         }
-        if (handle != nullptr) {
-          // Reserved up front: a ~500 KB record would otherwise regrow
-          // (and copy) the batch's buffer as it is appended.
-          rocksdb::WriteBatch batch(record.size() + index_value.size() + 256);
-          rocksdb::Status status = batch.Put(handle, internal::RecordKey(frame.key), record);
-          if (status.ok()) status = batch.Put(handle, internal::IndexKey(frame.key), index_value);
-          if (status.ok()) {
-            rocksdb::WriteOptions options;
-            options.sync = true;
-            status = db_->Write(options, &batch);
-          }
-          if (!status.ok()) {
-            return FromRocksDb(
-                status, absl::StrCat("rocksdb:", dir_, ": the store cannot write: storing frame ",
-                                     KeyForMessage(frame.key)));
-          }
-          {
-            std::lock_guard<std::mutex> lock(mu_);
-            // A damaged record replaced in place (Put): its entry goes first.
-            if (const std::optional<internal::IndexedFrame> old = index_.Find(frame.key)) {
-              Bucket& held = buckets_.find(BucketOfLocked(old->acquired_ns)->first)->second;
-              --held.frames;
-              held.bytes -= old->record_bytes;
-              index_.Erase(frame.key);
-            }
-            index_.Insert(frame);
-            Bucket& bucket = buckets_.find(BucketOfLocked(frame.acquired_ns)->first)->second;
-            ++bucket.frames;
-            bucket.bytes += frame.record_bytes;
-            bucket.newest_ns = std::max(bucket.newest_ns, frame.acquired_ns);
-            bucket.newest_received_ns = std::max(bucket.newest_received_ns, frame.received_ns);
-          }
-          // A late frame in a closed bucket would pin the WAL: flush it too.
-          if (closed_bucket) FlushBucket(handle);
-          return absl::OkStatus();
-        }
+        // A late frame in a closed bucket would pin the WAL: flush it too.
+        if (closed_bucket) FlushBucket(handle);
+        return absl::OkStatus();
       }
-      LOCUS_RETURN_IF_ERROR(OpenBucket(frame.acquired_ns));
     }
+    LOCUS_RETURN_IF_ERROR(OpenBucket(frame.acquired_ns));
   }
+}
 
-  // Starts the bucket of a frame acquired at `acquired_ns`; when that closes
-  // the open bucket, flushes it first, so the WAL holds only the open
-  // bucket's frames and is deleted as it flushes.
-  absl::Status OpenBucket(int64_t acquired_ns) {
-    std::unique_lock<std::shared_mutex> buckets_lock(buckets_mu_);
-    LOCUS_RETURN_IF_ERROR(CheckOpen());
-    rocksdb::ColumnFamilyHandle* closing = nullptr;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      if (WritableBucketLocked(acquired_ns) != nullptr)
-        return absl::OkStatus();  // opened meanwhile
-      if (BucketOfLocked(acquired_ns) != buckets_.end()) closing = buckets_.rbegin()->second.handle;
-    }
-    if (closing != nullptr) FlushBucket(closing);
-    rocksdb::ColumnFamilyHandle* handle = nullptr;
-    const std::string name = BucketName(acquired_ns);
-    const rocksdb::Status status = db_->CreateColumnFamily(BucketOptions(), name, &handle);
-    if (!status.ok()) {
-      return FromRocksDb(status, absl::StrCat("rocksdb:", dir_, ": creating ", name));
-    }
+// Starts the bucket of a frame acquired at `acquired_ns`; when that closes
+// the open bucket, flushes it first, so the WAL holds only the open
+// bucket's frames and is deleted as it flushes.
+absl::Status RocksDbFrameStore::OpenBucket(int64_t acquired_ns) {
+  std::unique_lock<std::shared_mutex> buckets_lock(buckets_mu_);
+  LOCUS_RETURN_IF_ERROR(CheckOpen());
+  rocksdb::ColumnFamilyHandle* closing = nullptr;
+  {
     std::lock_guard<std::mutex> lock(mu_);
-    buckets_[acquired_ns].handle = handle;
-    return absl::OkStatus();
+    if (WritableBucketLocked(acquired_ns) != nullptr) return absl::OkStatus();  // opened meanwhile
+    if (BucketOfLocked(acquired_ns) != buckets_.end()) closing = buckets_.rbegin()->second.handle;
   }
-
-  void FlushBucket(rocksdb::ColumnFamilyHandle* handle) {
-    rocksdb::FlushOptions options;
-    options.wait = true;
-    // Best effort: an unflushed bucket costs WAL space, not data.
-    if (const rocksdb::Status status = db_->Flush(options, handle); !status.ok()) {
-      program::Log(program::LogLevel::kWarning, "store_flush_failed",
-                   {{"store", absl::StrCat("rocksdb:", dir_)},
-                    {"bucket", handle->GetName()},
-                    {"message", status.ToString()}});
-    }
+  if (closing != nullptr) FlushBucket(closing);
+  rocksdb::ColumnFamilyHandle* handle = nullptr;
+  const std::string name = BucketName(acquired_ns);
+  const rocksdb::Status status = db_->CreateColumnFamily(BucketOptions(), name, &handle);
+  if (!status.ok()) {
+    return FromRocksDb(status, absl::StrCat("rocksdb:", dir_, ": creating ", name));
   }
+  std::lock_guard<std::mutex> lock(mu_);
+  buckets_[acquired_ns].handle = handle;
+  return absl::OkStatus();
+}
 
-  const std::string dir_;
-  const RetentionPolicy retention_;
-  const ReceiveClock clock_;
-  const BucketLimits limits_;
-  // Swapped (reopened) only with buckets_mu_ held exclusively.
-  std::unique_ptr<rocksdb::DB> db_;
-  rocksdb::ColumnFamilyHandle* default_handle_;
-  // Shared while using the database or reading or writing a bucket;
-  // exclusive to create or drop a bucket or to reopen the database.
-  mutable std::shared_mutex buckets_mu_;
-  mutable std::mutex mu_;
-  std::condition_variable in_flight_cv_;
-  std::map<int64_t, Bucket> buckets_;                     // by start; guarded by mu_
-  internal::FrameIndex index_;                            // guarded by mu_
-  std::set<std::pair<std::string, uint64_t>> in_flight_;  // guarded by mu_
-  // A write failed and the database has not been resumed since.
-  bool write_failed_ = false;  // guarded by mu_
-  // RocksDB stopped the database for good after a failed log write (why, in
-  // stop_reason_): it is reopened (ReopenStopped).
-  bool stopped_ = false;     // guarded by mu_
-  std::string stop_reason_;  // guarded by mu_
-};
+void RocksDbFrameStore::FlushBucket(rocksdb::ColumnFamilyHandle* handle) {
+  rocksdb::FlushOptions options;
+  options.wait = true;
+  // Best effort: an unflushed bucket costs WAL space, not data.
+  if (const rocksdb::Status status = db_->Flush(options, handle); !status.ok()) {
+    program::Log(program::LogLevel::kWarning, "store_flush_failed",
+                 {{"store", absl::StrCat("rocksdb:", dir_)},
+                  {"bucket", handle->GetName()},
+                  {"message", status.ToString()}});
+  }
+}
 
-}  // namespace
+}  // namespace internal
 
 absl::StatusOr<std::unique_ptr<FrameStore>> OpenRocksDbFrameStore(const std::string& dir,
                                                                   const RetentionPolicy& retention,
@@ -548,8 +364,8 @@ absl::StatusOr<std::unique_ptr<FrameStore>> OpenRocksDbFrameStore(const std::str
         absl::StrCat("rocksdb:", dir, ": cannot create the directory: ", error.message()));
   }
   LOCUS_ASSIGN_OR_RETURN(internal::StoreDatabase database, internal::OpenStoreDatabase(dir));
-  auto store =
-      std::make_unique<RocksDbFrameStore>(dir, retention, std::move(clock), std::move(database));
+  auto store = std::make_unique<internal::RocksDbFrameStore>(dir, retention, std::move(clock),
+                                                             std::move(database));
   // A tighter policy than the last run's reclaims at once.
   std::vector<FrameKey> evicted;
   LOCUS_RETURN_IF_ERROR(store->Evict(&evicted));
