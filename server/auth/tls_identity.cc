@@ -91,6 +91,9 @@ absl::StatusOr<std::unique_ptr<TlsIdentity>> TlsIdentity::Create(const TlsOption
 }
 
 TlsIdentity::~TlsIdentity() {
+  // The watcher first (its thread stops with the last reference, once the
+  // server is gone), so it does not look for the files removed below.
+  credentials_.reset();
   std::error_code ignored;
   fs::remove_all(dir_, ignored);
 }
