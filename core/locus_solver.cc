@@ -171,6 +171,30 @@ bool LocusMapAccumulator::Settled() const {
   return true;
 }
 
+std::optional<Polygon2> LocusMapAccumulator::OpenCellsBounds() const {
+  const State& state = *state_;
+  const GridGeometry& grid = state.grid;
+  int row0 = grid.rows, col0 = grid.cols, row1 = -1, col1 = -1;
+  for (int row = 0; row < grid.rows; ++row) {
+    for (int col = 0; col < grid.cols; ++col) {
+      const std::size_t index = grid.Index(row, col);
+      if (!state.inside[index] ||
+          !state.cells[index].WantsMore(state.spec.policy, state.options.settle_views)) {
+        continue;
+      }
+      row0 = std::min(row0, row);
+      row1 = std::max(row1, row);
+      col0 = std::min(col0, col);
+      col1 = std::max(col1, col);
+    }
+  }
+  if (row1 < 0) return std::nullopt;
+  const double res = grid.resolution_m;
+  const Eigen::Vector2d lo = grid.origin_m + Eigen::Vector2d(col0 * res, row0 * res);
+  const Eigen::Vector2d hi = grid.origin_m + Eigen::Vector2d((col1 + 1) * res, (row1 + 1) * res);
+  return Polygon2{{lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}}};
+}
+
 int LocusMapAccumulator::frames_added() const { return state_->frames_added; }
 
 ElevationMap LocusMapAccumulator::Finish() && {

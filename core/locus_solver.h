@@ -133,6 +133,13 @@ class LocusMapAccumulator {
   // frames (> 0) under either policy.
   bool Settled() const;
 
+  // The map-frame x-y rectangle (cell edges) around the cells in the
+  // polygon that Settled() still waits for; absent when none is. Only these
+  // cells are searched in a later batch, so a frame that can say nothing of
+  // any of them cannot change the map: the server's map job passes such
+  // frames over without reading their pixels.
+  std::optional<Polygon2> OpenCellsBounds() const;
+
   // Frames added so far (after the max_images cap).
   int frames_added() const;
 
