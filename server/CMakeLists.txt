@@ -29,6 +29,7 @@ add_library(locus_server_lib STATIC
   internal/call_cancellation.cc
   internal/frame_stream_reactor.cc
   internal/map_job.cc
+  internal/map_open_region.cc
   internal/map_reply_limit.cc
   internal/map_watch_reactor.cc
   internal/raw_messages.cc

@@ -26,6 +26,11 @@ struct MapBudget {
   // that place or bound it (the noise part of its variance is 1/8 of one
   // frame's by then; the fit's shared part does not average down at all).
   int settle_views = 8;
+  // After a map's first batch, pass over the frames that can say nothing of
+  // its cells still open without reading them (internal::MaySayAnythingOf).
+  // The map is the same either way; off only to measure what it saves
+  // (tests/bench/locus_store_size_bench).
+  bool pass_over_settled = true;
 };
 
 }  // namespace locus::server

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -10,6 +11,7 @@
 #include "core/elevation_correction.h"
 #include "core/status_macros.h"
 #include "server/frame_cache.h"
+#include "server/internal/map_open_region.h"
 
 namespace locus::server::internal {
 
@@ -60,23 +62,41 @@ int CappedMaxImages(int requested, int max_frames) {
   return requested > 0 ? std::min(requested, max_frames) : max_frames;
 }
 
-// The next batch of the job's frames from candidate `*next` on: the next
-// ones whose rectangle over `prism` is not empty, at most `max_count` (> 0)
-// and as many as job.frame_budget_bytes holds (at least one), their pixels
-// loaded; moves `*next` past the candidates it looked at. A frame reclaimed
-// since its selection is left out.
+// Where BuildMap is in the job's candidates.
+struct BatchCursor {
+  std::size_t next = 0;  // the next candidate to look at
+  int selected = 0;      // candidates with a rectangle, towards spec.max_images
+  int passed_over = 0;   // of those, the ones that could say nothing of the open cells
+};
+
+// The next batch of the job's frames from candidate `cursor->next` on: the
+// next ones whose rectangle over `prism` is not empty and that may say
+// something of the `open` region (all of them when it is absent), at most
+// `max_count` (> 0) and as many as job.frame_budget_bytes holds (at least
+// one), their pixels loaded; stops where `cursor->selected` reaches
+// spec.max_images. A frame with a rectangle counts towards that cap whether
+// it is loaded or passed over, so that the frames a map may use are the
+// same with or without the pre-filter. A frame reclaimed since its
+// selection is left out.
 std::vector<FrameSubimage> LoadBatch(const MapJob& job, const ImageQueue& image_queue,
-                                     const core::RegionPrism& prism, int max_count,
-                                     std::size_t* next) {
+                                     const core::RegionPrism& prism,
+                                     const std::optional<OpenRegion>& open, int max_count,
+                                     BatchCursor* cursor) {
   std::vector<FrameSubimage> batch;
   std::size_t batch_bytes = 0;
-  while (*next < job.candidates.size() && static_cast<int>(batch.size()) < max_count) {
-    const std::shared_ptr<const FrameGeometry>& frame = job.candidates[*next];
+  while (cursor->next < job.candidates.size() && static_cast<int>(batch.size()) < max_count &&
+         (job.spec.max_images <= 0 || cursor->selected < job.spec.max_images)) {
+    const std::shared_ptr<const FrameGeometry>& frame = job.candidates[cursor->next];
     const std::size_t bytes = DecodedFrameBytes(frame->scanner);
     if (!batch.empty() && batch_bytes + bytes > job.frame_budget_bytes) break;
-    ++*next;
+    ++cursor->next;
     const core::PixelRect rect = SubimageRectOf(*frame, prism, core::SubimageOptions{});
     if (rect.empty()) continue;  // its footprint meets the shadow, its view misses the prism
+    ++cursor->selected;
+    if (open && !MaySayAnythingOf(*frame, *open)) {
+      ++cursor->passed_over;  // sees only settled cells: not read at all
+      continue;
+    }
     batch.push_back(FrameSubimage{frame, rect, nullptr});
     batch_bytes += bytes;
   }
@@ -132,6 +152,7 @@ absl::StatusOr<MapJob> SelectMapJob(const proto::ParsedMapRequest& request,
   job.candidates = std::move(candidates.frames);
   job.frame_budget_bytes = budget.frame_bytes;
   job.settle_views = budget.settle_views;
+  job.pass_over_settled = budget.pass_over_settled;
   return job;
 }
 
@@ -175,19 +196,26 @@ absl::StatusOr<BuiltMap> BuildMap(const MapJob& job, const ImageQueue& image_que
   LOCUS_ASSIGN_OR_RETURN(core::LocusMapAccumulator accumulator,
                          core::LocusMapAccumulator::Create(job.spec, settling));
   const core::RegionPrism prism{job.spec.polygon, *job.spec.band, job.spec.map_in_world};
-  std::size_t next = 0;
+  double largest_correction_m = 0.0;
+  for (const auto& [source, delta_z_m] : job.corrections) {
+    largest_correction_m = std::max(largest_correction_m, std::abs(delta_z_m));
+  }
+  BatchCursor cursor;
   // Batches grow 8, 16, 32, ...: a map the newest few frames settle loads
   // those, and one that needs more takes a few batches, not one per frame.
   int batch_frames = kFirstBatchFrames;
-  int selected = 0;  // frames with a rectangle, towards spec.max_images
-  while (next < job.candidates.size() && !accumulator.Settled() &&
-         (job.spec.max_images <= 0 || selected < job.spec.max_images)) {
-    const int max_count = job.spec.max_images > 0
-                              ? std::min(batch_frames, job.spec.max_images - selected)
-                              : batch_frames;
-    const std::vector<FrameSubimage> batch = LoadBatch(job, image_queue, prism, max_count, &next);
+  // After the first batch, older frames are asked whether they may say
+  // anything of the cells still open before they are read.
+  std::optional<OpenRegion> open;
+  while (cursor.next < job.candidates.size() && !accumulator.Settled() &&
+         (job.spec.max_images <= 0 || cursor.selected < job.spec.max_images)) {
+    if (job.pass_over_settled && built.batches > 0) {
+      open = OpenRegionOf(accumulator, prism, job.spec.resolution_m + largest_correction_m,
+                          largest_correction_m > 0.0);
+    }
+    const std::vector<FrameSubimage> batch =
+        LoadBatch(job, image_queue, prism, open, batch_frames, &cursor);
     batch_frames = std::min(2 * batch_frames, kMaxBatchFrames);
-    selected += static_cast<int>(batch.size());
     if (batch.empty()) continue;
     std::vector<const core::PreprocessedFrame*> frames;
     // Corrected copies share the stored frames' pixels; they live for the batch.
@@ -214,7 +242,9 @@ absl::StatusOr<BuiltMap> BuildMap(const MapJob& job, const ImageQueue& image_que
     LOCUS_RETURN_IF_ERROR(accumulator.Add(frames));
   }
   built.map = std::move(accumulator).Finish();
-  built.map.stats.images_skipped = static_cast<int>(job.candidates.size() - next);
+  built.map.stats.images_skipped =
+      static_cast<int>(job.candidates.size() - cursor.next) + cursor.passed_over;
+  built.passed_over = cursor.passed_over;
   return built;
 }
 

@@ -41,6 +41,7 @@ struct MapJob {
   std::vector<std::shared_ptr<const FrameGeometry>> candidates;
   std::size_t frame_budget_bytes = MapBudget{}.frame_bytes;
   int settle_views = MapBudget{}.settle_views;
+  bool pass_over_settled = MapBudget{}.pass_over_settled;
   // Fixed when the job is selected: the map reflects the corrections in
   // force when it was asked for.
   ElevationCorrections corrections;
@@ -93,6 +94,10 @@ struct BuiltMap {
   // and the batches it loaded.
   std::size_t peak_frame_bytes = 0;
   int batches = 0;
+  // Candidates with a rectangle that were not read because they could say
+  // nothing of the cells still open after the batches before
+  // (internal::MaySayAnythingOf); counted in map.stats.images_skipped.
+  int passed_over = 0;
   // The correction applied to the examined frames of each source (0 for a
   // source without one), and that of the newest examined frame's source.
   ElevationCorrections corrections;
@@ -113,10 +118,16 @@ void SetCorrectionStatistics(const BuiltMap& built, v1::MapStatistics* stats);
 // of them at once), and lets the batch go before loading the next. It stops
 // once the map is settled (LocusMapAccumulator::Settled with
 // job.settle_views: every cell KNOWN under NEWEST, or placed or bounded
-// by settle_views frames) or spec.max_images frames were examined. Each frame
+// by settle_views frames) or spec.max_images frames were examined. After the
+// first batch a frame that can say nothing of the cells still open
+// (internal::MaySayAnythingOf: its points' box or its view misses them,
+// geometry only) is passed over without being read; it still counts
+// towards spec.max_images, so the map is the one of every frame up to the
+// cap, and its cost follows the frames that see the open cells, not the
+// frames stored over the region. Each frame
 // is examined with its source's correction in job.corrections applied.
 // map.stats.images_skipped counts the candidates left unexamined: beyond
-// the cap, or after the map settled. The solver's errors (too many cells)
+// the cap, after the map settled, or passed over. The solver's errors (too many cells)
 // as they are, and options.cancellation's status when it stops the map.
 absl::StatusOr<BuiltMap> BuildMap(const MapJob& job, const ImageQueue& image_queue,
                                   const core::LocusSolverOptions& options);

@@ -12,7 +12,9 @@
 
 #include <map>
 #include <memory>
+#include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/time/clock.h"
@@ -63,7 +65,26 @@ proto::ParsedMapRequest FootholdRequest(v1::MapPolicy policy) {
   return proto::MapRequestFromProto(request).value();
 }
 
-// Arguments: frames stored, and the policy (0 newest, 1 fused).
+// One foothold map as the server builds it, on this thread.
+// `pass_over`: MapBudget::pass_over_settled (off: every frame with a
+// rectangle is read until the map settles, as before the pre-filter).
+absl::StatusOr<server::internal::BuiltMap> BuildFoothold(const proto::ParsedMapRequest& request,
+                                                         const server::ImageQueue& queue,
+                                                         bool pass_over = true) {
+  core::LocusSolverOptions options;
+  options.threads = 1;  // CPU time of this thread is the map's
+  server::MapBudget budget;
+  budget.pass_over_settled = pass_over;
+  absl::StatusOr<server::internal::MapJob> job =
+      server::internal::SelectMapJob(request, queue, options.band_margin_m, budget);
+  if (!job.ok()) return job.status();
+  return server::internal::BuildMap(*job, queue, options);
+}
+
+// Arguments: frames stored, the policy (0 newest, 1 fused), and whether
+// the map passes over the frames that can say nothing of its open cells
+// (MapBudget::pass_over_settled; 0 is the map job as before it, the same
+// map).
 void BM_FootholdMapByFramesStored(benchmark::State& state) {
   server::ImageQueue* queue = QueueOf(static_cast<int>(state.range(0)));
   if (queue == nullptr) {
@@ -72,18 +93,10 @@ void BM_FootholdMapByFramesStored(benchmark::State& state) {
   }
   const proto::ParsedMapRequest request =
       FootholdRequest(state.range(1) == 0 ? v1::MAP_POLICY_NEWEST : v1::MAP_POLICY_FUSED);
-  core::LocusSolverOptions options;
-  options.threads = 1;  // CPU time of this thread is the map's
   core::MapStatistics stats;
   for (auto _ : state) {
-    absl::StatusOr<server::internal::MapJob> job =
-        server::internal::SelectMapJob(request, *queue, options.band_margin_m, server::MapBudget{});
-    if (!job.ok()) {
-      state.SkipWithError(std::string(job.status().message()).c_str());
-      return;
-    }
     absl::StatusOr<server::internal::BuiltMap> built =
-        server::internal::BuildMap(*job, *queue, options);
+        BuildFoothold(request, *queue, state.range(2) != 0);
     if (!built.ok()) {
       state.SkipWithError(std::string(built.status().message()).c_str());
       return;
@@ -96,8 +109,101 @@ void BM_FootholdMapByFramesStored(benchmark::State& state) {
   ReportLabels(state, stats);
 }
 BENCHMARK(BM_FootholdMapByFramesStored)
-    ->ArgsProduct({{25, 200, 2000}, {0, 1}})
-    ->ArgNames({"stored", "fused"})
+    ->ArgsProduct({{25, 200, 2000}, {0, 1}, {0, 1}})
+    ->ArgNames({"stored", "fused", "pass_over"})
+    ->Unit(benchmark::kMillisecond);
+
+// Where locus-load (the soak's load) asks for footholds: the centres of
+// the KNOWN cells of a 40 m x 40 m map at 0.25 m around the newest body
+// pose, as its DiscoverSeenRegion finds them, over the walk's 25 frames;
+// 64 of them drawn with a fixed seed.
+const std::vector<Eigen::Vector2d>& SeenFootholdCentres() {
+  static const std::vector<Eigen::Vector2d> centres = [] {
+    std::vector<Eigen::Vector2d> out;
+    server::ImageQueue* queue = QueueOf(kFootholdFrames);
+    if (queue == nullptr) return out;
+    v1::MapRequest request;
+    for (const auto& [x, y] :
+         {std::pair{-20.0, -20.0}, {20.0, -20.0}, {20.0, 20.0}, {-20.0, 20.0}}) {
+      v1::Point2* p = request.add_polygon();
+      p->set_x_m(x);
+      p->set_y_m(y);
+    }
+    request.set_resolution_m(0.25);
+    request.set_reference_frame(v1::REFERENCE_FRAME_BODY_CURRENT);
+    absl::StatusOr<server::internal::BuiltMap> built =
+        BuildFoothold(proto::MapRequestFromProto(request).value(), *queue);
+    if (!built.ok()) return out;
+    const core::ElevationMap& map = built->map;
+    std::vector<Eigen::Vector2d> known;
+    for (int r = 0; r < map.grid.rows; ++r) {
+      for (int c = 0; c < map.grid.cols; ++c) {
+        if (map.label[map.grid.Index(r, c)] != static_cast<uint8_t>(core::CellLabel::kKnown)) {
+          continue;
+        }
+        const Eigen::Vector2d centre = map.grid.CellCenter(r, c);
+        known.push_back(
+            (map.map_in_world * Eigen::Vector3d(centre.x(), centre.y(), 0.0)).head<2>());
+      }
+    }
+    std::mt19937_64 random(7);
+    for (int k = 0; k < 64 && !known.empty(); ++k) {
+      out.push_back(known[std::uniform_int_distribution<std::size_t>(0, known.size() - 1)(random)]);
+    }
+    return out;
+  }();
+  return centres;
+}
+
+proto::ParsedMapRequest FootholdAt(const Eigen::Vector2d& centre, v1::MapPolicy policy) {
+  v1::MapRequest request;
+  for (const auto& [dx, dy] : {std::pair{-0.5, -0.5}, {0.5, -0.5}, {0.5, 0.5}, {-0.5, 0.5}}) {
+    v1::Point2* p = request.add_polygon();
+    p->set_x_m(centre.x() + dx);
+    p->set_y_m(centre.y() + dy);
+  }
+  request.set_resolution_m(0.025);
+  request.set_reference_frame(v1::REFERENCE_FRAME_WORLD);
+  request.set_policy(policy);
+  return proto::MapRequestFromProto(request).value();
+}
+
+// The soak's maps: foothold maps at the seen region's positions in turn
+// (SeenFootholdCentres), many at its edges, where part of the map is ground
+// no frame sees and never settles. Each iteration is one map; the counters
+// are the means over the positions. Arguments as above.
+// (passed_over: frames with a rectangle not read, counted in skipped.)
+void BM_SeenFootholdMapsByFramesStored(benchmark::State& state) {
+  server::ImageQueue* queue = QueueOf(static_cast<int>(state.range(0)));
+  const std::vector<Eigen::Vector2d>& centres = SeenFootholdCentres();
+  if (queue == nullptr || centres.empty()) {
+    state.SkipWithError("cannot store the walk's frames or find the seen region");
+    return;
+  }
+  const v1::MapPolicy policy = state.range(1) == 0 ? v1::MAP_POLICY_NEWEST : v1::MAP_POLICY_FUSED;
+  std::vector<proto::ParsedMapRequest> requests;
+  for (const Eigen::Vector2d& centre : centres) requests.push_back(FootholdAt(centre, policy));
+  std::size_t next = 0;
+  double examined = 0, skipped = 0, passed_over = 0, maps = 0;
+  for (auto _ : state) {
+    absl::StatusOr<server::internal::BuiltMap> built =
+        BuildFoothold(requests[next++ % requests.size()], *queue, state.range(2) != 0);
+    if (!built.ok()) {
+      state.SkipWithError(std::string(built.status().message()).c_str());
+      return;
+    }
+    examined += built->map.stats.images_examined;
+    skipped += built->map.stats.images_skipped;
+    passed_over += built->passed_over;
+    ++maps;
+  }
+  state.counters["examined"] = examined / maps;
+  state.counters["skipped"] = skipped / maps;
+  state.counters["passed_over"] = passed_over / maps;
+}
+BENCHMARK(BM_SeenFootholdMapsByFramesStored)
+    ->ArgsProduct({{25, 200, 2000}, {0, 1}, {0, 1}})
+    ->ArgNames({"stored", "fused", "pass_over"})
     ->Unit(benchmark::kMillisecond);
 
 // The map job's selection alone (the candidates over the region and their

@@ -104,6 +104,9 @@ locus_add_test(server_field_violation_details_test
 locus_add_test(server_map_budget_test
   SOURCES map_budget_test.cc
   LIBS locus_server_lib locus_server_test_util)
+locus_add_test(server_map_pass_over_test
+  SOURCES map_pass_over_test.cc
+  LIBS locus_server_lib locus_sim)
 
 # Who may do what: token files, roles, sources, TLS (certificates made by
 # openssl at test time).
