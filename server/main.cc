@@ -16,6 +16,7 @@
 // whose write-ahead log or tables are damaged where they hold acknowledged frames: DATA_LOSS, with
 // the `locus-store` commands that salvage it).
 
+#include <malloc.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -237,9 +238,26 @@ void LogFromGrpc(gpr_log_func_args* args) {
   Log(level, "grpc", {{"file", args->file}, {"line", args->line}, {"message", args->message}});
 }
 
+// Decoded frames are a few buffers of 64-512 KiB each (ranges, edges,
+// flags, the range pyramid), made on one thread and freed on another. glibc
+// raises its mmap threshold to the largest such block freed, after which
+// they come from per-thread arenas that fragment and keep what they freed:
+// in locus_soak (--cache_mb 256) the server's RSS reached ~600 MB. A fixed
+// threshold (which also stops the raising) maps each block on its own and
+// returns it when freed: ~315 MB over the same run (server/README.md,
+// "Memory and disk"). Set before any thread starts; MALLOC_MMAP_THRESHOLD_
+// in the environment still overrides it for an experiment.
+void FixMallocMmapThreshold() {
+  constexpr int kMmapThresholdBytes = 128 << 10;  // glibc's initial value
+  if (std::getenv("MALLOC_MMAP_THRESHOLD_") == nullptr) {
+    mallopt(M_MMAP_THRESHOLD, kMmapThresholdBytes);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  FixMallocMmapThreshold();
   const std::vector<std::string> positional =
       locus::program::ParseProgramCommandLine(argc, argv, Info());
   if (!positional.empty()) {
