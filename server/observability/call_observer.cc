@@ -5,11 +5,13 @@
 #include "absl/status/status.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "grpcpp/server_context.h"
 #include "grpcpp/support/interceptor.h"
+#include "program/log_rate_limit.h"
 #include "program/logging.h"
 
 namespace locus::server::observability {
@@ -34,8 +36,10 @@ bool IsRequestId(absl::string_view id) {
 
 class CallObserver final : public grpc::experimental::Interceptor {
  public:
-  CallObserver(RpcMetrics* metrics, grpc::experimental::ServerRpcInfo* info)
+  CallObserver(RpcMetrics* metrics, program::LogRateLimit* refused_log,
+               grpc::experimental::ServerRpcInfo* info)
       : metrics_(metrics),
+        refused_log_(refused_log),
         info_(info),
         method_(info->method() == nullptr ? "" : info->method()),
         request_id_(RequestIdFor("")),
@@ -79,6 +83,20 @@ class CallObserver final : public grpc::experimental::Interceptor {
                            : status.ok()                                 ? LogLevel::kInfo
                                                                          : LogLevel::kWarning;
     if (!program::LogEnabled(level)) return;
+    // A client can send refused calls at will: their lines are rate limited
+    // like auth's call_refused (program::LogRateLimit).
+    if (status.error_code() == grpc::StatusCode::UNAUTHENTICATED ||
+        status.error_code() == grpc::StatusCode::PERMISSION_DENIED) {
+      const program::LogRateLimit::Admission admitted = refused_log_->Admit(code, absl::Now());
+      if (admitted.suppressed > 0) {
+        program::Log(level, "rpc_suppressed",
+                     {{"message", absl::StrCat("suppressed ", admitted.suppressed, " rpc lines of ",
+                                               code, " calls")},
+                      {"code", code},
+                      {"suppressed", admitted.suppressed}});
+      }
+      if (!admitted.log) return;
+    }
     const std::string peer = info_->server_context()->peer();
     if (status.ok()) {
       program::Log(level, "rpc",
@@ -99,6 +117,7 @@ class CallObserver final : public grpc::experimental::Interceptor {
   }
 
   RpcMetrics* const metrics_;
+  program::LogRateLimit* const refused_log_;
   grpc::experimental::ServerRpcInfo* const info_;
   const std::string method_;
   std::string request_id_;
@@ -112,11 +131,13 @@ class CallObserverFactory final : public grpc::experimental::ServerInterceptorFa
   explicit CallObserverFactory(RpcMetrics* metrics) : metrics_(metrics) {}
   grpc::experimental::Interceptor* CreateServerInterceptor(
       grpc::experimental::ServerRpcInfo* info) override {
-    return new CallObserver(metrics_, info);
+    return new CallObserver(metrics_, &refused_log_, info);
   }
 
  private:
   RpcMetrics* const metrics_;
+  // Per server: its refused calls' rpc lines, 10 a second per code.
+  program::LogRateLimit refused_log_{10};
 };
 
 }  // namespace

@@ -21,7 +21,9 @@ inline constexpr char kRequestIdKey[] = "x-request-id";
 // included), that sees every call: it gives each a request id, counts it in
 // `metrics` (started, in flight, finished by status code, duration) and logs
 // one "rpc" line when its status is sent: request_id, method, code, ms, peer,
-// and the status message when not OK. Health checks log at debug level (load
+// and the status message when not OK (UNAUTHENTICATED and PERMISSION_DENIED
+// calls: at most 10 lines a second per code, the rest counted in one
+// rpc_suppressed line before the next). Health checks log at debug level (load
 // balancers probe often), the rest at info; no metadata (tokens) and no
 // message (frames) is logged. `metrics` must outlive the server.
 std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface> NewCallObserverFactory(
