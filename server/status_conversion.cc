@@ -20,10 +20,9 @@ grpc::Status ToGrpcStatus(const absl::Status& status) {
   const auto code = static_cast<grpc::StatusCode>(status.code());
   std::string message(status.message());
   if (!core::ViolatedField(status) && !proto::RetryDelayOf(status)) {
-    return grpc::Status(code, std::move(message));
+    return grpc::Status(code, message);
   }
-  return grpc::Status(code, std::move(message),
-                      proto::StatusToRpcStatus(status).SerializeAsString());
+  return grpc::Status(code, message, proto::StatusToRpcStatus(status).SerializeAsString());
 }
 
 }  // namespace locus::server

@@ -10,7 +10,7 @@
 namespace locus::server {
 
 TerrainMapService::TerrainMapService(ImageQueue* image_queue, WorkerPool* ingest_pool,
-                                     WorkerPool* map_pool, TerrainMapServiceOptions options)
+                                     WorkerPool* map_pool, const TerrainMapServiceOptions& options)
     : image_queue_(image_queue),
       ingest_pool_(ingest_pool),
       map_pool_(map_pool),

@@ -83,7 +83,7 @@ using RawTerrainMapService = v1::TerrainMapService::WithRawCallbackMethod_Stream
 class TerrainMapService final : public RawTerrainMapService {
  public:
   TerrainMapService(ImageQueue* image_queue, WorkerPool* ingest_pool, WorkerPool* map_pool,
-                    TerrainMapServiceOptions options = {});
+                    const TerrainMapServiceOptions& options = {});
 
   // Shutdown, step 1: from now on new map requests and new frames are
   // refused with UNAVAILABLE; work already accepted goes on.

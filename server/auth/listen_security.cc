@@ -18,7 +18,7 @@
 namespace locus::server::auth {
 namespace {
 
-bool IsLoopbackHost(std::string host) {
+bool IsLoopbackHost(const std::string& host) {
   if (absl::EqualsIgnoreCase(host, "localhost")) return true;
   in_addr v4{};
   if (inet_pton(AF_INET, host.c_str(), &v4) == 1) {

@@ -1,5 +1,6 @@
 #include "server/internal/frame_stream_reactor.h"
 
+#include <optional>
 #include <utility>
 
 #include "absl/status/status.h"
@@ -128,7 +129,9 @@ bool FrameStreamReactor::SubmitOrWait(uint64_t sequence, const v1::FrameAck& ack
       return true;
     }
   }
-  if (ingest_pool_->TrySubmit([this, sequence, ack, decoded = std::move(frame)]() mutable {
+  // `ack = ack`: a copy of its own, not const like a by-copy capture of the
+  // const reference, so that the task can move it.
+  if (ingest_pool_->TrySubmit([this, sequence, ack = ack, decoded = std::move(frame)]() mutable {
         Ingest(sequence, std::move(ack), std::move(decoded));
       })) {
     return true;
@@ -149,7 +152,7 @@ void FrameStreamReactor::Ingest(uint64_t sequence, v1::FrameAck ack, core::Range
     } else {
       proto::StatusToProto(newly_stored.status(), ack.mutable_status());
     }
-    bool more = false;  // a frame of the key waits: this task stores it next
+    std::optional<WaitingFrame> next;  // a frame of the key waits: this task stores it next
     Actions actions;
     {
       absl::MutexLock lock(&mutex_);
@@ -159,18 +162,17 @@ void FrameStreamReactor::Ingest(uint64_t sequence, v1::FrameAck ack, core::Range
       if (busy->second.empty()) {
         busy_keys_.erase(busy);
       } else {
-        WaitingFrame next = std::move(busy->second.front());
+        next = std::move(busy->second.front());
         busy->second.pop_front();
-        sequence = next.sequence;
-        ack = std::move(next.ack);
-        frame = std::move(next.frame);
-        more = true;
       }
       actions = NextActionsLocked();
     }
     // With a frame left, ingesting_ > 0 keeps the call (and `this`) alive.
     Perform(std::move(actions));
-    if (!more) return;
+    if (!next.has_value()) return;
+    sequence = next->sequence;
+    ack = std::move(next->ack);
+    frame = std::move(next->frame);
   }
 }
 
