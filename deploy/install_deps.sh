@@ -23,8 +23,9 @@ PACKAGES=(
   clang-14 libclang-rt-14-dev
   # Packaging and the tree checks (tests/deploy, tests/tree, .ci/run): CPack's
   # dpkg-shlibdeps, systemd-analyze for the units, YAML for compose and
-  # Kubernetes files, clang-format and clang-tidy.
-  dpkg-dev systemd python3-yaml clang-format-14 clang-tidy-14
+  # Kubernetes files, clang-format and clang-tidy; Clang's and LLVM's headers
+  # for deploy/clang_tidy_main_file.cc, the plugin deploy/clang_tidy.sh builds.
+  dpkg-dev systemd python3-yaml clang-format-14 clang-tidy-14 libclang-14-dev llvm-14-dev
 )
 
 missing=()
