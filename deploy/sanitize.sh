@@ -66,7 +66,7 @@ if [ -n "${LOCUS_SANITIZE_TARGETS:-}" ]; then
 fi
 # The TSan job means something only with its self-test (tests/tsan): built
 # and run in every thread tree, first, and required to be there.
-TSAN_SELF_TEST=(locus_tsan_absl_sync locus_tsan_frame_tally)
+TSAN_SELF_TEST=(locus_tsan_absl_sync locus_tsan_frame_tally locus_tsan_reactor)
 if [ "$KIND" = thread ]; then
   for target in "${TSAN_SELF_TEST[@]}"; do
     [[ " ${TARGETS[*]} " == *" $target "* ]] || TARGETS+=("$target")
@@ -97,12 +97,13 @@ TEST_SCRATCH=$(mktemp -d "${TMPDIR:-/tmp}/locus-$KIND-tests-XXXXXX")
 trap 'rm -rf "$TEST_SCRATCH"' EXIT
 status=0
 if [ "$KIND" = thread ]; then
-  # The deliberate race must be reported and its race-free twin be silent
-  # (tests/tsan/README.md); without both tests this step fails.
-  self_tests='^locus_tsan_(reports_deliberate_race|silent_on_race_free_twin)$'
+  # The deliberate races (a plain one, and one in a gRPC reactor) must be
+  # reported and the race-free twin be silent (tests/tsan/README.md);
+  # without all three tests this step fails.
+  self_tests='^locus_tsan_(reports_deliberate_race|silent_on_race_free_twin|reports_reactor_race)$'
   ran=$(ctest -N -R "$self_tests" | grep -c 'Test *#' || true)
-  if [ "$ran" -ne 2 ]; then
-    echo "deploy/sanitize.sh thread: the TSan self-test is missing ($ran of 2 tests)" >&2
+  if [ "$ran" -ne 3 ]; then
+    echo "deploy/sanitize.sh thread: the TSan self-test is missing ($ran of 3 tests)" >&2
     exit 1
   fi
   TMPDIR="$TEST_SCRATCH" ctest --output-on-failure -R "$self_tests" || exit 1

@@ -31,3 +31,19 @@ set_tests_properties(locus_tsan_reports_deliberate_race PROPERTIES ${_tsan_env}
 add_test(NAME locus_tsan_silent_on_race_free_twin COMMAND locus_tsan_frame_tally)
 set_tests_properties(locus_tsan_silent_on_race_free_twin PROPERTIES ${_tsan_env}
   FAIL_REGULAR_EXPRESSION "ThreadSanitizer")
+
+# The same proof through gRPC's callback machinery (reactor_race.cc): a
+# Locus reactor's race is reported under the gRPC suppressions. It has no
+# silent twin: a race-free reactor still gets one report, gRPC's hand-off
+# from the thread that finishes a call to the one that runs OnDone, which
+# goes through libgrpc's atomics (README.md, "What TSan cannot see").
+# Both of the race's accesses are in Count, so the summary line names it.
+add_executable(locus_tsan_reactor reactor_race.cc)
+target_link_libraries(locus_tsan_reactor PRIVATE locus_server_lib)
+add_dependencies(locus_tsan_reactor locus_tsan_absl_sync)
+set(_tsan_reactor_env ENVIRONMENT "LD_PRELOAD=${LOCUS_TSAN_PRELOAD}"
+                      ENVIRONMENT_MODIFICATION "TSAN_OPTIONS=string_append::log_path=stderr"
+                      LABELS locus_tsan_reactor)
+add_test(NAME locus_tsan_reports_reactor_race COMMAND locus_tsan_reactor --racy)
+set_tests_properties(locus_tsan_reports_reactor_race PROPERTIES ${_tsan_reactor_env}
+  PASS_REGULAR_EXPRESSION "SUMMARY: ThreadSanitizer: data race [^\n]*reactor_race.cc:[0-9]+:[0-9]+ in Count")
