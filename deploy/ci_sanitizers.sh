@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# deploy/ci_sanitizers.sh [asan|fuzz|tsan]: .ci/run's sanitizer and fuzzing
-# steps, sized for a 2-core machine (tests/README.md, "Sanitizers and
-# fuzzing"; deploy/README.md has their measured times). No argument: all
-# three, in this order. Each step is bounded in time: past its limit
+# deploy/ci_sanitizers.sh [asan|fuzz|tsan]: the sanitizer and fuzzing steps
+# of CI, sized for a 2-core machine (tests/README.md, "Sanitizers and
+# fuzzing"; deploy/README.md has their measured times). .ci/run runs tsan;
+# asan and fuzz are not in it yet (SECURITY.md, "Known not to hold yet").
+# No argument: all three, in this order. Each step is bounded in time: past its limit
 # (LOCUS_CI_ASAN_LIMIT, LOCUS_CI_FUZZ_LIMIT, LOCUS_CI_TSAN_LIMIT, seconds)
 # it is killed, build and tests with it, and fails.
 #
