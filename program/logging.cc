@@ -4,6 +4,8 @@
 #include <atomic>
 #include <cmath>
 #include <memory>
+#include <mutex>
+#include <vector>
 
 #include "absl/flags/flag.h"
 #include "absl/strings/ascii.h"
@@ -74,6 +76,25 @@ namespace locus::program {
 namespace {
 
 std::atomic<LogFormat> g_format{LogFormat::kText};
+
+// The logger Log writes to. gRPC's threads log until the process is gone,
+// also while exit() runs static destructors, spdlog's registry (the default
+// logger's owner) among them; so every logger InitLogging makes is kept
+// here for good, and Log never reads the registry.
+std::atomic<spdlog::logger*> g_logger{nullptr};
+
+void KeepForever(std::shared_ptr<spdlog::logger> logger) {
+  static auto* const kept = new std::vector<std::shared_ptr<spdlog::logger>>;
+  static auto* const kept_mutex = new std::mutex;
+  std::lock_guard<std::mutex> lock(*kept_mutex);
+  g_logger.store(logger.get());
+  kept->push_back(std::move(logger));
+}
+
+spdlog::logger* CurrentLogger() {
+  spdlog::logger* logger = g_logger.load();
+  return logger != nullptr ? logger : spdlog::default_logger_raw();
+}
 
 spdlog::level::level_enum SpdlogLevel(LogLevel level) {
   switch (level) {
@@ -177,12 +198,10 @@ std::string FormatLogEvent(LogFormat format, absl::string_view event,
   return out;
 }
 
-bool LogEnabled(LogLevel level) {
-  return spdlog::default_logger_raw()->should_log(SpdlogLevel(level));
-}
+bool LogEnabled(LogLevel level) { return CurrentLogger()->should_log(SpdlogLevel(level)); }
 
 void Log(LogLevel level, absl::string_view event, std::initializer_list<LogField> fields) {
-  spdlog::logger* logger = spdlog::default_logger_raw();
+  spdlog::logger* logger = CurrentLogger();
   const spdlog::level::level_enum spd_level = SpdlogLevel(level);
   if (!logger->should_log(spd_level)) return;
   logger->log(spd_level, "{}", FormatLogEvent(g_format.load(), event, fields));
@@ -202,7 +221,8 @@ void InitLogging(absl::string_view program_name, LogFormat format, LogLevel leve
   logger->set_level(SpdlogLevel(level));
   logger->flush_on(spdlog::level::trace);
   g_format.store(format);
-  spdlog::set_default_logger(std::move(logger));
+  spdlog::set_default_logger(logger);
+  KeepForever(std::move(logger));
 }
 
 void InitLoggingFromFlags(absl::string_view program_name) {
