@@ -1,5 +1,6 @@
 #include "client/elevation_map_watch.h"
 
+#include <future>
 #include <optional>
 #include <utility>
 
@@ -13,8 +14,9 @@
 
 namespace locus::client {
 
-// Shared by the watch and its reactor, so that whichever goes last (the
-// reactor deletes itself when the call is done) leaves the other valid.
+// Shared by the watch and its reactor. The watch always lets go last (it
+// waits for the reactor to be gone), so the context, which holds the
+// channel, dies on the watch's thread.
 struct ElevationMapWatch::State {
   grpc::ClientContext context;
   v1::MapRequest request;
@@ -33,6 +35,8 @@ struct ElevationMapWatch::State {
 class ElevationMapWatch::Reactor final : public grpc::ClientReadReactor<v1::ElevationMap> {
  public:
   explicit Reactor(std::shared_ptr<State> state) : state_(std::move(state)) {}
+
+  std::future<void> Finished() { return finished_.get_future(); }
 
   void Start(v1::TerrainMapService::Stub& stub) {
     stub.async()->WatchElevationMap(&state_->context, &state_->request, this);
@@ -81,12 +85,19 @@ class ElevationMapWatch::Reactor final : public grpc::ClientReadReactor<v1::Elev
       state_->status = status;
       state_->done = true;
     }
+    // Our reference to the state goes with us; the watch keeps its own until
+    // `finished` is set. Dropping the last one here, on gRPC's callback
+    // thread, could destroy the channel where gRPC cannot join its own
+    // thread (grpc/grpc#32584).
+    std::promise<void> finished = std::move(finished_);
     delete this;
+    finished.set_value();
   }
 
  private:
   std::shared_ptr<State> state_;
   v1::ElevationMap incoming_;
+  std::promise<void> finished_;
 };
 
 std::unique_ptr<ElevationMapWatch> ElevationMapWatch::Start(v1::TerrainMapService::Stub& stub,
@@ -94,15 +105,15 @@ std::unique_ptr<ElevationMapWatch> ElevationMapWatch::Start(v1::TerrainMapServic
   auto state = std::make_shared<State>();
   state->request = request;
   auto* reactor = new Reactor(state);
-  std::unique_ptr<ElevationMapWatch> watch(new ElevationMapWatch(state, reactor));
+  std::unique_ptr<ElevationMapWatch> watch(
+      new ElevationMapWatch(state, reactor, reactor->Finished()));
   reactor->Start(stub);
   return watch;
 }
 
 ElevationMapWatch::~ElevationMapWatch() {
   Cancel();
-  absl::MutexLock lock(&state_->mutex);
-  state_->mutex.Await(absl::Condition(&state_->done));
+  reactor_finished_.wait();
 }
 
 void ElevationMapWatch::Cancel() {

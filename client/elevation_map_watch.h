@@ -6,6 +6,7 @@
 // --watch_min_interval_ms; frames arriving meanwhile coalesce into the next
 // map). Made by TerrainMapClient::WatchElevationMap.
 
+#include <future>
 #include <memory>
 
 #include "absl/status/status.h"
@@ -52,13 +53,17 @@ class ElevationMapWatch {
   struct State;
   class Reactor;
 
-  explicit ElevationMapWatch(std::shared_ptr<State> state, Reactor* reactor)
-      : state_(std::move(state)), reactor_(reactor) {}
+  ElevationMapWatch(std::shared_ptr<State> state, Reactor* reactor,
+                    std::future<void> reactor_finished)
+      : state_(std::move(state)),
+        reactor_(reactor),
+        reactor_finished_(std::move(reactor_finished)) {}
   static std::unique_ptr<ElevationMapWatch> Start(v1::TerrainMapService::Stub& stub,
                                                   const v1::MapRequest& request);
 
   std::shared_ptr<State> state_;
-  Reactor* const reactor_;  // deletes itself once the call is done
+  Reactor* const reactor_;              // deletes itself once the call is done
+  std::future<void> reactor_finished_;  // ready once the reactor is gone
 };
 
 }  // namespace locus::client

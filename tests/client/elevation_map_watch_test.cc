@@ -145,6 +145,28 @@ TEST_F(ElevationMapWatchTest, DestroyingAWatchWithAnUntakenMapDoesNotHang) {
   SUCCEED();
 }
 
+// The call's context holds the channel. Were its last reference dropped on
+// one of gRPC's callback threads (the watch's reactor ending after the
+// watch and the client are gone), the channel would be destroyed there,
+// where gRPC cannot join its own thread (grpc/grpc#32584): a program that
+// ended a watch and exited at once crashed now and then. So the watch hands
+// everything back on the thread that destroys it, every time.
+TEST_F(ElevationMapWatchTest, DestroyingAWatchReleasesItsChannelOnTheCallersThread) {
+  StoreFrame(1, 0.0);
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    std::shared_ptr<grpc::Channel> channel = server_->InProcessChannel();
+    const std::weak_ptr<grpc::Channel> channel_alive = channel;
+    auto client = std::make_unique<TerrainMapClient>(std::move(channel));
+    std::unique_ptr<ElevationMapWatch> watch = client->WatchElevationMap(WorldSquare());
+    ASSERT_THAT(watch->Next(kMustHappen), IsOk());
+    client.reset();
+    ASSERT_FALSE(channel_alive.expired()) << "the watch's call holds the channel";
+    watch.reset();
+    ASSERT_TRUE(channel_alive.expired())
+        << "attempt " << attempt << ": the channel outlived the watch, left to a gRPC thread";
+  }
+}
+
 TEST_F(ElevationMapWatchTest, ServerShutdownEndsTheWatchUnavailable) {
   StoreFrame(1, 0.0);
   std::unique_ptr<ElevationMapWatch> watch = client_->WatchElevationMap(WorldSquare());
