@@ -18,7 +18,8 @@ target_link_libraries(locus_client
 add_library(locus_program_flags STATIC command_line.cc map_request_builder.cc)
 target_link_libraries(locus_program_flags
   PUBLIC locus_client locus_program locus_proto absl::status absl::statusor absl::strings
-         absl::flags)
+         absl::flags
+  PRIVATE locus_program_grpc)
 
 # What the console shows and writes (pictures, JSON, terminal view, the
 # map flags), apart from the library so that planners and the bridge do not

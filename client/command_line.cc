@@ -2,7 +2,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/strings/str_cat.h"
-#include "grpc/support/log.h"
+#include "program/grpc_log.h"
 #include "program/logging.h"
 
 ABSL_FLAG(std::string, tls_ca, "",
@@ -15,19 +15,6 @@ ABSL_FLAG(std::string, token_file, "",
           "keeps only its hash)");
 
 namespace locus::client {
-namespace {
-
-void LogFromGrpc(gpr_log_func_args* args) {
-  using program::LogLevel;
-  const LogLevel level = args->severity == GPR_LOG_SEVERITY_ERROR  ? LogLevel::kError
-                         : args->severity == GPR_LOG_SEVERITY_INFO ? LogLevel::kInfo
-                                                                   : LogLevel::kDebug;
-  program::Log(level, "grpc",
-               {{"file", args->file}, {"line", args->line}, {"message", args->message}});
-}
-
-}  // namespace
-
 absl::StatusOr<ClientSecurity> ClientSecurityFromFlags() {
   return LoadClientSecurity(ClientSecurityFiles{
       .tls_ca = absl::GetFlag(FLAGS_tls_ca),
@@ -38,7 +25,7 @@ absl::StatusOr<ClientSecurity> ClientSecurityFromFlags() {
 }
 
 absl::StatusOr<std::unique_ptr<TerrainMapClient>> ConnectWithFlags(const std::string& address) {
-  gpr_set_log_function(LogFromGrpc);
+  program::LogGrpcMessages();
   absl::StatusOr<ClientSecurity> security = ClientSecurityFromFlags();
   if (!security.ok()) return security.status();
   ClientOptions options;

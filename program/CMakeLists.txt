@@ -28,3 +28,10 @@ target_link_libraries(locus_program
          absl::synchronization absl::time
          spdlog::spdlog Threads::Threads
   PRIVATE absl::flags_parse absl::flags_reflection absl::str_format)
+
+# gRPC's log through the program's (program/grpc_log.h); not in the
+# core-only build, which has no gRPC.
+if(NOT LOCUS_CORE_ONLY)
+  add_library(locus_program_grpc STATIC grpc_log.cc)
+  target_link_libraries(locus_program_grpc PUBLIC locus_program PRIVATE gRPC::gpr)
+endif()

@@ -70,4 +70,4 @@ target_link_libraries(locus_server_lib PUBLIC locus_program
 
 add_executable(locus-server main.cc)
 target_link_libraries(locus-server PRIVATE
-  locus_server_lib locus_program absl::flags absl::strings)
+  locus_server_lib locus_program locus_program_grpc absl::flags absl::strings)

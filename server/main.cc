@@ -35,8 +35,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
-#include "grpc/support/log.h"
 #include "program/command_line.h"
+#include "program/grpc_log.h"
 #include "program/logging.h"
 #include "program/version.h"
 #include "server/auth/token_table.h"
@@ -229,15 +229,6 @@ void ReloadTls(locus::server::LocusServer& server) {
   }
 }
 
-// gRPC's own messages (errors by default, GRPC_VERBOSITY for more) as
-// events of the log, so that with --log_format=json every line is JSON.
-void LogFromGrpc(gpr_log_func_args* args) {
-  const LogLevel level = args->severity == GPR_LOG_SEVERITY_ERROR  ? LogLevel::kError
-                         : args->severity == GPR_LOG_SEVERITY_INFO ? LogLevel::kInfo
-                                                                   : LogLevel::kDebug;
-  Log(level, "grpc", {{"file", args->file}, {"line", args->line}, {"message", args->message}});
-}
-
 // Decoded frames are a few buffers of 64-512 KiB each (ranges, edges,
 // flags, the range pyramid), made on one thread and freed on another. glibc
 // raises its mmap threshold to the largest such block freed, after which
@@ -264,7 +255,7 @@ int main(int argc, char** argv) {
     DieBadFlags(absl::StrCat("unexpected argument '", positional[0], "' (flags only)"));
   }
   if (absl::GetFlag(FLAGS_hash_token)) return PrintTokenHash();
-  gpr_set_log_function(LogFromGrpc);
+  locus::program::LogGrpcMessages();
 
   locus::server::ServerOptions options;
   options.listen_address = absl::GetFlag(FLAGS_listen);
