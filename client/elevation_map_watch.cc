@@ -28,6 +28,7 @@ struct ElevationMapWatch::State {
   // The hold keeps the call open between reads (the next read is started
   // by Next, outside any reaction); released once no read will follow.
   bool hold_released ABSL_GUARDED_BY(mutex) = false;
+  bool cancelled ABSL_GUARDED_BY(mutex) = false;
   bool done ABSL_GUARDED_BY(mutex) = false;
   grpc::Status status ABSL_GUARDED_BY(mutex);
 };
@@ -67,11 +68,13 @@ class ElevationMapWatch::Reactor final : public grpc::ClientReadReactor<v1::Elev
     {
       absl::MutexLock lock(&state_->mutex);
       state_->read_in_flight = false;
-      if (ok) {
+      if (ok && !state_->cancelled) {
         state_->ready = std::move(incoming_);
         incoming_.Clear();
       } else if (!state_->hold_released) {
-        // The stream is over: nothing more to read, let the call finish.
+        // The stream is over, or Cancel came while this read was in flight
+        // (and the read may still have brought a map, which nobody will
+        // take): nothing more to read, let the call finish.
         state_->hold_released = true;
         release_hold = true;
       }
@@ -121,8 +124,9 @@ void ElevationMapWatch::Cancel() {
   bool release_hold = false;
   {
     absl::MutexLock lock(&state_->mutex);
+    state_->cancelled = true;
     state_->ready.reset();
-    // A read in flight fails after the cancel and releases the hold itself.
+    // A read in flight releases the hold itself when it ends.
     if (!state_->read_in_flight && !state_->hold_released) {
       state_->hold_released = true;
       release_hold = true;

@@ -145,6 +145,26 @@ TEST_F(ElevationMapWatchTest, DestroyingAWatchWithAnUntakenMapDoesNotHang) {
   SUCCEED();
 }
 
+// Cancel may come while a read is in flight and its map already on the way:
+// the read then succeeds, and the watch must still let the call end (it
+// used to wait for a failed read that never came, and hung).
+TEST_F(ElevationMapWatchTest, DestroyingAWatchWhileItsFirstMapArrivesDoesNotHang) {
+  StoreFrame(1, 0.0);
+  // Fewer than the server's cap on watches (64), which it frees a little
+  // after each cancel.
+  for (int attempt = 0; attempt < 40; ++attempt) {
+    std::unique_ptr<ElevationMapWatch> watch = client_->WatchElevationMap(WorldSquare());
+    ASSERT_THAT(watch->WaitUntilSubscribed(kMustHappen), IsOk());
+    if (attempt % 2 == 1) absl::SleepFor(absl::Microseconds(50 * (attempt % 7)));
+    watch.reset();  // a hang here is this test's failure (CTest's timeout)
+  }
+  const absl::Time deadline = absl::Now() + kMustHappen;
+  while (server_->service().watch_counters().open != 0 && absl::Now() < deadline) {
+    absl::SleepFor(absl::Milliseconds(5));
+  }
+  EXPECT_EQ(server_->service().watch_counters().open, 0);
+}
+
 // The call's context holds the channel. Were its last reference dropped on
 // one of gRPC's callback threads (the watch's reactor ending after the
 // watch and the client are gone), the channel would be destroyed there,
