@@ -187,6 +187,9 @@ char** CommandLine::argv() {
 
 int PrintUsageError(const ProgramInfo& info, absl::string_view message) {
   if (absl::GetFlag(FLAGS_log_format) == LogFormat::kJson) {
+    // A mistake found while the command line is read comes before the log
+    // is set up; --log_format=json written before it is set already.
+    InitLoggingFromFlags(info.name);
     Log(LogLevel::kError, "usage_error",
         {{"message", message},
          {"usage", info.usage},

@@ -4,6 +4,7 @@
 // keeps the frames' lines and the summary; the client programs' failures
 // are one JSON event each.
 
+#include <filesystem>
 #include <optional>
 #include <set>
 #include <string>
@@ -185,6 +186,37 @@ TEST_F(ProgramsJsonLog, AClientProgramsFailureIsOneJsonEvent) {
     const std::vector<std::string> events = JsonEvents(logged, run.name);
     EXPECT_THAT(events, ::testing::Contains("failed")) << run.name << ": " << logged;
     EXPECT_THAT(testing::ReadFile(out), Not(HasSubstr("{\"time\":"))) << run.name;
+  }
+}
+
+// A command-line mistake after --log_format=json is a JSON event too, also
+// when it is found while the command line is read, before the log is set up.
+TEST_F(ProgramsJsonLog, AnUnknownFlagOrBadValueAfterLogFormatJsonIsOneJsonUsageError) {
+  struct Run {
+    std::string name;
+    std::string path;
+    std::vector<std::string> args;
+  };
+  const std::vector<Run> runs = {
+      {"locus-server", LOCUS_SERVER_PATH, {"--log_format=json", "--no_such_flag=1"}},
+      {"locus-server", LOCUS_SERVER_PATH, {"--log_format=json", "--ingest_workers=many"}},
+      {"locus-bridge", LOCUS_BRIDGE_PATH, {"--log_format=json", "--no-such-flag"}},
+      {"locus-console", LOCUS_CONSOLE_PATH, {"stats", "--log_format=json", "--no_such_flag"}},
+  };
+  for (const Run& run : runs) {
+    const std::string out = absl::StrCat(dir_, "/", run.name, ".out");
+    const std::string err = absl::StrCat(dir_, "/", run.name, ".err");
+    std::filesystem::remove(err);
+    absl::StatusOr<ChildProcess> child = StartApart(run.path, run.args, out, err);
+    ASSERT_THAT(child, IsOk());
+    const absl::StatusOr<int> code = child->Wait(absl::Seconds(30));
+    ASSERT_THAT(code, IsOk()) << run.name;
+    const std::string logged = testing::ReadFile(err);
+    EXPECT_EQ(*code, 2) << run.name << ": " << logged;
+    EXPECT_THAT(JsonEvents(logged, run.name), ::testing::ElementsAre("usage_error"))
+        << run.name << " " << run.args.back() << ": " << logged;
+    EXPECT_THAT(logged, HasSubstr(run.args.back().substr(0, run.args.back().find('='))))
+        << "names the flag: " << logged;
   }
 }
 
