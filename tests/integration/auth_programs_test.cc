@@ -96,14 +96,16 @@ class AuthPrograms : public ::testing::Test {
   void Reload(const std::string& expected) {
     const int before = reloads_++;
     server_->Signal(SIGHUP);
-    // Each SIGHUP logs one "SIGHUP: " line; wait for this one's.
+    // Each SIGHUP logs one "SIGHUP: --token_file" line (and one of the TLS
+    // files); wait for this one's.
+    constexpr char kTokensLine[] = "SIGHUP: --token_file";
     const absl::Time deadline = absl::Now() + absl::Seconds(10);
     int seen = 0;
     while (absl::Now() < deadline) {
       const std::string log = testing::ReadFile(server_log_);
       seen = 0;
-      for (std::size_t at = log.find("SIGHUP: "); at != std::string::npos;
-           at = log.find("SIGHUP: ", at + 1)) {
+      for (std::size_t at = log.find(kTokensLine); at != std::string::npos;
+           at = log.find(kTokensLine, at + 1)) {
         ++seen;
       }
       if (seen > before) break;
