@@ -120,12 +120,12 @@ std::string EncodeRawScan(const RawScan& scan) {
   const Eigen::Vector3d t = scan.body_in_world.translation();
   Eigen::Quaterniond q(scan.body_in_world.linear());
   q.normalize();
-  for (int i = 0; i < 3; ++i) out.Put<double>(kBodyTranslationAt + 8 * i, t[i]);
+  for (std::size_t i = 0; i < 3; ++i) out.Put<double>(kBodyTranslationAt + 8 * i, t[i]);
   const double rotation[4] = {q.w(), q.x(), q.y(), q.z()};
-  for (int i = 0; i < 4; ++i) out.Put<double>(kBodyRotationAt + 8 * i, rotation[i]);
+  for (std::size_t i = 0; i < 4; ++i) out.Put<double>(kBodyRotationAt + 8 * i, rotation[i]);
   for (std::size_t leg = 0; leg < scan.legs.size(); ++leg) {
     const std::size_t at = kFixedHeaderBytes + kLegBytes * leg;
-    for (int i = 0; i < 3; ++i) {
+    for (std::size_t i = 0; i < 3; ++i) {
       out.Put<double>(at + kFootAt + 8 * i, scan.legs[leg].foot_in_body_m[i]);
     }
     out.Put<uint8_t>(at + kContactAt, scan.legs[leg].in_contact ? 1 : 0);
@@ -205,7 +205,7 @@ absl::StatusOr<RawScanHeader> DecodeRawScanHeader(std::string_view header) {
   scan.legs.resize(legs);
   for (std::size_t leg = 0; leg < legs; ++leg) {
     const std::size_t at = kFixedHeaderBytes + kLegBytes * leg;
-    for (int i = 0; i < 3; ++i) {
+    for (std::size_t i = 0; i < 3; ++i) {
       scan.legs[leg].foot_in_body_m[i] = Get<double>(header, at + kFootAt + 8 * i);
     }
     if (!scan.legs[leg].foot_in_body_m.allFinite()) {
