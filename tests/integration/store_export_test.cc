@@ -33,9 +33,7 @@ class StoreExport : public ::testing::Test {
   void SetUp() override {
     dir_ = testing::MakeTempDir();
     log_ = dir_ + "/programs.log";
-    auto cluster = testing::TestPostgres::Shared();
-    ASSERT_THAT(cluster, IsOk());
-    auto database = (*cluster)->NewDatabase();
+    auto database = testing::TestPostgres::NewSharedDatabase();
     ASSERT_THAT(database, IsOk());
     database_ = *std::move(database);
   }

@@ -23,9 +23,7 @@ using ::locus::testing::IsOk;
 class ImageQueueReplicasTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    auto cluster = locus::testing::TestPostgres::Shared();
-    ASSERT_THAT(cluster, IsOk());
-    auto database = (*cluster)->NewDatabase();
+    auto database = locus::testing::TestPostgres::NewSharedDatabase();
     ASSERT_THAT(database, IsOk());
     database_ = *std::move(database);
   }

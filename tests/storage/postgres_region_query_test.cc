@@ -41,9 +41,7 @@ core::Polygon2 TriangleAt(double x, double y, double size = 0.05) {
 class PostgresRegionQueryTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    auto cluster = locus::testing::TestPostgres::Shared();
-    ASSERT_THAT(cluster, IsOk());
-    auto database = (*cluster)->NewDatabase();
+    auto database = locus::testing::TestPostgres::NewSharedDatabase();
     ASSERT_THAT(database, IsOk());
     database_ = *std::move(database);
     auto postgres = OpenFrameStore("postgres:" + database_->uri());

@@ -152,9 +152,7 @@ TEST(RocksDbSourceStateStore, WhatWasSavedIsThereAfterAReopen) {
 
 #ifdef LOCUS_HAVE_POSTGRES
 TEST(PostgresSourceStateStore, WhatWasSavedIsThereForAnotherReplica) {
-  auto cluster = testing::TestPostgres::Shared();
-  ASSERT_THAT(cluster, IsOk());
-  auto database = (*cluster)->NewDatabase();
+  auto database = testing::TestPostgres::NewSharedDatabase();
   ASSERT_THAT(database, IsOk());
   const std::string spec = "postgres:" + (*database)->uri();
   auto first = OpenSourceStateStore(spec);

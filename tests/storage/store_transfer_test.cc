@@ -46,9 +46,7 @@ MATCHER_P(IsFrame, id, "") { return arg.key == FrameKey{"rover", static_cast<uin
 class StoreTransferTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    auto cluster = locus::testing::TestPostgres::Shared();
-    ASSERT_THAT(cluster, IsOk());
-    auto database = (*cluster)->NewDatabase();
+    auto database = locus::testing::TestPostgres::NewSharedDatabase();
     ASSERT_THAT(database, IsOk());
     database_ = *std::move(database);
   }

@@ -71,6 +71,13 @@ class TestPostgres {
     std::string name_;
   };
 
+  // A fresh database on the shared cluster (Shared, then NewDatabase).
+  static absl::StatusOr<std::unique_ptr<Database>> NewSharedDatabase() {
+    absl::StatusOr<TestPostgres*> cluster = Shared();
+    if (!cluster.ok()) return cluster.status();
+    return (*cluster)->NewDatabase();
+  }
+
   absl::StatusOr<std::unique_ptr<Database>> NewDatabase() const {
     static std::atomic<int> next{0};
     const std::string name = absl::StrCat("locus_test_", ::getpid(), "_", next++);
