@@ -11,6 +11,7 @@
 #include "proto/conversions.h"
 #include "sensor_bridge/sim/walk.h"
 #include "server/locus_server.h"
+#include "tests/bench/foothold_request.h"
 #include "tests/bench/foothold_walk.h"
 
 namespace locus {
@@ -36,14 +37,7 @@ void BM_GetElevationMapLoopback(benchmark::State& state) {
     state.SkipWithError("cannot connect to the loopback server");
     return;
   }
-  v1::MapRequest request;
-  for (const Eigen::Vector2d& v : FootholdPolygon().vertices_m) {
-    v1::Point2* p = request.add_polygon();
-    p->set_x_m(v.x());
-    p->set_y_m(v.y());
-  }
-  request.set_resolution_m(0.025);
-  request.set_reference_frame(v1::REFERENCE_FRAME_WORLD);
+  const v1::MapRequest request = FootholdMapRequest();
   core::MapStatistics stats;
   for (auto _ : state) {
     auto reply = (*client)->GetElevationMap(request, absl::Seconds(10));

@@ -26,6 +26,7 @@
 #include "server/internal/map_job.h"
 #include "server/map_budget.h"
 #include "storage/frame_store.h"
+#include "tests/bench/foothold_request.h"
 #include "tests/bench/foothold_walk.h"
 
 namespace locus {
@@ -53,16 +54,7 @@ server::ImageQueue* QueueOf(int frames) {
 }
 
 proto::ParsedMapRequest FootholdRequest(v1::MapPolicy policy) {
-  v1::MapRequest request;
-  for (const Eigen::Vector2d& v : FootholdPolygon().vertices_m) {
-    v1::Point2* p = request.add_polygon();
-    p->set_x_m(v.x());
-    p->set_y_m(v.y());
-  }
-  request.set_resolution_m(0.025);
-  request.set_reference_frame(v1::REFERENCE_FRAME_WORLD);
-  request.set_policy(policy);
-  return proto::MapRequestFromProto(request).value();
+  return proto::MapRequestFromProto(FootholdMapRequest(policy)).value();
 }
 
 // One foothold map as the server builds it, on this thread.
