@@ -95,3 +95,11 @@ if(LOCUS_POSTGRES)
   target_compile_definitions(locus_postgres_retention_bench PRIVATE
     LOCUS_POSTGRES_CLUSTER_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/postgres_cluster.sh")
 endif()
+
+# A map's server compute time against its cells (100 to 1,000,000, at 2.5 cm)
+# and against the frames that see it (1 to 100; with and without settling):
+# the map job in-process over a memory store (docs/PERFORMANCE.md).
+add_executable(locus_map_scaling_bench map_scaling_bench.cc)
+target_link_libraries(locus_map_scaling_bench PRIVATE
+  locus_server_lib locus_sim locus_core benchmark::benchmark)
+target_include_directories(locus_map_scaling_bench PRIVATE ${PROJECT_SOURCE_DIR})
