@@ -1,17 +1,14 @@
 #include "server/auth/tls_identity.h"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
-#include <cstdlib>
 #include <cstring>
-#include <filesystem>
-#include <system_error>
 #include <utility>
-#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
@@ -22,62 +19,69 @@
 namespace locus::server::auth {
 namespace {
 
-namespace fs = std::filesystem;
-
-constexpr char kKey[] = "key.pem";
-constexpr char kCert[] = "cert.pem";
-constexpr char kClientCa[] = "client_ca.pem";
-// Generations kept besides the one served: gRPC may still be reading the
-// one before when the link moves.
-constexpr int kGenerationsKept = 2;
-
-absl::Status Errno(absl::string_view what, const std::string& path) {
+absl::Status Errno(absl::string_view what, absl::string_view name) {
   return absl::InternalError(
-      absl::StrCat("TLS files: ", what, " '", path, "': ", std::strerror(errno)));
+      absl::StrCat("TLS files: ", what, " '", name, "': ", std::strerror(errno)));
 }
 
-// Writes `text` to a new file `path` (0600) dated `mtime`.
-absl::Status WriteFile(const std::string& path, const std::string& text, absl::Time mtime) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
-  if (fd < 0) return Errno("cannot create", path);
+// The path by which gRPC's watcher opens and stats descriptor `fd`.
+std::string FdPath(int fd) { return absl::StrCat("/proc/self/fd/", fd); }
+
+// A new memory file `name` holding `text`, dated `mtime` and sealed (no
+// write, grow or shrink can change it after its check): its descriptor.
+absl::StatusOr<int> MemoryFile(const char* name, const std::string& text, absl::Time mtime) {
+  const int fd = ::memfd_create(name, MFD_CLOEXEC | MFD_ALLOW_SEALING);
+  if (fd < 0) return Errno("cannot make the memory file", name);
   std::size_t written = 0;
   while (written < text.size()) {
     const ssize_t n = ::write(fd, text.data() + written, text.size() - written);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
+      const absl::Status error = Errno("cannot write the memory file", name);
       ::close(fd);
-      return Errno("cannot write", path);
+      return error;
     }
     written += static_cast<std::size_t>(n);
   }
   const struct timespec times[2] = {absl::ToTimespec(mtime), absl::ToTimespec(mtime)};
-  const bool dated = ::futimens(fd, times) == 0;
-  if (::close(fd) != 0 || !dated) return Errno("cannot finish", path);
-  return absl::OkStatus();
+  if (::futimens(fd, times) != 0 ||
+      ::fcntl(fd, F_ADD_SEALS, F_SEAL_SHRINK | F_SEAL_GROW | F_SEAL_WRITE | F_SEAL_SEAL) != 0) {
+    const absl::Status error = Errno("cannot date and seal the memory file", name);
+    ::close(fd);
+    return error;
+  }
+  return fd;
+}
+
+// Makes `*fd` (or, the first time, -1) name a memory file of `text`: the
+// new file takes the old one's descriptor number in one dup2, so its
+// /proc/self/fd path never names nothing.
+absl::Status Stage(const char* name, const std::string& text, absl::Time mtime, int* fd) {
+  absl::StatusOr<int> staged = MemoryFile(name, text, mtime);
+  if (!staged.ok()) return staged.status();
+  if (*fd < 0) {
+    *fd = *staged;
+    return absl::OkStatus();
+  }
+  absl::Status swapped = absl::OkStatus();
+  if (::dup3(*staged, *fd, O_CLOEXEC) != *fd) swapped = Errno("cannot swap in", name);
+  ::close(*staged);
+  return swapped;
 }
 
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<TlsIdentity>> TlsIdentity::Create(const TlsOptions& tls) {
-  std::string cert_pem, key_pem, client_ca_pem;
-  if (absl::Status read = ReadTlsFiles(tls, &cert_pem, &key_pem, &client_ca_pem); !read.ok()) {
-    return read;
-  }
-  const char* tmp = std::getenv("TMPDIR");
-  std::string pattern =
-      absl::StrCat(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp", "/locus-tls-XXXXXX");
-  std::vector<char> name(pattern.begin(), pattern.end());
-  name.push_back('\0');
-  if (::mkdtemp(name.data()) == nullptr) return Errno("cannot make a directory like", pattern);
-  std::unique_ptr<TlsIdentity> identity(new TlsIdentity(tls, name.data()));
+  std::unique_ptr<TlsIdentity> identity(new TlsIdentity(tls));
+  std::string identity_path, client_ca_path;
   {
     absl::MutexLock lock(&identity->mutex_);
     if (absl::Status staged = identity->StageLocked(); !staged.ok()) return staged;
+    identity_path = FdPath(identity->identity_fd_);
+    if (identity->client_ca_fd_ >= 0) client_ca_path = FdPath(identity->client_ca_fd_);
   }
-  const std::string current = absl::StrCat(identity->dir_, "/current/");
   auto provider = std::make_shared<grpc::experimental::FileWatcherCertificateProvider>(
-      current + kKey, current + kCert, tls.client_ca_file.empty() ? "" : current + kClientCa,
-      kRefreshSeconds);
+      identity_path, identity_path, client_ca_path, kRefreshSeconds);
   grpc::experimental::TlsServerCredentialsOptions options(provider);
   options.watch_identity_key_cert_pairs();
   if (tls.client_ca_file.empty()) {
@@ -92,10 +96,12 @@ absl::StatusOr<std::unique_ptr<TlsIdentity>> TlsIdentity::Create(const TlsOption
 
 TlsIdentity::~TlsIdentity() {
   // The watcher first (its thread stops with the last reference, once the
-  // server is gone), so it does not look for the files removed below.
+  // server is gone), so it never opens a descriptor number reused later.
   credentials_.reset();
-  std::error_code ignored;
-  fs::remove_all(dir_, ignored);
+  absl::MutexLock lock(&mutex_);
+  for (const int fd : {identity_fd_, client_ca_fd_}) {
+    if (fd >= 0) ::close(fd);
+  }
 }
 
 absl::Status TlsIdentity::Reload() {
@@ -108,31 +114,22 @@ absl::Status TlsIdentity::StageLocked() {
   if (absl::Status read = ReadTlsFiles(tls_, &cert_pem, &key_pem, &client_ca_pem); !read.ok()) {
     return read;
   }
-  // Whole seconds, each generation later than the last (see the header).
+  // Whole seconds, each pair later than the last (see the header).
   const absl::Time mtime = std::max(absl::FromUnixSeconds(absl::ToUnixSeconds(absl::Now())),
                                     last_mtime_ + absl::Seconds(1));
-  const int generation = generation_ + 1;
-  const std::string name = absl::StrCat("g", generation);
-  const std::string gen_dir = absl::StrCat(dir_, "/", name);
-  if (::mkdir(gen_dir.c_str(), 0700) != 0) return Errno("cannot make", gen_dir);
-  for (const auto& [file, text] : {std::pair<const char*, const std::string*>{kKey, &key_pem},
-                                   {kCert, &cert_pem},
-                                   {kClientCa, &client_ca_pem}}) {
-    if (text->empty()) continue;
-    if (absl::Status written = WriteFile(absl::StrCat(gen_dir, "/", file), *text, mtime);
-        !written.ok()) {
-      return written;
+  const std::string chain_then_key =
+      absl::StrCat(cert_pem, cert_pem.empty() || cert_pem.back() == '\n' ? "" : "\n", key_pem);
+  if (absl::Status staged = Stage("locus-tls-identity", chain_then_key, mtime, &identity_fd_);
+      !staged.ok()) {
+    return staged;
+  }
+  if (!client_ca_pem.empty()) {
+    if (absl::Status staged = Stage("locus-tls-client-ca", client_ca_pem, mtime, &client_ca_fd_);
+        !staged.ok()) {
+      return staged;
     }
   }
-  const std::string link = absl::StrCat(dir_, "/current");
-  const std::string staged_link = absl::StrCat(link, ".next");
-  ::unlink(staged_link.c_str());
-  if (::symlink(name.c_str(), staged_link.c_str()) != 0) return Errno("cannot link", staged_link);
-  if (::rename(staged_link.c_str(), link.c_str()) != 0) return Errno("cannot rename", staged_link);
-  generation_ = generation;
   last_mtime_ = mtime;
-  std::error_code ignored;
-  fs::remove_all(absl::StrCat(dir_, "/g", generation - kGenerationsKept - 1), ignored);
   return absl::OkStatus();
 }
 

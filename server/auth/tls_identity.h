@@ -9,14 +9,20 @@
 // FileWatcherCertificateProvider, which polls files and serves whatever
 // they hold: it does not check that a key belongs to its certificate, so a
 // key and certificate replaced one after the other would be served half
-// old, half new. So the watcher never sees the operator's files: it watches
-// a private copy (a 0700 directory from mkdtemp under $TMPDIR, files 0600)
-// of files that passed ReadTlsFiles. `current` there is a symlink to the
-// generation served; a reload writes the next generation and swaps the
-// link with one rename(2), each generation's files dated one second after
-// the last's, so the watcher (which rereads when a file's time changes
-// while it reads, in whole seconds) loads the old set or the new, never a
-// mix. A kill -9 leaves that directory (locus-tls-*) behind.
+// old, half new. So the watcher never sees the operator's files: it reads
+// memory files (memfd_create) of files that passed ReadTlsFiles, by their
+// /proc/self/fd/N paths, which it opens and stats like any file. Nothing
+// is written to a file system: TLS needs no writable $TMPDIR, and a kill -9
+// leaves no copy of the key behind.
+//
+// The certificate chain and the key are one memory file (the chain, then
+// the key: OpenSSL's PEM readers skip the blocks of the other kind), whose
+// path the watcher is given as both the certificate and the key file. A
+// reload writes the next pair to a new memory file and dup2(2)s it onto the
+// same descriptor, so the path names the old pair or the new, never a mix;
+// each pair's file is dated one second after the last's, so a watcher that
+// read across the swap sees the time change (it compares a file's time, in
+// whole seconds, before and after reading) and reads again.
 
 #include <memory>
 #include <string>
@@ -37,13 +43,13 @@ class TlsIdentity {
   static constexpr int kRefreshSeconds = 1;
 
   // Checks `tls`'s files (INVALID_ARGUMENT naming the flag, ReadTlsFiles)
-  // and stages them; INTERNAL when the private copy cannot be made.
+  // and stages them; INTERNAL when a memory file cannot be made.
   static absl::StatusOr<std::unique_ptr<TlsIdentity>> Create(const TlsOptions& tls);
-  ~TlsIdentity();  // removes the private copy
+  ~TlsIdentity();  // closes the memory files
   TlsIdentity(const TlsIdentity&) = delete;
   TlsIdentity& operator=(const TlsIdentity&) = delete;
 
-  // TLS (mutual with client_ca_file) served from the private copy.
+  // TLS (mutual with client_ca_file) served from the memory files.
   std::shared_ptr<grpc::ServerCredentials> credentials() const { return credentials_; }
 
   // Rereads the files: when they pass ReadTlsFiles, new connections get
@@ -52,13 +58,15 @@ class TlsIdentity {
   absl::Status Reload();
 
  private:
-  TlsIdentity(TlsOptions tls, std::string dir) : tls_(std::move(tls)), dir_(std::move(dir)) {}
+  explicit TlsIdentity(TlsOptions tls) : tls_(std::move(tls)) {}
   absl::Status StageLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
 
   const TlsOptions tls_;
-  const std::string dir_;  // the private copy
   absl::Mutex mutex_;
-  int generation_ ABSL_GUARDED_BY(mutex_) = 0;
+  // The descriptors the watcher's paths name (-1 before the first stage;
+  // client_ca_fd_ stays -1 without --tls_client_ca).
+  int identity_fd_ ABSL_GUARDED_BY(mutex_) = -1;  // chain, then key
+  int client_ca_fd_ ABSL_GUARDED_BY(mutex_) = -1;
   absl::Time last_mtime_ ABSL_GUARDED_BY(mutex_) = absl::InfinitePast();
   std::shared_ptr<grpc::ServerCredentials> credentials_;
 };

@@ -5,6 +5,7 @@
 #include <signal.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <string>
@@ -12,6 +13,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "client/terrain_map_client.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/integration/child_process.h"
@@ -57,6 +59,60 @@ class AuthPrograms : public ::testing::Test {
     auto port = testing::WaitForPortFile(port_file, absl::Seconds(30));
     EXPECT_THAT(port, IsOk());
     return port.ok() ? absl::StrCat("127.0.0.1:", *port) : "";
+  }
+
+  // Starts locus-server with TLS on copies of the server's pair (live.pem,
+  // live.key in dir_), no token file, $TMPDIR set to `tmpdir`; its address.
+  std::string StartTlsServer(const std::string& tmpdir) {
+    live_cert_ = dir_ + "/live.pem";
+    live_key_ = dir_ + "/live.key";
+    CopyOver(pki_.server_cert, live_cert_);
+    CopyOver(pki_.server_key, live_key_);
+    const std::string port_file = dir_ + "/port";
+    auto server = testing::ChildProcess::Start(
+        "/usr/bin/env",
+        {"TMPDIR=" + tmpdir, LOCUS_SERVER_PATH, "--listen", "127.0.0.1:0", "--store", "memory",
+         "--port_file", port_file, "--tls_cert", live_cert_, "--tls_key", live_key_},
+        server_log_);
+    EXPECT_THAT(server, IsOk());
+    if (!server.ok()) return "";
+    server_.emplace(*std::move(server));
+    auto port = testing::WaitForPortFile(port_file, absl::Seconds(30));
+    EXPECT_THAT(port, IsOk()) << testing::ReadFile(server_log_);
+    return port.ok() ? absl::StrCat("127.0.0.1:", *port) : "";
+  }
+
+  static void CopyOver(const std::string& from, const std::string& to) {
+    std::ofstream(to, std::ios::trunc) << testing::ReadFile(from);
+  }
+
+  // Whether a new TLS connection trusting only `ca_file` gets an answer to
+  // GetStats within `wait` (a reload is served within about a second).
+  static bool ServedWithin(const std::string& address, const std::string& ca_file,
+                           absl::Duration wait) {
+    client::ClientOptions options;
+    options.security.tls_ca_pem = testing::ReadFile(ca_file);
+    const absl::Time deadline = absl::Now() + wait;
+    do {
+      auto client = client::TerrainMapClient::Connect(address, options);
+      if (client.ok() && (*client)->GetStats(absl::Seconds(5)).ok()) return true;
+      absl::SleepFor(absl::Milliseconds(100));
+    } while (absl::Now() < deadline);
+    return false;
+  }
+
+  // Replaces the live pair by the other CA's, sends SIGHUP and waits for the
+  // server to log that it reread the TLS files.
+  void ReloadTheOtherPair() {
+    CopyOver(pki_.other_server_cert, live_cert_);
+    CopyOver(pki_.other_server_key, live_key_);
+    server_->Signal(SIGHUP);
+    const absl::Time deadline = absl::Now() + absl::Seconds(10);
+    while (testing::ReadFile(server_log_).find("SIGHUP: --tls_cert") == std::string::npos &&
+           absl::Now() < deadline) {
+      absl::SleepFor(absl::Milliseconds(50));
+    }
+    EXPECT_THAT(testing::ReadFile(server_log_), HasSubstr("reread: new connections get them"));
   }
 
   // A client token file holding `token`.
@@ -122,6 +178,8 @@ class AuthPrograms : public ::testing::Test {
   std::string client_log_;
   std::optional<testing::ChildProcess> server_;
   int reloads_ = 0;
+  std::string live_cert_;
+  std::string live_key_;
 };
 
 TEST_F(AuthPrograms, ANonLoopbackListenWithoutTlsExitsTwoSayingWhy) {
@@ -235,6 +293,60 @@ TEST_F(AuthPrograms, APlaintextClientOfATlsServerFails) {
   ASSERT_THAT(code, IsOk());
   EXPECT_EQ(*code, 1);
   EXPECT_THAT(testing::ReadFile(client_log_), HasSubstr("UNAVAILABLE"));
+}
+
+// The TLS files served are kept in memory, not copied under $TMPDIR: a
+// $TMPDIR no directory can be made in (a regular file, so not even root can)
+// neither stops TLS nor its reload on SIGHUP.
+TEST_F(AuthPrograms, TlsIsServedAndReloadedWithATmpdirNothingCanBeWrittenIn) {
+  const std::string tmpdir = dir_ + "/not-a-directory";
+  std::ofstream(tmpdir) << "a file\n";
+  const std::string address = StartTlsServer(tmpdir);
+  ASSERT_FALSE(address.empty()) << testing::ReadFile(server_log_);
+  EXPECT_TRUE(ServedWithin(address, pki_.ca_cert, absl::Seconds(20)));
+
+  ReloadTheOtherPair();
+  EXPECT_TRUE(ServedWithin(address, pki_.other_ca_cert, absl::Seconds(20)))
+      << "no new connection got the reloaded certificate";
+  server_->Signal(SIGTERM);
+  auto code = server_->Wait(absl::Seconds(20));
+  ASSERT_THAT(code, IsOk());
+  EXPECT_EQ(*code, 0);
+}
+
+// A server killed with SIGKILL (no clean-up) after a reload leaves no file
+// holding either private key it served under its $TMPDIR.
+TEST_F(AuthPrograms, AKilledTlsServerLeavesNoCopyOfItsKeyUnderTmpdir) {
+  const std::string tmpdir = dir_ + "/tmp";
+  std::filesystem::create_directory(tmpdir);
+  const std::string address = StartTlsServer(tmpdir);
+  ASSERT_FALSE(address.empty()) << testing::ReadFile(server_log_);
+  EXPECT_TRUE(ServedWithin(address, pki_.ca_cert, absl::Seconds(20)));
+  ReloadTheOtherPair();
+  EXPECT_TRUE(ServedWithin(address, pki_.other_ca_cert, absl::Seconds(20)));
+
+  server_->Signal(SIGKILL);
+  auto code = server_->Wait(absl::Seconds(20));
+  ASSERT_THAT(code, IsOk());
+  EXPECT_EQ(*code, 128 + SIGKILL);
+  // A key's base64 body, without its PEM armour, wherever it may be.
+  const auto body = [](const std::string& pem) {
+    const std::size_t start = pem.find("-----\n") + 6;
+    return pem.substr(start, pem.find("\n-----END") - start);
+  };
+  const std::vector<std::string> keys = {body(testing::ReadFile(pki_.server_key)),
+                                         body(testing::ReadFile(pki_.other_server_key))};
+  for (const std::string& key : keys) ASSERT_GT(key.size(), 100u) << "not a key's body: " << key;
+  int files = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(tmpdir)) {
+    if (!entry.is_regular_file()) continue;
+    ++files;
+    const std::string text = testing::ReadFile(entry.path().string());
+    for (const std::string& key : keys) {
+      EXPECT_THAT(text, Not(HasSubstr(key))) << entry.path() << " holds a private key";
+    }
+  }
+  EXPECT_EQ(files, 0) << "the server left files under its $TMPDIR";
 }
 
 }  // namespace
