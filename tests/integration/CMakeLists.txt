@@ -111,6 +111,15 @@ target_compile_definitions(integration_auth_programs_test PRIVATE
   LOCUS_LOAD_PATH="$<TARGET_FILE:locus-load>")
 add_dependencies(integration_auth_programs_test locus-server locus-bridge locus-console locus-load)
 
+# A flood of refused calls against the real server: the log keeps to its
+# rate limit and counts every refusal.
+locus_add_test(integration_refused_call_log_test
+  SOURCES refused_call_log_test.cc
+  LIBS locus_child_process locus_auth_test_support)
+target_compile_definitions(integration_refused_call_log_test PRIVATE
+  LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
+add_dependencies(integration_refused_call_log_test locus-server)
+
 # Keepalive on a watch: the real locus-server process, the real client.
 locus_add_test(integration_watch_keepalive_test
   SOURCES watch_keepalive_test.cc
