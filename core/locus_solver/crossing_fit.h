@@ -12,6 +12,28 @@
 
 namespace locus::core::solver {
 
+// The share of the fit's noise variance that the frames fused share (issue
+// 12). The window spans ground along the view ray (at grazing incidence
+// several times its height), and the frames of a walk look along nearly the
+// same ray: ground that departs from the fitted line below the noise is the
+// same ground in every frame, and grows with range and incidence like the
+// fit's stddev. Measured on Hinwil read 3x steeper at 2 cm noise
+// (locus_ltm_eval): fused RMS 3.5 mm against newest 4.1 mm over about 10
+// frames, i.e. a share near 0.7; with 0.85, 0.79% of the fused KNOWN cells
+// lie beyond 3 stddevs after 25 frames (4.73% with none, 1.05% with 0.7).
+inline constexpr double kSharedFitShare = 0.85;
+
+// A fitted estimate with kSharedFitShare of its noise variance moved into
+// its systematic part, which fusing does not average down (cell_fusion.h);
+// its total variance is the same.
+inline CellEvidence WithSharedFitShare(CellEvidence fitted) {
+  const double noise_variance = fitted.stddev_m * fitted.stddev_m;
+  fitted.stddev_m = std::sqrt((1.0 - kSharedFitShare) * noise_variance);
+  fitted.systematic_m =
+      std::sqrt(fitted.systematic_m * fitted.systematic_m + kSharedFitShare * noise_variance);
+  return fitted;
+}
+
 // With noisy ranges the first sign change comes early (a negative noise
 // sample ends the search), so the surface is where a line fitted over the
 // valid samples around the crossing meets zero. The line is fitted to

@@ -108,7 +108,7 @@ CellEvidence FrameView::EvidenceAtCrossing(const Eigen::Vector3d& base, const Cr
         fitted.elevation_m + occlusion_margin_sigmas_ * fitted.stddev_m >= c.z_below_gap_m) {
       return {CellLabel::kOccluded, 0.0, 0.0, c.z_above_gap_m};
     }
-    return fitted;
+    return WithSharedFitShare(fitted);
   }
   return Refine(base, c.z_m, c.f_m, c.z_free_m, c.f_free_m);
 }

@@ -40,4 +40,6 @@ if(EXISTS "${LOCUS_SHARED_DATA_DIR}/dem/swiss_hinwil_2m.tif")
     LOCUS_SHARED_DATA_DIR="${LOCUS_SHARED_DATA_DIR}")
   target_compile_definitions(eval_ltm_slope_breaks_test PRIVATE
     LOCUS_SHARED_DATA_DIR="${LOCUS_SHARED_DATA_DIR}")
+  target_compile_definitions(eval_ltm_calibration_test PRIVATE
+    LOCUS_SHARED_DATA_DIR="${LOCUS_SHARED_DATA_DIR}")
 endif()

@@ -3,7 +3,12 @@
 // and after 25 frames of the evaluation walk and at range noise 0, 2 cm and
 // 10 cm, at most 1% of the scored KNOWN cells lie beyond 3 stddevs of the
 // truth and at most 10% beyond 2 (a Gaussian: 0.27% and 4.55%). Before the
-// fix the fused policy had 24-36% beyond 3 stddevs at 2 cm.
+// fix the fused policy had 24-36% beyond 3 stddevs at 2 cm. When
+// ../shared/data exists, Hinwil read three times steeper too: there the
+// frames' fits share most of their error (their windows span the same
+// ground along the walk's heading), and before the fused policy took that
+// share as shared (cell_fusion.h) it had 16-17% of its KNOWN cells beyond 2
+// stddevs and 4.7-4.9% beyond 3 after 25 frames at 2 cm.
 
 #include <cstdio>
 #include <string>
@@ -45,6 +50,15 @@ TEST_P(LtmCalibration, ObstacleCourseStddevsHoldTheTruthUnderBothPolicies) {
 TEST_P(LtmCalibration, RollingFieldStddevsHoldTheTruthUnderBothPolicies) {
   ExpectCalibrated(RollingFieldScenario(7), GetParam());
 }
+
+#ifdef LOCUS_SHARED_DATA_DIR
+TEST_P(LtmCalibration, SteepHinwilDemStddevsHoldTheTruthUnderBothPolicies) {
+  absl::StatusOr<EvalScenario> scenario =
+      HinwilSteepDemScenario(std::string(LOCUS_SHARED_DATA_DIR) + "/dem/swiss_hinwil_2m.tif");
+  ASSERT_THAT(scenario, IsOk());
+  ExpectCalibrated(*scenario, GetParam());
+}
+#endif
 
 INSTANTIATE_TEST_SUITE_P(RangeNoise, LtmCalibration, ::testing::Values(0.0, 0.02, 0.10),
                          [](const ::testing::TestParamInfo<double>& info) {
