@@ -9,7 +9,7 @@ target_link_libraries(locus_test_support INTERFACE GTest::gmock GTest::gtest_mai
 # test a CTest test. POSTGRES: the tests use a real PostgreSQL cluster
 # (tests/support/test_postgres.h), the one the `postgres` fixture starts.
 function(locus_add_test name)
-  cmake_parse_arguments(ARG "POSTGRES" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "POSTGRES" "POSTGRES_TESTS" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE locus_test_support ${ARG_LIBS})
   set(environment "")
@@ -35,6 +35,26 @@ function(locus_add_test name)
                                     ${fixtures})
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name})
+  endif()
+  if(ARG_POSTGRES AND LOCUS_POSTGRES)
+    # `ctest -L POSTGRES`: the tests that use the cluster (all of the
+    # binary's, or those whose names match POSTGRES_TESTS in a binary that
+    # runs each test on every back end). Not through PROPERTIES above:
+    # CMake 3.25 hands them to the discovery step as a flat list, so a
+    # second label ("LABELS name;POSTGRES") becomes a property name and is
+    # lost. CTest reads this file after the one the discovery wrote, which
+    # sets ${name}_TESTS to the tests it found.
+    if(NOT ARG_POSTGRES_TESTS)
+      set(ARG_POSTGRES_TESTS ".")
+    endif()
+    set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_postgres_label.cmake)
+    file(WRITE ${labels_file}
+         "foreach(test IN LISTS ${name}_TESTS)\n"
+         "  if(test MATCHES [==[${ARG_POSTGRES_TESTS}]==])\n"
+         "    set_tests_properties(\${test} PROPERTIES LABELS \"${name};POSTGRES\")\n"
+         "  endif()\n"
+         "endforeach()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
   endif()
 endfunction()
 

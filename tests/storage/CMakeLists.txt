@@ -2,7 +2,7 @@
 locus_add_test(storage_frame_store_test
   SOURCES frame_store_test.cc
   LIBS locus_storage
-  POSTGRES)
+  POSTGRES POSTGRES_TESTS "/postgres( |$)")
 locus_add_test(storage_rocksdb_frame_store_test
   SOURCES rocksdb_frame_store_test.cc
   LIBS locus_storage RocksDB::rocksdb)
@@ -24,7 +24,7 @@ locus_add_test(storage_store_salvage_test
 locus_add_test(storage_source_state_store_test
   SOURCES source_state_store_test.cc
   LIBS locus_storage
-  POSTGRES)
+  POSTGRES POSTGRES_TESTS "(/postgres( |$)|^PostgresSourceStateStore[.])")
 if(LOCUS_POSTGRES)
   locus_add_test(storage_postgres_frame_store_test
     SOURCES postgres_frame_store_test.cc
