@@ -19,6 +19,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/integration/child_process.h"
+#include "tests/integration/postgres_database_test.h"
 #include "tests/integration/postgres_replica_set.h"
 #include "tests/integration/server_process.h"
 #include "tests/integration/walk_maps.h"
@@ -45,20 +46,17 @@ constexpr uint32_t kKillSeed = 15;
 
 int ExitCode(const absl::StatusOr<int>& code) { return code.ok() ? *code : -1; }
 
-class PostgresFailover : public ::testing::Test {
+class PostgresFailover : public testing::PostgresDatabaseTest {
  protected:
   void SetUp() override {
-    dir_ = testing::MakeTempDir();
-    log_ = dir_ + "/programs.log";
-    auto database = testing::TestPostgres::NewSharedDatabase();
-    ASSERT_THAT(database, IsOk());
-    database_ = *std::move(database);
+    PostgresDatabaseTest::SetUp();
+    if (HasFatalFailure()) return;
     replicas_ =
         std::make_unique<testing::ReplicaSet>(LOCUS_SERVER_PATH, database_->uri(), dir_, log_);
   }
   void TearDown() override {
     replicas_.reset();
-    testing::KeepForALookIfFailed(dir_, log_, HasFailure());
+    PostgresDatabaseTest::TearDown();
   }
 
   absl::StatusOr<ChildProcess> StartBridge(const std::string& servers, const std::string& output) {
@@ -79,9 +77,6 @@ class PostgresFailover : public ::testing::Test {
     return -1;
   }
 
-  std::string dir_;
-  std::string log_;
-  std::unique_ptr<testing::TestPostgres::Database> database_;
   std::unique_ptr<testing::ReplicaSet> replicas_;
 };
 

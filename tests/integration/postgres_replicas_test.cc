@@ -14,6 +14,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/integration/child_process.h"
+#include "tests/integration/postgres_database_test.h"
 #include "tests/integration/server_process.h"
 #include "tests/integration/walk_maps.h"
 #include "tests/support/status_matchers.h"
@@ -29,19 +30,12 @@ using ::testing::Not;
 
 constexpr int kSteps = 6;
 
-class PostgresReplicas : public ::testing::Test {
+class PostgresReplicas : public testing::PostgresDatabaseTest {
  protected:
-  void SetUp() override {
-    dir_ = testing::MakeTempDir();
-    log_ = dir_ + "/programs.log";
-    auto database = testing::TestPostgres::NewSharedDatabase();
-    ASSERT_THAT(database, IsOk());
-    database_ = *std::move(database);
-  }
   void TearDown() override {
     clients_.clear();
     for (auto& replica : replicas_) replica.reset();
-    testing::KeepForALookIfFailed(dir_, log_, HasFailure());
+    PostgresDatabaseTest::TearDown();
   }
 
   // Starts replica `i` on a free port over the database; its address.
@@ -76,9 +70,6 @@ class PostgresReplicas : public ::testing::Test {
     return stats.ok() ? static_cast<int64_t>(stats->frames_held()) : -1;
   }
 
-  std::string dir_;
-  std::string log_;
-  std::unique_ptr<testing::TestPostgres::Database> database_;
   std::optional<testing::ServerProcess> replicas_[2];
   std::map<std::string, std::unique_ptr<client::TerrainMapClient>> clients_;
 };

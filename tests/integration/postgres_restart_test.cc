@@ -5,7 +5,7 @@
 // frames it has cached; once it is back they say SERVING again by
 // themselves, the bridge delivers what it kept, and every acked frame is in
 // the database and held by both. The cluster is this test's own
-// (TestPostgres::StartOwn): stopping the fixture's would break the tests
+// (PostgresOwnClusterTest): stopping the fixture's would break the tests
 // sharing it.
 
 #include <atomic>
@@ -26,6 +26,7 @@
 #include "gtest/gtest.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
 #include "tests/integration/child_process.h"
+#include "tests/integration/postgres_database_test.h"
 #include "tests/integration/postgres_replica_set.h"
 #include "tests/integration/walk_maps.h"
 #include "tests/server/server_test_util.h"
@@ -129,43 +130,22 @@ std::string Tally(const std::map<std::string, int>& codes) {
   return text.empty() ? "none" : text;
 }
 
-class PostgresRestart : public ::testing::Test {
+class PostgresRestart : public testing::PostgresOwnClusterTest {
  protected:
-  static void SetUpTestSuite() {
-    auto cluster = testing::TestPostgres::StartOwn();
-    if (cluster.ok()) {
-      cluster_ = cluster->release();
-    } else {
-      std::fprintf(stderr, "%s\n", cluster.status().ToString().c_str());
-    }
-  }
-  static void TearDownTestSuite() {
-    delete cluster_;
-    cluster_ = nullptr;
-  }
   void SetUp() override {
-    ASSERT_NE(cluster_, nullptr) << "no PostgreSQL cluster of the test's own";
-    dir_ = testing::MakeTempDir();
-    log_ = dir_ + "/programs.log";
-    auto database = cluster_->NewDatabase();
-    ASSERT_THAT(database, IsOk());
-    database_ = *std::move(database);
+    PostgresOwnClusterTest::SetUp();
+    if (HasFatalFailure()) return;
     replicas_ =
         std::make_unique<testing::ReplicaSet>(LOCUS_SERVER_PATH, database_->uri(), dir_, log_);
   }
   void TearDown() override {
-    if (cluster_ != nullptr) (void)cluster_->Resume();  // harmless when it runs
+    ResumeCluster();
     replicas_.reset();
-    testing::KeepForALookIfFailed(dir_, log_, HasFailure());
+    PostgresOwnClusterTest::TearDown();
   }
 
-  static testing::TestPostgres* cluster_;
-  std::string dir_;
-  std::string log_;
-  std::unique_ptr<testing::TestPostgres::Database> database_;
   std::unique_ptr<testing::ReplicaSet> replicas_;
 };
-testing::TestPostgres* PostgresRestart::cluster_ = nullptr;
 
 TEST_F(PostgresRestart, ReplicasSayNotServingRefuseFramesMapFromCacheAndRecoverLosingNoAck) {
   const std::string a = replicas_->Start();
@@ -195,7 +175,7 @@ TEST_F(PostgresRestart, ReplicasSayNotServingRefuseFramesMapFromCacheAndRecoverL
               static_cast<int64_t>(acked_before));
   }
 
-  ASSERT_THAT(cluster_->Halt(), IsOk());
+  ASSERT_THAT(cluster().Halt(), IsOk());
   maps.SetDatabaseDown(true);
   const absl::Time halted = absl::Now();
   // Each replica says so, the one taking the bridge's frames and the other.
@@ -221,7 +201,7 @@ TEST_F(PostgresRestart, ReplicasSayNotServingRefuseFramesMapFromCacheAndRecoverL
   }
   absl::SleepFor(kOutage - (absl::Now() - halted));
 
-  ASSERT_THAT(cluster_->Resume(), IsOk());
+  ASSERT_THAT(cluster().Resume(), IsOk());
   maps.SetDatabaseDown(false);
   for (const std::string& address : {a, b}) {
     const std::optional<absl::Duration> back =
@@ -275,9 +255,9 @@ TEST_F(PostgresRestart, WithTheDatabaseDownAMapLeavesOutTheFramesNotCachedAndThe
   ASSERT_THAT(before, IsOk());
   ASSERT_GT(before->map.stats.cells_known, 0);
 
-  ASSERT_THAT(cluster_->Halt(), IsOk());
+  ASSERT_THAT(cluster().Halt(), IsOk());
   auto during = testing::RequestMap(a, testing::GroundAheadOfTheWalk());
-  ASSERT_THAT(cluster_->Resume(), IsOk());
+  ASSERT_THAT(cluster().Resume(), IsOk());
   ASSERT_THAT(during, IsOk());
   std::printf("no cache, database down: %ld of %ld cells known\n",
               static_cast<long>(during->map.stats.cells_known),
@@ -292,11 +272,11 @@ TEST_F(PostgresRestart, WithTheDatabaseDownAMapLeavesOutTheFramesNotCachedAndThe
 }
 
 TEST_F(PostgresRestart, AReplicaStartedWhileTheDatabaseIsDownExitsSayingUnavailable) {
-  ASSERT_THAT(cluster_->Halt(), IsOk());
+  ASSERT_THAT(cluster().Halt(), IsOk());
   absl::StatusOr<int> code = testing::RunProgram(
       LOCUS_SERVER_PATH, {"--listen", "127.0.0.1:0", "--store", "postgres:" + database_->uri()},
       log_, absl::Seconds(60));
-  ASSERT_THAT(cluster_->Resume(), IsOk());
+  ASSERT_THAT(cluster().Resume(), IsOk());
   ASSERT_THAT(code, IsOk());
   EXPECT_EQ(*code, 1);
   const std::string said = testing::ReadFile(log_);

@@ -14,6 +14,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/integration/child_process.h"
+#include "tests/integration/postgres_database_test.h"
 #include "tests/integration/server_process.h"
 #include "tests/integration/walk_maps.h"
 #include "tests/support/status_matchers.h"
@@ -28,17 +29,8 @@ using ::testing::HasSubstr;
 
 constexpr int kSteps = 6;
 
-class StoreExport : public ::testing::Test {
+class StoreExport : public testing::PostgresDatabaseTest {
  protected:
-  void SetUp() override {
-    dir_ = testing::MakeTempDir();
-    log_ = dir_ + "/programs.log";
-    auto database = testing::TestPostgres::NewSharedDatabase();
-    ASSERT_THAT(database, IsOk());
-    database_ = *std::move(database);
-  }
-  void TearDown() override { testing::KeepForALookIfFailed(dir_, log_, HasFailure()); }
-
   // The walk, streamed by the bridge into a server on `store_spec`, stopped.
   void Walk(const std::string& store_spec) {
     auto server = testing::ServerProcess::Start(LOCUS_SERVER_PATH, store_spec, dir_, log_);
@@ -81,10 +73,6 @@ class StoreExport : public ::testing::Test {
   }
 
   std::string rover() const { return dir_ + "/rover"; }
-
-  std::string dir_;
-  std::string log_;
-  std::unique_ptr<testing::TestPostgres::Database> database_;
 };
 
 TEST_F(StoreExport, ExportedAndImportedBackTheServersAnswerTheSameMapBitForBit) {
