@@ -45,6 +45,7 @@ add_library(locus_server_lib STATIC
   observability/server_metrics.cc
   preprocess_config.cc
   service_stats.cc
+  source_state_sync.cc
   status_conversion.cc
   store_health.cc
   subimage_query.cc

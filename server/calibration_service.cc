@@ -31,4 +31,22 @@ absl::Status CalibrationRegistry::Set(const std::string& source_id,
   return absl::OkStatus();
 }
 
+absl::Status CalibrationRegistry::Reload(const std::string& source_id) {
+  absl::MutexLock lock(&mutex_);
+  LOCUS_ASSIGN_OR_RETURN(std::optional<core::SensorCalibration> stored,
+                         store_->LoadSourceCalibration(source_id));
+  if (stored) {
+    calibrations_[source_id] = *stored;
+  } else {
+    calibrations_.erase(source_id);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CalibrationRegistry::ReloadAll() {
+  absl::MutexLock lock(&mutex_);
+  LOCUS_ASSIGN_OR_RETURN(calibrations_, store_->LoadCalibrations());
+  return absl::OkStatus();
+}
+
 }  // namespace locus::server

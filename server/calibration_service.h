@@ -31,6 +31,14 @@ class CalibrationRegistry {
   // The store's error when it cannot write (nothing changes then).
   absl::Status Set(const std::string& source_id, const core::SensorCalibration& calibration);
 
+  // Takes the source's calibration as the store holds it now: another
+  // replica over a shared store set it (storage::StoreChanges::
+  // source_states). The store's error when it cannot read (nothing changes
+  // then).
+  absl::Status Reload(const std::string& source_id);
+  // Every source's, after changes may have gone unheard (a resync).
+  absl::Status ReloadAll();
+
  private:
   explicit CalibrationRegistry(storage::SourceStateStore* store) : store_(store) {}
 

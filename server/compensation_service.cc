@@ -1,5 +1,6 @@
 #include "server/compensation_service.h"
 
+#include <optional>
 #include <utility>
 
 #include "core/status_macros.h"
@@ -60,6 +61,31 @@ absl::StatusOr<core::CompensationState> CompensationRegistry::Configure(
   current = std::move(next);
   PublishLocked(config.source_id, current);
   return current;
+}
+
+absl::Status CompensationRegistry::Reload(const std::string& source_id) {
+  absl::MutexLock lock(&mutex_);
+  LOCUS_ASSIGN_OR_RETURN(std::optional<core::CompensationState> stored,
+                         store_->LoadSourceCompensation(source_id));
+  core::CompensationState& current = states_[source_id];
+  current = stored ? *std::move(stored) : core::CompensationState{};
+  PublishLocked(source_id, current);
+  return absl::OkStatus();
+}
+
+absl::Status CompensationRegistry::ReloadAll() {
+  absl::MutexLock lock(&mutex_);
+  LOCUS_ASSIGN_OR_RETURN(auto stored, store_->LoadCompensation());
+  // A source held here but not stored has the defaults (none in force).
+  for (auto& [source_id, state] : states_) {
+    if (!stored.contains(source_id)) state = core::CompensationState{};
+    PublishLocked(source_id, state);
+  }
+  for (auto& [source_id, state] : stored) {
+    PublishLocked(source_id, state);
+    states_[source_id] = std::move(state);
+  }
+  return absl::OkStatus();
 }
 
 void CompensationRegistry::PublishLocked(const std::string& source_id,

@@ -26,7 +26,9 @@ namespace locus::server {
 
 // Every source's controller (a source never configured nor reported has
 // the defaults: open loop, gains 0.1 and 0.2). Thread-safe; changes are
-// written to the store before they take effect, so a restart finds them.
+// written to the store before they take effect, so a restart finds them;
+// replicas over one shared store re-read what the others change (Reload),
+// so all apply the same correction.
 class CompensationRegistry {
  public:
   // Loads every stored controller: the store's status when it cannot.
@@ -54,6 +56,14 @@ class CompensationRegistry {
   // Applies a configuration (core::ConfigureCompensationState), stored
   // before it takes effect; the new state, or the store's error.
   absl::StatusOr<core::CompensationState> Configure(const proto::ParsedCompensationConfig& config);
+
+  // Takes the source's controller as the store holds it now (the defaults
+  // when it holds none): another replica over a shared store changed it
+  // (storage::StoreChanges::source_states). The store's error when it
+  // cannot read (nothing changes then).
+  absl::Status Reload(const std::string& source_id);
+  // Every source's, after changes may have gone unheard (a resync).
+  absl::Status ReloadAll();
 
  private:
   explicit CompensationRegistry(storage::SourceStateStore* store) : store_(store) {}

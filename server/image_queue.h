@@ -119,6 +119,12 @@ class ImageQueue {
   ServiceStats& stats() { return stats_; }
   const ServiceStats& stats() const { return stats_; }
 
+  // Passes what other writers of a shared store change (FrameStore::
+  // WatchChanges), once this queue has applied it, to `listener` on the
+  // store's thread: the server re-reads the source states it names. An
+  // empty listener stops the calls, waiting for one in progress.
+  void ForwardStoreChanges(storage::StoreChangeListener listener);
+
   // Frames stored (their metadata held; pixels cached or on disk).
   std::size_t size() const;
   FrameCacheUsage cache_usage() const;
@@ -166,6 +172,9 @@ class ImageQueue {
   // both are).
   SubimageSelector selector_;
   ServiceStats stats_;
+  // Held across a call of forward_ (ForwardStoreChanges waits for it).
+  absl::Mutex forward_mutex_;
+  storage::StoreChangeListener forward_ ABSL_GUARDED_BY(forward_mutex_);
 };
 
 }  // namespace locus::server

@@ -16,6 +16,13 @@ void ImageQueue::ApplyStoreChanges(const storage::StoreChanges& changes) {
     DropLocked(changes.reclaimed);
   }
   for (const storage::FrameKey& key : changes.stored) AddStoredElsewhere(key);
+  absl::MutexLock lock(&forward_mutex_);
+  if (forward_) forward_(changes);
+}
+
+void ImageQueue::ForwardStoreChanges(storage::StoreChangeListener listener) {
+  absl::MutexLock lock(&forward_mutex_);
+  forward_ = std::move(listener);
 }
 
 // Reads the frame (its pixels give the same footprint as on the replica

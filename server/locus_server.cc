@@ -139,6 +139,8 @@ absl::StatusOr<std::unique_ptr<LocusServer>> LocusServer::Start(
                          CompensationRegistry::Open(server->source_state_.get()));
   LOCUS_ASSIGN_OR_RETURN(server->calibration_,
                          CalibrationRegistry::Open(server->source_state_.get()));
+  server->source_state_sync_ = std::make_unique<SourceStateSync>(
+      server->image_queue_.get(), server->compensation_.get(), server->calibration_.get());
   server->ingest_pool_ =
       std::make_unique<WorkerPool>("ingest", options.ingest_workers, options.ingest_queue_capacity);
   // Maps run niced, ingest not: frames keep up with the scanners under any

@@ -16,6 +16,7 @@
 #include "server/observability/metrics_http_server.h"
 #include "server/observability/rpc_metrics.h"
 #include "server/server_options.h"
+#include "server/source_state_sync.h"
 #include "server/store_health.h"
 #include "server/terrain_map_service.h"
 #include "server/worker_pool.h"
@@ -127,6 +128,8 @@ class LocusServer {
   std::unique_ptr<storage::SourceStateStore> source_state_;
   std::unique_ptr<CompensationRegistry> compensation_;
   std::unique_ptr<CalibrationRegistry> calibration_;
+  // What other replicas change of them, re-read; goes before them.
+  std::unique_ptr<SourceStateSync> source_state_sync_;
   std::unique_ptr<WorkerPool> ingest_pool_;
   std::unique_ptr<WorkerPool> map_pool_;
   std::unique_ptr<TerrainMapService> service_;

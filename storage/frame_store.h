@@ -52,8 +52,13 @@ struct StoreUsage {
 struct StoreChanges {
   std::vector<FrameKey> stored;
   std::vector<FrameKey> reclaimed;
+  // Sources whose compensation or calibration a writer of the database's
+  // SourceStateStore changed (this process's own writes included: the
+  // state store is not the frame store): re-read them from it.
+  std::vector<std::string> source_states;
   // Changes may have gone unheard (the store lost its way of hearing them
-  // and has it back): compare List() with what you hold.
+  // and has it back): compare List() with what you hold, and re-read every
+  // source's state.
   bool resync = false;
 };
 using StoreChangeListener = std::function<void(const StoreChanges& changes)>;

@@ -1,10 +1,12 @@
 // The PostgreSQL back end of SourceStateStore: the tables of
 // storage/postgres_migrations/0002_source_state.sql, one transaction a
-// change. Doubles travel as 17-digit text, which PostgreSQL's float8 keeps
-// bit for bit (NaN included).
+// change, notified to every replica in the same transaction. Doubles
+// travel as 17-digit text, which PostgreSQL's float8 keeps bit for bit (NaN
+// included).
 
 #include "storage/postgres_source_state_store.h"
 
+#include <optional>
 #include <utility>
 
 #include "absl/strings/numbers.h"
@@ -12,6 +14,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "core/status_macros.h"
+#include "storage/internal/pg_change_feed.h"
 #include "storage/internal/pg_connection.h"
 #include "storage/internal/pg_migrations.h"
 
@@ -44,6 +47,15 @@ std::vector<PgParam> StateParams(const std::string& source_id,
           PgUint(state.last_step)};
 }
 
+// " WHERE source_id = $1" and its parameter when reading one source.
+std::string Where(const std::optional<std::string>& source_id) {
+  return source_id ? " WHERE source_id = $1" : "";
+}
+std::vector<PgParam> Params(const std::optional<std::string>& source_id) {
+  if (!source_id) return {};
+  return {PgText(*source_id)};
+}
+
 // A text column as a number; DATA_LOSS naming the table otherwise.
 template <typename T>
 absl::Status Parse(const PgResult& rows, int row, int column, std::string_view table, T* value) {
@@ -73,44 +85,19 @@ class PostgresSourceStateStore final : public SourceStateStore {
   }
 
   absl::StatusOr<std::map<std::string, core::CompensationState>> LoadCompensation() const override {
-    LOCUS_ASSIGN_OR_RETURN(internal::PgPool::Lease conn, pool_.Acquire());
-    LOCUS_ASSIGN_OR_RETURN(PgResult states,
-                           conn->Exec("SELECT source_id, closed_loop, k_p, k_i, integral_error_m,"
-                                      " delta_z_m, steps, last_step FROM locus_compensation",
-                                      {}, "reading locus_compensation"));
-    std::map<std::string, core::CompensationState> out;
-    for (int row = 0; row < states.rows(); ++row) {
-      core::CompensationState& state = out[std::string(states.Value(row, 0))];
-      constexpr std::string_view kTable = "locus_compensation";
-      LOCUS_RETURN_IF_ERROR(Parse(states, row, 1, kTable, &state.closed_loop));
-      LOCUS_RETURN_IF_ERROR(Parse(states, row, 2, kTable, &state.gains.proportional));
-      LOCUS_RETURN_IF_ERROR(Parse(states, row, 3, kTable, &state.gains.integral));
-      LOCUS_RETURN_IF_ERROR(Parse(states, row, 4, kTable, &state.integral_error_m));
-      LOCUS_RETURN_IF_ERROR(Parse(states, row, 5, kTable, &state.delta_z_m));
-      LOCUS_RETURN_IF_ERROR(Parse(states, row, 6, kTable, &state.steps));
-      LOCUS_RETURN_IF_ERROR(Parse(states, row, 7, kTable, &state.last_step));
-    }
-    LOCUS_ASSIGN_OR_RETURN(
-        PgResult steps,
-        conn->Exec("SELECT source_id, step, error_m, delta_z_m, closed_loop, contacts"
-                   " FROM locus_compensation_history ORDER BY source_id, step",
-                   {}, "reading locus_compensation_history"));
-    for (int row = 0; row < steps.rows(); ++row) {
-      core::CompensationStep step;
-      constexpr std::string_view kTable = "locus_compensation_history";
-      LOCUS_RETURN_IF_ERROR(Parse(steps, row, 1, kTable, &step.step));
-      LOCUS_RETURN_IF_ERROR(Parse(steps, row, 2, kTable, &step.error_m));
-      LOCUS_RETURN_IF_ERROR(Parse(steps, row, 3, kTable, &step.delta_z_m));
-      LOCUS_RETURN_IF_ERROR(Parse(steps, row, 4, kTable, &step.closed_loop));
-      LOCUS_RETURN_IF_ERROR(Parse(steps, row, 5, kTable, &step.contacts));
-      out[std::string(steps.Value(row, 0))].history.push_back(step);
-    }
-    return out;
+    return ReadCompensation(std::nullopt);
+  }
+
+  absl::StatusOr<std::optional<core::CompensationState>> LoadSourceCompensation(
+      const std::string& source_id) const override {
+    LOCUS_ASSIGN_OR_RETURN(auto states, ReadCompensation(source_id));
+    if (states.empty()) return std::nullopt;
+    return std::move(states.begin()->second);
   }
 
   absl::Status SaveStep(const std::string& source_id,
                         const core::CompensationState& state) override {
-    return Write("saving a compensation step", [&](internal::PgConnection& conn) -> absl::Status {
+    return Write(source_id, [&](internal::PgConnection& conn) -> absl::Status {
       LOCUS_RETURN_IF_ERROR(
           conn.Exec(kUpsertState, StateParams(source_id, state), "saving the state").status());
       if (state.history.empty()) return absl::OkStatus();
@@ -135,7 +122,7 @@ class PostgresSourceStateStore final : public SourceStateStore {
 
   absl::Status SaveConfiguration(const std::string& source_id, const core::CompensationState& state,
                                  bool history_cleared) override {
-    return Write("saving a configuration", [&](internal::PgConnection& conn) -> absl::Status {
+    return Write(source_id, [&](internal::PgConnection& conn) -> absl::Status {
       if (history_cleared) {
         LOCUS_RETURN_IF_ERROR(
             conn.Exec("DELETE FROM locus_compensation_history WHERE source_id = $1",
@@ -147,12 +134,103 @@ class PostgresSourceStateStore final : public SourceStateStore {
   }
 
   absl::StatusOr<std::map<std::string, core::SensorCalibration>> LoadCalibrations() const override {
+    return ReadCalibrations(std::nullopt);
+  }
+
+  absl::StatusOr<std::optional<core::SensorCalibration>> LoadSourceCalibration(
+      const std::string& source_id) const override {
+    LOCUS_ASSIGN_OR_RETURN(auto calibrations, ReadCalibrations(source_id));
+    if (calibrations.empty()) return std::nullopt;
+    return std::move(calibrations.begin()->second);
+  }
+
+  absl::Status SaveCalibration(const std::string& source_id,
+                               const core::SensorCalibration& calibration) override {
+    std::vector<std::string> values;
+    values.reserve(12);
+    const Eigen::Matrix4d m = calibration.sensor_in_body.matrix();
+    for (int i = 0; i < 12; ++i) values.push_back(PgDouble(m(i / 4, i % 4)).value);
+    return Write(source_id, [&](internal::PgConnection& conn) {
+      return conn
+          .Exec(
+              "INSERT INTO locus_calibration VALUES ($1, $2::float8[], $3, $4)"
+              " ON CONFLICT (source_id) DO UPDATE SET sensor_in_body = EXCLUDED.sensor_in_body,"
+              " accuracy_m = EXCLUDED.accuracy_m, fitted_ns = EXCLUDED.fitted_ns",
+              {PgText(source_id), PgText(absl::StrCat("{", absl::StrJoin(values, ","), "}")),
+               PgDouble(calibration.accuracy_m), PgInt(calibration.fitted_ns)},
+              "saving the calibration")
+          .status();
+    });
+  }
+
+ private:
+  // The source's change and its notification in one transaction: every
+  // replica's change feed hears of it on COMMIT (and only then), and
+  // re-reads the source.
+  template <typename Body>
+  absl::Status Write(const std::string& source_id, Body&& body) {
+    LOCUS_ASSIGN_OR_RETURN(internal::PgPool::Lease conn, pool_.Acquire());
+    return internal::InTransaction(*conn, [&]() -> absl::Status {
+      LOCUS_RETURN_IF_ERROR(body(*conn));
+      return conn
+          ->Exec("SELECT pg_notify($1, $2)",
+                 {PgText(internal::kPgSourceStateChannel), PgText(source_id)},
+                 "notifying the replicas")
+          .status();
+    });
+  }
+
+  // Every source's controller, or only `source_id`'s.
+  absl::StatusOr<std::map<std::string, core::CompensationState>> ReadCompensation(
+      const std::optional<std::string>& source_id) const {
+    LOCUS_ASSIGN_OR_RETURN(internal::PgPool::Lease conn, pool_.Acquire());
+    LOCUS_ASSIGN_OR_RETURN(PgResult states,
+                           conn->Exec(absl::StrCat("SELECT source_id, closed_loop, k_p, k_i,"
+                                                   " integral_error_m, delta_z_m, steps, last_step"
+                                                   " FROM locus_compensation",
+                                                   Where(source_id)),
+                                      Params(source_id), "reading locus_compensation"));
+    std::map<std::string, core::CompensationState> out;
+    for (int row = 0; row < states.rows(); ++row) {
+      core::CompensationState& state = out[std::string(states.Value(row, 0))];
+      constexpr std::string_view kTable = "locus_compensation";
+      LOCUS_RETURN_IF_ERROR(Parse(states, row, 1, kTable, &state.closed_loop));
+      LOCUS_RETURN_IF_ERROR(Parse(states, row, 2, kTable, &state.gains.proportional));
+      LOCUS_RETURN_IF_ERROR(Parse(states, row, 3, kTable, &state.gains.integral));
+      LOCUS_RETURN_IF_ERROR(Parse(states, row, 4, kTable, &state.integral_error_m));
+      LOCUS_RETURN_IF_ERROR(Parse(states, row, 5, kTable, &state.delta_z_m));
+      LOCUS_RETURN_IF_ERROR(Parse(states, row, 6, kTable, &state.steps));
+      LOCUS_RETURN_IF_ERROR(Parse(states, row, 7, kTable, &state.last_step));
+    }
+    LOCUS_ASSIGN_OR_RETURN(
+        PgResult steps,
+        conn->Exec(absl::StrCat("SELECT source_id, step, error_m, delta_z_m, closed_loop, contacts"
+                                " FROM locus_compensation_history",
+                                Where(source_id), " ORDER BY source_id, step"),
+                   Params(source_id), "reading locus_compensation_history"));
+    for (int row = 0; row < steps.rows(); ++row) {
+      core::CompensationStep step;
+      constexpr std::string_view kTable = "locus_compensation_history";
+      LOCUS_RETURN_IF_ERROR(Parse(steps, row, 1, kTable, &step.step));
+      LOCUS_RETURN_IF_ERROR(Parse(steps, row, 2, kTable, &step.error_m));
+      LOCUS_RETURN_IF_ERROR(Parse(steps, row, 3, kTable, &step.delta_z_m));
+      LOCUS_RETURN_IF_ERROR(Parse(steps, row, 4, kTable, &step.closed_loop));
+      LOCUS_RETURN_IF_ERROR(Parse(steps, row, 5, kTable, &step.contacts));
+      out[std::string(steps.Value(row, 0))].history.push_back(step);
+    }
+    return out;
+  }
+
+  // Every source's calibration, or only `source_id`'s.
+  absl::StatusOr<std::map<std::string, core::SensorCalibration>> ReadCalibrations(
+      const std::optional<std::string>& source_id) const {
     LOCUS_ASSIGN_OR_RETURN(internal::PgPool::Lease conn, pool_.Acquire());
     LOCUS_ASSIGN_OR_RETURN(
         PgResult rows,
-        conn->Exec("SELECT source_id, array_to_string(sensor_in_body, ','), accuracy_m, fitted_ns"
-                   " FROM locus_calibration",
-                   {}, "reading locus_calibration"));
+        conn->Exec(absl::StrCat("SELECT source_id, array_to_string(sensor_in_body, ','),"
+                                " accuracy_m, fitted_ns FROM locus_calibration",
+                                Where(source_id)),
+                   Params(source_id), "reading locus_calibration"));
     std::map<std::string, core::SensorCalibration> out;
     constexpr std::string_view kTable = "locus_calibration";
     for (int row = 0; row < rows.rows(); ++row) {
@@ -176,32 +254,6 @@ class PostgresSourceStateStore final : public SourceStateStore {
       LOCUS_RETURN_IF_ERROR(Parse(rows, row, 3, kTable, &calibration.fitted_ns));
     }
     return out;
-  }
-
-  absl::Status SaveCalibration(const std::string& source_id,
-                               const core::SensorCalibration& calibration) override {
-    std::vector<std::string> values;
-    values.reserve(12);
-    const Eigen::Matrix4d m = calibration.sensor_in_body.matrix();
-    for (int i = 0; i < 12; ++i) values.push_back(PgDouble(m(i / 4, i % 4)).value);
-    return Write("saving a calibration", [&](internal::PgConnection& conn) {
-      return conn
-          .Exec(
-              "INSERT INTO locus_calibration VALUES ($1, $2::float8[], $3, $4)"
-              " ON CONFLICT (source_id) DO UPDATE SET sensor_in_body = EXCLUDED.sensor_in_body,"
-              " accuracy_m = EXCLUDED.accuracy_m, fitted_ns = EXCLUDED.fitted_ns",
-              {PgText(source_id), PgText(absl::StrCat("{", absl::StrJoin(values, ","), "}")),
-               PgDouble(calibration.accuracy_m), PgInt(calibration.fitted_ns)},
-              "saving the calibration")
-          .status();
-    });
-  }
-
- private:
-  template <typename Body>
-  absl::Status Write(std::string_view, Body&& body) {
-    LOCUS_ASSIGN_OR_RETURN(internal::PgPool::Lease conn, pool_.Acquire());
-    return internal::InTransaction(*conn, [&] { return body(*conn); });
   }
 
   mutable internal::PgPool pool_;

@@ -66,7 +66,27 @@ class MemorySourceStateStore final : public SourceStateStore {
   std::map<std::string, core::SensorCalibration> calibrations_;
 };
 
+// The entry of `source_id` in everything `all` loaded.
+template <typename Value>
+absl::StatusOr<std::optional<Value>> OneOf(absl::StatusOr<std::map<std::string, Value>> all,
+                                           const std::string& source_id) {
+  LOCUS_RETURN_IF_ERROR(all.status());
+  const auto found = all->find(source_id);
+  if (found == all->end()) return std::nullopt;
+  return std::move(found->second);
+}
+
 }  // namespace
+
+absl::StatusOr<std::optional<core::CompensationState>> SourceStateStore::LoadSourceCompensation(
+    const std::string& source_id) const {
+  return OneOf(LoadCompensation(), source_id);
+}
+
+absl::StatusOr<std::optional<core::SensorCalibration>> SourceStateStore::LoadSourceCalibration(
+    const std::string& source_id) const {
+  return OneOf(LoadCalibrations(), source_id);
+}
 
 std::unique_ptr<SourceStateStore> NewMemorySourceStateStore() {
   return std::make_unique<MemorySourceStateStore>();

@@ -3,6 +3,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -18,7 +19,8 @@ namespace locus::storage {
 // state and history; paper section 6) and the scanner-to-body calibration
 // (core::SensorCalibration; section 3), so that a restarted server goes on
 // as before. Implementations are thread-safe; every write is durable before
-// it returns.
+// it returns. The PostgreSQL one, shared by replicas, notifies each change
+// to every replica (storage/internal/pg_change_feed.h).
 class SourceStateStore {
  public:
   virtual ~SourceStateStore() = default;
@@ -27,6 +29,13 @@ class SourceStateStore {
   // damaged entry.
   virtual absl::StatusOr<std::map<std::string, core::CompensationState>> LoadCompensation()
       const = 0;
+
+  // The controller of one source (nullopt when none is stored): what a
+  // replica re-reads when another changed it (StoreChanges::source_states).
+  // Errors as LoadCompensation's. This default filters LoadCompensation; a
+  // store shared by replicas reads the one source.
+  virtual absl::StatusOr<std::optional<core::CompensationState>> LoadSourceCompensation(
+      const std::string& source_id) const;
 
   // Stores the state of `source_id` after one step: its configuration and
   // state, and state.history.back() added to its history (history steps the
@@ -44,6 +53,10 @@ class SourceStateStore {
   // Every stored source's calibration. DATA_LOSS for a damaged entry.
   virtual absl::StatusOr<std::map<std::string, core::SensorCalibration>> LoadCalibrations()
       const = 0;
+  // The calibration of one source (nullopt when none is stored), as
+  // LoadSourceCompensation.
+  virtual absl::StatusOr<std::optional<core::SensorCalibration>> LoadSourceCalibration(
+      const std::string& source_id) const;
   // Stores (replaces) the source's calibration.
   virtual absl::Status SaveCalibration(const std::string& source_id,
                                        const core::SensorCalibration& calibration) = 0;

@@ -58,11 +58,13 @@ void PgChangeFeed::Run() {
     absl::StatusOr<std::unique_ptr<PgConnection>> conn = PgConnection::Connect(conninfo_, name_);
     absl::Status listening = conn.status();
     if (listening.ok()) {
-      listening = (*conn)->ExecScript(absl::StrCat("LISTEN ", kPgFramesChannel), "LISTEN");
+      listening = (*conn)->ExecScript(
+          absl::StrCat("LISTEN ", kPgFramesChannel, "; LISTEN ", kPgSourceStateChannel), "LISTEN");
     }
     if (listening.ok()) {
       // What was sent before LISTEN (since the store was listed, or while
-      // the connection was lost) went unheard.
+      // the connection was lost) went unheard, of frames and of source
+      // state alike.
       listener_(StoreChanges{.resync = true});
       Listen(**conn);
       if (stopping_) return;
@@ -86,10 +88,16 @@ void PgChangeFeed::Listen(PgConnection& conn) {
     if (PQconsumeInput(raw) == 0 || PQstatus(raw) != CONNECTION_OK) return;
     StoreChanges changes;
     while (PGnotify* notify = PQnotifies(raw)) {
-      if (!own_(notify->be_pid)) AddChange(notify->extra, &changes);
+      if (std::string_view(notify->relname) == kPgSourceStateChannel) {
+        changes.source_states.emplace_back(notify->extra);
+      } else if (!own_(notify->be_pid)) {
+        AddChange(notify->extra, &changes);
+      }
       PQfreemem(notify);
     }
-    if (!changes.stored.empty() || !changes.reclaimed.empty()) listener_(changes);
+    if (!changes.stored.empty() || !changes.reclaimed.empty() || !changes.source_states.empty()) {
+      listener_(changes);
+    }
   }
 }
 

@@ -1,5 +1,7 @@
 #include "storage/internal/pg_connection.h"
 
+#include <poll.h>
+
 #include <utility>
 
 #include "absl/strings/numbers.h"
@@ -126,6 +128,17 @@ absl::Status PgConnection::ExecScript(std::string_view sql, std::string_view wha
   return absl::OkStatus();
 }
 
+bool PgConnection::StillOpen() {
+  pollfd fd{PQsocket(conn_), POLLIN, 0};
+  if (fd.fd < 0) return false;
+  // Readable while idle: the server spoke unasked, which a pool's
+  // connection (it LISTENs to nothing) hears only as the FATAL error it
+  // sends before it closes, or closed. libpq would read that error only
+  // at the next statement, and fail it; at worst this costs a reconnect.
+  if (::poll(&fd, 1, 0) != 0) return false;
+  return healthy();
+}
+
 PgPool::Lease::~Lease() {
   if (pool_ != nullptr && conn_ != nullptr) pool_->Return(std::move(conn_));
 }
@@ -136,9 +149,15 @@ absl::StatusOr<PgPool::Lease> PgPool::Acquire() {
     std::unique_lock<std::mutex> lock(mu_);
     returned_.wait(lock, [&] { return leased_ < size_; });
     ++leased_;
-    if (!idle_.empty()) {
+    // An idle connection the server closed (a database restart) is
+    // dropped here rather than failing the caller's first statement.
+    while (conn == nullptr && !idle_.empty()) {
       conn = std::move(idle_.back());
       idle_.pop_back();
+      if (!conn->StillOpen()) {
+        backends_.erase(conn->backend_pid());
+        conn.reset();
+      }
     }
   }
   if (conn == nullptr) {
@@ -150,7 +169,7 @@ absl::StatusOr<PgPool::Lease> PgPool::Acquire() {
     }
     conn = *std::move(connected);
     std::lock_guard<std::mutex> lock(mu_);
-    backends_.insert(PQbackendPID(conn->raw()));
+    backends_.insert(conn->backend_pid());
   }
   return Lease(this, std::move(conn));
 }
@@ -168,7 +187,7 @@ void PgPool::Return(std::unique_ptr<PgConnection> conn) {
     if (conn != nullptr && conn->healthy()) {
       idle_.push_back(std::move(conn));
     } else if (conn != nullptr) {
-      backends_.erase(PQbackendPID(conn->raw()));
+      backends_.erase(conn->backend_pid());
     }
   }
   returned_.notify_one();

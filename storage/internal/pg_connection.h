@@ -81,15 +81,24 @@ class PgConnection {
 
   // False once the connection is lost (the pool drops it).
   bool healthy() const { return PQstatus(conn_) == CONNECTION_OK; }
+  // For an idle connection: false when the server has closed it meanwhile
+  // (a restart's "terminating connection" and EOF wait on its socket),
+  // which healthy() only learns at the next statement. Never blocks.
+  bool StillOpen();
   PGconn* raw() { return conn_; }
+  // The server process of the connection, as it was when made (libpq
+  // answers 0 once the connection is lost).
+  int backend_pid() const { return backend_pid_; }
   const std::string& name() const { return name_; }
 
  private:
-  PgConnection(PGconn* conn, std::string name) : conn_(conn), name_(std::move(name)) {}
+  PgConnection(PGconn* conn, std::string name)
+      : conn_(conn), name_(std::move(name)), backend_pid_(PQbackendPID(conn)) {}
   absl::Status ErrorOf(const PGresult* result, std::string_view what) const;
 
   PGconn* const conn_;
   const std::string name_;
+  const int backend_pid_;
 };
 
 // Runs `body` in a transaction on `conn`: BEGIN, body, COMMIT; ROLLBACK when

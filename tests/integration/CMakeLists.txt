@@ -282,6 +282,16 @@ if(LOCUS_POSTGRES)
       LOCUS_BRIDGE_PATH="$<TARGET_FILE:locus-bridge>")
     add_dependencies(integration_${test}_test locus-server locus-bridge)
   endforeach()
+
+  # The correction and the calibration set through one replica are the
+  # other's at once, and after the database restarted while it was cut off.
+  locus_add_test(integration_postgres_source_state_test
+    SOURCES postgres_source_state_test.cc
+    LIBS locus_child_process locus_client locus_sim locus_proto
+    POSTGRES)
+  target_compile_definitions(integration_postgres_source_state_test PRIVATE
+    LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>")
+  add_dependencies(integration_postgres_source_state_test locus-server)
 endif()
 
 # locus-store export|import: the bridge's walk in a RocksDB store, moved into

@@ -152,3 +152,7 @@ if(LOCUS_POSTGRES)
     LIBS locus_server_lib locus_server_test_util
     POSTGRES)
 endif()
+# What one replica changes of a source's state, re-read by another.
+locus_add_test(server_source_state_sync_test
+  SOURCES source_state_sync_test.cc
+  LIBS locus_server_lib)
