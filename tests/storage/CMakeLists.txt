@@ -35,6 +35,11 @@ if(LOCUS_POSTGRES)
     SOURCES postgres_region_query_test.cc
     LIBS locus_storage
     POSTGRES)
+  # A database at migration 0003 upgraded to this build's schema.
+  locus_add_test(storage_postgres_migrations_test
+    SOURCES postgres_migrations_test.cc
+    LIBS locus_storage
+    POSTGRES)
   # locus-store export|import: a RocksDB store into the database and back.
   locus_add_test(storage_store_transfer_test
     SOURCES store_transfer_test.cc

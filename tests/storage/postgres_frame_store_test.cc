@@ -18,6 +18,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "storage/frame_store.h"
+#include "storage/internal/pg_migrations.h"
 #include "tests/proto/test_frames.h"
 #include "tests/storage/stored_frames.h"
 #include "tests/support/status_matchers.h"
@@ -69,7 +70,8 @@ TEST_F(PostgresFrameStoreTest, TheSchemaIsMigratedOnceAndRecorded) {
   ASSERT_NE(Open(), nullptr);
   ASSERT_NE(Open(), nullptr);
   EXPECT_THAT(Query("SELECT version || ' ' || name FROM locus_schema_migrations ORDER BY version"),
-              ::testing::ElementsAre("1 frames", "2 source_state", "3 frame_totals"));
+              ::testing::ElementsAre("1 frames", "2 source_state", "3 frame_totals",
+                                     "4 one_totals_trigger"));
 }
 
 TEST_F(PostgresFrameStoreTest, ReplicasStartingTogetherMigrateTheSchemaOnce) {
@@ -81,7 +83,9 @@ TEST_F(PostgresFrameStoreTest, ReplicasStartingTogetherMigrateTheSchemaOnce) {
   }
   for (std::thread& thread : threads) thread.join();
   for (const absl::Status& status : opened) EXPECT_THAT(status, IsOk());
-  EXPECT_THAT(Query("SELECT count(*) FROM locus_schema_migrations"), ::testing::ElementsAre("3"));
+  // Each migration of this build recorded once.
+  EXPECT_THAT(Query("SELECT count(*) FROM locus_schema_migrations"),
+              ::testing::ElementsAre(std::to_string(internal::PgMigrations().size())));
 }
 
 TEST_F(PostgresFrameStoreTest, ASchemaNewerThanTheProgramIsRefused) {
