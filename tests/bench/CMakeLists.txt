@@ -88,6 +88,14 @@ target_include_directories(locus_store_size_bench PRIVATE ${PROJECT_SOURCE_DIR})
 # ms per Put on the PostgreSQL store with and without retention as the table
 # grows (its own cluster, tests/support/postgres_cluster.sh).
 if(LOCUS_POSTGRES)
+  # A foothold map's candidates from the database (ListOver) or from the
+  # replica's footprint index in memory: ms per query at N frames.
+  add_executable(locus_postgres_list_over_bench postgres_list_over_bench.cc)
+  target_link_libraries(locus_postgres_list_over_bench PRIVATE
+    locus_server_lib locus_storage GTest::gtest PostgreSQL::PostgreSQL)
+  target_include_directories(locus_postgres_list_over_bench PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(locus_postgres_list_over_bench PRIVATE
+    LOCUS_POSTGRES_CLUSTER_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/postgres_cluster.sh")
   add_executable(locus_postgres_retention_bench postgres_retention_bench.cc)
   target_link_libraries(locus_postgres_retention_bench PRIVATE
     locus_storage GTest::gtest PostgreSQL::PostgreSQL)
