@@ -44,9 +44,22 @@ inline CellEvidence WithSharedFitShare(CellEvidence fitted) {
 // misses its zero by about -f'' w^2 / (3 f') over a window of half-height w:
 // 3-5 mm on the ground 5-8 m away, below the truth in every frame, which
 // fusing frames cannot average away (issue 12).
+//
+// Across a gap (the first valid sample below free space lies below invalid
+// ones: grazing ground whose quads the spread test refused, or noise the edge
+// detector took for a step), the window skips the invalid samples, and the
+// fit stands only when at least kMinSamplesAboveGap valid samples above the
+// gap join it with residuals the range noise explains: one surface seen
+// through the gap. An occluding edge puts far ground above the gap and the
+// near surface below it, whose g differ by more than the noise. (At 2 cm
+// of noise a bound of 4 noise sigmas let 0.62% of the Leonhardstrasse DSM's
+// truly hidden cells be KNOWN, 6 sigmas 15% of the obstacle course's; 3
+// sigmas none and one of 4,862: locus_ltm_eval.)
 template <typename SampleAt>
 CellEvidence FrameView::FitCrossing(double z_top_m, double dz, int crossing, int half_window,
-                                    SampleAt&& sample_at) const {
+                                    SampleAt&& sample_at, bool across_gap) const {
+  constexpr int kMinSamplesAboveGap = 2;
+  constexpr double kMaxResidualOverNoise = 3.0;
   const double z_below = z_top_m - crossing * dz;
   // Ground that bends bends g too, more the wider the view angle the
   // window spans (centimetres over +-8 pixels of a 64-pixel, 60 degree
@@ -56,11 +69,14 @@ CellEvidence FrameView::FitCrossing(double z_top_m, double dz, int crossing, int
   const double max_offset_sq_px = noise_fit_half_window_px_ * noise_fit_half_window_px_;
   double n = 0.0, sum_t = 0.0, sum_g = 0.0, sum_tt = 0.0, sum_tg = 0.0, sum_gg = 0.0;
   // j counts samples upwards from the crossing.
+  enum class Take { kTaken, kSkipped, kEnd };
   const auto take = [&](int j) {
     const LineSample& s = sample_at(crossing - j);
-    if (s.kind != LineSample::Kind::kValid) return false;
+    if (s.kind != LineSample::Kind::kValid) {
+      return across_gap && s.kind == LineSample::Kind::kInvalid ? Take::kSkipped : Take::kEnd;
+    }
     const double d_row = s.row - at_crossing.row, d_col = s.col - at_crossing.col;
-    if (d_row * d_row + d_col * d_col > max_offset_sq_px) return false;
+    if (d_row * d_row + d_col * d_col > max_offset_sq_px) return Take::kEnd;
     const double g = s.f_m / s.measured_m;
     n += 1.0;
     sum_t += j;
@@ -68,12 +84,21 @@ CellEvidence FrameView::FitCrossing(double z_top_m, double dz, int crossing, int
     sum_tt += static_cast<double>(j) * j;
     sum_tg += j * g;
     sum_gg += g * g;
-    return true;
+    return Take::kTaken;
   };
-  int lowest = 0, highest = 0;
-  while (lowest > -half_window && take(lowest)) --lowest;
-  while (highest < half_window && take(highest + 1)) ++highest;
-  ++lowest;
+  // The lowest and highest samples taken, and how many lie above the crossing.
+  int lowest = 0, highest = 0, above = 0;
+  for (int j = 0; j > -half_window; --j) {
+    const Take taken = take(j);
+    if (taken == Take::kEnd) break;
+    if (taken == Take::kTaken) lowest = j;
+  }
+  for (int j = 1; j <= half_window; ++j) {
+    const Take taken = take(j);
+    if (taken == Take::kEnd) break;
+    if (taken == Take::kTaken) highest = j, ++above;
+  }
+  if (across_gap && above < kMinSamplesAboveGap) return {};
   const double s_tt = sum_tt - sum_t * sum_t / n;
   if (n < 4.0 || s_tt <= 0.0) return {};
   const double slope_per_step = (sum_tg - sum_t * sum_g / n) / s_tt;
@@ -95,13 +120,15 @@ CellEvidence FrameView::FitCrossing(double z_top_m, double dz, int crossing, int
   const double residual_sigma = n > 2.0 ? std::sqrt(residual_ss / (n - 2.0)) : 0.0;
   // The range noise in g: measured ranges across the window differ by far
   // less than the noise scales with them.
-  const double sigma_g = std::max(
-      frame_.frame.conversion.EstimateRangeStddevM() / at_crossing.measured_m, residual_sigma);
+  const double noise_g = frame_.frame.conversion.EstimateRangeStddevM() / at_crossing.measured_m;
+  if (across_gap && residual_sigma > kMaxResidualOverNoise * noise_g) return {};
+  const double sigma_g = std::max(noise_g, residual_sigma);
   const double variance =
       sigma_g * sigma_g / (slope * slope) *
       (1.0 / independent + (n / independent) * (zero_t - mean_t) * (zero_t - mean_t) / s_tt);
   return {CellLabel::kKnown, z_below + zero_t * dz, std::sqrt(variance), 0.0,
-          CurvatureBiasM(lowest, highest, mean_t, zero_t, slope_per_step, dz, crossing, sample_at)};
+          CurvatureBiasM(lowest, highest, mean_t, zero_t, slope_per_step, dz, crossing, sample_at,
+                         across_gap)};
 }
 
 // The crossing fit's model error: a surface that curves over the window
@@ -114,9 +141,13 @@ CellEvidence FrameView::FitCrossing(double z_top_m, double dz, int crossing, int
 template <typename SampleAt>
 double FrameView::CurvatureBiasM(int lowest, int highest, double mean_t, double zero_t,
                                  double slope_per_step, double dz, int crossing,
-                                 SampleAt&& sample_at) {
+                                 SampleAt&& sample_at, bool across_gap) {
+  const auto left_out = [&](int j) {
+    return across_gap && sample_at(crossing - j).kind != LineSample::Kind::kValid;
+  };
   double n = 0.0, sum_uu = 0.0, sum_uuu = 0.0;
   for (int j = lowest; j <= highest; ++j) {
+    if (left_out(j)) continue;
     const double u = j - mean_t;
     n += 1.0;
     sum_uu += u * u;
@@ -126,6 +157,7 @@ double FrameView::CurvatureBiasM(int lowest, int highest, double mean_t, double 
   const auto p2 = [alpha, beta](double u) { return u * u - alpha * u - beta; };
   double sum_pp = 0.0, sum_pg = 0.0;
   for (int j = lowest; j <= highest; ++j) {
+    if (left_out(j)) continue;
     const LineSample& s = sample_at(crossing - j);
     const double p = p2(j - mean_t);
     sum_pp += p * p;

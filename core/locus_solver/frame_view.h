@@ -153,15 +153,17 @@ class FrameView {
 
  private:
   // `sample_at(i)`: the sample at z = z_top_m - i * dz_m of the line.
+  // `across_gap`: the window skips invalid samples, and the fit stands only
+  // when samples above and below the gap lie on one line (crossing_fit.h).
   template <typename SampleAt>
   CellEvidence FitCrossing(double z_top_m, double dz_m, int crossing, int half_window,
-                           SampleAt&& sample_at) const;
+                           SampleAt&& sample_at, bool across_gap = false) const;
   // FitCrossing's model error (metres, a stddev) over the window's samples
-  // j in [lowest, highest] above the crossing.
+  // j in [lowest, highest] above the crossing (the valid ones, `across_gap`).
   template <typename SampleAt>
   static double CurvatureBiasM(int lowest, int highest, double mean_t, double zero_t,
-                               double slope_per_step, double dz, int crossing,
-                               SampleAt&& sample_at);
+                               double slope_per_step, double dz, int crossing, SampleAt&& sample_at,
+                               bool across_gap);
   // The search's state where a valid sample first has f <= 0 (below
   // the top of the band, above the crossing: see SearchLine).
   struct Crossing {
@@ -178,6 +180,8 @@ class FrameView {
                                   SampleAt&& sample_at) const;
   CellEvidence RefineBelowGap(const Eigen::Vector3d& base, double z_invalid, double z_valid,
                               double f_valid) const;
+  template <typename SampleAt>
+  CellEvidence FitBelowGap(const Crossing& crossing, SampleAt&& sample_at) const;
   // Refine's model error (metres of range) at a sensor-frame point.
   double InterpolationErrorM(const Eigen::Vector3d& p_sensor) const;
   CellEvidence Refine(const Eigen::Vector3d& base, double z_below, double f_below, double z_above,

@@ -34,6 +34,14 @@ constexpr int kMaxSkipSamples = 128;
 // crossing (a power of two, above noise_fit_half_window's default).
 constexpr int kRecentSamples = 16;
 
+// Noisy frames fit through a gap below free space (FitBelowGap) only up to
+// this range noise: well below the smallest step the edge detector keeps
+// (RangeEdgeOptions::min_jump_m, 10 cm), so that the fit's residuals can
+// tell an occluding edge from one surface. At 10 cm of noise the fits
+// through gaps made 72% of the obstacle course's truly hidden cells KNOWN
+// wrongly (locus_ltm_eval).
+constexpr double kMaxGapFitNoiseM = 0.03;
+
 // How finely a line is sampled. The line's point at height z moves
 // d / (d^2 + (z - z_near)^2) radians per metre in the image (d: the
 // sensor's distance to the line, z_near: the height of the line's point
@@ -78,6 +86,25 @@ class LineStepping {
 
 }  // namespace
 
+// The noisy counterpart of RefineBelowGap, for a crossing right below a gap:
+// a surface the fit places clearly (occlusion_margin_sigmas) below the free
+// space above the gap, fitted across the gap (one surface seen through it),
+// or else below the gap's last invalid sample by the samples below it alone.
+template <typename SampleAt>
+CellEvidence FrameView::FitBelowGap(const Crossing& c, SampleAt&& sample_at) const {
+  const auto clearly_below = [this](const CellEvidence& e, double z_m) {
+    return e.label == CellLabel::kKnown &&
+           e.elevation_m + occlusion_margin_sigmas_ * e.stddev_m < z_m;
+  };
+  const CellEvidence across = FitCrossing(c.z_top_m, c.dz_m, c.index, noise_fit_half_window_,
+                                          sample_at, /*across_gap=*/true);
+  if (clearly_below(across, c.z_free_m)) return across;
+  const CellEvidence below =
+      FitCrossing(c.z_top_m, c.dz_m, c.index, noise_fit_half_window_, sample_at);
+  if (clearly_below(below, c.z_m + c.dz_m)) return below;
+  return {};
+}
+
 // The first valid sample with f <= 0 below free space: a surface (refined,
 // or fitted in a noisy image), or, across a gap of invalid quads, an
 // occluding edge bounding the cell.
@@ -92,6 +119,9 @@ CellEvidence FrameView::EvidenceAtCrossing(const Eigen::Vector3d& base, const Cr
     if (!noisy) {
       const CellEvidence below_gap = RefineBelowGap(base, c.z_m + c.dz_m, c.z_m, c.f_m);
       if (below_gap.label == CellLabel::kKnown) return below_gap;
+    } else if (frame_.frame.conversion.EstimateRangeStddevM() <= kMaxGapFitNoiseM) {
+      const CellEvidence fitted = FitBelowGap(c, sample_at);
+      if (fitted.label == CellLabel::kKnown) return WithSharedFitShare(fitted);
     }
     return {CellLabel::kOccluded, 0.0, 0.0, c.z_free_m};
   }

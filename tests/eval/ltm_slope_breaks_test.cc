@@ -8,6 +8,12 @@
 //    OCCLUDED (before the range-edge peak test: 2.8% on the crease field);
 //  * of the truly hidden cells at most 0.5% KNOWN;
 //  * at least 99.5% of OCCLUDED cells' upper bounds hold.
+// At 2 cm of noise the crease field over locus_ltm_eval's walk (30 frames),
+// the eval's target line: 2.36% of one-surface cells OCCLUDED before noisy
+// frames fitted through a gap right above the crossing (FitBelowGap in
+// core/locus_solver/line_search.cc; such gaps are mostly grazing ground the
+// spread test refused), 1.93% after. Over the 25-frame walk it is 2.51% ->
+// 2.07%, still above the target: issue 12 keeps it open.
 
 #include <cstdio>
 #include <string>
@@ -23,8 +29,7 @@ namespace {
 
 using ::locus::testing::IsOk;
 
-void ExpectSeenGroundKept(const EvalScenario& scenario, double noise_sigma_m) {
-  absl::StatusOr<std::vector<EvalRow>> rows = RunLocusWalkOf25Frames(scenario, noise_sigma_m);
+void ExpectSeenGroundKept(const absl::StatusOr<std::vector<EvalRow>>& rows) {
   ASSERT_THAT(rows, IsOk());
   std::fputs(FormatTable(*rows).c_str(), stdout);
   for (const EvalRow& row : *rows) {
@@ -42,6 +47,18 @@ void ExpectSeenGroundKept(const EvalScenario& scenario, double noise_sigma_m) {
           << m.bounds_valid << " of " << m.occluded << " valid";
     }
   }
+}
+
+void ExpectSeenGroundKept(const EvalScenario& scenario, double noise_sigma_m) {
+  ExpectSeenGroundKept(RunLocusWalkOf25Frames(scenario, noise_sigma_m));
+}
+
+TEST(LtmSlopeBreaksAt2cm, CreaseFieldOverTheEvalWalkKeepsSeenGround) {
+  EvalOptions options;  // locus_ltm_eval's walk: 30 frames
+  options.noise_sigma_m = 0.02;
+  options.agreement_rounds = 0;
+  options.methods = {Method::kLocusNewest, Method::kLocusFused};
+  ExpectSeenGroundKept(RunEvaluation(CreaseFieldScenario(7), options));
 }
 
 class LtmSlopeBreaks : public ::testing::TestWithParam<double> {};
