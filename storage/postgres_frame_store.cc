@@ -38,6 +38,8 @@ constexpr int kPoolSize = 8;
 // service polls it every 100 ms; one query a second per replica finds an
 // outage within about a second.
 constexpr absl::Duration kContactInterval = absl::Seconds(1);
+// How long CheckWritable waits for the database to answer.
+constexpr absl::Duration kPingTimeout = absl::Seconds(2);
 
 constexpr char kInsertFrame[] =
     "INSERT INTO locus_frames (source_id, frame_id, acquired_ns, received_ns, sensor_in_world,"
@@ -256,7 +258,14 @@ class PostgresFrameStore final : public FrameStore {
     }
     absl::StatusOr<internal::PgPool::Lease> conn = pool_.Acquire();
     absl::Status status = conn.status();
-    if (status.ok()) status = (*conn)->Exec("SELECT 1", {}, "checking the database").status();
+    // A short wait: health must turn NOT_SERVING soon when the database
+    // no longer answers, closed or not.
+    if (status.ok()) {
+      status =
+          (*conn)
+              ->Exec("SELECT 1", {}, "checking the database", /*binary_result=*/false, kPingTimeout)
+              .status();
+    }
     NoteWrite(status);
     return status;
   }

@@ -2,6 +2,7 @@
 
 #include <poll.h>
 
+#include <cerrno>
 #include <utility>
 
 #include "absl/strings/numbers.h"
@@ -79,6 +80,9 @@ absl::StatusOr<std::unique_ptr<PgConnection>> PgConnection::Connect(const std::s
   // Notices ("already exists, skipping") are not errors: kept off stderr.
   PQsetNoticeProcessor(
       conn, [](void*, const char*) {}, nullptr);
+  // Exec waits with a deadline (AwaitAnswer), so nothing may block in
+  // libpq's sends. PQexec (ExecScript) blocks as before, by libpq's rule.
+  PQsetnonblocking(conn, 1);
   return std::unique_ptr<PgConnection>(new PgConnection(conn, name));
 }
 
@@ -99,7 +103,8 @@ absl::Status PgConnection::ErrorOf(const PGresult* result, std::string_view what
 
 absl::StatusOr<PgResult> PgConnection::Exec(std::string_view sql,
                                             const std::vector<PgParam>& params,
-                                            std::string_view what, bool binary_result) {
+                                            std::string_view what, bool binary_result,
+                                            absl::Duration timeout) {
   std::vector<const char*> values;
   std::vector<int> lengths;
   std::vector<int> formats;
@@ -109,13 +114,46 @@ absl::StatusOr<PgResult> PgConnection::Exec(std::string_view sql,
     formats.push_back(param.binary ? 1 : 0);
   }
   const std::string statement(sql);
-  PGresult* raw = PQexecParams(conn_, statement.c_str(), static_cast<int>(params.size()),
-                               /*paramTypes=*/nullptr, values.data(), lengths.data(),
-                               formats.data(), binary_result ? 1 : 0);
+  if (PQsendQueryParams(conn_, statement.c_str(), static_cast<int>(params.size()),
+                        /*paramTypes=*/nullptr, values.data(), lengths.data(), formats.data(),
+                        binary_result ? 1 : 0) == 0) {
+    return ErrorOf(nullptr, what);
+  }
+  if (absl::Status answered = AwaitAnswer(what, timeout); !answered.ok()) return answered;
+  // One statement: one result (the last kept, as PQexecParams would).
+  PGresult* raw = nullptr;
+  while (PGresult* next = PQgetResult(conn_)) {
+    if (raw != nullptr) PQclear(raw);
+    raw = next;
+  }
   const ExecStatusType status = raw == nullptr ? PGRES_FATAL_ERROR : PQresultStatus(raw);
   PgResult result(raw);
   if (status != PGRES_COMMAND_OK && status != PGRES_TUPLES_OK) return ErrorOf(raw, what);
   return result;
+}
+
+absl::Status PgConnection::AwaitAnswer(std::string_view what, absl::Duration timeout) {
+  const absl::Time deadline = absl::Now() + timeout;
+  // Until the statement is sent (PQflush 0) and its answer read (not busy).
+  for (;;) {
+    const int flushed = PQflush(conn_);
+    if (flushed < 0) return ErrorOf(nullptr, what);
+    if (flushed == 0 && PQisBusy(conn_) == 0) return absl::OkStatus();
+    pollfd fd{PQsocket(conn_), static_cast<short>(POLLIN | (flushed == 1 ? POLLOUT : 0)), 0};
+    if (fd.fd < 0) return ErrorOf(nullptr, what);
+    const int64_t left_ms = absl::ToInt64Milliseconds(deadline - absl::Now());
+    const int ready = left_ms > 0 ? ::poll(&fd, 1, static_cast<int>(left_ms)) : 0;
+    if (ready == 0) {
+      timed_out_ = true;
+      return absl::UnavailableError(absl::StrCat(name_, ": ", AsAbsl(what),
+                                                 ": no answer from the database within ",
+                                                 absl::FormatDuration(timeout)));
+    }
+    if (ready < 0 && errno != EINTR) return ErrorOf(nullptr, what);
+    if ((fd.revents & (POLLIN | POLLERR | POLLHUP)) != 0 && PQconsumeInput(conn_) == 0) {
+      return ErrorOf(nullptr, what);
+    }
+  }
 }
 
 absl::Status PgConnection::ExecScript(std::string_view sql, std::string_view what) {

@@ -20,6 +20,8 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
 
 namespace locus::storage::internal {
 
@@ -60,6 +62,11 @@ class PgResult {
   std::unique_ptr<PGresult, decltype(&PQclear)> result_;
 };
 
+// How long a statement may wait for the database's answer (Exec). The
+// longest a store sends (listing 50,000 frames' metadata) answers in about
+// a second.
+inline constexpr absl::Duration kPgAnswerTimeout = absl::Seconds(15);
+
 // One connection to the database. Not thread-safe: one user at a time (a
 // PgPool lease).
 class PgConnection {
@@ -73,14 +80,19 @@ class PgConnection {
   PgConnection& operator=(const PgConnection&) = delete;
 
   // Runs one statement; results as text, or all columns in binary with
-  // `binary_result` (bytea: the raw bytes). The error names `what`.
+  // `binary_result` (bytea: the raw bytes). The error names `what`. With no
+  // answer within `timeout` (a database host gone without closing its
+  // connections, or a network that stopped passing packets: TCP then has
+  // nothing to report for minutes), UNAVAILABLE, and the connection is
+  // lost (the pool drops it).
   absl::StatusOr<PgResult> Exec(std::string_view sql, const std::vector<PgParam>& params,
-                                std::string_view what, bool binary_result = false);
+                                std::string_view what, bool binary_result = false,
+                                absl::Duration timeout = kPgAnswerTimeout);
   // Runs a script of statements without parameters (a migration).
   absl::Status ExecScript(std::string_view sql, std::string_view what);
 
   // False once the connection is lost (the pool drops it).
-  bool healthy() const { return PQstatus(conn_) == CONNECTION_OK; }
+  bool healthy() const { return !timed_out_ && PQstatus(conn_) == CONNECTION_OK; }
   // For an idle connection: false when the server has closed it meanwhile
   // (a restart's "terminating connection" and EOF wait on its socket),
   // which healthy() only learns at the next statement. Never blocks.
@@ -95,10 +107,14 @@ class PgConnection {
   PgConnection(PGconn* conn, std::string name)
       : conn_(conn), name_(std::move(name)), backend_pid_(PQbackendPID(conn)) {}
   absl::Status ErrorOf(const PGresult* result, std::string_view what) const;
+  // Sends what PQsendQueryParams queued and waits for the whole answer, up
+  // to `timeout` (then timed_out_).
+  absl::Status AwaitAnswer(std::string_view what, absl::Duration timeout);
 
   PGconn* const conn_;
   const std::string name_;
   const int backend_pid_;
+  bool timed_out_ = false;
 };
 
 // Runs `body` in a transaction on `conn`: BEGIN, body, COMMIT; ROLLBACK when

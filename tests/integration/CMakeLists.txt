@@ -272,7 +272,7 @@ if(LOCUS_POSTGRES)
   # kill -9 of the replica taking the real bridge's frames (round robin over
   # two), and the database stopped and started again under load (a cluster
   # of the test's own): nothing acked is lost.
-  foreach(test postgres_failover postgres_restart)
+  foreach(test postgres_failover postgres_restart postgres_partition)
     locus_add_test(integration_${test}_test
       SOURCES ${test}_test.cc
       LIBS locus_child_process locus_client locus_storage locus_server_test_util
