@@ -58,3 +58,15 @@ if(NOT LOCUS_SANITIZE STREQUAL "")
   endif()
   message(STATUS "Locus sanitizers: ${LOCUS_SANITIZE} (fuzz targets: ${LOCUS_FUZZ})")
 endif()
+
+# -DLOCUS_BUILD_SET="t1;t2;...": one target, locus_build_set, that depends on
+# those, so that `cmake --build --target locus_build_set -j N` builds them
+# side by side. A `--target t1 t2 ...` list does not: the Makefile
+# generator's top Makefile is .NOTPARALLEL, so the targets of a list are
+# built one after the other, and a test target of one source file keeps one
+# core busy of N. deploy/sanitize.sh builds its target lists so.
+set(LOCUS_BUILD_SET "" CACHE STRING "The targets locus_build_set depends on (deploy/sanitize.sh)")
+if(NOT LOCUS_BUILD_SET STREQUAL "")
+  add_custom_target(locus_build_set)
+  add_dependencies(locus_build_set ${LOCUS_BUILD_SET})
+endif()

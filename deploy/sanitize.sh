@@ -77,10 +77,18 @@ fi
 # everything (deploy/README.md has both times).
 LAUNCHER=()
 if command -v ccache > /dev/null; then LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+# A target list is built as one target, locus_build_set (cmake/
+# LocusSanitizers.cmake), so its targets build side by side on every core.
+BUILD_TARGET=all
+BUILD_SET=
+if [ "${TARGETS[*]}" != all ]; then
+  BUILD_TARGET=locus_build_set
+  BUILD_SET=$(IFS=';'; echo "${TARGETS[*]}")
+fi
 mkdir -p "$BUILD_DIR"
 cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_COMPILER="$CXX" "${LAUNCHER[@]}" "${CONFIG[@]}" > "$BUILD_DIR.configure.log" 2>&1 ||
-  { cat "$BUILD_DIR.configure.log"; exit 1; }
+  -DCMAKE_CXX_COMPILER="$CXX" "${LAUNCHER[@]}" "${CONFIG[@]}" -DLOCUS_BUILD_SET="$BUILD_SET" \
+  > "$BUILD_DIR.configure.log" 2>&1 || { cat "$BUILD_DIR.configure.log"; exit 1; }
 
 REPORTS="$BUILD_DIR/sanitizer-reports"
 rm -rf "$REPORTS"
@@ -90,7 +98,7 @@ mkdir -p "$REPORTS"
 
 # gtest_discover_tests runs each test binary at build time: the options
 # above apply to that too.
-cmake --build "$BUILD_DIR" -j "$JOBS" --target "${TARGETS[@]}"
+cmake --build "$BUILD_DIR" -j "$JOBS" --target "$BUILD_TARGET"
 
 cd "$BUILD_DIR"
 TEST_SCRATCH=$(mktemp -d "${TMPDIR:-/tmp}/locus-$KIND-tests-XXXXXX")
