@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # deploy/ci_sanitizers.sh [asan|fuzz|tsan]: the sanitizer and fuzzing steps
 # of CI, sized for a 2-core machine (tests/README.md, "Sanitizers and
-# fuzzing"; deploy/README.md has their measured times). .ci/run runs tsan;
-# asan and fuzz are not in it yet (SECURITY.md, "Known not to hold yet").
+# fuzzing"; deploy/README.md has their measured times). .ci/run runs all
+# three, after the test suite and clang-tidy.
 # No argument: all three, in this order. Each step is bounded in time: past its limit
 # (LOCUS_CI_ASAN_LIMIT, LOCUS_CI_FUZZ_LIMIT, LOCUS_CI_TSAN_LIMIT, seconds)
 # it is killed, build and tests with it, and fails.
 #
-#   asan  build-asan/, only the targets below: every in-process test of core,
-#         proto, storage, server and the scanner driver under ASan + LSan +
+#   asan  build-asan/, only the targets below: the in-process tests of core,
+#         proto, storage, server and the scanner driver (every one that
+#         decodes input from outside: frames, map and subimage requests,
+#         field limits, store records, raw scans, tokens) under ASan + LSan +
 #         UBSan (float-cast-overflow too), and the fuzz targets, whose seeds
 #         run once as ctests.
 #   fuzz  each libFuzzer target of build-asan/ for $LOCUS_FUZZ_SECONDS (30)
@@ -25,20 +27,29 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 
 # Integration tests start programs this subset does not build; the client
 # library's tests are left to the full run for the same time reason.
+# Left out for time too (cold on this machine, CPU of build + tests under
+# ASan, deploy/README.md): four tests of geometry and budgets on simulated
+# scenes, which decode no input from outside and cost the most for what
+# ASan adds there: core_subimage_rect_test (118 s: exhaustive pixel sweeps;
+# core_subimage_rect_overflow_test, the UBSan finding on a hostile field of
+# view, stays), core_locus_solver_occlusion_test (107 s: four noise levels
+# of one trench), server_map_budget_test (100 s: 2,000-frame stores)
+# and core_locus_map_accumulator_test (36 s). With them the step took
+# about 12.4 min of CI's two cores, without them about 9.4 min.
+# `deploy/sanitize.sh address` runs them, and the whole suite, by hand.
 ASAN_TARGETS=(
   locus_fuzz_seeds locus_frame_fuzzer locus_map_fuzzer locus_record_fuzzer locus_raw_scan_fuzzer
   core_scanner_model_test core_polygon_test core_locus_solver_plane_test
-  core_locus_solver_fusion_test core_locus_solver_occlusion_test
-  core_locus_solver_image_border_test core_locus_map_accumulator_test
-  core_locus_solver_cancellation_test core_range_pyramid_test core_subimage_rect_test
-  core_ground_footprint_test core_subimage_rect_overflow_test core_locus_solver_finite_cells_test
+  core_locus_solver_fusion_test core_locus_solver_image_border_test
+  core_locus_solver_cancellation_test core_range_pyramid_test core_ground_footprint_test
+  core_subimage_rect_overflow_test core_locus_solver_finite_cells_test
   proto_frame_conversion_test proto_map_request_conversion_test
   proto_elevation_map_conversion_test proto_subimage_conversion_test proto_field_limits_test
   storage_frame_store_test storage_rocksdb_frame_store_test storage_record_format_test
   storage_store_salvage_test
   server_image_queue_test server_image_queue_subimage_test server_map_request_limits_test
   server_terrain_map_service_test server_undecodable_messages_test
-  server_field_violation_details_test server_map_budget_test server_auth_roles_test
+  server_field_violation_details_test server_auth_roles_test
   server_auth_ingest_sources_test server_auth_token_file_test
   device_scanner_driver_test
 )
