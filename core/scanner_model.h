@@ -8,6 +8,10 @@
 #include <optional>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "Eigen/Core"
 #include "absl/status/status.h"
 
@@ -79,6 +83,57 @@ inline double AtanOfRatio(double y, double x) {
   return std::copysign(angle, y);
 }
 
+// atan2(y, x) for x > 0 in float, branch-free so that a loop of them
+// vectorises (four to an SSE2 register): Cephes' atanf, one division after
+// reducing the angle to within pi/8 of 0, pi/4 or pi/2, and its polynomial,
+// whose error is a few float ulps of the angle (relative, so a few 1e-7 of a
+// pixel's angle times the pixels across the field of view: under 1e-3 px at
+// 4096 columns; core_scanner_model_test measures it against std::atan2).
+inline float AtanOfRatioFloat(float y, float x) {
+  constexpr float kTan3PiOver8 = 2.41421356f, kTanPiOver8 = 0.41421356f;
+  const float abs_y = std::abs(y);
+  const bool beyond_3pi_8 = abs_y > kTan3PiOver8 * x;
+  const bool beyond_pi_8 = abs_y > kTanPiOver8 * x;
+  const float num = beyond_3pi_8 ? -x : (beyond_pi_8 ? abs_y - x : abs_y);
+  const float den = beyond_3pi_8 ? abs_y : (beyond_pi_8 ? abs_y + x : x);
+  const float offset = beyond_3pi_8 ? 1.57079633f : (beyond_pi_8 ? 0.785398163f : 0.0f);
+  const float a = num / den, a2 = a * a;
+  const float atan_a =
+      (((8.05374449538e-2f * a2 - 1.38776856032e-1f) * a2 + 1.99777106478e-1f) * a2 -
+       3.33329491539e-1f) *
+          a2 * a +
+      a;
+  return std::copysign(offset + atan_a, y);
+}
+
+#if defined(__SSE2__)
+namespace scanner_model_internal {
+// AtanOfRatioFloat on four lanes, operation for operation.
+inline __m128 AtanOfRatioFour(__m128 y, __m128 x) {
+  const __m128 sign_bit = _mm_set1_ps(-0.0f);
+  const __m128 abs_y = _mm_andnot_ps(sign_bit, y);
+  const __m128 beyond_3pi_8 = _mm_cmpgt_ps(abs_y, _mm_mul_ps(_mm_set1_ps(2.41421356f), x));
+  const __m128 beyond_pi_8 = _mm_cmpgt_ps(abs_y, _mm_mul_ps(_mm_set1_ps(0.41421356f), x));
+  const auto select = [](__m128 mask, __m128 a, __m128 b) {
+    return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
+  };
+  const __m128 num = select(beyond_3pi_8, _mm_xor_ps(x, sign_bit),
+                            select(beyond_pi_8, _mm_sub_ps(abs_y, x), abs_y));
+  const __m128 den = select(beyond_3pi_8, abs_y, select(beyond_pi_8, _mm_add_ps(abs_y, x), x));
+  const __m128 offset = select(beyond_3pi_8, _mm_set1_ps(1.57079633f),
+                               select(beyond_pi_8, _mm_set1_ps(0.785398163f), _mm_setzero_ps()));
+  const __m128 a = _mm_div_ps(num, den), a2 = _mm_mul_ps(a, a);
+  __m128 poly =
+      _mm_sub_ps(_mm_mul_ps(_mm_set1_ps(8.05374449538e-2f), a2), _mm_set1_ps(1.38776856032e-1f));
+  poly = _mm_add_ps(_mm_mul_ps(poly, a2), _mm_set1_ps(1.99777106478e-1f));
+  poly = _mm_sub_ps(_mm_mul_ps(poly, a2), _mm_set1_ps(3.33329491539e-1f));
+  const __m128 atan_a = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(poly, a2), a), a);
+  // copysign(offset + atan_a, y)
+  return _mm_or_ps(_mm_andnot_ps(sign_bit, _mm_add_ps(offset, atan_a)), _mm_and_ps(sign_bit, y));
+}
+}  // namespace scanner_model_internal
+#endif
+
 inline constexpr double kInvSqrt12 = 0.28867513459481287;
 
 // Largest value of a 12-bit range or reflectance sample.
@@ -126,6 +181,44 @@ struct PixelScales {
     out.row = row_at_zero_elevation - AtanOfRatio(p.z(), std::sqrt(horizontal_sq)) * rows_per_rad;
     out.range_m = std::sqrt(horizontal_sq + p.z() * p.z());
     return out;
+  }
+
+  // Project for four points at once in float (a vectorised loop, SSE2 on
+  // x86-64): for points with x > 0; the others' results mean nothing.
+  // Float carries a few 1e-7 of the range, far below the range counts'
+  // quantisation (4095 counts span the ranges), and of the angles
+  // (AtanOfRatioFloat).
+  static constexpr int kLanes = 4;
+  struct Four {
+    alignas(16) float x[kLanes], y[kLanes], z[kLanes];            // in: sensor-frame points
+    alignas(16) float row[kLanes], col[kLanes], range_m[kLanes];  // out
+  };
+  void ProjectFour(Four* four) const {
+    const float col0 = static_cast<float>(col_at_zero_azimuth);
+    const float row0 = static_cast<float>(row_at_zero_elevation);
+    const float col_scale = static_cast<float>(cols_per_rad);
+    const float row_scale = static_cast<float>(rows_per_rad);
+#if defined(__SSE2__)
+    // The loop below as SSE2 (which GCC does not vectorise itself): the
+    // same operations lane by lane, so the same results bit for bit.
+    using scanner_model_internal::AtanOfRatioFour;
+    const __m128 x = _mm_load_ps(four->x), y = _mm_load_ps(four->y), z = _mm_load_ps(four->z);
+    const __m128 horizontal_sq = _mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y));
+    _mm_store_ps(four->col, _mm_sub_ps(_mm_set1_ps(col0),
+                                       _mm_mul_ps(AtanOfRatioFour(y, x), _mm_set1_ps(col_scale))));
+    _mm_store_ps(four->row, _mm_sub_ps(_mm_set1_ps(row0),
+                                       _mm_mul_ps(AtanOfRatioFour(z, _mm_sqrt_ps(horizontal_sq)),
+                                                  _mm_set1_ps(row_scale))));
+    _mm_store_ps(four->range_m, _mm_sqrt_ps(_mm_add_ps(horizontal_sq, _mm_mul_ps(z, z))));
+#else
+    for (int l = 0; l < kLanes; ++l) {
+      const float x = four->x[l], y = four->y[l], z = four->z[l];
+      const float horizontal_sq = x * x + y * y;
+      four->col[l] = col0 - AtanOfRatioFloat(y, x) * col_scale;
+      four->row[l] = row0 - AtanOfRatioFloat(z, std::sqrt(horizontal_sq)) * row_scale;
+      four->range_m[l] = std::sqrt(horizontal_sq + z * z);
+    }
+#endif
   }
 };
 

@@ -77,7 +77,7 @@ CellEvidence FrameView::FitCrossing(double z_top_m, double dz, int crossing, int
     }
     const double d_row = s.row - at_crossing.row, d_col = s.col - at_crossing.col;
     if (d_row * d_row + d_col * d_col > max_offset_sq_px) return Take::kEnd;
-    const double g = s.f_m / s.measured_m;
+    const double g = s.g;
     n += 1.0;
     sum_t += j;
     sum_g += g;
@@ -161,7 +161,7 @@ double FrameView::CurvatureBiasM(int lowest, int highest, double mean_t, double 
     const LineSample& s = sample_at(crossing - j);
     const double p = p2(j - mean_t);
     sum_pp += p * p;
-    sum_pg += p * (s.f_m / s.measured_m);
+    sum_pg += p * s.g;
   }
   if (!(sum_pp > 0.0)) return 0.0;
   return std::abs(sum_pg / sum_pp * p2(zero_t - mean_t) / slope_per_step) * dz;

@@ -23,14 +23,24 @@
 
 namespace locus::core::solver {
 
-// One sample of f(z) = measured range - range of the point on the line.
-// No member initializers, so that the search's buffer of recent samples
-// costs nothing to set up; LineSample{} is an outside sample.
+// One sample of f(z) = measured range - range of the point on the line, as
+// the line search and the noise fit take them (FrameView::SampleFour, in
+// float). No member initializers, so that the search's buffer of recent
+// samples costs nothing to set up; LineSample{} is an outside sample.
 struct LineSample {
-  enum class Kind { kOutside, kInvalid, kValid } kind;
+  float f_m;
+  float measured_m;  // the interpolated range f_m was taken from
+  float g;           // f_m / measured_m, the noise fit's variable
+  float row;         // where a valid sample lies in the image
+  float col;
+  enum class Kind : int32_t { kOutside, kInvalid, kValid } kind;
+};
+
+// A sample of f in double, for the regula falsi's refinement of a bracket
+// to 1e-5 m (FrameView::Sample).
+struct PointSample {
+  LineSample::Kind kind;
   double f_m;
-  double measured_m;  // the interpolated range f_m was taken from
-  double row, col;    // where a valid sample lies in the image
 };
 
 // What one image says about one cell.
@@ -68,40 +78,44 @@ class FrameView {
     return scales_.Project(p);
   }
 
-  // Samples f at height z on the vertical line through (x, y) of the map.
-  LineSample Sample(const Eigen::Vector3d& base_sensor, double z_m) const {
-    LineSample sample;
-    SampleInto(base_sensor, z_m, &sample);
-    return sample;
-  }
-
-  // Sample, written in place (into the search's buffer of recent samples).
-  void SampleInto(const Eigen::Vector3d& base_sensor, double z_m, LineSample* out) const {
+  // Samples f at height z on the vertical line through (x, y) of the map
+  // (`base_sensor`: its point at height 0, sensor frame).
+  PointSample Sample(const Eigen::Vector3d& base_sensor, double z_m) const {
     const Eigen::Vector3d p = base_sensor + z_m * map_in_sensor_.linear().col(2);
     const std::optional<PixelProjection> pixel = Project(p);
     // ScannerModel::Contains, with the limits as doubles.
     if (!pixel || !(pixel->row >= 0.0 && pixel->col >= 0.0 && pixel->row <= last_row_ &&
                     pixel->col <= last_col_)) {
-      *out = {};
-      return;
+      return {LineSample::Kind::kOutside, 0.0};
     }
     const int r = std::min(static_cast<int>(pixel->row), last_quad_row_);
     const int c = std::min(static_cast<int>(pixel->col), last_quad_col_);
-    if (!quad_ok_[r * quad_ok_row_bytes_ + c]) {
-      *out = {LineSample::Kind::kInvalid, 0.0, 0.0, 0.0, 0.0};
-      return;
-    }
+    if (!quad_ok_[r * quad_ok_row_bytes_ + c]) return {LineSample::Kind::kInvalid, 0.0};
     const double u = pixel->col - c, v = pixel->row - r;
     const float* upper = range_m_ + r * range_row_floats_ + c;
     const float* lower = upper + range_row_floats_;
     const double measured =
         (1 - v) * ((1 - u) * upper[0] + u * upper[1]) + v * ((1 - u) * lower[0] + u * lower[1]);
-    out->kind = LineSample::Kind::kValid;
-    out->f_m = measured - pixel->range_m;
-    out->measured_m = measured;
-    out->row = pixel->row;
-    out->col = pixel->col;
+    return {LineSample::Kind::kValid, measured - pixel->range_m};
   }
+
+  // A line's samples' points in float, sensor frame: sample i lies at
+  // top + i * step (top: the point at z_top_m, in double then rounded;
+  // step: -dz_m up). Rounding the top and the offset separately keeps the
+  // error a few 1e-7 of the top's distance from the sensor plus of the
+  // offset, wherever the map frame's origin lies.
+  struct FloatLine {
+    alignas(16) float top[4];  // x, y, z, unused
+    alignas(16) float step[4];
+  };
+  FloatLine LineInFloat(const Eigen::Vector3d& base, double z_top_m, double dz_m) const;
+
+  // The samples i in [first, first + 4) of a line, as Sample takes them but
+  // in float, four at a time (PixelScales::ProjectFour), into
+  // ring[i & ring_mask]: the line search's and the noise fit's samples,
+  // most of a map's time. A sample's value depends on its index alone, not
+  // on the four it was taken with.
+  void SampleFour(const FloatLine& line, int first, LineSample* ring, int ring_mask) const;
 
   // The cell's vertical line, from band top to bottom, newest-first logic
   // of the Locus method for one image.

@@ -31,8 +31,9 @@ constexpr double kMinRangeSlope = 1e-3;  // guards the stddev at grazing inciden
 constexpr int kMinSkipSamples = 12;
 constexpr int kMaxSkipSamples = 128;
 // Samples of a line kept for the noise fit, which reuses those above the
-// crossing (a power of two, above noise_fit_half_window's default).
-constexpr int kRecentSamples = 16;
+// crossing (a power of two, above twice noise_fit_half_window's default
+// plus the three more a SampleFour may take).
+constexpr int kRecentSamples = 32;
 
 // Noisy frames fit through a gap below free space (FitBelowGap) only up to
 // this range noise: well below the smallest step the edge detector keeps
@@ -177,13 +178,18 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
   std::array<LineSample, kRecentSamples> recent;
   std::array<int, kRecentSamples> recent_index;
   recent_index.fill(std::numeric_limits<int>::min());
+  FloatLine line = LineInFloat(base, band.max_m, dz);
   // Returns a reference into the buffer (a copy stalls on the sample just
-  // written): it holds until a sample kRecentSamples away is taken.
+  // written): it holds until a sample kRecentSamples - 3 away is taken.
+  // Samples are taken four at a time, those below the one asked for, or,
+  // when the search is going up (the noise fit above its crossing), above.
   const auto sample_at = [&](int i) -> const LineSample& {
-    const int slot = i & (kRecentSamples - 1);
+    constexpr int kMask = kRecentSamples - 1;
+    const int slot = i & kMask;
     if (recent_index[slot] != i) {
-      SampleInto(base, band.max_m - i * dz, &recent[slot]);
-      recent_index[slot] = i;
+      const int first = recent_index[(i + 1) & kMask] == i + 1 ? i - 3 : i;
+      SampleFour(line, first, recent.data(), kMask);
+      for (int k = first; k < first + 4; ++k) recent_index[k & kMask] = k;
     }
     return recent[slot];
   };
@@ -200,6 +206,7 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       steps = stepping.StepsBelow(band.max_m);
       dz = (band.max_m - band.min_m) / steps;
       recent_index.fill(std::numeric_limits<int>::min());
+      line = LineInFloat(base, band.max_m, dz);
     }
   }
   // From the start, samples outside the image change nothing: begin at the
@@ -306,7 +313,7 @@ CellEvidence FrameView::RefineBelowGap(const Eigen::Vector3d& base, double z_inv
   double z_top = z_valid, f_top = f_valid;
   for (int i = 0; i < kGapBisections; ++i) {
     const double z = 0.5 * (z_invalid + z_top);
-    const LineSample s = Sample(base, z);
+    const PointSample s = Sample(base, z);
     if (s.kind != LineSample::Kind::kValid) {
       z_invalid = z;
     } else {
@@ -327,7 +334,7 @@ CellEvidence FrameView::Refine(const Eigen::Vector3d& base, double z_below, doub
   int retained_side = 0;
   for (int i = 0; i < kMaxRefineIterations && hi - lo > kRefineToleranceM; ++i) {
     const double z = lo + (hi - lo) * f_lo / (f_lo - f_hi);
-    const LineSample s = Sample(base, z);
+    const PointSample s = Sample(base, z);
     if (s.kind != LineSample::Kind::kValid) return {CellLabel::kOccluded, 0.0, 0.0, z_above};
     if (s.f_m > 0.0) {
       hi = z;

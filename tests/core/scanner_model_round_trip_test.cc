@@ -1,7 +1,10 @@
 // Pixel -> ray -> point -> pixel is the identity, and counts <-> metres is
 // exact to the quantisation step.
 
+#include <array>
 #include <cmath>
+#include <cstdio>
+#include <optional>
 
 #include "core/scanner_model.h"
 #include "gtest/gtest.h"
@@ -67,6 +70,68 @@ TEST(AtanOfRatio, MatchesStdAtan2Within1e10RadForPositiveX) {
   EXPECT_EQ(AtanOfRatio(0.0, 2.0), 0.0);
   EXPECT_NEAR(AtanOfRatio(1e6, 1e-6), std::atan2(1e6, 1e-6), 1e-15);
   EXPECT_NEAR(AtanOfRatio(-3.0, 1.0), std::atan2(-3.0, 1.0), 1e-12);
+}
+
+TEST(AtanOfRatioFloat, WithinAFewFloatUlpsOfTheAngle) {
+  // Relative error: what bounds the float projection's pixel error at any
+  // field of view (an angle's error over the pixel's angle).
+  double worst_abs = 0.0, worst_rel = 0.0;
+  for (double angle = -1.5707; angle <= 1.5707; angle += 1.1e-5) {
+    for (double r : {1e-3, 1.0, 37.0}) {
+      const float x = static_cast<float>(r * std::cos(angle));
+      const float y = static_cast<float>(r * std::sin(angle));
+      const double truth = std::atan2(static_cast<double>(y), static_cast<double>(x));
+      const double error = std::abs(AtanOfRatioFloat(y, x) - truth);
+      worst_abs = std::max(worst_abs, error);
+      if (truth != 0.0) worst_rel = std::max(worst_rel, error / std::abs(truth));
+    }
+  }
+  std::printf("AtanOfRatioFloat: worst %.3g rad, %.3g of the angle\n", worst_abs, worst_rel);
+  EXPECT_LT(worst_abs, 4e-7);
+  EXPECT_LT(worst_rel, 4e-7);
+  EXPECT_EQ(AtanOfRatioFloat(0.0f, 2.0f), 0.0f);
+}
+
+// ProjectFour against Project (double) on the same double points, rounded
+// to float as the solver rounds them: the whole float path's error.
+TEST(ScannerModelProjection, ProjectFourWithinAThousandthOfAPixelOfProject) {
+  const ScannerModel scanners[] = {
+      ScannerModel{},
+      ScannerModel{.rows = 4096, .cols = 4096, .azimuth_fov_rad = 3.1, .elevation_fov_rad = 3.1},
+      ScannerModel{.rows = 4096, .cols = 4096, .azimuth_fov_rad = 1e-3, .elevation_fov_rad = 1e-3},
+      ScannerModel{.rows = 64, .cols = 1024, .azimuth_fov_rad = 2.0, .elevation_fov_rad = 0.5}};
+  for (const ScannerModel& scanner : scanners) {
+    const PixelScales scales = scanner.Scales();
+    double worst_px = 0.0, worst_range = 0.0;
+    const double row_step = scanner.rows / 97.0, col_step = scanner.cols / 89.0;
+    for (double row = -2.0; row < scanner.rows + 2.0; row += row_step) {
+      for (double col = -2.0; col < scanner.cols + 2.0; col += col_step) {
+        PixelScales::Four four;
+        std::array<Eigen::Vector3d, PixelScales::kLanes> points;
+        const double ranges[PixelScales::kLanes] = {0.04, 3.0, 39.0, 4000.0};
+        for (int l = 0; l < PixelScales::kLanes; ++l) {
+          points[l] = scanner.RayThrough(row, col) * ranges[l];
+          four.x[l] = static_cast<float>(points[l].x());
+          four.y[l] = static_cast<float>(points[l].y());
+          four.z[l] = static_cast<float>(points[l].z());
+        }
+        scales.ProjectFour(&four);
+        for (int l = 0; l < PixelScales::kLanes; ++l) {
+          const std::optional<PixelProjection> pixel = scales.Project(points[l]);
+          ASSERT_TRUE(pixel.has_value());
+          worst_px = std::max(
+              {worst_px, std::abs(four.row[l] - pixel->row), std::abs(four.col[l] - pixel->col)});
+          worst_range =
+              std::max(worst_range, std::abs(four.range_m[l] - pixel->range_m) / pixel->range_m);
+        }
+      }
+    }
+    std::printf("%dx%d, %.3g x %.3g rad: worst %.3g px, range %.3g of itself\n", scanner.rows,
+                scanner.cols, scanner.elevation_fov_rad, scanner.azimuth_fov_rad, worst_px,
+                worst_range);
+    EXPECT_LT(worst_px, 1e-3);
+    EXPECT_LT(worst_range, 3e-7);
+  }
 }
 
 TEST(ScannerModelProjection, PointsBehindTheSensorDoNotProject) {
