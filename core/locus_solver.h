@@ -70,14 +70,19 @@ struct LocusSolverOptions {
   // as not) makes the cell OCCLUDED, bounded by the sample above the gap.
   double occlusion_margin_sigmas = 2.0;
   // A cell takes no older frame once this many frames have said something
-  // of it (KNOWN or OCCLUDED; > 0; 0: every frame). So under kNewest a cell
+  // of it (KNOWN or OCCLUDED; > 0; 0: every frame), or once twice this many
+  // have had it in view (its tile's whole column in their image, their
+  // valid points around it), whatever they said. So under kNewest a cell
   // that this many newer frames saw OCCLUDED (shadowed: each saw an
   // occluding edge in front of it) keeps their tightest bound where an
-  // older frame from elsewhere might have placed it; cells no frame said
-  // anything of take every frame, and KNOWN cells never change (the newest
-  // KNOWN decides anyway). Under kFused a cell fuses the newest this many
-  // frames that place or bound it. What makes a map's cost flat in the
-  // frames stored over ground the newest frames cover (the server sets it:
+  // older frame from elsewhere might have placed it, and one that twice
+  // this many newer frames looked at without placing it (too far, at an
+  // edge, under a leg in each) stays as they left it; KNOWN cells never
+  // change (the newest KNOWN decides anyway). Under kFused a cell fuses the
+  // newest this many frames that place or bound it, or those of the newest
+  // twice this many that had it in view. What makes a map's cost flat in
+  // the frames stored over ground the newest frames cover, and over ground
+  // a robot passes again and again or stands on (the server sets it:
   // server/map_budget.h); the solver alone defaults to every frame.
   int settle_views = 0;
   // Threads for one map; 0: the machine's hardware threads. Small maps use

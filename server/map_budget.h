@@ -17,11 +17,11 @@ struct MapBudget {
   // max_images of 0 (no cap) or above this examines this many.
   int max_frames = 256;
   // A cell takes no older frame once this many frames have said something
-  // of it, KNOWN or OCCLUDED (core::LocusSolverOptions::settle_views; 0:
-  // every frame up to max_frames): a map over ground that the newest frames
-  // cover examines a bounded number of them, however many older ones the
-  // store holds there. Under the newest policy only cells that the newer
-  // frames shadow (OCCLUDED in each) can differ from the map of every
+  // of it, KNOWN or OCCLUDED, or twice as many have had it in view
+  // (core::LocusSolverOptions::settle_views; 0: every frame up to
+  // max_frames): a map over ground that the newest frames cover examines a
+  // bounded number of them, however many older ones the store holds there. Under the newest policy
+  // only cells that the newer frames shadow (OCCLUDED in each) can differ from the map of every
   // frame; under the fused policy a cell fuses at most the newest 8 frames
   // that place or bound it (the noise part of its variance is 1/8 of one
   // frame's by then; the fit's shared part does not average down at all).

@@ -20,15 +20,19 @@ namespace locus::core::solver {
 class CellFusion {
  public:
   // False once the answer cannot change (the newest policy has a KNOWN), or
-  // once `settle_views` frames (> 0) have looked at the cell (CountView):
-  // LocusSolverOptions::settle_views.
+  // once `settle_views` frames (> 0) have said something of the cell
+  // (CountView), or twice as many have had its line in view, whatever they
+  // said (CountLook): LocusSolverOptions::settle_views.
   bool WantsMore(MapPolicy policy, int settle_views) const {
-    if (settle_views > 0 && views_ >= settle_views) return false;
+    if (settle_views > 0 && (views_ >= settle_views || looks_ >= 2 * settle_views)) return false;
     return policy == MapPolicy::kFused || weight_ == 0.0;
   }
 
   // A frame said something of the cell (KNOWN or OCCLUDED).
   void CountView() { ++views_; }
+  // A frame's valid pixels met the cell's line (CellEvidence::looked),
+  // whatever it found there.
+  void CountLook() { ++looks_; }
 
   void Add(const CellEvidence& evidence) {
     if (evidence.label == CellLabel::kOccluded) {
@@ -79,6 +83,7 @@ class CellFusion {
   double weighted_systematic_m_ = 0.0;  // sum of w systematic
   double upper_bound_m_ = std::numeric_limits<double>::infinity();
   int views_ = 0;  // frames that said something of the cell
+  int looks_ = 0;  // frames that had it in view
 };
 
 }  // namespace locus::core::solver

@@ -55,6 +55,10 @@ struct CellEvidence {
   double stddev_m = 0.0;       // KNOWN: the range noise's part
   double upper_bound_m = 0.0;  // OCCLUDED
   double systematic_m = 0.0;   // KNOWN: the fit's model error
+  // UNKNOWN: the line met the frame's valid pixels all the same (hidden
+  // from the band's top down, or free space down to its bottom): the frame
+  // had the cell in view and could not place it (CellFusion::CountLook).
+  bool looked = false;
 };
 
 // Map-frame heights spanned by the corners of a frame's world bounding box

@@ -85,6 +85,13 @@ class LineStepping {
   double step_rad_, z_near_m_, line_distance_m_;
 };
 
+// UNKNOWN, and whether the line met valid pixels on the way.
+CellEvidence Unplaced(bool looked) {
+  CellEvidence evidence;
+  evidence.looked = looked;
+  return evidence;
+}
+
 }  // namespace
 
 // The noisy counterpart of RefineBelowGap, for a crossing right below a gap:
@@ -164,6 +171,7 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
                           : band.max_m);
   double dz = (band.max_m - band.min_m) / steps;
 
+  bool met_valid = false;        // any valid sample (CellEvidence::looked)
   bool have_free_space = false;  // a valid sample above the surface
   bool gap_since_free = false;   // invalid pixels since that sample
   double z_free = 0.0, f_free = 0.0;
@@ -243,7 +251,7 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
         line_bottom_known = true;
       }
       const Stretch stretch = ClassifyStretch(top, bottom, line_bottom);
-      if (stretch == Stretch::kOutsideToTheEnd) return {};
+      if (stretch == Stretch::kOutsideToTheEnd) return Unplaced(met_valid);
       // Inside the image stretches shorter than kMinSkipSamples cost more
       // to classify than to sample; across its border they save the
       // samples outside.
@@ -259,6 +267,7 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       // A free stretch ends on a valid sample above the surface, which the
       // loop then takes as usual.
       if (stretch == Stretch::kOutside) have_free_space = false;
+      if (stretch == Stretch::kFreeSpace) met_valid = true;
       if (stretch == Stretch::kFreeSpace && gap_since_free) {
         // Its first sample is the first valid one below the gap: recorded
         // as if taken, so that the gap does not depend on how the line was
@@ -284,6 +293,7 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       gap_since_free = have_free_space;
       continue;
     }
+    met_valid = true;
     if (s.f_m > 0.0) {
       if (gap_since_free) {
         z_below_gap = z;
@@ -295,14 +305,14 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
       f_free = s.f_m;
       continue;
     }
-    if (!have_free_space) return {};  // the band's top is already hidden
+    if (!have_free_space) return Unplaced(true);  // the band's top is already hidden
     near = i - 1 - start < kMinSkipSamples;
     return EvidenceAtCrossing(base,
                               Crossing{z, s.f_m, i - 1, dz, band.max_m, z_free, f_free,
                                        gap_since_free, z_below_gap, z_above_gap},
                               sample_at);
   }
-  return {};
+  return Unplaced(met_valid);
 }
 
 // The valid sample nearest below a gap: bisects between `z_invalid` (in

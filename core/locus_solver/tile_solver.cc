@@ -66,6 +66,7 @@ void CellSolver::SolveTile(int tile_row, int tile_col, const TileCandidates& can
         }
         const CellEvidence evidence =
             views[k].SearchLine(xy, band, options.step_pixels, in_image, &near_start);
+        if (evidence.looked || evidence.label != CellLabel::kUnknown) fusion.CountLook();
         if (evidence.label == CellLabel::kUnknown) continue;
         fusion.CountView();
         (*frame_used)[k] = 1;

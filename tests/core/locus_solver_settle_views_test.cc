@@ -1,12 +1,15 @@
 // LocusSolverOptions::settle_views: a cell takes no older frame once that
-// many frames have said something of it (KNOWN or OCCLUDED). Over generated
+// many frames have said something of it (KNOWN or OCCLUDED), or twice that
+// many have had its line in view. Over generated
 // terrain (an obstacle-course walk), the newest policy's map then differs
 // from the map of every frame only in cells the newer frames shadow: cells
 // it leaves not KNOWN, which no one of the newest settle_views frames places
 // either; its KNOWN cells are the exhaustive map's, bit for bit. Under the
 // fused policy a cell that each of the newest frames places fuses exactly
 // those, so the map is the map of the newest settle_views frames, and the
-// accumulator settles then.
+// accumulator settles then. A robot standing still (one view again and
+// again) settles a map after twice settle_views frames, cells its view
+// cannot place included, and the map is that one view's.
 
 #include <cstring>
 #include <vector>
@@ -47,7 +50,7 @@ ElevationMap Solve(const MapSpec& spec, absl::Span<const PreprocessedFrame* cons
 
 TEST(LocusSolverSettleViews, NewestMapsDifferOnlyInCellsTheNewerFramesShadow) {
   sim::SimulatedWalk walk = sim::MakeScenarioWalk(sim::Scenario::kObstacleCourse, 0.02, 7);
-  auto frames = AcquireAndPreprocess(walk, 16);
+  auto frames = AcquireAndPreprocess(walk, 32);
   ASSERT_THAT(frames, IsOk());
   MapSpec spec;
   spec.polygon = GroundSeenByTenStepWalk();
@@ -56,7 +59,7 @@ TEST(LocusSolverSettleViews, NewestMapsDifferOnlyInCellsTheNewerFramesShadow) {
   spec.policy = MapPolicy::kNewest;
   const auto all = absl::MakeConstSpan(frames->newest_first);
   const ElevationMap every_frame = Solve(spec, all, 0);
-  for (const int settle_views : {2, 4}) {
+  for (const int settle_views : {4, 8}) {
     SCOPED_TRACE(settle_views);
     const ElevationMap settled = Solve(spec, all, settle_views);
     const ElevationMap newest_few = Solve(spec, all.subspan(0, settle_views), 0);
@@ -75,7 +78,7 @@ TEST(LocusSolverSettleViews, NewestMapsDifferOnlyInCellsTheNewerFramesShadow) {
     // The rule acts on this ground (an older frame from further back places
     // some of the cells the newer ones shadow), and only on a few cells.
     EXPECT_GT(differing, 0);
-    EXPECT_LT(differing, static_cast<int>(settled.grid.size()) / 20);
+    EXPECT_LT(differing, static_cast<int>(settled.grid.size()) / 100);
     EXPECT_GT(settled.stats.cells_known, 8'000);
   }
 }
@@ -118,6 +121,51 @@ TEST(LocusSolverSettleViews, FusedCellsFuseTheNewestFramesThatPlaceThem) {
   EXPECT_FALSE(accumulator->Settled());
   ASSERT_THAT(accumulator->Add(all.subspan(kSettleViews - 1, 1)), IsOk());
   EXPECT_TRUE(accumulator->Settled());
+}
+
+TEST(LocusSolverSettleViews, ARobotStandingStillSettlesAfterTwiceSettleViewsFrames) {
+  sim::SimulatedWalk walk = sim::MakeScenarioWalk(sim::Scenario::kObstacleCourse, 0.02, 7);
+  auto frames = AcquireAndPreprocess(walk, 1);
+  ASSERT_THAT(frames, IsOk());
+  // A foothold 7 m ahead of the robot, in the scanner's view: at that
+  // range the view leaves part of it unplaced (hidden from the band's top
+  // down behind small rises).
+  const Eigen::Vector3d body = frames->newest_first[0]->frame.robot.body_in_world.translation();
+  const double x0 = body.x() + 7.0, y0 = body.y();
+  MapSpec spec;
+  spec.polygon = Polygon2{{{x0, y0}, {x0 + 1.0, y0}, {x0 + 1.0, y0 + 1.0}, {x0, y0 + 1.0}}};
+  spec.resolution_m = 0.025;
+  spec.band = ElevationBand{-0.5, 0.5};
+  constexpr int kSettleViews = 4;
+  const std::vector<const PreprocessedFrame*> standing(40, frames->newest_first[0]);
+  for (const MapPolicy policy : {MapPolicy::kNewest, MapPolicy::kFused}) {
+    SCOPED_TRACE(static_cast<int>(policy));
+    spec.policy = policy;
+    const ElevationMap one_view = Solve(spec, absl::MakeConstSpan(standing).subspan(0, 1), 0);
+    // Cells the view has in sight but cannot place: without the count of
+    // frames that looked, these would wait for every frame the store holds.
+    ASSERT_GT(one_view.stats.cells_unknown, 100);
+    LocusSolverOptions options;
+    options.settle_views = kSettleViews;
+    absl::StatusOr<LocusMapAccumulator> accumulator = LocusMapAccumulator::Create(spec, options);
+    ASSERT_THAT(accumulator, IsOk());
+    int added = 0;
+    while (added < static_cast<int>(standing.size()) && !accumulator->Settled()) {
+      ASSERT_THAT(accumulator->Add(absl::MakeConstSpan(standing).subspan(added, 1)), IsOk());
+      ++added;
+    }
+    EXPECT_EQ(added, 2 * kSettleViews);
+    const ElevationMap settled = std::move(*accumulator).Finish();
+    // Newest: the one view's map. Fused: each placed cell fuses the view
+    // settle_views times, as the map of that many copies does.
+    const ElevationMap expected =
+        policy == MapPolicy::kNewest
+            ? one_view
+            : Solve(spec, absl::MakeConstSpan(standing).subspan(0, kSettleViews), 0);
+    for (std::size_t i = 0; i < settled.label.size(); ++i) {
+      ASSERT_TRUE(SameCell(settled, expected, i)) << "cell " << i;
+    }
+  }
 }
 
 }  // namespace
