@@ -37,6 +37,8 @@
 namespace locus {
 namespace {
 
+using ::locus::server::testing::AwaitHealth;
+using ::locus::server::testing::SendProbeFrame;
 using ::locus::testing::IsOk;
 
 // What the README promises (storage/README.md, "Errors"): health within
@@ -151,23 +153,6 @@ class FreezableProxy {
   std::vector<std::pair<int, int>> pairs_;  // (client, database), the thread's
   std::thread thread_;
 };
-
-std::optional<absl::Duration> AwaitHealth(const std::shared_ptr<grpc::Channel>& channel,
-                                          const std::string& want, absl::Duration timeout) {
-  const absl::Time start = absl::Now();
-  while (absl::Now() - start < timeout) {
-    if (server::testing::HealthCheck(channel) == want) return absl::Now() - start;
-    absl::SleepFor(absl::Milliseconds(20));
-  }
-  return std::nullopt;
-}
-
-v1::FrameAck SendProbeFrame(const std::shared_ptr<grpc::Channel>& channel, uint64_t frame_id) {
-  auto stub = v1::TerrainMapService::NewStub(channel);
-  const server::testing::StreamResult result = server::testing::StreamAll(
-      *stub, {server::testing::MakePlaneFrameProto({.source_id = "probe", .frame_id = frame_id})});
-  return result.acks.empty() ? v1::FrameAck() : result.acks.front();
-}
 
 class PostgresPartition : public testing::PostgresDatabaseTest {};
 

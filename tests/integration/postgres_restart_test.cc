@@ -37,6 +37,8 @@
 namespace locus {
 namespace {
 
+using ::locus::server::testing::AwaitHealth;
+using ::locus::server::testing::SendProbeFrame;
 using ::locus::testing::AckedFrames;
 using ::locus::testing::ChildProcess;
 using ::locus::testing::IsOk;
@@ -52,26 +54,6 @@ int ExitCode(const absl::StatusOr<int>& code) { return code.ok() ? *code : -1; }
 
 std::shared_ptr<grpc::Channel> ChannelTo(const std::string& address) {
   return grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
-}
-
-// Polls health until it answers `want`: the time it took, or nullopt after
-// `timeout`.
-std::optional<absl::Duration> AwaitHealth(const std::shared_ptr<grpc::Channel>& channel,
-                                          const std::string& want, absl::Duration timeout) {
-  const absl::Time start = absl::Now();
-  while (absl::Now() - start < timeout) {
-    if (server::testing::HealthCheck(channel) == want) return absl::Now() - start;
-    absl::SleepFor(absl::Milliseconds(20));
-  }
-  return std::nullopt;
-}
-
-// One frame of a source of its own, streamed alone: the ack's status.
-v1::FrameAck SendProbeFrame(const std::shared_ptr<grpc::Channel>& channel, uint64_t frame_id) {
-  auto stub = v1::TerrainMapService::NewStub(channel);
-  const server::testing::StreamResult result = server::testing::StreamAll(
-      *stub, {server::testing::MakePlaneFrameProto({.source_id = "probe", .frame_id = frame_id})});
-  return result.acks.empty() ? v1::FrameAck() : result.acks.front();
 }
 
 // Maps asked of each replica in turn until stopped; the codes answered

@@ -7,6 +7,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/notification.h"
+#include "absl/time/clock.h"
 #include "grpc/health/v1/health.pb.h"
 #include "grpcpp/generic/generic_stub.h"
 #include "locus_test/reflection.pb.h"
@@ -114,6 +115,23 @@ std::string HealthCheck(const std::shared_ptr<grpc::Channel>& channel, const std
     return absl::StrCat("rpc error: ", status.error_code(), ": ", status.error_message());
   }
   return grpc::health::v1::HealthCheckResponse::ServingStatus_Name(response.status());
+}
+
+std::optional<absl::Duration> AwaitHealth(const std::shared_ptr<grpc::Channel>& channel,
+                                          const std::string& want, absl::Duration timeout) {
+  const absl::Time start = absl::Now();
+  while (absl::Now() - start < timeout) {
+    if (HealthCheck(channel) == want) return absl::Now() - start;
+    absl::SleepFor(absl::Milliseconds(20));
+  }
+  return std::nullopt;
+}
+
+v1::FrameAck SendProbeFrame(const std::shared_ptr<grpc::Channel>& channel, uint64_t frame_id) {
+  auto stub = v1::TerrainMapService::NewStub(channel);
+  const StreamResult result =
+      StreamAll(*stub, {MakePlaneFrameProto({.source_id = "probe", .frame_id = frame_id})});
+  return result.acks.empty() ? v1::FrameAck() : result.acks.front();
 }
 
 absl::StatusOr<std::vector<std::string>> ReflectionListServices(

@@ -4,11 +4,14 @@
 // Client-side helpers for the server tests: streaming frames, the health
 // check and the reflection service, over any channel; requests from text.
 
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
 #include "google/protobuf/text_format.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
@@ -54,6 +57,15 @@ void StreamPlaneWalk(v1::TerrainMapService::Stub& stub, int count);
 // status's name ("SERVING", ...), or "rpc error: <code>: <message>".
 std::string HealthCheck(const std::shared_ptr<grpc::Channel>& channel,
                         const std::string& service = "");
+
+// Polls HealthCheck(channel) until it answers `want`: the time that took,
+// or nullopt after `timeout`.
+std::optional<absl::Duration> AwaitHealth(const std::shared_ptr<grpc::Channel>& channel,
+                                          const std::string& want, absl::Duration timeout);
+
+// One plane frame of source "probe" with `frame_id`, streamed alone: its
+// ack (a default FrameAck when none came).
+v1::FrameAck SendProbeFrame(const std::shared_ptr<grpc::Channel>& channel, uint64_t frame_id);
 
 // The service names the reflection service lists.
 absl::StatusOr<std::vector<std::string>> ReflectionListServices(
