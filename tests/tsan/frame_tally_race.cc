@@ -44,7 +44,10 @@ class FrameTally {
   const bool racy_;
   mutable absl::Mutex mutex_;
   int frames_stored_ ABSL_GUARDED_BY(mutex_) = 0;
-  int frames_stored_unguarded_ = 0;
+  // In an 8-byte word of its own: TSan keeps 4 shadow cells per word, and
+  // the guarded count's accesses in the same word could evict the first
+  // task's write before the second's, hiding the race in an odd run.
+  alignas(64) int frames_stored_unguarded_ = 0;
 };
 
 }  // namespace
