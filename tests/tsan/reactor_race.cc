@@ -15,8 +15,9 @@
 // that runs OnDone, which goes through libgrpc's uninstrumented atomics
 // (README.md, "What TSan cannot see"): that run shows the limit by hand.
 //
-// The two sides meet before they count (a spin on a relaxed atomic, which
-// orders nothing), so their counts are never ordered by the pool's locking.
+// The two sides meet, then count one after the other (spins on relaxed
+// atomics, which order nothing), so their counts are never ordered by the
+// pool's locking and never land at the same instant.
 
 #include <atomic>
 #include <cstdio>
@@ -77,8 +78,7 @@ class TallyReactor final : public grpc::ServerGenericBidiReactor {
       Finish(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED, "pool full"));
       return;
     }
-    Meet();
-    tally_->Count();
+    CountInTurn();
   }
 
   void OnDone() override { delete this; }
@@ -88,21 +88,29 @@ class TallyReactor final : public grpc::ServerGenericBidiReactor {
 
   // On the pool's thread, as MapWatchReactor::Build.
   void Answer() {
-    Meet();
-    tally_->Count();
+    CountInTurn();
     StartWriteAndFinish(&request_, grpc::WriteOptions(), grpc::Status::OK);
   }
 
-  void Meet() {
-    met_.fetch_add(1, std::memory_order_relaxed);
+  // Both sides meet, then count one after the other (as frame_tally_race.cc,
+  // which says why not at the same instant).
+  void CountInTurn() {
+    const int order = met_.fetch_add(1, std::memory_order_relaxed);
     while (met_.load(std::memory_order_relaxed) < 2) {
     }
+    if (order > 0) {
+      while (!first_counted_.load(std::memory_order_relaxed)) {
+      }
+    }
+    tally_->Count();
+    if (order == 0) first_counted_.store(true, std::memory_order_relaxed);
   }
 
   CallTally* const tally_;
   locus::server::WorkerPool* const pool_;
   grpc::ByteBuffer request_;
   std::atomic<int> met_{0};
+  std::atomic<bool> first_counted_{false};
 };
 
 class TallyService final : public grpc::CallbackGenericService {
