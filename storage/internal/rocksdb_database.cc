@@ -10,6 +10,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "program/logging.h"
+#include "rocksdb/filter_policy.h"
 #include "rocksdb/iterator.h"
 #include "rocksdb/listener.h"
 #include "rocksdb/slice.h"
@@ -204,6 +205,10 @@ rocksdb::ColumnFamilyOptions BucketOptions() {
   options.compression = rocksdb::kNoCompression;
   rocksdb::BlockBasedTableOptions table;
   table.checksum = rocksdb::kXXH3;
+  // Every never-compacted L0 file spans nearly the whole key range, so
+  // without a filter a Get reads and checksums the nearest record of every
+  // newer file of the bucket before its own (storage_rocksdb_frame_read_cost_test).
+  table.filter_policy.reset(rocksdb::NewBloomFilterPolicy(10));
   // Frames are cached decoded by the ImageQueue; a block cache (one per
   // column family by default) would hold them a second time.
   table.no_block_cache = true;

@@ -1,6 +1,7 @@
 #include "storage/internal/table_scan.h"
 
 #include <algorithm>
+#include <map>
 #include <optional>
 #include <utility>
 
@@ -30,18 +31,52 @@ struct ParsedBlock {
   std::size_t next = 0;  // the next block's offset in the file
 };
 
-// The end of the data blocks: the index block's offset in the footer, or
-// nullopt when the footer is not a block-based table's.
-std::optional<std::size_t> DataEnd(std::string_view table) {
+// The footer's metaindex and index handles, or nullopt when the footer is
+// not a block-based table's.
+struct Footer {
+  uint64_t metaindex_offset = 0, metaindex_size = 0, index_offset = 0;
+};
+std::optional<Footer> ReadFooter(std::string_view table) {
   if (table.size() < kFooterBytes) return std::nullopt;
   const std::string_view footer = table.substr(table.size() - kFooterBytes);
   if (LoadLe64(footer.data() + kFooterBytes - 8) != kTableMagic) return std::nullopt;
   ByteReader reader(footer.substr(1));  // after the checksum type
-  reader.Varint();                      // metaindex offset
-  reader.Varint();                      // metaindex size
+  const std::optional<uint64_t> metaindex_offset = reader.Varint();
+  const std::optional<uint64_t> metaindex_size = reader.Varint();
   const std::optional<uint64_t> index_offset = reader.Varint();
-  if (!index_offset.has_value() || *index_offset > table.size() - kFooterBytes) return std::nullopt;
-  return static_cast<std::size_t>(*index_offset);
+  if (!metaindex_offset || !metaindex_size || !index_offset ||
+      *index_offset > table.size() - kFooterBytes) {
+    return std::nullopt;
+  }
+  return Footer{*metaindex_offset, *metaindex_size, *index_offset};
+}
+
+// The size of each meta block (a filter, the properties) by its offset, as
+// the metaindex block names them; empty when it does not parse. The filter
+// lies between the data blocks and the index, so the scan steps over it.
+std::map<uint64_t, uint64_t> MetaBlocks(std::string_view table, const Footer& footer) {
+  const uint64_t offset = footer.metaindex_offset, size = footer.metaindex_size;
+  if (offset > table.size() || size > table.size() - offset || size < 4) return {};
+  const std::string_view block = table.substr(offset, size);
+  const uint32_t restarts = LoadLe32(block.data() + size - 4);
+  if (restarts > (size - 4) / 4) return {};
+  const std::size_t entries_end = size - 4 - 4 * std::size_t{restarts};
+  ByteReader reader(block.substr(0, entries_end));
+  std::map<uint64_t, uint64_t> blocks;
+  while (reader.position() < entries_end) {
+    const std::optional<uint64_t> shared = reader.Varint();
+    const std::optional<uint64_t> unshared = reader.Varint();
+    const std::optional<uint64_t> value_bytes = reader.Varint();
+    if (!shared || !unshared || !value_bytes || !reader.Bytes(*unshared)) return {};
+    const std::optional<std::string_view> value = reader.Bytes(*value_bytes);
+    if (!value) return {};
+    ByteReader handle(*value);
+    const std::optional<uint64_t> block_offset = handle.Varint();
+    const std::optional<uint64_t> block_size = handle.Varint();
+    if (!block_offset || !block_size) return {};
+    blocks[*block_offset] = *block_size;
+  }
+  return blocks;
 }
 
 // The data block starting at `start`, if the bytes there (up to `limit`)
@@ -99,9 +134,12 @@ absl::StatusOr<TableScan> ScanTable(const std::string& path,
                                     const std::function<void(const TableEntry&)>& visit) {
   LOCUS_ASSIGN_OR_RETURN(const std::string table, ReadWholeFile(path));
   TableScan scan;
-  const std::optional<std::size_t> data_end = DataEnd(table);
-  scan.footer_intact = data_end.has_value();
-  const std::size_t end = data_end.value_or(table.size());
+  const std::optional<Footer> footer = ReadFooter(table);
+  scan.footer_intact = footer.has_value();
+  // The data blocks end at the index block.
+  const std::size_t end = footer ? footer->index_offset : table.size();
+  const std::map<uint64_t, uint64_t> meta_blocks =
+      footer ? MetaBlocks(table, *footer) : std::map<uint64_t, uint64_t>{};
   std::optional<std::size_t> damage_start;
   const auto close_damage = [&](std::size_t at) {
     if (!damage_start.has_value()) return;
@@ -110,6 +148,11 @@ absl::StatusOr<TableScan> ScanTable(const std::string& path,
   };
   std::size_t pos = 0;
   while (pos < end) {
+    if (const auto meta = meta_blocks.find(pos); meta != meta_blocks.end()) {
+      close_damage(pos);
+      pos += meta->second + kBlockTrailerBytes;
+      continue;
+    }
     std::optional<ParsedBlock> block = ParseBlock(table, pos, end);
     if (!block.has_value()) {
       // Resume at the next offset where a whole block parses.

@@ -6,6 +6,9 @@ locus_add_test(storage_frame_store_test
 locus_add_test(storage_rocksdb_frame_store_test
   SOURCES rocksdb_frame_store_test.cc
   LIBS locus_storage RocksDB::rocksdb)
+locus_add_test(storage_rocksdb_frame_read_cost_test
+  SOURCES rocksdb_frame_read_cost_test.cc
+  LIBS locus_storage RocksDB::rocksdb)
 locus_add_test(storage_record_format_test
   SOURCES record_format_test.cc
   LIBS locus_storage)
