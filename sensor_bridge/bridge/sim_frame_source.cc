@@ -18,6 +18,10 @@ absl::StatusOr<std::unique_ptr<SimFrameSource>> SimFrameSource::Create(
     return absl::InvalidArgumentError(
         absl::StrCat("--noise-m: must be finite and >= 0, got ", options.noise_sigma_m));
   }
+  if (options.start_time_ns < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--start_time_ns: must be >= 0, got ", options.start_time_ns));
+  }
   return std::unique_ptr<SimFrameSource>(new SimFrameSource(options));
 }
 
@@ -65,6 +69,9 @@ absl::Status SimFrameSource::SkipFrames(int64_t frames) {
 absl::StatusOr<std::optional<core::RangeFrame>> SimFrameSource::Next() {
   if (produced_ >= options_.steps) return std::nullopt;
   core::RangeFrame frame = walk_.NextFrame();
+  if (options_.start_time_ns != 0) {
+    frame.acquired_ns += options_.start_time_ns - walk_.options().start_time_ns;
+  }
   ++produced_;
   return std::optional<core::RangeFrame>(std::move(frame));
 }

@@ -31,6 +31,12 @@ struct SimSourceOptions {
   // DefaultDemSourceId(dem_name, seed)), so that runs over different terrains
   // never share (source_id, frame_id) keys.
   std::string source_id;
+  // acquired_ns of the first frame, ns since the Unix epoch (the frames
+  // after it keep the walk's period); 0: the simulator's fixed epoch
+  // (sim::kDefaultWalkEpochNs), so that a run repeats bit for bit. A later
+  // walk over the same ground needs a later start: newest first, a map
+  // takes the frames of the newest walk, not a mix of walks by source id.
+  int64_t start_time_ns = 0;
 };
 
 // "sim-<scenario>-s<seed>", e.g. "sim-obstacle-course-s1".

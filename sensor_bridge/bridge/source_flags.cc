@@ -40,6 +40,10 @@ ABSL_FLAG(std::string, dem_reflectance, "1",
 ABSL_FLAG(int32_t, steps, 0, "sim: frames to send, one per body move, >= 1 (required)");
 ABSL_FLAG(double, noise_m, 0.0, "sim: simulated range noise, one sigma, metres, >= 0");
 ABSL_FLAG(uint64_t, seed, 1, "sim: seed of the simulated terrain and noise");
+ABSL_FLAG(int64_t, start_time_ns, 0,
+          "sim: acquired_ns of the first frame, ns since the Unix epoch (a later walk over the "
+          "same ground: a later start); 0: the simulator's fixed 2024-01-01T00:00:00Z, so a run "
+          "repeats bit for bit");
 ABSL_FLAG(std::string, source_id, "",
           "sim, device, png: tag frames with this source id; empty: sim-<scenario>-s<seed>, "
           "scanner, png-<dir name>");
@@ -71,7 +75,8 @@ namespace locus::bridge {
 const char kSourceUsage[] =
     "--source sim --scenario obstacle-course|field|dem:FILE [--dem-scale H[,V]] "
     "[--dem-reflectance A|FILE] --steps N [--noise-m S] [--seed K] "
-    "[--source-id ID] | --source log --log FILE [--rate recorded|max] | --source device "
+    "[--source-id ID] [--start-time-ns T] | --source log --log FILE [--rate recorded|max] | "
+    "--source device "
     "--device HOST:PORT [--max-frames N] [--sensor-in-body X,Y,Z,R,P,Y] [--source-id ID] | "
     "--source png --dir DIR [--source-id ID]; "
     "[--calibration server|local] [--record FILE]";
@@ -108,6 +113,7 @@ absl::StatusOr<std::unique_ptr<FrameSource>> MakeSimSource() {
   }
   options.noise_sigma_m = absl::GetFlag(FLAGS_noise_m);
   options.seed = absl::GetFlag(FLAGS_seed);
+  options.start_time_ns = absl::GetFlag(FLAGS_start_time_ns);
   options.source_id = absl::GetFlag(FLAGS_source_id);
   absl::StatusOr<std::unique_ptr<SimFrameSource>> source = SimFrameSource::Create(options);
   if (!source.ok()) return source.status();

@@ -31,6 +31,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "sensor_bridge/sim/walk.h"
 #include "tests/bench/proc_status.h"
 #include "tests/integration/child_process.h"
 #include "tests/integration/server_process.h"
@@ -80,17 +81,28 @@ struct IngestTally {
 };
 
 // One walk of kStepsPerWalk frames at `hz` (0: as fast as acked) under a
-// fresh source id: a robot going over the same ground again.
+// fresh source id: a robot going over the same ground again, later. Its
+// frames are dated so that the last is now (the simulator's frames are its
+// step period apart, whatever the bridge's rate): each walk newer than the
+// one before, none ahead of the server's clock.
 void RunWalk(const std::string& address, double hz, const std::string& dir, IngestTally* tally) {
   static const std::regex kSummary(R"(summary: \d+ frames, (\d+) acked)");
   const int walk = tally->walks.fetch_add(1) + 1;
+  const int64_t start_time_ns =
+      absl::ToUnixNanos(absl::Now()) - (kStepsPerWalk - 1) * sim::WalkOptions{}.step_period_ns;
   const std::string log = absl::StrCat(dir, "/bridge-", walk, ".log");
-  absl::StatusOr<int> code = testing::RunProgram(
-      LOCUS_BRIDGE_PATH,
-      {"--server", address, "--source", "sim", "--scenario", "obstacle-course", "--steps",
-       std::to_string(kStepsPerWalk), "--noise-m", "0.02", "--seed", "3", "--source_id",
-       absl::StrCat("soak-", walk), "--rate_hz", absl::StrCat(hz), "--max_attempts", "10"},
-      log, absl::Seconds(600));
+  absl::StatusOr<int> code =
+      testing::RunProgram(LOCUS_BRIDGE_PATH, {"--server",        address,
+                                              "--source",        "sim",
+                                              "--scenario",      "obstacle-course",
+                                              "--steps",         std::to_string(kStepsPerWalk),
+                                              "--noise-m",       "0.02",
+                                              "--seed",          "3",
+                                              "--source_id",     absl::StrCat("soak-", walk),
+                                              "--start_time_ns", absl::StrCat(start_time_ns),
+                                              "--rate_hz",       absl::StrCat(hz),
+                                              "--max_attempts",  "10"},
+                          log, absl::Seconds(600));
   const std::string printed = testing::ReadFile(log);
   std::smatch match;
   if (std::regex_search(printed, match, kSummary)) tally->frames_acked += std::stol(match[1]);

@@ -3,6 +3,7 @@
 #include "core/range_frame.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "sensor_bridge/sim/walk.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus::bridge {
@@ -45,6 +46,29 @@ TEST(SimFrameSource, SourceIdFlagReplacesTheDefault) {
   EXPECT_EQ((*frame)->source_id, "ambler");
 }
 
+TEST(SimFrameSource, AStartTimeMovesEveryFrameAndKeepsTheWalksPeriod) {
+  SimSourceOptions options;
+  options.scenario = sim::Scenario::kField;
+  options.steps = 3;
+  auto fixed = SimFrameSource::Create(options);
+  options.start_time_ns = 1'766'620'800'000'000'000;  // 2025-12-25T00:00:00Z
+  auto later = SimFrameSource::Create(options);
+  ASSERT_THAT(fixed, IsOk());
+  ASSERT_THAT(later, IsOk());
+  for (int64_t n = 0; n < options.steps; ++n) {
+    auto a = (*fixed)->Next();
+    auto b = (*later)->Next();
+    ASSERT_THAT(a, IsOk());
+    ASSERT_THAT(b, IsOk());
+    ASSERT_TRUE(a->has_value() && b->has_value());
+    EXPECT_EQ((*a)->acquired_ns, sim::kDefaultWalkEpochNs + n * 2'000'000'000);
+    EXPECT_EQ((*b)->acquired_ns, options.start_time_ns + n * 2'000'000'000);
+    // Only the time differs.
+    EXPECT_EQ((*a)->range_counts, (*b)->range_counts);
+    EXPECT_EQ((*a)->robot.body_in_world.matrix(), (*b)->robot.body_in_world.matrix());
+  }
+}
+
 TEST(SimFrameSource, RefusesBadOptionsNamingTheFlag) {
   SimSourceOptions options;
   options.steps = -1;
@@ -54,6 +78,10 @@ TEST(SimFrameSource, RefusesBadOptionsNamingTheFlag) {
   options.noise_sigma_m = -0.1;
   EXPECT_THAT(SimFrameSource::Create(options),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--noise-m")));
+  options.noise_sigma_m = 0.0;
+  options.start_time_ns = -1;
+  EXPECT_THAT(SimFrameSource::Create(options),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--start_time_ns")));
 }
 
 TEST(SimFrameSource, DefaultSourceIdNamesScenarioAndSeed) {
