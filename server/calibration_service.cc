@@ -25,16 +25,18 @@ std::optional<core::SensorCalibration> CalibrationRegistry::Get(
 
 absl::Status CalibrationRegistry::Set(const std::string& source_id,
                                       const core::SensorCalibration& calibration) {
-  absl::MutexLock lock(&mutex_);
+  absl::MutexLock io_lock(&io_mutex_);
   LOCUS_RETURN_IF_ERROR(store_->SaveCalibration(source_id, calibration));
+  absl::MutexLock lock(&mutex_);
   calibrations_[source_id] = calibration;
   return absl::OkStatus();
 }
 
 absl::Status CalibrationRegistry::Reload(const std::string& source_id) {
-  absl::MutexLock lock(&mutex_);
+  absl::MutexLock io_lock(&io_mutex_);
   LOCUS_ASSIGN_OR_RETURN(std::optional<core::SensorCalibration> stored,
                          store_->LoadSourceCalibration(source_id));
+  absl::MutexLock lock(&mutex_);
   if (stored) {
     calibrations_[source_id] = *stored;
   } else {
@@ -44,8 +46,10 @@ absl::Status CalibrationRegistry::Reload(const std::string& source_id) {
 }
 
 absl::Status CalibrationRegistry::ReloadAll() {
+  absl::MutexLock io_lock(&io_mutex_);
+  LOCUS_ASSIGN_OR_RETURN(auto stored, store_->LoadCalibrations());
   absl::MutexLock lock(&mutex_);
-  LOCUS_ASSIGN_OR_RETURN(calibrations_, store_->LoadCalibrations());
+  calibrations_ = std::move(stored);
   return absl::OkStatus();
 }
 

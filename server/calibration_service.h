@@ -43,6 +43,11 @@ class CalibrationRegistry {
   explicit CalibrationRegistry(storage::SourceStateStore* store) : store_(store) {}
 
   storage::SourceStateStore* const store_;
+  // Held across the store's I/O, so that writes and re-reads reach the
+  // store and the map in one order (a re-read never undoes a newer Set).
+  absl::Mutex io_mutex_ ABSL_ACQUIRED_BEFORE(mutex_);
+  // A leaf lock, never held across I/O: Get does not wait for the store
+  // (a re-read may take the store's whole timeout, 15 s, when it is cut off).
   mutable absl::Mutex mutex_;
   std::map<std::string, core::SensorCalibration> calibrations_ ABSL_GUARDED_BY(mutex_);
 };

@@ -153,6 +153,9 @@ if(LOCUS_POSTGRES)
     POSTGRES)
 endif()
 # What one replica changes of a source's state, re-read by another.
+locus_add_test(server_calibration_registry_test
+  SOURCES calibration_registry_test.cc
+  LIBS locus_server_lib)
 locus_add_test(server_source_state_sync_test
   SOURCES source_state_sync_test.cc
   LIBS locus_server_lib)
