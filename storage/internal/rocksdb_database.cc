@@ -10,6 +10,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "program/logging.h"
+#include "rocksdb/cache.h"
 #include "rocksdb/filter_policy.h"
 #include "rocksdb/iterator.h"
 #include "rocksdb/listener.h"
@@ -24,6 +25,7 @@ namespace {
 // Small memtables bound the store's RAM (the open bucket's unflushed frames).
 constexpr std::size_t kWriteBufferBytes = std::size_t{8} << 20;
 constexpr uint64_t kMaxTotalWalBytes = uint64_t{32} << 20;
+constexpr std::size_t kBlockCacheBytes = std::size_t{2} << 20;
 constexpr std::string_view kBucketPrefix = "bucket-";
 // The default column family holds only this marker.
 constexpr std::string_view kFormatKey = "locus-store-format";
@@ -209,9 +211,15 @@ rocksdb::ColumnFamilyOptions BucketOptions() {
   // without a filter a Get reads and checksums the nearest record of every
   // newer file of the bucket before its own (storage_rocksdb_frame_read_cost_test).
   table.filter_policy.reset(rocksdb::NewBloomFilterPolicy(10));
-  // Frames are cached decoded by the ImageQueue; a block cache (one per
-  // column family by default) would hold them a second time.
-  table.no_block_cache = true;
+  // Frames are cached decoded by the ImageQueue, so the block cache holds
+  // only the block a Get is reading: its record is pinned there and decoded
+  // in place. Without a block cache RocksDB read the block into one buffer
+  // and copied the record into another (two ~600 KB buffers faulted in per
+  // frame read); with it, 400 foothold maps over the soak's store took 15%
+  // less server CPU. One cache for every bucket and store of the process.
+  static const std::shared_ptr<rocksdb::Cache> kPinningCache =
+      rocksdb::NewLRUCache(kBlockCacheBytes);
+  table.block_cache = kPinningCache;
   options.table_factory.reset(rocksdb::NewBlockBasedTableFactory(table));
   return options;
 }
