@@ -75,20 +75,35 @@ core::SensorCalibration Mount(double z_m) {
   return calibration;
 }
 
-TEST(CalibrationRegistry, GetDoesNotWaitForAReReadOfAStoreThatStoppedAnswering) {
-  StallingStore store;
-  auto registry = CalibrationRegistry::Open(&store);
-  ASSERT_THAT(registry, IsOk());
-  ASSERT_THAT((*registry)->Set("rover", Mount(1.5)), IsOk());
-  store.block = true;
-  std::thread reload([&] { EXPECT_THAT((*registry)->Reload("rover"), IsOk()); });
-  store.reading.WaitForNotification();
+// A registry over the stalling store holding 1.5 m for "rover", and a
+// re-read of it under way, stalled in the store.
+class CalibrationRegistryTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto opened = CalibrationRegistry::Open(&store_);
+    ASSERT_THAT(opened, IsOk());
+    registry_ = *std::move(opened);
+    ASSERT_THAT(registry_->Set("rover", Mount(1.5)), IsOk());
+    store_.block = true;
+    reload_ = std::thread([this] { EXPECT_THAT(registry_->Reload("rover"), IsOk()); });
+    store_.reading.WaitForNotification();
+  }
+  void TearDown() override {
+    if (!store_.release.HasBeenNotified()) store_.release.Notify();
+    if (reload_.joinable()) reload_.join();
+  }
 
+  StallingStore store_;
+  std::unique_ptr<CalibrationRegistry> registry_;
+  std::thread reload_;
+};
+
+TEST_F(CalibrationRegistryTest, GetDoesNotWaitForAReReadOfAStoreThatStoppedAnswering) {
   const absl::Time start = absl::Now();
-  const std::optional<core::SensorCalibration> got = (*registry)->Get("rover");
+  const std::optional<core::SensorCalibration> got = registry_->Get("rover");
   const absl::Duration waited = absl::Now() - start;
-  store.release.Notify();
-  reload.join();
+  store_.release.Notify();
+  reload_.join();
   ASSERT_TRUE(got.has_value());
   EXPECT_EQ(got->sensor_in_body.translation().z(), 1.5);
   // The re-read is held until released, after this Get: a Get that waited
@@ -96,22 +111,15 @@ TEST(CalibrationRegistry, GetDoesNotWaitForAReReadOfAStoreThatStoppedAnswering) 
   EXPECT_LT(waited, kStall / 2);
 }
 
-TEST(CalibrationRegistry, ASetWhileAReReadIsUnderWayIsNotUndoneByIt) {
-  StallingStore store;
-  auto registry = CalibrationRegistry::Open(&store);
-  ASSERT_THAT(registry, IsOk());
-  ASSERT_THAT((*registry)->Set("rover", Mount(1.5)), IsOk());
-  store.block = true;
-  std::thread reload([&] { EXPECT_THAT((*registry)->Reload("rover"), IsOk()); });
-  store.reading.WaitForNotification();
+TEST_F(CalibrationRegistryTest, ASetWhileAReReadIsUnderWayIsNotUndoneByIt) {
   // The re-read read 1.5 and is stalled; this Set waits for it, then wins.
-  std::thread set([&] { EXPECT_THAT((*registry)->Set("rover", Mount(2.0)), IsOk()); });
+  std::thread set([&] { EXPECT_THAT(registry_->Set("rover", Mount(2.0)), IsOk()); });
   absl::SleepFor(absl::Milliseconds(50));
-  store.release.Notify();
-  reload.join();
+  store_.release.Notify();
+  reload_.join();
   set.join();
-  ASSERT_TRUE((*registry)->Get("rover").has_value());
-  EXPECT_EQ((*registry)->Get("rover")->sensor_in_body.translation().z(), 2.0);
+  ASSERT_TRUE(registry_->Get("rover").has_value());
+  EXPECT_EQ(registry_->Get("rover")->sensor_in_body.translation().z(), 2.0);
 }
 
 }  // namespace
