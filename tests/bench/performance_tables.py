@@ -130,7 +130,7 @@ def section_machine(results):
         f"{m['mem_gb']:.1f} GB RAM; Linux {m['kernel']}",
         f"- commit {m['commit']}; run {m['date']}; "
         f"{'`--quick`' if results['quick'] else 'full'} run, {results['wall_s'] / 60:.1f} min wall",
-        "- The machine is shared with 4 other agents and the lead: times are **CPU time** of "
+        "- The machine is shared and noisy: times are **CPU time** of "
         "the process (or of the map's thread) unless a column says wall. The load average "
         "(1 min) sampled every 2 s during each step, median (min-max):",
         "",
