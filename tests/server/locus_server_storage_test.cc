@@ -54,6 +54,11 @@ TEST(LocusServerStorageTest, RetentionAndCacheBudgetsApplyAndSurviveARestart) {
   options.listen_address = "";
   options.store_spec = "rocksdb:" + dir.path() + "/store";
   options.map_workers = 2;
+  // One, so that the stream's frames are stored in order. Two workers may
+  // store frame n+1 before frame n, which then joins the bucket before it:
+  // that bucket holds two frames, and retention, which reclaims whole
+  // buckets, keeps 6 (3 runs in 150 failed the bounds below so).
+  options.ingest_workers = 1;
   options.retention.max_frames = 4;
   // Room for one decoded 64 x 64 test frame.
   options.cache_bytes = 80 * 1024;
