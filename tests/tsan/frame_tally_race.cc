@@ -8,14 +8,9 @@
 // and TSan must stay silent (locus_tsan_silent_on_race_free_twin), which it
 // does only if the Abseil synchronisation is visible to it.
 //
-// The two tasks meet before they count, then count one after the other:
-// the second waits until the first has counted. Both waits spin on relaxed
-// atomics, which order nothing for TSan, so the counts are never ordered by
-// the pool's own locking. Counting at the same instant is not enough: TSan
-// checks and updates a word's shadow without a lock, so two writes that
-// land together can each miss the other (CI missed it that way, twice, on
-// two idle cores). One after the other, the second write always finds the
-// first in the shadow, and the race is reported on every run.
+// The two tasks take turns to count (taking_turns.h), so their counts are
+// never ordered by the pool's own locking and the race is reported on
+// every run.
 
 #include <atomic>
 #include <cstdio>
@@ -25,6 +20,7 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
 #include "server/worker_pool.h"
+#include "tests/tsan/taking_turns.h"
 
 namespace {
 
@@ -60,8 +56,7 @@ class FrameTally {
 int main(int argc, char** argv) {
   const bool racy = argc > 1 && std::string_view(argv[1]) == "--racy";
   FrameTally tally(racy);
-  std::atomic<int> started{0};
-  std::atomic<bool> first_counted{false};
+  locus::tsan::TakingTurns turns;
   std::atomic<int> finished{0};
   // Written by the last task before it notifies, read by main after the
   // wait: ordered by the Notification alone.
@@ -71,15 +66,7 @@ int main(int argc, char** argv) {
   locus::server::WorkerPool pool("tally", kTasks, kTasks);
   for (int i = 0; i < kTasks; ++i) {
     const bool submitted = pool.TrySubmit([&] {
-      const int order = started.fetch_add(1, std::memory_order_relaxed);
-      while (started.load(std::memory_order_relaxed) < kTasks) {
-      }
-      if (order > 0) {
-        while (!first_counted.load(std::memory_order_relaxed)) {
-        }
-      }
-      tally.CountStored();
-      if (order == 0) first_counted.store(true, std::memory_order_relaxed);
+      turns.Take([&] { tally.CountStored(); });
       if (finished.fetch_add(1, std::memory_order_relaxed) + 1 == kTasks) {
         last_task_seen = tally.frames_stored();
         all_counted.Notify();

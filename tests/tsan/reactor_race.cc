@@ -15,11 +15,9 @@
 // that runs OnDone, which goes through libgrpc's uninstrumented atomics
 // (README.md, "What TSan cannot see"): that run shows the limit by hand.
 //
-// The two sides meet, then count one after the other (spins on relaxed
-// atomics, which order nothing), so their counts are never ordered by the
-// pool's locking and never land at the same instant.
+// The two sides take turns to count (taking_turns.h), so their counts are
+// never ordered by the pool's locking.
 
-#include <atomic>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -32,6 +30,7 @@
 #include "grpcpp/generic/generic_stub.h"
 #include "grpcpp/grpcpp.h"
 #include "server/worker_pool.h"
+#include "tests/tsan/taking_turns.h"
 
 namespace {
 
@@ -78,7 +77,7 @@ class TallyReactor final : public grpc::ServerGenericBidiReactor {
       Finish(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED, "pool full"));
       return;
     }
-    CountInTurn();
+    turns_.Take([this] { tally_->Count(); });
   }
 
   void OnDone() override { delete this; }
@@ -88,29 +87,14 @@ class TallyReactor final : public grpc::ServerGenericBidiReactor {
 
   // On the pool's thread, as MapWatchReactor::Build.
   void Answer() {
-    CountInTurn();
+    turns_.Take([this] { tally_->Count(); });
     StartWriteAndFinish(&request_, grpc::WriteOptions(), grpc::Status::OK);
-  }
-
-  // Both sides meet, then count one after the other (as frame_tally_race.cc,
-  // which says why not at the same instant).
-  void CountInTurn() {
-    const int order = met_.fetch_add(1, std::memory_order_relaxed);
-    while (met_.load(std::memory_order_relaxed) < 2) {
-    }
-    if (order > 0) {
-      while (!first_counted_.load(std::memory_order_relaxed)) {
-      }
-    }
-    tally_->Count();
-    if (order == 0) first_counted_.store(true, std::memory_order_relaxed);
   }
 
   CallTally* const tally_;
   locus::server::WorkerPool* const pool_;
   grpc::ByteBuffer request_;
-  std::atomic<int> met_{0};
-  std::atomic<bool> first_counted_{false};
+  locus::tsan::TakingTurns turns_;
 };
 
 class TallyService final : public grpc::CallbackGenericService {
