@@ -15,12 +15,14 @@
 #include "gtest/gtest.h"
 #include "server/calibration_service.h"
 #include "storage/source_state_store.h"
+#include "tests/server/mount_calibration.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus::server {
 namespace {
 
 using ::locus::testing::IsOk;
+using ::locus::testing::MountUp;
 
 constexpr absl::Duration kStall = absl::Seconds(5);
 
@@ -67,14 +69,6 @@ class StallingStore : public storage::SourceStateStore {
   std::unique_ptr<storage::SourceStateStore> inner_ = storage::NewMemorySourceStateStore();
 };
 
-core::SensorCalibration Mount(double z_m) {
-  core::SensorCalibration calibration;
-  calibration.sensor_in_body.translation().z() = z_m;
-  calibration.accuracy_m = 0.01;
-  calibration.fitted_ns = 7;
-  return calibration;
-}
-
 // A registry over the stalling store holding 1.5 m for "rover", and a
 // re-read of it under way, stalled in the store.
 class CalibrationRegistryTest : public ::testing::Test {
@@ -83,7 +77,7 @@ class CalibrationRegistryTest : public ::testing::Test {
     auto opened = CalibrationRegistry::Open(&store_);
     ASSERT_THAT(opened, IsOk());
     registry_ = *std::move(opened);
-    ASSERT_THAT(registry_->Set("rover", Mount(1.5)), IsOk());
+    ASSERT_THAT(registry_->Set("rover", MountUp(1.5)), IsOk());
     store_.block = true;
     reload_ = std::thread([this] { EXPECT_THAT(registry_->Reload("rover"), IsOk()); });
     store_.reading.WaitForNotification();
@@ -113,7 +107,7 @@ TEST_F(CalibrationRegistryTest, GetDoesNotWaitForAReReadOfAStoreThatStoppedAnswe
 
 TEST_F(CalibrationRegistryTest, ASetWhileAReReadIsUnderWayIsNotUndoneByIt) {
   // The re-read read 1.5 and is stalled; this Set waits for it, then wins.
-  std::thread set([&] { EXPECT_THAT(registry_->Set("rover", Mount(2.0)), IsOk()); });
+  std::thread set([&] { EXPECT_THAT(registry_->Set("rover", MountUp(2.0)), IsOk()); });
   absl::SleepFor(absl::Milliseconds(50));
   store_.release.Notify();
   reload_.join();

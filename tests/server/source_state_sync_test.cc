@@ -15,12 +15,14 @@
 #include "server/calibration_service.h"
 #include "server/compensation_service.h"
 #include "storage/source_state_store.h"
+#include "tests/server/mount_calibration.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus::server {
 namespace {
 
 using ::locus::testing::IsOk;
+using ::locus::testing::MountUp;
 using ::testing::ElementsAre;
 using ::testing::IsEmpty;
 using ::testing::Pair;
@@ -46,14 +48,6 @@ void Correct(CompensationRegistry& registry, const std::string& source_id) {
   config.closed_loop = true;
   ASSERT_THAT(registry.Configure(config), IsOk());
   ASSERT_THAT(registry.RecordStep(source_id, 1, {0.05, 0.05}), IsOk());
-}
-
-core::SensorCalibration MountUp(double z_m) {
-  core::SensorCalibration calibration;
-  calibration.sensor_in_body.translation().z() = z_m;
-  calibration.accuracy_m = 0.01;
-  calibration.fitted_ns = 7;
-  return calibration;
 }
 
 TEST(SourceStateSync, AChangeIsTheOtherReplicasOnceItsNotificationArrives) {
