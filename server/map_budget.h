@@ -20,11 +20,13 @@ struct MapBudget {
   // of it, KNOWN or OCCLUDED, or twice as many have had it in view
   // (core::LocusSolverOptions::settle_views; 0: every frame up to
   // max_frames): a map over ground that the newest frames cover examines a
-  // bounded number of them, however many older ones the store holds there. Under the newest policy
-  // only cells that the newer frames shadow (OCCLUDED in each) can differ from the map of every
-  // frame; under the fused policy a cell fuses at most the newest 8 frames
-  // that place or bound it (the noise part of its variance is 1/8 of one
-  // frame's by then; the fit's shared part does not average down at all).
+  // bounded number of them, however many older ones the store holds there.
+  // Under the newest policy only cells that the newer frames shadow
+  // (OCCLUDED in each), or had in view without placing them, can differ
+  // from the map of every frame; under the fused policy a cell fuses at
+  // most the newest 8 frames that place or bound it (the noise part of its
+  // variance is 1/8 of one frame's by then; the fit's shared part does not
+  // average down at all).
   int settle_views = 8;
   // After a map's first batch, pass over the frames that can say nothing of
   // its cells still open without reading them (internal::MaySayAnythingOf).
