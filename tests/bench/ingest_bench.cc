@@ -80,21 +80,6 @@ BenchOptions ParseArgs(int argc, char** argv) {
 // Resident set of process `pid` (kB).
 long RssKb(int pid) { return bench::ProcStatusKb(pid, "VmRSS"); }
 
-// CPU seconds (user + system) process `pid` has used, from /proc/PID/stat.
-double CpuSeconds(int pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  // Fields after the parenthesised command name; utime and stime are the
-  // 12th and 13th of them.
-  std::istringstream rest(stat.substr(stat.rfind(')') + 2));
-  std::string field;
-  double ticks = 0.0;
-  for (int i = 1; i <= 13 && rest >> field; ++i) {
-    if (i >= 12) ticks += std::strtod(field.c_str(), nullptr);
-  }
-  return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
-}
-
 uint64_t BytesUnder(const std::string& dir) {
   uint64_t bytes = 0;
   std::error_code error;
@@ -158,8 +143,8 @@ int Run(const BenchOptions& options) {
     return 1;
   }
 
-  const double server_cpu_at_start = CpuSeconds(server->pid());
-  const double bench_cpu_at_start = CpuSeconds(getpid());
+  const double server_cpu_at_start = bench::ProcCpuSeconds(server->pid());
+  const double bench_cpu_at_start = bench::ProcCpuSeconds(getpid());
   std::atomic<int> next{0}, acked{0}, failed{0};
   std::mutex error_mutex;
   std::string first_error;
@@ -223,8 +208,8 @@ int Run(const BenchOptions& options) {
               options.ingest_workers);
   std::printf(
       "CPU per frame: server %.2f ms, this client %.2f ms (2 cores shared with the machine)\n",
-      1e3 * (CpuSeconds(server->pid()) - server_cpu_at_start) / options.frames,
-      1e3 * (CpuSeconds(getpid()) - bench_cpu_at_start) / options.frames);
+      1e3 * (bench::ProcCpuSeconds(server->pid()) - server_cpu_at_start) / options.frames,
+      1e3 * (bench::ProcCpuSeconds(getpid()) - bench_cpu_at_start) / options.frames);
   if (!first_error.empty()) std::printf("first error: %s\n", first_error.c_str());
   if (auto stats = (*client)->GetStats(); stats.ok()) {
     std::printf("server stats: %s\n", stats->ShortDebugString().c_str());

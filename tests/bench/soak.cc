@@ -2,12 +2,13 @@
 // locus-load's open-loop foothold maps at a fixed rate while locus-bridge
 // ingests simulated walks at several times the scanner's 2 Hz, for a bounded
 // time. Prints the server's RSS every few seconds, the load's latency by
-// interval (p50 / p99 / max by due time) and its status codes, and a
-// verdict: exit 0 when no request failed other than by intended shedding
-// (RESOURCE_EXHAUSTED, counted apart), every bridge run delivered every
-// frame, and RSS grew by at most --max_rss_growth_mb from the end of the
-// first minute (or of the first half of a shorter run; by then the server's
-// cache of decoded frames has filled) to the end; with --max_p99_growth,
+// interval (p50 / p99 / max by due time) and its status codes, the server's
+// CPU time over the load (the figure to compare runs by on a shared
+// machine), and a verdict: exit 0 when no request failed other than by
+// intended shedding (RESOURCE_EXHAUSTED, counted apart), every bridge run
+// delivered every frame, and RSS grew by at most --max_rss_growth_mb from
+// the end of the first minute (or of the first half of a shorter run; by
+// then the server's cache of decoded frames has filled) to the end; with --max_p99_growth,
 // also when the last window's p99 is within that factor of the first's.
 // Absolute timings are printed, never asserted (machines are shared and
 // noisy): the one timing check is that ratio.
@@ -208,6 +209,7 @@ int Main() {
     std::fflush(stdout);
     if (at_s > duration_s + 120) break;  // the load hangs: reported below
   }
+  const double server_cpu_s = ProcCpuSeconds(server->pid());
   stop = true;
   ingest.join();
   const double ingest_s = absl::ToDoubleSeconds(absl::Now() - start);
@@ -251,6 +253,10 @@ int Main() {
       after_warmup_kb / 1024.0, warmup_s, MedianKb(late) / 1024.0, warmup_s, peak_kb / 1024.0,
       growth_mb, absl::GetFlag(FLAGS_max_rss_growth_mb));
 
+  std::printf(
+      "server CPU: %.1f s over the load (%.2f cores), %.2f ms a map with its share of ingest\n",
+      server_cpu_s, server_cpu_s / std::max(1.0, ingest_s),
+      count > 0 ? 1e3 * server_cpu_s / count : 0.0);
   std::printf("p99: last full window %.2f x the first's (at most %s)\n", p99_growth,
               max_p99_growth > 0 ? absl::StrCat(max_p99_growth).c_str() : "not asserted");
 
