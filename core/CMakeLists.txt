@@ -14,6 +14,7 @@ add_library(locus_core STATIC
   locus_solver/line_search.cc
   locus_solver/tile_solver.cc
   polygon.cc
+  plane_pool.cc
   pose.cc
   preprocessed_frame.cc
   preprocessing/ambiguity_interval.cc

@@ -4,6 +4,8 @@
 #include <bit>
 #include <limits>
 
+#include "core/plane_pool.h"
+
 namespace locus::core {
 namespace {
 
@@ -11,8 +13,9 @@ constexpr float kNotInterpolable = -std::numeric_limits<float>::infinity();
 
 }  // namespace
 
-RangePyramid::RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok) {
-  cv::Mat1f base(quad_ok.rows, quad_ok.cols);
+RangePyramid::RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok,
+                           cv::MatAllocator* allocator) {
+  cv::Mat1f base = AllocateMat<float>(quad_ok.rows, quad_ok.cols, allocator);
   for (int r = 0; r < quad_ok.rows; ++r) {
     for (int c = 0; c < quad_ok.cols; ++c) {
       base(r, c) = quad_ok(r, c) ? std::min({range_m(r, c), range_m(r, c + 1), range_m(r + 1, c),
@@ -23,7 +26,7 @@ RangePyramid::RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok) {
   levels_.push_back(base);
   while (levels_.back().rows > 1 || levels_.back().cols > 1) {
     const cv::Mat1f& fine = levels_.back();
-    cv::Mat1f coarse((fine.rows + 1) / 2, (fine.cols + 1) / 2);
+    cv::Mat1f coarse = AllocateMat<float>((fine.rows + 1) / 2, (fine.cols + 1) / 2, allocator);
     for (int r = 0; r < coarse.rows; ++r) {
       for (int c = 0; c < coarse.cols; ++c) {
         float m = std::numeric_limits<float>::infinity();

@@ -14,8 +14,10 @@ class RangePyramid {
  public:
   RangePyramid() = default;
   // `range_m`: rows x cols metres; `quad_ok`: (rows-1) x (cols-1), 1 where the
-  // quad (r, c)..(r+1, c+1) may be interpolated.
-  RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok);
+  // quad (r, c)..(r+1, c+1) may be interpolated. The levels' buffers come
+  // from `allocator` (OpenCV's default when null).
+  RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok,
+               cv::MatAllocator* allocator = nullptr);
 
   // The smallest range any bilinear sample inside quads [row0, row1] x
   // [col0, col1] (inclusive, clamped to the image) can take; -infinity when

@@ -1,5 +1,7 @@
 #include "server/frame_cache.h"
 
+#include "core/plane_pool.h"
+
 namespace locus::server {
 
 std::size_t DecodedFrameBytes(const core::PreprocessedFrame& frame) {
@@ -17,10 +19,40 @@ std::size_t DecodedFrameBytes(const core::PreprocessedFrame& frame) {
 std::size_t DecodedFrameBytes(const core::ScannerModel& scanner) {
   const std::size_t pixels = static_cast<std::size_t>(scanner.rows) * scanner.cols;
   const std::size_t quads = static_cast<std::size_t>(scanner.rows - 1) * (scanner.cols - 1);
-  // Per pixel: range (float), edges, invalid reason, counts and reflectance
-  // (uint16 each); per quad: its flag and the pyramid's floats.
-  return sizeof(core::PreprocessedFrame) + pixels * (sizeof(float) + 2 + 2 * sizeof(uint16_t)) +
-         quads + quads * sizeof(float) * 4 / 3;
+  // Per pixel: range (float) and edges; per quad: its flag and the
+  // pyramid's floats.
+  return sizeof(core::PreprocessedFrame) + pixels * (sizeof(float) + 1) + quads +
+         quads * sizeof(float) * 4 / 3;
+}
+
+namespace {
+
+// `plane` itself when its buffer is the pool's already, else a copy in one.
+template <typename T>
+cv::Mat_<T> InPool(const cv::Mat_<T>& plane, core::PlanePool& pool) {
+  if (plane.empty() || pool.Holds(plane)) return plane;
+  cv::Mat_<T> copy = core::AllocateMat<T>(plane.rows, plane.cols, &pool);
+  plane.copyTo(copy);
+  return copy;
+}
+
+}  // namespace
+
+core::PreprocessedFrame CachedFormOf(core::PreprocessedFrame frame) {
+  core::PlanePool& pool = core::PlanePool::Shared();
+  // (Assigning {} would keep their capacity.)
+  std::vector<uint16_t>().swap(frame.frame.range_counts);
+  std::vector<uint16_t>().swap(frame.frame.reflectance);
+  frame.invalid_reason.release();
+  // A frame decoded from a record is in the pool already; one just
+  // preprocessed is not, and its pyramid is rebuilt there from the copies.
+  if (!pool.Holds(frame.range_m) || !pool.Holds(frame.quad_ok)) {
+    frame.range_m = InPool(frame.range_m, pool);
+    frame.quad_ok = InPool(frame.quad_ok, pool);
+    frame.range_pyramid = core::RangePyramid(frame.range_m, frame.quad_ok, &pool);
+  }
+  frame.edges = InPool(frame.edges, pool);
+  return frame;
 }
 
 std::shared_ptr<const core::PreprocessedFrame> FrameCache::Find(const storage::FrameKey& key) {

@@ -14,9 +14,18 @@
 
 namespace locus::server {
 
-// Bytes a decoded frame holds in RAM: its images, samples and range pyramid.
+// What the Image Queue Manager keeps of a frame it has stored: what maps
+// and subimage queries read (ranges, edges, interpolable quads, the range
+// pyramid, the tags), each plane in a buffer of the shared core::PlanePool,
+// so that the cache's frames recycle one another's buffers as they come and
+// go. The raw counts, reflectance and rejection reasons, which only the
+// store's record holds on to, are dropped: a third of a decoded frame.
+core::PreprocessedFrame CachedFormOf(core::PreprocessedFrame frame);
+
+// Bytes a frame holds in RAM: its images, samples and range pyramid.
 std::size_t DecodedFrameBytes(const core::PreprocessedFrame& frame);
-// The same for a frame of `scanner`, known before its pixels are read.
+// The same for the CachedFormOf a frame of `scanner`, known before its
+// pixels are read.
 std::size_t DecodedFrameBytes(const core::ScannerModel& scanner);
 
 // What the decoded-frame cache holds.

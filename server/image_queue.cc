@@ -101,7 +101,8 @@ absl::StatusOr<bool> ImageQueue::Ingest(core::RangeFrame frame) {
   // A duplicate is already in the list (loaded at start-up or stored
   // earlier): the stored frame is left as it was.
   if (!put->newly_stored) return false;
-  auto shared = std::make_shared<const core::PreprocessedFrame>(*std::move(preprocessed));
+  auto shared =
+      std::make_shared<const core::PreprocessedFrame>(CachedFormOf(*std::move(preprocessed)));
   auto geometry = std::make_shared<const FrameGeometry>(GeometryOf(*shared));
   bool kept = false;
   {
@@ -180,7 +181,7 @@ absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> ImageQueue::Load(
   // Read outside the lock: ingest and other lookups go on meanwhile.
   absl::StatusOr<core::PreprocessedFrame> frame = store_->Get(key);
   if (!frame.ok()) return frame.status();
-  auto shared = std::make_shared<const core::PreprocessedFrame>(*std::move(frame));
+  auto shared = std::make_shared<const core::PreprocessedFrame>(CachedFormOf(*std::move(frame)));
   absl::MutexLock lock(&mutex_);
   // Reclaimed while being read: the caller may still use it, but it is not
   // cached.

@@ -86,7 +86,8 @@ class ImageQueue {
   // `max_frames` (0: no cap). Cheap: no pixels are read.
   std::vector<FrameInfo> Infos(std::string_view source_id = {}, int max_frames = 0) const;
 
-  // The preprocessed frame stored under `key`, shared and immutable (it stays
+  // The preprocessed frame stored under `key`, in its CachedFormOf (no raw
+  // counts, reflectance or rejection reasons), shared and immutable (it stays
   // valid however long the caller holds it). NOT_FOUND when it is not stored
   // (never was, or was reclaimed); the store's status when it cannot be read.
   absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> Load(

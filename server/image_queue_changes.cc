@@ -42,7 +42,8 @@ void ImageQueue::AddStoredElsewhere(const storage::FrameKey& key) {
     }
     return;
   }
-  auto shared = std::make_shared<const core::PreprocessedFrame>(std::move(stored->frame));
+  auto shared =
+      std::make_shared<const core::PreprocessedFrame>(CachedFormOf(std::move(stored->frame)));
   auto geometry = std::make_shared<const FrameGeometry>(GeometryOf(*shared));
   {
     absl::MutexLock lock(&mutex_);

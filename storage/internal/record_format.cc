@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "core/plane_pool.h"
 #include "core/range_pyramid.h"
 
 namespace locus::storage::internal {
@@ -493,13 +494,16 @@ absl::StatusOr<core::PreprocessedFrame> DecodeFrameRecord(std::string_view bytes
   tags.reflectance.resize(pixels);
   pixels_reader.Get12Bit(tags.range_counts.data(), pixels);
   pixels_reader.Get12Bit(tags.reflectance.data(), pixels);
-  frame.range_m.create(rows, cols);
+  // Decoded frames are cached and evicted all the time: their planes come
+  // from the pool that recycles them (core/plane_pool.h).
+  core::PlanePool* const planes = &core::PlanePool::Shared();
+  frame.range_m = core::AllocateMat<float>(rows, cols, planes);
   pixels_reader.GetBytes(frame.range_m.ptr<float>(), pixels * sizeof(float));
-  frame.invalid_reason.create(rows, cols);
+  frame.invalid_reason = core::AllocateMat<uint8_t>(rows, cols, planes);
   pixels_reader.Get4Bit(frame.invalid_reason.ptr<uint8_t>(), pixels);
-  frame.edges.create(rows, cols);
+  frame.edges = core::AllocateMat<uint8_t>(rows, cols, planes);
   pixels_reader.GetBits(255, frame.edges.ptr<uint8_t>(), pixels);
-  frame.quad_ok.create(rows - 1, cols - 1);
+  frame.quad_ok = core::AllocateMat<uint8_t>(rows - 1, cols - 1, planes);
   pixels_reader.GetBits(1, frame.quad_ok.ptr<uint8_t>(), quads);
   if (!pixels_reader.ok() || pixels_reader.remaining() != 0) {
     return absl::DataLossError(
@@ -513,7 +517,7 @@ absl::StatusOr<core::PreprocessedFrame> DecodeFrameRecord(std::string_view bytes
   frame.points_min_world_m = info->points_min_world_m;
   frame.points_max_world_m = info->points_max_world_m;
   frame.stats = info->stats;
-  frame.range_pyramid = core::RangePyramid(frame.range_m, frame.quad_ok);
+  frame.range_pyramid = core::RangePyramid(frame.range_m, frame.quad_ok, planes);
   return frame;
 }
 

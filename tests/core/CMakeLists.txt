@@ -18,6 +18,7 @@ locus_add_test(core_locus_solver_threads_test
 locus_add_test(core_locus_solver_cancellation_test
   SOURCES locus_solver_cancellation_test.cc LIBS locus_core locus_sim)
 locus_add_test(core_range_pyramid_test SOURCES range_pyramid_test.cc LIBS locus_core)
+locus_add_test(core_plane_pool_test SOURCES plane_pool_test.cc LIBS locus_core)
 locus_add_test(core_subimage_rect_test
   SOURCES subimage_rect_test.cc LIBS locus_core locus_sim)
 locus_add_test(core_ground_footprint_test

@@ -2,9 +2,11 @@
 
 #include <memory>
 
+#include "core/plane_pool.h"
 #include "core/preprocessed_frame.h"
 #include "gtest/gtest.h"
 #include "tests/server/test_frames.h"
+#include "tests/storage/stored_frames.h"
 
 namespace locus::server {
 namespace {
@@ -31,14 +33,45 @@ TEST(FrameCacheTest, DecodedBytesCountImagesSamplesAndPyramid) {
   EXPECT_LT(bytes, 256u * 256u * 18u);
 }
 
-TEST(FrameCacheTest, ABudgetPlannedFromTheScannerIsWhatItsPreprocessedFrameHolds) {
+TEST(FrameCacheTest, ABudgetPlannedFromTheScannerIsWhatTheCachedFormOfItsFrameHolds) {
   testing::PlaneFrameOptions options;
   options.rows = 48;
   options.cols = 80;
   absl::StatusOr<core::PreprocessedFrame> frame =
       core::PreprocessFrame(testing::MakePlaneFrame(options));
   ASSERT_TRUE(frame.ok()) << frame.status();
-  EXPECT_EQ(DecodedFrameBytes(frame->frame.scanner), DecodedFrameBytes(*frame));
+  EXPECT_EQ(DecodedFrameBytes(frame->frame.scanner), DecodedFrameBytes(CachedFormOf(*frame)));
+  EXPECT_LT(DecodedFrameBytes(CachedFormOf(*frame)), DecodedFrameBytes(*frame));
+}
+
+TEST(FrameCacheTest, TheCachedFormKeepsWhatMapsReadInPooledBuffersAndDropsTheRest) {
+  absl::StatusOr<core::PreprocessedFrame> frame =
+      core::PreprocessFrame(testing::MakePlaneFrame(testing::PlaneFrameOptions{}));
+  ASSERT_TRUE(frame.ok()) << frame.status();
+  const core::PreprocessedFrame cached = CachedFormOf(*frame);
+  const core::PlanePool& pool = core::PlanePool::Shared();
+  EXPECT_TRUE(pool.Holds(cached.range_m));
+  EXPECT_TRUE(pool.Holds(cached.quad_ok));
+  EXPECT_TRUE(pool.Holds(cached.edges));
+  EXPECT_TRUE(locus::testing::SameBits(cached.range_m, frame->range_m));
+  EXPECT_TRUE(locus::testing::SameBits(cached.quad_ok, frame->quad_ok));
+  EXPECT_TRUE(locus::testing::SameBits(cached.edges, frame->edges));
+  // The pyramid, rebuilt over the copies, answers as the original does.
+  for (int r = 0; r + 8 < frame->quad_ok.rows; r += 7) {
+    for (int c = 0; c + 8 < frame->quad_ok.cols; c += 5) {
+      EXPECT_EQ(cached.range_pyramid.MinInterpolableRange(r, c, r + 8, c + 8),
+                frame->range_pyramid.MinInterpolableRange(r, c, r + 8, c + 8));
+    }
+  }
+  EXPECT_EQ(cached.frame.range_counts.capacity(), 0u);  // freed, not only emptied
+  EXPECT_EQ(cached.frame.reflectance.capacity(), 0u);
+  EXPECT_TRUE(cached.invalid_reason.empty());
+  EXPECT_EQ(cached.valid_pixels, frame->valid_pixels);
+  EXPECT_EQ(cached.frame.acquired_ns, frame->frame.acquired_ns);
+  // A frame whose planes are the pool's already is not copied again.
+  const core::PreprocessedFrame again = CachedFormOf(cached);
+  EXPECT_EQ(again.range_m.data, cached.range_m.data);
+  EXPECT_EQ(again.edges.data, cached.edges.data);
 }
 
 TEST(FrameCacheTest, EvictsTheLeastRecentlyUsedToStayWithinBudget) {

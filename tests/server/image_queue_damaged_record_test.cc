@@ -14,6 +14,7 @@
 #include "storage/frame_store.h"
 #include "storage/internal/record_format.h"
 #include "tests/server/test_frames.h"
+#include "tests/storage/stored_frames.h"
 #include "tests/storage/temp_dir.h"
 #include "tests/support/status_matchers.h"
 
@@ -77,7 +78,7 @@ TEST(ImageQueueDamagedRecordTest, ResendingTheFrameReplacesTheDamagedRecordOnce)
   absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> loaded =
       queue->Load({"test-scanner", 4});
   ASSERT_THAT(loaded, IsOk());
-  EXPECT_EQ((*loaded)->frame.range_counts, frame.range_counts);
+  EXPECT_TRUE(locus::testing::SameBits((*loaded)->range_m, core::PreprocessFrame(frame)->range_m));
   absl::StatusOr<bool> again = queue->Ingest(frame);
   ASSERT_THAT(again, IsOk());
   EXPECT_FALSE(*again) << "healed once: a duplicate now";

@@ -202,7 +202,7 @@ TEST(ImageQueueTest, LoadReturnsTheStoredFrameOrNotFound) {
 
 TEST(ImageQueueTest, CacheStaysWithinItsBudgetAndMissesReadTheStore) {
   const std::size_t frame_bytes =
-      DecodedFrameBytes(core::PreprocessFrame(Frame("a", 1, 100)).value());
+      DecodedFrameBytes(CachedFormOf(core::PreprocessFrame(Frame("a", 1, 100)).value()));
   auto store = std::make_unique<SharedStore>(
       std::shared_ptr<storage::FrameStore>(storage::OpenFrameStore("memory").value()));
   SharedStore* counting = store.get();
@@ -282,7 +282,7 @@ TEST(ImageQueueTest, ALateFrameOutsideRetentionIsRefusedAndNotAnnounced) {
 TEST(ImageQueueTest, SnapshotsDuringIngestAndReclaimingStaySortedAndWhole) {
   locus::testing::TempDir dir;
   const std::size_t frame_bytes =
-      DecodedFrameBytes(core::PreprocessFrame(Frame("a", 1, 100)).value());
+      DecodedFrameBytes(CachedFormOf(core::PreprocessFrame(Frame("a", 1, 100)).value()));
   auto queue =
       ImageQueue::Create(storage::OpenFrameStore("rocksdb:" + dir.path() + "/store",
                                                  {storage::RetentionPolicy{.max_frames = 16}})

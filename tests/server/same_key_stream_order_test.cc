@@ -15,6 +15,7 @@
 #include "server/locus_server.h"
 #include "tests/server/server_test_util.h"
 #include "tests/server/test_frames.h"
+#include "tests/storage/stored_frames.h"
 #include "tests/support/status_matchers.h"
 
 namespace locus::server {
@@ -71,7 +72,8 @@ TEST(SameKeyStreamOrderTest, FirstSentIsStoredThenDuplicateThenConflictWithTwoIn
     absl::StatusOr<std::shared_ptr<const core::PreprocessedFrame>> kept =
         (*server)->image_queue().Load({"test-scanner", id});
     ASSERT_THAT(kept, IsOk());
-    EXPECT_EQ((*kept)->frame.range_counts, MakePlaneFrame(FrameOf(id, 0.0)).range_counts)
+    EXPECT_TRUE(locus::testing::SameBits(
+        (*kept)->range_m, core::PreprocessFrame(MakePlaneFrame(FrameOf(id, 0.0)))->range_m))
         << "frame " << id;
   }
   EXPECT_EQ(out_of_order, 0) << "of " << kKeys << " keys";
