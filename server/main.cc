@@ -229,26 +229,34 @@ void ReloadTls(locus::server::LocusServer& server) {
   }
 }
 
-// Decoded frames are a few buffers of 64-512 KiB each (ranges, edges,
-// flags, the range pyramid), made on one thread and freed on another. glibc
-// raises its mmap threshold to the largest such block freed, after which
-// they come from per-thread arenas that fragment and keep what they freed:
-// in locus_soak (--cache_mb 256) the server's RSS reached ~600 MB. A fixed
-// threshold (which also stops the raising) maps each block on its own and
-// returns it when freed: ~315 MB over the same run (server/README.md,
-// "Memory and disk"). Set before any thread starts; MALLOC_MMAP_THRESHOLD_
-// in the environment still overrides it for an experiment.
-void FixMallocMmapThreshold() {
-  constexpr int kMmapThresholdBytes = 128 << 10;  // glibc's initial value
+// The planes of decoded frames, which the frame cache keeps and evicts all
+// the time, live outside malloc (core::PlanePool). What malloc serves is
+// short-lived: record blocks read from RocksDB (~600 KB), preprocessing's
+// and decoding's scratch, maps' grids, gRPC buffers. glibc would map each
+// block over its 128 KiB threshold afresh (page faults on every use, a TLB
+// shootdown on every free) and return the top of a heap as soon as 128 KiB
+// of it is free, to fault it in again on the next frame: in locus_soak half
+// the server's CPU went to page faults. A fixed 2 MiB threshold serves those
+// blocks from the heap, and a 32 MiB trim threshold keeps what they free
+// for the next: 3x less server CPU, RSS as flat (server/README.md, "Memory
+// and disk"). Fixed thresholds also stop glibc raising them. Set before any
+// thread starts; MALLOC_MMAP_THRESHOLD_ and MALLOC_TRIM_THRESHOLD_ in the
+// environment still override them for an experiment.
+void SetMallocThresholds() {
+  constexpr int kMmapThresholdBytes = 2 << 20;
+  constexpr int kTrimThresholdBytes = 32 << 20;
   if (std::getenv("MALLOC_MMAP_THRESHOLD_") == nullptr) {
     mallopt(M_MMAP_THRESHOLD, kMmapThresholdBytes);
+  }
+  if (std::getenv("MALLOC_TRIM_THRESHOLD_") == nullptr) {
+    mallopt(M_TRIM_THRESHOLD, kTrimThresholdBytes);
   }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  FixMallocMmapThreshold();
+  SetMallocThresholds();
   const std::vector<std::string> positional =
       locus::program::ParseProgramCommandLine(argc, argv, Info());
   if (!positional.empty()) {
