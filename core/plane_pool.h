@@ -24,12 +24,12 @@ struct PlanePoolUsage {
 // for each it takes in. Left to malloc, those planes (64-260 KiB each, just
 // over glibc's dynamic mmap threshold) are carved from the heap between
 // short-lived blocks, and each frame evicted leaves holes that the next
-// frame's planes do not fit: the server's RSS grew by ~190 MB over a 300 s
-// soak with its cache full. Here every buffer is its own anonymous mapping,
-// never part of the heap, and a released buffer is kept, by exact size, for
-// the next plane of that size (every frame of a scanner has the same
-// planes), so a full cache recycles its evicted frames' buffers; beyond
-// `max_idle_bytes` of idle buffers a released one is unmapped. Thread-safe.
+// frame's planes do not fit, so a server's RSS grows with its cache full.
+// Here every buffer is its own anonymous mapping, never part of the heap,
+// and a released buffer is kept, by exact size, for the next plane of that
+// size (every frame of a scanner has the same planes), so a full cache
+// recycles its evicted frames' buffers; beyond `max_idle_bytes` of idle
+// buffers a released one is unmapped. Thread-safe.
 class PlanePool final : public cv::MatAllocator {
  public:
   explicit PlanePool(std::size_t max_idle_bytes);

@@ -235,10 +235,9 @@ void ReloadTls(locus::server::LocusServer& server) {
 // and decoding's scratch, maps' grids, gRPC buffers. glibc would map each
 // block over its 128 KiB threshold afresh (page faults on every use, a TLB
 // shootdown on every free) and return the top of a heap as soon as 128 KiB
-// of it is free, to fault it in again on the next frame: in locus_soak half
-// the server's CPU went to page faults. A fixed 2 MiB threshold serves those
-// blocks from the heap, and a 32 MiB trim threshold keeps what they free
-// for the next: 3x less server CPU, RSS as flat (server/README.md, "Memory
+// of it is free, to fault it in again on the next frame. A fixed 2 MiB
+// threshold serves those blocks from the heap, and a 32 MiB trim threshold
+// keeps what they free for the next (figures: server/README.md, "Memory
 // and disk"). Fixed thresholds also stop glibc raising them. Set before any
 // thread starts; MALLOC_MMAP_THRESHOLD_ and MALLOC_TRIM_THRESHOLD_ in the
 // environment still override them for an experiment.
