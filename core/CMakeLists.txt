@@ -13,6 +13,7 @@ add_library(locus_core STATIC
   locus_solver/line_bounds.cc
   locus_solver/line_search.cc
   locus_solver/tile_solver.cc
+  open_cells.cc
   polygon.cc
   plane_pool.cc
   pose.cc

@@ -171,28 +171,37 @@ bool LocusMapAccumulator::Settled() const {
   return true;
 }
 
-std::optional<Polygon2> LocusMapAccumulator::OpenCellsBounds() const {
+OpenCells LocusMapAccumulator::Open() const {
   const State& state = *state_;
   const GridGeometry& grid = state.grid;
-  int row0 = grid.rows, col0 = grid.cols, row1 = -1, col1 = -1;
-  for (int row = 0; row < grid.rows; ++row) {
-    for (int col = 0; col < grid.cols; ++col) {
-      const std::size_t index = grid.Index(row, col);
-      if (!state.inside[index] ||
-          !state.cells[index].WantsMore(state.spec.policy, state.options.settle_views)) {
-        continue;
+  OpenCells open;
+  open.grid_ = grid;
+  constexpr int kTile = OpenCells::kTileCells;
+  for (int row0 = 0; row0 < grid.rows; row0 += kTile) {
+    for (int col0 = 0; col0 < grid.cols; col0 += kTile) {
+      OpenCells::Tile tile;
+      tile.lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+      tile.hi = -tile.lo;
+      for (int row = row0; row < std::min(grid.rows, row0 + kTile); ++row) {
+        for (int col = col0; col < std::min(grid.cols, col0 + kTile); ++col) {
+          const std::size_t index = grid.Index(row, col);
+          if (!state.inside[index] ||
+              !state.cells[index].WantsMore(state.spec.policy, state.options.settle_views)) {
+            continue;
+          }
+          // The slack the tile solver gives LineMayMeetFrame.
+          const solver::LineBox line =
+              solver::LineWorldBox(state.spec.map_in_world, grid.CellCenter(row, col),
+                                   *state.spec.band, grid.resolution_m);
+          tile.cells.push_back(OpenCells::Cell{row, col, line.lo, line.hi});
+          tile.lo = tile.lo.cwiseMin(line.lo);
+          tile.hi = tile.hi.cwiseMax(line.hi);
+        }
       }
-      row0 = std::min(row0, row);
-      row1 = std::max(row1, row);
-      col0 = std::min(col0, col);
-      col1 = std::max(col1, col);
+      if (!tile.cells.empty()) open.tiles_.push_back(std::move(tile));
     }
   }
-  if (row1 < 0) return std::nullopt;
-  const double res = grid.resolution_m;
-  const Eigen::Vector2d lo = grid.origin_m + Eigen::Vector2d(col0 * res, row0 * res);
-  const Eigen::Vector2d hi = grid.origin_m + Eigen::Vector2d((col1 + 1) * res, (row1 + 1) * res);
-  return Polygon2{{lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}}};
+  return open;
 }
 
 int LocusMapAccumulator::frames_added() const { return state_->frames_added; }

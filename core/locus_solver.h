@@ -10,6 +10,7 @@
 #include "absl/status/statusor.h"
 #include "absl/types/span.h"
 #include "core/elevation_map.h"
+#include "core/open_cells.h"
 #include "core/polygon.h"
 #include "core/pose.h"
 #include "core/preprocessed_frame.h"
@@ -138,12 +139,11 @@ class LocusMapAccumulator {
   // frames (> 0) under either policy.
   bool Settled() const;
 
-  // The map-frame x-y rectangle (cell edges) around the cells in the
-  // polygon that Settled() still waits for; absent when none is. Only these
+  // The cells in the polygon that Settled() still waits for. Only these
   // cells are searched in a later batch, so a frame that can say nothing of
   // any of them cannot change the map: the server's map job passes such
-  // frames over without reading their pixels.
-  std::optional<Polygon2> OpenCellsBounds() const;
+  // frames over without reading their pixels (OpenCells::RectanglesReachedBy).
+  OpenCells Open() const;
 
   // Frames added so far (after the max_images cap).
   int frames_added() const;

@@ -66,8 +66,22 @@ struct CellEvidence {
 // frame without one.
 ElevationBand HeightsOfValidPoints(const PreprocessedFrame& frame, const Pose3& world_in_map);
 
+// The world x-y box of a cell's vertical line over a band, widened by a
+// slack on every side.
+struct LineBox {
+  Eigen::Vector2d lo, hi;
+  // Whether it meets the x-y box [min_xy, max_xy] (none when min > max).
+  bool Meets(const Eigen::Vector2d& min_xy, const Eigen::Vector2d& max_xy) const {
+    return (lo.array() <= max_xy.array()).all() && (hi.array() >= min_xy.array()).all() &&
+           (min_xy.array() <= max_xy.array()).all();
+  }
+};
+LineBox LineWorldBox(const Pose3& map_in_world, const Eigen::Vector2d& xy,
+                     const ElevationBand& band, double slack_m);
+
 // Whether the world-frame footprint of a vertical line can meet a frame's
-// valid points at all (cheap rejection before sampling; line_bounds.cc).
+// valid points at all: its LineWorldBox meets theirs (cheap rejection
+// before sampling; line_bounds.cc).
 bool LineMayMeetFrame(const PreprocessedFrame& frame, const Pose3& map_in_world,
                       const Eigen::Vector2d& xy, const ElevationBand& band, double slack_m);
 

@@ -128,17 +128,19 @@ FrameView::SampleSpan FrameView::SamplesMayLandInImage(const Eigen::Vector3d& ba
   return {std::max(first, 0), std::min(last, steps)};
 }
 
-// Whether the world-frame footprint of a vertical line can meet a frame's
-// valid points at all (cheap rejection before sampling).
-bool LineMayMeetFrame(const PreprocessedFrame& frame, const Pose3& map_in_world,
-                      const Eigen::Vector2d& xy, const ElevationBand& band, double slack_m) {
+LineBox LineWorldBox(const Pose3& map_in_world, const Eigen::Vector2d& xy,
+                     const ElevationBand& band, double slack_m) {
   const Eigen::Vector3d top = map_in_world * Eigen::Vector3d(xy.x(), xy.y(), band.max_m);
   const Eigen::Vector3d bottom = map_in_world * Eigen::Vector3d(xy.x(), xy.y(), band.min_m);
-  const Eigen::Vector2d lo = top.head<2>().cwiseMin(bottom.head<2>()).array() - slack_m;
-  const Eigen::Vector2d hi = top.head<2>().cwiseMax(bottom.head<2>()).array() + slack_m;
+  return LineBox{top.head<2>().cwiseMin(bottom.head<2>()).array() - slack_m,
+                 top.head<2>().cwiseMax(bottom.head<2>()).array() + slack_m};
+}
+
+bool LineMayMeetFrame(const PreprocessedFrame& frame, const Pose3& map_in_world,
+                      const Eigen::Vector2d& xy, const ElevationBand& band, double slack_m) {
   return frame.valid_pixels > 0 &&
-         (lo.array() <= frame.points_max_world_m.head<2>().array()).all() &&
-         (hi.array() >= frame.points_min_world_m.head<2>().array()).all();
+         LineWorldBox(map_in_world, xy, band, slack_m)
+             .Meets(frame.points_min_world_m.head<2>(), frame.points_max_world_m.head<2>());
 }
 
 }  // namespace locus::core::solver

@@ -105,9 +105,12 @@ std::vector<FrameSubimage> LoadBatch(const MapJob& job, const ImageQueue& image_
 
 // The first batch's frames (as many as MapBudget::settle_views: a fused
 // map over ground the newest frames cover settles in it), and where batches
-// stop doubling (the frame budget bounds them first).
+// stop doubling: a frame is passed over or read by the open cells left
+// after the batch before, so the larger a batch, the more of its frames
+// are read for cells that settle within it (over a kept soak store, 16
+// rather than unbounded took 13% less server CPU a foothold map).
 constexpr int kFirstBatchFrames = 8;
-constexpr int kMaxBatchFrames = 1 << 16;
+constexpr int kMaxBatchFrames = 16;
 
 double CorrectionOf(const ElevationCorrections& corrections, const std::string& source_id) {
   const auto found = corrections.find(source_id);
@@ -201,8 +204,8 @@ absl::StatusOr<BuiltMap> BuildMap(const MapJob& job, const ImageQueue& image_que
     largest_correction_m = std::max(largest_correction_m, std::abs(delta_z_m));
   }
   BatchCursor cursor;
-  // Batches grow 8, 16, 32, ...: a map the newest few frames settle loads
-  // those, and one that needs more takes a few batches, not one per frame.
+  // Batches of 8, then 16: a map the newest few frames settle loads those,
+  // and one that needs more takes batches, not one per frame.
   int batch_frames = kFirstBatchFrames;
   // After the first batch, older frames are asked whether they may say
   // anything of the cells still open before they are read.
@@ -210,8 +213,7 @@ absl::StatusOr<BuiltMap> BuildMap(const MapJob& job, const ImageQueue& image_que
   while (cursor.next < job.candidates.size() && !accumulator.Settled() &&
          (job.spec.max_images <= 0 || cursor.selected < job.spec.max_images)) {
     if (job.pass_over_settled && built.batches > 0) {
-      open = OpenRegionOf(accumulator, prism, job.spec.resolution_m + largest_correction_m,
-                          largest_correction_m > 0.0);
+      open = OpenRegionOf(accumulator, prism, largest_correction_m);
     }
     const std::vector<FrameSubimage> batch =
         LoadBatch(job, image_queue, prism, open, batch_frames, &cursor);

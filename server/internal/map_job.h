@@ -110,8 +110,8 @@ void SetCorrectionStatistics(const BuiltMap& built, v1::MapStatistics* stats);
 // Builds the job's map on the caller's thread (a map worker): works out the
 // subimage rectangles of the candidates newest first (a frame whose
 // rectangle is empty does not see the prism and is passed over), loads
-// those frames (cache or store, Image Queue Manager) in batches of 8, 16, 32,
-// ... frames, each within job.frame_budget_bytes (estimated from each
+// those frames (cache or store, Image Queue Manager) in batches of 8, then
+// 16 frames, each within job.frame_budget_bytes (estimated from each
 // frame's scanner before it is read; at least one frame a batch), searches
 // with each batch the cells older frames may still change
 // (core::LocusMapAccumulator: the map is the one the solver builds from all

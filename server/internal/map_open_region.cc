@@ -1,46 +1,35 @@
 #include "server/internal/map_open_region.h"
 
-#include <limits>
 #include <utility>
+#include <vector>
 
 #include "server/subimage_query.h"
 
 namespace locus::server::internal {
 
 std::optional<OpenRegion> OpenRegionOf(const core::LocusMapAccumulator& accumulator,
-                                       const core::RegionPrism& prism, double slack_m,
-                                       bool corrected) {
-  std::optional<core::Polygon2> open_cells = accumulator.OpenCellsBounds();
-  if (!open_cells) return std::nullopt;
+                                       const core::RegionPrism& prism,
+                                       double largest_correction_m) {
+  core::OpenCells cells = accumulator.Open();
+  if (cells.empty()) return std::nullopt;
   OpenRegion open;
-  open.prism = core::RegionPrism{std::move(*open_cells), prism.band, prism.region_in_world};
-  // The world box of the prism's corners: every open cell's vertical line
-  // over the band lies inside it.
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector2d hi = -lo;
-  for (const Eigen::Vector2d& vertex : open.prism.polygon.vertices_m) {
-    for (const double z : {prism.band.min_m, prism.band.max_m}) {
-      const Eigen::Vector3d world =
-          prism.region_in_world * Eigen::Vector3d(vertex.x(), vertex.y(), z);
-      lo = lo.cwiseMin(world.head<2>());
-      hi = hi.cwiseMax(world.head<2>());
-    }
-  }
-  open.world_min_xy = lo.array() - slack_m;
-  open.world_max_xy = hi.array() + slack_m;
-  open.check_rectangle = !corrected;
+  open.cells = std::move(cells);
+  open.band = prism.band;
+  open.region_in_world = prism.region_in_world;
+  open.extra_slack_m = largest_correction_m;
+  open.check_rectangle = largest_correction_m == 0.0;
   return open;
 }
 
 bool MaySayAnythingOf(const FrameGeometry& frame, const OpenRegion& open) {
-  // A frame without valid points has min > max and meets nothing.
-  const bool boxes_meet =
-      (open.world_min_xy.array() <= frame.points_max_world_m.head<2>().array()).all() &&
-      (open.world_max_xy.array() >= frame.points_min_world_m.head<2>().array()).all() &&
-      (frame.points_min_world_m.array() <= frame.points_max_world_m.array()).all();
-  if (!boxes_meet) return false;
-  return !open.check_rectangle ||
-         !SubimageRectOf(frame, open.prism, core::SubimageOptions{}).empty();
+  const std::vector<core::Polygon2> reached = open.cells.RectanglesReachedBy(
+      frame.points_min_world_m, frame.points_max_world_m, open.extra_slack_m);
+  if (reached.empty() || !open.check_rectangle) return !reached.empty();
+  for (const core::Polygon2& rectangle : reached) {
+    const core::RegionPrism prism{rectangle, open.band, open.region_in_world};
+    if (!SubimageRectOf(frame, prism, core::SubimageOptions{}).empty()) return true;
+  }
+  return false;
 }
 
 }  // namespace locus::server::internal

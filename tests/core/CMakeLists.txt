@@ -37,3 +37,4 @@ locus_add_test(core_locus_solver_finite_cells_test
 locus_add_test(core_elevation_compensation_test
   SOURCES elevation_compensation_test.cc LIBS locus_core)
 locus_add_test(core_calibration_fit_test SOURCES calibration_fit_test.cc LIBS locus_core)
+locus_add_test(core_open_cells_test SOURCES open_cells_test.cc LIBS locus_core locus_sim)

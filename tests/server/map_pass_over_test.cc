@@ -8,8 +8,11 @@
 // frames used); and the pre-filter does pass frames over there, reading
 // fewer frames in all (or the test would prove nothing).
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <random>
 #include <utility>
@@ -149,6 +152,95 @@ TEST(MapPassOverTest, FootholdMapsOverAWalkRepeatedAreTheMapsOfEveryFrameUpToThe
   EXPECT_LT(read_filtered, read_every);
   std::printf("%zu maps: %d frames read, %d reading every frame; %d passed over\n",
               2 * centres.size(), read_filtered, read_every, passed_over);
+}
+
+// The x-y rectangle [lo, hi] as a world-frame map request at `resolution_m`.
+proto::ParsedMapRequest Rectangle(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
+                                  double resolution_m) {
+  v1::MapRequest request;
+  for (const Eigen::Vector2d& corner :
+       {lo, Eigen::Vector2d(hi.x(), lo.y()), hi, Eigen::Vector2d(lo.x(), hi.y())}) {
+    v1::Point2* p = request.add_polygon();
+    p->set_x_m(corner.x());
+    p->set_y_m(corner.y());
+  }
+  request.set_resolution_m(resolution_m);
+  request.set_reference_frame(v1::REFERENCE_FRAME_WORLD);
+  request.set_policy(v1::MAP_POLICY_NEWEST);
+  absl::StatusOr<proto::ParsedMapRequest> parsed = proto::MapRequestFromProto(request);
+  EXPECT_THAT(parsed, IsOk());
+  return *parsed;
+}
+
+// Cells beyond every frame's valid points (beside the path walked, past
+// the widest any frame saw) can never be placed, so they stay open to the
+// end; but no frame can say anything of them (the solver rejects their
+// lines in every frame), so they must cost no frame read. The property: a
+// map over ground that straddles that edge reads exactly the frames the map
+// of its near part alone reads, and their shared cells come out the same;
+// reading every frame, it reads more.
+TEST(MapPassOverTest, CellsBeyondEveryFramesPointsCostNoFrameRead) {
+  std::unique_ptr<ImageQueue> queue = WalkedThreeTimes();
+  SubimageQuery everything;
+  everything.polygon.vertices_m = {{-500, -500}, {500, -500}, {500, 500}, {-500, 500}};
+  const SubimageCandidates all = queue->SelectCandidates(everything);
+  ASSERT_EQ(all.frames.size(), static_cast<std::size_t>(3 * kFramesPerWalk));
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  for (const std::shared_ptr<const FrameGeometry>& frame : all.frames) {
+    lo = lo.cwiseMin(frame->points_min_world_m.head<2>());
+    hi = hi.cwiseMax(frame->points_max_world_m.head<2>());
+  }
+  // The widest seen ground on the left of the path: the KNOWN cell of
+  // largest y on a coarse map of every frame's points.
+  absl::StatusOr<internal::BuiltMap> coarse = Build(Rectangle(lo, hi, 0.25), *queue, true);
+  ASSERT_THAT(coarse, IsOk());
+  Eigen::Vector2d widest(0.0, -std::numeric_limits<double>::infinity());
+  for (int r = 0; r < coarse->map.grid.rows; ++r) {
+    for (int c = 0; c < coarse->map.grid.cols; ++c) {
+      const Eigen::Vector2d centre = coarse->map.grid.CellCenter(r, c);
+      if (coarse->map.LabelAt(coarse->map.grid.Index(r, c)) == core::CellLabel::kKnown &&
+          centre.y() > widest.y()) {
+        widest = centre;
+      }
+    }
+  }
+  ASSERT_TRUE(std::isfinite(widest.y())) << "nothing seen";
+  constexpr double kResolutionM = 0.05;
+  const auto on_edge = [&](double v) { return std::round(v / kResolutionM) * kResolutionM; };
+  // The near part ends at the first cell edge beyond which every cell's
+  // centre lies more than the solver's slack (a resolution) past every
+  // frame's points; it holds every cell a frame can reach.
+  const double split_y_m = (std::floor(hi.y() / kResolutionM + 0.5) + 1.0) * kResolutionM;
+  const Eigen::Vector2d near_lo(on_edge(widest.x() - 1.0), on_edge(widest.y() - 1.0));
+  const proto::ParsedMapRequest near =
+      Rectangle(near_lo, {on_edge(widest.x() + 1.0), split_y_m}, kResolutionM);
+  const proto::ParsedMapRequest straddling =
+      Rectangle(near_lo, {on_edge(widest.x() + 1.0), split_y_m + 1.0}, kResolutionM);
+  absl::StatusOr<internal::BuiltMap> near_map = Build(near, *queue, true);
+  absl::StatusOr<internal::BuiltMap> straddling_map = Build(straddling, *queue, true);
+  absl::StatusOr<internal::BuiltMap> straddling_every = Build(straddling, *queue, false);
+  ASSERT_THAT(near_map, IsOk());
+  ASSERT_THAT(straddling_map, IsOk());
+  ASSERT_THAT(straddling_every, IsOk());
+  ASSERT_GT(near_map->map.stats.cells_known, 0) << "the near part sees nothing: no edge here";
+  EXPECT_EQ(straddling_map->map.stats.images_examined, near_map->map.stats.images_examined);
+  EXPECT_GT(straddling_every->map.stats.images_examined, straddling_map->map.stats.images_examined);
+  const core::GridGeometry& small = near_map->map.grid;
+  const core::GridGeometry& large = straddling_map->map.grid;
+  ASSERT_EQ(small.origin_m, large.origin_m);
+  for (int r = 0; r < small.rows; ++r) {
+    for (int c = 0; c < small.cols; ++c) {
+      const std::size_t a = small.Index(r, c), b = large.Index(r, c);
+      ASSERT_EQ(near_map->map.label[a], straddling_map->map.label[b]) << r << ", " << c;
+      ASSERT_TRUE(SameBits({near_map->map.elevation_m[a]}, {straddling_map->map.elevation_m[b]}));
+    }
+  }
+  std::printf(
+      "points up to y = %.2f m, seen ground to %.2f m: %d frames read by the near part, "
+      "%d by the straddling map, %d reading every frame\n",
+      hi.y(), widest.y(), near_map->map.stats.images_examined,
+      straddling_map->map.stats.images_examined, straddling_every->map.stats.images_examined);
 }
 
 }  // namespace
