@@ -15,26 +15,34 @@ constexpr float kNotInterpolable = -std::numeric_limits<float>::infinity();
 
 RangePyramid::RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok,
                            cv::MatAllocator* allocator) {
+  // Row pointers and branch-free minima: the loops vectorise, and a frame
+  // decoded on a cache miss builds its pyramid anew.
   cv::Mat1f base = AllocateMat<float>(quad_ok.rows, quad_ok.cols, allocator);
   for (int r = 0; r < quad_ok.rows; ++r) {
+    const float* upper = range_m[r];
+    const float* lower = range_m[r + 1];
+    const uint8_t* ok = quad_ok[r];
+    float* out = base[r];
     for (int c = 0; c < quad_ok.cols; ++c) {
-      base(r, c) = quad_ok(r, c) ? std::min({range_m(r, c), range_m(r, c + 1), range_m(r + 1, c),
-                                             range_m(r + 1, c + 1)})
-                                 : kNotInterpolable;
+      const float m = std::min(std::min(upper[c], upper[c + 1]), std::min(lower[c], lower[c + 1]));
+      out[c] = ok[c] ? m : kNotInterpolable;
     }
   }
   levels_.push_back(base);
   while (levels_.back().rows > 1 || levels_.back().cols > 1) {
     const cv::Mat1f& fine = levels_.back();
     cv::Mat1f coarse = AllocateMat<float>((fine.rows + 1) / 2, (fine.cols + 1) / 2, allocator);
+    const int full_cols = fine.cols / 2;  // coarse columns over two fine ones
     for (int r = 0; r < coarse.rows; ++r) {
-      for (int c = 0; c < coarse.cols; ++c) {
-        float m = std::numeric_limits<float>::infinity();
-        for (int rr = 2 * r; rr < std::min(2 * r + 2, fine.rows); ++rr) {
-          for (int cc = 2 * c; cc < std::min(2 * c + 2, fine.cols); ++cc)
-            m = std::min(m, fine(rr, cc));
-        }
-        coarse(r, c) = m;
+      const float* upper = fine[2 * r];
+      const float* lower = fine[std::min(2 * r + 1, fine.rows - 1)];
+      float* out = coarse[r];
+      for (int c = 0; c < full_cols; ++c) {
+        out[c] = std::min(std::min(upper[2 * c], upper[2 * c + 1]),
+                          std::min(lower[2 * c], lower[2 * c + 1]));
+      }
+      if (full_cols < coarse.cols) {
+        out[full_cols] = std::min(upper[2 * full_cols], lower[2 * full_cols]);
       }
     }
     levels_.push_back(coarse);

@@ -199,10 +199,18 @@ class Reader {
   void GetBits(uint8_t set_value, uint8_t* values, std::size_t count) {
     const uint8_t* in = Take((count + 7) / 8);
     if (in == nullptr) return;
-    for (std::size_t i = 0; i < count; i += 8, ++in) {
-      for (std::size_t b = 0; b < 8 && i + b < count; ++b) {
-        values[i + b] = (*in >> b) & 1 ? set_value : 0;
-      }
+    // Eight values a byte from a table of the 256 bytes' expansions, then
+    // the last few bits.
+    std::array<std::array<uint8_t, 8>, 256> expanded;
+    for (int byte = 0; byte < 256; ++byte) {
+      for (int b = 0; b < 8; ++b) expanded[byte][b] = (byte >> b) & 1 ? set_value : 0;
+    }
+    const std::size_t whole = count / 8;
+    for (std::size_t byte = 0; byte < whole; ++byte) {
+      std::memcpy(values + 8 * byte, expanded[in[byte]].data(), 8);
+    }
+    for (std::size_t i = 8 * whole; i < count; ++i) {
+      values[i] = (in[whole] >> (i - 8 * whole)) & 1 ? set_value : 0;
     }
   }
 
