@@ -14,21 +14,31 @@ constexpr float kNotInterpolable = -std::numeric_limits<float>::infinity();
 }  // namespace
 
 RangePyramid::RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok,
-                           cv::MatAllocator* allocator) {
-  // Row pointers and branch-free minima: the loops vectorise, and a frame
-  // decoded on a cache miss builds its pyramid anew.
-  cv::Mat1f base = AllocateMat<float>(quad_ok.rows, quad_ok.cols, allocator);
-  for (int r = 0; r < quad_ok.rows; ++r) {
-    const float* upper = range_m[r];
-    const float* lower = range_m[r + 1];
-    const uint8_t* ok = quad_ok[r];
-    float* out = base[r];
-    for (int c = 0; c < quad_ok.cols; ++c) {
-      const float m = std::min(std::min(upper[c], upper[c + 1]), std::min(lower[c], lower[c + 1]));
-      out[c] = ok[c] ? m : kNotInterpolable;
+                           cv::MatAllocator* allocator)
+    : range_m_(range_m), quad_ok_(quad_ok) {
+  if (quad_ok.empty()) return;
+  // Row pointers and branch-free minima, so that the loops vectorise: a
+  // frame decoded on a cache miss builds its pyramid anew. Level 1 from
+  // the image: 2 x 2 quads span 3 x 3 pixels.
+  cv::Mat1f first = AllocateMat<float>((quad_ok.rows + 1) / 2, (quad_ok.cols + 1) / 2, allocator);
+  for (int r = 0; r < first.rows; ++r) {
+    const int quad_rows = std::min(2, quad_ok.rows - 2 * r);
+    float* out = first[r];
+    for (int c = 0; c < first.cols; ++c) {
+      const int quad_cols = std::min(2, quad_ok.cols - 2 * c);
+      bool ok = true;
+      float m = std::numeric_limits<float>::infinity();
+      for (int pr = 2 * r; pr <= 2 * r + quad_rows; ++pr) {
+        const float* row = range_m[pr] + 2 * c;
+        for (int pc = 0; pc <= quad_cols; ++pc) m = std::min(m, row[pc]);
+      }
+      for (int qr = 2 * r; qr < 2 * r + quad_rows; ++qr) {
+        for (int qc = 2 * c; qc < 2 * c + quad_cols; ++qc) ok = ok && quad_ok(qr, qc) != 0;
+      }
+      out[c] = ok ? m : kNotInterpolable;
     }
   }
-  levels_.push_back(base);
+  levels_.push_back(first);
   while (levels_.back().rows > 1 || levels_.back().cols > 1) {
     const cv::Mat1f& fine = levels_.back();
     cv::Mat1f coarse = AllocateMat<float>((fine.rows + 1) / 2, (fine.cols + 1) / 2, allocator);
@@ -50,11 +60,15 @@ RangePyramid::RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok,
 }
 
 float RangePyramid::MinInterpolableRange(int row0, int col0, int row1, int col1) const {
-  if (levels_.empty()) return kNotInterpolable;
+  if (quad_ok_.empty()) return kNotInterpolable;
   const BlockSpan span = BlocksCovering(row0, col0, row1, col1);
   float m = std::numeric_limits<float>::infinity();
   for (int r = span.row0; r <= span.row1; ++r) {
-    const float* block_row = (*span.blocks)[r];
+    if (span.level == 0) {
+      for (int c = span.col0; c <= span.col1; ++c) m = std::min(m, QuadMinimum(r, c));
+      continue;
+    }
+    const float* block_row = levels_[span.level - 1][r];
     for (int c = span.col0; c <= span.col1; ++c) m = std::min(m, block_row[c]);
   }
   return m;
@@ -62,10 +76,16 @@ float RangePyramid::MinInterpolableRange(int row0, int col0, int row1, int col1)
 
 bool RangePyramid::InterpolableBeyond(double range_m, int row0, int col0, int row1,
                                       int col1) const {
-  if (levels_.empty()) return false;
+  if (quad_ok_.empty()) return false;
   const BlockSpan span = BlocksCovering(row0, col0, row1, col1);
   for (int r = span.row0; r <= span.row1; ++r) {
-    const float* block_row = (*span.blocks)[r];
+    if (span.level == 0) {
+      for (int c = span.col0; c <= span.col1; ++c) {
+        if (!(range_m < QuadMinimum(r, c))) return false;
+      }
+      continue;
+    }
+    const float* block_row = levels_[span.level - 1][r];
     for (int c = span.col0; c <= span.col1; ++c) {
       if (!(range_m < block_row[c])) return false;
     }
@@ -73,20 +93,30 @@ bool RangePyramid::InterpolableBeyond(double range_m, int row0, int col0, int ro
   return true;
 }
 
+std::size_t RangePyramid::LevelBytesFor(int quad_rows, int quad_cols) {
+  std::size_t bytes = 0;
+  if (quad_rows <= 0 || quad_cols <= 0) return bytes;
+  do {
+    quad_rows = (quad_rows + 1) / 2;
+    quad_cols = (quad_cols + 1) / 2;
+    bytes += static_cast<std::size_t>(quad_rows) * quad_cols * sizeof(float);
+  } while (quad_rows > 1 || quad_cols > 1);
+  return bytes;
+}
+
 RangePyramid::BlockSpan RangePyramid::BlocksCovering(int row0, int col0, int row1, int col1) const {
-  const cv::Mat1f& base = levels_.front();
-  row0 = std::clamp(row0, 0, base.rows - 1);
-  row1 = std::clamp(row1, 0, base.rows - 1);
-  col0 = std::clamp(col0, 0, base.cols - 1);
-  col1 = std::clamp(col1, 0, base.cols - 1);
+  row0 = std::clamp(row0, 0, quad_ok_.rows - 1);
+  row1 = std::clamp(row1, 0, quad_ok_.rows - 1);
+  col0 = std::clamp(col0, 0, quad_ok_.cols - 1);
+  col1 = std::clamp(col1, 0, quad_ok_.cols - 1);
   const unsigned extent = static_cast<unsigned>(std::max(row1 - row0, col1 - col0) + 1);
   // Blocks of at least a quarter of the extent: at most 5 x 5 of them cover
   // the region, which they overshoot by less than a quarter of it (larger
   // blocks overshoot by up to the extent, and a stretch of line just above
   // the surface then meets the nearer ground below it).
   const int level =
-      std::clamp<int>(std::bit_width(extent - 1) - 2, 0, static_cast<int>(levels_.size()) - 1);
-  return {&levels_[level], row0 >> level, col0 >> level, row1 >> level, col1 >> level};
+      std::clamp<int>(std::bit_width(extent - 1) - 2, 0, static_cast<int>(levels_.size()));
+  return {level, row0 >> level, col0 >> level, row1 >> level, col1 >> level};
 }
 
 }  // namespace locus::core

@@ -1,15 +1,15 @@
 #include "server/frame_cache.h"
 
 #include "core/plane_pool.h"
+#include "core/range_pyramid.h"
 
 namespace locus::server {
 
 std::size_t DecodedFrameBytes(const core::PreprocessedFrame& frame) {
   const auto mat_bytes = [](const cv::Mat& mat) { return mat.total() * mat.elemSize(); };
   const std::size_t quad_bytes = mat_bytes(frame.quad_ok);
-  // The pyramid's levels: a float per quad at level 0, a quarter as many at
-  // each level above: under 4/3 of a float per quad.
-  const std::size_t pyramid_bytes = quad_bytes * sizeof(float) * 4 / 3;
+  const std::size_t pyramid_bytes =
+      core::RangePyramid::LevelBytesFor(frame.quad_ok.rows, frame.quad_ok.cols);
   return sizeof(core::PreprocessedFrame) + mat_bytes(frame.range_m) + quad_bytes +
          mat_bytes(frame.edges) + mat_bytes(frame.invalid_reason) + pyramid_bytes +
          frame.frame.range_counts.size() * sizeof(uint16_t) +
@@ -19,10 +19,10 @@ std::size_t DecodedFrameBytes(const core::PreprocessedFrame& frame) {
 std::size_t DecodedFrameBytes(const core::ScannerModel& scanner) {
   const std::size_t pixels = static_cast<std::size_t>(scanner.rows) * scanner.cols;
   const std::size_t quads = static_cast<std::size_t>(scanner.rows - 1) * (scanner.cols - 1);
-  // Per pixel: range (float) and edges; per quad: its flag and the
-  // pyramid's floats.
+  // Per pixel: range (float) and edges; per quad: its flag; and the
+  // pyramid's levels.
   return sizeof(core::PreprocessedFrame) + pixels * (sizeof(float) + 1) + quads +
-         quads * sizeof(float) * 4 / 3;
+         core::RangePyramid::LevelBytesFor(scanner.rows - 1, scanner.cols - 1);
 }
 
 namespace {

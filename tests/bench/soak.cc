@@ -15,7 +15,13 @@
 //
 //   locus_soak [--duration_s 180] [--ingest_hz 8] [--map_rate 20]
 //              [--concurrency 4] [--interval_s 30] [--max_rss_growth_mb 48]
-//              [--cache_mb 256] [--max_p99_growth F] [--keep_dir DIR]
+//              [--cache_mb 256] [--max_p99_growth F] [--prefill_walks 1]
+//              [--keep_dir DIR]
+//
+// From an empty store (one walk stored first), maps at the edge of the
+// seen ground read more frames as walks accumulate, up to the map budget's
+// cap, and p99 rises for the first minutes; --prefill_walks 25 starts the
+// load over a store past that depth.
 
 #include <algorithm>
 #include <atomic>
@@ -51,6 +57,10 @@ ABSL_FLAG(double, max_p99_growth, 0.0,
           "Fail when the last full window's p99 exceeds this many times the first window's "
           "(0: printed, not asserted)");
 ABSL_FLAG(std::string, keep_dir, "", "Keep the store and logs here instead of a temp dir");
+ABSL_FLAG(int32_t, prefill_walks, 1,
+          "Walks stored as fast as acked before the load starts (at least 1, so that the load "
+          "finds seen ground); enough of them (25) put the store past the depth a map's budget "
+          "reads and the cache holds, so that the first window is the server's steady state");
 
 namespace locus::bench {
 namespace {
@@ -169,9 +179,11 @@ int Main() {
     std::printf("locus_soak: %s\n", server.status().ToString().c_str());
     return 1;
   }
-  // A first walk, so that the load finds ground the frames see.
+  // Walks before the load, so that it finds ground the frames see.
   IngestTally tally;
-  RunWalk(server->address(), 0.0, dir, &tally);
+  const int prefill_walks = std::max(1, absl::GetFlag(FLAGS_prefill_walks));
+  for (int walk = 0; walk < prefill_walks; ++walk) RunWalk(server->address(), 0.0, dir, &tally);
+  const long prefilled_frames = tally.frames_acked.load();
 
   const std::string json_path = dir + "/load.json";
   absl::StatusOr<ChildProcess> load = ChildProcess::Start(
@@ -192,9 +204,11 @@ int Main() {
 
   std::printf(
       "locus_soak: %.0f s, bridge at %.3g Hz (walks of %d frames), foothold maps at "
-      "%.3g/s, concurrency %d; server pid %d, --cache_mb %d\n",
+      "%.3g/s, concurrency %d; server pid %d, --cache_mb %d; %d walks (%ld frames) stored "
+      "before\n",
       duration_s, ingest_hz, kStepsPerWalk, absl::GetFlag(FLAGS_map_rate),
-      absl::GetFlag(FLAGS_concurrency), server->pid(), absl::GetFlag(FLAGS_cache_mb));
+      absl::GetFlag(FLAGS_concurrency), server->pid(), absl::GetFlag(FLAGS_cache_mb), prefill_walks,
+      prefilled_frames);
   std::printf("   t s   RSS MB   frames acked\n");
   std::vector<RssSample> samples;
   const absl::Time start = absl::Now();

@@ -9,10 +9,12 @@
 
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "core/scanner_model.h"
 #include "gmock/gmock.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
 #include "locus/v1/terrain_map_service.grpc.pb.h"
+#include "server/frame_cache.h"
 #include "server/locus_server.h"
 #include "tests/server/server_test_util.h"
 #include "tests/server/test_frames.h"
@@ -60,8 +62,10 @@ TEST(LocusServerStorageTest, RetentionAndCacheBudgetsApplyAndSurviveARestart) {
   // buckets, keeps 6 (3 runs in 150 failed the bounds below so).
   options.ingest_workers = 1;
   options.retention.max_frames = 4;
-  // Room for one decoded 64 x 64 test frame.
-  options.cache_bytes = 80 * 1024;
+  // Room for one decoded 64 x 64 test frame, not two.
+  core::ScannerModel scanner;
+  scanner.rows = scanner.cols = 64;
+  options.cache_bytes = DecodedFrameBytes(scanner) * 3 / 2;
   std::string map_before;
   {
     absl::StatusOr<std::unique_ptr<LocusServer>> server = LocusServer::Start(options);
