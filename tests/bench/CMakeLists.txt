@@ -54,8 +54,8 @@ add_dependencies(locus_map_budget_bench locus-server)
 # server RSS, latency by interval, errors; exit 1 on an unintended error or
 # RSS growth (tests/integration runs a short one).
 add_executable(locus_soak soak.cc)
-target_link_libraries(locus_soak PRIVATE locus_child_process locus_sim absl::flags absl::flags_parse
-  absl::time absl::strings)
+target_link_libraries(locus_soak PRIVATE locus_child_process locus_sim locus_server_lib absl::flags
+  absl::flags_parse absl::time absl::strings)
 target_include_directories(locus_soak PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(locus_soak PRIVATE
   LOCUS_SERVER_PATH="$<TARGET_FILE:locus-server>"

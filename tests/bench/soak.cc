@@ -7,8 +7,9 @@
 // machine), and a verdict: exit 0 when no request failed other than by
 // intended shedding (RESOURCE_EXHAUSTED, counted apart), every bridge run
 // delivered every frame, and RSS grew by at most --max_rss_growth_mb from
-// the end of the first minute (or of the first half of a shorter run; by
-// then the server's cache of decoded frames has filled) to the end; with --max_p99_growth,
+// the end of the warm-up (the first minute, or longer until the frames
+// stored fill the server's cache of decoded frames; at most half the run)
+// to the end; with --max_p99_growth,
 // also when the last window's p99 is within that factor of the first's.
 // Absolute timings are printed, never asserted (machines are shared and
 // noisy): the one timing check is that ratio.
@@ -38,7 +39,9 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "sensor_bridge/sim/scanner_simulator.h"
 #include "sensor_bridge/sim/walk.h"
+#include "server/frame_cache.h"
 #include "tests/bench/proc_status.h"
 #include "tests/integration/child_process.h"
 #include "tests/integration/server_process.h"
@@ -82,7 +85,15 @@ double JsonNumber(const std::string& json, const std::string& key) {
 struct RssSample {
   double at_s = 0.0;
   long rss_kb = 0;
+  long frames_stored = 0;  // acked by then, those stored before the load included
 };
+
+// Frames the server's cache of decoded frames holds (the simulator's
+// scanner), once filled.
+long CacheCapacityFrames(int cache_mb) {
+  return static_cast<long>((std::size_t{1} << 20) * static_cast<std::size_t>(cache_mb) /
+                           server::DecodedFrameBytes(sim::ScannerSimOptions{}.scanner));
+}
 
 // What the bridge delivered.
 struct IngestTally {
@@ -218,7 +229,7 @@ int Main() {
     if (done.ok()) load_code = *done;
     const double at_s = absl::ToDoubleSeconds(absl::Now() - start);
     const long rss_kb = ProcStatusKb(server->pid(), "VmRSS");
-    samples.push_back({at_s, rss_kb});
+    samples.push_back({at_s, rss_kb, tally.frames_acked.load()});
     std::printf("  %5.0f %8.1f %14ld\n", at_s, rss_kb / 1024.0, tally.frames_acked.load());
     std::fflush(stdout);
     if (at_s > duration_s + 120) break;  // the load hangs: reported below
@@ -243,10 +254,18 @@ int Main() {
   }
   const double p99_growth = P99Growth(windows);
   const double max_p99_growth = absl::GetFlag(FLAGS_max_p99_growth);
+  // The warm-up: the first minute (half of a shorter run), or longer while
+  // the cache of decoded frames is still filling (never past half the run).
   const double warmup_s = std::min(60.0, duration_s / 2);
+  const long cache_frames = CacheCapacityFrames(absl::GetFlag(FLAGS_cache_mb));
+  double warmed_s = warmup_s;
+  for (const RssSample& s : samples) {
+    if (s.frames_stored >= cache_frames) break;
+    warmed_s = std::min(duration_s / 2, std::max(warmup_s, s.at_s));
+  }
   std::vector<long> early, late;
   for (const RssSample& s : samples) {
-    if (s.at_s <= warmup_s) early.push_back(s.rss_kb);
+    if (s.at_s <= warmed_s) early.push_back(s.rss_kb);
     if (s.at_s >= ingest_s - warmup_s) late.push_back(s.rss_kb);
   }
   long peak_kb = 0;
@@ -264,7 +283,7 @@ int Main() {
   std::printf(
       "server RSS: %.1f MB at %.0f s, median %.1f MB over the last %.0f s, peak %.1f MB: "
       "growth %.1f MB (at most %.0f)\n",
-      after_warmup_kb / 1024.0, warmup_s, MedianKb(late) / 1024.0, warmup_s, peak_kb / 1024.0,
+      after_warmup_kb / 1024.0, warmed_s, MedianKb(late) / 1024.0, warmup_s, peak_kb / 1024.0,
       growth_mb, absl::GetFlag(FLAGS_max_rss_growth_mb));
 
   std::printf(
