@@ -3,16 +3,9 @@
 #include <algorithm>
 #include <limits>
 
+#include "core/locus_solver/frame_view.h"
+
 namespace locus::core {
-
-namespace {
-
-bool BoxesMeet(const Eigen::Vector2d& a_lo, const Eigen::Vector2d& a_hi,
-               const Eigen::Vector2d& b_lo, const Eigen::Vector2d& b_hi) {
-  return (a_lo.array() <= b_hi.array()).all() && (a_hi.array() >= b_lo.array()).all();
-}
-
-}  // namespace
 
 std::size_t OpenCells::size() const {
   std::size_t cells = 0;
@@ -28,10 +21,11 @@ std::vector<Polygon2> OpenCells::RectanglesReachedBy(const Eigen::Vector3d& poin
   const Eigen::Vector2d lo = points_min_world_m.head<2>().array() - extra_slack_m;
   const Eigen::Vector2d hi = points_max_world_m.head<2>().array() + extra_slack_m;
   for (const Tile& tile : tiles_) {
-    if (!BoxesMeet(tile.lo, tile.hi, lo, hi)) continue;
+    // (A tile's box is the union of its cells' line boxes.)
+    if (!solver::LineBox{tile.lo, tile.hi}.Meets(lo, hi)) continue;
     int row0 = std::numeric_limits<int>::max(), col0 = row0, row1 = -1, col1 = -1;
     for (const Cell& cell : tile.cells) {
-      if (!BoxesMeet(cell.line_lo, cell.line_hi, lo, hi)) continue;
+      if (!solver::LineBox{cell.line_lo, cell.line_hi}.Meets(lo, hi)) continue;
       row0 = std::min(row0, cell.row);
       row1 = std::max(row1, cell.row);
       col0 = std::min(col0, cell.col);
