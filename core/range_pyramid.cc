@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstddef>
 #include <limits>
 
 #include "core/plane_pool.h"
@@ -29,7 +30,7 @@ RangePyramid::RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok,
       bool ok = true;
       float m = std::numeric_limits<float>::infinity();
       for (int pr = 2 * r; pr <= 2 * r + quad_rows; ++pr) {
-        const float* row = range_m[pr] + 2 * c;
+        const float* row = range_m[pr] + 2 * static_cast<std::ptrdiff_t>(c);
         for (int pc = 0; pc <= quad_cols; ++pc) m = std::min(m, row[pc]);
       }
       for (int qr = 2 * r; qr < 2 * r + quad_rows; ++qr) {
@@ -42,12 +43,12 @@ RangePyramid::RangePyramid(const cv::Mat1f& range_m, const cv::Mat1b& quad_ok,
   while (levels_.back().rows > 1 || levels_.back().cols > 1) {
     const cv::Mat1f& fine = levels_.back();
     cv::Mat1f coarse = AllocateMat<float>((fine.rows + 1) / 2, (fine.cols + 1) / 2, allocator);
-    const int full_cols = fine.cols / 2;  // coarse columns over two fine ones
+    const std::ptrdiff_t full_cols = fine.cols / 2;  // coarse columns over two fine ones
     for (int r = 0; r < coarse.rows; ++r) {
       const float* upper = fine[2 * r];
       const float* lower = fine[std::min(2 * r + 1, fine.rows - 1)];
       float* out = coarse[r];
-      for (int c = 0; c < full_cols; ++c) {
+      for (std::ptrdiff_t c = 0; c < full_cols; ++c) {
         out[c] = std::min(std::min(upper[2 * c], upper[2 * c + 1]),
                           std::min(lower[2 * c], lower[2 * c + 1]));
       }
