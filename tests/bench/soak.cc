@@ -258,10 +258,11 @@ int Main() {
   // the cache of decoded frames is still filling (never past half the run).
   const double warmup_s = std::min(60.0, duration_s / 2);
   const long cache_frames = CacheCapacityFrames(absl::GetFlag(FLAGS_cache_mb));
-  double warmed_s = warmup_s;
+  double warmed_s = duration_s / 2;  // when the cache never fills
   for (const RssSample& s : samples) {
-    if (s.frames_stored >= cache_frames) break;
-    warmed_s = std::min(duration_s / 2, std::max(warmup_s, s.at_s));
+    if (s.frames_stored < cache_frames) continue;
+    warmed_s = std::min(duration_s / 2, std::max(warmup_s, s.at_s));  // the first sample filled
+    break;
   }
   std::vector<long> early, late;
   for (const RssSample& s : samples) {
