@@ -35,7 +35,11 @@ using ::locus::testing::IsOk;
 using ::testing::HasSubstr;
 using ::testing::IsEmpty;
 
-constexpr int kSteps = 40;
+// Frames the bridge streams. While a killed replica starts again the bridge
+// goes on streaming to the other one (12-16 frames in a loaded CI run, whose
+// 40-frame walk then ended before the third kill): room for that after
+// every kill.
+constexpr int kSteps = 80;
 // Three kills, each after 3-7 more frames acked, then 0-250 ms into the next
 // one's upload, preprocessing or commit.
 constexpr int kKills = 3;
