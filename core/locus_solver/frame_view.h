@@ -70,10 +70,11 @@ ElevationBand HeightsOfValidPoints(const PreprocessedFrame& frame, const Pose3& 
 // slack on every side.
 struct LineBox {
   Eigen::Vector2d lo, hi;
-  // Whether it meets the x-y box [min_xy, max_xy] (none when min > max).
+  // Whether it meets the x-y box [min_xy, max_xy], which must not be
+  // empty (callers rule out a frame without valid points once, not for
+  // every line).
   bool Meets(const Eigen::Vector2d& min_xy, const Eigen::Vector2d& max_xy) const {
-    return (lo.array() <= max_xy.array()).all() && (hi.array() >= min_xy.array()).all() &&
-           (min_xy.array() <= max_xy.array()).all();
+    return (lo.array() <= max_xy.array()).all() && (hi.array() >= min_xy.array()).all();
   }
 };
 LineBox LineWorldBox(const Pose3& map_in_world, const Eigen::Vector2d& xy,
