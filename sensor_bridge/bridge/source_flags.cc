@@ -1,5 +1,6 @@
 #include "sensor_bridge/bridge/source_flags.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <iostream>
@@ -44,6 +45,10 @@ ABSL_FLAG(int64_t, start_time_ns, 0,
           "sim: acquired_ns of the first frame, ns since the Unix epoch (a later walk over the "
           "same ground: a later start); 0: the simulator's fixed 2024-01-01T00:00:00Z, so a run "
           "repeats bit for bit");
+ABSL_FLAG(double, step_period_s, 2.0,
+          "sim: seconds between frames' acquisition times (the robot's step period), in (0, "
+          "3600]; a replay at --rate-hz R with a period of 1/R keeps its frames' times apart from "
+          "the next walk's");
 ABSL_FLAG(std::string, source_id, "",
           "sim, device, png: tag frames with this source id; empty: sim-<scenario>-s<seed>, "
           "scanner, png-<dir name>");
@@ -75,8 +80,8 @@ namespace locus::bridge {
 const char kSourceUsage[] =
     "--source sim --scenario obstacle-course|field|dem:FILE [--dem-scale H[,V]] "
     "[--dem-reflectance A|FILE] --steps N [--noise-m S] [--seed K] "
-    "[--source-id ID] [--start-time-ns T] | --source log --log FILE [--rate recorded|max] | "
-    "--source device "
+    "[--source-id ID] [--start-time-ns T] [--step-period-s P] | "
+    "--source log --log FILE [--rate recorded|max] | --source device "
     "--device HOST:PORT [--max-frames N] [--sensor-in-body X,Y,Z,R,P,Y] [--source-id ID] | "
     "--source png --dir DIR [--source-id ID]; "
     "[--calibration server|local] [--record FILE]";
@@ -114,6 +119,13 @@ absl::StatusOr<std::unique_ptr<FrameSource>> MakeSimSource() {
   options.noise_sigma_m = absl::GetFlag(FLAGS_noise_m);
   options.seed = absl::GetFlag(FLAGS_seed);
   options.start_time_ns = absl::GetFlag(FLAGS_start_time_ns);
+  const double step_period_s = absl::GetFlag(FLAGS_step_period_s);
+  if (!(step_period_s > 0.0)) {  // 0 would be SimSourceOptions' "the walk's own"
+    return absl::InvalidArgumentError(
+        absl::StrCat("--step_period_s: must be > 0, got ", step_period_s));
+  }
+  // Past the bound SimFrameSource::Create refuses, but not past int64_t.
+  options.step_period_ns = std::llround(std::min(step_period_s, 1e10) * 1e9);
   options.source_id = absl::GetFlag(FLAGS_source_id);
   absl::StatusOr<std::unique_ptr<SimFrameSource>> source = SimFrameSource::Create(options);
   if (!source.ok()) return source.status();

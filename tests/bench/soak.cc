@@ -20,12 +20,14 @@
 //              [--keep_dir DIR]
 //
 // From an empty store (one walk stored first), maps at the edge of the
-// seen ground read more frames as walks accumulate, up to the map budget's
-// cap, and p99 rises for the first minutes; --prefill_walks 25 starts the
-// load over a store past that depth.
+// seen ground read more frames as walks over the same ground accumulate
+// (frames that have an edge cell in view and cannot place it), and p99
+// rises with the store's depth there; --prefill_walks 25 starts the load
+// over a store 25 walks deep.
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -102,29 +104,58 @@ struct IngestTally {
   std::atomic<long> frames_acked{0};
 };
 
+// The times of the soak's walks: each walk's frames 1/ingest_hz apart (as
+// if acquired at the rate the bridge sends them), every frame of a walk
+// newer than every frame of the walk before, none ahead of the server's
+// clock. The walks stored before the load are dated back from its start,
+// one after another.
+class WalkClock {
+ public:
+  WalkClock(double ingest_hz, int prefill_walks)
+      : step_period_ns_(std::llround(1e9 / ingest_hz)),
+        last_ns_(absl::ToUnixNanos(absl::Now()) -
+                 static_cast<int64_t>(prefill_walks) * kStepsPerWalk * step_period_ns_) {}
+
+  int64_t step_period_ns() const { return step_period_ns_; }
+  // acquired_ns of the next walk's first frame: right after the walk
+  // before's last, or, for a walk sent at the scanner's pace (`now`), so
+  // that its last frame is now, when that is later.
+  int64_t NextWalkStartNs(bool now) {
+    int64_t start_ns = last_ns_ + step_period_ns_;
+    if (now) {
+      start_ns = std::max(start_ns,
+                          absl::ToUnixNanos(absl::Now()) - (kStepsPerWalk - 1) * step_period_ns_);
+    }
+    last_ns_ = start_ns + (kStepsPerWalk - 1) * step_period_ns_;
+    return start_ns;
+  }
+
+ private:
+  const int64_t step_period_ns_;
+  int64_t last_ns_;
+};
+
 // One walk of kStepsPerWalk frames at `hz` (0: as fast as acked) under a
-// fresh source id: a robot going over the same ground again, later. Its
-// frames are dated so that the last is now (the simulator's frames are its
-// step period apart, whatever the bridge's rate): each walk newer than the
-// one before, none ahead of the server's clock.
-void RunWalk(const std::string& address, double hz, const std::string& dir, IngestTally* tally) {
+// fresh source id: a robot going over the same ground again, later.
+void RunWalk(const std::string& address, double hz, WalkClock* clock, const std::string& dir,
+             IngestTally* tally) {
   static const std::regex kSummary(R"(summary: \d+ frames, (\d+) acked)");
   const int walk = tally->walks.fetch_add(1) + 1;
-  const int64_t start_time_ns =
-      absl::ToUnixNanos(absl::Now()) - (kStepsPerWalk - 1) * sim::WalkOptions{}.step_period_ns;
+  const int64_t start_time_ns = clock->NextWalkStartNs(/*now=*/hz > 0.0);
   const std::string log = absl::StrCat(dir, "/bridge-", walk, ".log");
-  absl::StatusOr<int> code =
-      testing::RunProgram(LOCUS_BRIDGE_PATH, {"--server",        address,
-                                              "--source",        "sim",
-                                              "--scenario",      "obstacle-course",
-                                              "--steps",         std::to_string(kStepsPerWalk),
-                                              "--noise-m",       "0.02",
-                                              "--seed",          "3",
-                                              "--source_id",     absl::StrCat("soak-", walk),
-                                              "--start_time_ns", absl::StrCat(start_time_ns),
-                                              "--rate_hz",       absl::StrCat(hz),
-                                              "--max_attempts",  "10"},
-                          log, absl::Seconds(600));
+  absl::StatusOr<int> code = testing::RunProgram(
+      LOCUS_BRIDGE_PATH, {"--server",        address,
+                          "--source",        "sim",
+                          "--scenario",      "obstacle-course",
+                          "--steps",         std::to_string(kStepsPerWalk),
+                          "--noise-m",       "0.02",
+                          "--seed",          "3",
+                          "--source_id",     absl::StrCat("soak-", walk),
+                          "--start_time_ns", absl::StrCat(start_time_ns),
+                          "--step_period_s", absl::StrCat(clock->step_period_ns() * 1e-9),
+                          "--rate_hz",       absl::StrCat(hz),
+                          "--max_attempts",  "10"},
+      log, absl::Seconds(600));
   const std::string printed = testing::ReadFile(log);
   std::smatch match;
   if (std::regex_search(printed, match, kSummary)) tally->frames_acked += std::stol(match[1]);
@@ -176,6 +207,10 @@ int Main() {
   const double duration_s = absl::GetFlag(FLAGS_duration_s);
   const double ingest_hz = absl::GetFlag(FLAGS_ingest_hz);
   const double sample_s = absl::GetFlag(FLAGS_sample_s);
+  if (!(ingest_hz > 0.0 && ingest_hz <= 1000.0)) {
+    std::printf("locus_soak: --ingest_hz: must be in (0, 1000], got %g\n", ingest_hz);
+    return 1;
+  }
   std::string dir = absl::GetFlag(FLAGS_keep_dir);
   const bool keep = !dir.empty();
   if (keep) {
@@ -193,7 +228,10 @@ int Main() {
   // Walks before the load, so that it finds ground the frames see.
   IngestTally tally;
   const int prefill_walks = std::max(1, absl::GetFlag(FLAGS_prefill_walks));
-  for (int walk = 0; walk < prefill_walks; ++walk) RunWalk(server->address(), 0.0, dir, &tally);
+  WalkClock clock(ingest_hz, prefill_walks);
+  for (int walk = 0; walk < prefill_walks; ++walk) {
+    RunWalk(server->address(), 0.0, &clock, dir, &tally);
+  }
   const long prefilled_frames = tally.frames_acked.load();
 
   const std::string json_path = dir + "/load.json";
@@ -210,7 +248,7 @@ int Main() {
   }
   std::atomic<bool> stop{false};
   std::thread ingest([&] {
-    while (!stop.load()) RunWalk(server->address(), ingest_hz, dir, &tally);
+    while (!stop.load()) RunWalk(server->address(), ingest_hz, &clock, dir, &tally);
   });
 
   std::printf(

@@ -1,5 +1,7 @@
 #include "sensor_bridge/bridge/sim_frame_source.h"
 
+#include <limits>
+
 #include "core/range_frame.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -69,6 +71,31 @@ TEST(SimFrameSource, AStartTimeMovesEveryFrameAndKeepsTheWalksPeriod) {
   }
 }
 
+TEST(SimFrameSource, AStepPeriodSpacesTheFramesTimesAndNothingElse) {
+  SimSourceOptions options;
+  options.scenario = sim::Scenario::kField;
+  options.steps = 3;
+  options.start_time_ns = 1'766'620'800'000'000'000;
+  auto walk_period = SimFrameSource::Create(options);
+  options.step_period_ns = 125'000'000;  // a replay at 8 Hz
+  auto replay_period = SimFrameSource::Create(options);
+  ASSERT_THAT(walk_period, IsOk());
+  ASSERT_THAT(replay_period, IsOk());
+  ASSERT_THAT((*replay_period)->SkipFrames(1), IsOk());
+  ASSERT_THAT((*walk_period)->SkipFrames(1), IsOk());
+  for (int64_t n = 1; n < options.steps; ++n) {
+    auto a = (*walk_period)->Next();
+    auto b = (*replay_period)->Next();
+    ASSERT_THAT(a, IsOk());
+    ASSERT_THAT(b, IsOk());
+    ASSERT_TRUE(a->has_value() && b->has_value());
+    EXPECT_EQ((*a)->acquired_ns, options.start_time_ns + n * 2'000'000'000);
+    EXPECT_EQ((*b)->acquired_ns, options.start_time_ns + n * 125'000'000);
+    EXPECT_EQ((*a)->range_counts, (*b)->range_counts);
+    EXPECT_EQ((*a)->robot.body_in_world.matrix(), (*b)->robot.body_in_world.matrix());
+  }
+}
+
 TEST(SimFrameSource, RefusesBadOptionsNamingTheFlag) {
   SimSourceOptions options;
   options.steps = -1;
@@ -82,6 +109,17 @@ TEST(SimFrameSource, RefusesBadOptionsNamingTheFlag) {
   options.start_time_ns = -1;
   EXPECT_THAT(SimFrameSource::Create(options),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--start_time_ns")));
+  options.start_time_ns = std::numeric_limits<int64_t>::max() - 1'000'000'000;
+  options.steps = 2;  // the second frame's time would wrap
+  EXPECT_THAT(SimFrameSource::Create(options),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("past INT64_MAX")));
+  options.start_time_ns = 0;
+  options.step_period_ns = -1;
+  EXPECT_THAT(SimFrameSource::Create(options),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--step_period_s")));
+  options.step_period_ns = kMaxSimStepPeriodNs + 1;
+  EXPECT_THAT(SimFrameSource::Create(options),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--step_period_s")));
 }
 
 TEST(SimFrameSource, DefaultSourceIdNamesScenarioAndSeed) {
