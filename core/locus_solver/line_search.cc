@@ -206,7 +206,10 @@ CellEvidence FrameView::SearchLine(const Eigen::Vector2d& xy, const ElevationBan
   // the image, does not depend on the samples before it.
   int i = 0;
   if (may_start_below_top) {
-    const int first = std::min(steps, static_cast<int>((band.max_m - free_above_m_) / dz));
+    // In double first: a band far thinner than its distance to the
+    // frame's free height puts that many steps beyond an int.
+    const double steps_to_free = (band.max_m - free_above_m_) / dz;
+    const int first = steps_to_free < steps ? static_cast<int>(steps_to_free) : steps;
     if (sample_at(first).kind != LineSample::Kind::kInvalid) {
       i = first;
     } else {

@@ -32,6 +32,15 @@ target_compile_options(core_subimage_rect_overflow_test PRIVATE
   -fsanitize=undefined,float-cast-overflow -fno-sanitize-recover=all)
 target_link_options(core_subimage_rect_overflow_test PRIVATE
   -fsanitize=undefined,float-cast-overflow)
+# line_search.cc built into the test with UBSan's float-cast-overflow check,
+# fatal, as the subimage overflow test builds subimage.cc.
+locus_add_test(core_locus_solver_thin_band_test
+  SOURCES locus_solver_thin_band_test.cc ${PROJECT_SOURCE_DIR}/core/locus_solver/line_search.cc
+  LIBS locus_core)
+target_compile_options(core_locus_solver_thin_band_test PRIVATE
+  -fsanitize=undefined,float-cast-overflow -fno-sanitize-recover=all)
+target_link_options(core_locus_solver_thin_band_test PRIVATE
+  -fsanitize=undefined,float-cast-overflow)
 locus_add_test(core_locus_solver_finite_cells_test
   SOURCES locus_solver_finite_cells_test.cc LIBS locus_core locus_sim)
 locus_add_test(core_elevation_compensation_test
