@@ -48,6 +48,25 @@ TEST(SimFrameSource, SourceIdFlagReplacesTheDefault) {
   EXPECT_EQ((*frame)->source_id, "ambler");
 }
 
+// Frames `first` to steps - 1 of both sources are the same walk, only their
+// times differ: frame n of `a` at a_ns + n * a_period_ns, of `b` at b_ns +
+// n * b_period_ns.
+void ExpectTheSameWalkAtOtherTimes(SimFrameSource& a, int64_t a_ns, int64_t a_period_ns,
+                                   SimFrameSource& b, int64_t b_ns, int64_t b_period_ns,
+                                   int64_t first, int64_t steps) {
+  for (int64_t n = first; n < steps; ++n) {
+    auto from_a = a.Next();
+    auto from_b = b.Next();
+    ASSERT_THAT(from_a, IsOk());
+    ASSERT_THAT(from_b, IsOk());
+    ASSERT_TRUE(from_a->has_value() && from_b->has_value());
+    EXPECT_EQ((*from_a)->acquired_ns, a_ns + n * a_period_ns);
+    EXPECT_EQ((*from_b)->acquired_ns, b_ns + n * b_period_ns);
+    EXPECT_EQ((*from_a)->range_counts, (*from_b)->range_counts);
+    EXPECT_EQ((*from_a)->robot.body_in_world.matrix(), (*from_b)->robot.body_in_world.matrix());
+  }
+}
+
 TEST(SimFrameSource, AStartTimeMovesEveryFrameAndKeepsTheWalksPeriod) {
   SimSourceOptions options;
   options.scenario = sim::Scenario::kField;
@@ -57,18 +76,8 @@ TEST(SimFrameSource, AStartTimeMovesEveryFrameAndKeepsTheWalksPeriod) {
   auto later = SimFrameSource::Create(options);
   ASSERT_THAT(fixed, IsOk());
   ASSERT_THAT(later, IsOk());
-  for (int64_t n = 0; n < options.steps; ++n) {
-    auto a = (*fixed)->Next();
-    auto b = (*later)->Next();
-    ASSERT_THAT(a, IsOk());
-    ASSERT_THAT(b, IsOk());
-    ASSERT_TRUE(a->has_value() && b->has_value());
-    EXPECT_EQ((*a)->acquired_ns, sim::kDefaultWalkEpochNs + n * 2'000'000'000);
-    EXPECT_EQ((*b)->acquired_ns, options.start_time_ns + n * 2'000'000'000);
-    // Only the time differs.
-    EXPECT_EQ((*a)->range_counts, (*b)->range_counts);
-    EXPECT_EQ((*a)->robot.body_in_world.matrix(), (*b)->robot.body_in_world.matrix());
-  }
+  ExpectTheSameWalkAtOtherTimes(**fixed, sim::kDefaultWalkEpochNs, 2'000'000'000, **later,
+                                options.start_time_ns, 2'000'000'000, 0, options.steps);
 }
 
 TEST(SimFrameSource, AStepPeriodSpacesTheFramesTimesAndNothingElse) {
@@ -81,19 +90,12 @@ TEST(SimFrameSource, AStepPeriodSpacesTheFramesTimesAndNothingElse) {
   auto replay_period = SimFrameSource::Create(options);
   ASSERT_THAT(walk_period, IsOk());
   ASSERT_THAT(replay_period, IsOk());
-  ASSERT_THAT((*replay_period)->SkipFrames(1), IsOk());
+  // Skipped frames keep their place in time too.
   ASSERT_THAT((*walk_period)->SkipFrames(1), IsOk());
-  for (int64_t n = 1; n < options.steps; ++n) {
-    auto a = (*walk_period)->Next();
-    auto b = (*replay_period)->Next();
-    ASSERT_THAT(a, IsOk());
-    ASSERT_THAT(b, IsOk());
-    ASSERT_TRUE(a->has_value() && b->has_value());
-    EXPECT_EQ((*a)->acquired_ns, options.start_time_ns + n * 2'000'000'000);
-    EXPECT_EQ((*b)->acquired_ns, options.start_time_ns + n * 125'000'000);
-    EXPECT_EQ((*a)->range_counts, (*b)->range_counts);
-    EXPECT_EQ((*a)->robot.body_in_world.matrix(), (*b)->robot.body_in_world.matrix());
-  }
+  ASSERT_THAT((*replay_period)->SkipFrames(1), IsOk());
+  ExpectTheSameWalkAtOtherTimes(**walk_period, options.start_time_ns, 2'000'000'000,
+                                **replay_period, options.start_time_ns, 125'000'000, 1,
+                                options.steps);
 }
 
 TEST(SimFrameSource, RefusesBadOptionsNamingTheFlag) {
