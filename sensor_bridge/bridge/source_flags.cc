@@ -46,9 +46,9 @@ ABSL_FLAG(int64_t, start_time_ns, 0,
           "same ground: a later start); 0: the simulator's fixed 2024-01-01T00:00:00Z, so a run "
           "repeats bit for bit");
 ABSL_FLAG(double, step_period_s, 2.0,
-          "sim: seconds between frames' acquisition times (the robot's step period), in (0, "
-          "3600]; a replay at --rate-hz R with a period of 1/R keeps its frames' times apart from "
-          "the next walk's");
+          "sim: seconds between frames' acquisition times (the robot's step period), > 0 and at "
+          "most an hour; a replay at --rate-hz R with a period of 1/R keeps its frames' times "
+          "apart from the next walk's");
 ABSL_FLAG(std::string, source_id, "",
           "sim, device, png: tag frames with this source id; empty: sim-<scenario>-s<seed>, "
           "scanner, png-<dir name>");
