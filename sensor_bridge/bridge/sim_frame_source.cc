@@ -23,19 +23,17 @@ absl::StatusOr<std::unique_ptr<SimFrameSource>> SimFrameSource::Create(
     return absl::InvalidArgumentError(
         absl::StrCat("--start_time_ns: must be >= 0, got ", options.start_time_ns));
   }
-  if (options.step_period_ns < 0 || options.step_period_ns > kMaxSimStepPeriodNs) {
+  if (options.step_period_ns <= 0 || options.step_period_ns > kMaxSimStepPeriodNs) {
     return absl::InvalidArgumentError(absl::StrCat("--step_period_s: must be in (0, ",
                                                    kMaxSimStepPeriodNs / 1'000'000'000, "] s, got ",
                                                    options.step_period_ns * 1e-9));
   }
-  const int64_t period_ns =
-      options.step_period_ns != 0 ? options.step_period_ns : sim::WalkOptions{}.step_period_ns;
   if (options.steps > 0 &&
-      (std::numeric_limits<int64_t>::max() - options.start_time_ns) / period_ns <
+      (std::numeric_limits<int64_t>::max() - options.start_time_ns) / options.step_period_ns <
           options.steps - 1) {
-    return absl::InvalidArgumentError(absl::StrCat("--start_time_ns: ", options.start_time_ns,
-                                                   " plus ", options.steps - 1, " steps of ",
-                                                   period_ns, " ns is past INT64_MAX"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--start_time_ns: ", options.start_time_ns, " plus ", options.steps - 1,
+                     " steps of ", options.step_period_ns, " ns is past INT64_MAX"));
   }
   return std::unique_ptr<SimFrameSource>(new SimFrameSource(options));
 }
@@ -74,9 +72,7 @@ SimFrameSource::SimFrameSource(const SimSourceOptions& options)
     : options_(options),
       walk_(MakeWalk(options)),
       first_acquired_ns_(options.start_time_ns != 0 ? options.start_time_ns
-                                                    : walk_.options().start_time_ns),
-      period_ns_(options.step_period_ns != 0 ? options.step_period_ns
-                                             : walk_.options().step_period_ns) {}
+                                                    : walk_.options().start_time_ns) {}
 
 absl::Status SimFrameSource::SkipFrames(int64_t frames) {
   if (frames < 0) return absl::InvalidArgumentError(absl::StrCat("frames: ", frames, " < 0"));
@@ -89,7 +85,8 @@ absl::Status SimFrameSource::SkipFrames(int64_t frames) {
 absl::StatusOr<std::optional<core::RangeFrame>> SimFrameSource::Next() {
   if (produced_ >= options_.steps) return std::nullopt;
   core::RangeFrame frame = walk_.NextFrame();
-  frame.acquired_ns = first_acquired_ns_ + static_cast<int64_t>(frame.frame_id - 1) * period_ns_;
+  frame.acquired_ns =
+      first_acquired_ns_ + static_cast<int64_t>(frame.frame_id - 1) * options_.step_period_ns;
   ++produced_;
   return std::optional<core::RangeFrame>(std::move(frame));
 }

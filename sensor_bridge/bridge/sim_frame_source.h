@@ -37,10 +37,11 @@ struct SimSourceOptions {
   // walk over the same ground needs a later start: newest first, a map
   // takes the frames of the newest walk, not a mix of walks by source id.
   int64_t start_time_ns = 0;
-  // Between frames' acquired_ns; 0: the walk's (sim::WalkOptions, 2 s). A
-  // replay faster than the robot walks (a soak's 8 Hz) with a period to match
-  // keeps its walks' times apart: the next walk's frames all newer.
-  int64_t step_period_ns = 0;
+  // Between frames' acquired_ns, > 0; the walk's own (sim::WalkOptions, 2 s)
+  // by default. A replay faster than the robot walks (a soak's 8 Hz) with a
+  // period to match keeps its walks' times apart: the next walk's frames
+  // all newer.
+  int64_t step_period_ns = sim::WalkOptions{}.step_period_ns;
 };
 
 // A robot's step takes seconds; an hour bounds what a walk's times can mean.
@@ -56,7 +57,7 @@ class SimFrameSource : public FrameSource {
  public:
   // INVALID_ARGUMENT naming --steps / --noise-m / --start_time_ns /
   // --step_period_s for steps < 0, a noise that is not finite and >= 0, a
-  // start < 0, a period < 0 or past kMaxSimStepPeriodNs, or a last frame's
+  // start < 0, a period <= 0 or past kMaxSimStepPeriodNs, or a last frame's
   // time past INT64_MAX.
   static absl::StatusOr<std::unique_ptr<SimFrameSource>> Create(const SimSourceOptions& options);
 
@@ -72,7 +73,6 @@ class SimFrameSource : public FrameSource {
   SimSourceOptions options_;
   sim::SimulatedWalk walk_;
   int64_t first_acquired_ns_;
-  int64_t period_ns_;
   int produced_ = 0;
 };
 

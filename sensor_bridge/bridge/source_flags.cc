@@ -120,7 +120,7 @@ absl::StatusOr<std::unique_ptr<FrameSource>> MakeSimSource() {
   options.seed = absl::GetFlag(FLAGS_seed);
   options.start_time_ns = absl::GetFlag(FLAGS_start_time_ns);
   const double step_period_s = absl::GetFlag(FLAGS_step_period_s);
-  if (!(step_period_s > 0.0)) {  // 0 would be SimSourceOptions' "the walk's own"
+  if (!(step_period_s > 0.0)) {  // NaN too, which no rounding below could carry
     return absl::InvalidArgumentError(
         absl::StrCat("--step_period_s: must be > 0, got ", step_period_s));
   }

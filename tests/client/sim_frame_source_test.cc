@@ -116,6 +116,9 @@ TEST(SimFrameSource, RefusesBadOptionsNamingTheFlag) {
   EXPECT_THAT(SimFrameSource::Create(options),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("past INT64_MAX")));
   options.start_time_ns = 0;
+  options.step_period_ns = 0;
+  EXPECT_THAT(SimFrameSource::Create(options),
+              StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--step_period_s")));
   options.step_period_ns = -1;
   EXPECT_THAT(SimFrameSource::Create(options),
               StatusIs(absl::StatusCode::kInvalidArgument, HasSubstr("--step_period_s")));
